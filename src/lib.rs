@@ -1,0 +1,21 @@
+//! pwac — a compiler from discrete-time piecewise-affine (PWA) systems and syntactically
+//! co-safe LTL specifications to the symbolic models A_M of Pola & Di Benedetto, automata and
+//! controllers.
+//!
+//! The pipeline (DESIGN.md §2) is phase-typed: `syntax` (pest grammar → spanned AST), `sema`
+//! (names and checks that need no LP), `lower` (the core [`model`] on nalgebra, with the
+//! geometric checks), [`abstraction`] (X_0, Bisim, Split, A_M on the [`polytope`] engine),
+//! [`ltl`] (NNF, co-safety, NFA, minimal DFA), [`synthesis`] (the paper's K_M and the game
+//! controller) and [`emit`] (JSON, DOT, SVG). The `pwac` binary is a thin [`cli`] over it.
+
+pub mod abstraction;
+pub mod cli;
+pub mod diagnostics;
+pub mod emit;
+pub mod lower;
+pub mod ltl;
+pub mod model;
+pub mod polytope;
+pub mod sema;
+pub mod syntax;
+pub mod synthesis;

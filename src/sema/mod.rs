@@ -1,0 +1,1 @@
+//! Semantic analysis: name resolution and the checks that need no LP.

@@ -1,0 +1,1 @@
+//! The `.pwa` surface syntax: the pest grammar (`grammar/pwa.pest`) and the spanned AST.
