@@ -1,0 +1,393 @@
+//! Syntax errors: what pest reports, translated into user words (which tokens were expected,
+//! where), plus the guards that run before pest (bracket depth, unterminated comments) so that
+//! no input can overflow the stack.
+
+use super::Rule;
+use crate::diagnostics::Span;
+use crate::syntax::ltl::LtlIssue;
+use miette::Diagnostic;
+use std::collections::BTreeSet;
+
+/// Brackets `( [ {` may nest at most this deep (deeper input is rejected before parsing, so
+/// that the recursive-descent parser cannot overflow the stack).
+pub const MAX_BRACKET_DEPTH: usize = 48;
+
+/// A syntax error.
+#[derive(Debug, Clone, PartialEq, thiserror::Error, Diagnostic)]
+pub enum SyntaxError {
+    /// A token that the grammar does not allow here.
+    #[error("unexpected {found}")]
+    #[diagnostic(code(pwac::syntax::unexpected_token))]
+    UnexpectedToken {
+        /// The token found, in words.
+        found: String,
+        /// What was expected, in words.
+        #[label("expected {expected}")]
+        span: Span,
+        /// What was expected, in words.
+        expected: String,
+        /// How to fix it.
+        #[help]
+        help: Option<String>,
+    },
+    /// The file ends in the middle of something.
+    #[error("unexpected end of file")]
+    #[diagnostic(code(pwac::syntax::unexpected_eof))]
+    UnexpectedEof {
+        /// Where the file ends.
+        #[label("expected {expected}")]
+        span: Span,
+        /// What was expected, in words.
+        expected: String,
+        /// How to fix it.
+        #[help]
+        help: Option<String>,
+    },
+    /// A character that is not part of the language.
+    #[error("invalid character `{ch}`")]
+    #[diagnostic(
+        code(pwac::syntax::invalid_character),
+        help("remove it; names are ASCII letters, digits and `_`, and operators are listed in docs/language.md")
+    )]
+    InvalidCharacter {
+        /// The character.
+        ch: String,
+        /// Where it is.
+        #[label("not allowed here")]
+        span: Span,
+    },
+    /// A `/*` without `*/`.
+    #[error("unterminated block comment")]
+    #[diagnostic(
+        code(pwac::syntax::unterminated_comment),
+        help("close the comment with `*/`")
+    )]
+    UnterminatedComment {
+        /// The `/*`.
+        #[label("this comment is never closed")]
+        span: Span,
+    },
+    /// A closing bracket without its opening one, or of the wrong kind.
+    #[error("mismatched `{found}`")]
+    #[diagnostic(code(pwac::syntax::unbalanced_bracket))]
+    UnbalancedBracket {
+        /// The bracket found.
+        found: char,
+        /// Where it is.
+        #[label("{note}")]
+        span: Span,
+        /// What is wrong.
+        note: String,
+        /// How to fix it.
+        #[help]
+        help: String,
+    },
+    /// Brackets nested too deeply.
+    #[error("brackets nested more than {max} deep")]
+    #[diagnostic(
+        code(pwac::syntax::too_deep),
+        help("simplify the expression; name parts of it with `const`")
+    )]
+    TooDeep {
+        /// The bracket that goes too deep.
+        #[label("too deep")]
+        span: Span,
+        /// The limit.
+        max: usize,
+    },
+    /// An LTL formula nested too deeply.
+    #[error("formula nested more than {max} deep")]
+    #[diagnostic(
+        code(pwac::syntax::formula_too_deep),
+        help("split the formula into named patterns, or use bounded operators such as `F[0:3]`")
+    )]
+    FormulaTooDeep {
+        /// Where the limit was hit.
+        #[label("too deep")]
+        span: Span,
+        /// The limit.
+        max: usize,
+    },
+    /// The parser ran out of its resource budget.
+    #[error("input too complex to parse")]
+    #[diagnostic(
+        code(pwac::syntax::too_complex),
+        help("split the file into smaller items")
+    )]
+    TooComplex {
+        /// Where the parser gave up.
+        #[label("here")]
+        span: Span,
+    },
+    /// A problem of an LTL formula (standalone formulas only; in files, sema reports these).
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Ltl(#[from] LtlIssue),
+}
+
+/// Checks bracket nesting and block comments before pest runs. Brackets are only counted
+/// outside comments.
+pub fn prescan(src: &str) -> Vec<SyntaxError> {
+    let bytes = src.as_bytes();
+    let mut stack: Vec<(u8, usize)> = Vec::new();
+    let mut errors = Vec::new();
+    let mut i = 0;
+    while i < bytes.len() {
+        let c = bytes[i];
+        if c == b'/' && bytes.get(i + 1) == Some(&b'/') {
+            while i < bytes.len() && bytes[i] != b'\n' {
+                i += 1;
+            }
+            continue;
+        }
+        if c == b'/' && bytes.get(i + 1) == Some(&b'*') {
+            match src[i + 2..].find("*/") {
+                Some(k) => {
+                    i = i + 2 + k + 2;
+                    continue;
+                }
+                None => {
+                    errors.push(SyntaxError::UnterminatedComment {
+                        span: Span::new(i, i + 2),
+                    });
+                    return errors;
+                }
+            }
+        }
+        match c {
+            b'(' | b'[' | b'{' => {
+                stack.push((c, i));
+                if stack.len() > MAX_BRACKET_DEPTH {
+                    errors.push(SyntaxError::TooDeep {
+                        span: Span::new(i, i + 1),
+                        max: MAX_BRACKET_DEPTH,
+                    });
+                    return errors;
+                }
+            }
+            b')' | b']' | b'}' => {
+                let want = match c {
+                    b')' => b'(',
+                    b']' => b'[',
+                    _ => b'{',
+                };
+                match stack.pop() {
+                    Some((open, _)) if open == want => {}
+                    Some((open, at)) => {
+                        errors.push(SyntaxError::UnbalancedBracket {
+                            found: c as char,
+                            span: Span::new(i, i + 1),
+                            note: format!(
+                                "`{}` opened at byte {} is closed by `{}`",
+                                open as char, at, c as char
+                            ),
+                            help: format!("close it with `{}`", closer(open)),
+                        });
+                        return errors;
+                    }
+                    None => {
+                        errors.push(SyntaxError::UnbalancedBracket {
+                            found: c as char,
+                            span: Span::new(i, i + 1),
+                            note: "nothing to close".to_string(),
+                            help: format!("remove this `{}`", c as char),
+                        });
+                        return errors;
+                    }
+                }
+            }
+            _ => {}
+        }
+        i += 1;
+    }
+    errors
+}
+
+fn closer(open: u8) -> char {
+    match open {
+        b'(' => ')',
+        b'[' => ']',
+        _ => '}',
+    }
+}
+
+/// The token at byte `pos`, in words, and its span.
+fn token_at(src: &str, pos: usize) -> (String, Span) {
+    let rest = &src[pos..];
+    let Some(c) = rest.chars().next() else {
+        return ("end of file".into(), Span::new(pos, pos));
+    };
+    let len = if c.is_ascii_alphanumeric() || c == '_' || c == '.' {
+        rest.find(|ch: char| !(ch.is_ascii_alphanumeric() || ch == '_' || ch == '.'))
+            .unwrap_or(rest.len())
+    } else {
+        const OPS: [&str; 12] = [
+            "<->", "->", "<=", ">=", "==", "&&", "||", "::", "<>", "[]", "/\\", "\\/",
+        ];
+        OPS.iter()
+            .find(|op| rest.starts_with(**op))
+            .map(|op| op.len())
+            .unwrap_or(c.len_utf8())
+    };
+    let text = &rest[..len];
+    (format!("`{text}`"), Span::new(pos, pos + len))
+}
+
+/// The user words for a grammar rule, and a rank (lower comes first in the list).
+fn rule_words(rule: Rule) -> Option<(u8, &'static str)> {
+    use Rule::*;
+    Some(match rule {
+        semi => (0, "`;`"),
+        comma => (0, "`,`"),
+        lbrace => (0, "`{`"),
+        rbrace => (0, "`}`"),
+        lbracket => (0, "`[`"),
+        rbracket => (0, "`]`"),
+        lparen => (0, "`(`"),
+        rparen => (0, "`)`"),
+        eq => (0, "`=`"),
+        prime => (0, "`'`"),
+        arrow => (0, "`->`"),
+        colon => (0, "`:`"),
+        pathsep => (0, "`::`"),
+        set_union => (0, "`|`"),
+        kw_system => (1, "`system`"),
+        kw_state => (1, "`state`"),
+        kw_input => (1, "`input`"),
+        kw_in => (1, "`in`"),
+        kw_where => (1, "`where`"),
+        kw_const => (1, "`const`"),
+        kw_region => (1, "`region`"),
+        kw_mode => (1, "`mode`"),
+        kw_on => (1, "`on`"),
+        kw_spec => (1, "`spec`"),
+        kw_for => (1, "`for`"),
+        kw_runs => (1, "`runs`"),
+        kw_pattern => (1, "`pattern`"),
+        kw_use => (1, "`use`"),
+        kw_abstraction => (1, "`abstraction`"),
+        kw_controller => (1, "`controller`"),
+        ident | ltl_name | ltl_prop => (2, "a name"),
+        number | setting_num | ltl_number => (2, "a number"),
+        ltl_bound => (2, "a number"),
+        expr | term | factor | power | atom | paren | call | matrix | neg | melem | mrow => {
+            (3, "an expression")
+        }
+        add_op | mul_op | pow_op => (4, "an arithmetic operator"),
+        cmp => (4, "a comparison (`<=`, `>=`)"),
+        constraint => (3, "a constraint such as `x1 <= 2`"),
+        constraint_set | set_expr | set_atom => (3, "a region (a name or `{ … }`)"),
+        interval => (3, "an interval `[lo, hi]`"),
+        var_decl => (2, "a variable name"),
+        where_clause => (4, "`where`"),
+        dyn_stmt => (3, "an equation such as `x1' = 0.5 x1`"),
+        state_decl | input_decl | region_decl | mode_decl => (3, "a system item"),
+        ltl | ltl_unit | ltl_primary | ltl_paren | ltl_true | ltl_false | ltl_call | ltl_arg => {
+            (3, "a formula")
+        }
+        ltl_prefix | op_not | op_next | op_fin | op_glob | op_next_n | op_fin_range
+        | op_glob_range => (3, "a formula"),
+        ltl_binop | op_equiv | op_implies | op_and | op_or | op_until | op_release
+        | op_weak_until | op_strong_release => (4, "an LTL operator (`&`, `|`, `U`, …)"),
+        spec_body | runs => (3, "a formula or `runs { … }`"),
+        run => (2, "a region name"),
+        setting => (3, "a setting such as `order 4;`"),
+        setting_arg | setting_call | kv => (3, "a value"),
+        use_decl | const_decl | pattern_decl | system | spec_decl | abstraction_decl
+        | controller_decl => (3, "a declaration"),
+        path => (2, "a path such as `std::reach`"),
+        EOI => (5, "end of file"),
+        _ => return None,
+    })
+}
+
+/// Translates a pest error into a diagnostic in user words.
+pub fn from_pest(err: &pest::error::Error<Rule>, src: &str) -> SyntaxError {
+    let pos = match err.location {
+        pest::error::InputLocation::Pos(p) => p,
+        pest::error::InputLocation::Span((s, _)) => s,
+    }
+    .min(src.len());
+    let positives = match &err.variant {
+        pest::error::ErrorVariant::ParsingError { positives, .. } => positives.clone(),
+        pest::error::ErrorVariant::CustomError { .. } => {
+            return SyntaxError::TooComplex {
+                span: Span::new(pos, pos),
+            };
+        }
+    };
+    let mut words: BTreeSet<(u8, &'static str)> =
+        positives.iter().filter_map(|r| rule_words(*r)).collect();
+    // Collapse long lists of keywords into the kind of item they start.
+    let top_kws = ["`system`", "`spec`", "`const`", "`pattern`", "`use`"];
+    if top_kws.iter().all(|k| words.iter().any(|(_, w)| w == k)) {
+        words.retain(|(r, _)| *r != 1 && *r != 3);
+        words.insert((1, "a declaration (`system`, `spec`, `pattern`, `const`, `use`, `abstraction`, `controller`)"));
+    }
+    let sys_kws = ["`state`", "`input`", "`region`", "`mode`"];
+    if sys_kws.iter().all(|k| words.iter().any(|(_, w)| w == k)) {
+        words.retain(|(r, _)| *r != 1 && *r != 3);
+        words.insert((
+            1,
+            "a system item (`state`, `input`, `const`, `region`, `mode`)",
+        ));
+    }
+    if words.iter().any(|(_, w)| *w == "an expression") {
+        words.retain(|(_, w)| *w != "a number" && *w != "a name");
+    }
+    let list: Vec<&str> = words.iter().map(|(_, w)| *w).collect();
+    let expected = match list.len() {
+        0 => "something else".to_string(),
+        1 => list[0].to_string(),
+        n => format!("{} or {}", list[..n - 1].join(", "), list[n - 1]),
+    };
+    let (found, span) = token_at(src, pos);
+    let expects_semi = list.contains(&"`;`");
+    // A missing `;` is best reported right after the previous token.
+    let prev_end = src[..pos].trim_end().len();
+    let newline_between = src[prev_end..pos].contains('\n');
+    if span.is_empty() {
+        let help = expects_semi.then(|| "add the missing `;`".to_string());
+        return SyntaxError::UnexpectedEof {
+            span: Span::new(prev_end, prev_end),
+            expected,
+            help,
+        };
+    }
+    if let Some(c) = src[pos..].chars().next() {
+        if !(c.is_ascii_graphic() || c.is_ascii_whitespace()) || "@#$%?`\"".contains(c) {
+            return SyntaxError::InvalidCharacter {
+                ch: c.to_string(),
+                span: Span::new(pos, pos + c.len_utf8()),
+            };
+        }
+    }
+    if expects_semi && newline_between && prev_end > 0 {
+        return SyntaxError::UnexpectedToken {
+            found,
+            span: Span::new(prev_end, prev_end),
+            expected,
+            help: Some("add `;` at the end of this line".to_string()),
+        };
+    }
+    let help = hint_for(&found, &list);
+    SyntaxError::UnexpectedToken {
+        found,
+        span,
+        expected,
+        help,
+    }
+}
+
+/// Targeted advice for common slips.
+fn hint_for(found: &str, expected: &[&str]) -> Option<String> {
+    match found {
+        "`<`" | "`>`" => Some("sets are closed: use `<=` or `>=`".into()),
+        "`*`" if expected.contains(&"an expression") => {
+            Some("an operand is missing before `*`".into())
+        }
+        "`x'`" | "`'`" => Some("write dynamics as `x1' = …;` inside a `mode`".into()),
+        _ if expected.contains(&"`;`") => Some("add the missing `;`".into()),
+        _ => None,
+    }
+}
