@@ -1,0 +1,136 @@
+//! A stable text dump of a lowered [`Program`], for snapshot tests and for reading what the
+//! front end understood. Numbers print in Rust's shortest round-trip form (`-0` as `0`), rows
+//! as `[a1, a2] <= b` in their stored order.
+
+use crate::ltl::formula::{BinOp, Ltl, LtlKind, UnOp};
+use crate::model::{Program, SpecBody};
+use crate::polytope::{Polytope, SplitPolicy};
+use nalgebra::DMatrix;
+use std::fmt::Write;
+
+fn num(v: f64) -> String {
+    if v == 0.0 {
+        "0".into()
+    } else {
+        format!("{v}")
+    }
+}
+
+fn vec_str(v: impl Iterator<Item = f64>) -> String {
+    format!("[{}]", v.map(num).collect::<Vec<_>>().join(", "))
+}
+
+fn matrix(m: &DMatrix<f64>) -> String {
+    if m.ncols() == 0 {
+        return format!("{}×0", m.nrows());
+    }
+    let rows: Vec<String> = (0..m.nrows())
+        .map(|i| vec_str(m.row(i).iter().copied()))
+        .collect();
+    format!("[{}]", rows.join("; "))
+}
+
+fn poly(out: &mut String, indent: &str, p: &Polytope) {
+    if p.n_rows() == 0 {
+        let _ = writeln!(out, "{indent}(all of R^{})", p.dim());
+    }
+    for i in 0..p.n_rows() {
+        let _ = writeln!(
+            out,
+            "{indent}{} <= {}",
+            vec_str(p.a().row(i).iter().copied()),
+            num(p.b()[i])
+        );
+    }
+}
+
+/// Spot-style, fully parenthesised rendering of a formula.
+pub fn ltl_text(f: &Ltl) -> String {
+    match &f.kind {
+        LtlKind::True => "true".into(),
+        LtlKind::False => "false".into(),
+        LtlKind::Prop(p) => p.clone(),
+        LtlKind::Unary(op, a) => {
+            let o = match op {
+                UnOp::Not => "!",
+                UnOp::Next => "X ",
+                UnOp::Finally => "F ",
+                UnOp::Globally => "G ",
+            };
+            format!("{o}{}", ltl_text(a))
+        }
+        LtlKind::Binary(op, a, b) => {
+            let o = match op {
+                BinOp::And => "&",
+                BinOp::Or => "|",
+                BinOp::Implies => "->",
+                BinOp::Equiv => "<->",
+                BinOp::Until => "U",
+                BinOp::Release => "R",
+                BinOp::WeakUntil => "W",
+                BinOp::StrongRelease => "M",
+            };
+            format!("({} {o} {})", ltl_text(a), ltl_text(b))
+        }
+    }
+}
+
+/// The dump of a whole program.
+pub fn dump(p: &Program) -> String {
+    let mut out = String::new();
+    for s in &p.systems {
+        let _ = writeln!(out, "system {}", s.name);
+        let _ = writeln!(out, "  state: {}", s.state_vars.join(", "));
+        let _ = writeln!(out, "  input: {}", s.input_vars.join(", "));
+        let _ = writeln!(out, "  X:");
+        poly(&mut out, "    ", &s.x);
+        let _ = writeln!(out, "  U:");
+        poly(&mut out, "    ", &s.u);
+        for r in &s.regions {
+            let _ = writeln!(out, "  region {} ({} piece(s))", r.name, r.pieces.len());
+            for (i, piece) in r.pieces.iter().enumerate() {
+                let _ = writeln!(out, "    piece {i}:");
+                poly(&mut out, "      ", piece);
+            }
+        }
+        for m in &s.modes {
+            let _ = writeln!(out, "  mode {}", m.name);
+            let _ = writeln!(out, "    A = {}", matrix(&m.map.a));
+            let _ = writeln!(out, "    B = {}", matrix(&m.map.b));
+            let _ = writeln!(out, "    f = {}", vec_str(m.map.f.iter().copied()));
+            let _ = writeln!(out, "    domain:");
+            poly(&mut out, "      ", &m.domain);
+        }
+        let a = &s.abstraction;
+        let split = match a.split {
+            SplitPolicy::Bisect => "bisect".to_string(),
+            SplitPolicy::Contract { lambda, norm } => {
+                format!("contract(lambda = {}, norm = {:?})", num(lambda), norm)
+            }
+        };
+        let _ = writeln!(
+            out,
+            "  abstraction: order = {:?}, precision = {:?}, split = {split}, max_states = {:?}",
+            a.order, a.precision, a.max_states
+        );
+        let _ = writeln!(
+            out,
+            "  controller: semantics = {:?}, inputs_grid = {:?}",
+            s.controller.semantics, s.controller.inputs_grid
+        );
+    }
+    for sp in &p.specs {
+        match &sp.body {
+            SpecBody::Ltl(f) => {
+                let _ = writeln!(out, "spec {} for {}: {}", sp.name, sp.system, ltl_text(f));
+            }
+            SpecBody::Runs(runs) => {
+                let _ = writeln!(out, "spec {} for {}: runs", sp.name, sp.system);
+                for r in runs {
+                    let _ = writeln!(out, "  {}", r.join(" -> "));
+                }
+            }
+        }
+    }
+    out
+}

@@ -1,0 +1,250 @@
+//! Lowering of the checked program ([`crate::sema::Hir`]) to the core [`crate::model`], with
+//! the geometric checks, and the front end's entry points: [`compile_str`] and
+//! [`compile_file`] run parse → sema → lower, each phase collecting all its errors before
+//! the pipeline stops; [`render_diagnostics`] renders them as plain text.
+//!
+//! Each mode's domain is its region's rows as written followed by X's rows (`Mode::domain`);
+//! a region keeps its pieces and rows as written (they may be unbounded).
+
+pub mod dump;
+
+use crate::diagnostics::{render_plain, Span};
+use crate::model::{Mode, Program, Region, Spec, System};
+use crate::polytope::{AffineMap, Polytope};
+use crate::sema::{HSystem, Hir, Row};
+use miette::Diagnostic;
+use std::path::Path;
+
+pub use dump::dump;
+
+/// A list of diagnostics of any phase.
+pub type Diagnostics = Vec<Box<dyn Diagnostic + Send + Sync>>;
+
+/// Errors of lowering (`pwac::lower::…`), mostly geometric.
+#[derive(Debug, Clone, PartialEq, thiserror::Error, Diagnostic)]
+pub enum LowerError {
+    /// The file cannot be read.
+    #[error("cannot read `{path}`: {reason}")]
+    #[diagnostic(
+        code(pwac::lower::unreadable_file),
+        help("check the path and its permissions")
+    )]
+    Unreadable {
+        /// The path.
+        path: String,
+        /// The OS error.
+        reason: String,
+    },
+    /// A file without a system.
+    #[error("no system in this file")]
+    #[diagnostic(
+        code(pwac::lower::no_system),
+        help("declare one: `system NAME {{ state x1 in [0, 1]; … }}`")
+    )]
+    NoSystem {
+        /// The start of the file.
+        #[label("expected a `system`")]
+        span: Span,
+    },
+    /// A system without modes.
+    #[error("system `{name}` has no modes")]
+    #[diagnostic(
+        code(pwac::lower::no_modes),
+        help("add `mode NAME on REGION {{ x1' = …; }}` covering the state set")
+    )]
+    NoModes {
+        /// The system.
+        name: String,
+        /// Its name.
+        #[label("no `mode`")]
+        span: Span,
+    },
+    /// The polytope engine failed.
+    #[error("geometry failed: {reason}")]
+    #[diagnostic(
+        code(pwac::lower::geometry),
+        help("this is a numerical problem; rescale the model if it persists")
+    )]
+    Geometry {
+        /// The engine's message.
+        reason: String,
+        /// What was being checked.
+        #[label("while checking this")]
+        span: Span,
+    },
+}
+
+/// Everything that went wrong, with the source the spans point into.
+#[derive(Debug)]
+pub struct CompileError {
+    /// The source text (empty when the file could not be read).
+    pub source: String,
+    /// The diagnostics, in phase order.
+    pub diagnostics: Diagnostics,
+}
+
+impl CompileError {
+    /// Renders every diagnostic against the source (plain text, fixed width).
+    pub fn render(&self, name: &str) -> String {
+        render_diagnostics(&self.diagnostics, name, &self.source)
+    }
+}
+
+/// Renders diagnostics as plain text (no colour, width [`crate::diagnostics::REPORT_WIDTH`]),
+/// one after the other.
+pub fn render_diagnostics(diags: &Diagnostics, name: &str, source: &str) -> String {
+    let mut out = String::new();
+    for d in diags {
+        out.push_str(&render_plain(d.as_ref(), name, source));
+    }
+    out
+}
+
+fn boxed<E: Diagnostic + Send + Sync + 'static>(errs: Vec<E>) -> Diagnostics {
+    errs.into_iter()
+        .map(|e| Box::new(e) as Box<dyn Diagnostic + Send + Sync>)
+        .collect()
+}
+
+/// The whole front end on a source text: parse, analyse, lower. `name` is the file name used
+/// in messages.
+pub fn compile_str(name: &str, src: &str) -> Result<Program, Diagnostics> {
+    let _ = name;
+    let ast = crate::syntax::parse_file(src).map_err(boxed)?;
+    let hir = crate::sema::analyze(&ast).map_err(boxed)?;
+    lower(&hir).map_err(boxed)
+}
+
+/// [`compile_str`] on a file; returns the program and the source text.
+pub fn compile_file(path: &Path) -> Result<(Program, String), CompileError> {
+    let source = match std::fs::read_to_string(path) {
+        Ok(s) => s,
+        Err(e) => {
+            return Err(CompileError {
+                source: String::new(),
+                diagnostics: boxed(vec![LowerError::Unreadable {
+                    path: path.display().to_string(),
+                    reason: e.to_string(),
+                }]),
+            })
+        }
+    };
+    let name = path.display().to_string();
+    match compile_str(&name, &source) {
+        Ok(p) => Ok((p, source)),
+        Err(diagnostics) => Err(CompileError {
+            source,
+            diagnostics,
+        }),
+    }
+}
+
+fn rows_polytope(dim: usize, rows: &[&Row], span: Span) -> Result<Polytope, LowerError> {
+    let r: Vec<(Vec<f64>, f64)> = rows.iter().map(|r| (r.coeffs.clone(), r.rhs)).collect();
+    Polytope::from_rows(dim, &r).map_err(|e| LowerError::Geometry {
+        reason: e.to_string(),
+        span,
+    })
+}
+
+/// Lowers a checked program to the core model, running the geometric checks.
+pub fn lower(hir: &Hir) -> Result<Program, Vec<LowerError>> {
+    let mut errors = Vec::new();
+    let mut systems = Vec::new();
+    if hir.systems.is_empty() && hir.specs.is_empty() {
+        // A file of patterns only (a library) is fine; a file with nothing is too.
+    }
+    for s in &hir.systems {
+        match lower_system(s) {
+            Ok(sys) => systems.push(sys),
+            Err(mut e) => errors.append(&mut e),
+        }
+    }
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    let specs = hir
+        .specs
+        .iter()
+        .map(|s| Spec {
+            name: s.name.clone(),
+            system: s.system.clone(),
+            body: s.body.clone(),
+            span: s.span,
+        })
+        .collect();
+    Ok(Program { systems, specs })
+}
+
+fn lower_system(s: &HSystem) -> Result<System, Vec<LowerError>> {
+    let n = s.state_vars.len();
+    let m = s.input_vars.len();
+    let mut errors = Vec::new();
+    let x_rows: Vec<&Row> = s.x_rows.iter().collect();
+    let x = rows_polytope(n, &x_rows, s.x_span);
+    let u = if m == 0 {
+        Ok(Polytope::universe(0))
+    } else {
+        let u_rows: Vec<&Row> = s.u_rows.iter().collect();
+        rows_polytope(m, &u_rows, s.u_span)
+    };
+    let mut regions = Vec::new();
+    for r in &s.regions {
+        let mut pieces = Vec::new();
+        for p in &r.pieces {
+            let rows: Vec<&Row> = p.rows.iter().collect();
+            match rows_polytope(n, &rows, p.span) {
+                Ok(poly) => pieces.push(poly),
+                Err(e) => errors.push(e),
+            }
+        }
+        regions.push(Region {
+            name: r.name.clone(),
+            pieces,
+        });
+    }
+    if s.modes.is_empty() {
+        errors.push(LowerError::NoModes {
+            name: s.name.clone(),
+            span: s.span,
+        });
+    }
+    let mut modes = Vec::new();
+    for md in &s.modes {
+        let rows: Vec<&Row> = md.domain.rows.iter().chain(s.x_rows.iter()).collect();
+        match rows_polytope(n, &rows, md.domain.span) {
+            Ok(domain) => modes.push(Mode {
+                name: md.name.clone(),
+                domain,
+                map: AffineMap {
+                    a: md.a.clone(),
+                    b: md.b.clone(),
+                    f: md.f.clone(),
+                },
+            }),
+            Err(e) => errors.push(e),
+        }
+    }
+    let (x, u) = match (x, u) {
+        (Ok(x), Ok(u)) => (x, u),
+        (x, u) => {
+            errors.extend(x.err());
+            errors.extend(u.err());
+            return Err(errors);
+        }
+    };
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    Ok(System {
+        name: s.name.clone(),
+        state_vars: s.state_vars.clone(),
+        input_vars: s.input_vars.clone(),
+        x,
+        u,
+        regions,
+        modes,
+        abstraction: s.abstraction.clone(),
+        controller: s.controller.clone(),
+    })
+}

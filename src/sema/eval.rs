@@ -1,0 +1,680 @@
+//! Evaluation of arithmetic: constants (numbers and matrices) and affine forms
+//! `Cx x + Cu u + c` with one row per component. Everything the language computes is one of
+//! these; a product of two non-constant forms is the non-affine error.
+
+use super::error::SemaError;
+use crate::diagnostics::Span;
+use crate::syntax::ast::{Atom, AtomKind, Expr, Factor, MulOp, Term};
+use nalgebra::{DMatrix, DVector};
+use std::collections::BTreeMap;
+
+/// An affine form with `rows` components: `cx x + cu u + c`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Aff {
+    /// Coefficients of the state, `rows × n`.
+    pub cx: DMatrix<f64>,
+    /// Coefficients of the input, `rows × m`.
+    pub cu: DMatrix<f64>,
+    /// The constant part.
+    pub c: DVector<f64>,
+}
+
+impl Aff {
+    fn rows(&self) -> usize {
+        self.c.len()
+    }
+    fn constant(c: DVector<f64>, n: usize, m: usize) -> Aff {
+        Aff {
+            cx: DMatrix::zeros(c.len(), n),
+            cu: DMatrix::zeros(c.len(), m),
+            c,
+        }
+    }
+    fn scale(mut self, k: f64) -> Aff {
+        self.cx *= k;
+        self.cu *= k;
+        self.c *= k;
+        self
+    }
+    fn is_constant(&self) -> bool {
+        self.cx.iter().chain(self.cu.iter()).all(|v| *v == 0.0)
+    }
+    fn finite(&self) -> bool {
+        self.cx
+            .iter()
+            .chain(self.cu.iter())
+            .chain(self.c.iter())
+            .all(|v| v.is_finite())
+    }
+}
+
+/// A value: a number, a constant matrix, or an affine form.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Val {
+    /// A scalar.
+    Num(f64),
+    /// A constant matrix (never 1×1: those are numbers).
+    Mat(DMatrix<f64>),
+    /// An affine form.
+    Aff(Aff),
+}
+
+impl Val {
+    /// The shape in words, for diagnostics.
+    pub fn describe(&self) -> String {
+        match self {
+            Val::Num(_) => "a number".into(),
+            Val::Mat(m) if m.ncols() == 1 => format!("a {}-vector", m.nrows()),
+            Val::Mat(m) => format!("a {}×{} matrix", m.nrows(), m.ncols()),
+            Val::Aff(a) if a.rows() == 1 => "an affine expression".into(),
+            Val::Aff(a) => format!("an affine {}-vector", a.rows()),
+        }
+    }
+    fn mat(m: DMatrix<f64>) -> Val {
+        if m.nrows() == 1 && m.ncols() == 1 {
+            Val::Num(m[(0, 0)])
+        } else {
+            Val::Mat(m)
+        }
+    }
+    fn finite(&self) -> bool {
+        match self {
+            Val::Num(v) => v.is_finite(),
+            Val::Mat(m) => m.iter().all(|v| v.is_finite()),
+            Val::Aff(a) => a.finite(),
+        }
+    }
+}
+
+/// What a name stands for in an expression.
+#[derive(Debug, Clone, PartialEq)]
+pub enum NameRef {
+    /// A constant with its value.
+    Const(Val),
+    /// State variable `i`.
+    State(usize),
+    /// Input variable `i`.
+    Input(usize),
+    /// Something that is not a value (region, mode, system, …).
+    Other(&'static str),
+}
+
+/// Where an expression is evaluated, and what it may mention.
+pub struct Ctx<'a> {
+    /// Names in scope.
+    pub names: &'a BTreeMap<String, NameRef>,
+    /// State variable names (for `x` and for messages).
+    pub state: &'a [String],
+    /// Input variable names.
+    pub input: &'a [String],
+    /// May mention state variables.
+    pub allow_state: bool,
+    /// May mention input variables.
+    pub allow_input: bool,
+    /// May use the vectors `x` and `u`.
+    pub allow_vectors: bool,
+    /// What is being evaluated, in words ("a bound", "a region", …).
+    pub what: &'static str,
+    /// Errors found.
+    pub errors: &'a mut Vec<SemaError>,
+}
+
+/// Built-in functions: name, arity, signature.
+const FUNCTIONS: [(&str, usize, &str); 7] = [
+    ("sqrt", 1, "x"),
+    ("abs", 1, "x"),
+    ("sin", 1, "x"),
+    ("cos", 1, "x"),
+    ("exp", 1, "x"),
+    ("min", 2, "a, b"),
+    ("max", 2, "a, b"),
+];
+
+impl Ctx<'_> {
+    fn n(&self) -> usize {
+        self.state.len()
+    }
+    fn m(&self) -> usize {
+        self.input.len()
+    }
+
+    fn check(&mut self, v: Val, what: &'static str, span: Span) -> Option<Val> {
+        if v.finite() {
+            Some(v)
+        } else {
+            self.errors.push(SemaError::NonFinite { what, span });
+            None
+        }
+    }
+
+    /// Evaluates an expression; `None` after recording an error.
+    pub fn eval(&mut self, e: &Expr) -> Option<Val> {
+        let mut acc: Option<(Val, Span)> = None;
+        let mut failed = false;
+        for (minus, t) in &e.terms {
+            let Some(mut v) = self.term(t) else {
+                failed = true;
+                continue;
+            };
+            if *minus {
+                v = self.neg(v);
+            }
+            acc = match acc {
+                None => Some((v, t.span)),
+                Some((a, sa)) => match self.add(a, sa, v, t.span) {
+                    Some(r) => Some((r, sa.join(t.span))),
+                    None => {
+                        failed = true;
+                        None
+                    }
+                },
+            };
+            if failed {
+                return None;
+            }
+        }
+        if failed {
+            return None;
+        }
+        let (v, _) = acc?;
+        self.check(v, "the result", e.span)
+    }
+
+    fn neg(&mut self, v: Val) -> Val {
+        match v {
+            Val::Num(x) => Val::Num(-x),
+            Val::Mat(m) => Val::Mat(-m),
+            Val::Aff(a) => Val::Aff(a.scale(-1.0)),
+        }
+    }
+
+    fn to_aff(&self, v: &Val) -> Option<Aff> {
+        match v {
+            Val::Num(x) => Some(Aff::constant(
+                DVector::from_element(1, *x),
+                self.n(),
+                self.m(),
+            )),
+            Val::Mat(m) if m.ncols() == 1 => {
+                Some(Aff::constant(m.column(0).into_owned(), self.n(), self.m()))
+            }
+            Val::Mat(_) => None,
+            Val::Aff(a) => Some(a.clone()),
+        }
+    }
+
+    fn add(&mut self, a: Val, sa: Span, b: Val, sb: Span) -> Option<Val> {
+        let mismatch = |me: &mut Self, a: &Val, b: &Val, help: String| {
+            me.errors.push(SemaError::ShapeMismatch {
+                left: a.describe(),
+                right: b.describe(),
+                span: sa,
+                other: sb,
+                help,
+            });
+            None
+        };
+        match (&a, &b) {
+            (Val::Num(x), Val::Num(y)) => Some(Val::Num(x + y)),
+            (Val::Mat(x), Val::Mat(y)) if x.shape() == y.shape() => Some(Val::Mat(x + y)),
+            (Val::Aff(_), _) | (_, Val::Aff(_)) => {
+                let (x, y) = (self.to_aff(&a), self.to_aff(&b));
+                match (x, y) {
+                    (Some(x), Some(y)) if x.rows() == y.rows() => Some(Val::Aff(Aff {
+                        cx: x.cx + y.cx,
+                        cu: x.cu + y.cu,
+                        c: x.c + y.c,
+                    })),
+                    _ => mismatch(
+                        self,
+                        &a,
+                        &b,
+                        "both sides of `+`/`-` need the same number of rows; an offset of an n-vector is written `[f1; f2; …]`".into(),
+                    ),
+                }
+            }
+            _ => mismatch(
+                self,
+                &a,
+                &b,
+                "both sides of `+`/`-` need the same shape".into(),
+            ),
+        }
+    }
+
+    fn term(&mut self, t: &Term) -> Option<Val> {
+        let mut acc: Option<(Val, Span)> = None;
+        for (op, f) in &t.factors {
+            let v = self.factor(f)?;
+            acc = Some(match acc {
+                None => (v, f.span),
+                Some((a, sa)) => {
+                    let r = match op {
+                        MulOp::Mul => self.mul(a, sa, v, f.span)?,
+                        MulOp::Div => self.div(a, sa, v, f.span)?,
+                    };
+                    let r = self.check(r, "the result", sa.join(f.span))?;
+                    (r, sa.join(f.span))
+                }
+            });
+        }
+        acc.map(|(v, _)| v)
+    }
+
+    fn mul(&mut self, a: Val, sa: Span, b: Val, sb: Span) -> Option<Val> {
+        let shape_err = |me: &mut Self, a: &Val, b: &Val, help: String| {
+            me.errors.push(SemaError::MatrixShape {
+                left: a.describe(),
+                right: b.describe(),
+                span: sa,
+                other: sb,
+                help,
+            });
+            None
+        };
+        Some(match (a, b) {
+            (Val::Num(x), Val::Num(y)) => Val::Num(x * y),
+            (Val::Num(x), Val::Mat(m)) | (Val::Mat(m), Val::Num(x)) => Val::Mat(m * x),
+            (Val::Num(x), Val::Aff(f)) | (Val::Aff(f), Val::Num(x)) => Val::Aff(f.scale(x)),
+            (Val::Mat(p), Val::Mat(q)) => {
+                if p.ncols() != q.nrows() {
+                    return shape_err(
+                        self,
+                        &Val::Mat(p.clone()),
+                        &Val::Mat(q.clone()),
+                        format!(
+                            "the left matrix has {} columns, so the right one needs {} rows",
+                            p.ncols(),
+                            p.ncols()
+                        ),
+                    );
+                }
+                Val::mat(p * q)
+            }
+            (Val::Mat(p), Val::Aff(f)) => {
+                if p.ncols() != f.rows() {
+                    let what = if f.rows() == self.n() && f.cu.iter().all(|v| *v == 0.0) {
+                        "`x`"
+                    } else if f.rows() == self.m() {
+                        "`u`"
+                    } else {
+                        "the vector"
+                    };
+                    return shape_err(
+                        self,
+                        &Val::Mat(p.clone()),
+                        &Val::Aff(f.clone()),
+                        format!(
+                            "{what} has {} components, so the matrix needs {} columns (it has {})",
+                            f.rows(),
+                            f.rows(),
+                            p.ncols()
+                        ),
+                    );
+                }
+                Val::Aff(Aff {
+                    cx: &p * f.cx,
+                    cu: &p * f.cu,
+                    c: &p * f.c,
+                })
+            }
+            (Val::Aff(f), Val::Mat(p)) => {
+                return shape_err(
+                    self,
+                    &Val::Aff(f),
+                    &Val::Mat(p),
+                    "write the constant matrix first: `A x`".into(),
+                )
+            }
+            (Val::Aff(_), Val::Aff(_)) => {
+                self.errors.push(SemaError::NonAffine {
+                    span: sa.join(sb),
+                    note: "product of two variables".into(),
+                    help: "dynamics, regions and sets must be affine: at most one factor of a product may mention a variable".into(),
+                });
+                return None;
+            }
+        })
+    }
+
+    fn div(&mut self, a: Val, sa: Span, b: Val, sb: Span) -> Option<Val> {
+        let d = match b {
+            Val::Num(d) => d,
+            Val::Aff(_) => {
+                self.errors.push(SemaError::NonAffine {
+                    span: sb,
+                    note: "division by a variable".into(),
+                    help: "only constants may divide: `x1 / 2` is affine, `2 / x1` is not".into(),
+                });
+                return None;
+            }
+            Val::Mat(_) => {
+                self.errors.push(SemaError::NotScalar {
+                    found: b.describe(),
+                    span: sb,
+                    help: "a divisor must be a number".into(),
+                });
+                return None;
+            }
+        };
+        if d == 0.0 {
+            self.errors.push(SemaError::DivisionByZero { span: sb });
+            return None;
+        }
+        let _ = sa;
+        Some(match a {
+            Val::Num(x) => Val::Num(x / d),
+            Val::Mat(m) => Val::Mat(m / d),
+            Val::Aff(f) => Val::Aff(f.scale(1.0 / d)),
+        })
+    }
+
+    fn factor(&mut self, f: &Factor) -> Option<Val> {
+        // Right-associative: a ^ b ^ c = a ^ (b ^ c); signs of exponents apply to them.
+        let mut exps: Vec<(Val, Span)> = Vec::new();
+        for (negs, a) in &f.exps {
+            let mut v = self.atom(a)?;
+            if negs % 2 == 1 {
+                v = self.neg(v);
+            }
+            exps.push((v, a.span));
+        }
+        let base = self.atom(&f.base)?;
+        let mut vals = vec![(base, f.base.span)];
+        vals.extend(exps);
+        let (mut acc, mut sacc) = vals.pop()?;
+        while let Some((v, sv)) = vals.pop() {
+            let (Val::Num(b), Val::Num(e)) = (&v, &acc) else {
+                let bad = if matches!(v, Val::Num(_)) { sacc } else { sv };
+                let badv = if matches!(v, Val::Num(_)) { &acc } else { &v };
+                if matches!(badv, Val::Aff(_)) {
+                    self.errors.push(SemaError::NonAffine {
+                        span: bad,
+                        note: "variable in a power".into(),
+                        help: "powers are for constants only; the dynamics must be affine".into(),
+                    });
+                } else {
+                    self.errors.push(SemaError::NotScalar {
+                        found: badv.describe(),
+                        span: bad,
+                        help: "`^` takes numbers".into(),
+                    });
+                }
+                return None;
+            };
+            acc = self.check(Val::Num(b.powf(*e)), "the power", sv.join(sacc))?;
+            sacc = sv.join(sacc);
+        }
+        if f.negs % 2 == 1 {
+            acc = self.neg(acc);
+        }
+        Some(acc)
+    }
+
+    fn atom(&mut self, a: &Atom) -> Option<Val> {
+        match &a.kind {
+            AtomKind::Num(v) => self.check(Val::Num(*v), "this number", a.span),
+            AtomKind::Paren(e) => self.eval(e),
+            AtomKind::Name(n) => self.name(n, a.span),
+            AtomKind::Call(name, args) => {
+                let vals: Vec<Option<Val>> = args.iter().map(|e| self.eval(e)).collect();
+                let Some(&(_, arity, sig)) = FUNCTIONS.iter().find(|f| f.0 == name.name) else {
+                    let cands: Vec<&str> = FUNCTIONS.iter().map(|f| f.0).collect();
+                    let help = match super::suggest(&name.name, &cands) {
+                        Some(s) => format!("did you mean `{s}`?"),
+                        None => format!(
+                            "the functions are {}",
+                            cands
+                                .iter()
+                                .map(|c| format!("`{c}`"))
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
+                    };
+                    let help = if self.names.contains_key(&name.name) {
+                        format!(
+                            "`{}` is not a function; multiply with `*` or a space: `{} (…)`",
+                            name.name, name.name
+                        )
+                    } else {
+                        help
+                    };
+                    self.errors.push(SemaError::UnknownFunction {
+                        name: name.name.clone(),
+                        span: name.span,
+                        help,
+                    });
+                    return None;
+                };
+                if vals.len() != arity {
+                    self.errors.push(SemaError::FunctionArity {
+                        name: name.name.clone(),
+                        expected: arity,
+                        found: vals.len(),
+                        sig,
+                        span: a.span,
+                    });
+                    return None;
+                }
+                let mut xs = Vec::new();
+                for (v, e) in vals.into_iter().zip(args) {
+                    match v? {
+                        Val::Num(x) => xs.push(x),
+                        other => {
+                            self.errors.push(SemaError::NotScalar {
+                                found: other.describe(),
+                                span: e.span,
+                                help: format!("`{}` takes numbers", name.name),
+                            });
+                            return None;
+                        }
+                    }
+                }
+                let r = match name.name.as_str() {
+                    "sqrt" => xs[0].sqrt(),
+                    "abs" => xs[0].abs(),
+                    "sin" => xs[0].sin(),
+                    "cos" => xs[0].cos(),
+                    "exp" => xs[0].exp(),
+                    "min" => xs[0].min(xs[1]),
+                    _ => xs[0].max(xs[1]),
+                };
+                self.check(Val::Num(r), "the result", a.span)
+            }
+            AtomKind::Matrix(rows) => self.matrix(rows, a.span),
+        }
+    }
+
+    fn matrix(&mut self, rows: &[Vec<Expr>], span: Span) -> Option<Val> {
+        if rows.is_empty() || rows.iter().any(|r| r.is_empty()) {
+            self.errors.push(SemaError::EmptyMatrix { span });
+            return None;
+        }
+        let width = rows[0].len();
+        for r in rows {
+            if r.len() != width {
+                self.errors.push(SemaError::RaggedMatrix {
+                    first: width,
+                    found: r.len(),
+                    span: r[0].span.join(r[r.len() - 1].span),
+                });
+                return None;
+            }
+        }
+        let mut vals = Vec::new();
+        for r in rows {
+            for e in r {
+                vals.push((self.eval(e)?, e.span));
+            }
+        }
+        if vals.iter().all(|(v, _)| matches!(v, Val::Num(_))) {
+            let data: Vec<f64> = vals
+                .iter()
+                .map(|(v, _)| if let Val::Num(x) = v { *x } else { 0.0 })
+                .collect();
+            return Some(Val::mat(DMatrix::from_row_slice(rows.len(), width, &data)));
+        }
+        // A column of scalar affine forms stacks into a vector form.
+        if width == 1 {
+            let mut out = Aff::constant(DVector::zeros(rows.len()), self.n(), self.m());
+            for (i, (v, s)) in vals.iter().enumerate() {
+                let Some(f) = self.to_aff(v).filter(|f| f.rows() == 1) else {
+                    self.errors.push(SemaError::NotScalar {
+                        found: v.describe(),
+                        span: *s,
+                        help: "matrix elements are numbers (or, in a column, scalar affine expressions)".into(),
+                    });
+                    return None;
+                };
+                out.cx.set_row(i, &f.cx.row(0));
+                out.cu.set_row(i, &f.cu.row(0));
+                out.c[i] = f.c[0];
+            }
+            return Some(Val::Aff(out));
+        }
+        let (v, s) = vals
+            .iter()
+            .find(|(v, _)| !matches!(v, Val::Num(_)))
+            .cloned()
+            .unwrap_or((Val::Num(0.0), span));
+        self.errors.push(SemaError::NotScalar {
+            found: v.describe(),
+            span: s,
+            help: "matrix elements are numbers (or, in a column, scalar affine expressions)".into(),
+        });
+        None
+    }
+
+    fn name(&mut self, n: &str, span: Span) -> Option<Val> {
+        match self.names.get(n) {
+            Some(NameRef::Const(v)) => Some(v.clone()),
+            Some(NameRef::State(i)) => {
+                if !self.allow_state {
+                    self.var_not_allowed(n, span, true);
+                    return None;
+                }
+                let mut f = Aff::constant(DVector::zeros(1), self.n(), self.m());
+                f.cx[(0, *i)] = 1.0;
+                Some(Val::Aff(f))
+            }
+            Some(NameRef::Input(i)) => {
+                if !self.allow_input {
+                    self.var_not_allowed(n, span, false);
+                    return None;
+                }
+                let mut f = Aff::constant(DVector::zeros(1), self.n(), self.m());
+                f.cu[(0, *i)] = 1.0;
+                Some(Val::Aff(f))
+            }
+            Some(NameRef::Other(kind)) => {
+                self.errors.push(SemaError::NotAValue {
+                    name: n.to_string(),
+                    kind,
+                    span,
+                    help: format!(
+                        "a {kind} has no numeric value; use a constant or a variable here"
+                    ),
+                });
+                None
+            }
+            None if n == "pi" => Some(Val::Num(std::f64::consts::PI)),
+            None if n == "x" && self.allow_vectors => Some(Val::Aff(Aff {
+                cx: DMatrix::identity(self.n(), self.n()),
+                cu: DMatrix::zeros(self.n(), self.m()),
+                c: DVector::zeros(self.n()),
+            })),
+            None if n == "u" && self.allow_vectors && self.m() > 0 => Some(Val::Aff(Aff {
+                cx: DMatrix::zeros(self.m(), self.n()),
+                cu: DMatrix::identity(self.m(), self.m()),
+                c: DVector::zeros(self.m()),
+            })),
+            None => {
+                let cands: Vec<&str> = self
+                    .names
+                    .iter()
+                    .filter(|(_, r)| !matches!(r, NameRef::Other(_)))
+                    .map(|(k, _)| k.as_str())
+                    .collect();
+                let help = if n == "u" && self.allow_vectors {
+                    "this system declares no `input`, so there is no `u`".to_string()
+                } else if (n == "x" || n == "u") && !self.allow_vectors {
+                    format!(
+                        "the vectors `x` and `u` exist only in dynamics; write components here: {}",
+                        self.state.join(", ")
+                    )
+                } else {
+                    match super::suggest(n, &cands) {
+                        Some(s) => format!("did you mean `{s}`?"),
+                        None => "declare it as a `const` or a variable first".to_string(),
+                    }
+                };
+                self.errors.push(SemaError::UnknownName {
+                    what: "name",
+                    name: n.to_string(),
+                    span,
+                    help,
+                });
+                None
+            }
+        }
+    }
+
+    fn var_not_allowed(&mut self, n: &str, span: Span, is_state: bool) {
+        let e = if is_state && self.allow_input {
+            SemaError::StateInInputSet {
+                name: n.to_string(),
+                span,
+            }
+        } else if !is_state && self.allow_state {
+            SemaError::InputInRegion {
+                name: n.to_string(),
+                what: self.what,
+                span,
+            }
+        } else {
+            SemaError::NotConstant {
+                what: self.what,
+                name: n.to_string(),
+                span,
+            }
+        };
+        self.errors.push(e);
+    }
+
+    /// Evaluates to a number.
+    pub fn number(&mut self, e: &Expr) -> Option<f64> {
+        match self.eval(e)? {
+            Val::Num(x) => Some(x),
+            other => {
+                self.errors.push(SemaError::NotScalar {
+                    found: other.describe(),
+                    span: e.span,
+                    help: format!("{} is a single number", self.what),
+                });
+                None
+            }
+        }
+    }
+
+    /// Evaluates to a scalar affine form (for constraints): `(coefficients, constant)` over
+    /// the state (or, with `over_input`, over the input).
+    pub fn scalar_form(&mut self, e: &Expr, over_input: bool) -> Option<(Vec<f64>, f64)> {
+        let v = self.eval(e)?;
+        let Some(f) = self.to_aff(&v).filter(|f| f.rows() == 1) else {
+            self.errors.push(SemaError::NotScalar {
+                found: v.describe(),
+                span: e.span,
+                help: "compare scalars: one constraint per component, e.g. `x1 <= 1, x2 <= 1`"
+                    .into(),
+            });
+            return None;
+        };
+        let row = if over_input { f.cu.row(0) } else { f.cx.row(0) };
+        Some((row.iter().copied().collect(), f.c[0]))
+    }
+
+    /// True when the form has no variable part.
+    pub fn is_constant(f: &Aff) -> bool {
+        f.is_constant()
+    }
+}
