@@ -8,9 +8,30 @@
 //! may add items, but keeps these signatures so that the abstraction and synthesis engines can
 //! be written against them).
 
-pub mod split;
+// Index loops over rows and coordinates mirror the formulas they implement.
+#![allow(clippy::needless_range_loop)]
 
+mod enumerate;
+mod lp;
+mod ops;
+mod planar;
+mod project;
+mod rows;
+pub mod split;
+mod volume;
+
+pub use lp::{lp_count, lp_count_thread};
+pub use planar::{CLIP_BOX, CLIP_TOL, EDGE_TOL};
+pub use project::FM_ZERO;
+pub use rows::{
+    CANON_GRID, CONTAIN_TOL, DUP_TOL, EMPTY_TOL, FEAS_TOL, MAX_SUBSETS, MERGE_TOL, PARALLEL_TOL,
+    RAY_TOL, REDUND_TOL, SING_TOL, TIGHT_TOL, ZERO_ROW_REL,
+};
 pub use split::{Norm, SplitPolicy};
+pub use volume::MAX_VOLUME_DIM;
+
+use project::Order;
+use rows::Rows;
 
 use nalgebra::{DMatrix, DVector};
 
@@ -49,6 +70,14 @@ pub enum PolytopeError {
         /// The largest supported dimension.
         max: usize,
     },
+    /// The operation needs a non-empty set and this one is empty.
+    #[error("the set is empty")]
+    #[diagnostic(code(pwac::polytope::empty))]
+    Empty,
+    /// An argument is out of its range (for example a split rate `lambda <= 0`).
+    #[error("invalid argument: {0}")]
+    #[diagnostic(code(pwac::polytope::invalid_argument))]
+    InvalidArgument(String),
     /// The LP solver did not reach a trustworthy answer.
     #[error("linear program failed: {0}")]
     #[diagnostic(code(pwac::polytope::solver))]
@@ -148,6 +177,16 @@ impl Polytope {
         Polytope::new(a, b)
     }
 
+    /// The empty set of `R^n` (the single row `0 · x <= -1`).
+    pub fn empty(dim: usize) -> Polytope {
+        let mut b = DVector::zeros(1);
+        b[0] = -1.0;
+        Polytope {
+            a: DMatrix::zeros(1, dim),
+            b,
+        }
+    }
+
     /// All of `R^n` (no rows).
     pub fn universe(dim: usize) -> Polytope {
         Polytope {
@@ -177,152 +216,416 @@ impl Polytope {
     }
 }
 
-// ---------------------------------------------------------------------------------------
-// API to be implemented by the polytope engine issue. Signatures are the contract; the
-// bodies below are placeholders that the engine replaces (and may move into submodules).
-// ---------------------------------------------------------------------------------------
+/// The polytope of normalised rows, or the empty set.
+fn from_opt(n: usize, r: Option<Rows>) -> Polytope {
+    match r {
+        Some(r) => r.to_poly(),
+        None => Polytope::empty(n),
+    }
+}
 
-#[allow(unused_variables)] // placeholder bodies, replaced by the engine
 impl Polytope {
+    /// Normalised rows (`None`: a zero row proves the set empty).
+    fn norm_rows(&self) -> Option<Rows> {
+        Rows::normalized(self).map(|(r, _)| r)
+    }
+
     /// Rows of both (no LP): `self ∩ other`.
     pub fn intersect(&self, other: &Polytope) -> Result<Polytope> {
-        todo!("polytope engine")
+        rows::same_dim(self.dim(), other.dim())?;
+        let mut a = DMatrix::zeros(self.n_rows() + other.n_rows(), self.dim());
+        a.rows_mut(0, self.n_rows()).copy_from(&self.a);
+        a.rows_mut(self.n_rows(), other.n_rows())
+            .copy_from(&other.a);
+        let mut b = DVector::zeros(self.n_rows() + other.n_rows());
+        b.rows_mut(0, self.n_rows()).copy_from(&self.b);
+        b.rows_mut(self.n_rows(), other.n_rows())
+            .copy_from(&other.b);
+        Ok(Polytope { a, b })
     }
 
     /// Membership of a point, with absolute slack `tol` on every row.
     pub fn contains_point(&self, x: &[f64], tol: f64) -> bool {
-        todo!("polytope engine")
+        if x.len() != self.dim() || x.iter().any(|v| !v.is_finite()) {
+            return false;
+        }
+        (0..self.n_rows()).all(|i| {
+            let v: f64 = (0..self.dim()).map(|j| self.a[(i, j)] * x[j]).sum();
+            v <= self.b[i] + tol
+        })
     }
 
     /// The Chebyshev ball, `None` when the set is empty.
     pub fn chebyshev(&self) -> Result<Option<Ball>> {
-        todo!("polytope engine")
+        let Some(r) = self.norm_rows() else {
+            return Ok(None);
+        };
+        Ok(ops::chebyshev(&r)?.map(|(c, radius)| Ball {
+            center: DVector::from_vec(c),
+            radius,
+        }))
     }
 
     /// Full-dimensionality: Chebyshev radius > [`FULLDIM_TOL`] (scaled).
+    ///
+    /// The scale is `max(1, ‖c‖∞ + r)` for the Chebyshev ball `(c, r)`; in 2-D the decision is
+    /// LP-free (exact polygon), elsewhere it costs one LP.
     pub fn is_full_dim(&self) -> Result<bool> {
-        todo!("polytope engine")
+        match self.norm_rows() {
+            None => Ok(false),
+            Some(r) => ops::full_dim(&r),
+        }
     }
 
     /// Emptiness (no point at all, with the engine's feasibility tolerance).
     pub fn is_empty(&self) -> Result<bool> {
-        todo!("polytope engine")
+        match self.norm_rows() {
+            None => Ok(true),
+            Some(r) => ops::empty(&r),
+        }
     }
 
     /// The smallest axis-aligned box containing the set; `Unbounded` if there is none.
+    /// (`Empty` for the empty set.)
     pub fn bounding_box(&self) -> Result<BoxBounds> {
-        todo!("polytope engine")
+        let r = self.norm_rows().ok_or(PolytopeError::Empty)?;
+        match ops::bbox(&r)? {
+            None => Err(PolytopeError::Empty),
+            Some((lo, hi)) => Ok(BoxBounds {
+                lo: DVector::from_vec(lo),
+                hi: DVector::from_vec(hi),
+            }),
+        }
     }
 
     /// Diameter in the infinity norm (longest side of the bounding box).
     pub fn diameter_inf(&self) -> Result<f64> {
-        todo!("polytope engine")
+        let bb = self.bounding_box()?;
+        Ok((0..self.dim())
+            .map(|k| bb.hi[k] - bb.lo[k])
+            .fold(0.0, f64::max))
     }
 
     /// Diameter in the Euclidean norm (exact: the largest distance between two vertices).
     pub fn diameter_euclid(&self) -> Result<f64> {
-        todo!("polytope engine")
+        let v = self.vertices()?;
+        if v.is_empty() {
+            return Err(PolytopeError::Empty);
+        }
+        let mut d: f64 = 0.0;
+        for (i, p) in v.iter().enumerate() {
+            for q in &v[i + 1..] {
+                d = d.max((p - q).norm());
+            }
+        }
+        Ok(d)
     }
 
     /// Diameter in the given norm.
     pub fn diameter(&self, norm: Norm) -> Result<f64> {
-        todo!("polytope engine")
+        match norm {
+            Norm::Euclid => self.diameter_euclid(),
+            Norm::Inf => self.diameter_inf(),
+        }
     }
 
-    /// The same set without redundant rows (row order of the survivors kept).
+    /// The same set without redundant rows (row order of the survivors kept; rows as given,
+    /// not normalised). The empty set becomes [`Polytope::empty`].
     pub fn remove_redundancy(&self) -> Result<Polytope> {
-        todo!("polytope engine")
+        let Some((r, idx)) = Rows::normalized(self) else {
+            return Ok(Polytope::empty(self.dim()));
+        };
+        match ops::irredundant(&r)? {
+            None => Ok(Polytope::empty(self.dim())),
+            Some(keep) => {
+                let rows: Vec<usize> = keep.iter().map(|&k| idx[k]).collect();
+                Ok(Polytope {
+                    a: self.a.select_rows(rows.iter()),
+                    b: self.b.select_rows(rows.iter()),
+                })
+            }
+        }
     }
 
     /// Canonical form: irredundant, rows normalised and sorted, so that equal sets are equal.
+    ///
+    /// Rows have unit normals, every coefficient is rounded to the grid [`CANON_GRID`], and
+    /// rows are sorted lexicographically; empty sets become [`Polytope::empty`].
     pub fn canonical(&self) -> Result<Polytope> {
-        todo!("polytope engine")
+        let n = self.dim();
+        let Some(r) = self.norm_rows() else {
+            return Ok(Polytope::empty(n));
+        };
+        if ops::empty(&r)? {
+            return Ok(Polytope::empty(n));
+        }
+        let Some(keep) = ops::irredundant(&r)? else {
+            return Ok(Polytope::empty(n));
+        };
+        let q = |v: f64| (v / CANON_GRID).round() * CANON_GRID + 0.0;
+        let mut rows: Vec<Vec<f64>> = keep
+            .iter()
+            .map(|&i| {
+                let mut row: Vec<f64> = r.row(i).iter().map(|v| q(*v)).collect();
+                row.push(q(r.b[i]));
+                row
+            })
+            .collect();
+        rows.sort_by(|x, y| enumerate::lex(x, y));
+        rows.dedup();
+        let mut out = Rows::new(n);
+        for row in &rows {
+            out.push(&row[..n], row[n]);
+        }
+        Ok(out.to_poly())
+    }
+
+    /// A hashable key of the canonical form: `[dim, rows, then each row's coefficients and
+    /// right-hand side as integer multiples of CANON_GRID]`. Equal sets give equal keys
+    /// (barring coefficients that straddle a rounding boundary of the grid).
+    pub fn canonical_key(&self) -> Result<Vec<i64>> {
+        let c = self.canonical()?;
+        let mut key = Vec::with_capacity(2 + c.n_rows() * (c.dim() + 1));
+        key.push(c.dim() as i64);
+        key.push(c.n_rows() as i64);
+        for i in 0..c.n_rows() {
+            for j in 0..c.dim() {
+                key.push((c.a[(i, j)] / CANON_GRID).round() as i64);
+            }
+            key.push((c.b[i] / CANON_GRID).round() as i64);
+        }
+        Ok(key)
     }
 
     /// Set equality (up to the engine's tolerance).
     pub fn set_eq(&self, other: &Polytope) -> Result<bool> {
-        todo!("polytope engine")
+        Ok(self.contains(other)? && other.contains(self)?)
     }
 
     /// `other ⊆ self`.
     pub fn contains(&self, other: &Polytope) -> Result<bool> {
-        todo!("polytope engine")
+        rows::same_dim(self.dim(), other.dim())?;
+        let Some(inner) = other.norm_rows() else {
+            return Ok(true);
+        };
+        let Some(outer) = self.norm_rows() else {
+            return ops::empty(&inner);
+        };
+        ops::contains(&outer, &inner)
     }
 
     /// Pre-image under an affine map without input: `{x : A x + f ∈ self}` (no LP).
     pub fn preimage(&self, a: &DMatrix<f64>, f: &DVector<f64>) -> Result<Polytope> {
-        todo!("polytope engine")
+        rows::same_dim(self.dim(), a.nrows())?;
+        rows::same_dim(self.dim(), f.len())?;
+        let na = &self.a * a;
+        let nb = &self.b - &self.a * f;
+        Polytope::new(na, nb)
     }
 
     /// Affine image `{A x + f : x ∈ self}` (bounded sets; any `A`).
+    ///
+    /// Invertible square maps transform the rows directly; otherwise the image is the
+    /// projection of the lifted set `{(y, x) : y = A x + f, x ∈ self}`.
     pub fn image(&self, a: &DMatrix<f64>, f: &DVector<f64>) -> Result<Polytope> {
-        todo!("polytope engine")
+        rows::same_dim(self.dim(), a.ncols())?;
+        rows::same_dim(a.nrows(), f.len())?;
+        if a.iter().chain(f.iter()).any(|v| !v.is_finite()) {
+            return Err(PolytopeError::NonFinite);
+        }
+        let k = a.nrows();
+        let n = self.dim();
+        let Some(r) = self.norm_rows() else {
+            return Ok(Polytope::empty(k));
+        };
+        if ops::empty(&r)? {
+            return Ok(Polytope::empty(k));
+        }
+        // boundedness is part of the contract
+        let bounded_check = ops::bbox(&r);
+        match bounded_check {
+            Err(PolytopeError::Unbounded) => return Err(PolytopeError::Unbounded),
+            Err(e) => return Err(e),
+            Ok(_) => {}
+        }
+        if k == n {
+            if let Some(inv) = a.clone().try_inverse() {
+                let cond_ok = inv.iter().all(|v| v.is_finite())
+                    && (a * &inv - DMatrix::identity(n, n)).amax() < 1e-9;
+                if cond_ok {
+                    let na = &self.a * &inv;
+                    let nb = &self.b + &na * f;
+                    return Polytope::new(na, nb);
+                }
+            }
+        }
+        let mut lift = Rows::new(k + n);
+        let mut row = vec![0.0; k + n];
+        for i in 0..k {
+            row.iter_mut().for_each(|v| *v = 0.0);
+            row[i] = 1.0;
+            for j in 0..n {
+                row[k + j] = -a[(i, j)];
+            }
+            lift.push(&row, f[i]);
+            let neg: Vec<f64> = row.iter().map(|v| -v).collect();
+            lift.push(&neg, -f[i]);
+        }
+        for i in 0..r.m() {
+            row.iter_mut().for_each(|v| *v = 0.0);
+            row[k..].copy_from_slice(r.row(i));
+            lift.push(&row, r.b[i]);
+        }
+        let Some((lift, _)) = lift.normalize() else {
+            return Ok(Polytope::empty(k));
+        };
+        Ok(from_opt(k, project::project_rows(&lift, k)?))
     }
 
     /// Projection onto the first `k` coordinates (exact elimination of the others).
     pub fn project(&self, k: usize) -> Result<Polytope> {
-        todo!("polytope engine")
+        if k > self.dim() {
+            return Err(PolytopeError::DimensionMismatch {
+                expected: self.dim(),
+                found: k,
+            });
+        }
+        let Some(r) = self.norm_rows() else {
+            return Ok(Polytope::empty(k));
+        };
+        Ok(from_opt(k, project::project_rows(&r, k)?))
     }
 
     /// `{x : ∃u ∈ U, A x + B u + f ∈ self}`, computed exactly (input dimensions up to 4).
     pub fn pre_with_input(&self, map: &AffineMap, u: &Polytope) -> Result<Polytope> {
-        todo!("polytope engine")
+        let n = map.a.ncols();
+        if u.dim() == 0 || map.b.ncols() == 0 {
+            rows::same_dim(u.dim(), map.b.ncols())?;
+            if u.is_empty()? {
+                return Ok(Polytope::empty(n));
+            }
+            return self.preimage(&map.a, &map.f);
+        }
+        let lift = project::lifted(None, map, u, self, Order::StateFirst)?;
+        match lift {
+            None => Ok(Polytope::empty(n)),
+            Some(l) => Ok(from_opt(n, project::project_rows(&l, n)?)),
+        }
     }
 
     /// The vertices, for dimensions 1–4, in a deterministic order; `Unbounded` if unbounded.
+    ///
+    /// 2-D vertices are counter-clockwise from the lexicographically smallest one; other
+    /// dimensions are sorted lexicographically. The empty set has no vertices.
     pub fn vertices(&self) -> Result<Vec<DVector<f64>>> {
-        todo!("polytope engine")
+        if self.dim() > 4 {
+            return Err(PolytopeError::UnsupportedDimension {
+                op: "vertices",
+                dim: self.dim(),
+                max: 4,
+            });
+        }
+        let Some(r) = self.norm_rows() else {
+            return Ok(Vec::new());
+        };
+        Ok(ops::points(&r)?
+            .unwrap_or_default()
+            .into_iter()
+            .map(DVector::from_vec)
+            .collect())
     }
 
     /// Exact volume (Lebesgue measure), dimensions 1–4.
     pub fn volume(&self) -> Result<f64> {
-        todo!("polytope engine")
+        let Some(r) = self.norm_rows() else {
+            return Ok(0.0);
+        };
+        Ok(volume::volume_checked(&r)?.0)
     }
 
     /// Exact centroid, dimensions 1–4 (`None` when the set is not full-dimensional).
     pub fn centroid(&self) -> Result<Option<DVector<f64>>> {
-        todo!("polytope engine")
+        let Some(r) = self.norm_rows() else {
+            return Ok(None);
+        };
+        let (_, c) = volume::volume_checked(&r)?;
+        if c.is_none() || !ops::full_dim(&r)? {
+            return Ok(None);
+        }
+        Ok(c.map(DVector::from_vec))
     }
 
     /// The two closed pieces `self ∩ {a·x <= c}` and `self ∩ {a·x >= c}`.
     pub fn cut(&self, a: &DVector<f64>, c: f64) -> Result<(Polytope, Polytope)> {
-        todo!("polytope engine")
+        rows::same_dim(self.dim(), a.len())?;
+        if a.iter().any(|v| !v.is_finite()) || !c.is_finite() {
+            return Err(PolytopeError::NonFinite);
+        }
+        let row = DMatrix::from_row_slice(1, a.len(), a.as_slice());
+        let lo = Polytope::new(row.clone(), DVector::from_element(1, c))?;
+        let hi = Polytope::new(-row, DVector::from_element(1, -c))?;
+        Ok((self.intersect(&lo)?, self.intersect(&hi)?))
     }
 
     /// The pieces of DESIGN.md §3's split policies (full-dimensional pieces only, in a
-    /// deterministic order: lower half before upper half, recursively).
+    /// deterministic order: lower half before upper half, recursively). Pieces come without
+    /// redundant rows; a set that is not full-dimensional has no pieces.
     pub fn split(&self, policy: &SplitPolicy) -> Result<Vec<Polytope>> {
-        todo!("polytope engine")
+        split::split(self, policy)
     }
 }
 
 /// Lifted test of a transition: is `{(x, u) : x ∈ cell, u ∈ U, A x + B u + f ∈ target}`
 /// full-dimensional in `(x, u)`-space? (Sufficient for `cell ∩ Pre(target)` to be
 /// full-dimensional; one LP.)
-#[allow(unused_variables)] // placeholder body
 pub fn lifted_transition_full_dim(
     cell: &Polytope,
     map: &AffineMap,
     u: &Polytope,
     target: &Polytope,
 ) -> Result<bool> {
-    todo!("polytope engine")
+    match project::lifted(Some(cell), map, u, target, Order::StateFirst)? {
+        None => Ok(false),
+        Some(l) => ops::full_dim(&l),
+    }
+}
+
+/// `cell ∩ Pre(target) = {x ∈ cell : ∃u ∈ U, A x + B u + f ∈ target}`, computed exactly as the
+/// projection of the (bounded, when `cell` and `U` are) lifted set; faster than
+/// `cell.intersect(&target.pre_with_input(map, u)?)` because the lifted set is bounded.
+pub fn pre_within(
+    cell: &Polytope,
+    map: &AffineMap,
+    u: &Polytope,
+    target: &Polytope,
+) -> Result<Polytope> {
+    let n = cell.dim();
+    if u.dim() == 0 || map.b.ncols() == 0 {
+        return cell.intersect(&target.pre_with_input(map, u)?);
+    }
+    match project::lifted(Some(cell), map, u, target, Order::StateFirst)? {
+        None => Ok(Polytope::empty(n)),
+        Some(l) => Ok(from_opt(n, project::project_rows(&l, n)?)),
+    }
 }
 
 /// The label `V = {u ∈ U : ∃x ∈ cell, A x + B u + f ∈ target}` as a polytope in u-space
 /// (exact projection).
-#[allow(unused_variables)] // placeholder body
 pub fn label_set(
     cell: &Polytope,
     map: &AffineMap,
     u: &Polytope,
     target: &Polytope,
 ) -> Result<Polytope> {
-    todo!("polytope engine")
+    let m = u.dim();
+    match project::lifted(Some(cell), map, u, target, Order::InputFirst)? {
+        None => Ok(Polytope::empty(m)),
+        Some(l) => Ok(from_opt(m, project::project_rows(&l, m)?)),
+    }
 }
 
-/// Exact volume of a union of (possibly overlapping) polytopes, dimensions 1–3, no sampling.
-#[allow(unused_variables)] // placeholder body
+/// Exact volume of a union of (possibly overlapping) polytopes, dimensions 1–3 (4 works
+/// too, more slowly), no sampling.
 pub fn union_volume(polys: &[Polytope]) -> Result<f64> {
-    todo!("polytope engine")
+    volume::union_volume(polys)
 }
