@@ -7,6 +7,7 @@
 //! a region keeps its pieces and rows as written (they may be unbounded).
 
 pub mod dump;
+mod geometry;
 
 use crate::diagnostics::{render_plain, Span};
 use crate::model::{Mode, Program, Region, Spec, System};
@@ -58,6 +59,123 @@ pub enum LowerError {
         /// Its name.
         #[label("no `mode`")]
         span: Span,
+    },
+    /// X has no interior.
+    #[error("the state set X is empty or flat")]
+    #[diagnostic(
+        code(pwac::lower::empty_state_space),
+        help("the bounds and `where` constraints of the state contradict each other, or leave no volume")
+    )]
+    EmptyStateSpace {
+        /// The `state` declaration.
+        #[label("no volume")]
+        span: Span,
+    },
+    /// X is unbounded.
+    #[error("the state set X is unbounded")]
+    #[diagnostic(
+        code(pwac::lower::unbounded_state_space),
+        help("bound every state variable: `x1 in [lo, hi]`, or add `where` constraints that close the set")
+    )]
+    UnboundedStateSpace {
+        /// The `state` declaration.
+        #[label("unbounded")]
+        span: Span,
+    },
+    /// U is empty.
+    #[error("the input set U is empty")]
+    #[diagnostic(
+        code(pwac::lower::empty_input_set),
+        help("the bounds and `where` constraints of the inputs contradict each other")
+    )]
+    EmptyInputSet {
+        /// The `input` declaration.
+        #[label("no admissible input")]
+        span: Span,
+    },
+    /// U is unbounded.
+    #[error("the input set U is unbounded")]
+    #[diagnostic(
+        code(pwac::lower::unbounded_input_set),
+        help("bound every input: `u1 in [lo, hi]`, or add `where` constraints that close the set")
+    )]
+    UnboundedInputSet {
+        /// The `input` declaration.
+        #[label("unbounded")]
+        span: Span,
+    },
+    /// A region (piece) without volume.
+    #[error("region `{name}` is empty")]
+    #[diagnostic(
+        code(pwac::lower::empty_region),
+        help(
+            "its constraints contradict each other or leave no volume; check the signs and bounds"
+        )
+    )]
+    EmptyRegion {
+        /// The region.
+        name: String,
+        /// The piece.
+        #[label("no volume")]
+        span: Span,
+    },
+    /// A region (piece) that does not meet X in volume.
+    #[error("region `{name}` lies outside the state set X")]
+    #[diagnostic(
+        code(pwac::lower::region_outside),
+        help("regions are intersected with X, and this one meets X in no volume; check its bounds against the `state` declaration")
+    )]
+    RegionOutside {
+        /// The region.
+        name: String,
+        /// The piece.
+        #[label("outside X")]
+        span: Span,
+        /// The `state` declaration.
+        #[label("X")]
+        x_span: Span,
+    },
+    /// A mode whose domain meets X in no volume.
+    #[error("the domain of mode `{name}` meets X in no volume")]
+    #[diagnostic(
+        code(pwac::lower::empty_mode_domain),
+        help("a mode must apply somewhere in X: fix its domain or remove the mode")
+    )]
+    EmptyModeDomain {
+        /// The mode.
+        name: String,
+        /// Its domain.
+        #[label("empty within X")]
+        span: Span,
+    },
+    /// Two mode domains overlapping in volume.
+    #[error("the domains of modes `{first}` and `{second}` overlap")]
+    #[diagnostic(code(pwac::lower::mode_overlap))]
+    ModeOverlap {
+        /// The earlier mode.
+        first: String,
+        /// The later mode.
+        second: String,
+        /// The later mode's domain.
+        #[label("`{second}`")]
+        span: Span,
+        /// The earlier mode's domain.
+        #[label("`{first}`")]
+        other: Span,
+        /// Where.
+        #[help]
+        help: String,
+    },
+    /// Part of X where no mode applies.
+    #[error("part of the state set X is covered by no mode")]
+    #[diagnostic(code(pwac::lower::uncovered))]
+    Uncovered {
+        /// The `state` declaration.
+        #[label("X")]
+        span: Span,
+        /// Where.
+        #[help]
+        help: String,
     },
     /// The polytope engine failed.
     #[error("geometry failed: {reason}")]
@@ -233,6 +351,10 @@ fn lower_system(s: &HSystem) -> Result<System, Vec<LowerError>> {
             return Err(errors);
         }
     };
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    geometry::check(s, &x, &u, &regions, &modes, &mut errors);
     if !errors.is_empty() {
         return Err(errors);
     }

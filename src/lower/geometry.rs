@@ -1,0 +1,205 @@
+//! The geometric checks of a system (DESIGN.md §3): X bounded and full-dimensional, U
+//! bounded and non-empty, every region piece full-dimensional and meeting X in volume, every
+//! mode domain full-dimensional, no two domains overlapping in volume, and the domains
+//! covering X. "Volume" is the engine's full-dimensionality test, so sets that touch along a
+//! face neither overlap nor leave a gap.
+//!
+//! Coverage is decided exactly: starting from `[X]`, each mode domain `{d_k · x <= e_k}`
+//! removes itself from every remaining piece P by the successive cuts
+//! `P ∩ {d_1 >= e_1}`, `P ∩ {d_1 <= e_1, d_2 >= e_2}`, …; the pieces that stay
+//! full-dimensional at the end are the uncovered part.
+
+use super::LowerError;
+use crate::diagnostics::Span;
+use crate::model::{Mode, Region};
+use crate::polytope::{Polytope, PolytopeError};
+use crate::sema::HSystem;
+
+/// Most pieces the coverage test keeps before giving up (a bound on work, never reached by
+/// models with a handful of modes).
+const MAX_COVER_PIECES: usize = 20_000;
+
+fn geo(e: PolytopeError, span: Span) -> LowerError {
+    LowerError::Geometry {
+        reason: e.to_string(),
+        span,
+    }
+}
+
+fn point(p: &Polytope, vars: &[String]) -> String {
+    match p.chebyshev() {
+        Ok(Some(b)) => {
+            let parts: Vec<String> = vars
+                .iter()
+                .zip(b.center.iter())
+                .map(|(v, c)| format!("{v} = {}", (c * 1e4).round() / 1e4 + 0.0))
+                .collect();
+            format!("({})", parts.join(", "))
+        }
+        _ => "(a point of it)".to_string(),
+    }
+}
+
+/// Runs every check, pushing the failures onto `errors`.
+pub fn check(
+    s: &HSystem,
+    x: &Polytope,
+    u: &Polytope,
+    regions: &[Region],
+    modes: &[Mode],
+    errors: &mut Vec<LowerError>,
+) {
+    match x.bounding_box() {
+        Err(PolytopeError::Unbounded) => {
+            errors.push(LowerError::UnboundedStateSpace { span: s.x_span });
+            return;
+        }
+        Err(PolytopeError::Empty) => {
+            errors.push(LowerError::EmptyStateSpace { span: s.x_span });
+            return;
+        }
+        Err(e) => {
+            errors.push(geo(e, s.x_span));
+            return;
+        }
+        Ok(_) => {}
+    }
+    match x.is_full_dim() {
+        Ok(true) => {}
+        Ok(false) => {
+            errors.push(LowerError::EmptyStateSpace { span: s.x_span });
+            return;
+        }
+        Err(e) => {
+            errors.push(geo(e, s.x_span));
+            return;
+        }
+    }
+    if u.dim() > 0 {
+        match u.bounding_box() {
+            Err(PolytopeError::Unbounded) => {
+                errors.push(LowerError::UnboundedInputSet { span: s.u_span })
+            }
+            Err(PolytopeError::Empty) => errors.push(LowerError::EmptyInputSet { span: s.u_span }),
+            Err(e) => errors.push(geo(e, s.u_span)),
+            Ok(_) => {}
+        }
+    }
+    for (r, hr) in regions.iter().zip(&s.regions) {
+        for (piece, hp) in r.pieces.iter().zip(&hr.pieces) {
+            let span = hp.span;
+            match piece.is_full_dim() {
+                Ok(false) => {
+                    errors.push(LowerError::EmptyRegion {
+                        name: r.name.clone(),
+                        span,
+                    });
+                    continue;
+                }
+                Err(e) => {
+                    errors.push(geo(e, span));
+                    continue;
+                }
+                Ok(true) => {}
+            }
+            match piece.intersect(x).and_then(|p| p.is_full_dim()) {
+                Ok(true) => {}
+                Ok(false) => errors.push(LowerError::RegionOutside {
+                    name: r.name.clone(),
+                    span,
+                    x_span: s.x_span,
+                }),
+                Err(e) => errors.push(geo(e, span)),
+            }
+        }
+    }
+    let mut live = Vec::new();
+    for (m, hm) in modes.iter().zip(&s.modes) {
+        match m.domain.is_full_dim() {
+            Ok(true) => live.push((m, hm)),
+            Ok(false) => errors.push(LowerError::EmptyModeDomain {
+                name: m.name.clone(),
+                span: hm.domain.span,
+            }),
+            Err(e) => errors.push(geo(e, hm.domain.span)),
+        }
+    }
+    for (j, (mj, hj)) in live.iter().enumerate() {
+        for (mi, hi) in &live[..j] {
+            match mi.domain.intersect(&mj.domain) {
+                Ok(both) => match both.is_full_dim() {
+                    Ok(true) => errors.push(LowerError::ModeOverlap {
+                        first: mi.name.clone(),
+                        second: mj.name.clone(),
+                        span: hj.domain.span,
+                        other: hi.domain.span,
+                        help: format!(
+                            "both apply around {}; every state must have exactly one mode: tighten one of the domains",
+                            point(&both, &s.state_vars)
+                        ),
+                    }),
+                    Ok(false) => {}
+                    Err(e) => errors.push(geo(e, hj.domain.span)),
+                },
+                Err(e) => errors.push(geo(e, hj.domain.span)),
+            }
+        }
+    }
+    if !errors.is_empty() || live.is_empty() {
+        return;
+    }
+    match uncovered(
+        x,
+        &live.iter().map(|(_, h)| h).collect::<Vec<_>>(),
+        s.state_vars.len(),
+    ) {
+        Ok(None) => {}
+        Ok(Some(p)) => errors.push(LowerError::Uncovered {
+            span: s.x_span,
+            help: format!(
+                "no mode applies around {}: add a mode there or widen a domain",
+                point(&p, &s.state_vars)
+            ),
+        }),
+        Err(e) => errors.push(geo(e, s.x_span)),
+    }
+}
+
+/// A full-dimensional piece of X outside every domain, if there is one.
+fn uncovered(
+    x: &Polytope,
+    modes: &[&&crate::sema::HMode],
+    n: usize,
+) -> Result<Option<Polytope>, PolytopeError> {
+    let mut pieces = vec![x.clone()];
+    for m in modes {
+        let rows = &m.domain.rows;
+        let mut next = Vec::new();
+        for p in &pieces {
+            // p \ D = ∪_k p ∩ {d_1 <= e_1, …, d_{k-1} <= e_{k-1}, d_k >= e_k}
+            let mut prefix = p.clone();
+            for r in rows {
+                let neg: Vec<f64> = r.coeffs.iter().map(|v| -v).collect();
+                let outside = prefix.intersect(&Polytope::from_rows(n, &[(neg, -r.rhs)])?)?;
+                if outside.is_full_dim()? {
+                    next.push(outside);
+                }
+                prefix =
+                    prefix.intersect(&Polytope::from_rows(n, &[(r.coeffs.clone(), r.rhs)])?)?;
+                if !prefix.is_full_dim()? {
+                    break;
+                }
+            }
+            if next.len() > MAX_COVER_PIECES {
+                return Err(PolytopeError::Solver(
+                    "the coverage test needs too many pieces".into(),
+                ));
+            }
+        }
+        pieces = next;
+        if pieces.is_empty() {
+            return Ok(None);
+        }
+    }
+    Ok(pieces.into_iter().next())
+}
