@@ -19,6 +19,83 @@ fn examples_compile() {
     });
 }
 
+#[test]
+fn ok_corpus_compiles() {
+    insta::glob!("ok", "*.pwa", |path| {
+        insta::assert_snapshot!(compile(path));
+    });
+}
+
+/// The stdlib modules are pattern libraries: they compile to an empty program.
+#[test]
+fn stdlib_compiles() {
+    insta::glob!("../stdlib", "*.pwa", |path| {
+        let out = compile(path);
+        assert_eq!(out, "", "a stdlib module declares patterns only");
+    });
+}
+
+/// Each stdlib pattern's expansion, derived by hand from its definition.
+#[test]
+fn stdlib_patterns_expand_as_documented() {
+    let src = std::fs::read_to_string("tests/ok/stdlib_all.pwa").unwrap();
+    let p = compile_str("stdlib_all.pwa", &src).unwrap();
+    let got: std::collections::BTreeMap<&str, String> = p
+        .specs
+        .iter()
+        .map(|s| match &s.body {
+            pwac::model::SpecBody::Ltl(f) => (s.name.as_str(), pwac::lower::dump::ltl_text(f)),
+            _ => unreachable!(),
+        })
+        .collect();
+    let want = [
+        ("s_reach", "F d"),
+        ("s_reach_avoid", "(!b U d)"),
+        ("s_reach_within_safe", "(!b U d)"),
+        ("s_visit2", "F (a & F d)"),
+        ("s_visit3", "F (a & F (c & F b))"),
+        ("s_ordered_avoid2", "(!d U (c & (!d U a)))"),
+        ("s_ordered_avoid3", "(!d U (b & (!d U (c & (!d U a)))))"),
+        ("s_within", "(d | X (d | X d))"),
+        ("s_within_avoid", "((!b U d) & (d | X (d | X (d | X d))))"),
+        ("s_after", "X X c"),
+    ];
+    for (name, f) in want {
+        assert_eq!(got[name], f, "{name}");
+    }
+    // Every node of an expanded pattern points into the user's file.
+    for s in &p.specs {
+        let pwac::model::SpecBody::Ltl(f) = &s.body else {
+            continue;
+        };
+        let mut stack = vec![f];
+        while let Some(g) = stack.pop() {
+            assert!(g.span.end <= src.len() && g.op_span.end <= src.len());
+            match &g.kind {
+                pwac::ltl::formula::LtlKind::Unary(_, a) => stack.push(a),
+                pwac::ltl::formula::LtlKind::Binary(_, a, b) => {
+                    stack.push(a);
+                    stack.push(b);
+                }
+                _ => {}
+            }
+        }
+    }
+}
+
+/// A system without inputs: U is the 0-dimensional universe and B is n×0.
+#[test]
+fn systems_without_inputs() {
+    let src = std::fs::read_to_string("tests/ok/no_inputs.pwa").unwrap();
+    let p = compile_str("no_inputs.pwa", &src).unwrap();
+    let s = &p.systems[0];
+    assert!(s.input_vars.is_empty());
+    assert_eq!(s.u.dim(), 0);
+    assert_eq!(s.u.n_rows(), 0);
+    assert_eq!(s.modes[0].map.b.shape(), (2, 0));
+    assert_eq!(s.modes[0].map.a, nalgebra::DMatrix::identity(2, 2) * 0.5);
+}
+
 /// The paper's Section VII system, entry by entry (values from the paper's text).
 #[test]
 fn pola2013_matches_the_paper() {
