@@ -36,17 +36,6 @@ pub enum LowerError {
         /// The OS error.
         reason: String,
     },
-    /// A file without a system.
-    #[error("no system in this file")]
-    #[diagnostic(
-        code(pwac::lower::no_system),
-        help("declare one: `system NAME {{ state x1 in [0, 1]; … }}`")
-    )]
-    NoSystem {
-        /// The start of the file.
-        #[label("expected a `system`")]
-        span: Span,
-    },
     /// A system without modes.
     #[error("system `{name}` has no modes")]
     #[diagnostic(
@@ -269,9 +258,6 @@ fn rows_polytope(dim: usize, rows: &[&Row], span: Span) -> Result<Polytope, Lowe
 pub fn lower(hir: &Hir) -> Result<Program, Vec<LowerError>> {
     let mut errors = Vec::new();
     let mut systems = Vec::new();
-    if hir.systems.is_empty() && hir.specs.is_empty() {
-        // A file of patterns only (a library) is fine; a file with nothing is too.
-    }
     for s in &hir.systems {
         match lower_system(s) {
             Ok(sys) => systems.push(sys),

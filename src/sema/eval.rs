@@ -305,7 +305,7 @@ impl Ctx<'_> {
                         &Val::Mat(p.clone()),
                         &Val::Aff(f.clone()),
                         format!(
-                            "{what} has {} components, so the matrix needs {} columns (it has {})",
+                            "{what} has {} component(s), so the matrix needs {} column(s) (it has {})",
                             f.rows(),
                             f.rows(),
                             p.ncols()
@@ -413,7 +413,7 @@ impl Ctx<'_> {
 
     fn atom(&mut self, a: &Atom) -> Option<Val> {
         match &a.kind {
-            AtomKind::Num(v) => self.check(Val::Num(*v), "this number", a.span),
+            AtomKind::Num(v) => self.check(Val::Num(*v), "the literal", a.span),
             AtomKind::Paren(e) => self.eval(e),
             AtomKind::Name(n) => self.name(n, a.span),
             AtomKind::Call(name, args) => {

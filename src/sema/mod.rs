@@ -997,14 +997,13 @@ impl Analyzer {
                 .collect();
             if !missing.is_empty() {
                 let help = if per_var {
-                    format!(
-                        "add {}",
-                        missing
-                            .iter()
-                            .map(|s| format!("{s} = …;"))
-                            .collect::<Vec<_>>()
-                            .join(" ")
-                    )
+                    let eqs: Vec<String> = state
+                        .iter()
+                        .zip(&defined)
+                        .filter(|(_, d)| d.is_none())
+                        .map(|(s, _)| format!("`{s}' = …;`"))
+                        .collect();
+                    format!("add {}", eqs.join(" and "))
                 } else {
                     "write `x' = A x + B u + f;` or one equation per state variable".to_string()
                 };
@@ -1093,7 +1092,7 @@ impl Analyzer {
                     Some(*v)
                 } else {
                     self.errors.push(SemaError::NonFinite {
-                        what: "this number",
+                        what: "the literal",
                         span: *sp,
                     });
                     None

@@ -178,8 +178,10 @@ pub fn prescan(src: &str) -> Vec<SyntaxError> {
                             found: c as char,
                             span: Span::new(i, i + 1),
                             note: format!(
-                                "`{}` opened at byte {} is closed by `{}`",
-                                open as char, at, c as char
+                                "`{}` opened at {} is closed by `{}`",
+                                open as char,
+                                line_col(src, at),
+                                c as char
                             ),
                             help: format!("close it with `{}`", closer(open)),
                         });
@@ -201,6 +203,14 @@ pub fn prescan(src: &str) -> Vec<SyntaxError> {
         i += 1;
     }
     errors
+}
+
+/// `line L, column C` (1-based) of a byte offset.
+fn line_col(src: &str, at: usize) -> String {
+    let before = &src[..at.min(src.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before.len() - before.rfind('\n').map(|i| i + 1).unwrap_or(0) + 1;
+    format!("line {line}, column {col}")
 }
 
 fn closer(open: u8) -> char {
@@ -347,7 +357,11 @@ pub fn from_pest(err: &pest::error::Error<Rule>, src: &str) -> SyntaxError {
     let prev_end = src[..pos].trim_end().len();
     let newline_between = src[prev_end..pos].contains('\n');
     if span.is_empty() {
-        let help = expects_semi.then(|| "add the missing `;`".to_string());
+        let help = Some(if expects_semi {
+            "add the missing `;`".to_string()
+        } else {
+            "the file ends too early: finish the last item and close every `{`".to_string()
+        });
         return SyntaxError::UnexpectedEof {
             span: Span::new(prev_end, prev_end),
             expected,
@@ -379,15 +393,48 @@ pub fn from_pest(err: &pest::error::Error<Rule>, src: &str) -> SyntaxError {
     }
 }
 
+/// Every keyword of the language, for "did you mean".
+const KEYWORDS: [&str; 16] = [
+    "system",
+    "state",
+    "input",
+    "in",
+    "where",
+    "const",
+    "region",
+    "mode",
+    "on",
+    "spec",
+    "for",
+    "runs",
+    "pattern",
+    "use",
+    "abstraction",
+    "controller",
+];
+
 /// Targeted advice for common slips.
 fn hint_for(found: &str, expected: &[&str]) -> Option<String> {
-    match found {
-        "`<`" | "`>`" => Some("sets are closed: use `<=` or `>=`".into()),
-        "`*`" if expected.contains(&"an expression") => {
-            Some("an operand is missing before `*`".into())
+    let word = found.trim_matches('`');
+    let wants_keyword = expected.iter().any(|e| {
+        e.starts_with("a declaration")
+            || e.starts_with("a system item")
+            || (e.starts_with('`')
+                && e.len() > 3
+                && e[1..].chars().all(|c| c.is_ascii_lowercase() || c == '`'))
+    });
+    if wants_keyword && word.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+        if let Some(k) = crate::sema::suggest(word, &KEYWORDS) {
+            return Some(format!("did you mean `{k}`?"));
         }
-        "`x'`" | "`'`" => Some("write dynamics as `x1' = …;` inside a `mode`".into()),
-        _ if expected.contains(&"`;`") => Some("add the missing `;`".into()),
-        _ => None,
     }
+    Some(match found {
+        "`<`" | "`>`" => "sets are closed: use `<=` or `>=`".into(),
+        "`*`" if expected.contains(&"an expression") => "an operand is missing before `*`".into(),
+        "`x'`" | "`'`" => "write dynamics as `x1' = …;` inside a `mode`".into(),
+        "`&`" if expected.contains(&"`|`") => {
+            "a region is a union `A | B`; to intersect, list all constraints in one `{ … }`".into()
+        }
+        _ => "docs/language.md lists the forms the language accepts".into(),
+    })
 }

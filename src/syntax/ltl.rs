@@ -495,15 +495,21 @@ impl<'a> Expander<'a> {
         ))
     }
 
-    fn bound(&mut self, b: &Bound, env: &BTreeMap<String, Binding>) -> Option<u64> {
+    /// Reads a bound; inside a pattern body (`site` given) spans are the call site's.
+    fn bound(
+        &mut self,
+        b: &Bound,
+        env: &BTreeMap<String, Binding>,
+        site: Option<Span>,
+    ) -> Option<u64> {
         let (v, span) = match b {
-            Bound::Num(v, sp) => (*v, *sp),
+            Bound::Num(v, sp) => (*v, site.unwrap_or(*sp)),
             Bound::Name(id) => match env.get(&id.name) {
-                Some(Binding::Number(n)) => (Some(*n), id.span),
+                Some(Binding::Number(n)) => (Some(*n), site.unwrap_or(id.span)),
                 _ => {
                     self.issues.push(LtlIssue::BoundNotNumber {
                         name: id.name.clone(),
-                        span: id.span,
+                        span: site.unwrap_or(id.span),
                     });
                     return None;
                 }
@@ -590,15 +596,15 @@ impl<'a> Expander<'a> {
                 )
             }
             LtlExprKind::NextN(n, a) => {
-                let n = self.bound(n, env);
+                let n = self.bound(n, env, site);
                 let a = self.go(a, env, site)?;
                 let n = n?;
                 self.nexts(n, a, span, op_span)
             }
             LtlExprKind::FinRange(lo, hi, a) | LtlExprKind::GlobRange(lo, hi, a) => {
                 let is_f = matches!(e.kind, LtlExprKind::FinRange(..));
-                let lo = self.bound(lo, env);
-                let hi = self.bound(hi, env);
+                let lo = self.bound(lo, env, site);
+                let hi = self.bound(hi, env, site);
                 let a = self.go(a, env, site)?;
                 let (lo, hi) = (lo?, hi?);
                 if lo > hi {

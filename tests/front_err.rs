@@ -1,0 +1,59 @@
+//! The error corpus: every `tests/err/*.pwa` file starts with `// code: pwac::…`; compiling
+//! it must fail with diagnostics that all carry exactly that code, whose labels lie inside
+//! the file, and whose rendered report (plain text, width 100) is snapshotted.
+
+use pwac::lower::{compile_str, render_diagnostics};
+
+#[test]
+fn error_corpus() {
+    insta::glob!("err", "*.pwa", |path| {
+        let src = std::fs::read_to_string(path).expect("readable");
+        let name = path.file_name().unwrap().to_string_lossy().to_string();
+        let want = src
+            .lines()
+            .next()
+            .and_then(|l| l.strip_prefix("// code: "))
+            .unwrap_or_else(|| panic!("{name}: first line must be `// code: …`"))
+            .trim()
+            .to_string();
+        let diags = match compile_str(&name, &src) {
+            Ok(_) => panic!("{name}: compiled, expected `{want}`"),
+            Err(d) => d,
+        };
+        assert!(!diags.is_empty(), "{name}: no diagnostic");
+        for d in &diags {
+            let code = d.code().map(|c| c.to_string()).unwrap_or_default();
+            assert_eq!(code, want, "{name}: wrong code ({d})");
+            assert!(d.help().is_some(), "{name}: `{code}` has no help");
+            if let Some(labels) = d.labels() {
+                for l in labels {
+                    assert!(
+                        l.offset() + l.len() <= src.len(),
+                        "{name}: label outside the file"
+                    );
+                }
+            }
+        }
+        insta::assert_snapshot!(render_diagnostics(&diags, &name, &src));
+    });
+}
+
+/// The corpus covers many distinct diagnostics (one file per diagnostic, a few twice).
+#[test]
+fn corpus_size() {
+    let mut codes = std::collections::BTreeSet::new();
+    let mut files = 0;
+    for e in std::fs::read_dir("tests/err").unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "pwa") {
+            files += 1;
+            let src = std::fs::read_to_string(&p).unwrap();
+            codes.insert(src.lines().next().unwrap().to_string());
+        }
+    }
+    println!(
+        "error corpus: {files} files, {} distinct codes",
+        codes.len()
+    );
+    assert!(files >= 40 && codes.len() >= 40);
+}
