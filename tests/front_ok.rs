@@ -158,3 +158,63 @@ fn pola2013_matches_the_paper() {
     assert_eq!(p.specs.len(), 2);
     assert_eq!(s.abstraction.order, Some(4));
 }
+
+/// Constants, `where` sets, per-variable dynamics with inputs: values derived by hand from
+/// tests/ok/general_sets.pwa.
+#[test]
+fn general_sets_by_hand() {
+    use nalgebra::{DMatrix, DVector};
+    let src = std::fs::read_to_string("tests/ok/general_sets.pwa").unwrap();
+    let p = compile_str("general_sets.pwa", &src).unwrap();
+    let s = &p.systems[0];
+    // k = 2^2 - 3 = 1, so x1 + x2 <= 2k = 2.
+    assert_eq!(
+        s.x.a(),
+        &DMatrix::from_row_slice(3, 2, &[-1.0, 0.0, 0.0, -1.0, 1.0, 1.0])
+    );
+    assert_eq!(s.x.b(), &DVector::from_row_slice(&[0.0, 0.0, 2.0]));
+    // r = sqrt(4) / 2 = 1: u in [-1, 1], then u <= 0.5.
+    assert_eq!(s.u.a(), &DMatrix::from_row_slice(3, 1, &[1.0, -1.0, 1.0]));
+    assert_eq!(s.u.b(), &DVector::from_row_slice(&[1.0, 1.0, 0.5]));
+    // `left` is a union of two pieces; `both` = left | right has three.
+    assert_eq!(s.regions[0].pieces.len(), 2);
+    assert_eq!(s.regions[2].pieces.len(), 3);
+    // ml: x1' = 0.9 x1 + 0.1 u; x2' = -0.5 x2 + k/4.
+    let ml = &s.modes[0];
+    assert_eq!(
+        ml.map.a,
+        DMatrix::from_row_slice(2, 2, &[0.9, 0.0, 0.0, -0.5])
+    );
+    assert_eq!(ml.map.b, DMatrix::from_row_slice(2, 1, &[0.1, 0.0]));
+    assert_eq!(ml.map.f, DVector::from_row_slice(&[0.0, 0.25]));
+    // mr (equations in the other order): x1' = 0.5 (x1 - x2) + u + 0.25; x2' = (x1 + x2) / 3.
+    let mr = &s.modes[1];
+    let third = 1.0 / 3.0;
+    assert_eq!(
+        mr.map.a,
+        DMatrix::from_row_slice(2, 2, &[0.5, -0.5, third, third])
+    );
+    assert_eq!(mr.map.b, DMatrix::from_row_slice(2, 1, &[1.0, 0.0]));
+    assert_eq!(mr.map.f, DVector::from_row_slice(&[0.25, 0.0]));
+}
+
+/// Dionysos' matrices: A1 = I + [1 30; -10 1] dt with dt = 0.01, A2 = A1', g1 = -[0.1; 0.1].
+#[test]
+fn dionysos_by_hand() {
+    use nalgebra::{DMatrix, DVector};
+    let src = std::fs::read_to_string("examples/dionysos_pwa3.pwa").unwrap();
+    let p = compile_str("dionysos_pwa3.pwa", &src).unwrap();
+    let s = &p.systems[0];
+    let a1 = DMatrix::from_row_slice(2, 2, &[1.01, 0.3, -0.1, 1.01]);
+    let close = |a: &DMatrix<f64>, b: &DMatrix<f64>| (a - b).abs().max() < 1e-12;
+    assert!(close(&s.modes[0].map.a, &a1));
+    assert!(close(&s.modes[1].map.a, &a1.transpose()));
+    assert!(close(&s.modes[2].map.a, &a1));
+    for m in &s.modes {
+        assert!(close(&m.map.b, &(DMatrix::identity(2, 2) * 0.01)));
+    }
+    let g1 = DVector::from_row_slice(&[-0.1, -0.1]);
+    assert!((&s.modes[0].map.f - &g1).abs().max() < 1e-12);
+    assert_eq!(s.modes[1].map.f, DVector::zeros(2));
+    assert!((&s.modes[2].map.f + &g1).abs().max() < 1e-12);
+}
