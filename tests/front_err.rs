@@ -1,6 +1,8 @@
 //! The error corpus: every `tests/err/*.pwa` file starts with `// code: pwac::…`; compiling
 //! it must fail with diagnostics that all carry exactly that code, whose labels lie inside
-//! the file, and whose rendered report (plain text, width 100) is snapshotted.
+//! the file, and whose rendered report (plain text, width 100) is snapshotted. A file that
+//! shows that errors of several items are collected lists its codes separated by commas: the
+//! set of codes reported must be exactly that set.
 
 use pwac::lower::{compile_str, render_diagnostics};
 
@@ -9,21 +11,26 @@ fn error_corpus() {
     insta::glob!("err", "*.pwa", |path| {
         let src = std::fs::read_to_string(path).expect("readable");
         let name = path.file_name().unwrap().to_string_lossy().to_string();
-        let want = src
+        let want: std::collections::BTreeSet<String> = src
             .lines()
             .next()
             .and_then(|l| l.strip_prefix("// code: "))
             .unwrap_or_else(|| panic!("{name}: first line must be `// code: …`"))
-            .trim()
-            .to_string();
+            .split(',')
+            .map(|c| c.trim().to_string())
+            .collect();
         let diags = match compile_str(&name, &src) {
-            Ok(_) => panic!("{name}: compiled, expected `{want}`"),
+            Ok(_) => panic!("{name}: compiled, expected {want:?}"),
             Err(d) => d,
         };
         assert!(!diags.is_empty(), "{name}: no diagnostic");
+        let got: std::collections::BTreeSet<String> = diags
+            .iter()
+            .map(|d| d.code().map(|c| c.to_string()).unwrap_or_default())
+            .collect();
+        assert_eq!(got, want, "{name}: wrong codes");
         for d in &diags {
             let code = d.code().map(|c| c.to_string()).unwrap_or_default();
-            assert_eq!(code, want, "{name}: wrong code ({d})");
             assert!(d.help().is_some(), "{name}: `{code}` has no help");
             if let Some(labels) = d.labels() {
                 for l in labels {
@@ -48,7 +55,10 @@ fn corpus_size() {
         if p.extension().is_some_and(|x| x == "pwa") {
             files += 1;
             let src = std::fs::read_to_string(&p).unwrap();
-            codes.insert(src.lines().next().unwrap().to_string());
+            let first = src.lines().next().unwrap();
+            for c in first.trim_start_matches("// code: ").split(',') {
+                codes.insert(c.trim().to_string());
+            }
         }
     }
     println!(

@@ -32,13 +32,14 @@ use nalgebra::{DMatrix, DVector};
 use std::collections::BTreeMap;
 
 /// The closest candidate to `name` by edit distance, if it is close enough to be a plausible
-/// typo (at most a third of the name's length, and at least one edit).
+/// typo: at most a third of the name's length in edits (at least one), where swapping two
+/// adjacent letters counts as one edit.
 pub fn suggest<'a>(name: &str, candidates: &[&'a str]) -> Option<&'a str> {
     let limit = (name.chars().count() / 3).max(1);
     candidates
         .iter()
         .filter(|c| **c != name)
-        .map(|c| (strsim::levenshtein(name, c), *c))
+        .map(|c| (strsim::osa_distance(name, c), *c))
         .filter(|(d, _)| *d <= limit)
         .min()
         .map(|(_, c)| c)
@@ -178,6 +179,9 @@ struct Analyzer {
     globals: BTreeMap<String, (Global, Span)>,
     global_vals: BTreeMap<String, NameRef>,
     patterns: BTreeMap<String, PatternDef>,
+    /// Per system (even one with errors), the kind of each of its names, so that specs are
+    /// checked against it.
+    sys_names: BTreeMap<String, BTreeMap<String, &'static str>>,
 }
 
 /// Runs semantic analysis on a parsed file.
@@ -187,6 +191,7 @@ pub fn analyze(file: &ast::File) -> Result<Hir, Vec<SemaError>> {
         globals: BTreeMap::new(),
         global_vals: BTreeMap::new(),
         patterns: BTreeMap::new(),
+        sys_names: BTreeMap::new(),
     };
     let hir = a.run(file);
     if a.errors.is_empty() {
@@ -562,6 +567,19 @@ impl Analyzer {
                 }
             }
         }
+        let kinds = names
+            .iter()
+            .map(|(k, v)| {
+                let kind = match v {
+                    NameRef::Const(_) => "constant",
+                    NameRef::State(_) => "state variable",
+                    NameRef::Input(_) => "input",
+                    NameRef::Other(k) => k,
+                };
+                (k.clone(), kind)
+            })
+            .collect();
+        self.sys_names.insert(s.name.name.clone(), kinds);
         if self.errors.len() > errors_before {
             return None;
         }
@@ -1384,7 +1402,10 @@ impl Analyzer {
 
     fn spec(&mut self, s: &ast::SpecDecl, systems: &[HSystem]) -> Option<HSpec> {
         let idx = self.find_system(&s.system, systems)?;
-        let sys = idx.map(|i| &systems[i]);
+        let sys = self
+            .sys_names
+            .contains_key(&s.system.name)
+            .then_some(s.system.name.as_str());
         let before = self.errors.len();
         let body = match &s.body {
             ast::SpecBodyAst::Ltl(e) => {
@@ -1421,7 +1442,7 @@ impl Analyzer {
                 )
             }
         };
-        if self.errors.len() > before || sys.is_none() {
+        if self.errors.len() > before || idx.is_none() {
             return None;
         }
         Some(HSpec {
@@ -1432,46 +1453,47 @@ impl Analyzer {
         })
     }
 
-    fn check_prop(&mut self, name: &str, span: Span, sys: &HSystem) {
-        if sys.regions.iter().any(|r| r.name == name) {
+    fn check_prop(&mut self, name: &str, span: Span, system: &str) {
+        let Some(names) = self.sys_names.get(system) else {
+            return;
+        };
+        let kind = names.get(name).copied();
+        if kind == Some("region") {
             return;
         }
-        let kind = if sys.state_vars.iter().any(|v| v == name) {
-            Some("state variable")
-        } else if sys.input_vars.iter().any(|v| v == name) {
-            Some("input")
-        } else if sys.modes.iter().any(|m| m.name == name) {
-            Some("mode")
-        } else {
-            self.globals.get(name).map(|(k, _)| k.word())
-        };
+        let kind = kind.or_else(|| self.globals.get(name).map(|(k, _)| k.word()));
         match kind {
             Some(kind) => self.errors.push(SemaError::NotARegion {
                 name: name.to_string(),
                 kind,
-                system: sys.name.clone(),
+                system: system.to_string(),
                 span,
             }),
             None => {
-                let cands: Vec<&str> = sys.regions.iter().map(|r| r.name.as_str()).collect();
+                let cands: Vec<&str> = names
+                    .iter()
+                    .filter(|(_, k)| **k == "region")
+                    .map(|(n, _)| n.as_str())
+                    .collect();
                 let list = cands
                     .iter()
                     .map(|c| format!("`{c}`"))
                     .collect::<Vec<_>>()
                     .join(", ");
+                let help = did_you_mean(
+                    name,
+                    &cands,
+                    &if cands.is_empty() {
+                        format!("system `{system}` declares no regions")
+                    } else {
+                        format!("the regions of `{system}` are {list}")
+                    },
+                );
                 self.errors.push(SemaError::UnknownName {
                     what: "region",
                     name: name.to_string(),
                     span,
-                    help: did_you_mean(
-                        name,
-                        &cands,
-                        &if cands.is_empty() {
-                            format!("system `{}` declares no regions", sys.name)
-                        } else {
-                            format!("the regions of `{}` are {list}", sys.name)
-                        },
-                    ),
+                    help,
                 });
             }
         }
