@@ -1,1 +1,251 @@
-fn main() {}
+//! Criterion benchmarks of the polytope engine: µs per operation on 2-D and 4-D cases like the
+//! abstraction's (cells of the paper's working region, a 2-D state with a 2-D input), and the
+//! number of LPs each operation solves (printed before the timings).
+
+use criterion::{black_box, criterion_group, Criterion};
+use nalgebra::{DMatrix, DVector};
+use pwac::polytope::{
+    label_set, lifted_transition_full_dim, lp_count_thread, pre_within, AffineMap, Polytope,
+    SplitPolicy,
+};
+use std::time::Duration;
+
+fn poly(dim: usize, rows: &[(&[f64], f64)]) -> Polytope {
+    let v: Vec<(Vec<f64>, f64)> = rows.iter().map(|(a, b)| (a.to_vec(), *b)).collect();
+    Polytope::from_rows(dim, &v).expect("finite rows")
+}
+
+struct Fixtures {
+    p2: Polytope,
+    q2: Polytope,
+    red2: Polytope,
+    p4: Polytope,
+    q4: Polytope,
+    red4: Polytope,
+    map: AffineMap,
+    u: Polytope,
+    cell: Polytope,
+    target: Polytope,
+}
+
+fn fixtures() -> Fixtures {
+    // a cell of the paper's X = [-3,3]×[-2,2] cut by two slanted rows
+    let p2 = poly(
+        2,
+        &[
+            (&[1.0, 0.0], 1.0),
+            (&[-1.0, 0.0], 3.0),
+            (&[0.0, 1.0], 2.0),
+            (&[0.0, -1.0], 0.0),
+            (&[1.0, 1.0], 2.5),
+            (&[-1.0, 2.0], 3.0),
+        ],
+    );
+    let q2 = poly(
+        2,
+        &[
+            (&[1.0, 0.0], 2.0),
+            (&[-1.0, 0.0], 1.0),
+            (&[0.0, 1.0], 1.5),
+            (&[0.0, -1.0], 0.5),
+            (&[1.0, -1.0], 1.0),
+        ],
+    );
+    // the same set with redundant and duplicate rows
+    let red2 = p2
+        .intersect(&poly(
+            2,
+            &[
+                (&[1.0, 0.0], 5.0),
+                (&[2.0, 0.0], 2.0),
+                (&[1.0, 1.0], 10.0),
+                (&[-1.0, -1.0], 10.0),
+                (&[0.5, -1.0], 4.0),
+            ],
+        ))
+        .expect("same dim");
+    let b4 = Polytope::from_box(&[-1.0; 4], &[1.0; 4]).expect("box");
+    let p4 = b4
+        .intersect(&poly(
+            4,
+            &[
+                (&[1.0, 1.0, 1.0, 1.0], 2.0),
+                (&[1.0, -1.0, 0.5, 0.0], 1.0),
+                (&[0.0, 1.0, -1.0, 1.0], 1.5),
+            ],
+        ))
+        .expect("same dim");
+    let q4 = Polytope::from_box(&[-0.5; 4], &[1.5; 4]).expect("box");
+    let red4 = p4
+        .intersect(&poly(
+            4,
+            &[
+                (&[1.0, 0.0, 0.0, 0.0], 3.0),
+                (&[1.0, 1.0, 1.0, 1.0], 5.0),
+                (&[0.0, 0.0, 1.0, 1.0], 2.5),
+            ],
+        ))
+        .expect("same dim");
+    // mode m2 of the paper: x' = [0.3 0.1; 0 0.2] x + [0.1 0; 0 0.2] u + [0; 0.4]
+    let map = AffineMap {
+        a: DMatrix::from_row_slice(2, 2, &[0.3, 0.1, 0.0, 0.2]),
+        b: DMatrix::from_row_slice(2, 2, &[0.1, 0.0, 0.0, 0.2]),
+        f: DVector::from_vec(vec![0.0, 0.4]),
+    };
+    let u = Polytope::from_box(&[-0.25, -0.25], &[0.25, 0.25]).expect("box");
+    let cell = Polytope::from_box(&[-1.0, 0.0], &[1.0, 2.0]).expect("box");
+    let target = Polytope::from_box(&[-0.25, 0.3], &[0.5, 1.0]).expect("box");
+    Fixtures {
+        p2,
+        q2,
+        red2,
+        p4,
+        q4,
+        red4,
+        map,
+        u,
+        cell,
+        target,
+    }
+}
+
+type Op = Box<dyn Fn(&Fixtures)>;
+
+fn op(f: impl Fn(&Fixtures) + 'static) -> Op {
+    Box::new(f)
+}
+
+fn ops() -> Vec<(&'static str, Op)> {
+    vec![
+        (
+            "2d/intersect",
+            op(|f: &Fixtures| drop(black_box(f.p2.intersect(&f.q2)))),
+        ),
+        (
+            "2d/intersect+reduce",
+            op(|f: &Fixtures| {
+                drop(black_box(
+                    f.p2.intersect(&f.q2).and_then(|p| p.remove_redundancy()),
+                ))
+            }),
+        ),
+        (
+            "2d/remove_redundancy",
+            op(|f: &Fixtures| drop(black_box(f.red2.remove_redundancy()))),
+        ),
+        (
+            "2d/bounding_box",
+            op(|f: &Fixtures| drop(black_box(f.p2.bounding_box()))),
+        ),
+        (
+            "2d/volume",
+            op(|f: &Fixtures| drop(black_box(f.p2.volume()))),
+        ),
+        (
+            "2d/chebyshev",
+            op(|f: &Fixtures| drop(black_box(f.p2.chebyshev()))),
+        ),
+        (
+            "2d/is_full_dim",
+            op(|f: &Fixtures| drop(black_box(f.p2.is_full_dim()))),
+        ),
+        (
+            "2d/canonical_key",
+            op(|f: &Fixtures| drop(black_box(f.red2.canonical_key()))),
+        ),
+        (
+            "2d/diameter_euclid",
+            op(|f: &Fixtures| drop(black_box(f.p2.diameter_euclid()))),
+        ),
+        (
+            "2d/split_contract",
+            op(|f: &Fixtures| drop(black_box(f.p2.split(&SplitPolicy::default())))),
+        ),
+        (
+            "4d->2d/pre_with_input",
+            op(|f: &Fixtures| drop(black_box(f.target.pre_with_input(&f.map, &f.u)))),
+        ),
+        (
+            "4d->2d/pre_within",
+            op(|f: &Fixtures| drop(black_box(pre_within(&f.cell, &f.map, &f.u, &f.target)))),
+        ),
+        (
+            "4d->2d/label_set",
+            op(|f: &Fixtures| drop(black_box(label_set(&f.cell, &f.map, &f.u, &f.target)))),
+        ),
+        (
+            "4d/lifted_transition_full_dim",
+            op(|f: &Fixtures| {
+                drop(black_box(lifted_transition_full_dim(
+                    &f.cell, &f.map, &f.u, &f.target,
+                )))
+            }),
+        ),
+        (
+            "4d/intersect+reduce",
+            op(|f: &Fixtures| {
+                drop(black_box(
+                    f.p4.intersect(&f.q4).and_then(|p| p.remove_redundancy()),
+                ))
+            }),
+        ),
+        (
+            "4d/remove_redundancy",
+            op(|f: &Fixtures| drop(black_box(f.red4.remove_redundancy()))),
+        ),
+        (
+            "4d/bounding_box",
+            op(|f: &Fixtures| drop(black_box(f.p4.bounding_box()))),
+        ),
+        (
+            "4d/volume",
+            op(|f: &Fixtures| drop(black_box(f.p4.volume()))),
+        ),
+        (
+            "4d/chebyshev",
+            op(|f: &Fixtures| drop(black_box(f.p4.chebyshev()))),
+        ),
+        (
+            "4d/is_full_dim",
+            op(|f: &Fixtures| drop(black_box(f.p4.is_full_dim()))),
+        ),
+        (
+            "4d/vertices",
+            op(|f: &Fixtures| drop(black_box(f.p4.vertices()))),
+        ),
+        (
+            "4d->2d/project",
+            op(|f: &Fixtures| drop(black_box(f.p4.project(2)))),
+        ),
+        (
+            "4d->3d/project",
+            op(|f: &Fixtures| drop(black_box(f.p4.project(3)))),
+        ),
+    ]
+}
+
+fn bench(c: &mut Criterion) {
+    let f = fixtures();
+    let ops = ops();
+    println!("LPs per operation:");
+    for (name, run) in &ops {
+        let before = lp_count_thread();
+        run(&f);
+        println!("  {name:<32} {}", lp_count_thread() - before);
+    }
+    let mut g = c.benchmark_group("polytope");
+    g.sample_size(20)
+        .measurement_time(Duration::from_millis(800))
+        .warm_up_time(Duration::from_millis(200));
+    for (name, run) in &ops {
+        g.bench_function(*name, |b| b.iter(|| run(&f)));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+
+fn main() {
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}

@@ -48,11 +48,14 @@ impl Rng {
     }
 }
 
+/// The case count and a fixed seed; `PROPTEST_CASES` and `PROPTEST_RNG_SEED` override them
+/// for longer exploratory runs.
 fn cfg(cases: u32) -> ProptestConfig {
+    let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<u64>().ok());
     ProptestConfig {
-        cases,
+        cases: env("PROPTEST_CASES").map_or(cases, |c| c as u32),
         failure_persistence: None,
-        rng_seed: RngSeed::Fixed(0x5eed_0001),
+        rng_seed: RngSeed::Fixed(env("PROPTEST_RNG_SEED").unwrap_or(0x5eed_0001)),
         ..ProptestConfig::default()
     }
 }
@@ -161,7 +164,7 @@ proptest! {
     }
 
     /// Volumes against Monte Carlo in the bounding box (within 4σ), and the centroid against
-    /// the sample mean (within 4σ per coordinate).
+    /// the sample mean (within 5σ per coordinate).
     #[test]
     fn volume_vs_monte_carlo(seed in any::<u64>(), n in 1usize..=4) {
         let mut rng = Rng(seed);
@@ -181,7 +184,10 @@ proptest! {
             }
         }
         let ph = hits as f64 / samples as f64;
-        let sigma = bvol * (ph * (1.0 - ph) / samples as f64).sqrt();
+        // σ of the estimate, with p shrunk towards 1/2 (Laplace) so that p̂ = 0 or 1 still has
+        // a positive spread
+        let pl = (hits as f64 + 1.0) / (samples as f64 + 2.0);
+        let sigma = bvol * (pl * (1.0 - pl) / samples as f64).sqrt();
         prop_assert!((vol - ph * bvol).abs() <= 4.0 * sigma + 1e-9,
             "vol {} vs MC {} ± {}", vol, ph * bvol, sigma);
         if hits > 100 {
@@ -190,7 +196,8 @@ proptest! {
                 let mean = sum[k] / hits as f64;
                 let var = (sumsq[k] / hits as f64 - mean * mean).max(0.0);
                 let se = (var / hits as f64).sqrt();
-                prop_assert!((c[k] - mean).abs() <= 4.0 * se + 1e-9,
+                // 5σ: four coordinates per case, and this check is in addition to the volume's
+                prop_assert!((c[k] - mean).abs() <= 5.0 * se + 1e-9,
                     "centroid {} vs mean {} ± {}", c[k], mean, se);
             }
         }

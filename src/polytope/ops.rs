@@ -10,7 +10,7 @@
 //! least `r`, the lower one because the inner parallel sets have perimeter at most `L`), so the
 //! exact radius is only computed when the bracket straddles the threshold.
 
-use super::enumerate::{enumerable, has_recession, vertices};
+use super::enumerate::{enumerable, walk, Walk};
 use super::lp::{minimize, Lp};
 use super::planar::{interval, planar, Planar};
 use super::rows::{
@@ -175,20 +175,18 @@ pub(crate) fn points(r: &Rows) -> Result<Option<Vec<Vec<f64>>>> {
                 }
             }
         },
-        _ => {
-            let v = vertices(r)?;
-            if v.is_empty() {
-                let (rank, _) = rank_and_null(r.m(), n, &r.a, super::rows::SING_TOL);
-                if rank == n || chebyshev_lp(r)?.is_none() {
-                    return Ok(None);
+        _ => match walk(r)? {
+            Walk::Empty => Ok(None),
+            Walk::Vertices(v) => Ok(Some(v)),
+            Walk::Unbounded => Err(PolytopeError::Unbounded),
+            Walk::Lineality => {
+                if chebyshev_lp(r)?.is_none() {
+                    Ok(None)
+                } else {
+                    Err(PolytopeError::Unbounded)
                 }
-                return Err(PolytopeError::Unbounded);
             }
-            if has_recession(r)? {
-                return Err(PolytopeError::Unbounded);
-            }
-            Ok(Some(v))
-        }
+        },
     }
 }
 

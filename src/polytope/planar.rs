@@ -20,6 +20,8 @@ pub const CLIP_BOX: f64 = 1e4;
 /// A vertex of the clipped polygon is inside a halfplane if its violation is at most this ×
 /// the square's half-side (a few ulps of the square's coordinates).
 pub const CLIP_TOL: f64 = 1e-14;
+/// Hull vertices within this × scale of the chord of their neighbours are dropped.
+pub const HULL_TOL: f64 = 1e-12;
 /// Edges shorter than this × scale are not edges (their rows are redundant).
 pub const EDGE_TOL: f64 = 1e-9;
 
@@ -226,8 +228,10 @@ fn from_points(r: &Rows) -> Planar {
     Planar::Poly(Polygon { v, lab })
 }
 
-/// Counter-clockwise convex hull (Andrew's monotone chain), starting at the lexicographically
-/// smallest point; collinear points are dropped.
+/// Counter-clockwise convex hull (Andrew's monotone chain with exact sign tests, so that
+/// nearly collinear input cannot knock out a true vertex), starting at the lexicographically
+/// smallest point; then vertices closer than [`HULL_TOL`] × scale to the chord of their
+/// neighbours (collinear points, near-duplicates) are dropped.
 pub(crate) fn hull(mut pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
     pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
     pts.dedup();
@@ -235,25 +239,43 @@ pub(crate) fn hull(mut pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
         return pts;
     }
     let scale = pts.iter().fold(1.0f64, |s, p| s.max(inf_norm(p)));
-    let eps = 1e-14 * scale * scale;
     let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
         (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
     };
     let mut h: Vec<[f64; 2]> = Vec::with_capacity(2 * pts.len());
     for &p in pts.iter() {
-        while h.len() >= 2 && cross(h[h.len() - 2], h[h.len() - 1], p) <= eps {
+        while h.len() >= 2 && cross(h[h.len() - 2], h[h.len() - 1], p) <= 0.0 {
             h.pop();
         }
         h.push(p);
     }
     let lower = h.len() + 1;
     for &p in pts.iter().rev().skip(1) {
-        while h.len() >= lower && cross(h[h.len() - 2], h[h.len() - 1], p) <= eps {
+        while h.len() >= lower && cross(h[h.len() - 2], h[h.len() - 1], p) <= 0.0 {
             h.pop();
         }
         h.push(p);
     }
     h.pop();
+    // drop vertices that are (numerically) on the chord of their neighbours
+    let tol = HULL_TOL * scale;
+    let mut changed = true;
+    while changed && h.len() > 2 {
+        changed = false;
+        let len = h.len();
+        for i in 0..len {
+            let (p, v, q) = (h[(i + len - 1) % len], h[i], h[(i + 1) % len]);
+            let chord = (q[0] - p[0]).hypot(q[1] - p[1]);
+            let near = (v[0] - p[0])
+                .hypot(v[1] - p[1])
+                .min((v[0] - q[0]).hypot(v[1] - q[1]));
+            if near <= tol || (chord > 0.0 && cross(p, v, q).abs() / chord <= tol) {
+                h.remove(i);
+                changed = true;
+                break;
+            }
+        }
+    }
     h
 }
 

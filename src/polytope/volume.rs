@@ -167,11 +167,19 @@ pub(crate) fn volume_checked(r: &Rows) -> Result<(f64, Option<Vec<f64>>)> {
             max: MAX_VOLUME_DIM,
         });
     }
-    if r.n >= 3 && super::enumerate::has_recession(r)? {
-        if chebyshev(r)?.is_none() {
-            return Ok((0.0, None));
+    if r.n >= 3 {
+        use super::enumerate::{walk, Walk};
+        match walk(r)? {
+            Walk::Empty => return Ok((0.0, None)),
+            Walk::Vertices(_) => {}
+            Walk::Unbounded => return Err(PolytopeError::Unbounded),
+            Walk::Lineality => {
+                if chebyshev(r)?.is_none() {
+                    return Ok((0.0, None));
+                }
+                return Err(PolytopeError::Unbounded);
+            }
         }
-        return Err(PolytopeError::Unbounded);
     }
     match vol_centroid(r) {
         Err(PolytopeError::Unbounded) if chebyshev(r)?.is_none() => Ok((0.0, None)),
