@@ -37,3 +37,5 @@ pub fn to_string(v: &Value) -> String {
     s.push('\n');
     s
 }
+
+pub mod automaton;

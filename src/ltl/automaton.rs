@@ -101,3 +101,28 @@ impl Automaton {
         cur.iter().any(|&q| self.states[q].accepting)
     }
 }
+
+impl Automaton {
+    /// The successor of `q` on `letter` in a DFA, or `None` if no edge of `q` takes it.
+    /// Fast (binary search) when the transitions are sorted by source, as in every automaton
+    /// `crate::ltl` builds; correct for any order.
+    pub fn try_step(&self, q: usize, letter: Letter) -> Option<usize> {
+        let lo = self.transitions.partition_point(|e| e.from < q);
+        let hi = self.transitions.partition_point(|e| e.from <= q);
+        let hit = |es: &[Edge]| {
+            es.iter()
+                .find(|e| e.from == q && e.guard.holds(letter))
+                .map(|e| e.to)
+        };
+        hit(self.transitions.get(lo..hi).unwrap_or(&[])).or_else(|| hit(&self.transitions))
+    }
+
+    /// The successor of `q` on `letter` in a complete DFA (as built by `crate::ltl`).
+    ///
+    /// # Panics
+    /// If the automaton is not complete at `q` (never for the DFAs `crate::ltl` builds).
+    pub fn dfa_step(&self, q: usize, letter: Letter) -> usize {
+        self.try_step(q, letter)
+            .expect("a DFA built by pwac::ltl is complete")
+    }
+}

@@ -73,3 +73,46 @@ impl Ltl {
         }
     }
 }
+
+impl UnOp {
+    /// The operator as written in Spot's syntax.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            UnOp::Not => "!",
+            UnOp::Next => "X",
+            UnOp::Finally => "F",
+            UnOp::Globally => "G",
+        }
+    }
+}
+
+impl BinOp {
+    /// The operator as written in Spot's syntax.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            BinOp::And => "&",
+            BinOp::Or => "|",
+            BinOp::Implies => "->",
+            BinOp::Equiv => "<->",
+            BinOp::Until => "U",
+            BinOp::Release => "R",
+            BinOp::WeakUntil => "W",
+            BinOp::StrongRelease => "M",
+        }
+    }
+}
+
+/// Spot syntax; every binary operator is parenthesised, so that the text parses back to the
+/// same tree whatever the precedences.
+impl std::fmt::Display for Ltl {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match &self.kind {
+            LtlKind::True => write!(f, "true"),
+            LtlKind::False => write!(f, "false"),
+            LtlKind::Prop(p) => write!(f, "{p}"),
+            LtlKind::Unary(UnOp::Not, a) => write!(f, "!{a}"),
+            LtlKind::Unary(op, a) => write!(f, "{} {a}", op.symbol()),
+            LtlKind::Binary(op, a, b) => write!(f, "({a} {} {b})", op.symbol()),
+        }
+    }
+}

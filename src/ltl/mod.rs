@@ -1,9 +1,211 @@
 //! scLTL to automata (DESIGN.md §3 "Automata"): negation normal form, the syntactic
 //! co-safety check, the NFA of informative prefixes and the minimal DFA of good prefixes, and
 //! the lowering of region automata (`runs { … }`).
+//!
+//! The pipeline of [`translate`]: [`nnf::to_nnf`] (with the co-safety diagnostic) →
+//! [`nnf::simplify`] → the informative-prefix NFA by progression over explicit letters
+//! (`nfa`) → subset construction, good-prefix closure and Moore minimisation (`dfa`) →
+//! guards as small DNFs (`guard`). Letters are enumerated, so a formula may use at most
+//! [`MAX_PROPOSITIONS`] distinct propositions; the proposition list it is translated over may
+//! be longer (the other propositions are don't-cares of every guard).
 
 pub mod automaton;
+mod dfa;
+pub mod error;
 pub mod formula;
+mod guard;
+mod nfa;
+pub mod nnf;
+mod runs;
 
 pub use automaton::{Automaton, Edge, Guard, Kind, Letter, Literal, State};
+pub use error::LtlError;
 pub use formula::{BinOp, Ltl, LtlKind, UnOp};
+
+use crate::diagnostics::Span;
+use std::collections::HashMap;
+
+/// The most distinct propositions a formula or region automaton may use: the constructions
+/// enumerate the `2^n` letters.
+pub const MAX_PROPOSITIONS: usize = 12;
+
+/// The automata of one formula.
+#[derive(Debug, Clone)]
+pub struct Translation {
+    /// The simplified negation normal form the NFA is built from.
+    pub nnf: Ltl,
+    /// The NFA of the informative prefixes of `nnf` (trimmed; state 0 initial).
+    pub nfa: Automaton,
+    /// The complete minimal DFA of the good prefixes (state 0 initial, at most one sink).
+    pub dfa: Automaton,
+}
+
+/// The propositions of `f`, in order of first appearance (left to right).
+pub fn propositions(f: &Ltl) -> Vec<String> {
+    fn walk(f: &Ltl, out: &mut Vec<String>) {
+        match &f.kind {
+            LtlKind::True | LtlKind::False => {}
+            LtlKind::Prop(p) => {
+                if !out.contains(p) {
+                    out.push(p.clone());
+                }
+            }
+            LtlKind::Unary(_, a) => walk(a, out),
+            LtlKind::Binary(_, a, b) => {
+                walk(a, out);
+                walk(b, out);
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(f, &mut out);
+    out
+}
+
+/// Translates a formula over its own propositions ([`propositions`]).
+pub fn translate(f: &Ltl) -> Result<Translation, LtlError> {
+    translate_with_props(f, &propositions(f))
+}
+
+fn first_use(f: &Ltl, name: &str) -> Span {
+    match &f.kind {
+        LtlKind::Prop(p) if p == name => f.span,
+        LtlKind::Unary(_, a) => first_use(a, name),
+        LtlKind::Binary(_, a, b) => {
+            let s = first_use(a, name);
+            if s == Span::default() {
+                first_use(b, name)
+            } else {
+                s
+            }
+        }
+        _ => Span::default(),
+    }
+}
+
+/// Maps the variables `0..k` (names `own`) into `props`, or reports the first missing one.
+fn map_props(
+    own: &[String],
+    props: &[String],
+    span_of: impl Fn(&str) -> Span,
+) -> Result<Vec<usize>, LtlError> {
+    if own.len() > MAX_PROPOSITIONS {
+        return Err(LtlError::TooManyPropositions {
+            count: own.len(),
+            max: MAX_PROPOSITIONS,
+        });
+    }
+    own.iter()
+        .map(|p| {
+            props
+                .iter()
+                .position(|q| q == p)
+                .ok_or_else(|| LtlError::UnknownProposition {
+                    name: p.clone(),
+                    span: span_of(p).into(),
+                })
+        })
+        .collect()
+}
+
+/// Translates a formula over a given proposition list (e.g. the regions of a system, in
+/// declaration order): bit `i` of a letter is `props[i]`. Every proposition of `f` must be in
+/// `props`; the others do not occur in the guards.
+pub fn translate_with_props(f: &Ltl, props: &[String]) -> Result<Translation, LtlError> {
+    let nnf = nnf::simplify(&nnf::to_nnf(f)?);
+    let own = propositions(f);
+    let prop_map = map_props(&own, props, |p| first_use(f, p))?;
+    let k = own.len();
+    let var: HashMap<&str, usize> = own
+        .iter()
+        .enumerate()
+        .map(|(i, p)| (p.as_str(), i))
+        .collect();
+    let mut arena = nfa::Arena::default();
+    let root = arena.intern_ltl(&nnf, &var);
+    let enfa = nfa::build(&mut arena, root, k);
+    let nfa = dfa::nfa_automaton(&enfa, k, props.to_vec(), &prop_map);
+    let dfa = good_prefix_dfa(&enfa, k, props.to_vec(), &prop_map);
+    Ok(Translation { nnf, nfa, dfa })
+}
+
+fn good_prefix_dfa(
+    enfa: &nfa::ExplicitNfa,
+    k: usize,
+    props: Vec<String>,
+    prop_map: &[usize],
+) -> Automaton {
+    let mut d = dfa::determinise(enfa);
+    dfa::close_good(&mut d);
+    let m = dfa::minimise(&d);
+    dfa::dfa_automaton(&m, k, props, prop_map)
+}
+
+/// The region automaton of `runs { … }` as an NFA over the region names in order of first
+/// appearance: the trie of the runs (state 0 the root), an edge `r` per step, the ends of
+/// runs accepting with a `true` self-loop. A word is accepted iff its first `k` letters
+/// contain the regions of some run of length `k` in turn.
+pub fn from_runs(runs: &[Vec<String>]) -> Automaton {
+    let props = runs::propositions(runs);
+    let trie = runs::trie(runs, |r| {
+        props
+            .iter()
+            .position(|p| p == r)
+            .expect("props lists every region of the runs")
+    });
+    let n = trie.accepting.len();
+    let mut transitions = Vec::new();
+    for q in 0..n {
+        if trie.accepting[q] {
+            transitions.push(Edge {
+                from: q,
+                to: q,
+                guard: Guard(vec![Vec::new()]),
+            });
+        }
+        // Two regions may both lead to the same child only if equal, so edges are distinct.
+        for (&v, &c) in &trie.children[q] {
+            transitions.push(Edge {
+                from: q,
+                to: c,
+                guard: Guard(vec![vec![Literal {
+                    prop: v,
+                    positive: true,
+                }]]),
+            });
+        }
+    }
+    transitions.sort_by_key(|e| (e.from, e.to));
+    let live = |q: usize| trie.accepting[q] || !trie.children[q].is_empty();
+    Automaton {
+        kind: Kind::Nfa,
+        propositions: props,
+        states: (0..n)
+            .map(|q| State {
+                accepting: trie.accepting[q],
+                sink: !live(q),
+            })
+            .collect(),
+        initial: vec![0],
+        transitions,
+    }
+}
+
+/// The minimal DFA of the good prefixes of a region automaton, over the region names in order
+/// of first appearance.
+pub fn runs_dfa(runs: &[Vec<String>]) -> Result<Automaton, LtlError> {
+    runs_dfa_with_props(runs, &runs::propositions(runs))
+}
+
+/// [`runs_dfa`] over a given proposition list (see [`translate_with_props`]).
+pub fn runs_dfa_with_props(runs: &[Vec<String>], props: &[String]) -> Result<Automaton, LtlError> {
+    let own = runs::propositions(runs);
+    let prop_map = map_props(&own, props, |_| Span::default())?;
+    let trie = runs::trie(runs, |r| {
+        own.iter()
+            .position(|p| p == r)
+            .expect("own lists every region of the runs")
+    });
+    let enfa = trie.explicit(own.len());
+    Ok(good_prefix_dfa(&enfa, own.len(), props.to_vec(), &prop_map))
+}

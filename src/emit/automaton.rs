@@ -1,0 +1,195 @@
+//! Automata as JSON (DESIGN.md §5 `pwac-automaton`), Graphviz DOT and HOA v1 (state-based
+//! Büchi acceptance, so that Spot's `autfilt` reads them; every accepting state of a pwac
+//! automaton loops on `true`, so the ω-language is the co-safe formula's).
+//!
+//! States and edges are written in id order and edges sorted by (source, target), so the
+//! output is byte-stable.
+
+use crate::ltl::{Automaton, Guard, Kind};
+use serde_json::{json, Value};
+use std::fmt::Write;
+
+fn kind_name(a: &Automaton) -> &'static str {
+    match a.kind {
+        Kind::Nfa => "nfa",
+        Kind::Dfa => "dfa",
+    }
+}
+
+fn sorted_edges(a: &Automaton) -> Vec<&crate::ltl::Edge> {
+    let mut es: Vec<_> = a.transitions.iter().collect();
+    es.sort_by_key(|e| (e.from, e.to));
+    es
+}
+
+/// The guard as JSON: a list of conjunctions of literals `"p"` / `"!p"` (`[[]]` is true).
+pub fn guard_json(a: &Automaton, g: &Guard) -> Value {
+    Value::Array(
+        g.0.iter()
+            .map(|c| {
+                Value::Array(
+                    c.iter()
+                        .map(|l| {
+                            let name = &a.propositions[l.prop];
+                            Value::String(if l.positive {
+                                name.clone()
+                            } else {
+                                format!("!{name}")
+                            })
+                        })
+                        .collect(),
+                )
+            })
+            .collect(),
+    )
+}
+
+/// The `pwac-automaton` JSON document of DESIGN.md §5.
+pub fn automaton_json(a: &Automaton) -> Value {
+    let states: Vec<Value> = a
+        .states
+        .iter()
+        .enumerate()
+        .map(|(id, s)| json!({"id": id, "accepting": s.accepting, "sink": s.sink}))
+        .collect();
+    let transitions: Vec<Value> = sorted_edges(a)
+        .into_iter()
+        .map(|e| json!({"from": e.from, "to": e.to, "guard": guard_json(a, &e.guard)}))
+        .collect();
+    json!({
+        "format": "pwac-automaton",
+        "version": 1,
+        "kind": kind_name(a),
+        "propositions": a.propositions,
+        "states": states,
+        "initial": a.initial,
+        "transitions": transitions,
+    })
+}
+
+/// The guard in Spot's syntax over proposition names (`p & !q | r`, `true`, `false`).
+pub fn guard_text(a: &Automaton, g: &Guard) -> String {
+    join_dnf(g, "true", "false", " & ", " | ", |l| {
+        let name = &a.propositions[l.prop];
+        if l.positive {
+            name.clone()
+        } else {
+            format!("!{name}")
+        }
+    })
+}
+
+fn join_dnf(
+    g: &Guard,
+    t: &str,
+    f: &str,
+    and: &str,
+    or: &str,
+    lit: impl Fn(&crate::ltl::Literal) -> String,
+) -> String {
+    if g.0.is_empty() {
+        return f.to_string();
+    }
+    if g.0.iter().any(|c| c.is_empty()) {
+        return t.to_string();
+    }
+    g.0.iter()
+        .map(|c| c.iter().map(&lit).collect::<Vec<_>>().join(and))
+        .collect::<Vec<_>>()
+        .join(or)
+}
+
+fn quote(s: &str) -> String {
+    let mut out = String::with_capacity(s.len() + 2);
+    out.push('"');
+    for ch in s.chars() {
+        if ch == '"' || ch == '\\' {
+            out.push('\\');
+        }
+        out.push(ch);
+    }
+    out.push('"');
+    out
+}
+
+/// Graphviz DOT: accepting states double circles, sinks dashed, an arrow into each initial
+/// state, one edge per transition labelled with its guard.
+pub fn automaton_dot(a: &Automaton) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "digraph {} {{", kind_name(a));
+    let _ = writeln!(s, "  rankdir=LR;");
+    let _ = writeln!(s, "  node [shape=circle];");
+    for (i, q) in a.initial.iter().enumerate() {
+        let _ = writeln!(s, "  init{i} [shape=point, label=\"\"];");
+        let _ = writeln!(s, "  init{i} -> {q};");
+    }
+    for (id, st) in a.states.iter().enumerate() {
+        let mut attrs = vec![format!("label=\"{id}\"")];
+        if st.accepting {
+            attrs.push("shape=doublecircle".to_string());
+        }
+        if st.sink {
+            attrs.push("style=dashed".to_string());
+        }
+        let _ = writeln!(s, "  {id} [{}];", attrs.join(", "));
+    }
+    for e in sorted_edges(a) {
+        let _ = writeln!(
+            s,
+            "  {} -> {} [label={}];",
+            e.from,
+            e.to,
+            quote(&guard_text(a, &e.guard))
+        );
+    }
+    s.push_str("}\n");
+    s
+}
+
+/// HOA v1 with state-based Büchi acceptance (`Acceptance: 1 Inf(0)`), labels over the
+/// proposition indices.
+pub fn automaton_hoa(a: &Automaton) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "HOA: v1");
+    let _ = writeln!(s, "States: {}", a.states.len());
+    for q in &a.initial {
+        let _ = writeln!(s, "Start: {q}");
+    }
+    let aps: Vec<String> = a.propositions.iter().map(|p| quote(p)).collect();
+    if aps.is_empty() {
+        let _ = writeln!(s, "AP: 0");
+    } else {
+        let _ = writeln!(s, "AP: {} {}", aps.len(), aps.join(" "));
+    }
+    let _ = writeln!(s, "acc-name: Buchi");
+    let _ = writeln!(s, "Acceptance: 1 Inf(0)");
+    let props = match a.kind {
+        Kind::Dfa => "trans-labels explicit-labels state-acc deterministic complete",
+        Kind::Nfa => "trans-labels explicit-labels state-acc",
+    };
+    let _ = writeln!(s, "properties: {props}");
+    let _ = writeln!(s, "--BODY--");
+    let edges = sorted_edges(a);
+    for (id, st) in a.states.iter().enumerate() {
+        if st.accepting {
+            let _ = writeln!(s, "State: {id} {{0}}");
+        } else {
+            let _ = writeln!(s, "State: {id}");
+        }
+        for e in edges.iter().filter(|e| e.from == id) {
+            if e.guard.0.is_empty() {
+                continue;
+            }
+            let label = join_dnf(&e.guard, "t", "f", "&", " | ", |l| {
+                if l.positive {
+                    l.prop.to_string()
+                } else {
+                    format!("!{}", l.prop)
+                }
+            });
+            let _ = writeln!(s, "[{label}] {}", e.to);
+        }
+    }
+    s.push_str("--END--\n");
+    s
+}
