@@ -7,7 +7,7 @@
 mod ltl_support;
 
 use ltl_support::{informative, lasso, sx, words};
-use pwac::ltl::{self, Automaton, Letter, Ltl};
+use pwac::ltl::{self, Automaton, Letter, Ltl, LtlError};
 use std::collections::{BTreeSet, HashSet, VecDeque};
 
 /// Hand-written co-safe formulas (some only co-safe after NNF) over at most 3 propositions.
@@ -334,4 +334,206 @@ fn brute_force_against_the_semantics() {
         "{:#?}",
         &mismatches[..mismatches.len().min(20)]
     );
+}
+
+fn parse(src: &str) -> Ltl {
+    pwac::syntax::parse_ltl(src).unwrap_or_else(|e| panic!("{src}: {e:?}"))
+}
+
+/// DFA states without the rejecting sink (what Spot's `ltl2tgba -D` prints).
+fn spot_count(src: &str) -> usize {
+    let t = ltl::translate(&parse(src)).unwrap_or_else(|e| panic!("{src}: {e}"));
+    let sinks = t.dfa.states.iter().filter(|s| s.sink).count();
+    assert!(sinks <= 1, "{src}: {sinks} sinks in a minimal DFA");
+    let m = check_minimal(&t.dfa);
+    assert!(m.is_empty(), "{src}: {m:?}");
+    t.dfa.states.len() - sinks
+}
+
+fn sequencing(n: usize) -> String {
+    let mut f = format!("F p{n}");
+    for i in (1..n).rev() {
+        f = format!("F(p{i} & {f})");
+    }
+    f
+}
+
+fn coverage(n: usize) -> String {
+    (1..=n)
+        .map(|i| format!("F p{i}"))
+        .collect::<Vec<_>>()
+        .join(" & ")
+}
+
+fn until_chain(n: usize) -> String {
+    let mut f = format!("p{n}");
+    for i in (1..n).rev() {
+        f = format!("p{i} U ({f})");
+    }
+    f
+}
+
+#[test]
+fn golden_sizes_match_spot() {
+    // Spot's `ltl2tgba -D` state counts (the rejecting sink omitted), from the issue.
+    let table: &[(&str, usize)] = &[
+        ("F p", 2),
+        ("p0 U p1", 2),
+        ("F(p1 & F p0)", 3),
+        ("p0 U (p1 & X(p2 U p3))", 4),
+        ("F(p0 & X(p1 & X(F p2)))", 4),
+        ("F p0 & F !p0", 4),
+    ];
+    let mut rows = Vec::new();
+    for &(f, want) in table {
+        rows.push((f.to_string(), spot_count(f), want));
+    }
+    for n in 1..=6 {
+        rows.push((sequencing(n), spot_count(&sequencing(n)), n + 1));
+        rows.push((coverage(n), spot_count(&coverage(n)), 1 << n));
+        // `p1` alone (n = 1) needs an accepting state besides the initial one.
+        rows.push((until_chain(n), spot_count(&until_chain(n)), n.max(2)));
+    }
+    for (f, got, want) in &rows {
+        println!("{got:>4} (Spot {want:>4})  {f}");
+    }
+    let bad: Vec<_> = rows.iter().filter(|(_, g, w)| g != w).collect();
+    assert!(bad.is_empty(), "{bad:#?}");
+}
+
+#[test]
+fn good_prefixes_that_are_not_informative() {
+    // The empty word is good for valid formulas even when no informative prefix is empty.
+    for f in ["F p | F !p", "X p | X !p", "(p U q) | F !q"] {
+        let t = ltl::translate(&parse(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+        assert_eq!(t.dfa.states.len(), 1, "{f}");
+        assert!(t.dfa.accepts(&[]), "{f}");
+        assert!(!t.nfa.accepts(&[]), "{f}");
+    }
+}
+
+fn not_cosafe(src: &str) -> (String, (usize, usize), usize) {
+    match ltl::translate(&parse(src)) {
+        Err(LtlError::NotCoSafe {
+            what, span, others, ..
+        }) => (what, (span.offset(), span.len()), others.len()),
+        other => panic!("{src}: expected not_cosafe, got {other:?}"),
+    }
+}
+
+#[test]
+fn cosafety_check_points_at_the_operator() {
+    assert_eq!(not_cosafe("G p"), ("`G`".into(), (0, 1), 0));
+    assert_eq!(not_cosafe("q & G p"), ("`G`".into(), (4, 1), 0));
+    assert_eq!(
+        not_cosafe("!(p U q)"),
+        ("`U` under `!` (it becomes `R`)".into(), (4, 1), 0)
+    );
+    assert_eq!(not_cosafe("p W q"), ("`W`".into(), (2, 1), 0));
+    assert_eq!(not_cosafe("p R q"), ("`R`".into(), (2, 1), 0));
+    assert_eq!(
+        not_cosafe("F p -> F q"),
+        (
+            "`F` under the left side of `->` (it becomes `G`)".into(),
+            (0, 1),
+            0
+        )
+    );
+    assert_eq!(not_cosafe("G p & F q & G r"), ("`G`".into(), (0, 1), 1));
+    // Accepted: dual forms, and constants folded away.
+    for (src, nnf) in [
+        ("!G !p", "F p"),
+        ("!(p R q)", "(!p U !q)"),
+        ("!(p W q)", "(!p M !q)"),
+        ("G true", "true"),
+        ("G p | true", "true"),
+        ("p W true", "true"),
+        ("F F p", "F p"),
+        ("F (p U q)", "F q"),
+    ] {
+        let t = ltl::translate(&parse(src)).unwrap_or_else(|e| panic!("{src}: {e}"));
+        assert_eq!(t.nnf.to_string(), nnf, "{src}");
+    }
+    use miette::Diagnostic;
+    let e = ltl::translate(&parse("G p")).expect_err("G p is not co-safe");
+    assert_eq!(
+        e.code().map(|c| c.to_string()).as_deref(),
+        Some("pwac::ltl::not_cosafe")
+    );
+    assert!(e.help().is_some());
+}
+
+#[test]
+fn region_automaton_runs() {
+    let runs: Vec<Vec<String>> = [
+        &["X1", "X1", "X3", "X1"][..],
+        &["X1", "X3", "X1"],
+        &["X1", "X4", "X3", "X1"],
+    ]
+    .iter()
+    .map(|r| r.iter().map(|s| s.to_string()).collect())
+    .collect();
+    let nfa = ltl::from_runs(&runs);
+    let dfa = ltl::runs_dfa(&runs).expect("three regions");
+    assert_eq!(nfa.propositions, ["X1", "X3", "X4"]);
+    assert_eq!(dfa.propositions, nfa.propositions);
+    let m = check_minimal(&dfa);
+    assert!(m.is_empty(), "{m:?}");
+    let bit = |r: &str| 1u64 << nfa.propositions.iter().position(|p| p == r).unwrap();
+    let mut checked = 0;
+    for len in 0..=5 {
+        for w in words(8, len) {
+            let good = runs
+                .iter()
+                .any(|r| r.len() <= w.len() && r.iter().zip(&w).all(|(x, l)| l & bit(x) != 0));
+            assert_eq!(nfa.accepts(&w), good, "NFA on {w:?}");
+            assert_eq!(dfa.accepts(&w), good, "DFA on {w:?}");
+            checked += 1;
+        }
+    }
+    println!("runs: {checked} words, {} DFA states", dfa.states.len());
+    // Degenerate cases: no run accepts nothing; an empty run accepts everything.
+    let none = ltl::runs_dfa(&[]).expect("no regions");
+    assert!(!none.accepts(&[]) && none.states.len() == 1 && none.states[0].sink);
+    let all = ltl::runs_dfa(&[Vec::new()]).expect("no regions");
+    assert!(all.accepts(&[]) && all.states.len() == 1);
+}
+
+#[test]
+fn translation_over_given_propositions() {
+    let f = parse("p U (q & X p)");
+    let own = ltl::translate(&f).expect("co-safe");
+    let props: Vec<String> = ["z", "q", "y", "p"].iter().map(|s| s.to_string()).collect();
+    let t = ltl::translate_with_props(&f, &props).expect("p and q are given");
+    assert_eq!(t.dfa.propositions, props);
+    assert_eq!(t.dfa.states.len(), own.dfa.states.len());
+    // Own letters use bit 0 = p, bit 1 = q; the given list has p at 3 and q at 1.
+    for len in 0..=4 {
+        for w in words(16, len) {
+            let own_w: Vec<Letter> = w.iter().map(|l| (l >> 3 & 1) | (l & 2)).collect();
+            assert_eq!(t.dfa.accepts(&w), own.dfa.accepts(&own_w), "{w:?}");
+            assert_eq!(t.nfa.accepts(&w), own.nfa.accepts(&own_w), "{w:?}");
+            let mut q = 0;
+            for &l in &w {
+                q = t.dfa.dfa_step(q, l);
+            }
+            assert_eq!(t.dfa.states[q].accepting, t.dfa.accepts(&w));
+        }
+    }
+    match ltl::translate_with_props(&f, &props[..2]) {
+        Err(LtlError::UnknownProposition { name, span }) => {
+            assert_eq!(name, "p");
+            assert_eq!(span.offset(), 0);
+        }
+        other => panic!("expected unknown_proposition, got {other:?}"),
+    }
+}
+
+#[test]
+fn too_many_propositions_is_an_error() {
+    let f = parse(&coverage(ltl::MAX_PROPOSITIONS + 1));
+    assert!(matches!(
+        ltl::translate(&f),
+        Err(LtlError::TooManyPropositions { .. })
+    ));
 }

@@ -1,9 +1,43 @@
-//! `pwac ltl`.
+//! `pwac ltl FORMULA [--automaton nfa|dfa] [--emit json|dot|hoa]`: parse one formula (Spot's
+//! syntax; its propositions are its identifiers, in order of first appearance), translate it,
+//! and print the automaton on stdout. Diagnostics go to stderr, rendered against the formula.
 
-use super::EXIT_INPUT;
+use super::{AutomatonArg, LtlEmit, EXIT_INPUT, EXIT_OK};
+use crate::diagnostics::render_plain;
+use crate::emit::automaton::{automaton_dot, automaton_hoa, automaton_json};
+
+/// The source name diagnostics show for the formula.
+const SOURCE_NAME: &str = "<formula>";
 
 /// Runs `pwac ltl`; returns the exit code.
-pub fn run(_args: &super::LtlArgs) -> i32 {
-    eprintln!("error: `pwac ltl` is not implemented yet");
-    EXIT_INPUT
+pub fn run(args: &super::LtlArgs) -> i32 {
+    match render(args) {
+        Ok(out) => {
+            print!("{out}");
+            EXIT_OK
+        }
+        Err(report) => {
+            eprint!("{report}");
+            EXIT_INPUT
+        }
+    }
+}
+
+/// The output of `pwac ltl`, or the rendered diagnostics.
+pub fn render(args: &super::LtlArgs) -> Result<String, String> {
+    let f = crate::syntax::parse_ltl(&args.formula).map_err(|errs| {
+        errs.iter()
+            .map(|e| render_plain(e, SOURCE_NAME, &args.formula))
+            .collect::<String>()
+    })?;
+    let t = crate::ltl::translate(&f).map_err(|e| render_plain(&e, SOURCE_NAME, &args.formula))?;
+    let a = match args.automaton {
+        AutomatonArg::Nfa => &t.nfa,
+        AutomatonArg::Dfa => &t.dfa,
+    };
+    Ok(match args.emit {
+        LtlEmit::Json => crate::emit::to_string(&automaton_json(a)),
+        LtlEmit::Dot => automaton_dot(a),
+        LtlEmit::Hoa => automaton_hoa(a),
+    })
 }
