@@ -209,3 +209,12 @@ pub fn runs_dfa_with_props(runs: &[Vec<String>], props: &[String]) -> Result<Aut
     let enfa = trie.explicit(own.len());
     Ok(good_prefix_dfa(&enfa, own.len(), props.to_vec(), &prop_map))
 }
+
+/// The DFA of a spec over a given proposition list (for a system, its region names in
+/// declaration order): the good-prefix DFA of the formula, or of the region automaton.
+pub fn spec_dfa(body: &crate::model::SpecBody, props: &[String]) -> Result<Automaton, LtlError> {
+    match body {
+        crate::model::SpecBody::Ltl(f) => Ok(translate_with_props(f, props)?.dfa),
+        crate::model::SpecBody::Runs(runs) => runs_dfa_with_props(runs, props),
+    }
+}
