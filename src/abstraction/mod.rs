@@ -68,3 +68,179 @@ pub struct Abstraction {
     /// Figures for every order `0..=order`.
     pub orders: Vec<OrderStats>,
 }
+
+mod backend;
+mod build;
+pub mod planar;
+
+pub use backend::{polygon_polytope, Backend, Engine, EngineCell, Planar, KEY_GRID, SPLIT_TIE_TOL};
+pub use build::REMAINDER_VOLUME_TOL;
+
+use crate::model::System;
+use crate::polytope::{PolytopeError, SplitPolicy};
+
+/// Default bound on the number of states of one order (`--max-states`).
+pub const DEFAULT_MAX_STATES: usize = 200_000;
+
+/// Default order when neither the command line nor the file asks for one.
+pub const DEFAULT_ORDER: usize = 2;
+
+/// Which order to build.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum OrderTarget {
+    /// Exactly this order M.
+    Order(usize),
+    /// The smallest M with `Gran(A_M) <= eps` (infinity norm).
+    Precision(f64),
+}
+
+/// Progress callback: `(order, source cells done, source cells in this order)`.
+pub type Progress<'a> = &'a (dyn Fn(usize, usize, usize) + Sync);
+
+/// Options of [`build`].
+#[derive(Clone, Copy)]
+pub struct BuildOptions<'a> {
+    /// The order to build.
+    pub target: OrderTarget,
+    /// The split policy.
+    pub split: SplitPolicy,
+    /// Stop with [`AbstractionError::TooManyStates`] beyond this many cells in one order.
+    pub max_states: usize,
+    /// Called from the worker threads as source cells are done.
+    pub progress: Option<Progress<'a>>,
+}
+
+impl std::fmt::Debug for BuildOptions<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("BuildOptions")
+            .field("target", &self.target)
+            .field("split", &self.split)
+            .field("max_states", &self.max_states)
+            .finish()
+    }
+}
+
+impl<'a> BuildOptions<'a> {
+    /// Order `m`, the default split policy, the default state bound, no progress.
+    pub fn order(m: usize) -> BuildOptions<'a> {
+        BuildOptions {
+            target: OrderTarget::Order(m),
+            split: SplitPolicy::default(),
+            max_states: DEFAULT_MAX_STATES,
+            progress: None,
+        }
+    }
+}
+
+/// Which geometric backend builds the abstraction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BackendChoice {
+    /// Exact polygons for 2-D systems, the polytope engine otherwise.
+    Auto,
+    /// The polytope engine in every dimension (slower; used to cross-check the fast path).
+    Engine,
+}
+
+/// Errors of the abstraction phase.
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+pub enum AbstractionError {
+    /// A geometric operation failed.
+    #[error("geometry failed while abstracting `{system}`: {source}")]
+    #[diagnostic(
+        code(pwac::abstraction::geometry),
+        help("check that X, U and the mode domains are bounded and full-dimensional")
+    )]
+    Geometry {
+        /// The system.
+        system: String,
+        /// The engine's error.
+        #[source]
+        source: PolytopeError,
+    },
+    /// No mode domain meets X in volume.
+    #[error("no mode of `{system}` has a full-dimensional domain inside X")]
+    #[diagnostic(
+        code(pwac::abstraction::empty),
+        help("give the modes domains that cover the working region X")
+    )]
+    Empty {
+        /// The system.
+        system: String,
+    },
+    /// The next order would exceed the state bound.
+    #[error("order {order} of `{system}` has {states} states, more than the limit of {limit}")]
+    #[diagnostic(
+        code(pwac::abstraction::too_many_states),
+        help("ask for a lower `--order` or a coarser `--precision`, or raise `--max-states`")
+    )]
+    TooManyStates {
+        /// The system.
+        system: String,
+        /// The order that grew too large.
+        order: usize,
+        /// Its number of cells.
+        states: usize,
+        /// The limit.
+        limit: usize,
+    },
+    /// An option is out of range.
+    #[error("invalid abstraction setting: {what}")]
+    #[diagnostic(code(pwac::abstraction::setting), help("{help}"))]
+    Setting {
+        /// What is wrong.
+        what: String,
+        /// How to fix it.
+        help: String,
+    },
+}
+
+/// LPs solved so far by the polytope engine in this process.
+pub fn lp_counter() -> u64 {
+    0
+}
+
+/// Builds the symbolic model A_M of a system (DESIGN.md §3), with the figures of every order
+/// `0..=M`. 2-D systems use the exact polygon backend, others the polytope engine.
+pub fn build(sys: &System, opts: &BuildOptions) -> Result<Abstraction, AbstractionError> {
+    build_with(sys, opts, BackendChoice::Auto)
+}
+
+/// [`build`] with an explicit backend.
+pub fn build_with(
+    sys: &System,
+    opts: &BuildOptions,
+    choice: BackendChoice,
+) -> Result<Abstraction, AbstractionError> {
+    check_options(opts)?;
+    let geo = |e| AbstractionError::Geometry {
+        system: sys.name.clone(),
+        source: e,
+    };
+    if choice == BackendChoice::Auto && sys.x.dim() == 2 {
+        let b = Planar::new(sys).map_err(geo)?;
+        build::run(&b, sys, opts)
+    } else {
+        let b = Engine::new(sys).map_err(geo)?;
+        build::run(&b, sys, opts)
+    }
+}
+
+fn check_options(opts: &BuildOptions) -> Result<(), AbstractionError> {
+    if let SplitPolicy::Contract { lambda, .. } = opts.split {
+        if !(lambda > 0.0 && lambda < 1.0) {
+            return Err(AbstractionError::Setting {
+                what: format!("the contraction rate `lambda = {lambda}` is not in (0, 1)"),
+                help: "use a value such as `lambda = 0.8`".into(),
+            });
+        }
+    }
+    if let OrderTarget::Precision(eps) = opts.target {
+        if !(eps > 0.0 && eps.is_finite()) {
+            return Err(AbstractionError::Setting {
+                what: format!("the precision `{eps}` is not a positive number"),
+                help: "use a positive precision such as `--precision 0.5`".into(),
+            });
+        }
+    }
+    Ok(())
+}

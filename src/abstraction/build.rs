@@ -1,0 +1,590 @@
+//! The construction of DESIGN.md §3, written once against [`Backend`]: the canonical
+//! proposition-preserving cover X_0, the pairs `Y_j ∩ Pre_i(Y_k)` of every order (which are
+//! at the same time the transitions of A_M and the sets of Bisim(X_M)), Split, the set
+//! semantics of X_{M+1}, the remainder, the labels and the exits of the emitted order.
+//!
+//! Speed comes from never testing a pair that cannot be one: the image box of a cell under
+//! its mode (vertices mapped exactly, plus the box of `B U`) is matched against the cells'
+//! bounding boxes through a sweep index sorted by the lower corner; the pre-sets
+//! `Pre_i(Y_k)` are computed once per (mode, cell) that some candidate needs; work is spread
+//! over source cells with rayon and collected in order, so the result does not depend on the
+//! thread count.
+
+use super::backend::{rows_of, Backend, GResult, Row};
+use super::planar::quant;
+use super::{
+    Abstraction, AbstractionError, BuildOptions, Cell, OrderStats, OrderTarget, Transition,
+};
+use crate::model::System;
+use crate::polytope::{self, Norm, Polytope, SplitPolicy};
+use rayon::prelude::*;
+use std::collections::HashSet;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+/// Relative volume (of vol X) below which `X \ ∪X_M` counts as empty.
+pub const REMAINDER_VOLUME_TOL: f64 = 1e-9;
+
+/// A cell of some X_M with what the construction keeps about it.
+#[derive(Debug, Clone)]
+struct Item<C> {
+    c: C,
+    mode: usize,
+    labels: Vec<usize>,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    key: Vec<i64>,
+}
+
+/// One pair `Y_j ∩ Pre_i(Y_k)` that is full-dimensional.
+struct Pair<C> {
+    to: usize,
+    set: C,
+    label: Option<Polytope>,
+}
+
+/// What the construction knows about `X \ ∪X_M`.
+#[derive(Debug, Clone)]
+struct Remainder<C> {
+    /// Positive volume.
+    exists: bool,
+    /// Convex pieces whose union contains it (an over-approximation, used for the transitions
+    /// into the remainder).
+    cover: Vec<C>,
+}
+
+fn wrap(system: &str) -> impl Fn(polytope::PolytopeError) -> AbstractionError + '_ {
+    move |e| AbstractionError::Geometry {
+        system: system.to_string(),
+        source: e,
+    }
+}
+
+/// LPs solved so far by the polytope engine (process-wide).
+fn lps() -> u64 {
+    super::lp_counter()
+}
+
+/// Builds A_M with the given backend.
+pub fn run<B: Backend>(
+    b: &B,
+    sys: &System,
+    opts: &BuildOptions,
+) -> Result<Abstraction, AbstractionError> {
+    let w = wrap(&sys.name);
+    let grid = b.grid();
+    let t0 = Instant::now();
+    let lp0 = lps();
+    let mut cur = initial_cover(b, sys).map_err(&w)?;
+    if cur.is_empty() {
+        return Err(AbstractionError::Empty {
+            system: sys.name.clone(),
+        });
+    }
+    sort_items(&mut cur, grid);
+    let x_vol = b.x_volume().ok();
+    // X_0 is a partition (domains do not overlap, the refinement cuts cells into pieces), so
+    // its union's volume is the sum of the cells' volumes. An empty cover means nothing finer
+    // than X is known about the part of X that no domain covers.
+    let mut cover_vol = 0.0;
+    for it in &cur {
+        cover_vol += b.volume(&it.c).map_err(&w)?;
+    }
+    let mut rem = Remainder {
+        exists: x_vol.is_some_and(|v| v - cover_vol > REMAINDER_VOLUME_TOL * v),
+        cover: Vec::new(),
+    };
+    let mut stats: Vec<OrderStats> = Vec::new();
+    let mut order = 0usize;
+    let mut t_start = t0;
+    let mut lp_start = lp0;
+    loop {
+        let (gran, gran_e) = granularity(b, &cur).map_err(&w)?;
+        let last = match opts.target {
+            OrderTarget::Order(m) => order >= m,
+            OrderTarget::Precision(eps) => gran <= eps * (1.0 + 1e-9),
+        };
+        let pairs = compute_pairs(b, &cur, last, order, opts).map_err(&w)?;
+        let rem_edges = if rem.exists {
+            remainder_edges(b, sys, &cur, &rem, last).map_err(&w)?
+        } else {
+            vec![None; cur.len()]
+        };
+        let n_trans = pairs.iter().map(Vec::len).sum::<usize>()
+            + rem_edges.iter().filter(|e| e.is_some()).count();
+        stats.push(OrderStats {
+            order,
+            states: cur.len() + usize::from(rem.exists),
+            transitions: n_trans,
+            granularity: gran,
+            granularity_euclid: gran_e,
+            seconds: t_start.elapsed().as_secs_f64(),
+            lps: lps().saturating_sub(lp_start),
+        });
+        if last {
+            return finish(
+                b, sys, cur, pairs, rem, rem_edges, stats, order, t_start, lp_start,
+            )
+            .map_err(&w);
+        }
+        t_start = Instant::now();
+        lp_start = lps();
+        // X_{M+1} = Split(Bisim(X_M)), as a set.
+        let next = next_cover(b, &cur, &pairs, &opts.split, grid).map_err(&w)?;
+        if next.len() > opts.max_states {
+            return Err(AbstractionError::TooManyStates {
+                system: sys.name.clone(),
+                order: order + 1,
+                states: next.len(),
+                limit: opts.max_states,
+            });
+        }
+        let rem_next = next_remainder(b, &cur, &next, &rem, x_vol).map_err(&w)?;
+        rem = rem_next;
+        cur = next;
+        order += 1;
+    }
+}
+
+fn item<B: Backend>(b: &B, c: B::C, mode: usize, labels: Vec<usize>) -> Item<B::C> {
+    let (lo, hi) = b.bbox(&c);
+    let key = b.key(&c);
+    Item {
+        c,
+        mode,
+        labels,
+        lo,
+        hi,
+        key,
+    }
+}
+
+/// X_0: the mode domains in X, cut canonically by every convex piece of every region.
+fn initial_cover<B: Backend>(b: &B, sys: &System) -> GResult<Vec<Item<B::C>>> {
+    let mut cells: Vec<(B::C, usize)> = Vec::new();
+    for i in 0..sys.modes.len() {
+        if let Some(c) = b.mode_cell(i)? {
+            cells.push((c, i));
+        }
+    }
+    for region in &sys.regions {
+        for piece in &region.pieces {
+            let rows = rows_of(piece);
+            let mut next = Vec::with_capacity(cells.len());
+            for (p, mode) in cells {
+                match b.clip(&p, &rows)? {
+                    None => next.push((p, mode)),
+                    Some(_) if b.inside(&p, piece)? => next.push((p, mode)),
+                    Some(inside) => {
+                        next.push((inside, mode));
+                        for k in 0..rows.len() {
+                            let mut cut: Vec<Row> = rows[..k].to_vec();
+                            let (a, c) = &rows[k];
+                            cut.push((a.iter().map(|v| -v).collect(), -c));
+                            if let Some(q) = b.clip(&p, &cut)? {
+                                next.push((q, mode));
+                            }
+                        }
+                    }
+                }
+            }
+            cells = next;
+        }
+    }
+    let mut out = Vec::with_capacity(cells.len());
+    for (c, mode) in cells {
+        let mut labels = Vec::new();
+        for (ri, region) in sys.regions.iter().enumerate() {
+            let mut inside = false;
+            for piece in &region.pieces {
+                if b.inside(&c, piece)? {
+                    inside = true;
+                    break;
+                }
+            }
+            if inside {
+                labels.push(ri);
+            }
+        }
+        out.push(item(b, c, mode, labels));
+    }
+    Ok(out)
+}
+
+/// The canonical numbering: by mode, then the lower corner, the upper corner and the vertex
+/// key of the cell, all on the comparison grid.
+fn sort_items<C>(items: &mut [Item<C>], grid: f64) {
+    items.sort_by_cached_key(|it| {
+        let mut k: Vec<i64> = Vec::with_capacity(1 + 2 * it.lo.len() + it.key.len());
+        k.push(it.mode as i64);
+        k.extend(it.lo.iter().map(|v| quant(*v, grid)));
+        k.extend(it.hi.iter().map(|v| quant(*v, grid)));
+        k.extend(it.key.iter().cloned());
+        k
+    });
+}
+
+fn granularity<B: Backend>(b: &B, cells: &[Item<B::C>]) -> GResult<(f64, f64)> {
+    let mut g = 0.0f64;
+    let mut e = 0.0f64;
+    for it in cells {
+        g = g.max(b.diam(&it.c, Norm::Inf)?);
+        e = e.max(b.diam(&it.c, Norm::Euclid)?);
+    }
+    Ok((g, e))
+}
+
+/// A sweep index over the cells' bounding boxes, sorted by the lower corner's first
+/// coordinate.
+struct Index {
+    order: Vec<usize>,
+    lo0: Vec<f64>,
+    max_w0: f64,
+}
+
+impl Index {
+    fn new<C>(cells: &[Item<C>]) -> Index {
+        let mut order: Vec<usize> = (0..cells.len()).collect();
+        order.sort_by(|&a, &b| cells[a].lo[0].total_cmp(&cells[b].lo[0]).then(a.cmp(&b)));
+        let lo0 = order.iter().map(|&i| cells[i].lo[0]).collect();
+        let max_w0 = cells
+            .iter()
+            .map(|c| c.hi[0] - c.lo[0])
+            .fold(0.0f64, f64::max);
+        Index { order, lo0, max_w0 }
+    }
+
+    /// Cells whose box meets `[qlo, qhi]`: with positive overlap on the `strict` axes, and
+    /// touching allowed on the others. Sorted by cell index.
+    fn query<C>(
+        &self,
+        cells: &[Item<C>],
+        qlo: &[f64],
+        qhi: &[f64],
+        strict: &[bool],
+        eps: f64,
+    ) -> Vec<usize> {
+        let from = self
+            .lo0
+            .partition_point(|&l| l < qlo[0] - self.max_w0 - eps);
+        let to = self.lo0.partition_point(|&l| l <= qhi[0] + eps);
+        let mut out = Vec::new();
+        for &k in &self.order[from..to] {
+            let c = &cells[k];
+            let ok = (0..qlo.len()).all(|r| {
+                let ov = c.hi[r].min(qhi[r]) - c.lo[r].max(qlo[r]);
+                if strict[r] {
+                    ov > eps
+                } else {
+                    ov >= -eps
+                }
+            });
+            if ok {
+                out.push(k);
+            }
+        }
+        out.sort_unstable();
+        out
+    }
+}
+
+/// Every full-dimensional `Y_j ∩ Pre_i(Y_k)`, grouped by `j`, sorted by `k`; with the labels
+/// when `labels` is set.
+fn compute_pairs<B: Backend>(
+    b: &B,
+    cells: &[Item<B::C>],
+    labels: bool,
+    order: usize,
+    opts: &BuildOptions,
+) -> GResult<Vec<Vec<Pair<B::C>>>> {
+    let n_modes = cells.iter().map(|c| c.mode + 1).max().unwrap_or(0);
+    let index = Index::new(cells);
+    let eps = cells
+        .iter()
+        .flat_map(|c| c.lo.iter().chain(&c.hi))
+        .fold(1.0f64, |m, v| m.max(v.abs()))
+        * super::planar::PLANAR_EPS;
+    let strict: Vec<Vec<bool>> = (0..n_modes).map(|m| b.image_dependent_axes(m)).collect();
+    // Candidates by source cell.
+    let cands: Vec<Vec<usize>> = cells
+        .par_iter()
+        .map(|it| {
+            let (qlo, qhi) = b.image_box(it.mode, &it.c);
+            index.query(cells, &qlo, &qhi, &strict[it.mode], eps)
+        })
+        .collect();
+    // The pre-sets some candidate needs, once per (mode, target).
+    let mut need = vec![false; n_modes * cells.len()];
+    for (j, ks) in cands.iter().enumerate() {
+        for &k in ks {
+            need[cells[j].mode * cells.len() + k] = true;
+        }
+    }
+    let pres: Vec<Option<B::Pre>> = need
+        .par_iter()
+        .enumerate()
+        .map(|(idx, &needed)| {
+            if !needed {
+                return Ok(None);
+            }
+            let (m, k) = (idx / cells.len(), idx % cells.len());
+            b.pre(m, &cells[k].c)
+        })
+        .collect::<GResult<_>>()?;
+    let done = AtomicUsize::new(0);
+    let total = cells.len();
+    cells
+        .par_iter()
+        .enumerate()
+        .map(|(j, it)| {
+            let mut out = Vec::new();
+            for &k in &cands[j] {
+                let pre = match &pres[it.mode * cells.len() + k] {
+                    Some(p) => p,
+                    None => continue,
+                };
+                if let Some(set) = b.meet(&it.c, pre)? {
+                    let label = if labels {
+                        Some(b.label(it.mode, &it.c, &cells[k].c)?)
+                    } else {
+                        None
+                    };
+                    out.push(Pair { to: k, set, label });
+                }
+            }
+            if let Some(p) = opts.progress {
+                let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+                p(order, d, total);
+            }
+            Ok(out)
+        })
+        .collect()
+}
+
+/// Split(Bisim(X_M)) with exact duplicates removed, sorted canonically.
+fn next_cover<B: Backend>(
+    b: &B,
+    cells: &[Item<B::C>],
+    pairs: &[Vec<Pair<B::C>>],
+    policy: &SplitPolicy,
+    grid: f64,
+) -> GResult<Vec<Item<B::C>>> {
+    let mut seen: HashSet<Vec<i64>> = HashSet::new();
+    let mut bisim: Vec<(&B::C, usize)> = Vec::new();
+    for (j, ps) in pairs.iter().enumerate() {
+        for p in ps {
+            if seen.insert(b.key(&p.set)) {
+                bisim.push((&p.set, j));
+            }
+        }
+    }
+    let pieces: Vec<Vec<B::C>> = bisim
+        .par_iter()
+        .map(|(c, _)| b.split(c, policy))
+        .collect::<GResult<_>>()?;
+    let mut seen: HashSet<Vec<i64>> = HashSet::new();
+    let mut out = Vec::new();
+    for ((_, j), ps) in bisim.iter().zip(pieces) {
+        for c in ps {
+            let it = item(b, c, cells[*j].mode, cells[*j].labels.clone());
+            if seen.insert(it.key.clone()) {
+                out.push(it);
+            }
+        }
+    }
+    sort_items(&mut out, grid);
+    Ok(out)
+}
+
+/// `vol(X \ ∪cells)` when it can be computed (exact union volume, dimensions up to 3).
+fn remainder_volume<B: Backend>(
+    b: &B,
+    cells: &[Item<B::C>],
+    x_vol: Option<f64>,
+) -> GResult<Option<f64>> {
+    let x_vol = match x_vol {
+        Some(v) => v,
+        None => return Ok(None),
+    };
+    let polys: Vec<Polytope> = cells
+        .iter()
+        .map(|c| b.polytope(&c.c))
+        .collect::<GResult<_>>()?;
+    match b.union_volume(&polys) {
+        Ok(u) => Ok(Some((x_vol - u).max(0.0))),
+        Err(_) => Ok(None),
+    }
+}
+
+/// The remainder of X_{M+1}. Exact shortcut: when X_M had none and every cell of X_M lies in
+/// `Pre_i(X)`, almost every point has a successor in some cell, so X_{M+1} covers X up to
+/// the lower-dimensional sets Bisim drops. Otherwise the exact union volume decides, and the
+/// cover grows by the parts of cells that cannot stay in X and the parts that can reach the
+/// old cover (every point of the new remainder is in one of them, up to a null set).
+fn next_remainder<B: Backend>(
+    b: &B,
+    cur: &[Item<B::C>],
+    next: &[Item<B::C>],
+    rem: &Remainder<B::C>,
+    x_vol: Option<f64>,
+) -> GResult<Remainder<B::C>> {
+    let mut escaping = Vec::new();
+    for it in cur {
+        if !b.inside_pre_x(it.mode, &it.c)? {
+            escaping.push(it);
+        }
+    }
+    if !rem.exists && escaping.is_empty() {
+        return Ok(Remainder {
+            exists: false,
+            cover: Vec::new(),
+        });
+    }
+    let exists = match remainder_volume(b, next, x_vol)? {
+        Some(v) => v > REMAINDER_VOLUME_TOL * x_vol.unwrap_or(1.0),
+        // Cannot decide exactly: keep a remainder state (sound, possibly empty).
+        None => true,
+    };
+    let mut cover = rem.cover.clone();
+    for it in &escaping {
+        cover.extend(b.outside_pre_x(it.mode, &it.c)?);
+    }
+    for it in cur {
+        for p in &rem.cover {
+            if let Some(pre) = b.pre(it.mode, p)? {
+                if let Some(q) = b.meet(&it.c, &pre)? {
+                    cover.push(q);
+                }
+            }
+        }
+    }
+    let mut seen = HashSet::new();
+    cover.retain(|c| seen.insert(b.key(c)));
+    Ok(Remainder { exists, cover })
+}
+
+/// Transitions into the remainder: `j → remainder` when `Y_j ∩ Pre_i(P)` is full-dimensional
+/// for a piece P of the remainder's cover (or, when no cover is known, of X itself); the
+/// label is the smallest box containing the labels towards those pieces, intersected with U
+/// (a superset of the exact label: sound for the simulation relation).
+fn remainder_edges<B: Backend>(
+    b: &B,
+    sys: &System,
+    cur: &[Item<B::C>],
+    rem: &Remainder<B::C>,
+    labels: bool,
+) -> GResult<Vec<Option<Option<Polytope>>>> {
+    // An empty cover means nothing finer than X is known (a remainder already in X_0).
+    let targets = &rem.cover;
+    cur.par_iter()
+        .map(|it| {
+            let mut hit: Vec<Polytope> = Vec::new();
+            let mut any = false;
+            if targets.is_empty() {
+                any = true;
+                if labels {
+                    hit.push(sys.u.clone());
+                }
+            }
+            for p in targets {
+                if let Some(pre) = b.pre(it.mode, p)? {
+                    if b.meet(&it.c, &pre)?.is_some() {
+                        any = true;
+                        if labels {
+                            hit.push(b.label(it.mode, &it.c, p)?);
+                        }
+                    }
+                }
+            }
+            if !any {
+                return Ok(None);
+            }
+            if !labels {
+                return Ok(Some(None));
+            }
+            Ok(Some(Some(box_hull(&hit, &sys.u)?)))
+        })
+        .collect()
+}
+
+/// The smallest box containing the polytopes, intersected with U (U itself when a polytope's
+/// box cannot be computed).
+fn box_hull(ps: &[Polytope], u: &Polytope) -> GResult<Polytope> {
+    if ps.len() == 1 {
+        return Ok(ps[0].clone());
+    }
+    let m = u.dim();
+    let mut lo = vec![f64::INFINITY; m];
+    let mut hi = vec![f64::NEG_INFINITY; m];
+    for p in ps {
+        match p.bounding_box() {
+            Ok(bb) => {
+                for i in 0..m {
+                    lo[i] = lo[i].min(bb.lo[i]);
+                    hi[i] = hi[i].max(bb.hi[i]);
+                }
+            }
+            Err(_) => return Ok(u.clone()),
+        }
+    }
+    u.intersect(&Polytope::from_box(&lo, &hi)?)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn finish<B: Backend>(
+    b: &B,
+    _sys: &System,
+    cur: Vec<Item<B::C>>,
+    pairs: Vec<Vec<Pair<B::C>>>,
+    rem: Remainder<B::C>,
+    rem_edges: Vec<Option<Option<Polytope>>>,
+    mut stats: Vec<OrderStats>,
+    order: usize,
+    t_start: Instant,
+    lp_start: u64,
+) -> GResult<Abstraction> {
+    let exits: Vec<Vec<Polytope>> = cur
+        .par_iter()
+        .map(|it| b.exits(it.mode, &it.c))
+        .collect::<GResult<_>>()?;
+    let rem_id = if rem.exists { Some(cur.len()) } else { None };
+    let mut transitions = Vec::new();
+    for (j, ps) in pairs.into_iter().enumerate() {
+        for p in ps {
+            transitions.push(Transition {
+                from: j,
+                to: p.to,
+                inputs: p.label.expect("labels are computed for the emitted order"),
+            });
+        }
+        if let (Some(r), Some(Some(l))) = (rem_id, &rem_edges[j]) {
+            transitions.push(Transition {
+                from: j,
+                to: r,
+                inputs: l.clone(),
+            });
+        }
+    }
+    let mut cells = Vec::with_capacity(cur.len());
+    for (id, (it, ex)) in cur.into_iter().zip(exits).enumerate() {
+        cells.push(Cell {
+            id,
+            mode: it.mode,
+            labels: it.labels,
+            volume: b.volume(&it.c)?,
+            poly: b.polytope(&it.c)?,
+            exits: ex,
+        });
+    }
+    if let Some(last) = stats.last_mut() {
+        last.seconds = t_start.elapsed().as_secs_f64();
+        last.lps = lps().saturating_sub(lp_start);
+    }
+    Ok(Abstraction {
+        order,
+        cells,
+        remainder: rem_id,
+        transitions,
+        orders: stats,
+    })
+}

@@ -1,0 +1,482 @@
+//! Exact convex-polygon kernel for planar (2-D) systems: the abstraction's fast path.
+//!
+//! A [`Polygon`] is a bounded convex polygon kept as its vertices in counter-clockwise order,
+//! without repeated or collinear vertices. Everything the abstraction needs in 2-D is exact
+//! vertex arithmetic and needs no LP: intersection with half-planes (Sutherland–Hodgman on a
+//! convex polygon), Minkowski sums (the hull of pairwise vertex sums), affine images, the
+//! H-representation from the edges, and full-dimensionality decided by the inradius, which is
+//! sandwiched as `area / perimeter <= r <= 2 area / perimeter` for every convex set, with an
+//! exact Chebyshev-radius computation only when the sandwich cannot decide. The abstraction
+//! tests check this kernel against the polytope engine.
+
+/// Relative tolerance under which a vertex counts as lying on a clipping line, and two
+/// vertices as one (scaled by the problem's scale).
+pub const PLANAR_EPS: f64 = 1e-12;
+
+/// A point of the plane.
+pub type P2 = [f64; 2];
+
+/// A bounded convex polygon, vertices counter-clockwise (possibly degenerate: fewer than three
+/// vertices, or zero area, after a clip; such polygons are not full-dimensional).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Polygon {
+    /// Vertices in counter-clockwise order.
+    pub v: Vec<P2>,
+}
+
+fn sub(a: P2, b: P2) -> P2 {
+    [a[0] - b[0], a[1] - b[1]]
+}
+
+fn cross(o: P2, a: P2, b: P2) -> f64 {
+    (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+}
+
+fn norm(a: P2) -> f64 {
+    a[0].hypot(a[1])
+}
+
+/// The convex hull of points (Andrew's monotone chain), counter-clockwise, collinear points
+/// dropped; `eps` is the absolute tolerance for "collinear" and "same point".
+pub fn hull(mut pts: Vec<P2>, eps: f64) -> Vec<P2> {
+    pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    pts.dedup_by(|a, b| (a[0] - b[0]).abs() <= eps && (a[1] - b[1]).abs() <= eps);
+    if pts.len() < 3 {
+        return pts;
+    }
+    let mut lower: Vec<P2> = Vec::with_capacity(pts.len());
+    for &p in &pts {
+        while lower.len() >= 2 && turn(lower[lower.len() - 2], lower[lower.len() - 1], p, eps) {
+            lower.pop();
+        }
+        lower.push(p);
+    }
+    let mut upper: Vec<P2> = Vec::with_capacity(pts.len());
+    for &p in pts.iter().rev() {
+        while upper.len() >= 2 && turn(upper[upper.len() - 2], upper[upper.len() - 1], p, eps) {
+            upper.pop();
+        }
+        upper.push(p);
+    }
+    lower.pop();
+    upper.pop();
+    lower.extend(upper);
+    lower
+}
+
+/// True when `o → a → b` does not turn strictly left (so `a` is dropped from a hull).
+fn turn(o: P2, a: P2, b: P2, eps: f64) -> bool {
+    let c = cross(o, a, b);
+    // Scale-aware collinearity: the height of `a` over the segment o–b.
+    let base = norm(sub(b, o)).max(f64::MIN_POSITIVE);
+    c / base <= eps
+}
+
+impl Polygon {
+    /// The box `[lo, hi]`.
+    pub fn from_box(lo: P2, hi: P2) -> Polygon {
+        Polygon {
+            v: vec![lo, [hi[0], lo[1]], hi, [lo[0], hi[1]]],
+        }
+    }
+
+    /// The polygon `{x : a_k · x <= b_k}` of bounded rows, by enumerating the intersections
+    /// of pairs of boundary lines (exact; no clipping of a large box). `None` when the set is
+    /// unbounded or has fewer than three vertices.
+    pub fn from_rows(rows: &[(P2, f64)], eps: f64) -> Option<Polygon> {
+        let mut pts = Vec::new();
+        for i in 0..rows.len() {
+            for j in i + 1..rows.len() {
+                let (a, b) = (rows[i].0, rows[j].0);
+                let det = a[0] * b[1] - a[1] * b[0];
+                if det.abs() <= 1e-14 * (norm(a) * norm(b)).max(f64::MIN_POSITIVE) {
+                    continue;
+                }
+                let x = [
+                    (rows[i].1 * b[1] - a[1] * rows[j].1) / det,
+                    (a[0] * rows[j].1 - rows[i].1 * b[0]) / det,
+                ];
+                let ok = rows
+                    .iter()
+                    .all(|(r, c)| r[0] * x[0] + r[1] * x[1] - c <= eps * norm(*r).max(1.0));
+                if ok {
+                    pts.push(x);
+                }
+            }
+        }
+        let v = hull(pts, eps);
+        let poly = Polygon { v };
+        // A bounded set is the hull of its vertices; check the hull satisfies nothing more than
+        // the rows by testing that each row is attained or slack, and that the hull is closed
+        // (an unbounded set would show an edge whose line is not one of the rows).
+        if poly.v.len() < 3 || !poly.edges_on_rows(rows, eps) {
+            return None;
+        }
+        Some(poly)
+    }
+
+    /// Every edge of the polygon lies on one of the rows' boundary lines (true for the hull of
+    /// the vertices of a bounded polyhedron; false when the rows leave a direction open).
+    fn edges_on_rows(&self, rows: &[(P2, f64)], eps: f64) -> bool {
+        let n = self.v.len();
+        (0..n).all(|i| {
+            let p = self.v[i];
+            let q = self.v[(i + 1) % n];
+            rows.iter().any(|(r, c)| {
+                let s = norm(*r).max(f64::MIN_POSITIVE);
+                ((r[0] * p[0] + r[1] * p[1] - c) / s).abs() <= eps * 1e3
+                    && ((r[0] * q[0] + r[1] * q[1] - c) / s).abs() <= eps * 1e3
+            })
+        })
+    }
+
+    /// `self ∩ {x : a · x <= b}`; `eps` is the absolute on-the-line tolerance.
+    pub fn clip(&self, a: P2, b: f64, eps: f64) -> Polygon {
+        let n = self.v.len();
+        if n == 0 {
+            return self.clone();
+        }
+        let s = norm(a);
+        if s == 0.0 {
+            return if b >= -eps {
+                self.clone()
+            } else {
+                Polygon { v: vec![] }
+            };
+        }
+        let d: Vec<f64> = self
+            .v
+            .iter()
+            .map(|p| (a[0] * p[0] + a[1] * p[1] - b) / s)
+            .collect();
+        if d.iter().all(|&x| x <= eps) {
+            return self.clone();
+        }
+        if d.iter().all(|&x| x >= -eps) {
+            // At most an edge touches the line: nothing of volume remains.
+            let v = self
+                .v
+                .iter()
+                .zip(&d)
+                .filter(|(_, &x)| x <= eps)
+                .map(|(p, _)| *p)
+                .collect();
+            return Polygon { v };
+        }
+        let mut out = Vec::with_capacity(n + 2);
+        for i in 0..n {
+            let (p, q) = (self.v[i], self.v[(i + 1) % n]);
+            let (dp, dq) = (d[i], d[(i + 1) % n]);
+            if dp <= eps {
+                out.push(p);
+            }
+            if (dp < -eps && dq > eps) || (dp > eps && dq < -eps) {
+                let t = dp / (dp - dq);
+                out.push([p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])]);
+            }
+        }
+        Polygon { v: out }.cleaned(eps)
+    }
+
+    /// The same polygon without repeated or collinear vertices.
+    pub fn cleaned(mut self, eps: f64) -> Polygon {
+        // Repeated vertices (cyclically).
+        let mut v: Vec<P2> = Vec::with_capacity(self.v.len());
+        for p in self.v.drain(..) {
+            if let Some(l) = v.last() {
+                if (l[0] - p[0]).abs() <= eps && (l[1] - p[1]).abs() <= eps {
+                    continue;
+                }
+            }
+            v.push(p);
+        }
+        while v.len() > 1 {
+            let (f, l) = (v[0], v[v.len() - 1]);
+            if (l[0] - f[0]).abs() <= eps && (l[1] - f[1]).abs() <= eps {
+                v.pop();
+            } else {
+                break;
+            }
+        }
+        // Collinear vertices: drop a vertex whose height over its neighbours' chord is tiny.
+        let mut changed = true;
+        while changed && v.len() >= 3 {
+            changed = false;
+            let n = v.len();
+            for i in 0..n {
+                let (o, a, b) = (v[(i + n - 1) % n], v[i], v[(i + 1) % n]);
+                if turn(o, a, b, eps) {
+                    v.remove(i);
+                    changed = true;
+                    break;
+                }
+            }
+        }
+        Polygon { v }
+    }
+
+    /// Signed area (positive for counter-clockwise vertices).
+    pub fn area(&self) -> f64 {
+        let n = self.v.len();
+        if n < 3 {
+            return 0.0;
+        }
+        let mut s = 0.0;
+        for i in 0..n {
+            let (p, q) = (self.v[i], self.v[(i + 1) % n]);
+            s += p[0] * q[1] - p[1] * q[0];
+        }
+        0.5 * s
+    }
+
+    /// Perimeter.
+    pub fn perimeter(&self) -> f64 {
+        let n = self.v.len();
+        (0..n)
+            .map(|i| norm(sub(self.v[(i + 1) % n], self.v[i])))
+            .sum()
+    }
+
+    /// Does the polygon contain a disc of radius greater than `tol`? Decided by the
+    /// `A/P <= r <= 2A/P` sandwich, and exactly by [`Polygon::inradius`] in between.
+    pub fn is_full_dim(&self, tol: f64) -> bool {
+        if self.v.len() < 3 {
+            return false;
+        }
+        let a = self.area();
+        let p = self.perimeter();
+        if p <= 0.0 || a <= 0.0 {
+            return false;
+        }
+        if a / p > tol {
+            return true;
+        }
+        if 2.0 * a / p <= tol {
+            return false;
+        }
+        self.inradius() > tol
+    }
+
+    /// The exact inradius (Chebyshev radius): the best of the discs tangent to three edge
+    /// lines that lie inside every edge line (a 3-variable LP solved at its vertices).
+    pub fn inradius(&self) -> f64 {
+        let rows = self.rows();
+        let n = rows.len();
+        let mut best = 0.0f64;
+        for i in 0..n {
+            for j in i + 1..n {
+                for k in j + 1..n {
+                    // Solve a_t · c + r = b_t for t in {i, j, k} (unit normals).
+                    let m = [
+                        [rows[i].0[0], rows[i].0[1], 1.0, rows[i].1],
+                        [rows[j].0[0], rows[j].0[1], 1.0, rows[j].1],
+                        [rows[k].0[0], rows[k].0[1], 1.0, rows[k].1],
+                    ];
+                    if let Some([cx, cy, r]) = solve3(m) {
+                        let ok = rows
+                            .iter()
+                            .all(|(a, b)| a[0] * cx + a[1] * cy + r <= b + 1e-12 * (1.0 + b.abs()));
+                        if ok && r > best {
+                            best = r;
+                        }
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    /// The edges as rows `a · x <= b` with unit outward normals, in vertex order.
+    pub fn rows(&self) -> Vec<(P2, f64)> {
+        let n = self.v.len();
+        let mut out = Vec::with_capacity(n);
+        for i in 0..n {
+            let (p, q) = (self.v[i], self.v[(i + 1) % n]);
+            let d = sub(q, p);
+            let l = norm(d);
+            if l == 0.0 {
+                continue;
+            }
+            let a = [d[1] / l, -d[0] / l];
+            out.push((a, a[0] * p[0] + a[1] * p[1]));
+        }
+        out
+    }
+
+    /// The axis-aligned bounding box `(lo, hi)`.
+    pub fn bbox(&self) -> (P2, P2) {
+        let mut lo = [f64::INFINITY; 2];
+        let mut hi = [f64::NEG_INFINITY; 2];
+        for p in &self.v {
+            for i in 0..2 {
+                lo[i] = lo[i].min(p[i]);
+                hi[i] = hi[i].max(p[i]);
+            }
+        }
+        (lo, hi)
+    }
+
+    /// Diameter in the infinity norm (the longest side of the bounding box).
+    pub fn diam_inf(&self) -> f64 {
+        let (lo, hi) = self.bbox();
+        (hi[0] - lo[0]).max(hi[1] - lo[1]).max(0.0)
+    }
+
+    /// Diameter in the Euclidean norm (the largest distance between two vertices).
+    pub fn diam_euclid(&self) -> f64 {
+        let mut d = 0.0f64;
+        for (i, p) in self.v.iter().enumerate() {
+            for q in &self.v[i + 1..] {
+                d = d.max(norm(sub(*p, *q)));
+            }
+        }
+        d
+    }
+
+    /// `{M x + t : x ∈ self}` as a point set (hull; may be degenerate when `M` is singular).
+    pub fn image(&self, m: [[f64; 2]; 2], t: P2, eps: f64) -> Vec<P2> {
+        let pts = self
+            .v
+            .iter()
+            .map(|p| {
+                [
+                    m[0][0] * p[0] + m[0][1] * p[1] + t[0],
+                    m[1][0] * p[0] + m[1][1] * p[1] + t[1],
+                ]
+            })
+            .collect();
+        hull(pts, eps)
+    }
+
+    /// The vertex list rotated to start at its smallest vertex on the grid `q` (lexicographic
+    /// in `(x1, x2)`), so that equal polygons give equal lists.
+    pub fn canonical(&self, q: f64) -> Polygon {
+        let n = self.v.len();
+        if n == 0 {
+            return self.clone();
+        }
+        let keyed: Vec<(i64, i64)> = self
+            .v
+            .iter()
+            .map(|p| (quant(p[0], q), quant(p[1], q)))
+            .collect();
+        let start = (0..n).min_by_key(|&i| keyed[i]).unwrap_or(0);
+        let mut v = Vec::with_capacity(n);
+        for i in 0..n {
+            v.push(self.v[(start + i) % n]);
+        }
+        Polygon { v }
+    }
+
+    /// A hashable key of the (canonical) polygon: its vertices on the grid `q`.
+    pub fn key(&self, q: f64) -> Vec<i64> {
+        let c = self.canonical(q);
+        c.v.iter()
+            .flat_map(|p| [quant(p[0], q), quant(p[1], q)])
+            .collect()
+    }
+}
+
+/// `x` on the grid of step `q`.
+pub fn quant(x: f64, q: f64) -> i64 {
+    (x / q).round() as i64
+}
+
+/// Solves a 3×3 linear system given as an augmented matrix (Gaussian elimination with partial
+/// pivoting); `None` when it is (nearly) singular.
+fn solve3(mut m: [[f64; 4]; 3]) -> Option<[f64; 3]> {
+    for c in 0..3 {
+        let p = (c..3).max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs()))?;
+        if m[p][c].abs() < 1e-12 {
+            return None;
+        }
+        m.swap(c, p);
+        for r in 0..3 {
+            if r != c {
+                let f = m[r][c] / m[c][c];
+                let pivot = m[c];
+                for (x, y) in m[r].iter_mut().zip(pivot).skip(c) {
+                    *x -= f * y;
+                }
+            }
+        }
+    }
+    Some([m[0][3] / m[0][0], m[1][3] / m[1][1], m[2][3] / m[2][2]])
+}
+
+/// Minkowski sum of two point sets' hulls: the hull of the pairwise sums.
+pub fn minkowski(a: &[P2], b: &[P2], eps: f64) -> Vec<P2> {
+    let mut pts = Vec::with_capacity(a.len() * b.len());
+    for p in a {
+        for q in b {
+            pts.push([p[0] + q[0], p[1] + q[1]]);
+        }
+    }
+    hull(pts, eps)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const E: f64 = 1e-12;
+
+    #[test]
+    fn clip_box_halves() {
+        let b = Polygon::from_box([0.0, 0.0], [2.0, 1.0]);
+        let l = b.clip([1.0, 0.0], 1.0, E);
+        assert!((l.area() - 1.0).abs() < 1e-12);
+        assert_eq!(l.v.len(), 4);
+        let none = b.clip([1.0, 0.0], 0.0, E);
+        assert!(!none.is_full_dim(1e-7));
+        let all = b.clip([1.0, 0.0], 5.0, E);
+        assert_eq!(all, b);
+    }
+
+    #[test]
+    fn inradius_sandwich_agrees_with_exact() {
+        // A right triangle with legs 3, 4: inradius (3 + 4 - 5) / 2 = 1.
+        let t = Polygon {
+            v: vec![[0.0, 0.0], [3.0, 0.0], [0.0, 4.0]],
+        };
+        assert!((t.inradius() - 1.0).abs() < 1e-12);
+        let a = t.area();
+        let p = t.perimeter();
+        assert!(a / p <= 1.0 + 1e-12 && 1.0 <= 2.0 * a / p + 1e-12);
+        assert!(t.is_full_dim(0.99) && !t.is_full_dim(1.01));
+    }
+
+    #[test]
+    fn from_rows_matches_box_and_detects_unbounded() {
+        let rows = [
+            ([1.0, 0.0], 2.0),
+            ([-1.0, 0.0], 1.0),
+            ([0.0, 1.0], 3.0),
+            ([0.0, -1.0], 0.0),
+            ([1.0, 1.0], 10.0),
+        ];
+        let p = Polygon::from_rows(&rows, E).expect("bounded");
+        assert!((p.area() - 9.0).abs() < 1e-12);
+        assert_eq!(p.v.len(), 4);
+        assert!(Polygon::from_rows(&rows[..3], E).is_none());
+    }
+
+    #[test]
+    fn minkowski_of_boxes_is_a_box() {
+        let a = Polygon::from_box([0.0, 0.0], [1.0, 1.0]);
+        let b = Polygon::from_box([-0.5, -0.25], [0.5, 0.25]);
+        let s = Polygon {
+            v: minkowski(&a.v, &b.v, E),
+        };
+        assert_eq!(s.v.len(), 4);
+        assert!((s.area() - 2.0 * 1.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn key_is_rotation_invariant() {
+        let a = Polygon::from_box([0.0, 0.0], [1.0, 1.0]);
+        let mut b = a.clone();
+        b.v.rotate_left(2);
+        assert_eq!(a.key(1e-9), b.key(1e-9));
+    }
+}

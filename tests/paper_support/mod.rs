@@ -1,0 +1,96 @@
+//! The paper's example (Pola & Di Benedetto, Section VII), shared by the paper tests: built
+//! by hand from the paper's matrices, or parsed from `examples/pola2013.pwa` once the front
+//! end provides it.
+
+#![allow(dead_code)]
+
+use nalgebra::{DMatrix, DVector};
+use pwac::model::{AbstractionSettings, ControllerSettings, Mode, Region, System};
+use pwac::polytope::{AffineMap, Polytope};
+
+fn bx(lo: [f64; 2], hi: [f64; 2]) -> Polytope {
+    Polytope::from_box(&lo, &hi).expect("a box")
+}
+
+fn mode(name: &str, dom: Polytope, x: &Polytope, a: [f64; 4], b: [f64; 4], f: [f64; 2]) -> Mode {
+    // Domain rows as written, then X's rows (as the lowering does).
+    let mut rows = Vec::new();
+    for p in [&dom, x] {
+        for r in 0..p.n_rows() {
+            rows.push((vec![p.a()[(r, 0)], p.a()[(r, 1)]], p.b()[r]));
+        }
+    }
+    Mode {
+        name: name.into(),
+        domain: Polytope::from_rows(2, &rows).expect("rows"),
+        map: AffineMap {
+            a: DMatrix::from_row_slice(2, 2, &a),
+            b: DMatrix::from_row_slice(2, 2, &b),
+            f: DVector::from_row_slice(&f),
+        },
+    }
+}
+
+/// The system of the paper's Section VII.
+pub fn pola2013() -> System {
+    let x = bx([-3.0, -2.0], [3.0, 2.0]);
+    let r1 = bx([-3.0, 0.0], [-1.0, 2.0]);
+    let r2 = bx([-1.0, 0.0], [1.0, 2.0]);
+    let r3 = bx([1.0, 0.0], [3.0, 2.0]);
+    let r4 = bx([-3.0, -2.0], [3.0, 0.0]);
+    let modes = vec![
+        mode(
+            "m1",
+            r1.clone(),
+            &x,
+            [0.5, 0.0, 0.0, -0.5],
+            [0.0; 4],
+            [3.0, 0.7],
+        ),
+        mode(
+            "m2",
+            r2.clone(),
+            &x,
+            [0.3, 0.1, 0.0, 0.2],
+            [0.1, 0.0, 0.0, 0.2],
+            [0.0, 0.4],
+        ),
+        mode(
+            "m3",
+            r3.clone(),
+            &x,
+            [0.8, 0.0, 0.2, 0.2],
+            [0.1, 0.0, 0.0, 0.2],
+            [-2.5, 0.0],
+        ),
+        mode(
+            "m4",
+            r4.clone(),
+            &x,
+            [0.2, 0.0, 0.0, 0.2],
+            [0.5, 0.0, 0.0, 0.5],
+            [1.7, 1.0],
+        ),
+    ];
+    let regions = [("X1", r1), ("X2", r2), ("X3", r3), ("X4", r4)]
+        .into_iter()
+        .map(|(n, p)| Region {
+            name: n.into(),
+            pieces: vec![p],
+        })
+        .collect();
+    System {
+        name: "pola2013".into(),
+        state_vars: vec!["x1".into(), "x2".into()],
+        input_vars: vec!["u1".into(), "u2".into()],
+        x,
+        u: bx([-0.25, -0.25], [0.25, 0.25]),
+        regions,
+        modes,
+        abstraction: AbstractionSettings {
+            order: Some(4),
+            ..Default::default()
+        },
+        controller: ControllerSettings::default(),
+    }
+}
