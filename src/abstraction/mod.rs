@@ -196,7 +196,7 @@ pub enum AbstractionError {
 
 /// LPs solved so far by the polytope engine in this process.
 pub fn lp_counter() -> u64 {
-    0
+    crate::polytope::lp_count()
 }
 
 /// Builds the symbolic model A_M of a system (DESIGN.md §3), with the figures of every order

@@ -36,24 +36,27 @@ fn norm(a: P2) -> f64 {
     a[0].hypot(a[1])
 }
 
-/// The convex hull of points (Andrew's monotone chain), counter-clockwise, collinear points
-/// dropped; `eps` is the absolute tolerance for "collinear" and "same point".
+/// The convex hull of points (Andrew's monotone chain), counter-clockwise, with repeated and
+/// collinear points (within the absolute tolerance `eps`) dropped. The chain itself uses the
+/// exact orientation sign, because a tolerance inside the chain can drop a true vertex when
+/// nearly vertical points arrive in an order decided by rounding noise; the tolerance is
+/// applied afterwards, on the finished convex polygon.
 pub fn hull(mut pts: Vec<P2>, eps: f64) -> Vec<P2> {
     pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
-    pts.dedup_by(|a, b| (a[0] - b[0]).abs() <= eps && (a[1] - b[1]).abs() <= eps);
+    pts.dedup();
     if pts.len() < 3 {
-        return pts;
+        return Polygon { v: pts }.cleaned(eps).v;
     }
     let mut lower: Vec<P2> = Vec::with_capacity(pts.len());
     for &p in &pts {
-        while lower.len() >= 2 && turn(lower[lower.len() - 2], lower[lower.len() - 1], p, eps) {
+        while lower.len() >= 2 && cross(lower[lower.len() - 2], lower[lower.len() - 1], p) <= 0.0 {
             lower.pop();
         }
         lower.push(p);
     }
     let mut upper: Vec<P2> = Vec::with_capacity(pts.len());
     for &p in pts.iter().rev() {
-        while upper.len() >= 2 && turn(upper[upper.len() - 2], upper[upper.len() - 1], p, eps) {
+        while upper.len() >= 2 && cross(upper[upper.len() - 2], upper[upper.len() - 1], p) <= 0.0 {
             upper.pop();
         }
         upper.push(p);
@@ -61,7 +64,7 @@ pub fn hull(mut pts: Vec<P2>, eps: f64) -> Vec<P2> {
     lower.pop();
     upper.pop();
     lower.extend(upper);
-    lower
+    Polygon { v: lower }.cleaned(eps).v
 }
 
 /// True when `o → a → b` does not turn strictly left (so `a` is dropped from a hull).
