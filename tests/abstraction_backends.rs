@@ -24,9 +24,9 @@ fn matching(a: &Abstraction, b: &Abstraction) -> Vec<usize> {
 }
 
 #[test]
-fn planar_and_engine_agree_up_to_order_2() {
+fn planar_and_engine_agree_up_to_order_3() {
     let sys = paper_support::pola2013();
-    for order in 0..=2 {
+    for order in 0..=3 {
         let fast =
             build_with(&sys, &BuildOptions::order(order), BackendChoice::Auto).expect("planar");
         let slow =

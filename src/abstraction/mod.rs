@@ -244,3 +244,26 @@ fn check_options(opts: &BuildOptions) -> Result<(), AbstractionError> {
     }
     Ok(())
 }
+
+/// The vertices of a cell, in a deterministic order: counter-clockwise from the smallest
+/// vertex in 2-D (exact, no LP), the engine's order otherwise.
+pub fn vertices_of(p: &Polytope) -> Result<Vec<Vec<f64>>, PolytopeError> {
+    if p.dim() == 2 {
+        let rows: Vec<([f64; 2], f64)> = (0..p.n_rows())
+            .map(|r| ([p.a()[(r, 0)], p.a()[(r, 1)]], p.b()[r]))
+            .collect();
+        let scale = p.b().iter().fold(1.0f64, |m, v| m.max(v.abs()));
+        let poly = planar::Polygon::from_rows(&rows, planar::PLANAR_EPS * scale)
+            .ok_or(PolytopeError::Unbounded)?;
+        return Ok(poly
+            .canonical(KEY_GRID * scale)
+            .v
+            .iter()
+            .map(|v| v.to_vec())
+            .collect());
+    }
+    Ok(p.vertices()?
+        .iter()
+        .map(|v| v.iter().cloned().collect())
+        .collect())
+}

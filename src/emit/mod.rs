@@ -1,6 +1,8 @@
 //! Writers of the output formats (DESIGN.md §5): JSON, DOT and SVG. Everything here is
 //! deterministic: same input and options, byte-identical output.
 
+pub mod abstraction;
+
 use crate::polytope::Polytope;
 use serde_json::{json, Value};
 
