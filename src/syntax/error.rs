@@ -345,7 +345,11 @@ pub fn from_pest(err: &pest::error::Error<Rule>, src: &str) -> SyntaxError {
     if words.iter().any(|(_, w)| *w == "an expression") {
         words.retain(|(_, w)| *w != "a number" && *w != "a name");
     }
-    let list: Vec<&str> = words.iter().map(|(_, w)| *w).collect();
+    let mut list: Vec<&str> = words.iter().map(|(_, w)| *w).collect();
+    // After a name, `(` is always possible (a call) and never what the user missed.
+    if list.len() > 1 {
+        list.retain(|w| *w != "`(`");
+    }
     let expected = match list.len() {
         0 => "something else".to_string(),
         1 => list[0].to_string(),
@@ -431,7 +435,11 @@ fn hint_for(found: &str, expected: &[&str]) -> Option<String> {
     Some(match found {
         "`<`" | "`>`" => "sets are closed: use `<=` or `>=`".into(),
         "`*`" if expected.contains(&"an expression") => "an operand is missing before `*`".into(),
-        "`x'`" | "`'`" => "write dynamics as `x1' = …;` inside a `mode`".into(),
+        "`'`" if expected.contains(&"`;`") => {
+            "a new equation starts here: end the previous one with `;`".into()
+        }
+        "`'`" => "write dynamics as `x1' = …;` inside a `mode`".into(),
+        "`(`" if expected == ["`[`"] => "intervals are written `[lo, hi]` (sets are closed)".into(),
         "`&`" if expected.contains(&"`|`") => {
             "a region is a union `A | B`; to intersect, list all constraints in one `{ … }`".into()
         }
