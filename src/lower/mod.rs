@@ -213,8 +213,9 @@ fn boxed<E: Diagnostic + Send + Sync + 'static>(errs: Vec<E>) -> Diagnostics {
         .collect()
 }
 
-/// The whole front end on a source text: parse, analyse, lower. `name` is the file name used
-/// in messages.
+/// The whole front end on a source text: parse, analyse, lower. The diagnostics carry byte
+/// spans into `src` only; `name` (the file name) is accepted so that callers pass it along to
+/// [`render_diagnostics`], and is not otherwise used.
 pub fn compile_str(name: &str, src: &str) -> Result<Program, Diagnostics> {
     let _ = name;
     let ast = crate::syntax::parse_file(src).map_err(boxed)?;
