@@ -125,6 +125,88 @@ pub enum SyntaxError {
     Ltl(#[from] LtlIssue),
 }
 
+impl SyntaxError {
+    /// The same error with every span moved `by` bytes to the right.
+    pub fn shifted(mut self, by: usize) -> SyntaxError {
+        let mv = |s: &mut Span| {
+            s.start += by;
+            s.end += by;
+        };
+        match &mut self {
+            SyntaxError::UnexpectedToken { span, .. }
+            | SyntaxError::UnexpectedEof { span, .. }
+            | SyntaxError::InvalidCharacter { span, .. }
+            | SyntaxError::UnterminatedComment { span }
+            | SyntaxError::UnbalancedBracket { span, .. }
+            | SyntaxError::TooDeep { span, .. }
+            | SyntaxError::FormulaTooDeep { span, .. }
+            | SyntaxError::TooComplex { span } => mv(span),
+            SyntaxError::Ltl(_) => {}
+        }
+        self
+    }
+}
+
+/// Byte offsets where top-level items start: a top-level keyword at the start of a line,
+/// outside brackets and comments. Used to resume parsing after a syntax error.
+pub fn item_starts(src: &str) -> Vec<usize> {
+    const TOP: [&str; 7] = [
+        "system",
+        "spec",
+        "const",
+        "pattern",
+        "use",
+        "abstraction",
+        "controller",
+    ];
+    let bytes = src.as_bytes();
+    let mut out = Vec::new();
+    let mut depth: usize = 0;
+    let mut line_start = true;
+    let mut i = 0;
+    while i < bytes.len() {
+        let c = bytes[i];
+        if c == b'/' && bytes.get(i + 1) == Some(&b'/') {
+            while i < bytes.len() && bytes[i] != b'\n' {
+                i += 1;
+            }
+            continue;
+        }
+        if c == b'/' && bytes.get(i + 1) == Some(&b'*') {
+            match src[i + 2..].find("*/") {
+                Some(k) => {
+                    i += 2 + k + 2;
+                    continue;
+                }
+                None => break,
+            }
+        }
+        match c {
+            b'\n' => line_start = true,
+            b' ' | b'\t' | b'\r' => {}
+            _ => {
+                if line_start && depth == 0 && c.is_ascii_alphabetic() {
+                    let rest = &src[i..];
+                    let word_len = rest
+                        .find(|ch: char| !(ch.is_ascii_alphanumeric() || ch == '_'))
+                        .unwrap_or(rest.len());
+                    if TOP.contains(&&rest[..word_len]) {
+                        out.push(i);
+                    }
+                }
+                match c {
+                    b'(' | b'[' | b'{' => depth += 1,
+                    b')' | b']' | b'}' => depth = depth.saturating_sub(1),
+                    _ => {}
+                }
+                line_start = false;
+            }
+        }
+        i += 1;
+    }
+    out
+}
+
 /// Checks bracket nesting and block comments before pest runs. Brackets are only counted
 /// outside comments.
 pub fn prescan(src: &str) -> Vec<SyntaxError> {
@@ -350,6 +432,10 @@ pub fn from_pest(err: &pest::error::Error<Rule>, src: &str) -> SyntaxError {
     if list.len() > 1 {
         list.retain(|w| *w != "`(`");
     }
+    // `F[`, `G[`, `X[` are sugar; a formula is what is missing.
+    if list.contains(&"a formula") {
+        list.retain(|w| *w != "`[`");
+    }
     let expected = match list.len() {
         0 => "something else".to_string(),
         1 => list[0].to_string(),
@@ -440,6 +526,7 @@ fn hint_for(found: &str, expected: &[&str]) -> Option<String> {
         }
         "`'`" => "write dynamics as `x1' = …;` inside a `mode`".into(),
         "`(`" if expected == ["`[`"] => "intervals are written `[lo, hi]` (sets are closed)".into(),
+        "`}`" if expected.contains(&"`;`") => "add the missing `;` before `}`".into(),
         "`&`" if expected.contains(&"`|`") => {
             "a region is a union `A | B`; to intersect, list all constraints in one `{ … }`".into()
         }

@@ -30,9 +30,42 @@ fn run_pest(rule: Rule, src: &str) -> Result<pest::iterators::Pairs<'_, Rule>, V
     PwaParser::parse(rule, src).map_err(|e| vec![error::from_pest(&e, src)])
 }
 
-/// Parses a whole `.pwa` source.
+/// Most syntax errors reported for one file.
+pub const MAX_SYNTAX_ERRORS: usize = 20;
+
+/// Parses a whole `.pwa` source. After a syntax error, parsing resumes at each later
+/// top-level item (a top-level keyword at the start of a line), so that one run reports the
+/// errors of several items (at most [`MAX_SYNTAX_ERRORS`]).
 pub fn parse_file(src: &str) -> Result<ast::File, Vec<SyntaxError>> {
-    let mut pairs = run_pest(Rule::file, src)?;
+    let pre = error::prescan(src);
+    if !pre.is_empty() {
+        return Err(pre);
+    }
+    let mut pairs = match PwaParser::parse(Rule::file, src) {
+        Ok(p) => p,
+        Err(e) => {
+            let first = error::from_pest(&e, src);
+            let at = match e.location {
+                pest::error::InputLocation::Pos(p) => p,
+                pest::error::InputLocation::Span((p, _)) => p,
+            };
+            let mut errors = vec![first];
+            let starts = error::item_starts(src);
+            // Resume at the first item that starts after the error.
+            let later: Vec<usize> = starts.iter().copied().filter(|s| *s > at).collect();
+            for (k, &s) in later.iter().enumerate() {
+                if errors.len() >= MAX_SYNTAX_ERRORS {
+                    break;
+                }
+                let end = later.get(k + 1).copied().unwrap_or(src.len());
+                let chunk = &src[s..end];
+                if let Err(e) = PwaParser::parse(Rule::file, chunk) {
+                    errors.push(error::from_pest(&e, chunk).shifted(s));
+                }
+            }
+            return Err(errors);
+        }
+    };
     let Some(file) = pairs.next() else {
         return Ok(ast::File::default());
     };
