@@ -4,7 +4,8 @@
 //! standalone LTL formula (Spot's syntax) into the core [`Ltl`]. Before pest runs, a prescan
 //! rejects unterminated comments, unbalanced brackets and nesting deeper than
 //! [`error::MAX_BRACKET_DEPTH`], so that no input can exhaust the stack. Pest stops at the
-//! first syntax error, so this phase reports at most one error per file.
+//! first syntax error; [`parse_file`] then resumes at each later top-level item to report
+//! their errors too.
 
 pub mod ast;
 mod build;
