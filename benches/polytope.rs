@@ -8,7 +8,7 @@ use pwac::polytope::{
     label_set, lifted_transition_full_dim, lp_count_thread, pre_within, AffineMap, Polytope,
     SplitPolicy,
 };
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 fn poly(dim: usize, rows: &[(&[f64], f64)]) -> Polytope {
     let v: Vec<(Vec<f64>, f64)> = rows.iter().map(|(a, b)| (a.to_vec(), *b)).collect();
@@ -232,6 +232,23 @@ fn bench(c: &mut Criterion) {
         let before = lp_count_thread();
         run(&f);
         println!("  {name:<32} {}", lp_count_thread() - before);
+    }
+    // the machine is shared: the minimum over short batches is robust to other processes
+    println!("minimum over 30 batches (µs per operation):");
+    for (name, run) in &ops {
+        let t0 = Instant::now();
+        run(&f);
+        let one = t0.elapsed().as_secs_f64().max(1e-7);
+        let reps = ((2e-3 / one) as usize).clamp(1, 100_000);
+        let mut best = f64::INFINITY;
+        for _ in 0..30 {
+            let t = Instant::now();
+            for _ in 0..reps {
+                run(&f);
+            }
+            best = best.min(t.elapsed().as_secs_f64() / reps as f64);
+        }
+        println!("  {name:<32} {:>10.2}", best * 1e6);
     }
     let mut g = c.benchmark_group("polytope");
     g.sample_size(20)

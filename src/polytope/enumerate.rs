@@ -84,6 +84,53 @@ pub(crate) enum Walk {
     Lineality,
 }
 
+/// A unit vector orthogonal to the `n - 1` rows `idx` (generalised cross product for
+/// `n <= 4`); `false` when the rows are dependent.
+fn null_dir(r: &Rows, idx: &[usize], d: &mut [f64]) -> bool {
+    let n = r.n;
+    match n {
+        1 => d[0] = 1.0,
+        2 => {
+            let a = r.row(idx[0]);
+            d[0] = -a[1];
+            d[1] = a[0];
+        }
+        3 => {
+            let (a, b) = (r.row(idx[0]), r.row(idx[1]));
+            d[0] = a[1] * b[2] - a[2] * b[1];
+            d[1] = a[2] * b[0] - a[0] * b[2];
+            d[2] = a[0] * b[1] - a[1] * b[0];
+        }
+        4 => {
+            let (a, b, c) = (r.row(idx[0]), r.row(idx[1]), r.row(idx[2]));
+            let det3 = |i: usize, j: usize, k: usize| {
+                a[i] * (b[j] * c[k] - b[k] * c[j]) - a[j] * (b[i] * c[k] - b[k] * c[i])
+                    + a[k] * (b[i] * c[j] - b[j] * c[i])
+            };
+            d[0] = det3(1, 2, 3);
+            d[1] = -det3(0, 2, 3);
+            d[2] = det3(0, 1, 3);
+            d[3] = -det3(0, 1, 2);
+        }
+        _ => {
+            let mut sub = Vec::with_capacity((n - 1) * n);
+            for &i in idx {
+                sub.extend_from_slice(r.row(i));
+            }
+            match rank_and_null(n - 1, n, &sub, SING_TOL) {
+                (_, Some(v)) => d.copy_from_slice(&v),
+                _ => return false,
+            }
+        }
+    }
+    let l = super::rows::norm(d);
+    if l < SING_TOL {
+        return false;
+    }
+    d.iter_mut().for_each(|v| *v /= l);
+    true
+}
+
 /// Vertex enumeration by edges (see the module docs), for `n >= 1`.
 pub(crate) fn walk(r: &Rows) -> Result<Walk> {
     let n = r.n;
@@ -103,26 +150,18 @@ pub(crate) fn walk(r: &Rows) -> Result<Walk> {
         return Ok(Walk::Lineality);
     }
     let s = r.scale();
-    let mut out: Vec<Vec<f64>> = Vec::new();
+    // interval ends, n coordinates each
+    let mut cand: Vec<f64> = Vec::with_capacity(8 * n * m);
     let mut unbounded = false;
     let mut sub = vec![0.0; n * n];
     let mut rhs = vec![0.0; n];
-    let mut x = vec![0.0; n];
+    let mut d = vec![0.0; n];
     let mut in_sub = vec![false; m];
     for_each_subset(m, n - 1, |idx| {
-        // the line's direction
-        let d = if n == 1 {
-            vec![1.0]
-        } else {
-            for (k, &i) in idx.iter().enumerate() {
-                sub[k * n..(k + 1) * n].copy_from_slice(r.row(i));
-            }
-            match rank_and_null(n - 1, n, &sub[..(n - 1) * n], SING_TOL) {
-                (_, Some(d)) => d,
-                _ => return true,
-            }
-        };
-        // a point on it: rows of the subset tight, and d · x = 0
+        if !null_dir(r, idx, &mut d) {
+            return true;
+        }
+        // a point on the line: rows of the subset tight, and d · x = 0
         for (k, &i) in idx.iter().enumerate() {
             sub[k * n..(k + 1) * n].copy_from_slice(r.row(i));
             rhs[k] = r.b[i];
@@ -132,8 +171,8 @@ pub(crate) fn walk(r: &Rows) -> Result<Walk> {
         if solve(n, &mut sub, &mut rhs).is_none() {
             return true;
         }
-        x.copy_from_slice(&rhs);
-        let sc = s.max(inf_norm(&x));
+        let x = &rhs;
+        let sc = s.max(inf_norm(x));
         let tol = FEAS_TOL * sc;
         for &i in idx {
             in_sub[i] = true;
@@ -146,7 +185,7 @@ pub(crate) fn walk(r: &Rows) -> Result<Walk> {
             }
             let row = r.row(k);
             let alpha = super::rows::dot(row, &d);
-            let beta = r.b[k] - super::rows::dot(row, &x);
+            let beta = r.b[k] - super::rows::dot(row, x);
             if alpha.abs() <= RAY_TOL {
                 if beta < -tol {
                     feasible = false;
@@ -174,20 +213,37 @@ pub(crate) fn walk(r: &Rows) -> Result<Walk> {
         }
         let hi = hi.max(lo);
         for t in [lo, hi] {
-            let p: Vec<f64> = x.iter().zip(&d).map(|(a, b)| a + t * b).collect();
-            let sp = s.max(inf_norm(&p));
-            if !out.iter().any(|y| inf_dist(&p, y) <= MERGE_TOL * sp) {
-                out.push(p);
-            }
+            cand.extend(x.iter().zip(d.iter()).map(|(a, b)| a + t * b));
         }
         true
     });
     if unbounded {
         return Ok(Walk::Unbounded);
     }
-    if out.is_empty() {
+    if cand.is_empty() {
         return Ok(Walk::Empty);
     }
-    out.sort_by(|a, b| lex(a, b));
-    Ok(Walk::Vertices(out))
+    Ok(Walk::Vertices(dedup_points(cand, n, s)))
+}
+
+/// The distinct points (within [`MERGE_TOL`] × scale, ∞-norm) of a flat list, sorted
+/// lexicographically: a sweep over the points sorted by their first coordinate compares each
+/// point only with kept points whose first coordinate is within the tolerance.
+fn dedup_points(flat: Vec<f64>, n: usize, s: f64) -> Vec<Vec<f64>> {
+    let mut pts: Vec<&[f64]> = flat.chunks_exact(n).collect();
+    pts.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    let mut kept: Vec<Vec<f64>> = Vec::new();
+    for p in pts {
+        let tol = MERGE_TOL * s.max(inf_norm(p));
+        let dup = kept
+            .iter()
+            .rev()
+            .take_while(|k| k[0] >= p[0] - tol)
+            .any(|k| inf_dist(k, p) <= tol);
+        if !dup {
+            kept.push(p.to_vec());
+        }
+    }
+    kept.sort_by(|a, b| lex(a, b));
+    kept
 }
