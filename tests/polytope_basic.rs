@@ -387,3 +387,45 @@ fn lp_counts_of_general_operations() {
     let _ = t.pre_with_input(&shift_map(), &u).unwrap();
     assert_eq!(lp_count(), before);
 }
+
+#[test]
+fn singular_maps_and_huge_coefficients() {
+    let y = Polytope::from_box(&[0.0, 0.0], &[1.0, 1.0]).unwrap();
+    let u = Polytope::from_box(&[-0.5, -0.5], &[0.5, 0.5]).unwrap();
+    // x' = u + (0.75, 0.75): reachable from every x (u = (0, 0) lands inside), Pre = R²
+    let reach_all = AffineMap {
+        a: DMatrix::zeros(2, 2),
+        b: DMatrix::identity(2, 2),
+        f: DVector::from_element(2, 0.75),
+    };
+    let pre = y.pre_with_input(&reach_all, &u).unwrap();
+    assert!(pre.contains_point(&[1e6, -1e6], 0.0));
+    // x' = u + (3, 3): never in Y
+    let never = AffineMap {
+        f: DVector::from_element(2, 3.0),
+        ..reach_all.clone()
+    };
+    assert!(y.pre_with_input(&never, &u).unwrap().is_empty().unwrap());
+    // rank one: x' = (x1 + u1, u2): Pre = {x : x1 ∈ [-0.5, 1.5]}, x2 free
+    let rank1 = AffineMap {
+        a: DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 0.0]),
+        b: DMatrix::identity(2, 2),
+        f: DVector::zeros(2),
+    };
+    let pre = y.pre_with_input(&rank1, &u).unwrap();
+    assert!(pre.contains_point(&[1.5, 1e5], 1e-9) && pre.contains_point(&[-0.5, -1e5], 1e-9));
+    assert!(!pre.contains_point(&[1.51, 0.0], 0.0) && !pre.contains_point(&[-0.51, 0.0], 0.0));
+    // coefficients near the overflow limit of a sum of squares: the unit box scaled by 1e200
+    let huge = Polytope::new(
+        Polytope::from_box(&[0.0, 0.0], &[1.0, 1.0]).unwrap().a() * 1e200,
+        Polytope::from_box(&[0.0, 0.0], &[1.0, 1.0]).unwrap().b() * 1e200,
+    )
+    .unwrap();
+    assert!(close(huge.volume().unwrap(), 1.0, 1e-12));
+    let tiny = Polytope::new(
+        Polytope::from_box(&[0.0, 0.0], &[1.0, 1.0]).unwrap().a() * 1e-200,
+        Polytope::from_box(&[0.0, 0.0], &[1.0, 1.0]).unwrap().b() * 1e-200,
+    )
+    .unwrap();
+    assert!(close(tiny.volume().unwrap(), 1.0, 1e-12));
+}

@@ -396,6 +396,29 @@ proptest! {
         prop_assert!((u - ie).abs() <= 1e-9 * ie.max(1.0), "{} vs {}", u, ie);
     }
 
+    /// The union volume of six to ten random polytopes against Monte Carlo (within 4σ).
+    #[test]
+    fn union_vs_monte_carlo(seed in any::<u64>(), n in 1usize..=3, k in 6usize..=10) {
+        let mut rng = Rng(seed);
+        let ps: Vec<Polytope> = (0..k).map(|_| random_poly(&mut rng, n)).collect();
+        let (mut lo, mut hi) = (vec![f64::INFINITY; n], vec![f64::NEG_INFINITY; n]);
+        for p in &ps {
+            let bb = p.bounding_box().unwrap();
+            for j in 0..n { lo[j] = lo[j].min(bb.lo[j]); hi[j] = hi[j].max(bb.hi[j]); }
+        }
+        let bvol: f64 = (0..n).map(|j| hi[j] - lo[j]).product();
+        let samples = 4000;
+        let hits = (0..samples).filter(|_| {
+            let x = sample_box(&mut rng, &lo, &hi);
+            ps.iter().any(|p| violation(p, &x) <= 0.0)
+        }).count();
+        let pl = (hits as f64 + 1.0) / (samples as f64 + 2.0);
+        let sigma = bvol * (pl * (1.0 - pl) / samples as f64).sqrt();
+        let est = hits as f64 / samples as f64 * bvol;
+        let u = union_volume(&ps).unwrap();
+        prop_assert!((u - est).abs() <= 4.0 * sigma, "{} vs MC {} ± {}", u, est, sigma);
+    }
+
     /// The exact 2-D Chebyshev radius against the Chebyshev LP of the prism `P × [-10, 10]`
     /// (3-D, so the LP path), and full-dimensionality of thin boxes at the threshold.
     #[test]

@@ -1,10 +1,8 @@
-//! LP-free vertex and recession-ray enumeration for small dimensions.
+//! LP-free vertex enumeration and boundedness test for small dimensions.
 //!
 //! A vertex of `{x : A x <= b}` is a feasible point where `n` linearly independent rows are
-//! tight, so trying every `n`-subset of rows finds them all (`C(m, n)` small dense solves; at
-//! most [`MAX_SUBSETS`]); [`vertices`] does that (the 2-D fallback uses it).
-//!
-//! [`walk`] enumerates candidate *edges* instead: every `(n - 1)`-subset of
+//! tight. Rather than trying every `n`-subset of rows, [`walk`] enumerates candidate *edges*
+//! (at most [`MAX_SUBSETS`] of them): every `(n - 1)`-subset of
 //! independent rows defines a line, and the line's feasible interval (one pass over the other
 //! rows) is an edge, a vertex or nothing. A non-empty bounded polytope of dimension >= 1 has
 //! every vertex on an edge, and every edge lies on such a line, so the interval ends are all
@@ -21,43 +19,6 @@ use super::{PolytopeError, Result};
 /// Whether [`walk`] on these rows is within [`MAX_SUBSETS`].
 pub(crate) fn enumerable(r: &Rows) -> bool {
     binom(r.m(), r.n.saturating_sub(1)) <= MAX_SUBSETS
-}
-
-/// The vertices of a normalised row set, lexicographically sorted, without duplicates (no
-/// boundedness check: an unbounded set yields the vertices it has).
-pub(crate) fn vertices(r: &Rows) -> Result<Vec<Vec<f64>>> {
-    let n = r.n;
-    if binom(r.m(), n) > MAX_SUBSETS {
-        return Err(PolytopeError::UnsupportedDimension {
-            op: "vertex enumeration",
-            dim: n,
-            max: 4,
-        });
-    }
-    let s = r.scale();
-    let mut out: Vec<Vec<f64>> = Vec::new();
-    let mut mat = vec![0.0; n * n];
-    let mut rhs = vec![0.0; n];
-    for_each_subset(r.m(), n, |idx| {
-        for (k, &i) in idx.iter().enumerate() {
-            mat[k * n..(k + 1) * n].copy_from_slice(r.row(i));
-            rhs[k] = r.b[i];
-        }
-        if solve(n, &mut mat, &mut rhs).is_none() {
-            return true;
-        }
-        let x = &rhs;
-        let sc = s.max(inf_norm(x));
-        if (0..r.m()).any(|k| r.slack(k, x) > FEAS_TOL * sc) {
-            return true;
-        }
-        if !out.iter().any(|y| inf_dist(x, y) <= MERGE_TOL * sc) {
-            out.push(x.clone());
-        }
-        true
-    });
-    out.sort_by(|a, b| lex(a, b));
-    Ok(out)
 }
 
 /// Lexicographic order of points.

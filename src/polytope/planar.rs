@@ -6,8 +6,9 @@
 //! each vertex is then recomputed as the intersection of its two edge lines, so clipping
 //! round-off does not survive. Boundedness is decided first and exactly from the normals (they
 //! positively span the plane iff no angular gap between consecutive normals reaches π). If the
-//! polygon still touches the square (a very long thin wedge) the polygon is rebuilt from the
-//! vertices found by pairwise line intersection (see `enumerate.rs`). From the polygon every
+//! polygon still touches the square (a very long thin wedge) the polygon is rebuilt as the hull
+//! of the vertices found by the edge walk of `enumerate.rs` (in 2-D: each line's feasible
+//! interval). From the polygon every
 //! question the engine asks is answered exactly: emptiness, bounding box, diameters, area and
 //! centroid (shoelace), irredundant rows (those that carry an edge of positive length), and the
 //! Chebyshev ball (the best of the balls tangent to three edge lines — an LP in `(x, y, r)` has
@@ -204,13 +205,12 @@ fn merge(p: &mut Polygon, tol: f64) {
 /// Fallback: the polygon as the convex hull of the pairwise line intersections that satisfy
 /// every row; each hull edge is labelled with the first row tight at both of its ends.
 fn from_points(r: &Rows) -> Planar {
-    let pts = match super::enumerate::vertices(r) {
-        Ok(p) => p,
-        Err(_) => return Planar::Unbounded,
+    use super::enumerate::{walk, Walk};
+    let pts = match walk(r) {
+        Ok(Walk::Vertices(p)) => p,
+        Ok(Walk::Empty) => return Planar::Empty,
+        _ => return Planar::Unbounded,
     };
-    if pts.is_empty() {
-        return Planar::Empty;
-    }
     let v = hull(pts.iter().map(|p| [p[0], p[1]]).collect());
     let len = v.len();
     let mut lab = Vec::with_capacity(len);

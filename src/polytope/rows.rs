@@ -121,7 +121,13 @@ impl Rows {
         let mut buf = vec![0.0; self.n];
         for i in 0..self.m() {
             let r = self.row(i);
-            let nrm = norm(r);
+            // scaled so that huge coefficients do not overflow the sum of squares
+            let big = inf_norm(r);
+            let nrm = if big > 0.0 {
+                big * r.iter().map(|v| (v / big) * (v / big)).sum::<f64>().sqrt()
+            } else {
+                0.0
+            };
             let bi = self.b[i];
             if nrm == 0.0 || nrm <= ZERO_ROW_REL * bi.abs() || !nrm.is_normal() {
                 if bi < 0.0 {
