@@ -484,3 +484,71 @@ proptest! {
         prop_assert_eq!(p.vertices().unwrap().len(), ps.vertices().unwrap().len());
     }
 }
+
+/// Coefficients that stress the engine: zeros, units, ordinary values, and extremes.
+fn nasty(rng: &mut Rng) -> f64 {
+    match rng.next() % 8 {
+        0 => 0.0,
+        1 => 1.0,
+        2 => -1.0,
+        3 => rng.range(-1e-6, 1e-6),
+        4 => rng.range(-1e6, 1e6),
+        5 => {
+            if rng.next().is_multiple_of(2) {
+                1e-300
+            } else {
+                1e300
+            }
+        }
+        _ => rng.range(-3.0, 3.0),
+    }
+}
+
+proptest! {
+    #![proptest_config(cfg(200))]
+
+    /// No operation panics (or loops) on arbitrary finite rows, in dimensions 0–5: each
+    /// returns a value or an error.
+    #[test]
+    fn never_panics(seed in any::<u64>(), n in 0usize..=5, m in 0usize..=9) {
+        let mut rng = Rng(seed);
+        let rows: Vec<(Vec<f64>, f64)> = (0..m)
+            .map(|_| ((0..n).map(|_| nasty(&mut rng)).collect(), nasty(&mut rng)))
+            .collect();
+        let p = Polytope::from_rows(n, &rows).unwrap();
+        let q = random_poly(&mut rng, n.max(1));
+        let _ = p.chebyshev();
+        let _ = p.is_full_dim();
+        let _ = p.is_empty();
+        let _ = p.bounding_box();
+        let _ = p.diameter(Norm::Euclid);
+        let _ = p.diameter(Norm::Inf);
+        let _ = p.remove_redundancy();
+        let _ = p.canonical_key();
+        let _ = p.vertices();
+        let _ = p.volume();
+        let _ = p.centroid();
+        let _ = p.split(&SplitPolicy::Bisect);
+        let _ = p.split(&SplitPolicy::default());
+        let _ = p.project(n / 2);
+        let _ = p.contains(&p);
+        let _ = union_volume(&[p.clone(), p.clone()]);
+        if n == q.dim() {
+            let _ = p.set_eq(&q);
+            let _ = q.contains(&p);
+            let _ = union_volume(&[p.clone(), q.clone()]);
+        }
+        if n >= 1 {
+            let a = DMatrix::from_fn(n, n, |_, _| nasty(&mut rng));
+            let f = DVector::from_fn(n, |_, _| nasty(&mut rng));
+            let _ = p.image(&a, &f);
+            let _ = p.preimage(&a, &f);
+            let map = AffineMap { a: a.clone(), b: DMatrix::from_fn(n, 1, |_, _| nasty(&mut rng)), f };
+            let u = Polytope::from_box(&[-1.0], &[1.0]).unwrap();
+            let _ = p.pre_with_input(&map, &u);
+            let _ = label_set(&p, &map, &u, &p);
+            let _ = lifted_transition_full_dim(&p, &map, &u, &p);
+            let _ = pre_within(&p, &map, &u, &p);
+        }
+    }
+}
