@@ -21,6 +21,7 @@ pub mod split;
 mod volume;
 
 pub use lp::{lp_count, lp_count_thread};
+pub use ops::MAX_EXACT_CHEB_EDGES;
 pub use planar::{CLIP_BOX, CLIP_TOL, EDGE_TOL};
 pub use project::FM_ZERO;
 pub use rows::{

@@ -18,6 +18,10 @@ use super::rows::{
 };
 use super::{PolytopeError, Result, FULLDIM_TOL};
 
+/// Polygons with more edges than this get their Chebyshev ball from the LP (the exact search
+/// costs `C(edges, 3)` small solves).
+pub const MAX_EXACT_CHEB_EDGES: usize = 24;
+
 /// The Chebyshev ball `(centre, radius)` of a normalised row set, `None` when empty. The radius
 /// is `∞` when the set contains arbitrarily large balls.
 pub(crate) fn chebyshev(r: &Rows) -> Result<Option<(Vec<f64>, f64)>> {
@@ -41,11 +45,12 @@ pub(crate) fn chebyshev(r: &Rows) -> Result<Option<(Vec<f64>, f64)>> {
     if n == 2 {
         match planar(r) {
             Planar::Empty => return Ok(None),
-            Planar::Poly(p) => {
+            // the exact search tries every triple of edges: polygons with many edges use the LP
+            Planar::Poly(p) if p.v.len() <= MAX_EXACT_CHEB_EDGES => {
                 let (c, rad) = p.chebyshev(r);
                 return Ok(Some((c.to_vec(), rad)));
             }
-            Planar::Unbounded => {}
+            _ => {}
         }
     }
     chebyshev_lp(r)
@@ -116,6 +121,9 @@ pub(crate) fn full_dim(r: &Rows) -> Result<bool> {
                 }
                 if area / per > 2.0 * FULLDIM_TOL * box_scale {
                     return Ok(true);
+                }
+                if p.v.len() > MAX_EXACT_CHEB_EDGES {
+                    return Ok(chebyshev_lp(r)?.is_some_and(|(c, rad)| ball_counts(&c, rad)));
                 }
                 let (c, rad) = p.chebyshev(r);
                 return Ok(ball_counts(&c, rad));
