@@ -1,1 +1,67 @@
-fn main() {}
+//! Translation + minimisation times of `pwac::ltl::translate` (NNF, informative-prefix NFA,
+//! subset construction, good-prefix closure, Moore minimisation, DNF guards) on the
+//! sequencing `F(p1 & F(p2 & … F pn))`, coverage `F p1 & … & F pn` and until
+//! `p1 U (p2 U (… U pn))` families, n = 1..8. Formulas are built in code so that parsing is
+//! not measured.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use pwac::ltl::{self, BinOp, Ltl, LtlKind, UnOp};
+use std::time::Duration;
+
+fn prop(i: usize) -> Ltl {
+    Ltl::new(LtlKind::Prop(format!("p{i}")))
+}
+
+fn un(op: UnOp, a: Ltl) -> Ltl {
+    Ltl::new(LtlKind::Unary(op, Box::new(a)))
+}
+
+fn bin(op: BinOp, a: Ltl, b: Ltl) -> Ltl {
+    Ltl::new(LtlKind::Binary(op, Box::new(a), Box::new(b)))
+}
+
+fn sequencing(n: usize) -> Ltl {
+    let mut f = un(UnOp::Finally, prop(n));
+    for i in (1..n).rev() {
+        f = un(UnOp::Finally, bin(BinOp::And, prop(i), f));
+    }
+    f
+}
+
+fn coverage(n: usize) -> Ltl {
+    let mut f = un(UnOp::Finally, prop(n));
+    for i in (1..n).rev() {
+        f = bin(BinOp::And, un(UnOp::Finally, prop(i)), f);
+    }
+    f
+}
+
+fn until(n: usize) -> Ltl {
+    let mut f = prop(n);
+    for i in (1..n).rev() {
+        f = bin(BinOp::Until, prop(i), f);
+    }
+    f
+}
+
+fn families(c: &mut Criterion) {
+    let fams: [(&str, fn(usize) -> Ltl); 3] =
+        [("sequencing", sequencing), ("coverage", coverage), ("until", until)];
+    for (name, make) in fams {
+        let mut g = c.benchmark_group(format!("ltl/{name}"));
+        g.sample_size(10)
+            .warm_up_time(Duration::from_millis(200))
+            .measurement_time(Duration::from_secs(1));
+        for n in 1..=8 {
+            let f = make(n);
+            let states = ltl::translate(&f).map(|t| t.dfa.states.len()).unwrap_or(0);
+            g.bench_with_input(BenchmarkId::new(format!("{states}states"), n), &f, |b, f| {
+                b.iter(|| ltl::translate(f).expect("co-safe"))
+            });
+        }
+        g.finish();
+    }
+}
+
+criterion_group!(benches, families);
+criterion_main!(benches);

@@ -1,157 +1,191 @@
-//! Guards as small DNFs: a set of letters over `k` propositions minimised with
-//! Quine–McCluskey (all prime implicants by merging cubes), then a cover of the letters by
-//! essential primes, greedily completed and made irredundant. Exact prime generation is cheap
-//! for the at most [`super::MAX_PROPOSITIONS`] propositions the explicit constructions allow;
-//! the cover is small but not always minimum. Output order is fixed, so guards are
-//! deterministic.
+//! Guards as small DNFs: the set of letters over `k` propositions (a truth table) turned into
+//! an irredundant sum of prime cubes by the Minato–Morreale recursion (ISOP): split on the
+//! highest variable the function depends on, cover the minterms that need `!x` and those that
+//! need `x`, then cover what is left by cubes without `x`. Truth tables are bit vectors over
+//! all `2^k` letters (at most [`super::MAX_PROPOSITIONS`] variables), so every step is a few
+//! word operations. The result is small though not always minimum, and deterministic.
 
 use super::automaton::{Guard, Literal};
-use std::collections::BTreeSet;
 
-/// A cube: the letters that agree with `value` on the bits of `care`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-struct Cube {
-    care: u32,
-    value: u32,
+/// A truth table over all `2^k` letters, bit `l` of the vector for letter `l`.
+type Table = Vec<u64>;
+
+struct Ctx {
+    k: usize,
+    words: usize,
+    ones: Table,
+    /// `var[x]`: the table of the literal `x`.
+    var: Vec<Table>,
 }
 
-impl Cube {
-    fn covers(self, m: u32) -> bool {
-        m & self.care == self.value
+/// A cube as (care mask, value) over the variables.
+type Cube = (u32, u32);
+
+impl Ctx {
+    fn new(k: usize) -> Ctx {
+        let bits = 1usize << k;
+        let words = bits.div_ceil(64);
+        let mut ones = vec![u64::MAX; words];
+        if bits < 64 {
+            ones[0] = (1u64 << bits) - 1;
+        }
+        let var = (0..k)
+            .map(|x| {
+                let mut t = vec![0u64; words];
+                for l in 0..bits {
+                    if l >> x & 1 == 1 {
+                        t[l / 64] |= 1 << (l % 64);
+                    }
+                }
+                t
+            })
+            .collect();
+        Ctx {
+            k,
+            words,
+            ones,
+            var,
+        }
     }
-    fn literals(self) -> u32 {
-        self.care.count_ones()
+
+    /// The cofactors `f|x=0` and `f|x=1`, as tables that do not depend on `x`.
+    fn cofactors(&self, f: &Table, x: usize) -> (Table, Table) {
+        let (mut f0, mut f1) = (vec![0u64; self.words], vec![0u64; self.words]);
+        if x < 6 {
+            let sh = 1u32 << x;
+            // The literal's pattern repeats in every word.
+            let m1 = self.var[x][0];
+            for i in 0..self.words {
+                let lo = f[i] & !m1;
+                let hi = f[i] & m1;
+                f0[i] = (lo | lo << sh) & self.ones[i];
+                f1[i] = (hi | hi >> sh) & self.ones[i];
+            }
+        } else {
+            let s = 1usize << (x - 6);
+            for i in 0..self.words {
+                if i & s == 0 {
+                    f0[i] = f[i];
+                    f0[i + s] = f[i];
+                    f1[i] = f[i + s];
+                    f1[i + s] = f[i + s];
+                }
+            }
+        }
+        (f0, f1)
+    }
+
+    /// Irredundant cover of some function between `lo` and `hi` (`lo ⊆ hi`), using variables
+    /// below `top`; returns the cubes and the function they cover.
+    fn isop(&self, lo: &Table, hi: &Table, top: usize) -> (Vec<Cube>, Table) {
+        if lo.iter().all(|&w| w == 0) {
+            return (Vec::new(), vec![0; self.words]);
+        }
+        if hi == &self.ones {
+            return (vec![(0, 0)], self.ones.clone());
+        }
+        let mut x = top;
+        let (l0, l1, h0, h1) = loop {
+            // `lo` is not empty and `hi` is not full, so they depend on some variable.
+            x -= 1;
+            let (l0, l1) = self.cofactors(lo, x);
+            let (h0, h1) = self.cofactors(hi, x);
+            if l0 != l1 || h0 != h1 {
+                break (l0, l1, h0, h1);
+            }
+        };
+        let and_not = |a: &Table, b: &Table| -> Table { a.iter().zip(b).map(|(p, q)| p & !q).collect() };
+        let (c0, r0) = self.isop(&and_not(&l0, &h1), &h0, x);
+        let (c1, r1) = self.isop(&and_not(&l1, &h0), &h1, x);
+        let rest: Table = and_not(&l0, &r0)
+            .iter()
+            .zip(and_not(&l1, &r1))
+            .map(|(a, b)| a | b)
+            .collect();
+        let both: Table = h0.iter().zip(&h1).map(|(a, b)| a & b).collect();
+        let (cs, rs) = self.isop(&rest, &both, x);
+        let bit = 1u32 << x;
+        let mut cubes: Vec<Cube> = c0.into_iter().map(|(c, v)| (c | bit, v)).collect();
+        cubes.extend(c1.into_iter().map(|(c, v)| (c | bit, v | bit)));
+        cubes.extend(cs);
+        let xv = &self.var[x];
+        let covered = (0..self.words)
+            .map(|i| (r0[i] & !xv[i]) | (r1[i] & xv[i]) | rs[i])
+            .collect();
+        (cubes, covered)
     }
 }
 
-/// The DNF of the letters `m` (each `< 2^k`) with `member[m]` true, over variables `0..k`,
+/// The DNF of the letters `l` (each `< 2^k`) with `member[l]` true, over variables `0..k`,
 /// with variable `i` printed as proposition `props[i]`.
 pub fn minimise(member: &[bool], k: usize, props: &[usize]) -> Guard {
-    let full: u32 = if k == 0 { 0 } else { (1u32 << k) - 1 };
-    let minterms: Vec<u32> = (0..member.len() as u32)
-        .filter(|&m| member[m as usize])
-        .collect();
-    if minterms.is_empty() {
-        return Guard(Vec::new());
+    let ctx = Ctx::new(k);
+    let mut f = vec![0u64; ctx.words];
+    for (l, _) in member.iter().enumerate().filter(|(_, &m)| m) {
+        f[l / 64] |= 1 << (l % 64);
     }
-    if minterms.len() == member.len() {
-        return Guard(vec![Vec::new()]);
-    }
-    let primes = prime_implicants(&minterms, full);
-    let cover = cover(&minterms, &primes);
-    let mut conjs: Vec<Vec<Literal>> = cover
+    let (cubes, _) = ctx.isop(&f, &f, ctx.k);
+    let mut conjs: Vec<Vec<Literal>> = cubes
         .into_iter()
-        .map(|c| {
-            (0..k)
-                .filter(|&i| c.care >> i & 1 == 1)
+        .map(|(care, value)| {
+            let mut c: Vec<Literal> = (0..k)
+                .filter(|&i| care >> i & 1 == 1)
                 .map(|i| Literal {
                     prop: props[i],
-                    positive: c.value >> i & 1 == 1,
+                    positive: value >> i & 1 == 1,
                 })
-                .collect::<Vec<_>>()
+                .collect();
+            c.sort();
+            c
         })
         .collect();
-    for c in &mut conjs {
-        c.sort();
-    }
     conjs.sort_by(|a, b| a.len().cmp(&b.len()).then_with(|| a.cmp(b)));
     Guard(conjs)
 }
 
-fn prime_implicants(minterms: &[u32], full: u32) -> Vec<Cube> {
-    let mut level: BTreeSet<Cube> = minterms
-        .iter()
-        .map(|&m| Cube {
-            care: full,
-            value: m,
-        })
-        .collect();
-    let mut primes = Vec::new();
-    while !level.is_empty() {
-        let mut next = BTreeSet::new();
-        let mut used = BTreeSet::new();
-        for &c in &level {
-            let mut bits = c.care & !c.value;
-            while bits != 0 {
-                let b = bits & bits.wrapping_neg();
-                bits &= bits - 1;
-                let partner = Cube {
-                    care: c.care,
-                    value: c.value | b,
-                };
-                if level.contains(&partner) {
-                    used.insert(c);
-                    used.insert(partner);
-                    next.insert(Cube {
-                        care: c.care & !b,
-                        value: c.value,
-                    });
-                }
-            }
-        }
-        primes.extend(level.iter().copied().filter(|c| !used.contains(c)));
-        level = next;
-    }
-    primes.sort_by_key(|c| (c.literals(), *c));
-    primes
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-fn cover(minterms: &[u32], primes: &[Cube]) -> Vec<Cube> {
-    let mut chosen: Vec<usize> = Vec::new();
-    let mut covered = vec![false; minterms.len()];
-    // Essential primes: the only prime covering some minterm.
-    for &m in minterms {
-        let mut it = primes.iter().enumerate().filter(|(_, c)| c.covers(m));
-        if let (Some((i, _)), None) = (it.next(), it.next()) {
-            if !chosen.contains(&i) {
-                chosen.push(i);
+    /// Every function of up to 3 variables, and random ones of 7 and 9: the DNF holds on
+    /// exactly the member letters, and no cube can be dropped.
+    #[test]
+    fn isop_covers_exactly_and_irredundantly() {
+        let mut cases: Vec<(usize, Vec<bool>)> = Vec::new();
+        for k in 0..=3usize {
+            let n = 1usize << k;
+            for f in 0..(1u32 << n) {
+                cases.push((k, (0..n).map(|l| f >> l & 1 == 1).collect()));
+            }
+        }
+        let mut seed = 0x1234_5678_9abc_def0u64;
+        for k in [7usize, 9] {
+            for _ in 0..20 {
+                let member = (0..1usize << k)
+                    .map(|_| {
+                        seed ^= seed << 13;
+                        seed ^= seed >> 7;
+                        seed ^= seed << 17;
+                        seed % 3 == 0
+                    })
+                    .collect();
+                cases.push((k, member));
+            }
+        }
+        for (k, member) in cases {
+            let props: Vec<usize> = (0..k).collect();
+            let g = minimise(&member, k, &props);
+            for (l, &m) in member.iter().enumerate() {
+                assert_eq!(g.holds(l as u64), m, "k={k} letter {l}: {g:?}");
+            }
+            for i in 0..g.0.len() {
+                let mut h = g.clone();
+                h.0.remove(i);
+                assert!(
+                    (0..member.len()).any(|l| h.holds(l as u64) != member[l]),
+                    "cube {i} of {g:?} is redundant"
+                );
             }
         }
     }
-    let mark = |covered: &mut Vec<bool>, c: Cube| {
-        for (j, &m) in minterms.iter().enumerate() {
-            if c.covers(m) {
-                covered[j] = true;
-            }
-        }
-    };
-    for &i in &chosen {
-        mark(&mut covered, primes[i]);
-    }
-    // Greedy completion: most uncovered minterms, then fewer literals (primes are sorted).
-    while covered.iter().any(|c| !c) {
-        let gain = |c: Cube| {
-            minterms
-                .iter()
-                .zip(&covered)
-                .filter(|(&m, &cv)| !cv && c.covers(m))
-                .count()
-        };
-        let best = (0..primes.len())
-            .filter(|i| !chosen.contains(i))
-            .max_by(|&a, &b| gain(primes[a]).cmp(&gain(primes[b])).then(b.cmp(&a)))
-            .expect("the primes cover every minterm");
-        chosen.push(best);
-        mark(&mut covered, primes[best]);
-    }
-    // Irredundant: drop a chosen prime whose minterms the others cover, latest first.
-    let mut i = chosen.len();
-    while i > 0 {
-        i -= 1;
-        let c = primes[chosen[i]];
-        let others: Vec<Cube> = chosen
-            .iter()
-            .enumerate()
-            .filter(|&(j, _)| j != i)
-            .map(|(_, &p)| primes[p])
-            .collect();
-        if minterms
-            .iter()
-            .filter(|&&m| c.covers(m))
-            .all(|&m| others.iter().any(|o| o.covers(m)))
-        {
-            chosen.remove(i);
-        }
-    }
-    chosen.into_iter().map(|i| primes[i]).collect()
 }
