@@ -163,3 +163,26 @@ fn table_orders_1_to_3() {
     assert!((gran[2] - 2.0).abs() < 1e-12);
     assert!((gran[3] - 1.5).abs() < 1e-12);
 }
+
+#[test]
+fn the_example_file_is_the_papers_system() {
+    // The abstraction of the parsed example equals the one of the hand-built system.
+    let a = build(&paper_support::pola2013(), &BuildOptions::order(2)).expect("parsed");
+    let b = build(&paper_support::pola2013_by_hand(), &BuildOptions::order(2)).expect("by hand");
+    assert_eq!(a.cells.len(), b.cells.len());
+    for (c, d) in a.cells.iter().zip(&b.cells) {
+        assert_eq!((c.mode, &c.labels), (d.mode, &d.labels));
+        assert_eq!(c.poly, d.poly);
+    }
+    let ea: Vec<_> = a
+        .transitions
+        .iter()
+        .map(|t| (t.from, t.to, t.inputs.clone()))
+        .collect();
+    let eb: Vec<_> = b
+        .transitions
+        .iter()
+        .map(|t| (t.from, t.to, t.inputs.clone()))
+        .collect();
+    assert_eq!(ea, eb);
+}

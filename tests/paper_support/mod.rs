@@ -31,8 +31,16 @@ fn mode(name: &str, dom: Polytope, x: &Polytope, a: [f64; 4], b: [f64; 4], f: [f
     }
 }
 
-/// The system of the paper's Section VII.
+/// The system of the paper's Section VII, as `examples/pola2013.pwa` writes it.
 pub fn pola2013() -> System {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/pola2013.pwa");
+    let (prog, _) =
+        pwac::lower::compile_file(std::path::Path::new(path)).expect("the example compiles");
+    prog.systems.into_iter().next().expect("one system")
+}
+
+/// The same system built by hand from the paper's matrices (independent of the front end).
+pub fn pola2013_by_hand() -> System {
     let x = bx([-3.0, -2.0], [3.0, 2.0]);
     let r1 = bx([-3.0, 0.0], [-1.0, 2.0]);
     let r2 = bx([-1.0, 0.0], [1.0, 2.0]);

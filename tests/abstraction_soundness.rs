@@ -1,0 +1,214 @@
+//! The paper's approximate simulation relation, checked by sampling (DESIGN.md §6), and the
+//! theorem checks of Section 6, on every example and every `tests/ok` file.
+//!
+//! For each system and each order 0..=3 (orders whose cell count exceeds [`MAX_CELLS`] are
+//! skipped and reported), [`SAMPLES`] pairs `(x, u)` are drawn uniformly from `X × U` with a
+//! fixed-seed xorshift. For every cell containing `x`, with `x' = A x + B u + f` of the cell's
+//! mode: if `x'` is in X there must be a transition to a cell containing `x'` (or to the
+//! remainder) whose label contains `u`; if `x'` is outside X, `u` must lie in one of the
+//! cell's exits. Theorem checks: every cell lies in its mode's domain, the cells cover X up to
+//! the remainder (exact union volume), and `Gran(A_{M+1}) <= lambda Gran(A_M)` in the split's
+//! norm under `contract`.
+
+use pwac::abstraction::{build, Abstraction, BuildOptions, OrderTarget};
+use pwac::model::System;
+use pwac::polytope::{union_volume, Norm, Polytope, SplitPolicy};
+use std::path::PathBuf;
+
+/// Pairs `(x, u)` sampled per system and order.
+const SAMPLES: usize = 10_000;
+/// Orders with more cells than this are not sampled (they are reported as skipped).
+const MAX_CELLS: usize = 1_000;
+/// Membership tolerance of the checks.
+const TOL: f64 = 1e-9;
+
+/// A small xorshift generator (deterministic, no dependency).
+struct XorShift(u64);
+
+impl XorShift {
+    fn next_f64(&mut self) -> f64 {
+        let mut x = self.0;
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        self.0 = x;
+        (x >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+fn sample_in(p: &Polytope, rng: &mut XorShift) -> Vec<f64> {
+    if p.dim() == 0 {
+        return vec![];
+    }
+    let bb = p.bounding_box().expect("bounded");
+    loop {
+        let x: Vec<f64> = (0..p.dim())
+            .map(|i| bb.lo[i] + (bb.hi[i] - bb.lo[i]) * rng.next_f64())
+            .collect();
+        if p.contains_point(&x, 0.0) {
+            return x;
+        }
+    }
+}
+
+fn files() -> Vec<PathBuf> {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let mut out = Vec::new();
+    for dir in ["examples", "tests/ok"] {
+        let mut fs: Vec<PathBuf> = std::fs::read_dir(root.join(dir))
+            .expect("the folder exists")
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|e| e == "pwa"))
+            .collect();
+        fs.sort();
+        out.extend(fs);
+    }
+    out
+}
+
+/// Samples the simulation relation; returns (pairs checked, cell-pairs checked, misses).
+fn check_relation(sys: &System, a: &Abstraction, seed: u64) -> (usize, usize, usize) {
+    let mut rng = XorShift(seed);
+    let mut first = vec![a.transitions.len(); a.cells.len() + 1];
+    for (i, t) in a.transitions.iter().enumerate().rev() {
+        first[t.from] = i;
+    }
+    for j in (0..a.cells.len()).rev() {
+        if first[j] == a.transitions.len() {
+            first[j] = first[j + 1];
+        }
+    }
+    let (mut checks, mut misses) = (0, 0);
+    for _ in 0..SAMPLES {
+        let x = sample_in(&sys.x, &mut rng);
+        let u = sample_in(&sys.u, &mut rng);
+        let mut in_some = false;
+        for c in a.cells.iter().filter(|c| c.poly.contains_point(&x, TOL)) {
+            in_some = true;
+            checks += 1;
+            let m = &sys.modes[c.mode];
+            let xn: Vec<f64> = (0..x.len())
+                .map(|r| {
+                    (0..x.len()).map(|k| m.a()[(r, k)] * x[k]).sum::<f64>()
+                        + (0..u.len()).map(|k| m.b()[(r, k)] * u[k]).sum::<f64>()
+                        + m.f()[r]
+                })
+                .collect();
+            let end = a.transitions[first[c.id]..]
+                .iter()
+                .position(|t| t.from != c.id)
+                .map_or(a.transitions.len(), |p| first[c.id] + p);
+            let outgoing = &a.transitions[first[c.id]..end];
+            let found = outgoing.iter().any(|t| {
+                t.inputs.contains_point(&u, TOL)
+                    && match a.cells.get(t.to) {
+                        Some(d) => d.poly.contains_point(&xn, TOL),
+                        // The remainder: any point of X that no cell contains.
+                        None => {
+                            sys.x.contains_point(&xn, TOL)
+                                && !a.cells.iter().any(|d| d.poly.contains_point(&xn, TOL))
+                        }
+                    }
+            });
+            let exits = !sys.x.contains_point(&xn, -TOL)
+                && c.exits.iter().any(|e| e.contains_point(&u, TOL));
+            if !found && !exits {
+                misses += 1;
+                if misses <= 5 {
+                    eprintln!(
+                        "MISS {} order {}: x {x:?} u {u:?} cell {} -> x' {xn:?}",
+                        sys.name, a.order, c.id
+                    );
+                }
+            }
+        }
+        if !in_some && a.remainder.is_none() {
+            misses += 1;
+            eprintln!(
+                "MISS {}: x {x:?} is in no cell and there is no remainder",
+                sys.name
+            );
+        }
+    }
+    (SAMPLES, checks, misses)
+}
+
+fn check_theorems(sys: &System, a: &Abstraction, split: &SplitPolicy) {
+    for c in &a.cells {
+        assert!(
+            sys.modes[c.mode]
+                .domain
+                .contains(&c.poly)
+                .expect("contains"),
+            "{}: cell {} is not inside the domain of its mode",
+            sys.name,
+            c.id
+        );
+    }
+    if a.remainder.is_none() && sys.x.dim() <= 3 {
+        let polys: Vec<Polytope> = a.cells.iter().map(|c| c.poly.clone()).collect();
+        let u = union_volume(&polys).expect("union volume");
+        let v = sys.x.volume().expect("volume");
+        assert!(
+            (u - v).abs() <= 1e-6 * v,
+            "{}: cells cover {u} of {v}",
+            sys.name
+        );
+    }
+    if let SplitPolicy::Contract { lambda, norm } = split {
+        for w in a.orders.windows(2) {
+            let (g0, g1) = match norm {
+                Norm::Inf => (w[0].granularity, w[1].granularity),
+                Norm::Euclid => (w[0].granularity_euclid, w[1].granularity_euclid),
+            };
+            assert!(
+                g1 <= lambda * g0 + 1e-9,
+                "{}: Gran {g1} > {lambda} * {g0}",
+                sys.name
+            );
+        }
+    }
+}
+
+#[test]
+fn sampled_simulation_relation_and_theorems() {
+    let (mut pairs, mut checks, mut misses) = (0usize, 0usize, 0usize);
+    let mut skipped = Vec::new();
+    for path in files() {
+        let (prog, _) = pwac::lower::compile_file(&path).expect("the file compiles");
+        for sys in &prog.systems {
+            for order in 0..=3usize {
+                let opts = BuildOptions {
+                    target: OrderTarget::Order(order),
+                    split: sys.abstraction.split,
+                    max_states: MAX_CELLS,
+                    progress: None,
+                };
+                let a = match build(sys, &opts) {
+                    Ok(a) => a,
+                    Err(_) => {
+                        skipped.push(format!("{}@{order}", sys.name));
+                        break;
+                    }
+                };
+                check_theorems(sys, &a, &sys.abstraction.split);
+                let (p, c, m) = check_relation(sys, &a, 0x9E37_79B9_7F4A_7C15 ^ order as u64);
+                eprintln!(
+                    "{} order {order}: {} cells, {} transitions, {p} pairs, {c} cell checks, {m} misses",
+                    sys.name,
+                    a.cells.len(),
+                    a.transitions.len()
+                );
+                pairs += p;
+                checks += c;
+                misses += m;
+                if a.transitions.len() > 100_000 {
+                    skipped.push(format!("{}@{}..", sys.name, order + 1));
+                    break;
+                }
+            }
+        }
+    }
+    eprintln!("total: {pairs} pairs, {checks} cell checks, {misses} misses; skipped {skipped:?}");
+    assert_eq!(misses, 0);
+}
