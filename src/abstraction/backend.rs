@@ -33,10 +33,6 @@ pub trait Backend: Sync {
     fn grid(&self) -> f64;
     /// The volume of X.
     fn x_volume(&self) -> GResult<f64>;
-    /// Exact volume of a union of cells' polytopes.
-    fn union_volume(&self, polys: &[Polytope]) -> GResult<f64> {
-        polytope::union_volume(polys)
-    }
     /// The cell `X ∩ domain` of a mode, `None` if not full-dimensional.
     fn mode_cell(&self, mode: usize) -> GResult<Option<Self::C>>;
     /// `c ∩ {rows}`, `None` if not full-dimensional.

@@ -51,6 +51,8 @@ struct Remainder<C> {
     /// Convex pieces whose union contains it (an over-approximation, used for the transitions
     /// into the remainder).
     cover: Vec<C>,
+    /// The cover is unknown (X_0 leaves a gap): every cell may reach the remainder.
+    unknown: bool,
 }
 
 fn wrap(system: &str) -> impl Fn(polytope::PolytopeError) -> AbstractionError + '_ {
@@ -90,9 +92,11 @@ pub fn run<B: Backend>(
     for it in &cur {
         cover_vol += b.volume(&it.c).map_err(&w)?;
     }
+    let gap = x_vol.is_some_and(|v| v - cover_vol > REMAINDER_VOLUME_TOL * v);
     let mut rem = Remainder {
-        exists: x_vol.is_some_and(|v| v - cover_vol > REMAINDER_VOLUME_TOL * v),
+        exists: gap,
         cover: Vec::new(),
+        unknown: gap,
     };
     let mut stats: Vec<OrderStats> = Vec::new();
     let mut order = 0usize;
@@ -139,7 +143,7 @@ pub fn run<B: Backend>(
                 limit: opts.max_states,
             });
         }
-        let rem_next = next_remainder(b, &cur, &next, &rem, x_vol).map_err(&w)?;
+        let rem_next = next_remainder(b, &cur, &rem).map_err(&w)?;
         rem = rem_next;
         cur = next;
         order += 1;
@@ -396,59 +400,32 @@ fn next_cover<B: Backend>(
     Ok(out)
 }
 
-/// `vol(X \ ∪cells)` when it can be computed (exact union volume, dimensions up to 3).
-fn remainder_volume<B: Backend>(
-    b: &B,
-    cells: &[Item<B::C>],
-    x_vol: Option<f64>,
-) -> GResult<Option<f64>> {
-    let x_vol = match x_vol {
-        Some(v) => v,
-        None => return Ok(None),
-    };
-    let polys: Vec<Polytope> = cells
-        .iter()
-        .map(|c| b.polytope(&c.c))
-        .collect::<GResult<_>>()?;
-    match b.union_volume(&polys) {
-        Ok(u) => Ok(Some((x_vol - u).max(0.0))),
-        Err(_) => Ok(None),
-    }
-}
-
-/// The remainder of X_{M+1}. Exact shortcut: when X_M had none and every cell of X_M lies in
-/// `Pre_i(X)`, almost every point has a successor in some cell, so X_{M+1} covers X up to
-/// the lower-dimensional sets Bisim drops. Otherwise the exact union volume decides, and the
-/// cover grows by the parts of cells that cannot stay in X and the parts that can reach the
-/// old cover (every point of the new remainder is in one of them, up to a null set).
+/// The remainder of X_{M+1}, exactly and without volumes. `∪X_{M+1} ⊆ ∪X_M`, so a remainder
+/// never disappears. When X_M covers X, its union is all of X (a closed set covering X up to
+/// a null set is X), so `∪X_{M+1}` is `∪_j Y_j ∩ Pre_i(X)` up to the lower-dimensional sets
+/// Bisim drops, and a remainder appears iff some `Y_j \ Pre_i(X)` is full-dimensional. The
+/// cover grows by those parts and by the parts of cells that can reach the old cover (every
+/// point of the new remainder is in one of them, up to a null set).
 fn next_remainder<B: Backend>(
     b: &B,
     cur: &[Item<B::C>],
-    next: &[Item<B::C>],
     rem: &Remainder<B::C>,
-    x_vol: Option<f64>,
 ) -> GResult<Remainder<B::C>> {
-    let mut escaping = Vec::new();
+    let mut outside = Vec::new();
     for it in cur {
         if !b.inside_pre_x(it.mode, &it.c)? {
-            escaping.push(it);
+            outside.extend(b.outside_pre_x(it.mode, &it.c)?);
         }
     }
-    if !rem.exists && escaping.is_empty() {
+    if !rem.exists && outside.is_empty() {
         return Ok(Remainder {
             exists: false,
             cover: Vec::new(),
+            unknown: false,
         });
     }
-    let exists = match remainder_volume(b, next, x_vol)? {
-        Some(v) => v > REMAINDER_VOLUME_TOL * x_vol.unwrap_or(1.0),
-        // Cannot decide exactly: keep a remainder state (sound, possibly empty).
-        None => true,
-    };
     let mut cover = rem.cover.clone();
-    for it in &escaping {
-        cover.extend(b.outside_pre_x(it.mode, &it.c)?);
-    }
+    cover.extend(outside);
     for it in cur {
         for p in &rem.cover {
             if let Some(pre) = b.pre(it.mode, p)? {
@@ -460,13 +437,17 @@ fn next_remainder<B: Backend>(
     }
     let mut seen = HashSet::new();
     cover.retain(|c| seen.insert(b.key(c)));
-    Ok(Remainder { exists, cover })
+    Ok(Remainder {
+        exists: true,
+        cover,
+        unknown: rem.unknown,
+    })
 }
 
 /// Transitions into the remainder: `j → remainder` when `Y_j ∩ Pre_i(P)` is full-dimensional
-/// for a piece P of the remainder's cover (or, when no cover is known, of X itself); the
-/// label is the smallest box containing the labels towards those pieces, intersected with U
-/// (a superset of the exact label: sound for the simulation relation).
+/// for a piece P of the remainder's cover (from every cell, labelled U, when no cover is
+/// known); the label is the smallest box containing the labels towards those pieces,
+/// intersected with U (a superset of the exact label: sound for the simulation relation).
 fn remainder_edges<B: Backend>(
     b: &B,
     sys: &System,
@@ -474,13 +455,12 @@ fn remainder_edges<B: Backend>(
     rem: &Remainder<B::C>,
     labels: bool,
 ) -> GResult<Vec<Option<Option<Polytope>>>> {
-    // An empty cover means nothing finer than X is known (a remainder already in X_0).
     let targets = &rem.cover;
     cur.par_iter()
         .map(|it| {
             let mut hit: Vec<Polytope> = Vec::new();
             let mut any = false;
-            if targets.is_empty() {
+            if rem.unknown {
                 any = true;
                 if labels {
                     hit.push(sys.u.clone());
@@ -517,14 +497,30 @@ fn box_hull(ps: &[Polytope], u: &Polytope) -> GResult<Polytope> {
     let mut lo = vec![f64::INFINITY; m];
     let mut hi = vec![f64::NEG_INFINITY; m];
     for p in ps {
-        match p.bounding_box() {
-            Ok(bb) => {
-                for i in 0..m {
-                    lo[i] = lo[i].min(bb.lo[i]);
-                    hi[i] = hi[i].max(bb.hi[i]);
+        // In 1-D and 2-D the box comes from the vertices (no LP).
+        let verts = if m <= 2 && m > 0 {
+            super::vertices_of(p).ok()
+        } else {
+            None
+        };
+        match verts {
+            Some(vs) if !vs.is_empty() => {
+                for v in vs {
+                    for i in 0..m {
+                        lo[i] = lo[i].min(v[i]);
+                        hi[i] = hi[i].max(v[i]);
+                    }
                 }
             }
-            Err(_) => return Ok(u.clone()),
+            _ => match p.bounding_box() {
+                Ok(bb) => {
+                    for i in 0..m {
+                        lo[i] = lo[i].min(bb.lo[i]);
+                        hi[i] = hi[i].max(bb.hi[i]);
+                    }
+                }
+                Err(_) => return Ok(u.clone()),
+            },
         }
     }
     u.intersect(&Polytope::from_box(&lo, &hi)?)
