@@ -19,6 +19,8 @@ use std::path::PathBuf;
 const SAMPLES: usize = 10_000;
 /// Orders with more cells than this are not sampled (they are reported as skipped).
 const MAX_CELLS: usize = 1_000;
+/// Orders with a remainder and more cells than this skip the (slow) union-volume check.
+const MAX_UNION_CELLS: usize = 400;
 /// Membership tolerance of the checks.
 const TOL: f64 = 1e-9;
 
@@ -145,15 +147,24 @@ fn check_theorems(sys: &System, a: &Abstraction, split: &SplitPolicy) {
             c.id
         );
     }
-    if a.remainder.is_none() && sys.x.dim() <= 3 {
+    if sys.x.dim() <= 3 && (a.remainder.is_none() || a.cells.len() <= MAX_UNION_CELLS) {
         let polys: Vec<Polytope> = a.cells.iter().map(|c| c.poly.clone()).collect();
         let u = union_volume(&polys).expect("union volume");
         let v = sys.x.volume().expect("volume");
-        assert!(
-            (u - v).abs() <= 1e-6 * v,
-            "{}: cells cover {u} of {v}",
-            sys.name
-        );
+        if a.remainder.is_none() {
+            assert!(
+                (u - v).abs() <= 1e-6 * v,
+                "{}: cells cover {u} of {v}",
+                sys.name
+            );
+        } else {
+            // The remainder state exists exactly when X \ ∪X_M has positive volume.
+            assert!(
+                v - u > 1e-9 * v,
+                "{}: a remainder, but the cells cover {u} of {v}",
+                sys.name
+            );
+        }
     }
     if let SplitPolicy::Contract { lambda, norm } = split {
         for w in a.orders.windows(2) {
