@@ -1,2 +1,195 @@
 //! Controllers (DESIGN.md §3 "Controllers"): the paper's K_M for region automata and the
 //! game controller on the product of A_M with the minimal DFA.
+//!
+//! Both read an [`Abstraction`] (cells with their mode, labels, exits; transitions with their
+//! input labels V) and produce a [`Controller`]: per winning state the input polytopes it may
+//! apply and the successor states those inputs can lead to. The maths of each semantics is
+//! stated once, at [`paper::synthesize`] and [`game::synthesize`]; the input classes they share
+//! (label components, input grids) are in [`classes`].
+//!
+//! Decisions (documented in `docs/controllers.md`):
+//! - "V ∩ V' ≠ ∅" between labels is decided by full-dimensionality ([`Overlap::FullDim`],
+//!   DESIGN.md §3); the closed-set reading ([`Overlap::Closed`]) is available for comparison.
+//! - Inputs that can take a state out of X (the cell's `exits`) are nodes of the label graph
+//!   whose target, "outside X", lies in no `Post_q` and wins no game: a component or class
+//!   that meets an exit set in volume is never allowed.
+//! - The remainder state (no geometry) lies in no region: it is never inside `X^q`, never in
+//!   `Post_q`, and never winning.
+
+pub mod classes;
+pub mod game;
+pub mod paper;
+
+use crate::abstraction::Abstraction;
+use crate::ltl::{Automaton, Letter};
+use crate::model::{Semantics, System};
+use crate::polytope::{Polytope, PolytopeError};
+
+pub use classes::{InputClass, Overlap};
+
+/// Errors of synthesis; values, never panics.
+#[derive(Debug, Clone, PartialEq, thiserror::Error, miette::Diagnostic)]
+pub enum SynthesisError {
+    /// A polytope operation failed.
+    #[error("polytope operation failed during synthesis: {0}")]
+    #[diagnostic(code(pwac::synthesis::polytope))]
+    Polytope(#[from] PolytopeError),
+    /// The automaton names a proposition that is not a region of the system.
+    #[error("the spec `{spec}` uses `{name}`, which is not a region of the system")]
+    #[diagnostic(
+        code(pwac::synthesis::unknown_proposition),
+        help("declare `region {name} = {{ … }};` in the system, or fix the spec")
+    )]
+    UnknownProposition {
+        /// The spec.
+        spec: String,
+        /// The proposition.
+        name: String,
+    },
+    /// `paper` semantics needs a region automaton.
+    #[error("the spec `{spec}` is an LTL formula; `paper` semantics needs a region automaton")]
+    #[diagnostic(
+        code(pwac::synthesis::paper_needs_runs),
+        help("write the spec as `runs {{ … }}`, or use `--semantics game`")
+    )]
+    PaperNeedsRuns {
+        /// The spec.
+        spec: String,
+    },
+    /// `inputs grid 0`.
+    #[error("an input grid needs at least one cell per axis, found `{0}`")]
+    #[diagnostic(
+        code(pwac::synthesis::empty_grid),
+        help("use `--inputs-grid 1` or more")
+    )]
+    EmptyGrid(usize),
+    /// The automaton is not a complete DFA.
+    #[error("the automaton of the spec `{spec}` is not a complete deterministic automaton")]
+    #[diagnostic(
+        code(pwac::synthesis::not_a_dfa),
+        help("this is a bug in the automaton construction; please report it")
+    )]
+    NotADfa {
+        /// The spec.
+        spec: String,
+    },
+}
+
+/// Result alias of synthesis.
+pub type Result<T> = std::result::Result<T, SynthesisError>;
+
+/// One winning state of a controller and what it may do there.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Entry {
+    /// The A_M state (cell id).
+    pub state: usize,
+    /// The automaton state (the controller's memory; for `paper`, the region-automaton state).
+    pub q: usize,
+    /// Steps to acceptance (`game`); `1` for `paper` (K_M guarantees the next step only).
+    pub rank: usize,
+    /// The allowed inputs: any point of any of these polytopes (empty when `rank == 0`:
+    /// the spec is already met).
+    pub inputs: Vec<Polytope>,
+    /// The product states `(state, q)` those inputs can lead to, sorted.
+    pub successors: Vec<(usize, usize)>,
+}
+
+/// A synthesised controller, ready to be written out (DESIGN.md §5).
+#[derive(Debug, Clone)]
+pub struct Controller {
+    /// Which semantics built it.
+    pub semantics: Semantics,
+    /// The spec's name.
+    pub spec: String,
+    /// The order M of the abstraction.
+    pub order: usize,
+    /// `inputs grid K`, if the classes were a grid.
+    pub inputs_grid: Option<usize>,
+    /// vol(∪ cells from which the spec is enforced) / vol(X), in `[0, 1]`.
+    pub coverage: f64,
+    /// Some initial cell wins.
+    pub realizable: bool,
+    /// The automaton the controller reads (DFA for `game`, the region automaton for `paper`).
+    pub automaton: Automaton,
+    /// Winning states, sorted by `(state, q)`.
+    pub entries: Vec<Entry>,
+    /// Per cell: the rank of its initial product state when it wins (`paper`: `Some(1)` iff
+    /// K_M is non-empty there), for pictures.
+    pub initial_rank: Vec<Option<usize>>,
+    /// Cells that could start a run of the spec but lose (sorted).
+    pub losing_initial: Vec<usize>,
+}
+
+impl Controller {
+    /// The entry of `(state, q)`, if it wins.
+    pub fn entry(&self, state: usize, q: usize) -> Option<&Entry> {
+        self.entries
+            .binary_search_by(|e| (e.state, e.q).cmp(&(state, q)))
+            .ok()
+            .map(|i| &self.entries[i])
+    }
+
+    /// The largest rank of a winning entry (the bound on the steps to acceptance).
+    pub fn max_rank(&self) -> usize {
+        self.entries.iter().map(|e| e.rank).max().unwrap_or(0)
+    }
+}
+
+/// The letter of a cell over the automaton's propositions: bit `i` set iff the cell lies in
+/// the region named `propositions[i]`. The remainder state (no cell) reads the empty letter.
+pub fn cell_letters(
+    system: &System,
+    abs: &Abstraction,
+    automaton: &Automaton,
+    spec: &str,
+) -> Result<Vec<Letter>> {
+    let mut bit_of_region: Vec<Option<usize>> = vec![None; system.regions.len()];
+    for (i, p) in automaton.propositions.iter().enumerate() {
+        match system.regions.iter().position(|r| &r.name == p) {
+            Some(r) => bit_of_region[r] = Some(i),
+            None => {
+                return Err(SynthesisError::UnknownProposition {
+                    spec: spec.to_string(),
+                    name: p.clone(),
+                })
+            }
+        }
+    }
+    let mut letters: Vec<Letter> = abs
+        .cells
+        .iter()
+        .map(|c| {
+            c.labels
+                .iter()
+                .filter_map(|&r| bit_of_region.get(r).copied().flatten())
+                .fold(0, |acc, b| acc | (1u64 << b))
+        })
+        .collect();
+    if abs.remainder.is_some() {
+        letters.push(0);
+    }
+    Ok(letters)
+}
+
+/// One step of a complete DFA: the unique successor of `q` on `letter`.
+pub fn dfa_step(automaton: &Automaton, q: usize, letter: Letter) -> Option<usize> {
+    let succ = automaton.successors(q, letter);
+    if succ.len() == 1 {
+        Some(succ[0])
+    } else {
+        None
+    }
+}
+
+/// Coverage: vol(∪ polys) / vol(X), exact (the cells overlap, so volumes are never summed).
+pub fn coverage(system: &System, polys: &[Polytope]) -> Result<f64> {
+    if polys.is_empty() {
+        return Ok(0.0);
+    }
+    let total = system.x.volume()?;
+    if total <= 0.0 {
+        return Ok(0.0);
+    }
+    let covered = crate::polytope::union_volume(polys)?;
+    Ok((covered / total).clamp(0.0, 1.0))
+}

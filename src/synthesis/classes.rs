@@ -1,0 +1,301 @@
+//! Input classes: the sets of inputs between which a controller chooses at a cell, each with
+//! the successor states its inputs can lead to.
+//!
+//! Two kinds (DESIGN.md §3 "Controllers"):
+//! - **label components** (the paper's Definition SymbContrDef): the graph on the labels V of
+//!   the cell's transitions, with an edge when two labels overlap, and its connected
+//!   components; a component's inputs are the union of its labels, its successors the targets
+//!   of its transitions. The cell's exit sets are nodes too, with the target "outside X":
+//!   a component that meets one can leave X ([`InputClass::leaves`]).
+//! - **grid classes** (`inputs grid K`): the cells `G` of a K-per-axis grid of U's bounding
+//!   box (intersected with U); successor `k` of `G` iff
+//!   `X^j ∩ {x : ∃u ∈ G, A x + B u + f ∈ X^k}` is full-dimensional, decided exactly; only the
+//!   transitions `j → k` of A_M are candidates (no other `k` can qualify).
+
+use super::Result;
+use crate::abstraction::{Abstraction, Cell};
+use crate::model::System;
+use crate::polytope::{lifted_transition_full_dim, Polytope};
+use rayon::prelude::*;
+
+/// How "V ∩ V' ≠ ∅" between two input sets is decided.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Overlap {
+    /// The intersection is full-dimensional (DESIGN.md §3: touching along a face never
+    /// counts). The default.
+    #[default]
+    FullDim,
+    /// The closed sets share a point (the literal reading of the paper's "≠ ∅").
+    Closed,
+}
+
+/// How the input classes of every cell are formed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ClassChoice {
+    /// The connected components of the label graph.
+    Components(Overlap),
+    /// The cells of a K-per-axis grid of U.
+    Grid(usize),
+}
+
+/// One input class of one cell.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputClass {
+    /// Its inputs: the union of these polytopes (in u-space).
+    pub inputs: Vec<Polytope>,
+    /// The transitions of A_M (indices into `Abstraction::transitions`) its inputs can take.
+    pub transitions: Vec<usize>,
+    /// The states its inputs can lead to (sorted; may include the remainder).
+    pub successors: Vec<usize>,
+    /// Some of its inputs can take some state of the cell out of X.
+    pub leaves: bool,
+}
+
+/// Per state id (cells, then the remainder), the indices of its outgoing transitions.
+pub fn outgoing(abs: &Abstraction) -> Vec<Vec<usize>> {
+    let n = abs.cells.len() + usize::from(abs.remainder.is_some());
+    let mut out = vec![Vec::new(); n];
+    for (i, t) in abs.transitions.iter().enumerate() {
+        if let Some(v) = out.get_mut(t.from) {
+            v.push(i);
+        }
+    }
+    out
+}
+
+/// Do two input sets overlap? With no inputs (`m == 0`) there is a single input, so
+/// every pair overlaps.
+pub fn meets(a: &Polytope, b: &Polytope, overlap: Overlap) -> Result<bool> {
+    if a.dim() == 0 {
+        return Ok(true);
+    }
+    let both = a.intersect(b)?;
+    Ok(match overlap {
+        Overlap::FullDim => both.is_full_dim()?,
+        Overlap::Closed => !both.is_empty()?,
+    })
+}
+
+/// The input classes of every cell (indexed like `abs.cells`), computed in parallel; the
+/// result does not depend on the thread count.
+pub fn classes(
+    system: &System,
+    abs: &Abstraction,
+    choice: ClassChoice,
+) -> Result<Vec<Vec<InputClass>>> {
+    let out = outgoing(abs);
+    let grid = match choice {
+        ClassChoice::Grid(k) => Some(input_grid(&system.u, k)?),
+        ClassChoice::Components(_) => None,
+    };
+    abs.cells
+        .par_iter()
+        .map(|cell| {
+            let ts = out.get(cell.id).map(Vec::as_slice).unwrap_or(&[]);
+            match (&grid, choice) {
+                (Some(g), _) => grid_classes(system, abs, cell, ts, g),
+                (None, ClassChoice::Components(o)) => label_components(abs, cell, ts, o),
+                (None, ClassChoice::Grid(_)) => unreachable!("the grid is built for Grid"),
+            }
+        })
+        .collect()
+}
+
+/// The connected components of a cell's label graph (Definition SymbContrDef), exit sets
+/// included as nodes. Components are ordered by their first transition.
+pub fn label_components(
+    abs: &Abstraction,
+    cell: &Cell,
+    ts: &[usize],
+    overlap: Overlap,
+) -> Result<Vec<InputClass>> {
+    // Nodes 0..ts.len() are the labels, then one node per exit set.
+    let labels: Vec<&Polytope> = ts.iter().map(|&t| &abs.transitions[t].inputs).collect();
+    let nodes: Vec<&Polytope> = labels.iter().copied().chain(cell.exits.iter()).collect();
+    let mut uf = UnionFind::new(nodes.len());
+    for a in 0..nodes.len() {
+        for b in a + 1..nodes.len() {
+            // Exit sets never join two exits directly (that edge changes nothing that
+            // matters: only components with labels become classes).
+            if a >= labels.len() && b >= labels.len() {
+                continue;
+            }
+            if uf.find(a) == uf.find(b) {
+                continue;
+            }
+            if meets(nodes[a], nodes[b], overlap)? {
+                uf.union(a, b);
+            }
+        }
+    }
+    let mut classes: Vec<InputClass> = Vec::new();
+    let mut class_of_root: std::collections::BTreeMap<usize, usize> = Default::default();
+    for (i, &t) in ts.iter().enumerate() {
+        let root = uf.find(i);
+        let c = *class_of_root.entry(root).or_insert_with(|| {
+            classes.push(InputClass {
+                inputs: Vec::new(),
+                transitions: Vec::new(),
+                successors: Vec::new(),
+                leaves: false,
+            });
+            classes.len() - 1
+        });
+        let class = &mut classes[c];
+        class.transitions.push(t);
+        class.successors.push(abs.transitions[t].to);
+        if !class.inputs.iter().any(|p| p == labels[i]) {
+            class.inputs.push(labels[i].clone());
+        }
+    }
+    for e in labels.len()..nodes.len() {
+        if let Some(&c) = class_of_root.get(&uf.find(e)) {
+            classes[c].leaves = true;
+        }
+    }
+    for c in &mut classes {
+        c.successors.sort_unstable();
+        c.successors.dedup();
+    }
+    Ok(classes)
+}
+
+/// The cells of a K-per-axis grid of U's bounding box, intersected with U; only the
+/// full-dimensional ones, axis 0 varying slowest. With no inputs, U itself.
+pub fn input_grid(u: &Polytope, k: usize) -> Result<Vec<Polytope>> {
+    if k == 0 {
+        return Err(super::SynthesisError::EmptyGrid(k));
+    }
+    let m = u.dim();
+    if m == 0 {
+        return Ok(vec![u.clone()]);
+    }
+    let bb = u.bounding_box()?;
+    let mut out = Vec::new();
+    let mut idx = vec![0usize; m];
+    loop {
+        let mut lo = vec![0.0; m];
+        let mut hi = vec![0.0; m];
+        for a in 0..m {
+            let w = (bb.hi[a] - bb.lo[a]) / k as f64;
+            lo[a] = bb.lo[a] + w * idx[a] as f64;
+            // The last cell ends exactly at the bound, so that the grid covers U.
+            hi[a] = if idx[a] + 1 == k {
+                bb.hi[a]
+            } else {
+                bb.lo[a] + w * (idx[a] + 1) as f64
+            };
+        }
+        let g = Polytope::from_box(&lo, &hi)?.intersect(u)?;
+        if g.is_full_dim()? {
+            out.push(g);
+        }
+        // Odometer, last axis fastest.
+        let mut a = m;
+        loop {
+            if a == 0 {
+                return Ok(out);
+            }
+            a -= 1;
+            idx[a] += 1;
+            if idx[a] < k {
+                break;
+            }
+            idx[a] = 0;
+        }
+    }
+}
+
+/// The grid classes of one cell: per grid cell G, its successors among the cell's
+/// transitions, decided exactly (see the module docs).
+pub fn grid_classes(
+    system: &System,
+    abs: &Abstraction,
+    cell: &Cell,
+    ts: &[usize],
+    grid: &[Polytope],
+) -> Result<Vec<InputClass>> {
+    let map = &system.modes[cell.mode].map;
+    let mut classes = Vec::with_capacity(grid.len());
+    for g in grid {
+        let mut class = InputClass {
+            inputs: vec![g.clone()],
+            transitions: Vec::new(),
+            successors: Vec::new(),
+            leaves: false,
+        };
+        for e in &cell.exits {
+            if meets(g, e, Overlap::FullDim)? {
+                class.leaves = true;
+                break;
+            }
+        }
+        for &t in ts {
+            let tr = &abs.transitions[t];
+            let hit = match abs.cells.get(tr.to) {
+                // The remainder has no geometry: its label is all we know.
+                None => meets(g, &tr.inputs, Overlap::FullDim)?,
+                Some(target) => grid_successor(cell, map, g, &tr.inputs, &target.poly)?,
+            };
+            if hit {
+                class.transitions.push(t);
+                class.successors.push(tr.to);
+            }
+        }
+        class.successors.sort_unstable();
+        class.successors.dedup();
+        classes.push(class);
+    }
+    Ok(classes)
+}
+
+/// Is `cell ∩ {x : ∃u ∈ g, A x + B u + f ∈ target}` full-dimensional? One LP in the usual
+/// case (the lifted set is full-dimensional, or g misses the label altogether); the exact
+/// projection only when g touches the label without the lifted set having volume.
+fn grid_successor(
+    cell: &Cell,
+    map: &crate::polytope::AffineMap,
+    g: &Polytope,
+    label: &Polytope,
+    target: &Polytope,
+) -> Result<bool> {
+    if g.dim() > 0 && g.intersect(label)?.is_empty()? {
+        return Ok(false);
+    }
+    if lifted_transition_full_dim(&cell.poly, map, g, target)? {
+        return Ok(true);
+    }
+    Ok(target
+        .pre_with_input(map, g)?
+        .intersect(&cell.poly)?
+        .is_full_dim()?)
+}
+
+/// Union-find with path halving, for the label graph.
+struct UnionFind {
+    parent: Vec<usize>,
+}
+
+impl UnionFind {
+    fn new(n: usize) -> Self {
+        UnionFind {
+            parent: (0..n).collect(),
+        }
+    }
+    fn find(&mut self, mut a: usize) -> usize {
+        while self.parent[a] != a {
+            self.parent[a] = self.parent[self.parent[a]];
+            a = self.parent[a];
+        }
+        a
+    }
+    fn union(&mut self, a: usize, b: usize) {
+        let (ra, rb) = (self.find(a), self.find(b));
+        // The smaller root wins, so that roots do not depend on the visiting order.
+        if ra < rb {
+            self.parent[rb] = ra;
+        } else {
+            self.parent[ra] = rb;
+        }
+    }
+}

@@ -1,0 +1,147 @@
+//! The game controller: a reachability game on the product of A_M with the minimal DFA.
+//!
+//! Product states are `(s, q)`: a cell `s` and a DFA state `q`, the state after reading the
+//! labels of the run so far, `L(s)` included. The DFA reads the label of `x(0)` first, so a
+//! run starting in cell `s` starts in `(s, δ(q0, L(s)))`. At `(s, q)` the controller picks an
+//! input class `c` of `s` (see [`super::classes`]); the environment picks a successor cell
+//! `k` of `c`, and the game moves to `(k, δ(q, L(k)))`. A class that can leave X, or reach the
+//! remainder state, or has no successor, is never allowed.
+//!
+//! The winning region is the least fixed point `W = ∪_r W_r` with
+//! `W_0 = {(s, q) : q accepting}` and `(s, q) ∈ W_r` iff some allowed class has all its
+//! successors in `W_{r-1}`; the rank of `(s, q)` is the least such `r` (steps to
+//! acceptance). The controller keeps `q` as memory and, at a winning `(s, q)` of rank
+//! `r > 0`, allows the classes whose successors all have rank `< r`: so the rank decreases at
+//! every step and the DFA accepts within `r` steps, whatever the environment does.
+
+use super::classes::{classes, ClassChoice};
+use super::{cell_letters, coverage, dfa_step, Controller, Entry, Result, SynthesisError};
+use crate::abstraction::Abstraction;
+use crate::ltl::{Automaton, Kind};
+use crate::model::{Semantics, System};
+use crate::polytope::Polytope;
+use std::collections::BTreeSet;
+
+/// Solves the game and returns the controller (`semantics: game`).
+pub fn synthesize(
+    system: &System,
+    abs: &Abstraction,
+    dfa: &Automaton,
+    spec: &str,
+    choice: ClassChoice,
+) -> Result<Controller> {
+    let not_a_dfa = || SynthesisError::NotADfa {
+        spec: spec.to_string(),
+    };
+    if dfa.kind != Kind::Dfa || dfa.initial.len() != 1 {
+        return Err(not_a_dfa());
+    }
+    let q0 = dfa.initial[0];
+    let nq = dfa.states.len();
+    let n = abs.cells.len();
+    let letters = cell_letters(system, abs, dfa, spec)?;
+    // next[k * nq + q] = δ(q, L(k)) for every state k (cells, then the remainder).
+    let mut next = Vec::with_capacity(letters.len() * nq);
+    for &l in &letters {
+        for q in 0..nq {
+            next.push(dfa_step(dfa, q, l).ok_or_else(not_a_dfa)?);
+        }
+    }
+    let classes = classes(system, abs, choice)?;
+
+    let mut rank: Vec<Option<usize>> = vec![None; n * nq];
+    for s in 0..n {
+        for q in 0..nq {
+            if dfa.states[q].accepting {
+                rank[s * nq + q] = Some(0);
+            }
+        }
+    }
+    // A class is usable at (s, q) with bound r iff all its successors have rank < r.
+    let usable = |rank: &[Option<usize>], s: usize, q: usize, c: usize, r: usize| -> bool {
+        let class = &classes[s][c];
+        !class.leaves
+            && !class.successors.is_empty()
+            && class
+                .successors
+                .iter()
+                .all(|&k| k < n && rank[k * nq + next[k * nq + q]].is_some_and(|x| x < r))
+    };
+    let mut r = 1;
+    loop {
+        let mut newly = Vec::new();
+        for s in 0..n {
+            for q in 0..nq {
+                if rank[s * nq + q].is_some() || dfa.states[q].sink {
+                    continue;
+                }
+                if (0..classes[s].len()).any(|c| usable(&rank, s, q, c, r)) {
+                    newly.push(s * nq + q);
+                }
+            }
+        }
+        if newly.is_empty() {
+            break;
+        }
+        for i in newly {
+            rank[i] = Some(r);
+        }
+        r += 1;
+    }
+
+    let mut entries = Vec::new();
+    for s in 0..n {
+        for q in 0..nq {
+            let Some(r) = rank[s * nq + q] else { continue };
+            let mut inputs: Vec<Polytope> = Vec::new();
+            let mut successors = BTreeSet::new();
+            if r > 0 {
+                for c in 0..classes[s].len() {
+                    if usable(&rank, s, q, c, r) {
+                        let class = &classes[s][c];
+                        for p in &class.inputs {
+                            if !inputs.contains(p) {
+                                inputs.push(p.clone());
+                            }
+                        }
+                        successors.extend(class.successors.iter().map(|&k| (k, next[k * nq + q])));
+                    }
+                }
+            }
+            entries.push(Entry {
+                state: s,
+                q,
+                rank: r,
+                inputs,
+                successors: successors.into_iter().collect(),
+            });
+        }
+    }
+    let mut initial_rank = vec![None; n];
+    let mut losing_initial = Vec::new();
+    let mut won = Vec::new();
+    for s in 0..n {
+        let qs = next[s * nq + q0];
+        initial_rank[s] = rank[s * nq + qs];
+        if initial_rank[s].is_some() {
+            won.push(abs.cells[s].poly.clone());
+        } else if !dfa.states[qs].sink {
+            losing_initial.push(s);
+        }
+    }
+    Ok(Controller {
+        semantics: Semantics::Game,
+        spec: spec.to_string(),
+        order: abs.order,
+        inputs_grid: match choice {
+            ClassChoice::Grid(k) => Some(k),
+            ClassChoice::Components(_) => None,
+        },
+        coverage: coverage(system, &won)?,
+        realizable: !won.is_empty(),
+        automaton: dfa.clone(),
+        entries,
+        initial_rank,
+        losing_initial,
+    })
+}
