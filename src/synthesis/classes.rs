@@ -15,7 +15,7 @@
 use super::Result;
 use crate::abstraction::{Abstraction, Cell};
 use crate::model::System;
-use crate::polytope::{lifted_transition_full_dim, Polytope};
+use crate::polytope::{lifted_transition_full_dim, pre_within, Polytope};
 use rayon::prelude::*;
 
 /// How "V ∩ V' ≠ ∅" between two input sets is decided.
@@ -188,7 +188,7 @@ pub fn input_grid(u: &Polytope, k: usize) -> Result<Vec<Polytope>> {
         }
         let g = Polytope::from_box(&lo, &hi)?.intersect(u)?;
         if g.is_full_dim()? {
-            out.push(g);
+            out.push(g.remove_redundancy()?);
         }
         // Odometer, last axis fastest.
         let mut a = m;
@@ -265,10 +265,7 @@ fn grid_successor(
     if lifted_transition_full_dim(&cell.poly, map, g, target)? {
         return Ok(true);
     }
-    Ok(target
-        .pre_with_input(map, g)?
-        .intersect(&cell.poly)?
-        .is_full_dim()?)
+    Ok(pre_within(&cell.poly, map, g, target)?.is_full_dim()?)
 }
 
 /// Union-find with path halving, for the label graph.
