@@ -37,3 +37,6 @@ pub fn to_string(v: &Value) -> String {
     s.push('\n');
     s
 }
+
+pub mod controller;
+pub mod svg;

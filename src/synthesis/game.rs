@@ -96,9 +96,8 @@ pub fn synthesize(
             let mut inputs: Vec<Polytope> = Vec::new();
             let mut successors = BTreeSet::new();
             if r > 0 {
-                for c in 0..classes[s].len() {
+                for (c, class) in classes[s].iter().enumerate() {
                     if usable(&rank, s, q, c, r) {
-                        let class = &classes[s][c];
                         for p in &class.inputs {
                             if !inputs.contains(p) {
                                 inputs.push(p.clone());
@@ -142,6 +141,7 @@ pub fn synthesize(
         automaton: dfa.clone(),
         entries,
         initial_rank,
+        losing: losing_initial.clone(),
         losing_initial,
     })
 }

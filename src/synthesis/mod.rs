@@ -17,6 +17,7 @@
 //!   `Post_q`, and never winning.
 
 pub mod classes;
+pub mod closed_loop;
 pub mod game;
 pub mod paper;
 
@@ -118,6 +119,9 @@ pub struct Controller {
     pub initial_rank: Vec<Option<usize>>,
     /// Cells that could start a run of the spec but lose (sorted).
     pub losing_initial: Vec<usize>,
+    /// Cells where the controller could act but has nothing to offer (sorted; `paper`: the
+    /// cells inside `X^q` with K_M = ∅; `game`: the losing initial cells), for pictures.
+    pub losing: Vec<usize>,
 }
 
 impl Controller {

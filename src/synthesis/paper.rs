@@ -213,11 +213,15 @@ pub fn synthesize(
     let mut entries = Vec::new();
     let mut initial_rank = vec![None; abs.cells.len()];
     let mut losing_initial = Vec::new();
+    let mut losing = Vec::new();
     let mut won: Vec<Polytope> = Vec::new();
     let mut realizable = false;
     for c in &ctl {
         let starts = c.q_states.iter().any(|s| q.initial.contains(s));
         if c.inputs.is_empty() {
+            if !c.q_states.is_empty() {
+                losing.push(c.cell);
+            }
             if starts {
                 losing_initial.push(c.cell);
             }
@@ -263,5 +267,6 @@ pub fn synthesize(
         entries,
         initial_rank,
         losing_initial,
+        losing,
     })
 }

@@ -1,0 +1,105 @@
+//! The closed loop: a concrete state `x`, the controller's entry for it, and one step of the
+//! PWA dynamics. Used by `pwac simulate` and by the closed-loop tests.
+//!
+//! Locating `x`: among the cells that contain it (cells overlap), the winning entry of least
+//! rank. For `game`, the DFA state is `δ(q0, L(cell))` at time 0 and `δ(q, L(cell))` after
+//! `q`; for `paper`, the entry of the cell (K_M is memoryless).
+
+use super::{dfa_step, Controller, Entry, Result};
+use crate::abstraction::Abstraction;
+use crate::model::{Semantics, System};
+use crate::polytope::Polytope;
+
+/// Absolute slack when testing whether a state lies in a cell or a region (points on a
+/// shared face belong to both neighbours).
+pub const POINT_TOL: f64 = 1e-9;
+
+/// Where a state stands: its cell, the controller state and its entry.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Located<'a> {
+    /// The cell chosen (least rank among the winning cells that contain `x`).
+    pub cell: usize,
+    /// The entry of `(cell, q)`.
+    pub entry: &'a Entry,
+}
+
+/// The letter of a cell over the controller's automaton, as [`super::cell_letters`].
+fn letter(sys: &System, abs: &Abstraction, c: &Controller, cell: usize) -> u64 {
+    let mut l = 0u64;
+    for &r in &abs.cells[cell].labels {
+        if let Some(i) = c
+            .automaton
+            .propositions
+            .iter()
+            .position(|p| *p == sys.regions[r].name)
+        {
+            l |= 1 << i;
+        }
+    }
+    l
+}
+
+/// The cells containing `x` (with [`POINT_TOL`]).
+pub fn cells_containing(abs: &Abstraction, x: &[f64]) -> Vec<usize> {
+    abs.cells
+        .iter()
+        .filter(|c| c.poly.contains_point(x, POINT_TOL))
+        .map(|c| c.id)
+        .collect()
+}
+
+/// Is `x` in X?
+pub fn in_x(sys: &System, x: &[f64]) -> bool {
+    sys.x.contains_point(x, POINT_TOL)
+}
+
+/// The winning entry for `x`, given the previous DFA state (`None` at time 0).
+pub fn locate<'a>(
+    sys: &System,
+    abs: &Abstraction,
+    c: &'a Controller,
+    x: &[f64],
+    prev_q: Option<usize>,
+) -> Option<Located<'a>> {
+    let mut best: Option<Located<'a>> = None;
+    for cell in cells_containing(abs, x) {
+        let entry = match c.semantics {
+            Semantics::Paper => c.entries.iter().find(|e| e.state == cell),
+            Semantics::Game => {
+                let q = prev_q.or_else(|| c.automaton.initial.first().copied())?;
+                let q = dfa_step(&c.automaton, q, letter(sys, abs, c, cell))?;
+                c.entry(cell, q)
+            }
+        };
+        if let Some(e) = entry {
+            if best.as_ref().is_none_or(|b| e.rank < b.entry.rank) {
+                best = Some(Located { cell, entry: e });
+            }
+        }
+    }
+    best
+}
+
+/// One step of the dynamics of `cell`'s mode: `A x + B u + f`.
+pub fn step(sys: &System, abs: &Abstraction, cell: usize, x: &[f64], u: &[f64]) -> Vec<f64> {
+    let map = &sys.modes[abs.cells[cell].mode].map;
+    let xv = nalgebra::DVector::from_column_slice(x);
+    let mut next = &map.a * xv + &map.f;
+    if map.b.ncols() > 0 && u.len() == map.b.ncols() {
+        next += &map.b * nalgebra::DVector::from_column_slice(u);
+    }
+    next.iter().copied().collect()
+}
+
+/// The Chebyshev centre of an input polytope (the empty vector for systems without inputs).
+pub fn centre(p: &Polytope) -> Result<Option<Vec<f64>>> {
+    if p.dim() == 0 {
+        return Ok(Some(Vec::new()));
+    }
+    Ok(p.chebyshev()?.map(|b| b.center.iter().copied().collect()))
+}
+
+/// The index of the mode of a cell, by name.
+pub fn mode_name<'a>(sys: &'a System, abs: &Abstraction, cell: usize) -> &'a str {
+    &sys.modes[abs.cells[cell].mode].name
+}
