@@ -7,14 +7,15 @@
 //! [`DEFAULT_ORDER`](crate::abstraction::DEFAULT_ORDER). The state bound: `--max-states`,
 //! then the file's `max_states`, then [`DEFAULT_MAX_STATES`].
 
-use super::{CompileArgs, EmitFormat, EXIT_INPUT, EXIT_OK, EXIT_USAGE};
+use super::{CompileArgs, EmitFormat, SemanticsArg, EXIT_INPUT, EXIT_OK, EXIT_USAGE};
 use crate::abstraction::{
     self, Abstraction, BuildOptions, OrderTarget, DEFAULT_MAX_STATES, DEFAULT_ORDER,
 };
 use crate::diagnostics::render_plain;
 use crate::emit::abstraction::{abstraction_dot, abstraction_json, AbstractionEmitOptions};
-use crate::model::{Program, System};
+use crate::model::{Program, Semantics, Spec, SpecBody, System};
 use crate::polytope::SplitPolicy;
+use crate::synthesis::{self, classes::ClassChoice, Controller, Overlap, SynthesisError};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
@@ -59,6 +60,20 @@ pub fn run(args: &CompileArgs) -> i32 {
         Ok(p) => p,
         Err(code) => return code,
     };
+    if let Some(n) = &args.spec {
+        if !program.specs.iter().any(|s| s.name == *n) {
+            let known: Vec<&str> = program.specs.iter().map(|s| s.name.as_str()).collect();
+            eprintln!(
+                "error: no spec named `{n}` in `{name}`\n  help: the specs are: {}",
+                if known.is_empty() {
+                    "(none)".to_string()
+                } else {
+                    known.join(", ")
+                }
+            );
+            return EXIT_INPUT;
+        }
+    }
     let pool = match args.threads {
         Some(n) => match rayon::ThreadPoolBuilder::new().num_threads(n).build() {
             Ok(p) => Some(p),
@@ -84,16 +99,234 @@ pub fn run(args: &CompileArgs) -> i32 {
                 continue;
             }
         };
-        print_summary(sys, &plan, &abs);
         if let Err(msg) = write_abstraction(args, sys, &plan, &abs) {
+            print_summary(sys, &plan, &abs, &[]);
             eprintln!("error: {msg}");
             code = EXIT_INPUT;
             continue;
         }
-        // ---- Later stages (automata, controllers, SVG) go here: they read `program.specs`
-        // ---- for this system and `abs`, and write their own files into `args.out_dir`.
+        // Stages 4-6: automata, controllers, pictures (see `synthesis_stage`).
+        let specs: Vec<&Spec> = program
+            .specs
+            .iter()
+            .filter(|s| s.system == sys.name)
+            .filter(|s| args.spec.as_ref().is_none_or(|n| *n == s.name))
+            .collect();
+        let done = match &pool {
+            Some(p) => p.install(|| synthesis_stage(args, sys, &abs, &specs)),
+            None => synthesis_stage(args, sys, &abs, &specs),
+        };
+        let reports = match done {
+            Ok(r) => r,
+            Err(e) => {
+                print_summary(sys, &plan, &abs, &[]);
+                eprint!("{}", e.render(&name, &source));
+                code = EXIT_INPUT;
+                continue;
+            }
+        };
+        print_summary(sys, &plan, &abs, &reports);
+        print_controllers(sys, &abs, &reports);
     }
     code
+}
+
+/// What the synthesis stage reports about one spec.
+#[derive(Debug, Clone)]
+pub struct SpecReport {
+    /// The controller.
+    pub controller: Controller,
+    /// The input classes, as printed (`label components` or `grid K`).
+    pub classes: String,
+    /// Wall-clock seconds of the synthesis (automaton excluded).
+    pub seconds: f64,
+}
+
+/// A failure of the synthesis stage, rendered against the source when it has a span.
+#[derive(Debug)]
+pub enum StageError {
+    /// The spec could not be translated.
+    Ltl(crate::ltl::LtlError),
+    /// Synthesis failed.
+    Synthesis(SynthesisError),
+    /// An output file could not be written.
+    Io(String),
+}
+
+impl StageError {
+    fn render(&self, name: &str, source: &str) -> String {
+        match self {
+            StageError::Ltl(e) => render_plain(e, name, source),
+            StageError::Synthesis(e) => render_plain(e, name, source),
+            StageError::Io(m) => format!("error: {m}\n"),
+        }
+    }
+}
+
+/// The semantics of a spec: `--semantics`, then the file's `controller` block, then `paper`
+/// for region automata and `game` for formulas.
+pub fn semantics_of(args_sem: Option<SemanticsArg>, sys: &System, spec: &Spec) -> Semantics {
+    match (args_sem, sys.controller.semantics) {
+        (Some(SemanticsArg::Paper), _) => Semantics::Paper,
+        (Some(SemanticsArg::Game), _) => Semantics::Game,
+        (None, Some(s)) => s,
+        (None, None) => match spec.body {
+            SpecBody::Runs(_) => Semantics::Paper,
+            SpecBody::Ltl(_) => Semantics::Game,
+        },
+    }
+}
+
+/// Synthesises one spec on `abs` (the DFA over the system's regions for `game`).
+pub fn synthesize_spec(
+    sys: &System,
+    abs: &Abstraction,
+    spec: &Spec,
+    semantics: Semantics,
+    grid: Option<usize>,
+) -> Result<(Controller, crate::ltl::Automaton), StageError> {
+    let props: Vec<String> = sys.regions.iter().map(|r| r.name.clone()).collect();
+    let dfa = crate::ltl::spec_dfa(&spec.body, &props).map_err(StageError::Ltl)?;
+    let c = match (semantics, &spec.body) {
+        (Semantics::Paper, SpecBody::Runs(runs)) => {
+            synthesis::paper::synthesize(sys, abs, runs, &spec.name, Overlap::FullDim)
+        }
+        (Semantics::Paper, SpecBody::Ltl(_)) => Err(SynthesisError::PaperNeedsRuns {
+            spec: spec.name.clone(),
+        }),
+        (Semantics::Game, _) => {
+            let choice = match grid {
+                Some(k) => ClassChoice::Grid(k),
+                None => ClassChoice::Components(Overlap::FullDim),
+            };
+            synthesis::game::synthesize(sys, abs, &dfa, &spec.name, choice)
+        }
+    }
+    .map_err(StageError::Synthesis)?;
+    Ok((c, dfa))
+}
+
+/// Stages 4-6 for one system: per spec its DFA (`<spec>.automaton.{json,dot}`), its
+/// controller (`<spec>.controller.{json,dot}`) and, for 2-D systems, the picture of the
+/// first spec's controller (`<system>.svg`).
+fn synthesis_stage(
+    args: &CompileArgs,
+    sys: &System,
+    abs: &Abstraction,
+    specs: &[&Spec],
+) -> Result<Vec<SpecReport>, StageError> {
+    let wants = |f: EmitFormat| args.emit.contains(&f);
+    let write = |path: PathBuf, text: String| {
+        std::fs::write(&path, text)
+            .map_err(|e| StageError::Io(format!("cannot write `{}`: {e}", path.display())))
+    };
+    if !specs.is_empty() && !args.emit.is_empty() {
+        std::fs::create_dir_all(&args.out_dir).map_err(|e| {
+            StageError::Io(format!("cannot create `{}`: {e}", args.out_dir.display()))
+        })?;
+    }
+    let mut reports = Vec::new();
+    for spec in specs {
+        let semantics = semantics_of(args.semantics, sys, spec);
+        let mut grid = args.inputs_grid.or(sys.controller.inputs_grid);
+        if semantics == Semantics::Paper && grid.is_some() {
+            eprintln!(
+                "warning: input grids apply to `game` semantics only; `{}` uses K_M's label components",
+                spec.name
+            );
+            grid = None;
+        }
+        let start = std::time::Instant::now();
+        let (c, dfa) = synthesize_spec(sys, abs, spec, semantics, grid)?;
+        let seconds = start.elapsed().as_secs_f64();
+        if wants(EmitFormat::Json) {
+            write(
+                out_path(&args.out_dir, &spec.name, "automaton.json"),
+                crate::emit::to_string(&crate::emit::automaton::automaton_json(&dfa)),
+            )?;
+            write(
+                out_path(&args.out_dir, &spec.name, "controller.json"),
+                crate::emit::controller::controller_json(&c),
+            )?;
+        }
+        if wants(EmitFormat::Dot) {
+            write(
+                out_path(&args.out_dir, &spec.name, "automaton.dot"),
+                crate::emit::automaton::automaton_dot(&dfa),
+            )?;
+            write(
+                out_path(&args.out_dir, &spec.name, "controller.dot"),
+                crate::emit::controller::controller_dot(&c),
+            )?;
+        }
+        if wants(EmitFormat::Svg) && reports.is_empty() {
+            let svg = crate::emit::svg::controller_svg(sys, abs, &c)
+                .map_err(|e| StageError::Synthesis(e.into()))?;
+            if let Some(svg) = svg {
+                write(out_path(&args.out_dir, &sys.name, "svg"), svg)?;
+            }
+        }
+        reports.push(SpecReport {
+            classes: match (semantics, grid) {
+                (Semantics::Game, Some(k)) => format!("grid {k}"),
+                _ => "label components".into(),
+            },
+            controller: c,
+            seconds,
+        });
+    }
+    Ok(reports)
+}
+
+/// One line per controller, and for unrealizable specs what to try.
+fn print_controllers(sys: &System, abs: &Abstraction, reports: &[SpecReport]) {
+    for r in reports {
+        let c = &r.controller;
+        let sem = match c.semantics {
+            Semantics::Paper => "paper",
+            Semantics::Game => "game",
+        };
+        println!(
+            "spec `{}` ({sem}, {}): coverage {:.2} %, {} winning initial cell(s), {} controller entries, max rank {}, {:.4} s",
+            c.spec,
+            r.classes,
+            c.coverage * 100.0,
+            c.initial_rank.iter().flatten().count(),
+            c.entries.len(),
+            c.max_rank(),
+            r.seconds
+        );
+        if !c.realizable {
+            let shown: Vec<String> = c
+                .losing_initial
+                .iter()
+                .take(12)
+                .map(|s| s.to_string())
+                .collect();
+            let more = c.losing_initial.len().saturating_sub(12);
+            println!(
+                "  unrealizable at order {}: no initial cell of `{}` wins ({} losing initial cell(s): {}{}); best coverage reached {:.2} %",
+                abs.order,
+                sys.name,
+                c.losing_initial.len(),
+                if shown.is_empty() { "none".to_string() } else { shown.join(", ") },
+                if more > 0 { format!(", … {more} more") } else { String::new() },
+                c.coverage * 100.0
+            );
+            println!(
+                "  hint: raise the order (`--order {}`){}",
+                abs.order + 1,
+                match c.semantics {
+                    Semantics::Game => format!(
+                        " or refine the inputs (`--inputs-grid {}`)",
+                        c.inputs_grid.map_or(2, |k| 2 * k)
+                    ),
+                    Semantics::Paper =>
+                        " or try `--semantics game` with `--inputs-grid 2`".to_string(),
+                }
+            );
+        }
+    }
 }
 
 /// Usage errors the argument parser cannot express.
@@ -185,8 +418,9 @@ fn split_text(p: &SplitPolicy) -> String {
     }
 }
 
-/// The summary table (like the paper's Table) on stdout.
-fn print_summary(sys: &System, plan: &AbstractionPlan, abs: &Abstraction) {
+/// The summary table (like the paper's Table) on stdout, with one coverage column per spec
+/// (filled at the order whose controller was built).
+fn print_summary(sys: &System, plan: &AbstractionPlan, abs: &Abstraction, reports: &[SpecReport]) {
     println!(
         "system `{}`: A_{} with split {}{}",
         sys.name,
@@ -197,15 +431,27 @@ fn print_summary(sys: &System, plan: &AbstractionPlan, abs: &Abstraction) {
             OrderTarget::Order(_) => String::new(),
         }
     );
-    println!(
+    let mut head = format!(
         "{:>5}  {:>8}  {:>11}  {:>9}  {:>12}  {:>9}  {:>8}",
         "order", "states", "transitions", "Gran", "Gran(euclid)", "seconds", "LPs"
     );
+    for r in reports {
+        head.push_str(&format!("  {:>10}", format!("% {}", r.controller.spec)));
+    }
+    println!("{head}");
     for o in &abs.orders {
-        println!(
+        let mut line = format!(
             "{:>5}  {:>8}  {:>11}  {:>9.4}  {:>12.4}  {:>9.4}  {:>8}",
             o.order, o.states, o.transitions, o.granularity, o.granularity_euclid, o.seconds, o.lps
         );
+        for r in reports {
+            if o.order == abs.order {
+                line.push_str(&format!("  {:>10.2}", r.controller.coverage * 100.0));
+            } else {
+                line.push_str(&format!("  {:>10}", "-"));
+            }
+        }
+        println!("{line}");
     }
     if let Some(r) = abs.remainder {
         println!(

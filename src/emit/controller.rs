@@ -5,56 +5,11 @@
 //! inputs: [{A, b}], successors: [[state, q], …]}]}`, entries sorted by `(state, q)`, floats
 //! through [`super::num`]; the same controller always gives the same bytes.
 
+use super::automaton::automaton_json;
 use super::{num, polytope_json};
-use crate::ltl::Automaton;
 use crate::synthesis::Controller;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
-
-/// The automaton as in `*.automaton.json` (DESIGN.md §5).
-pub fn automaton_value(a: &Automaton) -> Value {
-    let states: Vec<Value> = a
-        .states
-        .iter()
-        .enumerate()
-        .map(|(id, s)| json!({"id": id, "accepting": s.accepting, "sink": s.sink}))
-        .collect();
-    let mut edges: Vec<(usize, usize, Value)> = a
-        .transitions
-        .iter()
-        .map(|e| {
-            let guard: Vec<Value> = e
-                .guard
-                .0
-                .iter()
-                .map(|conj| {
-                    Value::Array(
-                        conj.iter()
-                            .map(|l| {
-                                let p = a.propositions.get(l.prop).cloned().unwrap_or_default();
-                                Value::String(if l.positive { p } else { format!("!{p}") })
-                            })
-                            .collect(),
-                    )
-                })
-                .collect();
-            (e.from, e.to, Value::Array(guard))
-        })
-        .collect();
-    edges.sort_by_key(|e| (e.0, e.1));
-    json!({
-        "format": "pwac-automaton",
-        "version": 1,
-        "kind": a.kind,
-        "propositions": a.propositions,
-        "states": states,
-        "initial": a.initial,
-        "transitions": edges
-            .into_iter()
-            .map(|(f, t, g)| json!({"from": f, "to": t, "guard": g}))
-            .collect::<Vec<_>>(),
-    })
-}
 
 /// The controller as a JSON value (DESIGN.md §5).
 pub fn controller_value(c: &Controller) -> Value {
@@ -80,7 +35,7 @@ pub fn controller_value(c: &Controller) -> Value {
         "coverage": num(c.coverage),
         "realizable": c.realizable,
         "inputs_grid": c.inputs_grid,
-        "automaton": automaton_value(&c.automaton),
+        "automaton": automaton_json(&c.automaton),
         "entries": entries,
     })
 }

@@ -116,6 +116,14 @@ pub fn synthesize(
             });
         }
     }
+    // Accepting product states need no controller; keep those a run can be in: successors
+    // of an entry, or initial states.
+    let mut needed: BTreeSet<(usize, usize)> = entries
+        .iter()
+        .flat_map(|e| e.successors.iter().copied())
+        .collect();
+    needed.extend((0..n).map(|s| (s, next[s * nq + q0])));
+    entries.retain(|e| e.rank > 0 || needed.contains(&(e.state, e.q)));
     let mut initial_rank = vec![None; n];
     let mut losing_initial = Vec::new();
     let mut won = Vec::new();
