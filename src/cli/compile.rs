@@ -154,7 +154,8 @@ pub enum StageError {
 }
 
 impl StageError {
-    fn render(&self, name: &str, source: &str) -> String {
+    /// The error as text, against the source when it has a span.
+    pub fn render(&self, name: &str, source: &str) -> String {
         match self {
             StageError::Ltl(e) => render_plain(e, name, source),
             StageError::Synthesis(e) => render_plain(e, name, source),
