@@ -117,3 +117,25 @@ fn svg_snapshot_m1() {
         .expect("2-D");
     insta::assert_snapshot!("synthesis_pola_paper_m1_svg", svg);
 }
+
+/// The 2-D exact path of the grid successor test agrees with the general LP / projection
+/// path on every cell and grid class of A_2 (K = 2, 4).
+#[test]
+fn grid_successors_planar_path_matches_lp_path() {
+    use pwac::synthesis::classes::{grid_classes_with, input_grid, outgoing};
+    let p = program();
+    let sys = &p.systems[0];
+    let abs = build(sys, &BuildOptions::order(2)).expect("abstraction");
+    let out = outgoing(&abs);
+    let mut compared = 0;
+    for k in [2, 4] {
+        let grid = input_grid(&sys.u, k).expect("grid");
+        for cell in &abs.cells {
+            let fast = grid_classes_with(sys, &abs, cell, &out[cell.id], &grid, true).expect("2-D");
+            let slow = grid_classes_with(sys, &abs, cell, &out[cell.id], &grid, false).expect("LP");
+            assert_eq!(fast, slow, "cell {}, K = {k}", cell.id);
+            compared += fast.len();
+        }
+    }
+    assert!(compared > 0);
+}

@@ -13,9 +13,10 @@
 //!   transitions `j → k` of A_M are candidates (no other `k` can qualify).
 
 use super::Result;
+use crate::abstraction::planar::{hull, minkowski, Polygon, P2, PLANAR_EPS};
 use crate::abstraction::{Abstraction, Cell};
 use crate::model::System;
-use crate::polytope::{lifted_transition_full_dim, pre_within, Polytope};
+use crate::polytope::{lifted_transition_full_dim, pre_within, AffineMap, Polytope};
 use rayon::prelude::*;
 
 /// How "V ∩ V' ≠ ∅" between two input sets is decided.
@@ -215,7 +216,25 @@ pub fn grid_classes(
     ts: &[usize],
     grid: &[Polytope],
 ) -> Result<Vec<InputClass>> {
+    grid_classes_with(system, abs, cell, ts, grid, true)
+}
+
+/// [`grid_classes`], with the 2-D path (`planar`) or always the general LP / projection path
+/// (to cross-check the two).
+pub fn grid_classes_with(
+    system: &System,
+    abs: &Abstraction,
+    cell: &Cell,
+    ts: &[usize],
+    grid: &[Polytope],
+    planar: bool,
+) -> Result<Vec<InputClass>> {
     let map = &system.modes[cell.mode].map;
+    let planar = if planar {
+        Planar::new(system, map, &cell.poly)?
+    } else {
+        None
+    };
     let mut classes = Vec::with_capacity(grid.len());
     for g in grid {
         let mut class = InputClass {
@@ -230,12 +249,17 @@ pub fn grid_classes(
                 break;
             }
         }
+        let shift = match &planar {
+            Some(p) => Some(p.input_shift(map, g)?),
+            None => None,
+        };
         for &t in ts {
             let tr = &abs.transitions[t];
-            let hit = match abs.cells.get(tr.to) {
+            let hit = match (abs.cells.get(tr.to), &planar, &shift) {
                 // The remainder has no geometry: its label is all we know.
-                None => meets(g, &tr.inputs, Overlap::FullDim)?,
-                Some(target) => grid_successor(cell, map, g, &tr.inputs, &target.poly)?,
+                (None, _, _) => meets(g, &tr.inputs, Overlap::FullDim)?,
+                (Some(target), Some(p), Some(sh)) => p.reaches(&target.poly, sh)?,
+                (Some(target), _, _) => grid_successor(cell, map, g, &tr.inputs, &target.poly)?,
             };
             if hit {
                 class.transitions.push(t);
@@ -249,12 +273,89 @@ pub fn grid_classes(
     Ok(classes)
 }
 
+/// The 2-D exact path of the grid successor test, for an invertible `A`: the set
+/// `S = X^j ∩ {x : ∃u ∈ G, A x + B u + f ∈ X^k}` satisfies
+/// `A S + f = (A X^j + f) ∩ (X^k ⊕ (−B G))`, and an invertible affine map preserves
+/// full-dimensionality, so the test is a Minkowski sum, a hull and one exact 2-D
+/// full-dimensionality check (no LP).
+struct Planar {
+    /// `A X^j + f` as rows.
+    image: Polytope,
+    /// The absolute tolerance of the hull computations.
+    eps: f64,
+}
+
+impl Planar {
+    /// `None` outside 2-D, without inputs, or when `A` is (nearly) singular.
+    fn new(system: &System, map: &AffineMap, cell: &Polytope) -> Result<Option<Planar>> {
+        if cell.dim() != 2 || map.b.ncols() == 0 || system.u.dim() == 0 {
+            return Ok(None);
+        }
+        let a = &map.a;
+        let det = a[(0, 0)] * a[(1, 1)] - a[(0, 1)] * a[(1, 0)];
+        if det.abs() <= SINGULAR_TOL * a.amax().powi(2) {
+            return Ok(None);
+        }
+        let scale = cell
+            .vertices()?
+            .iter()
+            .map(|v| v.amax())
+            .fold(1.0, f64::max);
+        let eps = PLANAR_EPS * scale;
+        let pts: Vec<P2> = cell
+            .vertices()?
+            .iter()
+            .map(|v| {
+                let y = a * v + &map.f;
+                [y[0], y[1]]
+            })
+            .collect();
+        let img = Polygon { v: hull(pts, eps) };
+        Ok(Some(Planar {
+            image: rows_polytope(&img)?,
+            eps,
+        }))
+    }
+
+    /// The vertices of `−B G`.
+    fn input_shift(&self, map: &AffineMap, g: &Polytope) -> Result<Vec<P2>> {
+        Ok(g.vertices()?
+            .iter()
+            .map(|u| {
+                let y = -(&map.b * u);
+                [y[0], y[1]]
+            })
+            .collect())
+    }
+
+    /// Is `(A X^j + f) ∩ (target ⊕ (−B G))` full-dimensional?
+    fn reaches(&self, target: &Polytope, shift: &[P2]) -> Result<bool> {
+        let t: Vec<P2> = target.vertices()?.iter().map(|v| [v[0], v[1]]).collect();
+        let sum = Polygon {
+            v: minkowski(&t, shift, self.eps),
+        };
+        if sum.v.len() < 3 {
+            return Ok(false);
+        }
+        Ok(self.image.intersect(&rows_polytope(&sum)?)?.is_full_dim()?)
+    }
+}
+
+/// Relative size of `det A` (against `max |a_ij|^2`) under which the 2-D path is not used.
+const SINGULAR_TOL: f64 = 1e-9;
+
+/// A convex polygon (vertices counter-clockwise) as an H-polytope.
+fn rows_polytope(p: &Polygon) -> Result<Polytope> {
+    let rows: Vec<(Vec<f64>, f64)> = p.rows().into_iter().map(|(a, b)| (a.to_vec(), b)).collect();
+    Ok(Polytope::from_rows(2, &rows)?)
+}
+
 /// Is `cell ∩ {x : ∃u ∈ g, A x + B u + f ∈ target}` full-dimensional? One LP in the usual
 /// case (the lifted set is full-dimensional, or g misses the label altogether); the exact
 /// projection only when g touches the label without the lifted set having volume.
 fn grid_successor(
     cell: &Cell,
-    map: &crate::polytope::AffineMap,
+    map: &AffineMap,
     g: &Polytope,
     label: &Polytope,
     target: &Polytope,
