@@ -396,6 +396,29 @@ proptest! {
         prop_assert!((u - ie).abs() <= 1e-9 * ie.max(1.0), "{} vs {}", u, ie);
     }
 
+    /// The union volume of six to ten random polytopes against Monte Carlo (within 4σ).
+    #[test]
+    fn union_vs_monte_carlo(seed in any::<u64>(), n in 1usize..=3, k in 6usize..=10) {
+        let mut rng = Rng(seed);
+        let ps: Vec<Polytope> = (0..k).map(|_| random_poly(&mut rng, n)).collect();
+        let (mut lo, mut hi) = (vec![f64::INFINITY; n], vec![f64::NEG_INFINITY; n]);
+        for p in &ps {
+            let bb = p.bounding_box().unwrap();
+            for j in 0..n { lo[j] = lo[j].min(bb.lo[j]); hi[j] = hi[j].max(bb.hi[j]); }
+        }
+        let bvol: f64 = (0..n).map(|j| hi[j] - lo[j]).product();
+        let samples = 4000;
+        let hits = (0..samples).filter(|_| {
+            let x = sample_box(&mut rng, &lo, &hi);
+            ps.iter().any(|p| violation(p, &x) <= 0.0)
+        }).count();
+        let pl = (hits as f64 + 1.0) / (samples as f64 + 2.0);
+        let sigma = bvol * (pl * (1.0 - pl) / samples as f64).sqrt();
+        let est = hits as f64 / samples as f64 * bvol;
+        let u = union_volume(&ps).unwrap();
+        prop_assert!((u - est).abs() <= 4.0 * sigma, "{} vs MC {} ± {}", u, est, sigma);
+    }
+
     /// The exact 2-D Chebyshev radius against the Chebyshev LP of the prism `P × [-10, 10]`
     /// (3-D, so the LP path), and full-dimensionality of thin boxes at the threshold.
     #[test]
@@ -459,5 +482,73 @@ proptest! {
         let (v1, v2) = (p.volume().unwrap(), ps.volume().unwrap());
         prop_assert!((v1 - v2).abs() <= 1e-9 * v1.max(1.0));
         prop_assert_eq!(p.vertices().unwrap().len(), ps.vertices().unwrap().len());
+    }
+}
+
+/// Coefficients that stress the engine: zeros, units, ordinary values, and extremes.
+fn nasty(rng: &mut Rng) -> f64 {
+    match rng.next() % 8 {
+        0 => 0.0,
+        1 => 1.0,
+        2 => -1.0,
+        3 => rng.range(-1e-6, 1e-6),
+        4 => rng.range(-1e6, 1e6),
+        5 => {
+            if rng.next().is_multiple_of(2) {
+                1e-300
+            } else {
+                1e300
+            }
+        }
+        _ => rng.range(-3.0, 3.0),
+    }
+}
+
+proptest! {
+    #![proptest_config(cfg(200))]
+
+    /// No operation panics (or loops) on arbitrary finite rows, in dimensions 0–5: each
+    /// returns a value or an error.
+    #[test]
+    fn never_panics(seed in any::<u64>(), n in 0usize..=5, m in 0usize..=9) {
+        let mut rng = Rng(seed);
+        let rows: Vec<(Vec<f64>, f64)> = (0..m)
+            .map(|_| ((0..n).map(|_| nasty(&mut rng)).collect(), nasty(&mut rng)))
+            .collect();
+        let p = Polytope::from_rows(n, &rows).unwrap();
+        let q = random_poly(&mut rng, n.max(1));
+        let _ = p.chebyshev();
+        let _ = p.is_full_dim();
+        let _ = p.is_empty();
+        let _ = p.bounding_box();
+        let _ = p.diameter(Norm::Euclid);
+        let _ = p.diameter(Norm::Inf);
+        let _ = p.remove_redundancy();
+        let _ = p.canonical_key();
+        let _ = p.vertices();
+        let _ = p.volume();
+        let _ = p.centroid();
+        let _ = p.split(&SplitPolicy::Bisect);
+        let _ = p.split(&SplitPolicy::default());
+        let _ = p.project(n / 2);
+        let _ = p.contains(&p);
+        let _ = union_volume(&[p.clone(), p.clone()]);
+        if n == q.dim() {
+            let _ = p.set_eq(&q);
+            let _ = q.contains(&p);
+            let _ = union_volume(&[p.clone(), q.clone()]);
+        }
+        if n >= 1 {
+            let a = DMatrix::from_fn(n, n, |_, _| nasty(&mut rng));
+            let f = DVector::from_fn(n, |_, _| nasty(&mut rng));
+            let _ = p.image(&a, &f);
+            let _ = p.preimage(&a, &f);
+            let map = AffineMap { a: a.clone(), b: DMatrix::from_fn(n, 1, |_, _| nasty(&mut rng)), f };
+            let u = Polytope::from_box(&[-1.0], &[1.0]).unwrap();
+            let _ = p.pre_with_input(&map, &u);
+            let _ = label_set(&p, &map, &u, &p);
+            let _ = lifted_transition_full_dim(&p, &map, &u, &p);
+            let _ = pre_within(&p, &map, &u, &p);
+        }
     }
 }

@@ -41,3 +41,5 @@ pub fn to_string(v: &Value) -> String {
 }
 
 pub mod automaton;
+pub mod controller;
+pub mod svg;
