@@ -318,6 +318,36 @@ proptest! {
         }
     }
 
+    /// Three-dimensional states with two inputs (Fourier–Motzkin with two eliminations and
+    /// Chernikov's rule): membership of sampled states in Pre(Y) agrees with the non-emptiness
+    /// of their input sets (2-D, a different code path), and `pre_within` equals `cell ∩ Pre`.
+    #[test]
+    fn pre_image_3d_state(seed in any::<u64>()) {
+        let mut rng = Rng(seed);
+        let map = AffineMap {
+            a: DMatrix::from_fn(3, 3, |_, _| rng.range(-1.0, 1.0)),
+            b: DMatrix::from_fn(3, 2, |_, _| rng.range(-1.0, 1.0)),
+            f: DVector::from_fn(3, |_, _| rng.range(-0.5, 0.5)),
+        };
+        let u = Polytope::from_box(&[-0.5, -0.5], &[0.5, 0.5]).unwrap();
+        let y = random_poly(&mut rng, 3);
+        let pre = y.pre_with_input(&map, &u).unwrap();
+        let cell = random_poly(&mut rng, 3);
+        let within = pre_within(&cell, &map, &u, &y).unwrap();
+        prop_assert!(within.set_eq(&cell.intersect(&pre).unwrap()).unwrap());
+        let bb = cell.bounding_box().unwrap();
+        for _ in 0..40 {
+            let x = sample_box(&mut rng, bb.lo.as_slice(), bb.hi.as_slice());
+            let xv = DVector::from_vec(x.clone());
+            let shifted = DVector::from_vec(y.b().iter().copied().collect::<Vec<_>>())
+                - y.a() * (&map.a * &xv + &map.f);
+            let uset = Polytope::new(y.a() * &map.b, shifted).unwrap().intersect(&u).unwrap();
+            let v = violation(&pre, &x);
+            if v < -1e-6 { prop_assert!(!uset.is_empty().unwrap()); }
+            if v > 1e-6 { prop_assert!(uset.is_empty().unwrap()); }
+        }
+    }
+
     /// Canonical forms are invariant under row permutation, positive row scaling (factors
     /// 1e-6 … 1e6), duplicated rows and added redundant rows.
     #[test]

@@ -32,6 +32,10 @@ pub(crate) fn lex(a: &[f64], b: &[f64]) -> std::cmp::Ordering {
     std::cmp::Ordering::Equal
 }
 
+/// Largest dimension in which the engine prefers vertex enumeration to LPs (bounding boxes,
+/// redundancy, containment, projections onto 1 or 2 coordinates).
+pub const MAX_WALK_DIM: usize = 4;
+
 /// The result of [`walk`].
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum Walk {

@@ -10,7 +10,7 @@
 //! least `r`, the lower one because the inner parallel sets have perimeter at most `L`), so the
 //! exact radius is only computed when the bracket straddles the threshold.
 
-use super::enumerate::{enumerable, walk, Walk};
+use super::enumerate::{enumerable, walk, Walk, MAX_WALK_DIM};
 use super::lp::{minimize, Lp};
 use super::planar::{interval, planar, Planar};
 use super::rows::{
@@ -200,7 +200,7 @@ pub(crate) fn points(r: &Rows) -> Result<Option<Vec<Vec<f64>>>> {
 
 /// Whether [`points`] can answer without LPs.
 fn cheap_points(r: &Rows) -> bool {
-    r.n <= 2 || (r.n <= 4 && enumerable(r))
+    r.n <= 2 || (r.n <= MAX_WALK_DIM && enumerable(r))
 }
 
 /// `min` and `max` of `d · x` over the set by LP (`None` when empty).
@@ -277,7 +277,7 @@ pub(crate) fn irredundant(r: &Rows) -> Result<Option<Vec<usize>>> {
             Planar::Poly(p) if p.v.len() >= 3 && p.area() > 0.0 => Some(p.edge_rows(s)),
             _ => None,
         },
-        _ if n <= 4 && enumerable(&d) => match points(&d) {
+        _ if n <= MAX_WALK_DIM && enumerable(&d) => match points(&d) {
             Ok(None) => return Ok(None),
             Ok(Some(v)) => by_vertices(&d, &v),
             Err(_) => None,

@@ -1,14 +1,14 @@
 //! Exact projection (elimination of the trailing coordinates) and the lifted sets of the
 //! abstraction: pre-images with input elimination, the lifted transition test, label sets.
 //!
-//! A bounded set in dimension at most 4 projected to 1 or 2 coordinates is computed from its
+//! A bounded set in dimension at most `MAX_WALK_DIM` (4) projected to 1 or 2 coordinates is computed from its
 //! vertices: the projection of a polytope is the convex hull of the projected vertices, and in
 //! 2-D the hull's edges are the irredundant rows of the projection. Everything else goes
 //! through Fourier–Motzkin elimination (pairwise positive/negative combinations with exact
 //! cancellation of the eliminated coefficient, rows renormalised) with duplicate and
 //! redundancy removal after every eliminated coordinate.
 
-use super::enumerate::enumerable;
+use super::enumerate::{enumerable, MAX_WALK_DIM};
 use super::ops::{irredundant, points};
 use super::planar::hull;
 use super::rows::{norm, Rows};
@@ -29,7 +29,7 @@ pub(crate) fn project_rows(r: &Rows, k: usize) -> Result<Option<Rows>> {
     if k == n {
         return Ok(Some(r.clone()));
     }
-    if (1..=2).contains(&k) && n <= 4 && (n <= 2 || enumerable(r)) {
+    if (1..=2).contains(&k) && n <= MAX_WALK_DIM && (n <= 2 || enumerable(r)) {
         match points(r) {
             Ok(None) => return Ok(None),
             Ok(Some(v)) => return Ok(Some(hull_rows(&v, k))),
@@ -38,6 +38,13 @@ pub(crate) fn project_rows(r: &Rows, k: usize) -> Result<Option<Rows>> {
         }
     }
     let mut cur = r.clone();
+    // Chernikov's rule: after `e` eliminations a row combined from more than `e + 1` original
+    // rows is redundant; histories are bit sets of original rows (tracked up to 128 rows)
+    let track = r.m() <= 128;
+    let mut hist: Vec<u128> = (0..r.m())
+        .map(|i| if track { 1u128 << i } else { 0 })
+        .collect();
+    let mut eliminated = 0u32;
     while cur.n > k {
         // eliminate the trailing coordinate whose elimination creates the fewest rows
         let mut best = (usize::MAX, cur.n - 1);
@@ -56,23 +63,29 @@ pub(crate) fn project_rows(r: &Rows, k: usize) -> Result<Option<Rows>> {
                 best = (cost, j);
             }
         }
-        cur = match eliminate(&cur, best.1) {
+        eliminated += 1;
+        let limit = if track { eliminated + 1 } else { u32::MAX };
+        (cur, hist) = match eliminate(&cur, &hist, best.1, limit) {
             None => return Ok(None),
             Some(e) => e,
         };
-        cur = match irredundant(&cur)? {
+        match irredundant(&cur)? {
             None => return Ok(None),
-            Some(keep) => cur.select(&keep),
-        };
+            Some(keep) => {
+                cur = cur.select(&keep);
+                hist = keep.iter().map(|&i| hist[i]).collect();
+            }
+        }
     }
     Ok(Some(cur))
 }
 
-/// One Fourier–Motzkin step: eliminates coordinate `j`; `None` when a combination proves the
-/// set empty.
-fn eliminate(r: &Rows, j: usize) -> Option<Rows> {
+/// One Fourier–Motzkin step: eliminates coordinate `j`, dropping combinations whose history
+/// has more than `limit` original rows; `None` when a combination proves the set empty.
+fn eliminate(r: &Rows, hist: &[u128], j: usize, limit: u32) -> Option<(Rows, Vec<u128>)> {
     let n = r.n;
     let mut raw = Rows::new(n - 1);
+    let mut raw_hist: Vec<u128> = Vec::new();
     let mut buf = vec![0.0; n - 1];
     let drop_col = |row: &[f64], buf: &mut Vec<f64>| {
         buf.clear();
@@ -93,12 +106,17 @@ fn eliminate(r: &Rows, j: usize) -> Option<Rows> {
         } else {
             drop_col(r.row(i), &mut buf);
             raw.push(&buf, r.b[i]);
+            raw_hist.push(hist[i]);
         }
     }
     let mut comb = vec![0.0; n];
     for &p in &pos {
         let cp = r.a[p * n + j];
         for &q in &neg {
+            let h = hist[p] | hist[q];
+            if h.count_ones() > limit {
+                continue;
+            }
             let cq = -r.a[q * n + j];
             for (c, (x, y)) in comb.iter_mut().zip(r.row(p).iter().zip(r.row(q))) {
                 *c = x / cp + y / cq;
@@ -106,10 +124,13 @@ fn eliminate(r: &Rows, j: usize) -> Option<Rows> {
             comb[j] = 0.0;
             drop_col(&comb, &mut buf);
             raw.push(&buf, r.b[p] / cp + r.b[q] / cq);
+            raw_hist.push(h);
         }
     }
-    let (normed, _) = raw.normalize()?;
-    Some(normed.dedup().0)
+    let (normed, idx) = raw.normalize()?;
+    let (d, keep) = normed.dedup();
+    let h = keep.iter().map(|&i| raw_hist[idx[i]]).collect();
+    Some((d, h))
 }
 
 /// The rows of the convex hull of the first `k` (1 or 2) coordinates of some points.
