@@ -109,9 +109,9 @@ fn fixtures() -> Fixtures {
     }
 }
 
-type Op = Box<dyn Fn(&Fixtures)>;
+type Op = Box<dyn Fn(&Fixtures) -> bool>;
 
-fn op(f: impl Fn(&Fixtures) + 'static) -> Op {
+fn op(f: impl Fn(&Fixtures) -> bool + 'static) -> Op {
     Box::new(f)
 }
 
@@ -119,107 +119,101 @@ fn ops() -> Vec<(&'static str, Op)> {
     vec![
         (
             "2d/intersect",
-            op(|f: &Fixtures| drop(black_box(f.p2.intersect(&f.q2)))),
+            op(|f: &Fixtures| black_box(f.p2.intersect(&f.q2)).is_ok()),
         ),
         (
             "2d/intersect+reduce",
             op(|f: &Fixtures| {
-                drop(black_box(
-                    f.p2.intersect(&f.q2).and_then(|p| p.remove_redundancy()),
-                ))
+                black_box(f.p2.intersect(&f.q2).and_then(|p| p.remove_redundancy())).is_ok()
             }),
         ),
         (
             "2d/remove_redundancy",
-            op(|f: &Fixtures| drop(black_box(f.red2.remove_redundancy()))),
+            op(|f: &Fixtures| black_box(f.red2.remove_redundancy()).is_ok()),
         ),
         (
             "2d/bounding_box",
-            op(|f: &Fixtures| drop(black_box(f.p2.bounding_box()))),
+            op(|f: &Fixtures| black_box(f.p2.bounding_box()).is_ok()),
         ),
         (
             "2d/volume",
-            op(|f: &Fixtures| drop(black_box(f.p2.volume()))),
+            op(|f: &Fixtures| black_box(f.p2.volume()).is_ok()),
         ),
         (
             "2d/chebyshev",
-            op(|f: &Fixtures| drop(black_box(f.p2.chebyshev()))),
+            op(|f: &Fixtures| black_box(f.p2.chebyshev()).is_ok()),
         ),
         (
             "2d/is_full_dim",
-            op(|f: &Fixtures| drop(black_box(f.p2.is_full_dim()))),
+            op(|f: &Fixtures| black_box(f.p2.is_full_dim()).is_ok()),
         ),
         (
             "2d/canonical_key",
-            op(|f: &Fixtures| drop(black_box(f.red2.canonical_key()))),
+            op(|f: &Fixtures| black_box(f.red2.canonical_key()).is_ok()),
         ),
         (
             "2d/diameter_euclid",
-            op(|f: &Fixtures| drop(black_box(f.p2.diameter_euclid()))),
+            op(|f: &Fixtures| black_box(f.p2.diameter_euclid()).is_ok()),
         ),
         (
             "2d/split_contract",
-            op(|f: &Fixtures| drop(black_box(f.p2.split(&SplitPolicy::default())))),
+            op(|f: &Fixtures| black_box(f.p2.split(&SplitPolicy::default())).is_ok()),
         ),
         (
             "4d->2d/pre_with_input",
-            op(|f: &Fixtures| drop(black_box(f.target.pre_with_input(&f.map, &f.u)))),
+            op(|f: &Fixtures| black_box(f.target.pre_with_input(&f.map, &f.u)).is_ok()),
         ),
         (
             "4d->2d/pre_within",
-            op(|f: &Fixtures| drop(black_box(pre_within(&f.cell, &f.map, &f.u, &f.target)))),
+            op(|f: &Fixtures| black_box(pre_within(&f.cell, &f.map, &f.u, &f.target)).is_ok()),
         ),
         (
             "4d->2d/label_set",
-            op(|f: &Fixtures| drop(black_box(label_set(&f.cell, &f.map, &f.u, &f.target)))),
+            op(|f: &Fixtures| black_box(label_set(&f.cell, &f.map, &f.u, &f.target)).is_ok()),
         ),
         (
             "4d/lifted_transition_full_dim",
             op(|f: &Fixtures| {
-                drop(black_box(lifted_transition_full_dim(
-                    &f.cell, &f.map, &f.u, &f.target,
-                )))
+                black_box(lifted_transition_full_dim(&f.cell, &f.map, &f.u, &f.target)).is_ok()
             }),
         ),
         (
             "4d/intersect+reduce",
             op(|f: &Fixtures| {
-                drop(black_box(
-                    f.p4.intersect(&f.q4).and_then(|p| p.remove_redundancy()),
-                ))
+                black_box(f.p4.intersect(&f.q4).and_then(|p| p.remove_redundancy())).is_ok()
             }),
         ),
         (
             "4d/remove_redundancy",
-            op(|f: &Fixtures| drop(black_box(f.red4.remove_redundancy()))),
+            op(|f: &Fixtures| black_box(f.red4.remove_redundancy()).is_ok()),
         ),
         (
             "4d/bounding_box",
-            op(|f: &Fixtures| drop(black_box(f.p4.bounding_box()))),
+            op(|f: &Fixtures| black_box(f.p4.bounding_box()).is_ok()),
         ),
         (
             "4d/volume",
-            op(|f: &Fixtures| drop(black_box(f.p4.volume()))),
+            op(|f: &Fixtures| black_box(f.p4.volume()).is_ok()),
         ),
         (
             "4d/chebyshev",
-            op(|f: &Fixtures| drop(black_box(f.p4.chebyshev()))),
+            op(|f: &Fixtures| black_box(f.p4.chebyshev()).is_ok()),
         ),
         (
             "4d/is_full_dim",
-            op(|f: &Fixtures| drop(black_box(f.p4.is_full_dim()))),
+            op(|f: &Fixtures| black_box(f.p4.is_full_dim()).is_ok()),
         ),
         (
             "4d/vertices",
-            op(|f: &Fixtures| drop(black_box(f.p4.vertices()))),
+            op(|f: &Fixtures| black_box(f.p4.vertices()).is_ok()),
         ),
         (
             "4d->2d/project",
-            op(|f: &Fixtures| drop(black_box(f.p4.project(2)))),
+            op(|f: &Fixtures| black_box(f.p4.project(2)).is_ok()),
         ),
         (
             "4d->3d/project",
-            op(|f: &Fixtures| drop(black_box(f.p4.project(3)))),
+            op(|f: &Fixtures| black_box(f.p4.project(3)).is_ok()),
         ),
     ]
 }
@@ -230,7 +224,7 @@ fn bench(c: &mut Criterion) {
     println!("LPs per operation:");
     for (name, run) in &ops {
         let before = lp_count_thread();
-        run(&f);
+        assert!(run(&f), "{name} failed on its fixture");
         println!("  {name:<32} {}", lp_count_thread() - before);
     }
     // the machine is shared: the minimum over short batches is robust to other processes

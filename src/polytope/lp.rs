@@ -4,7 +4,8 @@
 //! The right-hand side is divided by the problem's scale `s = max(1, max |b_i|)` before the
 //! solve (so clarabel's absolute tolerances act relative to the problem) and the solution is
 //! multiplied back. The solver runs with `verbose(false)`; its status is always checked and a
-//! status that is neither an answer nor a certificate becomes [`PolytopeError::Solver`].
+//! status that is neither an answer nor a certificate triggers one retry (more iterations, no
+//! equilibration) and then becomes [`PolytopeError::Solver`]; each attempt counts as one LP.
 //! Every call to clarabel increments the process-wide counter read by [`lp_count`].
 
 use super::{PolytopeError, Result};
@@ -31,6 +32,9 @@ pub fn lp_count_thread() -> u64 {
 pub fn lp_count() -> u64 {
     LP_COUNT.load(Ordering::Relaxed)
 }
+
+/// Iteration limit of the second attempt at an LP that stalled.
+pub const RETRY_MAX_ITER: u32 = 1000;
 
 /// The outcome of an LP.
 #[derive(Debug, Clone, PartialEq)]
@@ -79,31 +83,44 @@ pub(crate) fn minimize(c: &[f64], a: &[f64], b: &[f64]) -> Result<Lp> {
     let acsc = CscMatrix::new(m, nv, colptr, rowval, nzval);
     let p = CscMatrix::<f64>::zeros((nv, nv));
     let cones = [SupportedConeT::NonnegativeConeT(m)];
-    let settings = DefaultSettingsBuilder::default()
-        .verbose(false)
-        .build()
-        .map_err(|e| PolytopeError::Solver(format!("settings: {e:?}")))?;
-    let mut solver = DefaultSolver::new(&p, c, &acsc, &bs, &cones, settings)
-        .map_err(|e| PolytopeError::Solver(format!("setup: {e:?}")))?;
-    LP_COUNT.fetch_add(1, Ordering::Relaxed);
-    LP_COUNT_THREAD.with(|c| c.set(c.get() + 1));
-    solver.solve();
-    let sol = &solver.solution;
-    match sol.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => {
-            let x: Vec<f64> = sol.x.iter().map(|v| v * s).collect();
-            if x.iter().any(|v| !v.is_finite()) {
-                return Err(PolytopeError::Solver("non-finite solution".into()));
-            }
-            let value = c.iter().zip(&x).map(|(a, b)| a * b).sum();
-            Ok(Lp::Optimal { x, value })
+    // a second attempt with more iterations and no equilibration when the first one stalls
+    let mut last = SolverStatus::Unsolved;
+    for attempt in 0..2 {
+        let mut b = DefaultSettingsBuilder::default();
+        b.verbose(false);
+        if attempt == 1 {
+            b.max_iter(RETRY_MAX_ITER).equilibrate_enable(false);
         }
-        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => Ok(Lp::Infeasible),
-        SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => Ok(Lp::Unbounded),
-        other => Err(PolytopeError::Solver(format!(
-            "clarabel stopped with status {other:?}"
-        ))),
+        let settings = b
+            .build()
+            .map_err(|e| PolytopeError::Solver(format!("settings: {e:?}")))?;
+        let mut solver = DefaultSolver::new(&p, c, &acsc, &bs, &cones, settings)
+            .map_err(|e| PolytopeError::Solver(format!("setup: {e:?}")))?;
+        LP_COUNT.fetch_add(1, Ordering::Relaxed);
+        LP_COUNT_THREAD.with(|c| c.set(c.get() + 1));
+        solver.solve();
+        let sol = &solver.solution;
+        match sol.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => {
+                let x: Vec<f64> = sol.x.iter().map(|v| v * s).collect();
+                if x.iter().all(|v| v.is_finite()) {
+                    let value = c.iter().zip(&x).map(|(a, b)| a * b).sum();
+                    return Ok(Lp::Optimal { x, value });
+                }
+            }
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                return Ok(Lp::Infeasible)
+            }
+            SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => {
+                return Ok(Lp::Unbounded)
+            }
+            _ => {}
+        }
+        last = sol.status;
     }
+    Err(PolytopeError::Solver(format!(
+        "clarabel stopped with status {last:?} (twice)"
+    )))
 }
 
 #[cfg(test)]

@@ -21,7 +21,7 @@ pub mod split;
 mod volume;
 
 pub use enumerate::MAX_WALK_DIM;
-pub use lp::{lp_count, lp_count_thread};
+pub use lp::{lp_count, lp_count_thread, RETRY_MAX_ITER};
 pub use ops::MAX_EXACT_CHEB_EDGES;
 pub use planar::{CLIP_BOX, CLIP_TOL, EDGE_TOL};
 pub use project::FM_ZERO;
