@@ -13,7 +13,7 @@
 
 use super::automaton::{Automaton, Edge, Kind, State};
 use super::guard;
-use super::nfa::ExplicitNfa;
+use super::nfa::{submasks, ExplicitNfa};
 use std::collections::{BTreeMap, HashMap, VecDeque};
 
 /// A complete DFA with an explicit transition table.
@@ -59,23 +59,27 @@ pub(crate) fn determinise(nfa: &ExplicitNfa) -> ExplicitDfa {
     };
     let init = intern(vec![nfa.initial], &mut subsets);
     let mut delta = Vec::new();
+    let mut by_key = vec![0usize; letters];
     let mut q = 0;
     while q < subsets.len() {
         let s = subsets[q].clone();
-        for l in 0..letters {
-            if s == [usize::MAX] {
-                delta.push(q);
-                continue;
-            }
+        if s == [usize::MAX] {
+            delta.extend(std::iter::repeat_n(q, letters));
+            q += 1;
+            continue;
+        }
+        // Successors depend only on the variables the members read.
+        let mask = s.iter().fold(0u64, |m, &r| m | nfa.mask[r]);
+        for key in submasks(mask) {
             let mut t: Vec<usize> = s
                 .iter()
-                .flat_map(|&r| nfa.succ(r, l).iter().copied())
+                .flat_map(|&r| nfa.succ(r, key as usize).iter().copied())
                 .collect();
             t.sort_unstable();
             t.dedup();
-            let id = intern(t, &mut subsets);
-            delta.push(id);
+            by_key[key as usize] = intern(t, &mut subsets);
         }
+        delta.extend((0..letters).map(|l| by_key[l & mask as usize]));
         q += 1;
     }
     let accepting = subsets.iter().map(|s| s == &[usize::MAX]).collect();
@@ -112,26 +116,59 @@ pub(crate) fn close_good(d: &mut ExplicitDfa) {
 
 /// Moore's partition refinement, restricted to the reachable states and renumbered breadth
 /// first from the initial state (letters in increasing order).
+///
+/// The refinement splits every class by the class of the successor on one letter at a time
+/// (a bucket pass per letter, no hashing), and stops after a round over all letters that
+/// splits nothing: the partition is then the coarsest congruence that separates accepting from
+/// rejecting states, as equivalent states are never split.
 pub(crate) fn minimise(d: &ExplicitDfa) -> ExplicitDfa {
     let n = d.len();
     let mut class: Vec<usize> = d.accepting.iter().map(|&a| a as usize).collect();
-    let mut count = 0;
-    loop {
-        let mut sig_ids: HashMap<Vec<usize>, usize> = HashMap::new();
-        let mut next = vec![0; n];
-        for q in 0..n {
-            let mut sig = Vec::with_capacity(d.letters + 1);
-            sig.push(class[q]);
-            sig.extend((0..d.letters).map(|l| class[d.succ(q, l)]));
-            let len = sig_ids.len();
-            next[q] = *sig_ids.entry(sig).or_insert(len);
+    let mut count = {
+        let mut c = class.clone();
+        c.sort_unstable();
+        c.dedup();
+        // Renumber so that classes are 0..count.
+        let first = c[0];
+        if c.len() == 1 {
+            class.iter_mut().for_each(|x| *x = 0);
+        } else {
+            class.iter_mut().for_each(|x| *x = (*x != first) as usize);
         }
-        let new_count = sig_ids.len();
-        class = next;
-        if new_count == count {
+        c.len()
+    };
+    // seen[t] = (stamp, id): the new id given, in the current class, to successor class t.
+    let mut seen: Vec<(usize, usize)> = vec![(usize::MAX, 0); n];
+    let mut members: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let mut stamp = 0;
+    loop {
+        let before = count;
+        for l in 0..d.letters {
+            for m in members.iter_mut() {
+                m.clear();
+            }
+            for q in 0..n {
+                members[class[q]].push(q);
+            }
+            let mut next = vec![0; n];
+            let mut ids = 0;
+            for m in members.iter().take(count) {
+                stamp += 1;
+                for &q in m {
+                    let t = class[d.succ(q, l)];
+                    if seen[t].0 != stamp {
+                        seen[t] = (stamp, ids);
+                        ids += 1;
+                    }
+                    next[q] = seen[t].1;
+                }
+            }
+            class = next;
+            count = ids;
+        }
+        if count == before {
             break;
         }
-        count = new_count;
     }
     // Breadth-first renumbering of the classes reachable from the initial state.
     let mut rep = vec![usize::MAX; count];
@@ -192,19 +229,20 @@ fn edges(
     prop_map: &[usize],
     succ: impl Fn(usize, usize) -> Vec<usize>,
 ) -> Vec<Edge> {
+    let ctx = guard::Ctx::new(k);
     let mut out = Vec::new();
     for q in 0..n {
-        let mut by_target: BTreeMap<usize, Vec<bool>> = BTreeMap::new();
+        let mut by_target: BTreeMap<usize, guard::Table> = BTreeMap::new();
         for l in 0..letters {
             for t in succ(q, l) {
-                by_target.entry(t).or_insert_with(|| vec![false; letters])[l] = true;
+                guard::set(by_target.entry(t).or_insert_with(|| ctx.empty()), l);
             }
         }
         for (t, member) in by_target {
             out.push(Edge {
                 from: q,
                 to: t,
-                guard: guard::minimise(&member, k, prop_map),
+                guard: guard::minimise_table(&ctx, &member, prop_map),
             });
         }
     }

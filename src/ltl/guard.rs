@@ -8,9 +8,10 @@
 use super::automaton::{Guard, Literal};
 
 /// A truth table over all `2^k` letters, bit `l` of the vector for letter `l`.
-type Table = Vec<u64>;
+pub(crate) type Table = Vec<u64>;
 
-struct Ctx {
+/// The literal tables for `k` variables, shared by all guards of an automaton.
+pub(crate) struct Ctx {
     k: usize,
     words: usize,
     ones: Table,
@@ -22,7 +23,8 @@ struct Ctx {
 type Cube = (u32, u32);
 
 impl Ctx {
-    fn new(k: usize) -> Ctx {
+    /// The context for `k` variables.
+    pub(crate) fn new(k: usize) -> Ctx {
         let bits = 1usize << k;
         let words = bits.div_ceil(64);
         let mut ones = vec![u64::MAX; words];
@@ -94,7 +96,8 @@ impl Ctx {
                 break (l0, l1, h0, h1);
             }
         };
-        let and_not = |a: &Table, b: &Table| -> Table { a.iter().zip(b).map(|(p, q)| p & !q).collect() };
+        let and_not =
+            |a: &Table, b: &Table| -> Table { a.iter().zip(b).map(|(p, q)| p & !q).collect() };
         let (c0, r0) = self.isop(&and_not(&l0, &h1), &h0, x);
         let (c1, r1) = self.isop(&and_not(&l1, &h0), &h1, x);
         let rest: Table = and_not(&l0, &r0)
@@ -114,17 +117,34 @@ impl Ctx {
             .collect();
         (cubes, covered)
     }
+
+    /// An empty table.
+    pub(crate) fn empty(&self) -> Table {
+        vec![0; self.words]
+    }
+}
+
+/// Sets letter `l` in table `t`.
+pub(crate) fn set(t: &mut Table, l: usize) {
+    t[l / 64] |= 1 << (l % 64);
 }
 
 /// The DNF of the letters `l` (each `< 2^k`) with `member[l]` true, over variables `0..k`,
 /// with variable `i` printed as proposition `props[i]`.
-pub fn minimise(member: &[bool], k: usize, props: &[usize]) -> Guard {
+#[cfg(test)]
+fn minimise(member: &[bool], k: usize, props: &[usize]) -> Guard {
     let ctx = Ctx::new(k);
-    let mut f = vec![0u64; ctx.words];
+    let mut f = ctx.empty();
     for (l, _) in member.iter().enumerate().filter(|(_, &m)| m) {
-        f[l / 64] |= 1 << (l % 64);
+        set(&mut f, l);
     }
-    let (cubes, _) = ctx.isop(&f, &f, ctx.k);
+    minimise_table(&ctx, &f, props)
+}
+
+/// The DNF of the letters of table `f`, variable `i` printed as proposition `props[i]`.
+pub(crate) fn minimise_table(ctx: &Ctx, f: &Table, props: &[usize]) -> Guard {
+    let k = ctx.k;
+    let (cubes, _) = ctx.isop(f, f, k);
     let mut conjs: Vec<Vec<Literal>> = cubes
         .into_iter()
         .map(|(care, value)| {

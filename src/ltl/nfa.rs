@@ -43,6 +43,9 @@ type Dnf = Vec<Vec<Fid>>;
 #[derive(Debug, Default)]
 pub(crate) struct Arena {
     nodes: Vec<Node>,
+    /// Per node, the variables its progression reads (those not under an `X`): the
+    /// progression over letter `l` equals that over `l & mask`.
+    masks: Vec<u64>,
     index: HashMap<Node, Fid>,
     prog_memo: HashMap<(Fid, u64), Dnf>,
 }
@@ -53,6 +56,15 @@ impl Arena {
             return id;
         }
         let id = self.nodes.len() as Fid;
+        let m = |f: &Fid| self.masks[*f as usize];
+        let mask = match &n {
+            Node::True | Node::False | Node::Next(_) => 0,
+            Node::Lit(p, _) => 1u64 << p,
+            Node::And(xs) | Node::Or(xs) => xs.iter().map(m).fold(0, |a, b| a | b),
+            Node::Finally(a) => m(a),
+            Node::Until(a, b) | Node::StrongRelease(a, b) => m(a) | m(b),
+        };
+        self.masks.push(mask);
         self.nodes.push(n.clone());
         self.index.insert(n, id);
         id
@@ -128,6 +140,7 @@ impl Arena {
 
     /// The progression of formula `f` over letter `l`.
     fn prog(&mut self, f: Fid, l: u64) -> Dnf {
+        let l = l & self.masks[f as usize];
         if let Some(d) = self.prog_memo.get(&(f, l)) {
             return d.clone();
         }
@@ -176,6 +189,11 @@ impl Arena {
         };
         self.prog_memo.insert((f, l), d.clone());
         d
+    }
+
+    /// The variables the step from obligation set `s` reads.
+    pub(crate) fn mask(&self, s: &[Fid]) -> u64 {
+        s.iter().fold(0, |a, &f| a | self.masks[f as usize])
     }
 
     /// The successor obligation sets of obligation set `s` on letter `l`.
@@ -246,6 +264,22 @@ pub(crate) struct ExplicitNfa {
     pub accepting: Vec<bool>,
     /// The initial state.
     pub initial: usize,
+    /// Per state, the variables its transitions read (`succ(q, l) = succ(q, l & mask[q])`).
+    pub mask: Vec<u64>,
+}
+
+/// The sub-masks of `mask` (including 0 and `mask`), increasing.
+pub(crate) fn submasks(mask: u64) -> impl Iterator<Item = u64> {
+    let mut next = Some(0u64);
+    std::iter::from_fn(move || {
+        let cur = next?;
+        next = if cur == mask {
+            None
+        } else {
+            Some((cur.wrapping_sub(mask)) & mask)
+        };
+        Some(cur)
+    })
 }
 
 impl ExplicitNfa {
@@ -297,11 +331,13 @@ impl ExplicitNfa {
         }
         let mut delta = Vec::with_capacity(count * self.letters);
         let mut accepting = Vec::with_capacity(count);
+        let mut mask = Vec::with_capacity(count);
         for q in 0..n {
             if new_id[q] == usize::MAX {
                 continue;
             }
             accepting.push(self.accepting[q]);
+            mask.push(self.mask[q]);
             for l in 0..self.letters {
                 delta.push(
                     self.succ(q, l)
@@ -317,6 +353,7 @@ impl ExplicitNfa {
             delta,
             accepting,
             initial: new_id[self.initial],
+            mask,
         }
     }
 }
@@ -330,12 +367,16 @@ pub(crate) fn build(arena: &mut Arena, root: Fid, k: usize) -> ExplicitNfa {
     let mut states: Vec<Vec<Fid>> = vec![init.clone()];
     ids.insert(init, 0);
     let mut delta = Vec::new();
+    let mut masks = Vec::new();
+    let mut by_key: Vec<Vec<usize>> = vec![Vec::new(); letters];
     let mut q = 0;
     while q < states.len() {
         let s = states[q].clone();
-        for l in 0..letters {
+        let mask = arena.mask(&s);
+        masks.push(mask);
+        for key in submasks(mask) {
             let mut succ: Vec<usize> = arena
-                .step(&s, l as u64)
+                .step(&s, key)
                 .into_iter()
                 .map(|c| {
                     *ids.entry(c.clone()).or_insert_with(|| {
@@ -345,8 +386,9 @@ pub(crate) fn build(arena: &mut Arena, root: Fid, k: usize) -> ExplicitNfa {
                 })
                 .collect();
             succ.sort_unstable();
-            delta.push(succ);
+            by_key[key as usize] = succ;
         }
+        delta.extend((0..letters).map(|l| by_key[l & mask as usize].clone()));
         q += 1;
     }
     let accepting = states.iter().map(|s| s.is_empty()).collect();
@@ -355,6 +397,7 @@ pub(crate) fn build(arena: &mut Arena, root: Fid, k: usize) -> ExplicitNfa {
         delta,
         accepting,
         initial: 0,
+        mask: masks,
     }
     .trim()
 }

@@ -105,6 +105,11 @@ impl Trie {
             delta,
             accepting: self.accepting.clone(),
             initial: 0,
+            mask: self
+                .children
+                .iter()
+                .map(|ch| ch.keys().fold(0, |m, &v| m | 1u64 << v))
+                .collect(),
         }
         .trim()
     }
