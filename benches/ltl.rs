@@ -44,8 +44,11 @@ fn until(n: usize) -> Ltl {
     f
 }
 
+/// A family of formulas indexed by n.
+type Family = fn(usize) -> Ltl;
+
 fn families(c: &mut Criterion) {
-    let fams: [(&str, fn(usize) -> Ltl); 3] = [
+    let fams: [(&str, Family); 3] = [
         ("sequencing", sequencing),
         ("coverage", coverage),
         ("until", until),
