@@ -530,6 +530,17 @@ fn translation_over_given_propositions() {
 }
 
 #[test]
+fn propositions_beyond_a_letter_are_an_error() {
+    let props: Vec<String> = (0..70).map(|i| format!("r{i}")).collect();
+    let ok = ltl::translate_with_props(&parse("F r63"), &props).expect("bit 63 exists");
+    assert!(ok.dfa.accepts(&[1 << 63]));
+    assert!(matches!(
+        ltl::translate_with_props(&parse("F r64"), &props),
+        Err(LtlError::PropositionOutOfRange { index: 64, .. })
+    ));
+}
+
+#[test]
 fn too_many_propositions_is_an_error() {
     let f = parse(&coverage(ltl::MAX_PROPOSITIONS + 1));
     assert!(matches!(

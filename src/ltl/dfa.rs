@@ -44,45 +44,74 @@ impl ExplicitDfa {
 /// absorbing accepting state (the words read so far are already informative).
 pub(crate) fn determinise(nfa: &ExplicitNfa) -> ExplicitDfa {
     let letters = nfa.letters;
-    let mut ids: HashMap<Vec<usize>, usize> = HashMap::new();
-    let mut subsets: Vec<Vec<usize>> = Vec::new();
-    let mut intern = |s: Vec<usize>, subsets: &mut Vec<Vec<usize>>| -> usize {
-        let key = if s.iter().any(|&q| nfa.accepting[q]) {
-            vec![usize::MAX]
+    let words = nfa.len().div_ceil(64).max(1);
+    // Subsets are bit sets over the NFA states; the successor sets of the NFA, too.
+    let bits = |states: &[usize]| {
+        let mut b = vec![0u64; words];
+        for &r in states {
+            b[r / 64] |= 1 << (r % 64);
+        }
+        b
+    };
+    let succ_bits: Vec<Vec<u64>> = nfa.delta.iter().map(|t| bits(t)).collect();
+    let acc_bits = bits(
+        &(0..nfa.len())
+            .filter(|&r| nfa.accepting[r])
+            .collect::<Vec<_>>(),
+    );
+    // The merged accepting state has the empty key (every subset, even the empty one, is
+    // `words` words long).
+    let accept_key: Vec<u64> = Vec::new();
+    let mut ids: HashMap<Vec<u64>, usize> = HashMap::new();
+    let mut subsets: Vec<Vec<u64>> = Vec::new();
+    let mut intern = |s: Vec<u64>, subsets: &mut Vec<Vec<u64>>| -> usize {
+        let key = if s.iter().zip(&acc_bits).any(|(a, b)| a & b != 0) {
+            accept_key.clone()
         } else {
             s
         };
-        *ids.entry(key.clone()).or_insert_with(|| {
-            subsets.push(key);
-            subsets.len() - 1
-        })
+        if let Some(&id) = ids.get(&key) {
+            return id;
+        }
+        subsets.push(key.clone());
+        ids.insert(key, subsets.len() - 1);
+        subsets.len() - 1
     };
-    let init = intern(vec![nfa.initial], &mut subsets);
+    let init = intern(bits(&[nfa.initial]), &mut subsets);
     let mut delta = Vec::new();
     let mut by_key = vec![0usize; letters];
+    let mut members = Vec::new();
+    let mut t = vec![0u64; words];
     let mut q = 0;
     while q < subsets.len() {
-        let s = subsets[q].clone();
-        if s == [usize::MAX] {
+        if subsets[q].is_empty() {
             delta.extend(std::iter::repeat_n(q, letters));
             q += 1;
             continue;
         }
+        members.clear();
+        for (w, &b) in subsets[q].iter().enumerate() {
+            let mut b = b;
+            while b != 0 {
+                members.push(w * 64 + b.trailing_zeros() as usize);
+                b &= b - 1;
+            }
+        }
         // Successors depend only on the variables the members read.
-        let mask = s.iter().fold(0u64, |m, &r| m | nfa.mask[r]);
+        let mask = members.iter().fold(0u64, |m, &r| m | nfa.mask[r]);
         for key in submasks(mask) {
-            let mut t: Vec<usize> = s
-                .iter()
-                .flat_map(|&r| nfa.succ(r, key as usize).iter().copied())
-                .collect();
-            t.sort_unstable();
-            t.dedup();
-            by_key[key as usize] = intern(t, &mut subsets);
+            t.iter_mut().for_each(|w| *w = 0);
+            for &r in &members {
+                for (x, y) in t.iter_mut().zip(&succ_bits[r * letters + key as usize]) {
+                    *x |= y;
+                }
+            }
+            by_key[key as usize] = intern(t.clone(), &mut subsets);
         }
         delta.extend((0..letters).map(|l| by_key[l & mask as usize]));
         q += 1;
     }
-    let accepting = subsets.iter().map(|s| s == &[usize::MAX]).collect();
+    let accepting = subsets.iter().map(|s| s.is_empty()).collect();
     ExplicitDfa {
         letters,
         delta,

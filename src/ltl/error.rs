@@ -33,6 +33,18 @@ pub enum LtlError {
         /// [`crate::ltl::MAX_PROPOSITIONS`].
         max: usize,
     },
+    /// A proposition sits beyond the bits of a [`crate::ltl::Letter`].
+    #[error("proposition `{name}` is number {index} of the proposition list, beyond the 64 a letter holds")]
+    #[diagnostic(
+        code(pwac::ltl::proposition_out_of_range),
+        help("letters are 64-bit masks; declare the regions a spec uses among the first 64")
+    )]
+    PropositionOutOfRange {
+        /// The name.
+        name: String,
+        /// Its index in the proposition list.
+        index: usize,
+    },
     /// A proposition of the formula is not in the proposition list it is translated over.
     #[error("proposition `{name}` is not one of the given propositions")]
     #[diagnostic(

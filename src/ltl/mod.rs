@@ -104,6 +104,16 @@ fn map_props(
                     name: p.clone(),
                     span: span_of(p).into(),
                 })
+                .and_then(|index| {
+                    if index < Letter::BITS as usize {
+                        Ok(index)
+                    } else {
+                        Err(LtlError::PropositionOutOfRange {
+                            name: p.clone(),
+                            index,
+                        })
+                    }
+                })
         })
         .collect()
 }
