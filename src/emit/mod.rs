@@ -1,6 +1,8 @@
 //! Writers of the output formats (DESIGN.md §5): JSON, DOT and SVG. Everything here is
 //! deterministic: same input and options, byte-identical output.
 
+pub mod abstraction;
+
 use crate::polytope::Polytope;
 use serde_json::{json, Value};
 
@@ -39,3 +41,5 @@ pub fn to_string(v: &Value) -> String {
 }
 
 pub mod automaton;
+pub mod controller;
+pub mod svg;
