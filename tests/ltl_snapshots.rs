@@ -101,3 +101,91 @@ fn cli() {
     let (code, _, _) = pwac_ltl(&["p", "--emit", "svg"]);
     assert_eq!(code, 2);
 }
+
+/// A reader for the HOA subset pwac writes (test-only): start states, accepting states and
+/// labelled edges, to check that the text describes the same automaton.
+fn read_hoa(text: &str) -> (Vec<usize>, Vec<bool>, Vec<(usize, String, usize)>) {
+    let mut starts = Vec::new();
+    let mut accepting = Vec::new();
+    let mut edges = Vec::new();
+    let mut cur = 0;
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("HOA: v1"));
+    let mut body = false;
+    for line in lines {
+        if line == "--BODY--" {
+            body = true;
+        } else if line == "--END--" {
+            break;
+        } else if !body {
+            if let Some(s) = line.strip_prefix("Start: ") {
+                starts.push(s.parse().expect("state number"));
+            }
+            if let Some(s) = line.strip_prefix("States: ") {
+                accepting = vec![false; s.parse().expect("state count")];
+            }
+        } else if let Some(s) = line.strip_prefix("State: ") {
+            let mut parts = s.split(' ');
+            cur = parts.next().expect("id").parse().expect("state number");
+            accepting[cur] = parts.next() == Some("{0}");
+        } else {
+            let (label, to) = line[1..].split_once("] ").expect("[label] target");
+            edges.push((cur, label.to_string(), to.parse().expect("target")));
+        }
+    }
+    (starts, accepting, edges)
+}
+
+fn hoa_label_holds(label: &str, letter: u64) -> bool {
+    label.split(" | ").any(|conj| {
+        conj.split('&').all(|lit| match lit {
+            "t" => true,
+            "f" => false,
+            l => match l.strip_prefix('!') {
+                Some(n) => letter >> n.parse::<u32>().expect("AP index") & 1 == 0,
+                None => letter >> l.parse::<u32>().expect("AP index") & 1 == 1,
+            },
+        })
+    })
+}
+
+#[test]
+fn hoa_describes_the_same_automaton() {
+    let mut checked = 0;
+    for src in [
+        "F p",
+        "p0 U (p1 & X(p2 U p3))",
+        "F p0 & F !p0",
+        "a M (b | X c)",
+        "true",
+        "false",
+    ] {
+        let t = ltl::translate(&pwac::syntax::parse_ltl(src).expect("valid")).expect("co-safe");
+        for a in [&t.nfa, &t.dfa] {
+            let hoa = automaton_hoa(a);
+            let (starts, acc, edges) = read_hoa(&hoa);
+            assert_eq!(starts, a.initial, "{src}");
+            let letters = 1u64 << a.propositions.len();
+            for len in 0..=4u32 {
+                for n in 0..letters.pow(len) {
+                    let w: Vec<u64> = (0..len).map(|i| n / letters.pow(i) % letters).collect();
+                    let mut cur: Vec<usize> = starts.clone();
+                    for &l in &w {
+                        let mut next: Vec<usize> = edges
+                            .iter()
+                            .filter(|(f, g, _)| cur.contains(f) && hoa_label_holds(g, l))
+                            .map(|e| e.2)
+                            .collect();
+                        next.sort_unstable();
+                        next.dedup();
+                        cur = next;
+                    }
+                    let hoa_acc = cur.iter().any(|&q| acc[q]);
+                    assert_eq!(hoa_acc, a.accepts(&w), "{src} on {w:?}:\n{hoa}");
+                    checked += 1;
+                }
+            }
+        }
+    }
+    println!("HOA: {checked} words");
+}
