@@ -104,7 +104,10 @@ fn cli() {
 
 /// A reader for the HOA subset pwac writes (test-only): start states, accepting states and
 /// labelled edges, to check that the text describes the same automaton.
-fn read_hoa(text: &str) -> (Vec<usize>, Vec<bool>, Vec<(usize, String, usize)>) {
+/// Start states, accepting flags, and edges (source, label, target) of a HOA text.
+type Hoa = (Vec<usize>, Vec<bool>, Vec<(usize, String, usize)>);
+
+fn read_hoa(text: &str) -> Hoa {
     let mut starts = Vec::new();
     let mut accepting = Vec::new();
     let mut edges = Vec::new();
