@@ -8,6 +8,20 @@
 //! guards as small DNFs (`guard`). Letters are enumerated, so a formula may use at most
 //! [`MAX_PROPOSITIONS`] distinct propositions; the proposition list it is translated over may
 //! be longer (the other propositions are don't-cares of every guard).
+//!
+//! Decisions worth knowing:
+//! - The NFA is the informative-prefix automaton of the *simplified* NNF ([`Translation::nnf`]);
+//!   simplification is an LTL equivalence, so the DFA does not depend on it. The empty word is
+//!   informative only for `true`.
+//! - The DFA accepts the good prefixes, which is more than the extension closure of the
+//!   informative ones: for `F p | F !p` the empty word is good but not informative, so the
+//!   closure is followed by the fixed point "acceptance cannot be avoided" before minimising.
+//!   The state count without the sink is then that of Spot's `ltl2tgba -D`.
+//! - Every automaton has state 0 initial, states numbered breadth first (letters in increasing
+//!   order), transitions sorted by (source, target), one edge per pair with a DNF guard, and
+//!   `true` self-loops on accepting states (so HOA readers see the ω-language of the formula).
+//! - Region automata: a word is good iff its first `k` letters contain the regions of some run
+//!   of length `k` in turn ([`from_runs`] is the trie of the runs, [`runs_dfa`] its minimal DFA).
 
 pub mod automaton;
 mod dfa;
