@@ -394,6 +394,18 @@ fn golden_sizes_match_spot() {
         // `p1` alone (n = 1) needs an accepting state besides the initial one.
         rows.push((until_chain(n), spot_count(&until_chain(n)), n.max(2)));
     }
+    // n = 7, 8: counts only (the pair-graph check of 256 states is too slow for a test).
+    for n in 7..=8 {
+        for (f, want) in [
+            (sequencing(n), n + 1),
+            (coverage(n), 1 << n),
+            (until_chain(n), n),
+        ] {
+            let t = ltl::translate(&parse(&f)).expect("co-safe");
+            let got = t.dfa.states.iter().filter(|s| !s.sink).count();
+            rows.push((f, got, want));
+        }
+    }
     for (f, got, want) in &rows {
         println!("{got:>4} (Spot {want:>4})  {f}");
     }
