@@ -1,0 +1,73 @@
+//! The transition relation against brute force: every ordered pair of cells tested with the
+//! polytope engine alone — one LP each, `lifted_transition_full_dim` (is `{(x, u) : x ∈ Y_j,
+//! u ∈ U, A x + B u + f ∈ Y_k}` full-dimensional?), with no index, no pruning and none of the
+//! abstraction's geometry — on the paper's example at orders 1..=3 and on files with exits
+//! and a remainder. The lifted test is only sufficient in general (a label can be thin while
+//! `Y_j ∩ Pre_i(Y_k)` is full-dimensional); on these systems the two must agree exactly.
+//! (The engine's projections `pre_with_input` and `pre_within` were tried as references
+//! first and found wrong on a few pairs each; see the abstraction docs.)
+
+mod paper_support;
+
+use pwac::abstraction::{build, Abstraction, BuildOptions, OrderTarget};
+use pwac::model::System;
+use pwac::polytope::lifted_transition_full_dim;
+
+fn brute(sys: &System, a: &Abstraction) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    for c in &a.cells {
+        let m = &sys.modes[c.mode];
+        for d in &a.cells {
+            if lifted_transition_full_dim(&c.poly, &m.map, &sys.u, &d.poly).expect("lp") {
+                out.push((c.id, d.id));
+            }
+        }
+    }
+    out
+}
+
+/// Asserts equality, showing only the difference.
+fn same(got: Vec<(usize, usize)>, want: Vec<(usize, usize)>, what: &str) {
+    let extra: Vec<_> = got.iter().filter(|e| !want.contains(e)).collect();
+    let missing: Vec<_> = want.iter().filter(|e| !got.contains(e)).collect();
+    assert!(
+        extra.is_empty() && missing.is_empty(),
+        "{what}: extra {extra:?}, missing {missing:?}"
+    );
+}
+
+fn ours(a: &Abstraction) -> Vec<(usize, usize)> {
+    a.transitions
+        .iter()
+        .filter(|t| t.to < a.cells.len())
+        .map(|t| (t.from, t.to))
+        .collect()
+}
+
+#[test]
+fn paper_example_orders_1_to_3() {
+    let sys = paper_support::pola2013();
+    for order in 1..=3 {
+        let a = build(&sys, &BuildOptions::order(order)).expect("builds");
+        same(ours(&a), brute(&sys, &a), &format!("order {order}"));
+    }
+}
+
+#[test]
+fn files_with_exits_and_remainders() {
+    for (file, order) in [
+        ("tests/ok/general_sets.pwa", 2),
+        ("examples/double_integrator.pwa", 1),
+    ] {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(file);
+        let (prog, _) = pwac::lower::compile_file(&path).expect("compiles");
+        let sys = &prog.systems[0];
+        let opts = BuildOptions {
+            target: OrderTarget::Order(order),
+            split: sys.abstraction.split,
+            ..BuildOptions::order(order)
+        };
+        let a = build(sys, &opts).expect("builds");
+        same(ours(&a), brute(sys, &a), file);
+    }
+}
