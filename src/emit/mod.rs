@@ -39,3 +39,7 @@ pub fn to_string(v: &Value) -> String {
     s.push('\n');
     s
 }
+
+pub mod automaton;
+pub mod controller;
+pub mod svg;

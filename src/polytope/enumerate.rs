@@ -1,11 +1,14 @@
-//! LP-free vertex and recession-ray enumeration for small dimensions.
+//! LP-free vertex enumeration and boundedness test for small dimensions.
 //!
 //! A vertex of `{x : A x <= b}` is a feasible point where `n` linearly independent rows are
-//! tight, so trying every `n`-subset of rows finds them all (`C(m, n)` small dense solves; at
-//! most [`MAX_SUBSETS`]). The set is bounded iff its recession cone `{d : A d <= 0}` is `{0}`:
-//! the cone is `{0}` iff `A` has rank `n` and the cone has no extreme ray, and an extreme ray
-//! spans the null space of `n - 1` independent rows, so trying every `(n - 1)`-subset decides
-//! boundedness exactly (up to [`RAY_TOL`]).
+//! tight. Rather than trying every `n`-subset of rows, [`walk`] enumerates candidate *edges*
+//! (at most [`MAX_SUBSETS`] of them): every `(n - 1)`-subset of
+//! independent rows defines a line, and the line's feasible interval (one pass over the other
+//! rows) is an edge, a vertex or nothing. A non-empty bounded polytope of dimension >= 1 has
+//! every vertex on an edge, and every edge lies on such a line, so the interval ends are all
+//! the vertices; an interval that is infinite at one end is an unbounded edge, which a pointed
+//! unbounded polyhedron always has. One pass therefore gives the vertices and decides
+//! boundedness with `C(m, n - 1)` small solves.
 
 use super::rows::{
     binom, for_each_subset, inf_dist, inf_norm, rank_and_null, solve, Rows, FEAS_TOL, MAX_SUBSETS,
@@ -13,46 +16,9 @@ use super::rows::{
 };
 use super::{PolytopeError, Result};
 
-/// Whether vertex enumeration of these rows is within [`MAX_SUBSETS`].
+/// Whether [`walk`] on these rows is within [`MAX_SUBSETS`].
 pub(crate) fn enumerable(r: &Rows) -> bool {
-    binom(r.m(), r.n) <= MAX_SUBSETS && binom(r.m(), r.n.saturating_sub(1)) <= MAX_SUBSETS
-}
-
-/// The vertices of a normalised row set, lexicographically sorted, without duplicates (no
-/// boundedness check: an unbounded set yields the vertices it has).
-pub(crate) fn vertices(r: &Rows) -> Result<Vec<Vec<f64>>> {
-    let n = r.n;
-    if !enumerable(r) {
-        return Err(PolytopeError::UnsupportedDimension {
-            op: "vertex enumeration",
-            dim: n,
-            max: 4,
-        });
-    }
-    let s = r.scale();
-    let mut out: Vec<Vec<f64>> = Vec::new();
-    let mut mat = vec![0.0; n * n];
-    let mut rhs = vec![0.0; n];
-    for_each_subset(r.m(), n, |idx| {
-        for (k, &i) in idx.iter().enumerate() {
-            mat[k * n..(k + 1) * n].copy_from_slice(r.row(i));
-            rhs[k] = r.b[i];
-        }
-        if solve(n, &mut mat, &mut rhs).is_none() {
-            return true;
-        }
-        let x = &rhs;
-        let sc = s.max(inf_norm(x));
-        if (0..r.m()).any(|k| r.slack(k, x) > FEAS_TOL * sc) {
-            return true;
-        }
-        if !out.iter().any(|y| inf_dist(x, y) <= MERGE_TOL * sc) {
-            out.push(x.clone());
-        }
-        true
-    });
-    out.sort_by(|a, b| lex(a, b));
-    Ok(out)
+    binom(r.m(), r.n.saturating_sub(1)) <= MAX_SUBSETS
 }
 
 /// Lexicographic order of points.
@@ -66,47 +32,179 @@ pub(crate) fn lex(a: &[f64], b: &[f64]) -> std::cmp::Ordering {
     std::cmp::Ordering::Equal
 }
 
-/// Whether the recession cone `{d : A d <= 0}` contains a non-zero direction.
-pub(crate) fn has_recession(r: &Rows) -> Result<bool> {
+/// The result of [`walk`].
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Walk {
+    /// No point satisfies the rows (given rank `n`).
+    Empty,
+    /// The set is bounded with these vertices (lexicographically sorted).
+    Vertices(Vec<Vec<f64>>),
+    /// The set is non-empty and unbounded.
+    Unbounded,
+    /// The rows have rank `< n`: the set, if non-empty, contains a line.
+    Lineality,
+}
+
+/// A unit vector orthogonal to the `n - 1` rows `idx` (generalised cross product for
+/// `n <= 4`); `false` when the rows are dependent.
+fn null_dir(r: &Rows, idx: &[usize], d: &mut [f64]) -> bool {
     let n = r.n;
-    if n == 0 {
-        return Ok(false);
+    match n {
+        1 => d[0] = 1.0,
+        2 => {
+            let a = r.row(idx[0]);
+            d[0] = -a[1];
+            d[1] = a[0];
+        }
+        3 => {
+            let (a, b) = (r.row(idx[0]), r.row(idx[1]));
+            d[0] = a[1] * b[2] - a[2] * b[1];
+            d[1] = a[2] * b[0] - a[0] * b[2];
+            d[2] = a[0] * b[1] - a[1] * b[0];
+        }
+        4 => {
+            let (a, b, c) = (r.row(idx[0]), r.row(idx[1]), r.row(idx[2]));
+            let det3 = |i: usize, j: usize, k: usize| {
+                a[i] * (b[j] * c[k] - b[k] * c[j]) - a[j] * (b[i] * c[k] - b[k] * c[i])
+                    + a[k] * (b[i] * c[j] - b[j] * c[i])
+            };
+            d[0] = det3(1, 2, 3);
+            d[1] = -det3(0, 2, 3);
+            d[2] = det3(0, 1, 3);
+            d[3] = -det3(0, 1, 2);
+        }
+        _ => {
+            let mut sub = Vec::with_capacity((n - 1) * n);
+            for &i in idx {
+                sub.extend_from_slice(r.row(i));
+            }
+            match rank_and_null(n - 1, n, &sub, SING_TOL) {
+                (_, Some(v)) => d.copy_from_slice(&v),
+                _ => return false,
+            }
+        }
     }
-    if r.m() < n + 1 {
-        return Ok(true);
+    let l = super::rows::norm(d);
+    if l < SING_TOL {
+        return false;
     }
-    if !enumerable(r) {
+    d.iter_mut().for_each(|v| *v /= l);
+    true
+}
+
+/// Vertex enumeration by edges (see the module docs), for `n >= 1`.
+pub(crate) fn walk(r: &Rows) -> Result<Walk> {
+    let n = r.n;
+    let m = r.m();
+    if binom(m, n.saturating_sub(1)) > MAX_SUBSETS {
         return Err(PolytopeError::UnsupportedDimension {
-            op: "boundedness test",
+            op: "vertex enumeration",
             dim: n,
             max: 4,
         });
     }
-    let (rank, _) = rank_and_null(r.m(), n, &r.a, SING_TOL);
-    if rank < n {
-        return Ok(true);
+    if m < n {
+        return Ok(Walk::Lineality);
     }
-    let mut found = false;
-    let mut sub = vec![0.0; (n - 1) * n];
-    for_each_subset(r.m(), n - 1, |idx| {
-        let d = if n == 1 {
-            vec![1.0]
-        } else {
-            for (k, &i) in idx.iter().enumerate() {
-                sub[k * n..(k + 1) * n].copy_from_slice(r.row(i));
+    let (rank, _) = rank_and_null(m, n, &r.a, SING_TOL);
+    if rank < n {
+        return Ok(Walk::Lineality);
+    }
+    let s = r.scale();
+    // interval ends, n coordinates each
+    let mut cand: Vec<f64> = Vec::with_capacity(8 * n * m);
+    let mut unbounded = false;
+    let mut sub = vec![0.0; n * n];
+    let mut rhs = vec![0.0; n];
+    let mut d = vec![0.0; n];
+    let mut in_sub = vec![false; m];
+    for_each_subset(m, n - 1, |idx| {
+        if !null_dir(r, idx, &mut d) {
+            return true;
+        }
+        // a point on the line: rows of the subset tight, and d · x = 0
+        for (k, &i) in idx.iter().enumerate() {
+            sub[k * n..(k + 1) * n].copy_from_slice(r.row(i));
+            rhs[k] = r.b[i];
+        }
+        sub[(n - 1) * n..n * n].copy_from_slice(&d);
+        rhs[n - 1] = 0.0;
+        if solve(n, &mut sub, &mut rhs).is_none() {
+            return true;
+        }
+        let x = &rhs;
+        let sc = s.max(inf_norm(x));
+        let tol = FEAS_TOL * sc;
+        for &i in idx {
+            in_sub[i] = true;
+        }
+        let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        let mut feasible = true;
+        for k in 0..m {
+            if in_sub[k] {
+                continue;
             }
-            match rank_and_null(n - 1, n, &sub, SING_TOL) {
-                (_, Some(d)) => d,
-                _ => return true,
+            let row = r.row(k);
+            let alpha = super::rows::dot(row, &d);
+            let beta = r.b[k] - super::rows::dot(row, x);
+            if alpha.abs() <= RAY_TOL {
+                if beta < -tol {
+                    feasible = false;
+                    break;
+                }
+            } else if alpha > 0.0 {
+                hi = hi.min(beta / alpha);
+            } else {
+                lo = lo.max(beta / alpha);
             }
-        };
-        for sign in [1.0, -1.0] {
-            if (0..r.m()).all(|k| sign * super::rows::dot(r.row(k), &d) <= RAY_TOL) {
-                found = true;
-                return false;
+            if lo > hi + MERGE_TOL * sc {
+                feasible = false;
+                break;
             }
+        }
+        for &i in idx {
+            in_sub[i] = false;
+        }
+        if !feasible {
+            return true;
+        }
+        if !lo.is_finite() || !hi.is_finite() {
+            unbounded = true;
+            return false;
+        }
+        let hi = hi.max(lo);
+        for t in [lo, hi] {
+            cand.extend(x.iter().zip(d.iter()).map(|(a, b)| a + t * b));
         }
         true
     });
-    Ok(found)
+    if unbounded {
+        return Ok(Walk::Unbounded);
+    }
+    if cand.is_empty() {
+        return Ok(Walk::Empty);
+    }
+    Ok(Walk::Vertices(dedup_points(cand, n, s)))
+}
+
+/// The distinct points (within [`MERGE_TOL`] × scale, ∞-norm) of a flat list, sorted
+/// lexicographically: a sweep over the points sorted by their first coordinate compares each
+/// point only with kept points whose first coordinate is within the tolerance.
+fn dedup_points(flat: Vec<f64>, n: usize, s: f64) -> Vec<Vec<f64>> {
+    let mut pts: Vec<&[f64]> = flat.chunks_exact(n).collect();
+    pts.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    let mut kept: Vec<Vec<f64>> = Vec::new();
+    for p in pts {
+        let tol = MERGE_TOL * s.max(inf_norm(p));
+        let dup = kept
+            .iter()
+            .rev()
+            .take_while(|k| k[0] >= p[0] - tol)
+            .any(|k| inf_dist(k, p) <= tol);
+        if !dup {
+            kept.push(p.to_vec());
+        }
+    }
+    kept.sort_by(|a, b| lex(a, b));
+    kept
 }

@@ -10,13 +10,17 @@
 //! least `r`, the lower one because the inner parallel sets have perimeter at most `L`), so the
 //! exact radius is only computed when the bracket straddles the threshold.
 
-use super::enumerate::{enumerable, has_recession, vertices};
+use super::enumerate::{enumerable, walk, Walk};
 use super::lp::{minimize, Lp};
 use super::planar::{interval, planar, Planar};
 use super::rows::{
     inf_norm, rank_and_null, Rows, CONTAIN_TOL, EMPTY_TOL, MERGE_TOL, REDUND_TOL, TIGHT_TOL,
 };
 use super::{PolytopeError, Result, FULLDIM_TOL};
+
+/// Polygons with more edges than this get their Chebyshev ball from the LP (the exact search
+/// costs `C(edges, 3)` small solves).
+pub const MAX_EXACT_CHEB_EDGES: usize = 24;
 
 /// The Chebyshev ball `(centre, radius)` of a normalised row set, `None` when empty. The radius
 /// is `∞` when the set contains arbitrarily large balls.
@@ -41,11 +45,12 @@ pub(crate) fn chebyshev(r: &Rows) -> Result<Option<(Vec<f64>, f64)>> {
     if n == 2 {
         match planar(r) {
             Planar::Empty => return Ok(None),
-            Planar::Poly(p) => {
+            // the exact search tries every triple of edges: polygons with many edges use the LP
+            Planar::Poly(p) if p.v.len() <= MAX_EXACT_CHEB_EDGES => {
                 let (c, rad) = p.chebyshev(r);
                 return Ok(Some((c.to_vec(), rad)));
             }
-            Planar::Unbounded => {}
+            _ => {}
         }
     }
     chebyshev_lp(r)
@@ -117,6 +122,9 @@ pub(crate) fn full_dim(r: &Rows) -> Result<bool> {
                 if area / per > 2.0 * FULLDIM_TOL * box_scale {
                     return Ok(true);
                 }
+                if p.v.len() > MAX_EXACT_CHEB_EDGES {
+                    return Ok(chebyshev_lp(r)?.is_some_and(|(c, rad)| ball_counts(&c, rad)));
+                }
                 let (c, rad) = p.chebyshev(r);
                 return Ok(ball_counts(&c, rad));
             }
@@ -175,20 +183,18 @@ pub(crate) fn points(r: &Rows) -> Result<Option<Vec<Vec<f64>>>> {
                 }
             }
         },
-        _ => {
-            let v = vertices(r)?;
-            if v.is_empty() {
-                let (rank, _) = rank_and_null(r.m(), n, &r.a, super::rows::SING_TOL);
-                if rank == n || chebyshev_lp(r)?.is_none() {
-                    return Ok(None);
+        _ => match walk(r)? {
+            Walk::Empty => Ok(None),
+            Walk::Vertices(v) => Ok(Some(v)),
+            Walk::Unbounded => Err(PolytopeError::Unbounded),
+            Walk::Lineality => {
+                if chebyshev_lp(r)?.is_none() {
+                    Ok(None)
+                } else {
+                    Err(PolytopeError::Unbounded)
                 }
-                return Err(PolytopeError::Unbounded);
             }
-            if has_recession(r)? {
-                return Err(PolytopeError::Unbounded);
-            }
-            Ok(Some(v))
-        }
+        },
     }
 }
 

@@ -6,8 +6,9 @@
 //! each vertex is then recomputed as the intersection of its two edge lines, so clipping
 //! round-off does not survive. Boundedness is decided first and exactly from the normals (they
 //! positively span the plane iff no angular gap between consecutive normals reaches π). If the
-//! polygon still touches the square (a very long thin wedge) the polygon is rebuilt from the
-//! vertices found by pairwise line intersection (see `enumerate.rs`). From the polygon every
+//! polygon still touches the square (a very long thin wedge) the polygon is rebuilt as the hull
+//! of the vertices found by the edge walk of `enumerate.rs` (in 2-D: each line's feasible
+//! interval). From the polygon every
 //! question the engine asks is answered exactly: emptiness, bounding box, diameters, area and
 //! centroid (shoelace), irredundant rows (those that carry an edge of positive length), and the
 //! Chebyshev ball (the best of the balls tangent to three edge lines — an LP in `(x, y, r)` has
@@ -20,6 +21,8 @@ pub const CLIP_BOX: f64 = 1e4;
 /// A vertex of the clipped polygon is inside a halfplane if its violation is at most this ×
 /// the square's half-side (a few ulps of the square's coordinates).
 pub const CLIP_TOL: f64 = 1e-14;
+/// Hull vertices within this × scale of the chord of their neighbours are dropped.
+pub const HULL_TOL: f64 = 1e-12;
 /// Edges shorter than this × scale are not edges (their rows are redundant).
 pub const EDGE_TOL: f64 = 1e-9;
 
@@ -202,13 +205,12 @@ fn merge(p: &mut Polygon, tol: f64) {
 /// Fallback: the polygon as the convex hull of the pairwise line intersections that satisfy
 /// every row; each hull edge is labelled with the first row tight at both of its ends.
 fn from_points(r: &Rows) -> Planar {
-    let pts = match super::enumerate::vertices(r) {
-        Ok(p) => p,
-        Err(_) => return Planar::Unbounded,
+    use super::enumerate::{walk, Walk};
+    let pts = match walk(r) {
+        Ok(Walk::Vertices(p)) => p,
+        Ok(Walk::Empty) => return Planar::Empty,
+        _ => return Planar::Unbounded,
     };
-    if pts.is_empty() {
-        return Planar::Empty;
-    }
     let v = hull(pts.iter().map(|p| [p[0], p[1]]).collect());
     let len = v.len();
     let mut lab = Vec::with_capacity(len);
@@ -226,8 +228,10 @@ fn from_points(r: &Rows) -> Planar {
     Planar::Poly(Polygon { v, lab })
 }
 
-/// Counter-clockwise convex hull (Andrew's monotone chain), starting at the lexicographically
-/// smallest point; collinear points are dropped.
+/// Counter-clockwise convex hull (Andrew's monotone chain with exact sign tests, so that
+/// nearly collinear input cannot knock out a true vertex), starting at the lexicographically
+/// smallest point; then vertices closer than [`HULL_TOL`] × scale to the chord of their
+/// neighbours (collinear points, near-duplicates) are dropped.
 pub(crate) fn hull(mut pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
     pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
     pts.dedup();
@@ -235,25 +239,43 @@ pub(crate) fn hull(mut pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
         return pts;
     }
     let scale = pts.iter().fold(1.0f64, |s, p| s.max(inf_norm(p)));
-    let eps = 1e-14 * scale * scale;
     let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
         (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
     };
     let mut h: Vec<[f64; 2]> = Vec::with_capacity(2 * pts.len());
     for &p in pts.iter() {
-        while h.len() >= 2 && cross(h[h.len() - 2], h[h.len() - 1], p) <= eps {
+        while h.len() >= 2 && cross(h[h.len() - 2], h[h.len() - 1], p) <= 0.0 {
             h.pop();
         }
         h.push(p);
     }
     let lower = h.len() + 1;
     for &p in pts.iter().rev().skip(1) {
-        while h.len() >= lower && cross(h[h.len() - 2], h[h.len() - 1], p) <= eps {
+        while h.len() >= lower && cross(h[h.len() - 2], h[h.len() - 1], p) <= 0.0 {
             h.pop();
         }
         h.push(p);
     }
     h.pop();
+    // drop vertices that are (numerically) on the chord of their neighbours
+    let tol = HULL_TOL * scale;
+    let mut changed = true;
+    while changed && h.len() > 2 {
+        changed = false;
+        let len = h.len();
+        for i in 0..len {
+            let (p, v, q) = (h[(i + len - 1) % len], h[i], h[(i + 1) % len]);
+            let chord = (q[0] - p[0]).hypot(q[1] - p[1]);
+            let near = (v[0] - p[0])
+                .hypot(v[1] - p[1])
+                .min((v[0] - q[0]).hypot(v[1] - q[1]));
+            if near <= tol || (chord > 0.0 && cross(p, v, q).abs() / chord <= tol) {
+                h.remove(i);
+                changed = true;
+                break;
+            }
+        }
+    }
     h
 }
 
