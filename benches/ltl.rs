@@ -45,8 +45,11 @@ fn until(n: usize) -> Ltl {
 }
 
 fn families(c: &mut Criterion) {
-    let fams: [(&str, fn(usize) -> Ltl); 3] =
-        [("sequencing", sequencing), ("coverage", coverage), ("until", until)];
+    let fams: [(&str, fn(usize) -> Ltl); 3] = [
+        ("sequencing", sequencing),
+        ("coverage", coverage),
+        ("until", until),
+    ];
     for (name, make) in fams {
         let mut g = c.benchmark_group(format!("ltl/{name}"));
         g.sample_size(10)
@@ -55,9 +58,11 @@ fn families(c: &mut Criterion) {
         for n in 1..=8 {
             let f = make(n);
             let states = ltl::translate(&f).map(|t| t.dfa.states.len()).unwrap_or(0);
-            g.bench_with_input(BenchmarkId::new(format!("{states}states"), n), &f, |b, f| {
-                b.iter(|| ltl::translate(f).expect("co-safe"))
-            });
+            g.bench_with_input(
+                BenchmarkId::new(format!("{states}states"), n),
+                &f,
+                |b, f| b.iter(|| ltl::translate(f).expect("co-safe")),
+            );
         }
         g.finish();
     }

@@ -1,24 +1,47 @@
 //! The transition relation against brute force: every ordered pair of cells tested with the
-//! polytope engine alone — one LP each, `lifted_transition_full_dim` (is `{(x, u) : x ∈ Y_j,
-//! u ∈ U, A x + B u + f ∈ Y_k}` full-dimensional?), with no index, no pruning and none of the
-//! abstraction's geometry — on the paper's example at orders 1..=3 and on files with exits
-//! and a remainder. The lifted test is only sufficient in general (a label can be thin while
-//! `Y_j ∩ Pre_i(Y_k)` is full-dimensional); on these systems the two must agree exactly.
-//! (The engine's projections `pre_with_input` and `pre_within` were tried as references
-//! first and found wrong on a few pairs each; see the abstraction docs.)
+//! polytope engine alone — the exact `Y_j ∩ Pre_i(Y_k)` by the engine's projection, and the
+//! one-LP lifted test (is `{(x, u) : x ∈ Y_j, u ∈ U, A x + B u + f ∈ Y_k}` full-dimensional?),
+//! which is only sufficient — with no index, no pruning and none of the abstraction's
+//! geometry, on the paper's example at orders 1..=3 and on files with exits and a remainder.
 
 mod paper_support;
 
 use pwac::abstraction::{build, Abstraction, BuildOptions, OrderTarget};
 use pwac::model::System;
-use pwac::polytope::lifted_transition_full_dim;
+use pwac::polytope::{lifted_transition_full_dim, Polytope};
 
+/// Every pair by the engine: the exact `Y_j ∩ Pre_i(Y_k)` (`pre_with_input`, `intersect`,
+/// `is_full_dim`), and the one-LP lifted test, which must imply it.
 fn brute(sys: &System, a: &Abstraction) -> Vec<(usize, usize)> {
+    let pres: Vec<Vec<Polytope>> = sys
+        .modes
+        .iter()
+        .map(|m| {
+            a.cells
+                .iter()
+                .map(|d| d.poly.pre_with_input(&m.map, &sys.u).expect("pre"))
+                .collect()
+        })
+        .collect();
     let mut out = Vec::new();
     for c in &a.cells {
         let m = &sys.modes[c.mode];
         for d in &a.cells {
-            if lifted_transition_full_dim(&c.poly, &m.map, &sys.u, &d.poly).expect("lp") {
+            let exact = c
+                .poly
+                .intersect(&pres[c.mode][d.id])
+                .expect("meet")
+                .is_full_dim()
+                .expect("full dim");
+            let lifted = lifted_transition_full_dim(&c.poly, &m.map, &sys.u, &d.poly).expect("lp");
+            assert!(
+                !lifted || exact,
+                "{}: lifted {}→{} without the exact pair",
+                sys.name,
+                c.id,
+                d.id
+            );
+            if exact {
                 out.push((c.id, d.id));
             }
         }

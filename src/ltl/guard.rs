@@ -94,7 +94,8 @@ impl Ctx {
                 break (l0, l1, h0, h1);
             }
         };
-        let and_not = |a: &Table, b: &Table| -> Table { a.iter().zip(b).map(|(p, q)| p & !q).collect() };
+        let and_not =
+            |a: &Table, b: &Table| -> Table { a.iter().zip(b).map(|(p, q)| p & !q).collect() };
         let (c0, r0) = self.isop(&and_not(&l0, &h1), &h0, x);
         let (c1, r1) = self.isop(&and_not(&l1, &h0), &h1, x);
         let rest: Table = and_not(&l0, &r0)
