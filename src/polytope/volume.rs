@@ -9,7 +9,7 @@
 //! the cone over `F_i` has centroid `c + n/(n+1) (g_i - c)` for `g_i` the facet's centroid.
 //!
 //! The volume of a union is the sum of the volumes of disjoint pieces: polytope `i` minus all
-//! earlier ones, where `P \ Q` for `Q = {q_1 <= d_1, …, q_r <= d_r}` is the union of the convex
+//! earlier ones (in 2-D by clipping vertex lists, elsewhere on rows), where `P \ Q` for `Q = {q_1 <= d_1, …, q_r <= d_r}` is the union of the convex
 //! pieces `P ∩ {q_1 <= d_1, …, q_{k-1} <= d_{k-1}, q_k >= d_k}`, which meet only on faces.
 
 use super::ops::{chebyshev, irredundant};
@@ -211,6 +211,9 @@ pub(crate) fn union_volume(polys: &[Polytope]) -> Result<f64> {
         }
         sets.push((r, lo, hi));
     }
+    if n == 2 {
+        return Ok(union_area(&sets));
+    }
     let mut total = 0.0;
     for i in 0..sets.len() {
         let mut pieces = vec![sets[i].0.clone()];
@@ -260,4 +263,93 @@ fn difference(p: &Rows, q: &Rows, out: &mut Vec<Rows>) -> Result<()> {
         base.push(q.row(k), q.b[k]);
     }
     Ok(())
+}
+
+/// The 2-D union by polygon clipping: each polygon minus the earlier ones, where
+/// `P \ Q = ∪_k (P ∩ {q_1 <= d_1, …, q_{k-1} <= d_{k-1}} ∩ {q_k >= d_k})` is computed by clipping
+/// vertex lists (Sutherland–Hodgman), without going back to rows.
+fn union_area(sets: &[(Rows, Vec<f64>, Vec<f64>)]) -> f64 {
+    let polys: Vec<Vec<[f64; 2]>> = sets
+        .iter()
+        .map(|(r, _, _)| match planar(r) {
+            Planar::Poly(p) => p.v,
+            _ => Vec::new(),
+        })
+        .collect();
+    let mut total = 0.0;
+    for i in 0..sets.len() {
+        let mut pieces = vec![polys[i].clone()];
+        for j in 0..i {
+            let (lo_i, hi_i, lo_j, hi_j) = (&sets[i].1, &sets[i].2, &sets[j].1, &sets[j].2);
+            if !(0..2).all(|k| lo_i[k] < hi_j[k] && lo_j[k] < hi_i[k]) {
+                continue;
+            }
+            let q = &sets[j].0;
+            let mut next = Vec::new();
+            for piece in pieces {
+                let mut rest = piece;
+                for k in 0..q.m() {
+                    let (a, b) = ([q.a[2 * k], q.a[2 * k + 1]], q.b[k]);
+                    let (inside, outside) = split_polygon(&rest, a, b);
+                    if shoelace(&outside) > 0.0 {
+                        next.push(outside);
+                    }
+                    rest = inside;
+                    if rest.len() < 3 {
+                        break;
+                    }
+                }
+                // what is left of `rest` lies in Q and is covered by polygon j
+            }
+            pieces = next;
+            if pieces.is_empty() {
+                break;
+            }
+        }
+        total += pieces.iter().map(|p| shoelace(p)).sum::<f64>();
+    }
+    total
+}
+
+/// The parts of a convex polygon with `a · x <= b` and with `a · x >= b`.
+fn split_polygon(v: &[[f64; 2]], a: [f64; 2], b: f64) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+    let len = v.len();
+    let s: Vec<f64> = v.iter().map(|p| a[0] * p[0] + a[1] * p[1] - b).collect();
+    if s.iter().all(|x| *x <= 0.0) {
+        return (v.to_vec(), Vec::new());
+    }
+    if s.iter().all(|x| *x >= 0.0) {
+        return (Vec::new(), v.to_vec());
+    }
+    let (mut lo, mut hi) = (Vec::with_capacity(len + 1), Vec::with_capacity(len + 1));
+    for i in 0..len {
+        let j = (i + 1) % len;
+        let (p, q, sp, sq) = (v[i], v[j], s[i], s[j]);
+        if sp <= 0.0 {
+            lo.push(p);
+        }
+        if sp >= 0.0 {
+            hi.push(p);
+        }
+        if (sp < 0.0 && sq > 0.0) || (sp > 0.0 && sq < 0.0) {
+            let t = sp / (sp - sq);
+            let x = [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])];
+            lo.push(x);
+            hi.push(x);
+        }
+    }
+    (lo, hi)
+}
+
+/// Shoelace area of a counter-clockwise polygon (0 for fewer than three vertices).
+fn shoelace(v: &[[f64; 2]]) -> f64 {
+    if v.len() < 3 {
+        return 0.0;
+    }
+    let o = v[0];
+    let mut a = 0.0;
+    for w in v[1..].windows(2) {
+        a += (w[0][0] - o[0]) * (w[1][1] - o[1]) - (w[0][1] - o[1]) * (w[1][0] - o[0]);
+    }
+    (0.5 * a).max(0.0)
 }
