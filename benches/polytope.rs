@@ -5,8 +5,8 @@
 use criterion::{black_box, criterion_group, Criterion};
 use nalgebra::{DMatrix, DVector};
 use pwac::polytope::{
-    label_set, lifted_transition_full_dim, lp_count_thread, pre_within, AffineMap, Polytope,
-    SplitPolicy,
+    label_set, lifted_transition_full_dim, lp_count_thread, pre_within, union_volume, AffineMap,
+    Polytope, SplitPolicy,
 };
 use std::time::{Duration, Instant};
 
@@ -26,6 +26,33 @@ struct Fixtures {
     u: Polytope,
     cell: Polytope,
     target: Polytope,
+    cover2: Vec<Polytope>,
+    cover3: Vec<Polytope>,
+}
+
+/// `k` overlapping slanted boxes in `[-3, 3] × [-2, 2] (× [-1, 1])`, from a fixed LCG.
+fn cover(k: usize, dim: usize) -> Vec<Polytope> {
+    let mut s: u64 = 7;
+    let mut r = move || {
+        s = s
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    (0..k)
+        .map(|_| {
+            let lo: Vec<f64> = (0..dim)
+                .map(|i| [-3.0, -2.0, -1.0][i] + r() * 4.0)
+                .collect();
+            let hi: Vec<f64> = lo.iter().map(|l| l + 0.3 + r() * 1.2).collect();
+            let b = Polytope::from_box(&lo, &hi).expect("box");
+            let mut a = vec![0.3; dim];
+            a[0] = 1.0;
+            let c: f64 = (0..dim).map(|i| a[i] * (0.25 * lo[i] + 0.75 * hi[i])).sum();
+            b.intersect(&Polytope::from_rows(dim, &[(a, c)]).expect("row"))
+                .expect("same dim")
+        })
+        .collect()
 }
 
 fn fixtures() -> Fixtures {
@@ -106,6 +133,8 @@ fn fixtures() -> Fixtures {
         u,
         cell,
         target,
+        cover2: cover(50, 2),
+        cover3: cover(10, 3),
     }
 }
 
@@ -202,6 +231,14 @@ fn ops() -> Vec<(&'static str, Op)> {
         (
             "4d/is_full_dim",
             op(|f: &Fixtures| black_box(f.p4.is_full_dim()).is_ok()),
+        ),
+        (
+            "2d/union_volume(50 cells)",
+            op(|f: &Fixtures| black_box(union_volume(&f.cover2)).is_ok()),
+        ),
+        (
+            "3d/union_volume(10 cells)",
+            op(|f: &Fixtures| black_box(union_volume(&f.cover3)).is_ok()),
         ),
         (
             "4d/vertices",
