@@ -74,9 +74,10 @@ fn simplices_and_boxes_in_3d_and_4d() {
         assert!(bb.hi.iter().all(|v| close(*v, 1.0, 1e-12)));
         // volumes, vertices and boxes of small bounded sets need no LP
         assert_eq!(lp_count(), before);
-        // the centroid's full-dimensionality check is one Chebyshev LP
+        // the centroid's full-dimensionality check: LP-free in 3-D (volume/surface bracket),
+        // one Chebyshev LP in 4-D
         let c = s.centroid().unwrap().unwrap();
-        assert_eq!(lp_count(), before + 1);
+        assert_eq!(lp_count(), before + if n == 3 { 0 } else { 1 });
         for k in 0..n {
             assert!(close(c[k], 1.0 / (n as f64 + 1.0), 1e-12));
         }

@@ -479,6 +479,42 @@ proptest! {
         if w < 0.999e-7 * lo_scale { prop_assert!(!fd, "w {}", w); }
     }
 
+    /// Full-dimensionality of thin 3-D boxes and slabs cut from random polytopes: the LP-free
+    /// volume/surface bracket agrees with the Chebyshev LP of the same set embedded in 4-D.
+    #[test]
+    fn full_dim_3d_vs_lp(seed in any::<u64>()) {
+        let mut rng = Rng(seed);
+        let c = [rng.range(-2.0, 2.0), rng.range(-2.0, 2.0), rng.range(-2.0, 2.0)];
+        let w = 10f64.powf(rng.range(-9.0, -5.0));
+        let thin = Polytope::from_box(
+            &[c[0] - 1.0, c[1] - 1.0, c[2] - w],
+            &[c[0] + 1.0, c[1] + 1.0, c[2] + w],
+        ).unwrap();
+        let lo_scale = ((c[0].abs() - 1.0).max(0.0).max((c[1].abs() - 1.0).max(0.0)).max(c[2].abs()) + w).max(1.0);
+        let hi_scale = ((c[0].abs() + 1.0).max(c[1].abs() + 1.0).max(c[2].abs()) + w).max(1.0);
+        let fd = thin.is_full_dim().unwrap();
+        if w > 1.001e-7 * hi_scale { prop_assert!(fd, "w {}", w); }
+        if w < 0.999e-7 * lo_scale { prop_assert!(!fd, "w {}", w); }
+        // a slab of width 2w through a random polytope, against the LP radius of its prism
+        let p = random_poly(&mut rng, 3);
+        let ch = p.chebyshev().unwrap().unwrap();
+        let d = rng.dir(3);
+        let off: f64 = d.iter().zip(ch.center.iter()).map(|(a, b)| a * b).sum();
+        let neg: Vec<f64> = d.iter().map(|v| -v).collect();
+        let slab = p.intersect(&Polytope::from_rows(3, &[(d.clone(), off + w), (neg, -off + w)]).unwrap()).unwrap();
+        let mut rows: Vec<(Vec<f64>, f64)> = (0..slab.n_rows())
+            .map(|i| (vec![slab.a()[(i, 0)], slab.a()[(i, 1)], slab.a()[(i, 2)], 0.0], slab.b()[i]))
+            .collect();
+        rows.push((vec![0.0, 0.0, 0.0, 1.0], 10.0));
+        rows.push((vec![0.0, 0.0, 0.0, -1.0], 10.0));
+        let r4 = Polytope::from_rows(4, &rows).unwrap().chebyshev().unwrap().unwrap();
+        let scale4 = (r4.center.iter().take(3).fold(0.0f64, |m, v| m.max(v.abs())) + r4.radius).max(1.0);
+        let fd = slab.is_full_dim().unwrap();
+        // away from the threshold (the centre, hence the scale, is not unique) they agree
+        if r4.radius > 1.1e-7 * 6.0f64.max(scale4) { prop_assert!(fd); }
+        if r4.radius < 0.9e-7 { prop_assert!(!fd); }
+    }
+
     /// Degenerate inputs: equality-constrained (lower-dimensional) sets, nearly parallel
     /// facets and huge/tiny coefficients.
     #[test]

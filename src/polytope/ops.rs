@@ -8,7 +8,9 @@
 //! rows. In 2-D the inradius is bracketed by `A/L <= r <= 2A/L` (area `A`, perimeter `L`; the
 //! upper bound because the triangles from an inscribed centre to the edges have heights at
 //! least `r`, the lower one because the inner parallel sets have perimeter at most `L`), so the
-//! exact radius is only computed when the bracket straddles the threshold.
+//! exact radius is only computed when the bracket straddles the threshold. In 3-D the same
+//! argument gives `V/S <= r <= 3V/S` (volume `V`, surface area `S`), so bounded 3-D sets need
+//! the Chebyshev LP only near the threshold.
 
 use super::enumerate::{enumerable, walk, Walk, MAX_WALK_DIM};
 use super::lp::{minimize, Lp};
@@ -129,6 +131,26 @@ pub(crate) fn full_dim(r: &Rows) -> Result<bool> {
                 return Ok(ball_counts(&c, rad));
             }
             Planar::Unbounded => {}
+        }
+    }
+    if r.n == 3 && enumerable(r) {
+        // the same bracket in 3-D: vol/S <= r <= 3 vol/S (S the surface area)
+        match walk(r)? {
+            Walk::Empty => return Ok(false),
+            Walk::Vertices(v) => {
+                let (vol, _, surf) = super::volume::facets_surface(r)?;
+                if vol <= 0.0 || surf <= 0.0 {
+                    return Ok(false);
+                }
+                let box_scale = v.iter().fold(1.0f64, |m, p| m.max(inf_norm(p)));
+                if 3.0 * vol / surf <= 0.5 * FULLDIM_TOL {
+                    return Ok(false);
+                }
+                if vol / surf > 2.0 * FULLDIM_TOL * box_scale {
+                    return Ok(true);
+                }
+            }
+            Walk::Unbounded | Walk::Lineality => {}
         }
     }
     Ok(match chebyshev(r)? {

@@ -54,6 +54,12 @@ pub(crate) fn vol_centroid(r: &Rows) -> Result<(f64, Option<Vec<f64>>)> {
 
 /// The facet recursion for `n >= 3`.
 fn facets(r: &Rows) -> Result<(f64, Option<Vec<f64>>)> {
+    let (v, c, _) = facets_surface(r)?;
+    Ok((v, c))
+}
+
+/// The facet recursion, also returning the surface area (the sum of the facet volumes).
+pub(crate) fn facets_surface(r: &Rows) -> Result<(f64, Option<Vec<f64>>, f64)> {
     let n = r.n;
     let (r, _) = r.dedup();
     let s = r.scale();
@@ -111,7 +117,7 @@ fn facets(r: &Rows) -> Result<(f64, Option<Vec<f64>>)> {
     }
     let total: f64 = parts.iter().map(|p| p.1).sum();
     if total <= 0.0 {
-        return Ok((0.0, None));
+        return Ok((0.0, None, 0.0));
     }
     // a point inside: the area-weighted mean of the facet centroids
     let mut c = vec![0.0; n];
@@ -132,10 +138,10 @@ fn facets(r: &Rows) -> Result<(f64, Option<Vec<f64>>)> {
         }
     }
     if vol <= 0.0 {
-        return Ok((0.0, None));
+        return Ok((0.0, None, total));
     }
     cen.iter_mut().for_each(|v| *v /= vol);
-    Ok((vol, Some(cen)))
+    Ok((vol, Some(cen), total))
 }
 
 /// An orthonormal basis of `a^⊥` (`a` unit): the columns `j != p` of the Householder
