@@ -15,6 +15,34 @@ use super::automaton::{Automaton, Edge, Kind, State};
 use super::guard;
 use super::nfa::{submasks, ExplicitNfa};
 use std::collections::{BTreeMap, HashMap, VecDeque};
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// A multiplicative hasher for the bit-set keys of the subset construction (the default
+/// SipHash dominated its time; the keys are not attacker-controlled in any way that matters,
+/// and iteration order is never used).
+#[derive(Default)]
+struct WordHasher(u64);
+
+impl Hasher for WordHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        let mut chunks = bytes.chunks_exact(8);
+        for c in &mut chunks {
+            self.write_u64(u64::from_le_bytes(c.try_into().expect("chunks of 8 bytes")));
+        }
+        for &b in chunks.remainder() {
+            self.write_u64(b as u64);
+        }
+    }
+    fn write_u64(&mut self, w: u64) {
+        self.0 = (self.0.rotate_left(5) ^ w).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+    fn write_usize(&mut self, w: usize) {
+        self.write_u64(w as u64);
+    }
+}
 
 /// A complete DFA with an explicit transition table.
 #[derive(Debug, Clone)]
@@ -62,22 +90,22 @@ pub(crate) fn determinise(nfa: &ExplicitNfa) -> ExplicitDfa {
     // The merged accepting state has the empty key (every subset, even the empty one, is
     // `words` words long).
     let accept_key: Vec<u64> = Vec::new();
-    let mut ids: HashMap<Vec<u64>, usize> = HashMap::new();
+    let mut ids: HashMap<Vec<u64>, usize, BuildHasherDefault<WordHasher>> = HashMap::default();
     let mut subsets: Vec<Vec<u64>> = Vec::new();
-    let mut intern = |s: Vec<u64>, subsets: &mut Vec<Vec<u64>>| -> usize {
+    let mut intern = |s: &[u64], subsets: &mut Vec<Vec<u64>>| -> usize {
         let key = if s.iter().zip(&acc_bits).any(|(a, b)| a & b != 0) {
-            accept_key.clone()
+            &accept_key[..]
         } else {
             s
         };
-        if let Some(&id) = ids.get(&key) {
+        if let Some(&id) = ids.get(key) {
             return id;
         }
-        subsets.push(key.clone());
-        ids.insert(key, subsets.len() - 1);
+        subsets.push(key.to_vec());
+        ids.insert(key.to_vec(), subsets.len() - 1);
         subsets.len() - 1
     };
-    let init = intern(bits(&[nfa.initial]), &mut subsets);
+    let init = intern(&bits(&[nfa.initial]), &mut subsets);
     let mut delta = Vec::new();
     let mut by_key = vec![0usize; letters];
     let mut members = Vec::new();
@@ -106,7 +134,7 @@ pub(crate) fn determinise(nfa: &ExplicitNfa) -> ExplicitDfa {
                     *x |= y;
                 }
             }
-            by_key[key as usize] = intern(t.clone(), &mut subsets);
+            by_key[key as usize] = intern(&t, &mut subsets);
         }
         delta.extend((0..letters).map(|l| by_key[l & mask as usize]));
         q += 1;
