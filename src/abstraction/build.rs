@@ -217,8 +217,8 @@ fn initial_cover<B: Backend>(b: &B, sys: &System) -> GResult<Vec<Item<B::C>>> {
 
 /// The canonical numbering: by mode, then the lower corner, the upper corner and the vertex
 /// key of the cell, all on the comparison grid.
-fn sort_items<C>(items: &mut [Item<C>], grid: f64) {
-    items.sort_by_cached_key(|it| {
+fn sort_items<C: Send>(items: &mut [Item<C>], grid: f64) {
+    items.par_sort_by_cached_key(|it| {
         let mut k: Vec<i64> = Vec::with_capacity(1 + 2 * it.lo.len() + it.key.len());
         k.push(it.mode as i64);
         k.extend(it.lo.iter().map(|v| quant(*v, grid)));
@@ -373,27 +373,34 @@ fn next_cover<B: Backend>(
     policy: &SplitPolicy,
     grid: f64,
 ) -> GResult<Vec<Item<B::C>>> {
+    // Keys, splits and the pieces' keys in parallel; the de-duplication in pair order.
+    let flat: Vec<(&B::C, usize)> = pairs
+        .iter()
+        .enumerate()
+        .flat_map(|(j, ps)| ps.iter().map(move |p| (&p.set, j)))
+        .collect();
+    let keys: Vec<Vec<i64>> = flat.par_iter().map(|(c, _)| b.key(c)).collect();
     let mut seen: HashSet<Vec<i64>> = HashSet::new();
     let mut bisim: Vec<(&B::C, usize)> = Vec::new();
-    for (j, ps) in pairs.iter().enumerate() {
-        for p in ps {
-            if seen.insert(b.key(&p.set)) {
-                bisim.push((&p.set, j));
-            }
+    for (entry, key) in flat.into_iter().zip(keys) {
+        if seen.insert(key) {
+            bisim.push(entry);
         }
     }
-    let pieces: Vec<Vec<B::C>> = bisim
+    let pieces: Vec<Vec<Item<B::C>>> = bisim
         .par_iter()
-        .map(|(c, _)| b.split(c, policy))
+        .map(|(c, j)| {
+            Ok(b.split(c, policy)?
+                .into_iter()
+                .map(|p| item(b, p, cells[*j].mode, cells[*j].labels.clone()))
+                .collect())
+        })
         .collect::<GResult<_>>()?;
     let mut seen: HashSet<Vec<i64>> = HashSet::new();
     let mut out = Vec::new();
-    for ((_, j), ps) in bisim.iter().zip(pieces) {
-        for c in ps {
-            let it = item(b, c, cells[*j].mode, cells[*j].labels.clone());
-            if seen.insert(it.key.clone()) {
-                out.push(it);
-            }
+    for it in pieces.into_iter().flatten() {
+        if seen.insert(it.key.clone()) {
+            out.push(it);
         }
     }
     sort_items(&mut out, grid);
