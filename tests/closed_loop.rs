@@ -137,3 +137,91 @@ fn paper_closed_loop_stays_in_post_q() {
         assert!(steps >= n);
     }
 }
+
+/// Runs the `game` closed loop; returns (runs, steps). Every run must reach acceptance within
+/// the rank of its initial state, the rank decreasing at every step.
+fn game_runs(sys: &System, abs: &Abstraction, c: &Controller, seed: u64) -> (usize, usize) {
+    let mut rng = Rng(seed);
+    let winners: Vec<usize> = (0..abs.cells.len())
+        .filter(|&s| c.initial_rank[s].is_some())
+        .collect();
+    assert!(
+        !winners.is_empty(),
+        "`{}` has no winning initial cell",
+        c.spec
+    );
+    let dfa = &c.automaton;
+    let letter = |x: &[f64]| -> u64 {
+        // The label of the point itself, from the regions (not from the cells).
+        dfa.propositions
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| {
+                sys.regions
+                    .iter()
+                    .find(|r| &r.name == *p)
+                    .is_some_and(|r| r.pieces.iter().any(|q| q.contains_point(x, 0.0)))
+            })
+            .fold(0, |acc, (i, _)| acc | (1 << i))
+    };
+    let mut steps = 0;
+    for run in 0..RUNS {
+        let start = winners[rng.below(winners.len())];
+        let mut x = rng.point_in(&abs.cells[start].poly);
+        // The DFA run, tracked independently of the controller's memory.
+        let mut q = pwac::synthesis::dfa_step(dfa, dfa.initial[0], letter(&x)).expect("DFA");
+        let at = locate(sys, abs, c, &x, None).expect("a winning initial state has an entry");
+        let bound = at.entry.rank;
+        let mut prev_rank = bound;
+        let mut prev_q = at.entry.q;
+        let mut t = 0;
+        while !dfa.states[q].accepting {
+            assert!(
+                t < bound,
+                "run {run}: not accepted within the rank bound {bound}"
+            );
+            let at = locate(sys, abs, c, &x, if t == 0 { None } else { Some(prev_q) })
+                .unwrap_or_else(|| panic!("run {run} step {t}: {x:?} is in no winning cell"));
+            assert_eq!(at.entry.q, q, "run {run} step {t}: memory and DFA disagree");
+            assert!(
+                t == 0 || at.entry.rank < prev_rank,
+                "run {run}: rank did not decrease"
+            );
+            let inputs = &at.entry.inputs;
+            let pick = rng.below(inputs.len());
+            let u = rng.point_in(&inputs[pick]);
+            let next = step(sys, abs, at.cell, &x, &u);
+            assert!(in_x(sys, &next), "run {run} step {t}: left X at {next:?}");
+            q = pwac::synthesis::dfa_step(dfa, q, letter(&next)).expect("DFA");
+            prev_rank = at.entry.rank;
+            prev_q = at.entry.q;
+            x = next;
+            t += 1;
+            steps += 1;
+        }
+    }
+    (RUNS, steps)
+}
+
+/// `tour` on the paper's example: winning only from A_4 on (coarser cells of X1 are too big).
+#[test]
+fn game_closed_loop_reaches_acceptance_pola2013() {
+    use pwac::synthesis::{classes::ClassChoice, game};
+    let p = program();
+    let sys = &p.systems[0];
+    let spec = p.specs.iter().find(|s| s.name == "tour").expect("tour");
+    let props: Vec<String> = sys.regions.iter().map(|r| r.name.clone()).collect();
+    let dfa = pwac::ltl::spec_dfa(&spec.body, &props).expect("DFA");
+    let abs = build(sys, &BuildOptions::order(4)).expect("abstraction");
+    for (i, choice) in [
+        ClassChoice::Components(Overlap::FullDim),
+        ClassChoice::Grid(2),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let c = game::synthesize(sys, &abs, &dfa, "tour", choice).expect("game");
+        let (n, steps) = game_runs(sys, &abs, &c, 0xC0FFEE + i as u64);
+        eprintln!("tour M=4 {choice:?}: {n} runs, {steps} steps, 0 violations");
+    }
+}

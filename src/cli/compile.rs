@@ -15,7 +15,9 @@ use crate::diagnostics::render_plain;
 use crate::emit::abstraction::{abstraction_dot, abstraction_json, AbstractionEmitOptions};
 use crate::model::{Program, Semantics, Spec, SpecBody, System};
 use crate::polytope::SplitPolicy;
-use crate::synthesis::{self, classes::ClassChoice, Controller, Overlap, SynthesisError};
+use crate::synthesis::{
+    self, classes::ClassChoice, Controller, InputClass, Overlap, SynthesisError,
+};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
@@ -186,6 +188,21 @@ pub fn synthesize_spec(
     semantics: Semantics,
     grid: Option<usize>,
 ) -> Result<(Controller, crate::ltl::Automaton), StageError> {
+    synthesize_spec_cached(sys, abs, spec, semantics, grid, &mut ClassCache::new())
+}
+
+/// Input classes per grid choice (`None`: label components), shared by the specs of a system.
+pub type ClassCache = std::collections::BTreeMap<Option<usize>, Vec<Vec<InputClass>>>;
+
+/// [`synthesize_spec`] with a cache of input classes.
+pub fn synthesize_spec_cached(
+    sys: &System,
+    abs: &Abstraction,
+    spec: &Spec,
+    semantics: Semantics,
+    grid: Option<usize>,
+    cache: &mut ClassCache,
+) -> Result<(Controller, crate::ltl::Automaton), StageError> {
     let props: Vec<String> = sys.regions.iter().map(|r| r.name.clone()).collect();
     let dfa = crate::ltl::spec_dfa(&spec.body, &props).map_err(StageError::Ltl)?;
     let c = match (semantics, &spec.body) {
@@ -200,7 +217,13 @@ pub fn synthesize_spec(
                 Some(k) => ClassChoice::Grid(k),
                 None => ClassChoice::Components(Overlap::FullDim),
             };
-            synthesis::game::synthesize(sys, abs, &dfa, &spec.name, choice)
+            let classes = match cache.entry(grid) {
+                std::collections::btree_map::Entry::Occupied(e) => e.into_mut(),
+                std::collections::btree_map::Entry::Vacant(e) => e.insert(
+                    synthesis::classes::classes(sys, abs, choice).map_err(StageError::Synthesis)?,
+                ),
+            };
+            synthesis::game::synthesize_with(sys, abs, &dfa, &spec.name, choice, classes)
         }
     }
     .map_err(StageError::Synthesis)?;
@@ -227,6 +250,7 @@ fn synthesis_stage(
         })?;
     }
     let mut reports = Vec::new();
+    let mut cache = ClassCache::new();
     for spec in specs {
         let semantics = semantics_of(args.semantics, sys, spec);
         let mut grid = args.inputs_grid.or(sys.controller.inputs_grid);
@@ -238,7 +262,7 @@ fn synthesis_stage(
             grid = None;
         }
         let start = std::time::Instant::now();
-        let (c, dfa) = synthesize_spec(sys, abs, spec, semantics, grid)?;
+        let (c, dfa) = synthesize_spec_cached(sys, abs, spec, semantics, grid, &mut cache)?;
         let seconds = start.elapsed().as_secs_f64();
         if wants(EmitFormat::Json) {
             write(

@@ -130,6 +130,7 @@ pub fn label_components(
         }
     }
     let mut classes: Vec<InputClass> = Vec::new();
+    let mut inputs: Vec<super::PolyList> = Vec::new();
     let mut class_of_root: std::collections::BTreeMap<usize, usize> = Default::default();
     for (i, &t) in ts.iter().enumerate() {
         let root = uf.find(i);
@@ -140,21 +141,21 @@ pub fn label_components(
                 successors: Vec::new(),
                 leaves: false,
             });
+            inputs.push(super::PolyList::default());
             classes.len() - 1
         });
         let class = &mut classes[c];
         class.transitions.push(t);
         class.successors.push(abs.transitions[t].to);
-        if !class.inputs.iter().any(|p| p == labels[i]) {
-            class.inputs.push(labels[i].clone());
-        }
+        inputs[c].push(labels[i]);
     }
     for e in labels.len()..nodes.len() {
         if let Some(&c) = class_of_root.get(&uf.find(e)) {
             classes[c].leaves = true;
         }
     }
-    for c in &mut classes {
+    for (c, ins) in classes.iter_mut().zip(inputs) {
+        c.inputs = ins.into_vec();
         c.successors.sort_unstable();
         c.successors.dedup();
     }

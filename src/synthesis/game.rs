@@ -14,12 +14,11 @@
 //! `r > 0`, allows the classes whose successors all have rank `< r`: so the rank decreases at
 //! every step and the DFA accepts within `r` steps, whatever the environment does.
 
-use super::classes::{classes, ClassChoice};
+use super::classes::{classes, ClassChoice, InputClass};
 use super::{cell_letters, coverage, dfa_step, Controller, Entry, Result, SynthesisError};
 use crate::abstraction::Abstraction;
 use crate::ltl::{Automaton, Kind};
 use crate::model::{Semantics, System};
-use crate::polytope::Polytope;
 use std::collections::BTreeSet;
 
 /// Solves the game and returns the controller (`semantics: game`).
@@ -29,6 +28,20 @@ pub fn synthesize(
     dfa: &Automaton,
     spec: &str,
     choice: ClassChoice,
+) -> Result<Controller> {
+    let classes = classes(system, abs, choice)?;
+    synthesize_with(system, abs, dfa, spec, choice, &classes)
+}
+
+/// [`synthesize`] with the input classes already computed (they depend on the system and
+/// the abstraction only, so several specs can share them).
+pub fn synthesize_with(
+    system: &System,
+    abs: &Abstraction,
+    dfa: &Automaton,
+    spec: &str,
+    choice: ClassChoice,
+    classes: &[Vec<InputClass>],
 ) -> Result<Controller> {
     let not_a_dfa = || SynthesisError::NotADfa {
         spec: spec.to_string(),
@@ -47,7 +60,6 @@ pub fn synthesize(
             next.push(dfa_step(dfa, q, l).ok_or_else(not_a_dfa)?);
         }
     }
-    let classes = classes(system, abs, choice)?;
 
     let mut rank: Vec<Option<usize>> = vec![None; n * nq];
     for s in 0..n {
@@ -93,15 +105,13 @@ pub fn synthesize(
     for s in 0..n {
         for q in 0..nq {
             let Some(r) = rank[s * nq + q] else { continue };
-            let mut inputs: Vec<Polytope> = Vec::new();
+            let mut inputs = super::PolyList::default();
             let mut successors = BTreeSet::new();
             if r > 0 {
                 for (c, class) in classes[s].iter().enumerate() {
                     if usable(&rank, s, q, c, r) {
                         for p in &class.inputs {
-                            if !inputs.contains(p) {
-                                inputs.push(p.clone());
-                            }
+                            inputs.push(p);
                         }
                         successors.extend(class.successors.iter().map(|&k| (k, next[k * nq + q])));
                     }
@@ -111,7 +121,7 @@ pub fn synthesize(
                 state: s,
                 q,
                 rank: r,
-                inputs,
+                inputs: inputs.into_vec(),
                 successors: successors.into_iter().collect(),
             });
         }

@@ -197,3 +197,32 @@ pub fn coverage(system: &System, polys: &[Polytope]) -> Result<f64> {
     let covered = crate::polytope::union_volume(polys)?;
     Ok((covered / total).clamp(0.0, 1.0))
 }
+
+/// An ordered list of polytopes without exact duplicates (same rows, bit for bit), with
+/// logarithmic membership: label lists of big cells run into the hundreds.
+#[derive(Debug, Clone, Default)]
+pub struct PolyList {
+    seen: std::collections::BTreeSet<Vec<u64>>,
+    list: Vec<Polytope>,
+}
+
+impl PolyList {
+    /// Appends `p` unless an identical polytope is already in.
+    pub fn push(&mut self, p: &Polytope) {
+        let key: Vec<u64> = p
+            .a()
+            .iter()
+            .chain(p.b().iter())
+            .map(|v| v.to_bits())
+            .chain([p.n_rows() as u64])
+            .collect();
+        if self.seen.insert(key) {
+            self.list.push(p.clone());
+        }
+    }
+
+    /// The polytopes, in insertion order.
+    pub fn into_vec(self) -> Vec<Polytope> {
+        self.list
+    }
+}

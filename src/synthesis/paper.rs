@@ -176,6 +176,7 @@ pub fn k_m(abs: &Abstraction, q: &RegionAutomaton, overlap: Overlap) -> Result<V
             }
             let ts = out.get(cell.id).map(Vec::as_slice).unwrap_or(&[]);
             let comps = label_components(abs, cell, ts, overlap)?;
+            let mut kept = super::PolyList::default();
             ctl.components = comps.len();
             for c in comps {
                 let inside = |k: &usize| {
@@ -184,14 +185,13 @@ pub fn k_m(abs: &Abstraction, q: &RegionAutomaton, overlap: Overlap) -> Result<V
                         .is_some_and(|t| t.labels.iter().any(|r| post.contains(r)))
                 };
                 if !c.leaves && !c.successors.is_empty() && c.successors.iter().all(inside) {
-                    for p in c.inputs {
-                        if !ctl.inputs.contains(&p) {
-                            ctl.inputs.push(p);
-                        }
+                    for p in &c.inputs {
+                        kept.push(p);
                     }
                     ctl.targets.extend(c.successors);
                 }
             }
+            ctl.inputs = kept.into_vec();
             ctl.targets.sort_unstable();
             ctl.targets.dedup();
             Ok(ctl)
