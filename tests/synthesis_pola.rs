@@ -139,3 +139,56 @@ fn grid_successors_planar_path_matches_lp_path() {
     }
     assert!(compared > 0);
 }
+
+/// `tour` under `game`: coverage is monotone in the input grid (K = 1, 2, 4 are nested, so
+/// every class of a finer grid has fewer successors), and the winning region at each K
+/// contains the one at the coarser K; the numbers are snapshot-tested.
+#[test]
+fn game_coverage_monotone_in_the_grid() {
+    use pwac::synthesis::{classes::ClassChoice, game};
+    let p = program();
+    let sys = &p.systems[0];
+    let spec = p.specs.iter().find(|s| s.name == "tour").expect("tour");
+    let props: Vec<String> = sys.regions.iter().map(|r| r.name.clone()).collect();
+    let dfa = pwac::ltl::spec_dfa(&spec.body, &props).expect("DFA");
+    let mut out = String::from("order  classes        coverage  winning initial cells\n");
+    for m in [3, 4] {
+        let abs = build(sys, &BuildOptions::order(m)).expect("abstraction");
+        let mut prev: Option<pwac::synthesis::Controller> = None;
+        for k in [1, 2, 4] {
+            let c = game::synthesize(sys, &abs, &dfa, "tour", ClassChoice::Grid(k)).expect("game");
+            if let Some(p) = &prev {
+                assert!(c.coverage >= p.coverage - EPS, "M = {m}, K = {k}");
+                for (s, r) in p.initial_rank.iter().enumerate() {
+                    if let Some(r) = r {
+                        let finer = c.initial_rank[s].expect("a coarser winner wins finer");
+                        assert!(finer <= *r, "cell {s}: rank {finer} > {r}");
+                    }
+                }
+            }
+            let wins: Vec<String> = (0..abs.cells.len())
+                .filter(|&s| c.initial_rank[s].is_some())
+                .map(|s| s.to_string())
+                .collect();
+            out.push_str(&format!(
+                "{m:>5}  grid {k:<9}  {:>8.4}%  [{}]\n",
+                c.coverage * 100.0,
+                wins.join(", ")
+            ));
+            prev = Some(c);
+        }
+        let comp = game::synthesize(
+            sys,
+            &abs,
+            &dfa,
+            "tour",
+            ClassChoice::Components(Overlap::FullDim),
+        )
+        .expect("game");
+        out.push_str(&format!(
+            "{m:>5}  components      {:>8.4}%\n",
+            comp.coverage * 100.0
+        ));
+    }
+    insta::assert_snapshot!("synthesis_pola_game_coverage", out);
+}
