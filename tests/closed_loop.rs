@@ -225,3 +225,39 @@ fn game_closed_loop_reaches_acceptance_pola2013() {
         eprintln!("tour M=4 {choice:?}: {n} runs, {steps} steps, 0 violations");
     }
 }
+
+/// The double integrator at order 1: both specs win only where they already hold at time 0
+/// (rank 0), so the runs are accepted at once; checked all the same (the DFA run is tracked
+/// from the regions, independently of the controller).
+#[test]
+fn game_closed_loop_double_integrator() {
+    use pwac::synthesis::{classes::ClassChoice, game};
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/double_integrator.pwa"
+    );
+    let src = std::fs::read_to_string(path).expect("the example exists");
+    let Ok(p) = pwac::lower::compile_str("double_integrator.pwa", &src) else {
+        panic!("the example compiles")
+    };
+    let sys = &p.systems[0];
+    let props: Vec<String> = sys.regions.iter().map(|r| r.name.clone()).collect();
+    let abs = build(sys, &BuildOptions::order(1)).expect("abstraction");
+    let classes =
+        pwac::synthesis::classes::classes(sys, &abs, ClassChoice::Components(Overlap::FullDim))
+            .expect("classes");
+    for (i, spec) in p.specs.iter().enumerate() {
+        let dfa = pwac::ltl::spec_dfa(&spec.body, &props).expect("DFA");
+        let c = game::synthesize_with(
+            sys,
+            &abs,
+            &dfa,
+            &spec.name,
+            ClassChoice::Components(Overlap::FullDim),
+            &classes,
+        )
+        .expect("game");
+        let (n, steps) = game_runs(sys, &abs, &c, 0xD1 + i as u64);
+        eprintln!("{} M=1: {n} runs, {steps} steps, 0 violations", spec.name);
+    }
+}
