@@ -262,3 +262,83 @@ fn paper_drops_components_that_can_leave_x() {
     assert_eq!(winners, vec![2]);
     assert!((c.coverage - 0.25).abs() < EPS);
 }
+
+/// A system without inputs: `x' = x/2 + 1` on `[0, 4]`, `F Goal` with `Goal = [2, 3]`. Cell
+/// `[3, 4]` maps into `[2.5, 3]` (rank 1), `[2, 3]` is in Goal (rank 0), and `[0, 2]` maps into
+/// `[1, 2]`, converging to the fixed point 2 from below without ever entering Goal: coverage
+/// 1/2, with one input class per cell whatever the grid.
+#[test]
+fn systems_without_inputs_have_one_class() {
+    let mut sys = system(
+        (0.0, 4.0),
+        (0.0, 1.0),
+        (0.5, 0.0, 1.0),
+        &[("Goal", 2.0, 3.0)],
+    );
+    sys.input_vars.clear();
+    sys.u = Polytope::universe(0);
+    sys.modes[0].map.b = DMatrix::zeros(1, 0);
+    let cs = cells(0.0, 4.0, 4);
+    let map = sys.modes[0].map.clone();
+    let mut abs = abstraction_without_inputs(&sys, &cs, &map);
+    abs.order = 1;
+    let dfa = eventually_goal();
+    for choice in [
+        ClassChoice::Components(Overlap::FullDim),
+        ClassChoice::Grid(3),
+    ] {
+        let c = game::synthesize(&sys, &abs, &dfa, "reach", choice).expect("game");
+        assert_eq!(
+            c.initial_rank,
+            vec![None, None, Some(0), Some(1)],
+            "{choice:?}"
+        );
+        assert!((c.coverage - 0.5).abs() < EPS);
+        let e = c.entry(3, 0).expect("cell 3 wins");
+        assert_eq!(e.inputs.len(), 1);
+        assert_eq!(e.inputs[0].dim(), 0);
+    }
+}
+
+/// A_M of a system without inputs: `j → k` iff `X^j ∩ Pre(X^k)` is full-dimensional, labels
+/// the 0-dimensional universe (the single input).
+fn abstraction_without_inputs(sys: &System, cells: &[Polytope], map: &AffineMap) -> Abstraction {
+    let mut out = Vec::new();
+    let mut transitions = Vec::new();
+    for (j, cj) in cells.iter().enumerate() {
+        let labels = sys
+            .regions
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| r.pieces[0].contains(cj).expect("contains"))
+            .map(|(i, _)| i)
+            .collect();
+        out.push(Cell {
+            id: j,
+            mode: 0,
+            labels,
+            poly: cj.clone(),
+            volume: cj.volume().expect("volume"),
+            exits: Vec::new(),
+        });
+        for (k, ck) in cells.iter().enumerate() {
+            let pre = cj
+                .intersect(&ck.preimage(&map.a, &map.f).expect("pre"))
+                .expect("cap");
+            if pre.is_full_dim().expect("full dim") {
+                transitions.push(Transition {
+                    from: j,
+                    to: k,
+                    inputs: Polytope::universe(0),
+                });
+            }
+        }
+    }
+    Abstraction {
+        order: 0,
+        cells: out,
+        remainder: None,
+        transitions,
+        orders: Vec::new(),
+    }
+}
