@@ -10,13 +10,17 @@
 //! least `r`, the lower one because the inner parallel sets have perimeter at most `L`), so the
 //! exact radius is only computed when the bracket straddles the threshold.
 
-use super::enumerate::{enumerable, walk, Walk};
+use super::enumerate::{enumerable, walk, Walk, MAX_WALK_DIM};
 use super::lp::{minimize, Lp};
 use super::planar::{interval, planar, Planar};
 use super::rows::{
     inf_norm, rank_and_null, Rows, CONTAIN_TOL, EMPTY_TOL, MERGE_TOL, REDUND_TOL, TIGHT_TOL,
 };
 use super::{PolytopeError, Result, FULLDIM_TOL};
+
+/// Polygons with more edges than this get their Chebyshev ball from the LP (the exact search
+/// costs `C(edges, 3)` small solves).
+pub const MAX_EXACT_CHEB_EDGES: usize = 24;
 
 /// The Chebyshev ball `(centre, radius)` of a normalised row set, `None` when empty. The radius
 /// is `∞` when the set contains arbitrarily large balls.
@@ -41,11 +45,12 @@ pub(crate) fn chebyshev(r: &Rows) -> Result<Option<(Vec<f64>, f64)>> {
     if n == 2 {
         match planar(r) {
             Planar::Empty => return Ok(None),
-            Planar::Poly(p) => {
+            // the exact search tries every triple of edges: polygons with many edges use the LP
+            Planar::Poly(p) if p.v.len() <= MAX_EXACT_CHEB_EDGES => {
                 let (c, rad) = p.chebyshev(r);
                 return Ok(Some((c.to_vec(), rad)));
             }
-            Planar::Unbounded => {}
+            _ => {}
         }
     }
     chebyshev_lp(r)
@@ -116,6 +121,9 @@ pub(crate) fn full_dim(r: &Rows) -> Result<bool> {
                 }
                 if area / per > 2.0 * FULLDIM_TOL * box_scale {
                     return Ok(true);
+                }
+                if p.v.len() > MAX_EXACT_CHEB_EDGES {
+                    return Ok(chebyshev_lp(r)?.is_some_and(|(c, rad)| ball_counts(&c, rad)));
                 }
                 let (c, rad) = p.chebyshev(r);
                 return Ok(ball_counts(&c, rad));
@@ -192,7 +200,7 @@ pub(crate) fn points(r: &Rows) -> Result<Option<Vec<Vec<f64>>>> {
 
 /// Whether [`points`] can answer without LPs.
 fn cheap_points(r: &Rows) -> bool {
-    r.n <= 2 || (r.n <= 4 && enumerable(r))
+    r.n <= 2 || (r.n <= MAX_WALK_DIM && enumerable(r))
 }
 
 /// `min` and `max` of `d · x` over the set by LP (`None` when empty).
@@ -269,7 +277,7 @@ pub(crate) fn irredundant(r: &Rows) -> Result<Option<Vec<usize>>> {
             Planar::Poly(p) if p.v.len() >= 3 && p.area() > 0.0 => Some(p.edge_rows(s)),
             _ => None,
         },
-        _ if n <= 4 && enumerable(&d) => match points(&d) {
+        _ if n <= MAX_WALK_DIM && enumerable(&d) => match points(&d) {
             Ok(None) => return Ok(None),
             Ok(Some(v)) => by_vertices(&d, &v),
             Err(_) => None,
