@@ -194,7 +194,16 @@ pub fn coverage(system: &System, polys: &[Polytope]) -> Result<f64> {
     if total <= 0.0 {
         return Ok(0.0);
     }
-    let covered = crate::polytope::union_volume(polys)?;
+    // Largest first: the union subtracts earlier sets from later ones, and a small cell inside
+    // a big one then vanishes at its first subtraction (the result does not depend on the
+    // order; only the cost does).
+    let mut keyed: Vec<(f64, &Polytope)> = polys
+        .iter()
+        .map(|p| Ok((p.volume()?, p)))
+        .collect::<Result<Vec<_>>>()?;
+    keyed.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let sorted: Vec<Polytope> = keyed.into_iter().map(|(_, p)| p.clone()).collect();
+    let covered = crate::polytope::union_volume(&sorted)?;
     Ok((covered / total).clamp(0.0, 1.0))
 }
 
