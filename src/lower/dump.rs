@@ -2,7 +2,7 @@
 //! front end understood. Numbers print in Rust's shortest round-trip form (`-0` as `0`), rows
 //! as `[a1, a2] <= b` in their stored order.
 
-use crate::ltl::formula::{BinOp, Ltl, LtlKind, UnOp};
+use crate::ltl::formula::Ltl;
 use crate::model::{Program, SpecBody};
 use crate::polytope::{Polytope, SplitPolicy};
 use nalgebra::DMatrix;
@@ -44,35 +44,9 @@ fn poly(out: &mut String, indent: &str, p: &Polytope) {
     }
 }
 
-/// Spot-style, fully parenthesised rendering of a formula.
+/// Spot-style, fully parenthesised rendering of a formula (the formula's own `Display`).
 pub fn ltl_text(f: &Ltl) -> String {
-    match &f.kind {
-        LtlKind::True => "true".into(),
-        LtlKind::False => "false".into(),
-        LtlKind::Prop(p) => p.clone(),
-        LtlKind::Unary(op, a) => {
-            let o = match op {
-                UnOp::Not => "!",
-                UnOp::Next => "X ",
-                UnOp::Finally => "F ",
-                UnOp::Globally => "G ",
-            };
-            format!("{o}{}", ltl_text(a))
-        }
-        LtlKind::Binary(op, a, b) => {
-            let o = match op {
-                BinOp::And => "&",
-                BinOp::Or => "|",
-                BinOp::Implies => "->",
-                BinOp::Equiv => "<->",
-                BinOp::Until => "U",
-                BinOp::Release => "R",
-                BinOp::WeakUntil => "W",
-                BinOp::StrongRelease => "M",
-            };
-            format!("({} {o} {})", ltl_text(a), ltl_text(b))
-        }
-    }
+    f.to_string()
 }
 
 /// The dump of a whole program.
