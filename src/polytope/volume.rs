@@ -17,7 +17,7 @@ use super::planar::{interval, planar, Planar};
 use super::rows::{dot, norm, Rows, FEAS_TOL, PARALLEL_TOL};
 use super::{Polytope, PolytopeError, Result};
 
-/// Largest dimension of [`vol_centroid`].
+/// Largest dimension of the exact volume and centroid ([`Polytope::volume`], [`Polytope::centroid`]).
 pub const MAX_VOLUME_DIM: usize = 4;
 
 /// Volume and centroid of a bounded normalised row set (centroid `None` for zero volume).
