@@ -186,15 +186,7 @@ pub fn run(args: &super::SimulateArgs) -> i32 {
             return EXIT_INPUT;
         }
         if let Some(q) = &q_aut {
-            let here: Vec<usize> = (0..q.regions.len())
-                .filter(|&s| abs.cells[at.cell].labels.contains(&q.regions[s]))
-                .collect();
-            let post: Vec<usize> = q
-                .edges
-                .iter()
-                .filter(|(a, _)| here.contains(a))
-                .map(|&(_, b)| q.regions[b])
-                .collect();
+            let post = q.post_regions(&abs.cells[at.cell].labels);
             if !in_named(sys, &post, &next) {
                 eprintln!(
                     "error: x({}) = {} is not in Post_q of cell {}",

@@ -130,6 +130,19 @@ impl RegionAutomaton {
             .filter(|&q| labels.contains(&self.regions[q]))
             .collect()
     }
+
+    /// Post_q of a cell with these labels: the regions (indices into `System::regions`) that
+    /// follow, in Q, a region containing the cell; ascending.
+    pub fn post_regions(&self, labels: &[usize]) -> Vec<usize> {
+        let here = self.states_of(labels);
+        let post: BTreeSet<usize> = self
+            .edges
+            .iter()
+            .filter(|(a, _)| here.contains(a))
+            .map(|&(_, b)| self.regions[b])
+            .collect();
+        post.into_iter().collect()
+    }
 }
 
 /// What K_M does at one cell (for tests and reports).
@@ -157,16 +170,11 @@ pub fn k_m(abs: &Abstraction, q: &RegionAutomaton, overlap: Overlap) -> Result<V
         .par_iter()
         .map(|cell| {
             let q_states = q.states_of(&cell.labels);
-            let post: BTreeSet<usize> = q
-                .edges
-                .iter()
-                .filter(|(a, _)| q_states.contains(a))
-                .map(|&(_, b)| q.regions[b])
-                .collect();
+            let post = q.post_regions(&cell.labels);
             let mut ctl = CellControl {
                 cell: cell.id,
                 q_states: q_states.clone(),
-                post: post.iter().copied().collect(),
+                post: post.clone(),
                 components: 0,
                 inputs: Vec::new(),
                 targets: Vec::new(),
