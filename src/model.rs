@@ -108,6 +108,8 @@ pub struct AbstractionSettings {
     pub split: SplitPolicy,
     /// Stop with an error rather than build more states than this.
     pub max_states: Option<usize>,
+    /// Stop with an error rather than build more transitions than this in one order.
+    pub max_transitions: Option<usize>,
 }
 
 /// Which controller to synthesise.

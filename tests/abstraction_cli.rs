@@ -1,4 +1,5 @@
-//! `pwac compile` on the command line: order precedence, `--precision`, `--max-states`, the
+//! `pwac compile` on the command line: order precedence, `--precision`, `--max-states`,
+//! `--max-transitions`, the
 //! exit codes, and the files it writes.
 
 use std::path::{Path, PathBuf};
@@ -117,6 +118,48 @@ fn exit_codes() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("pwac::abstraction::too_many_states"), "{err}");
     assert!(err.contains("174 states"), "{err}");
+    // A diagnosed error: the transition bound (A_1 has 30 transitions, A_2 has 168).
+    let o = pwac(&[
+        "compile",
+        f,
+        "--order",
+        "2",
+        "--max-transitions",
+        "100",
+        "--out-dir",
+        d,
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("pwac::abstraction::too_many_transitions"),
+        "{err}"
+    );
+    assert!(err.contains("order 2 of `pola2013`"), "{err}");
+    assert!(err.contains("more than 100 transitions"), "{err}");
+    let o = pwac(&[
+        "compile",
+        f,
+        "--order",
+        "1",
+        "--max-transitions",
+        "30",
+        "--emit",
+        "json",
+        "--out-dir",
+        d,
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "30 transitions are within a bound of 30"
+    );
+    assert_eq!(
+        pwac(&["compile", f, "--max-transitions", "0", "--out-dir", d])
+            .status
+            .code(),
+        Some(2)
+    );
     // An unreadable file.
     assert_eq!(
         pwac(&["compile", "/nonexistent/x.pwa", "--out-dir", d])

@@ -193,6 +193,7 @@ fn sampled_simulation_relation_and_theorems() {
                     target: OrderTarget::Order(order),
                     split: sys.abstraction.split,
                     max_states: MAX_CELLS,
+                    max_transitions: pwac::abstraction::DEFAULT_MAX_TRANSITIONS,
                     progress: None,
                 };
                 let a = match build(sys, &opts) {

@@ -20,6 +20,7 @@ use crate::polytope::{self, Norm, Polytope, SplitPolicy};
 use rayon::prelude::*;
 use std::collections::HashSet;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::OnceLock;
 use std::time::Instant;
 
 /// Relative volume (of vol X) below which `X \ ∪X_M` counts as empty.
@@ -108,7 +109,13 @@ pub fn run<B: Backend>(
             OrderTarget::Order(m) => order >= m,
             OrderTarget::Precision(eps) => gran <= eps * (1.0 + 1e-9),
         };
-        let pairs = compute_pairs(b, &cur, last, order, opts).map_err(&w)?;
+        let Some(pairs) = compute_pairs(b, &cur, last, order, opts).map_err(&w)? else {
+            return Err(AbstractionError::TooManyTransitions {
+                system: sys.name.clone(),
+                order,
+                limit: opts.max_transitions,
+            });
+        };
         let rem_edges = if rem.exists {
             remainder_edges(b, sys, &cur, &rem, last).map_err(&w)?
         } else {
@@ -292,15 +299,21 @@ impl Index {
     }
 }
 
+/// The pairs of an order, grouped by source cell.
+type PairsBySource<C> = Vec<Vec<Pair<C>>>;
+
 /// Every full-dimensional `Y_j ∩ Pre_i(Y_k)`, grouped by `j`, sorted by `k`; with the labels
-/// when `labels` is set.
+/// when `labels` is set. `None` when there are more than `opts.max_transitions` of them: the
+/// count is kept as source cells finish, and once it is over the bound the remaining cells
+/// are skipped, so memory stays near the bound (whichever cells tripped it, the answer is the
+/// same `None`).
 fn compute_pairs<B: Backend>(
     b: &B,
     cells: &[Item<B::C>],
     labels: bool,
     order: usize,
     opts: &BuildOptions,
-) -> GResult<Vec<Vec<Pair<B::C>>>> {
+) -> GResult<Option<PairsBySource<B::C>>> {
     let n_modes = cells.iter().map(|c| c.mode + 1).max().unwrap_or(0);
     let index = Index::new(cells);
     let eps = cells
@@ -309,43 +322,38 @@ fn compute_pairs<B: Backend>(
         .fold(1.0f64, |m, v| m.max(v.abs()))
         * super::planar::PLANAR_EPS;
     let strict: Vec<Vec<bool>> = (0..n_modes).map(|m| b.image_dependent_axes(m)).collect();
-    // Candidates by source cell.
-    let cands: Vec<Vec<usize>> = cells
+    // Candidate targets of a source cell: the cells its image box meets. They are not
+    // stored: on systems whose cells overlap a lot the lists run to billions of entries.
+    let cands = |it: &Item<B::C>| {
+        let (qlo, qhi) = b.image_box(it.mode, &it.c);
+        index.query(cells, &qlo, &qhi, &strict[it.mode], eps)
+    };
+    // The pre-sets, once per (mode, target), computed on first use: only pairs that some
+    // candidate needs cost a pre-image, and a transition bound that trips early stops
+    // before the rest are computed. `pre` is a pure function, so which thread computes a
+    // pre-set does not change the result.
+    let pres: Vec<OnceLock<GResult<Option<B::Pre>>>> = (0..n_modes * cells.len())
+        .map(|_| OnceLock::new())
+        .collect();
+    let pre_of = |m: usize, k: usize| {
+        pres[m * cells.len() + k]
+            .get_or_init(|| b.pre(m, &cells[k].c))
+            .as_ref()
+            .map_err(Clone::clone)
+    };
+    let done = AtomicUsize::new(0);
+    let found = AtomicUsize::new(0);
+    let total = cells.len();
+    let pairs: PairsBySource<B::C> = cells
         .par_iter()
         .map(|it| {
-            let (qlo, qhi) = b.image_box(it.mode, &it.c);
-            index.query(cells, &qlo, &qhi, &strict[it.mode], eps)
-        })
-        .collect();
-    // The pre-sets some candidate needs, once per (mode, target).
-    let mut need = vec![false; n_modes * cells.len()];
-    for (j, ks) in cands.iter().enumerate() {
-        for &k in ks {
-            need[cells[j].mode * cells.len() + k] = true;
-        }
-    }
-    let pres: Vec<Option<B::Pre>> = need
-        .par_iter()
-        .enumerate()
-        .map(|(idx, &needed)| {
-            if !needed {
-                return Ok(None);
-            }
-            let (m, k) = (idx / cells.len(), idx % cells.len());
-            b.pre(m, &cells[k].c)
-        })
-        .collect::<GResult<_>>()?;
-    let done = AtomicUsize::new(0);
-    let total = cells.len();
-    cells
-        .par_iter()
-        .enumerate()
-        .map(|(j, it)| {
             let mut out = Vec::new();
-            for &k in &cands[j] {
-                let pre = match &pres[it.mode * cells.len() + k] {
-                    Some(p) => p,
-                    None => continue,
+            if found.load(Ordering::Relaxed) > opts.max_transitions {
+                return Ok(out);
+            }
+            for k in cands(it) {
+                let Some(pre) = pre_of(it.mode, k)? else {
+                    continue;
                 };
                 if let Some(set) = b.meet(&it.c, pre)? {
                     let label = if labels {
@@ -356,13 +364,19 @@ fn compute_pairs<B: Backend>(
                     out.push(Pair { to: k, set, label });
                 }
             }
+            found.fetch_add(out.len(), Ordering::Relaxed);
             if let Some(p) = opts.progress {
                 let d = done.fetch_add(1, Ordering::Relaxed) + 1;
                 p(order, d, total);
             }
             Ok(out)
         })
-        .collect()
+        .collect::<GResult<_>>()?;
+    // Remainder edges come on top; the bound is on the cell-to-cell transitions.
+    if found.into_inner() > opts.max_transitions {
+        return Ok(None);
+    }
+    Ok(Some(pairs))
 }
 
 /// Split(Bisim(X_M)) with exact duplicates removed, sorted canonically.

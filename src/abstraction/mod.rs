@@ -82,6 +82,12 @@ use crate::polytope::{PolytopeError, SplitPolicy};
 /// Default bound on the number of states of one order (`--max-states`).
 pub const DEFAULT_MAX_STATES: usize = 200_000;
 
+/// Default bound on the number of transitions of one order (`--max-transitions`). Each
+/// transition holds its input label (and, below the last order, its Bisim set) as polytopes,
+/// about 1 KB in all while A_M is built, and about 430 bytes of JSON: two million
+/// transitions mean a few GB of memory and a JSON file near 1 GB.
+pub const DEFAULT_MAX_TRANSITIONS: usize = 2_000_000;
+
 /// Default order when neither the command line nor the file asks for one.
 pub const DEFAULT_ORDER: usize = 2;
 
@@ -106,6 +112,9 @@ pub struct BuildOptions<'a> {
     pub split: SplitPolicy,
     /// Stop with [`AbstractionError::TooManyStates`] beyond this many cells in one order.
     pub max_states: usize,
+    /// Stop with [`AbstractionError::TooManyTransitions`] beyond this many transitions in one
+    /// order (checked while they are computed, so memory stays bounded).
+    pub max_transitions: usize,
     /// Called from the worker threads as source cells are done.
     pub progress: Option<Progress<'a>>,
 }
@@ -116,6 +125,7 @@ impl std::fmt::Debug for BuildOptions<'_> {
             .field("target", &self.target)
             .field("split", &self.split)
             .field("max_states", &self.max_states)
+            .field("max_transitions", &self.max_transitions)
             .finish()
     }
 }
@@ -127,6 +137,7 @@ impl<'a> BuildOptions<'a> {
             target: OrderTarget::Order(m),
             split: SplitPolicy::default(),
             max_states: DEFAULT_MAX_STATES,
+            max_transitions: DEFAULT_MAX_TRANSITIONS,
             progress: None,
         }
     }
@@ -180,6 +191,25 @@ pub enum AbstractionError {
         order: usize,
         /// Its number of cells.
         states: usize,
+        /// The limit.
+        limit: usize,
+    },
+    /// An order would exceed the transition bound.
+    #[error(
+        "order {order} of `{system}` has more than {limit} transitions (cells' images meet many cells)"
+    )]
+    #[diagnostic(
+        code(pwac::abstraction::too_many_transitions),
+        help(
+            "ask for a lower `--order` or a coarser `--precision`, or raise `--max-transitions` \
+             (each transition costs about 1 KB of memory and 430 bytes of JSON)"
+        )
+    )]
+    TooManyTransitions {
+        /// The system.
+        system: String,
+        /// The order that grew too large.
+        order: usize,
         /// The limit.
         limit: usize,
     },

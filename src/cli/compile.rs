@@ -5,11 +5,13 @@
 //! (see the marked place in [`run`]). Order precedence: `--order` / `--precision` on the
 //! command line, then the file's `abstraction` block, then
 //! [`DEFAULT_ORDER`](crate::abstraction::DEFAULT_ORDER). The state bound: `--max-states`,
-//! then the file's `max_states`, then [`DEFAULT_MAX_STATES`].
+//! then the file's `max_states`, then [`DEFAULT_MAX_STATES`]; the transition bound likewise
+//! (`--max-transitions`, `max_transitions`, [`DEFAULT_MAX_TRANSITIONS`]).
 
 use super::{CompileArgs, EmitFormat, SemanticsArg, EXIT_INPUT, EXIT_OK, EXIT_USAGE};
 use crate::abstraction::{
-    self, Abstraction, BuildOptions, OrderTarget, DEFAULT_MAX_STATES, DEFAULT_ORDER,
+    self, Abstraction, BuildOptions, OrderTarget, DEFAULT_MAX_STATES, DEFAULT_MAX_TRANSITIONS,
+    DEFAULT_ORDER,
 };
 use crate::diagnostics::render_plain;
 use crate::emit::abstraction::{abstraction_dot, abstraction_json, AbstractionEmitOptions};
@@ -30,9 +32,11 @@ pub struct AbstractionPlan {
     pub split: SplitPolicy,
     /// The state bound.
     pub max_states: usize,
+    /// The transition bound (per order).
+    pub max_transitions: usize,
 }
 
-/// Resolves the order, precision and state bound of a system from the flags and the file.
+/// Resolves the order, precision and state and transition bounds of a system from the flags and the file.
 pub fn plan(args: &CompileArgs, sys: &System) -> AbstractionPlan {
     let file = &sys.abstraction;
     let target = match (args.order, args.precision, file.order, file.precision) {
@@ -49,6 +53,10 @@ pub fn plan(args: &CompileArgs, sys: &System) -> AbstractionPlan {
             .max_states
             .or(file.max_states)
             .unwrap_or(DEFAULT_MAX_STATES),
+        max_transitions: args
+            .max_transitions
+            .or(file.max_transitions)
+            .unwrap_or(DEFAULT_MAX_TRANSITIONS),
     }
 }
 
@@ -370,6 +378,10 @@ fn check_usage(args: &CompileArgs) -> Option<i32> {
         eprintln!("error: `--max-states` must be at least 1");
         return Some(EXIT_USAGE);
     }
+    if args.max_transitions == Some(0) {
+        eprintln!("error: `--max-transitions` must be at least 1");
+        return Some(EXIT_USAGE);
+    }
     None
 }
 
@@ -420,6 +432,7 @@ pub fn build_abstraction(
         target: plan.target,
         split: plan.split,
         max_states: plan.max_states,
+        max_transitions: plan.max_transitions,
         progress: if bar.is_some() { Some(&progress) } else { None },
     };
     let out = abstraction::build(sys, &opts);

@@ -78,6 +78,9 @@ pub struct CompileArgs {
     /// Stop with an error instead of building more states than this.
     #[arg(long, value_name = "N")]
     pub max_states: Option<usize>,
+    /// Stop with an error instead of building more transitions than this in one order.
+    #[arg(long, value_name = "N")]
+    pub max_transitions: Option<usize>,
     /// Record the measured seconds per order in the JSON (which then differs between runs).
     #[arg(long)]
     pub timings: bool,

@@ -84,8 +84,8 @@ pub fn dump(p: &Program) -> String {
         };
         let _ = writeln!(
             out,
-            "  abstraction: order = {:?}, precision = {:?}, split = {split}, max_states = {:?}",
-            a.order, a.precision, a.max_states
+            "  abstraction: order = {:?}, precision = {:?}, split = {split}, max_states = {:?}, max_transitions = {:?}",
+            a.order, a.precision, a.max_states, a.max_transitions
         );
         let _ = writeln!(
             out,

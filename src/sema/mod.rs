@@ -1217,7 +1217,13 @@ impl Analyzer {
         let mut out = AbstractionSettings::default();
         let mut order_span = None;
         let mut precision_span = None;
-        const KNOWN: [&str; 4] = ["order", "precision", "split", "max_states"];
+        const KNOWN: [&str; 5] = [
+            "order",
+            "precision",
+            "split",
+            "max_states",
+            "max_transitions",
+        ];
         for s in &d.settings {
             match s.name.name.as_str() {
                 "order" => {
@@ -1227,6 +1233,14 @@ impl Analyzer {
                 "max_states" => {
                     out.max_states =
                         self.integer(s, 1, 1 << 40, "`max_states N;` with a whole number N >= 1");
+                }
+                "max_transitions" => {
+                    out.max_transitions = self.integer(
+                        s,
+                        1,
+                        1 << 40,
+                        "`max_transitions N;` with a whole number N >= 1",
+                    );
                 }
                 "precision" => {
                     precision_span = Some(s.name.span);
