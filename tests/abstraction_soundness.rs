@@ -1,8 +1,8 @@
 //! The paper's approximate simulation relation, checked by sampling (DESIGN.md §6), and the
 //! theorem checks of Section 6, on every example and every `tests/ok` file.
 //!
-//! For each system and each order 0..=3 (orders whose cell count exceeds [`MAX_CELLS`] are
-//! skipped and reported), [`SAMPLES`] pairs `(x, u)` are drawn uniformly from `X × U` with a
+//! For each system and each order 0..=3 (orders with more than [`MAX_CELLS`] cells or
+//! [`MAX_TRANSITIONS`] transitions are skipped and reported), [`SAMPLES`] pairs `(x, u)` are drawn uniformly from `X × U` with a
 //! fixed-seed xorshift. For every cell containing `x`, with `x' = A x + B u + f` of the cell's
 //! mode: if `x'` is in X there must be a transition to a cell containing `x'` (or to the
 //! remainder) whose label contains `u`; if `x'` is outside X, `u` must lie in one of the
@@ -18,7 +18,9 @@ use std::path::PathBuf;
 /// Pairs `(x, u)` sampled per system and order.
 const SAMPLES: usize = 10_000;
 /// Orders with more cells than this are not sampled (they are reported as skipped).
-const MAX_CELLS: usize = 1_000;
+const MAX_CELLS: usize = 6_000;
+/// Orders with more transitions than this are not sampled either (the build stops early).
+const MAX_TRANSITIONS: usize = 1_000_000;
 /// Orders with a remainder and more cells than this skip the (slow) union-volume check.
 const MAX_UNION_CELLS: usize = 400;
 /// Membership tolerance of the checks.
@@ -193,7 +195,7 @@ fn sampled_simulation_relation_and_theorems() {
                     target: OrderTarget::Order(order),
                     split: sys.abstraction.split,
                     max_states: MAX_CELLS,
-                    max_transitions: pwac::abstraction::DEFAULT_MAX_TRANSITIONS,
+                    max_transitions: MAX_TRANSITIONS,
                     progress: None,
                 };
                 let a = match build(sys, &opts) {
@@ -214,7 +216,9 @@ fn sampled_simulation_relation_and_theorems() {
                 pairs += p;
                 checks += c;
                 misses += m;
-                if a.transitions.len() > 100_000 {
+                // The next order of a system this dense is beyond the bounds (and the
+                // test's time budget): report it rather than build it.
+                if order < 3 && a.transitions.len() > 100_000 {
                     skipped.push(format!("{}@{}..", sys.name, order + 1));
                     break;
                 }
