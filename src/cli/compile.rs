@@ -14,7 +14,7 @@ use crate::abstraction::{
     DEFAULT_ORDER,
 };
 use crate::diagnostics::render_plain;
-use crate::emit::abstraction::{abstraction_dot, abstraction_json, AbstractionEmitOptions};
+use crate::emit::abstraction::{abstraction_dot, write_abstraction_json, AbstractionEmitOptions};
 use crate::model::{Program, Semantics, Spec, SpecBody, System};
 use crate::polytope::SplitPolicy;
 use crate::synthesis::{
@@ -523,12 +523,12 @@ fn write_abstraction(
         let opts = AbstractionEmitOptions {
             timings: args.timings,
         };
-        let v = abstraction_json(sys, &plan.split, abs, opts)
-            .map_err(|e| format!("cannot write the abstraction of `{}`: {e}", sys.name))?;
-        write(
-            out_path(&args.out_dir, &sys.name, "abstraction.json"),
-            crate::emit::to_string(&v),
-        )?;
+        // Streamed: the in-memory JSON of a large order costs GBs.
+        let path = out_path(&args.out_dir, &sys.name, "abstraction.json");
+        let file = std::fs::File::create(&path)
+            .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+        write_abstraction_json(file, sys, &plan.split, abs, opts)
+            .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
     }
     if wants(EmitFormat::Dot) {
         write(

@@ -79,13 +79,13 @@ pub fn remainder_volume(sys: &System, abs: &Abstraction) -> Result<f64, Polytope
     Ok((sys.x.volume()? - polytope::union_volume(&polys)?).max(0.0))
 }
 
-/// The whole `*.abstraction.json` document.
-pub fn abstraction_json(
+/// The `*.abstraction.json` document without its `transitions` (the bulk of the file).
+fn abstraction_head(
     sys: &System,
     split: &SplitPolicy,
     abs: &Abstraction,
     opts: AbstractionEmitOptions,
-) -> Result<Value, PolytopeError> {
+) -> Result<serde_json::Map<String, Value>, PolytopeError> {
     let orders: Vec<Value> = abs
         .orders
         .iter()
@@ -131,12 +131,7 @@ pub fn abstraction_json(
             "exits": [],
         }));
     }
-    let transitions: Vec<Value> = abs
-        .transitions
-        .iter()
-        .map(|t| json!({"from": t.from, "to": t.to, "inputs": polytope_json(&t.inputs)}))
-        .collect();
-    Ok(json!({
+    let head = json!({
         "format": "pwac-abstraction",
         "version": 1,
         "system": system_json(sys),
@@ -144,8 +139,96 @@ pub fn abstraction_json(
         "orders": orders,
         "order": abs.order,
         "states": states,
-        "transitions": transitions,
-    }))
+    });
+    match head {
+        Value::Object(m) => Ok(m),
+        _ => unreachable!("json! of an object literal is an object"),
+    }
+}
+
+fn transition_json(t: &crate::abstraction::Transition) -> Value {
+    json!({"from": t.from, "to": t.to, "inputs": polytope_json(&t.inputs)})
+}
+
+/// The whole `*.abstraction.json` document, in memory (for tests and small systems; the
+/// compiler streams it with [`write_abstraction_json`]).
+pub fn abstraction_json(
+    sys: &System,
+    split: &SplitPolicy,
+    abs: &Abstraction,
+    opts: AbstractionEmitOptions,
+) -> Result<Value, PolytopeError> {
+    let mut m = abstraction_head(sys, split, abs, opts)?;
+    let ts = abs.transitions.iter().map(transition_json).collect();
+    m.insert("transitions".to_string(), Value::Array(ts));
+    Ok(Value::Object(m))
+}
+
+/// The document as serde sees it: the head's entries in key order with `transitions`
+/// slotted in where [`abstraction_json`]'s map puts it, each transition turned into JSON only when
+/// it is written. Memory stays at one transition's JSON instead of the whole array's
+/// (TuLiP's robot at order 2: 487k transitions, a 207 MB file).
+struct Streamed<'a> {
+    head: &'a serde_json::Map<String, Value>,
+    transitions: &'a [crate::abstraction::Transition],
+}
+
+/// The transitions as a JSON array, built one element at a time.
+struct TransitionSeq<'a>(&'a [crate::abstraction::Transition]);
+
+impl serde::Serialize for TransitionSeq<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeSeq;
+        let mut seq = s.serialize_seq(Some(self.0.len()))?;
+        for t in self.0 {
+            seq.serialize_element(&transition_json(t))?;
+        }
+        seq.end()
+    }
+}
+
+impl serde::Serialize for Streamed<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        const KEY: &str = "transitions";
+        // The key order [`abstraction_json`] prints, whatever serde_json's map keeps
+        // (sorted keys, or insertion order with its `preserve_order` feature): the same
+        // insertions into an empty map, without the values.
+        let mut order = serde_json::Map::new();
+        for k in self.head.keys() {
+            order.insert(k.clone(), Value::Null);
+        }
+        order.insert(KEY.to_string(), Value::Null);
+        let mut map = s.serialize_map(Some(order.len()))?;
+        for k in order.keys() {
+            match self.head.get(k) {
+                Some(v) if k != KEY => map.serialize_entry(k, v)?,
+                _ => map.serialize_entry(KEY, &TransitionSeq(self.transitions))?,
+            }
+        }
+        map.end()
+    }
+}
+
+/// Writes the whole `*.abstraction.json` document to `w`: byte for byte what
+/// `to_string(&abstraction_json(..))` gives (pretty, trailing newline), but streamed.
+pub fn write_abstraction_json<W: std::io::Write>(
+    w: W,
+    sys: &System,
+    split: &SplitPolicy,
+    abs: &Abstraction,
+    opts: AbstractionEmitOptions,
+) -> Result<(), String> {
+    let head = abstraction_head(sys, split, abs, opts).map_err(|e| e.to_string())?;
+    let doc = Streamed {
+        head: &head,
+        transitions: &abs.transitions,
+    };
+    use std::io::Write;
+    let mut w = std::io::BufWriter::new(w);
+    serde_json::to_writer_pretty(&mut w, &doc).map_err(|e| e.to_string())?;
+    w.write_all(b"\n").map_err(|e| e.to_string())?;
+    w.flush().map_err(|e| e.to_string())
 }
 
 /// Quotes a string for DOT.
