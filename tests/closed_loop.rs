@@ -1,21 +1,56 @@
-//! Closed-loop property tests: from random initial states inside winning cells, applying at
-//! every step a random input from the controller's allowed polytopes, every run does what
-//! the controller promises. `paper`: every step lands in `Post_q` of the cell it left.
-//! `game`: the DFA accepts within the rank bound and the rank decreases at every step.
+//! Closed-loop property tests over every example and every spec in it: from random initial
+//! states inside winning cells, applying at every step a random input from the controller's
+//! allowed polytopes, every run does what the controller promises. `paper`: every step lands
+//! in `Post_q` of the cell it left. `game`: the DFA (tracked from the regions, independently
+//! of the controller's memory) accepts within the rank bound and the rank decreases at every
+//! step. A spec that is unrealizable at its configuration must say so (`realizable == false`,
+//! no winning initial cell); and every example must have runs of positive rank, so that none
+//! is covered only by runs that are accepted at time 0.
 //!
+//! The configurations (order, input classes) per example are in [`TABLE`], each with why.
 //! The random numbers come from a fixed-seed SplitMix64, so the runs are reproducible.
 
-use pwac::abstraction::{build, Abstraction, BuildOptions};
-use pwac::model::{Program, SpecBody, System};
+use pwac::abstraction::{build, Abstraction, BuildOptions, OrderTarget};
+use pwac::model::{Semantics, Spec, SpecBody, System};
 use pwac::polytope::Polytope;
+use pwac::synthesis::classes::{classes, ClassChoice, InputClass};
 use pwac::synthesis::closed_loop::{in_x, locate, step, POINT_TOL};
 use pwac::synthesis::paper::RegionAutomaton;
-use pwac::synthesis::{paper, Controller, Overlap};
+use pwac::synthesis::{game, paper, Controller, Overlap};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 
-/// Random initial states per (spec, order).
+/// Random initial states per (example, spec, order, inputs).
 const RUNS: usize = 1000;
 /// Steps per `paper` run (K_M is one step ahead; runs stop where K_M is empty).
 const PAPER_STEPS: usize = 8;
+
+/// Input classes of a configuration: `None` for the label components, `Some(k)` for a
+/// k-per-axis grid of U (`paper` specs always use the label components: that is K_M).
+type Inputs = Option<usize>;
+
+/// Per example file: the configurations `(order, inputs)` at which all its specs are checked.
+/// The split policy is the file's own. Why each choice:
+/// - `pola2013`: `paper_q` at M = 1, 2 reproduces the paper's K_M (41.67 %, 54.17 %); `tour`
+///   is unrealizable below M = 4 (X1's cells are too big) and wins from M = 4 on, with label
+///   components and with a 2-per-axis grid (the file's order; M = 5 costs seconds more).
+/// - `double_integrator`: M = 1 with the file's 8-per-axis grid steers both specs in up to two
+///   steps; label components win only at rank 0 (kept: cheap, and a second class choice).
+///   M = 2 gains nothing with components and M = 3 is over 100k states.
+/// - `tulip_pwa_robot`: the file's settings, M = 1 with lambda = 0.3 and a 4-per-axis grid
+///   (`park` reaches ranks up to 7; about 3 s for the grid classes). M = 2 has 487,126
+///   transitions at lambda = 0.8 and its label components alone take ~50 s.
+/// - `dionysos_pwa3`: the file's M = 1 and 4-per-axis grid (`reach_p1` wins at rank 1,
+///   `reach_goal` is unrealizable); A_2 exhausts memory.
+const TABLE: &[(&str, &[(usize, Inputs)])] = &[
+    (
+        "pola2013.pwa",
+        &[(1, None), (2, None), (4, None), (4, Some(2))],
+    ),
+    ("double_integrator.pwa", &[(1, None), (1, Some(8))]),
+    ("tulip_pwa_robot.pwa", &[(1, Some(4))]),
+    ("dionysos_pwa3.pwa", &[(1, Some(4))]),
+];
 
 /// SplitMix64: small, fast, good enough for sampling.
 struct Rng(u64);
@@ -51,20 +86,15 @@ impl Rng {
     }
 }
 
-fn program() -> Program {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/pola2013.pwa");
-    let src = std::fs::read_to_string(path).expect("the example exists");
-    match pwac::lower::compile_str("pola2013.pwa", &src) {
-        Ok(p) => p,
-        Err(_) => panic!("the example compiles"),
-    }
-}
-
-fn runs_of(p: &Program, name: &str) -> Vec<Vec<String>> {
-    match &p.specs.iter().find(|s| s.name == name).expect("spec").body {
-        SpecBody::Runs(r) => r.clone(),
-        SpecBody::Ltl(_) => panic!("`{name}` is a runs spec"),
-    }
+/// What the runs of one (spec, configuration) did.
+#[derive(Debug, Default, Clone, Copy)]
+struct Stats {
+    runs: usize,
+    steps: usize,
+    /// The largest rank bound of a run (`paper`: 1 for every run that takes a step).
+    max_rank: usize,
+    /// Runs whose rank bound is positive (they had to be steered at least one step).
+    positive: usize,
 }
 
 /// Does `x` lie in one of these regions (indices into `sys.regions`)?
@@ -77,18 +107,21 @@ fn in_regions(sys: &System, regions: &[usize], x: &[f64]) -> bool {
     })
 }
 
-/// Runs the `paper` closed loop; returns (runs, steps checked).
+/// Runs the `paper` closed loop: every step must land in `Post_q` of the cell it left.
 fn paper_runs(
     sys: &System,
     abs: &Abstraction,
     c: &Controller,
     q: &RegionAutomaton,
     seed: u64,
-) -> (usize, usize) {
+) -> Stats {
     let mut rng = Rng(seed);
     let winners: Vec<usize> = c.entries.iter().map(|e| e.state).collect();
     assert!(!winners.is_empty());
-    let mut steps = 0;
+    let mut stats = Stats {
+        runs: RUNS,
+        ..Stats::default()
+    };
     for run in 0..RUNS {
         let start = winners[rng.below(winners.len())];
         let mut x = rng.point_in(&abs.cells[start].poly);
@@ -116,31 +149,20 @@ fn paper_runs(
                 in_regions(sys, &post, &next),
                 "run {run} step {t}: {x:?} --{u:?}--> {next:?} is not in Post_q"
             );
-            steps += 1;
+            if t == 0 {
+                stats.positive += 1;
+                stats.max_rank = stats.max_rank.max(at.entry.rank);
+            }
+            stats.steps += 1;
             x = next;
         }
     }
-    (RUNS, steps)
+    stats
 }
 
-#[test]
-fn paper_closed_loop_stays_in_post_q() {
-    let p = program();
-    let sys = &p.systems[0];
-    let runs = runs_of(&p, "paper_q");
-    let q = RegionAutomaton::from_runs(sys, &runs, "paper_q").expect("Q");
-    for m in 1..=2 {
-        let abs = build(sys, &BuildOptions::order(m)).expect("abstraction");
-        let c = paper::synthesize(sys, &abs, &runs, "paper_q", Overlap::FullDim).expect("K_M");
-        let (n, steps) = paper_runs(sys, &abs, &c, &q, 0x5EED + m as u64);
-        eprintln!("paper_q M={m}: {n} runs, {steps} steps, 0 violations");
-        assert!(steps >= n);
-    }
-}
-
-/// Runs the `game` closed loop; returns (runs, steps). Every run must reach acceptance within
-/// the rank of its initial state, the rank decreasing at every step.
-fn game_runs(sys: &System, abs: &Abstraction, c: &Controller, seed: u64) -> (usize, usize) {
+/// Runs the `game` closed loop: every run must reach acceptance within the rank of its
+/// initial state, the rank decreasing at every step.
+fn game_runs(sys: &System, abs: &Abstraction, c: &Controller, seed: u64) -> Stats {
     let mut rng = Rng(seed);
     let winners: Vec<usize> = (0..abs.cells.len())
         .filter(|&s| c.initial_rank[s].is_some())
@@ -164,14 +186,19 @@ fn game_runs(sys: &System, abs: &Abstraction, c: &Controller, seed: u64) -> (usi
             })
             .fold(0, |acc, (i, _)| acc | (1 << i))
     };
-    let mut steps = 0;
+    let mut stats = Stats {
+        runs: RUNS,
+        ..Stats::default()
+    };
     for run in 0..RUNS {
         let start = winners[rng.below(winners.len())];
         let mut x = rng.point_in(&abs.cells[start].poly);
-        // The DFA run, tracked independently of the controller's memory.
         let mut q = pwac::synthesis::dfa_step(dfa, dfa.initial[0], letter(&x)).expect("DFA");
         let at = locate(sys, abs, c, &x, None).expect("a winning initial state has an entry");
         let bound = at.entry.rank;
+        assert!(bound <= c.max_rank(), "run {run}: rank above the maximum");
+        stats.max_rank = stats.max_rank.max(bound);
+        stats.positive += usize::from(bound > 0);
         let mut prev_rank = bound;
         let mut prev_q = at.entry.q;
         let mut t = 0;
@@ -197,67 +224,143 @@ fn game_runs(sys: &System, abs: &Abstraction, c: &Controller, seed: u64) -> (usi
             prev_q = at.entry.q;
             x = next;
             t += 1;
-            steps += 1;
+            stats.steps += 1;
         }
     }
-    (RUNS, steps)
+    stats
 }
 
-/// `tour` on the paper's example: winning only from A_4 on (coarser cells of X1 are too big).
-#[test]
-fn game_closed_loop_reaches_acceptance_pola2013() {
-    use pwac::synthesis::{classes::ClassChoice, game};
-    let p = program();
-    let sys = &p.systems[0];
-    let spec = p.specs.iter().find(|s| s.name == "tour").expect("tour");
-    let props: Vec<String> = sys.regions.iter().map(|r| r.name.clone()).collect();
-    let dfa = pwac::ltl::spec_dfa(&spec.body, &props).expect("DFA");
-    let abs = build(sys, &BuildOptions::order(4)).expect("abstraction");
-    for (i, choice) in [
-        ClassChoice::Components(Overlap::FullDim),
-        ClassChoice::Grid(2),
-    ]
-    .into_iter()
-    .enumerate()
-    {
-        let c = game::synthesize(sys, &abs, &dfa, "tour", choice).expect("game");
-        let (n, steps) = game_runs(sys, &abs, &c, 0xC0FFEE + i as u64);
-        eprintln!("tour M=4 {choice:?}: {n} runs, {steps} steps, 0 violations");
-    }
+/// The semantics `pwac compile` uses for a spec without `--semantics`: the file's
+/// `controller` block, then `paper` for region automata and `game` for formulas.
+fn semantics_of(sys: &System, spec: &Spec) -> Semantics {
+    sys.controller.semantics.unwrap_or(match spec.body {
+        SpecBody::Runs(_) => Semantics::Paper,
+        SpecBody::Ltl(_) => Semantics::Game,
+    })
 }
 
-/// The double integrator at order 1: both specs win only where they already hold at time 0
-/// (rank 0), so the runs are accepted at once; checked all the same (the DFA run is tracked
-/// from the regions, independently of the controller).
-#[test]
-fn game_closed_loop_double_integrator() {
-    use pwac::synthesis::{classes::ClassChoice, game};
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/examples/double_integrator.pwa"
-    );
-    let src = std::fs::read_to_string(path).expect("the example exists");
-    let Ok(p) = pwac::lower::compile_str("double_integrator.pwa", &src) else {
-        panic!("the example compiles")
+/// The example files, sorted.
+fn examples() -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .expect("examples/ exists")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "pwa"))
+        .collect();
+    files.sort();
+    files
+}
+
+/// Checks every spec of one system at one configuration; returns the runs with positive rank.
+fn check_config(
+    file: &str,
+    sys: &System,
+    specs: &[&Spec],
+    (order, inputs): (usize, Inputs),
+    seed: u64,
+) -> usize {
+    let opts = BuildOptions {
+        target: OrderTarget::Order(order),
+        split: sys.abstraction.split,
+        ..BuildOptions::order(order)
     };
-    let sys = &p.systems[0];
+    let abs = build(sys, &opts).expect("abstraction");
     let props: Vec<String> = sys.regions.iter().map(|r| r.name.clone()).collect();
-    let abs = build(sys, &BuildOptions::order(1)).expect("abstraction");
-    let classes =
-        pwac::synthesis::classes::classes(sys, &abs, ClassChoice::Components(Overlap::FullDim))
-            .expect("classes");
-    for (i, spec) in p.specs.iter().enumerate() {
-        let dfa = pwac::ltl::spec_dfa(&spec.body, &props).expect("DFA");
-        let c = game::synthesize_with(
-            sys,
-            &abs,
-            &dfa,
-            &spec.name,
-            ClassChoice::Components(Overlap::FullDim),
-            &classes,
-        )
-        .expect("game");
-        let (n, steps) = game_runs(sys, &abs, &c, 0xD1 + i as u64);
-        eprintln!("{} M=1: {n} runs, {steps} steps, 0 violations", spec.name);
+    // The input classes depend on the system and the abstraction only: shared by the specs.
+    let mut cache: BTreeMap<Inputs, Vec<Vec<InputClass>>> = BTreeMap::new();
+    let mut positive = 0;
+    for (i, spec) in specs.iter().enumerate() {
+        let semantics = semantics_of(sys, spec);
+        if semantics == Semantics::Paper && inputs.is_some() {
+            // K_M is defined on the label components: a grid would repeat the same check.
+            continue;
+        }
+        let (c, label) = match (semantics, &spec.body) {
+            (Semantics::Paper, SpecBody::Runs(runs)) => (
+                paper::synthesize(sys, &abs, runs, &spec.name, Overlap::FullDim).expect("K_M"),
+                "paper, label components".to_string(),
+            ),
+            (Semantics::Paper, SpecBody::Ltl(_)) => panic!("{file}: `paper` needs runs"),
+            (Semantics::Game, _) => {
+                let choice = match inputs {
+                    Some(k) => ClassChoice::Grid(k),
+                    None => ClassChoice::Components(Overlap::FullDim),
+                };
+                let classes = cache
+                    .entry(inputs)
+                    .or_insert_with(|| classes(sys, &abs, choice).expect("classes"));
+                let dfa = pwac::ltl::spec_dfa(&spec.body, &props).expect("DFA");
+                let c = game::synthesize_with(sys, &abs, &dfa, &spec.name, choice, classes)
+                    .expect("game");
+                let label = match inputs {
+                    Some(k) => format!("game, grid {k}"),
+                    None => "game, label components".to_string(),
+                };
+                (c, label)
+            }
+        };
+        let case = format!("{file} `{}` M={order} ({label})", spec.name);
+        if !c.realizable {
+            assert!(
+                c.initial_rank.iter().all(Option::is_none),
+                "{case}: unrealizable, but an initial cell wins"
+            );
+            assert_eq!(c.coverage, 0.0, "{case}: unrealizable with coverage");
+            eprintln!("{case}: unrealizable (realizable == false), no runs");
+            continue;
+        }
+        let seed = seed.wrapping_add(i as u64);
+        let stats = match &spec.body {
+            SpecBody::Runs(runs) if semantics == Semantics::Paper => {
+                let q = RegionAutomaton::from_runs(sys, runs, &spec.name).expect("Q");
+                paper_runs(sys, &abs, &c, &q, seed)
+            }
+            _ => game_runs(sys, &abs, &c, seed),
+        };
+        assert!(stats.runs >= RUNS);
+        eprintln!(
+            "{case}: coverage {:.2} %, {} runs, {} steps, max rank {}, {} runs of positive rank, 0 violations",
+            100.0 * c.coverage,
+            stats.runs,
+            stats.steps,
+            stats.max_rank,
+            stats.positive
+        );
+        positive += stats.positive;
+    }
+    positive
+}
+
+#[test]
+fn every_example_every_spec() {
+    let files = examples();
+    for (name, _) in TABLE {
+        assert!(
+            files.iter().any(|f| f.ends_with(name)),
+            "the table names `{name}`, which is not in examples/"
+        );
+    }
+    for (n, path) in files.iter().enumerate() {
+        let file = path.file_name().and_then(|f| f.to_str()).expect("a name");
+        let (_, configs) = TABLE
+            .iter()
+            .find(|(name, _)| *name == file)
+            .unwrap_or_else(|| panic!("examples/{file} has no row in the closed-loop table"));
+        let (prog, _) = pwac::lower::compile_file(path).expect("the example compiles");
+        let mut positive = 0;
+        let mut specs_seen = 0;
+        for sys in &prog.systems {
+            let specs: Vec<&Spec> = prog.specs.iter().filter(|s| s.system == sys.name).collect();
+            specs_seen += specs.len();
+            for (k, &config) in configs.iter().enumerate() {
+                let seed = 0x5EED_0000 + ((n as u64) << 16) + ((k as u64) << 8);
+                positive += check_config(file, sys, &specs, config, seed);
+            }
+        }
+        assert!(specs_seen > 0, "examples/{file} has no spec");
+        assert!(
+            positive > 0,
+            "examples/{file}: no run of positive rank (covered only trivially)"
+        );
     }
 }
