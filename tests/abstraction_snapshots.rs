@@ -81,7 +81,11 @@ fn streamed_json_equals_the_in_memory_document() {
         for sys in &prog.systems {
             for order in [0, 1] {
                 let (streamed, _) = outputs(sys, order);
-                let a = build(sys, &BuildOptions::order(order)).expect("builds");
+                let opts = BuildOptions {
+                    split: sys.abstraction.split,
+                    ..BuildOptions::order(order)
+                };
+                let a = build(sys, &opts).expect("builds");
                 let v = abstraction_json(
                     sys,
                     &sys.abstraction.split,
