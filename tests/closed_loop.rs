@@ -41,7 +41,7 @@ type Inputs = Option<usize>;
 ///   (`park` reaches ranks up to 7; about 3 s for the grid classes). M = 2 has 487,126
 ///   transitions at lambda = 0.8 and its label components alone take ~50 s.
 /// - `dionysos_pwa3`: the file's M = 1 and 4-per-axis grid (`reach_p1` wins at rank 1,
-///   `reach_goal` is unrealizable); A_2 exhausts memory.
+///   `reach_goal` is unrealizable); A_2 has over 2 million transitions (the build stops).
 const TABLE: &[(&str, &[(usize, Inputs)])] = &[
     (
         "pola2013.pwa",
