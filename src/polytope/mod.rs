@@ -15,6 +15,7 @@ mod enumerate;
 mod lp;
 mod ops;
 mod planar;
+mod prepared;
 mod project;
 mod rows;
 pub mod split;
@@ -24,6 +25,7 @@ pub use enumerate::MAX_WALK_DIM;
 pub use lp::{lp_count, lp_count_thread, RETRY_MAX_ITER};
 pub use ops::MAX_EXACT_CHEB_EDGES;
 pub use planar::{CLIP_BOX, CLIP_TOL, EDGE_TOL};
+pub use prepared::{boxes_apart, Prepared, BOX_GAP, BOX_MARGIN};
 pub use project::FM_ZERO;
 pub use rows::{
     CANON_GRID, CONTAIN_TOL, DUP_TOL, EMPTY_TOL, FEAS_TOL, MAX_SUBSETS, MERGE_TOL, PARALLEL_TOL,

@@ -16,7 +16,9 @@ use super::Result;
 use crate::abstraction::planar::{hull, minkowski, Polygon, P2, PLANAR_EPS};
 use crate::abstraction::{Abstraction, Cell};
 use crate::model::System;
-use crate::polytope::{lifted_transition_full_dim, pre_within, AffineMap, Polytope};
+use crate::polytope::{
+    boxes_apart, lifted_transition_full_dim, pre_within, AffineMap, Polytope, Prepared,
+};
 use rayon::prelude::*;
 
 /// How "V ∩ V' ≠ ∅" between two input sets is decided.
@@ -89,12 +91,20 @@ pub fn classes(
         ClassChoice::Grid(k) => Some(input_grid(&system.u, k)?),
         ClassChoice::Components(_) => None,
     };
+    // Every cell is the target of many transitions: its vertices are found once, not once per
+    // transition and grid cell.
+    let vertices = match &grid {
+        Some(_) if system.x.dim() == 2 => Some(planar_vertices(abs)?),
+        _ => None,
+    };
     abs.cells
         .par_iter()
         .map(|cell| {
             let ts = out.get(cell.id).map(Vec::as_slice).unwrap_or(&[]);
             match (&grid, choice) {
-                (Some(g), _) => grid_classes(system, abs, cell, ts, g),
+                (Some(g), _) => {
+                    grid_classes_at(system, abs, cell, ts, g, true, vertices.as_deref())
+                }
                 (None, ClassChoice::Components(o)) => label_components(abs, cell, ts, o),
                 (None, ClassChoice::Grid(_)) => unreachable!("the grid is built for Grid"),
             }
@@ -104,6 +114,14 @@ pub fn classes(
 
 /// The connected components of a cell's label graph (Definition SymbContrDef), exit sets
 /// included as nodes. Components are ordered by their first transition.
+///
+/// The components depend on the graph only, not on the order its edges are found, so the
+/// search is free to test few pairs: each node, in index order, is tested against the members
+/// of each component found so far until one meets it (one hit joins the component), and
+/// components whose box misses the node's are skipped whole. Labels of big cells run into the
+/// hundreds and usually form a single component, so most nodes join after a few tests instead
+/// of being tested against every other node. Every test is `meets(lower index, higher index)`,
+/// as in the plain all-pairs loop, so borderline answers cannot depend on the search order.
 pub fn label_components(
     abs: &Abstraction,
     cell: &Cell,
@@ -113,28 +131,12 @@ pub fn label_components(
     // Nodes 0..ts.len() are the labels, then one node per exit set.
     let labels: Vec<&Polytope> = ts.iter().map(|&t| &abs.transitions[t].inputs).collect();
     let nodes: Vec<&Polytope> = labels.iter().copied().chain(cell.exits.iter()).collect();
-    let mut uf = UnionFind::new(nodes.len());
-    for a in 0..nodes.len() {
-        for b in a + 1..nodes.len() {
-            // Exit sets never join two exits directly (that edge changes nothing that
-            // matters: only components with labels become classes).
-            if a >= labels.len() && b >= labels.len() {
-                continue;
-            }
-            if uf.find(a) == uf.find(b) {
-                continue;
-            }
-            if meets(nodes[a], nodes[b], overlap)? {
-                uf.union(a, b);
-            }
-        }
-    }
+    let comp_of = components(&nodes, labels.len(), overlap)?;
     let mut classes: Vec<InputClass> = Vec::new();
     let mut inputs: Vec<super::PolyList> = Vec::new();
-    let mut class_of_root: std::collections::BTreeMap<usize, usize> = Default::default();
+    let mut class_of_comp: std::collections::BTreeMap<usize, usize> = Default::default();
     for (i, &t) in ts.iter().enumerate() {
-        let root = uf.find(i);
-        let c = *class_of_root.entry(root).or_insert_with(|| {
+        let c = *class_of_comp.entry(comp_of[i]).or_insert_with(|| {
             classes.push(InputClass {
                 inputs: Vec::new(),
                 transitions: Vec::new(),
@@ -150,7 +152,7 @@ pub fn label_components(
         inputs[c].push(labels[i]);
     }
     for e in labels.len()..nodes.len() {
-        if let Some(&c) = class_of_root.get(&uf.find(e)) {
+        if let Some(&c) = class_of_comp.get(&comp_of[e]) {
             classes[c].leaves = true;
         }
     }
@@ -160,6 +162,90 @@ pub fn label_components(
         c.successors.dedup();
     }
     Ok(classes)
+}
+
+/// One component of the label graph while it is being searched.
+struct Component {
+    /// Its nodes, ascending.
+    members: Vec<usize>,
+    /// The box of its members' boxes and the largest row scale among them (`None`: some
+    /// member has no box, so the component is never skipped).
+    hull: Option<(Vec<f64>, Vec<f64>, f64)>,
+}
+
+/// Per node, the id of its connected component in the graph with an edge `a < b` iff
+/// `meets(nodes[a], nodes[b])`, except between two nodes `>= n_labels` (exit sets never join
+/// two exits directly: that edge changes nothing that matters, only components with labels
+/// become classes).
+fn components(nodes: &[&Polytope], n_labels: usize, overlap: Overlap) -> Result<Vec<usize>> {
+    let n = nodes.len();
+    // With no inputs there is a single input: every pair overlaps.
+    if nodes.first().is_some_and(|p| p.dim() == 0) {
+        return Ok(vec![0; n]);
+    }
+    let prepared: Vec<Prepared> = match overlap {
+        Overlap::FullDim => nodes
+            .iter()
+            .map(|p| Prepared::new(p))
+            .collect::<std::result::Result<_, _>>()?,
+        Overlap::Closed => Vec::new(),
+    };
+    let test = |a: usize, b: usize| -> Result<bool> {
+        match overlap {
+            Overlap::FullDim => Ok(prepared[a].meets_full_dim(&prepared[b])?),
+            Overlap::Closed => meets(nodes[a], nodes[b], overlap),
+        }
+    };
+    let mut comps: Vec<Component> = Vec::new();
+    for v in 0..n {
+        let vbox = prepared.get(v).and_then(Prepared::bbox);
+        let vscale = prepared.get(v).map_or(1.0, Prepared::scale);
+        let mut hits = Vec::new();
+        for (ci, comp) in comps.iter().enumerate() {
+            if let (Some((lo, hi, s)), Some((vl, vh))) = (&comp.hull, vbox) {
+                if boxes_apart(lo, hi, vl, vh, s.max(vscale)) {
+                    continue;
+                }
+            }
+            for &u in &comp.members {
+                if u >= n_labels && v >= n_labels {
+                    continue;
+                }
+                if test(u, v)? {
+                    hits.push(ci);
+                    break;
+                }
+            }
+        }
+        let mut joined = Component {
+            members: vec![v],
+            hull: vbox.map(|(l, h)| (l.to_vec(), h.to_vec(), vscale)),
+        };
+        // Remove the hit components from the back, so that the indices stay valid.
+        for &ci in hits.iter().rev() {
+            let c = comps.remove(ci);
+            joined.members.extend(c.members);
+            joined.hull = match (joined.hull, c.hull) {
+                (Some((mut l, mut h, s)), Some((cl, ch, cs))) => {
+                    for k in 0..l.len() {
+                        l[k] = l[k].min(cl[k]);
+                        h[k] = h[k].max(ch[k]);
+                    }
+                    Some((l, h, s.max(cs)))
+                }
+                _ => None,
+            };
+        }
+        joined.members.sort_unstable();
+        comps.push(joined);
+    }
+    let mut comp_of = vec![0; n];
+    for (ci, c) in comps.iter().enumerate() {
+        for &m in &c.members {
+            comp_of[m] = ci;
+        }
+    }
+    Ok(comp_of)
 }
 
 /// The cells of a K-per-axis grid of U's bounding box, intersected with U; only the
@@ -230,6 +316,28 @@ pub fn grid_classes_with(
     grid: &[Polytope],
     planar: bool,
 ) -> Result<Vec<InputClass>> {
+    grid_classes_at(system, abs, cell, ts, grid, planar, None)
+}
+
+/// The vertices of every cell of a 2-D abstraction, for the 2-D grid path.
+fn planar_vertices(abs: &Abstraction) -> Result<Vec<Vec<P2>>> {
+    abs.cells
+        .par_iter()
+        .map(|c| Ok(c.poly.vertices()?.iter().map(|v| [v[0], v[1]]).collect()))
+        .collect()
+}
+
+/// [`grid_classes_with`], with the cells' vertices already computed (or `None`: computed
+/// here, per transition).
+fn grid_classes_at(
+    system: &System,
+    abs: &Abstraction,
+    cell: &Cell,
+    ts: &[usize],
+    grid: &[Polytope],
+    planar: bool,
+    vertices: Option<&[Vec<P2>]>,
+) -> Result<Vec<InputClass>> {
     let map = &system.modes[cell.mode].map;
     let planar = if planar {
         Planar::new(system, map, &cell.poly)?
@@ -259,7 +367,18 @@ pub fn grid_classes_with(
             let hit = match (abs.cells.get(tr.to), &planar, &shift) {
                 // The remainder has no geometry: its label is all we know.
                 (None, _, _) => meets(g, &tr.inputs, Overlap::FullDim)?,
-                (Some(target), Some(p), Some(sh)) => p.reaches(&target.poly, sh)?,
+                (Some(target), Some(p), Some(sh)) => match vertices {
+                    Some(vs) => p.reaches(&vs[tr.to], sh)?,
+                    None => {
+                        let t: Vec<P2> = target
+                            .poly
+                            .vertices()?
+                            .iter()
+                            .map(|v| [v[0], v[1]])
+                            .collect();
+                        p.reaches(&t, sh)?
+                    }
+                },
                 (Some(target), _, _) => grid_successor(cell, map, g, &tr.inputs, &target.poly)?,
             };
             if hit {
@@ -282,6 +401,10 @@ pub fn grid_classes_with(
 struct Planar {
     /// `A X^j + f` as rows.
     image: Polytope,
+    /// The box of `A X^j + f`: lower corner.
+    lo: P2,
+    /// Upper corner.
+    hi: P2,
     /// The absolute tolerance of the hull computations.
     eps: f64,
 }
@@ -312,8 +435,11 @@ impl Planar {
             })
             .collect();
         let img = Polygon { v: hull(pts, eps) };
+        let (lo, hi) = box2(&img.v);
         Ok(Some(Planar {
             image: rows_polytope(&img)?,
+            lo,
+            hi,
             eps,
         }))
     }
@@ -330,8 +456,23 @@ impl Planar {
     }
 
     /// Is `(A X^j + f) ∩ (target ⊕ (−B G))` full-dimensional?
-    fn reaches(&self, target: &Polytope, shift: &[P2]) -> Result<bool> {
-        let t: Vec<P2> = target.vertices()?.iter().map(|v| [v[0], v[1]]).collect();
+    fn reaches(&self, t: &[P2], shift: &[P2]) -> Result<bool> {
+        // The sum lies in the box of the target's box plus the shift's (the hull keeps a
+        // subset of the pairwise sums): a box that misses the image's settles the test, as in
+        // `Prepared::meets_full_dim`. The rows' scale is at most √2 × the largest coordinate.
+        let (tl, th) = box2(t);
+        let (sl, sh) = box2(shift);
+        let (lo, hi) = (
+            [tl[0] + sl[0], tl[1] + sl[1]],
+            [th[0] + sh[0], th[1] + sh[1]],
+        );
+        let scale = [lo, hi, self.lo, self.hi]
+            .iter()
+            .flatten()
+            .fold(1.0f64, |m, v| m.max(2.0 * v.abs()));
+        if boxes_apart(&self.lo, &self.hi, &lo, &hi, scale) {
+            return Ok(false);
+        }
         let sum = Polygon {
             v: minkowski(&t, shift, self.eps),
         };
@@ -340,6 +481,19 @@ impl Planar {
         }
         Ok(self.image.intersect(&rows_polytope(&sum)?)?.is_full_dim()?)
     }
+}
+
+/// The bounding box of a list of points (`+∞, −∞` for none).
+fn box2(v: &[P2]) -> (P2, P2) {
+    v.iter().fold(
+        ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
+        |(lo, hi), p| {
+            (
+                [lo[0].min(p[0]), lo[1].min(p[1])],
+                [hi[0].max(p[0]), hi[1].max(p[1])],
+            )
+        },
+    )
 }
 
 /// Relative size of `det A` (against `max |a_ij|^2`) under which the 2-D path is not used.
@@ -368,33 +522,4 @@ fn grid_successor(
         return Ok(true);
     }
     Ok(pre_within(&cell.poly, map, g, target)?.is_full_dim()?)
-}
-
-/// Union-find with path halving, for the label graph.
-struct UnionFind {
-    parent: Vec<usize>,
-}
-
-impl UnionFind {
-    fn new(n: usize) -> Self {
-        UnionFind {
-            parent: (0..n).collect(),
-        }
-    }
-    fn find(&mut self, mut a: usize) -> usize {
-        while self.parent[a] != a {
-            self.parent[a] = self.parent[self.parent[a]];
-            a = self.parent[a];
-        }
-        a
-    }
-    fn union(&mut self, a: usize, b: usize) {
-        let (ra, rb) = (self.find(a), self.find(b));
-        // The smaller root wins, so that roots do not depend on the visiting order.
-        if ra < rb {
-            self.parent[rb] = ra;
-        } else {
-            self.parent[ra] = rb;
-        }
-    }
 }
