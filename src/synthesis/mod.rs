@@ -208,26 +208,42 @@ pub fn coverage(system: &System, polys: &[Polytope]) -> Result<f64> {
 }
 
 /// An ordered list of polytopes without exact duplicates (same rows, bit for bit), with
-/// logarithmic membership: label lists of big cells run into the hundreds.
+/// constant-time membership: label lists of big cells run into the hundreds, and hashing the
+/// bits in place avoids building (and allocating) a key per polytope.
 #[derive(Debug, Clone, Default)]
 pub struct PolyList {
-    seen: std::collections::BTreeSet<Vec<u64>>,
+    /// Hash of a polytope's bits → indices into `list` with that hash.
+    seen: std::collections::HashMap<u64, Vec<usize>>,
     list: Vec<Polytope>,
 }
 
 impl PolyList {
     /// Appends `p` unless an identical polytope is already in.
     pub fn push(&mut self, p: &Polytope) {
-        let key: Vec<u64> = p
-            .a()
-            .iter()
-            .chain(p.b().iter())
-            .map(|v| v.to_bits())
-            .chain([p.n_rows() as u64])
-            .collect();
-        if self.seen.insert(key) {
-            self.list.push(p.clone());
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        p.n_rows().hash(&mut h);
+        for v in p.a().iter().chain(p.b().iter()) {
+            v.to_bits().hash(&mut h);
         }
+        let same = |q: &Polytope| {
+            q.n_rows() == p.n_rows()
+                && q.a().len() == p.a().len()
+                && q.a()
+                    .iter()
+                    .zip(p.a().iter())
+                    .all(|(x, y)| x.to_bits() == y.to_bits())
+                && q.b()
+                    .iter()
+                    .zip(p.b().iter())
+                    .all(|(x, y)| x.to_bits() == y.to_bits())
+        };
+        let slot = self.seen.entry(h.finish()).or_default();
+        if slot.iter().any(|&i| same(&self.list[i])) {
+            return;
+        }
+        slot.push(self.list.len());
+        self.list.push(p.clone());
     }
 
     /// The polytopes, in insertion order.
