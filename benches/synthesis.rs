@@ -1,6 +1,7 @@
 //! Synthesis time on the paper's example, beside the abstraction time, at orders 1..=5:
-//! K_M (`paper`, spec `paper_q`) and the game (`tour`, label components and a 4×4 input grid).
-//! The abstraction is built once per order outside the timed closures.
+//! K_M (`paper`, spec `paper_q`) and the game (`tour`, label components and K×K input grids,
+//! K = 1, 2, 4); and TuLiP's robot at order 2 (`park_then_home`, label components). The
+//! abstraction is built once per order outside the timed closures.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use pwac::abstraction::{build, BuildOptions};
@@ -52,12 +53,61 @@ fn bench(c: &mut Criterion) {
                 .expect("game")
             })
         });
-        g.bench_with_input(BenchmarkId::new("game_grid4", m), &abs, |b, abs| {
-            b.iter(|| game::synthesize(sys, abs, &dfa, "tour", ClassChoice::Grid(4)).expect("game"))
-        });
+        for k in [1usize, 2, 4] {
+            g.bench_with_input(
+                BenchmarkId::new(format!("game_grid{k}"), m),
+                &abs,
+                |b, abs| {
+                    b.iter(|| {
+                        game::synthesize(sys, abs, &dfa, "tour", ClassChoice::Grid(k))
+                            .expect("game")
+                    })
+                },
+            );
+        }
     }
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// TuLiP's robot at order 2: 1,122 cells with about 430 transitions each, where the label
+/// graphs are big (the all-pairs component search was quadratic in them).
+fn tulip(c: &mut Criterion) {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/tulip_pwa_robot.pwa");
+    let src = std::fs::read_to_string(path).expect("the example exists");
+    let Ok(prog) = pwac::lower::compile_str("tulip_pwa_robot.pwa", &src) else {
+        panic!("the example compiles")
+    };
+    let sys = &prog.systems[0];
+    let props: Vec<String> = sys.regions.iter().map(|r| r.name.clone()).collect();
+    let spec = prog
+        .specs
+        .iter()
+        .find(|s| s.name == "park_then_home")
+        .expect("park_then_home");
+    let dfa = pwac::ltl::spec_dfa(&spec.body, &props).expect("DFA");
+    let mut g = c.benchmark_group("synthesis_tulip");
+    g.sample_size(10)
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_secs(5));
+    let m = 2usize;
+    let abs = build(sys, &BuildOptions::order(m)).expect("abstraction");
+    g.bench_with_input(BenchmarkId::new("abstraction", m), &m, |b, &m| {
+        b.iter(|| build(sys, &BuildOptions::order(m)).expect("abstraction"))
+    });
+    g.bench_with_input(BenchmarkId::new("game_components", m), &abs, |b, abs| {
+        b.iter(|| {
+            game::synthesize(
+                sys,
+                abs,
+                &dfa,
+                "park_then_home",
+                ClassChoice::Components(Overlap::FullDim),
+            )
+            .expect("game")
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench, tulip);
 criterion_main!(benches);
