@@ -151,8 +151,8 @@ pub fn label_components(
         class.successors.push(abs.transitions[t].to);
         inputs[c].push(labels[i]);
     }
-    for e in labels.len()..nodes.len() {
-        if let Some(&c) = class_of_comp.get(&comp_of[e]) {
+    for comp in &comp_of[labels.len()..] {
+        if let Some(&c) = class_of_comp.get(comp) {
             classes[c].leaves = true;
         }
     }
@@ -474,7 +474,7 @@ impl Planar {
             return Ok(false);
         }
         let sum = Polygon {
-            v: minkowski(&t, shift, self.eps),
+            v: minkowski(t, shift, self.eps),
         };
         if sum.v.len() < 3 {
             return Ok(false);
