@@ -89,6 +89,8 @@ fn tulip(c: &mut Criterion) {
     g.sample_size(10)
         .warm_up_time(Duration::from_millis(300))
         .measurement_time(Duration::from_secs(5));
+    // The default split, contract(0.8, euclid), not the file's lambda = 0.3: at 0.8, A_2 is
+    // the dense case (1,122 states, 487k transitions) whose label components were slow.
     let m = 2usize;
     let abs = build(sys, &BuildOptions::order(m)).expect("abstraction");
     g.bench_with_input(BenchmarkId::new("abstraction", m), &m, |b, &m| {
