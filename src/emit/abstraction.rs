@@ -131,19 +131,15 @@ fn abstraction_head(
             "exits": [],
         }));
     }
-    let head = json!({
-        "format": "pwac-abstraction",
-        "version": 1,
-        "system": system_json(sys),
-        "split": split_json(split),
-        "orders": orders,
-        "order": abs.order,
-        "states": states,
-    });
-    match head {
-        Value::Object(m) => Ok(m),
-        _ => unreachable!("json! of an object literal is an object"),
-    }
+    let mut head = serde_json::Map::new();
+    head.insert("format".into(), json!("pwac-abstraction"));
+    head.insert("version".into(), json!(1));
+    head.insert("system".into(), system_json(sys));
+    head.insert("split".into(), split_json(split));
+    head.insert("orders".into(), Value::Array(orders));
+    head.insert("order".into(), json!(abs.order));
+    head.insert("states".into(), Value::Array(states));
+    Ok(head)
 }
 
 fn transition_json(t: &crate::abstraction::Transition) -> Value {
