@@ -13,7 +13,7 @@ use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
 use pwac::polytope::{
     label_set, lifted_transition_full_dim, pre_within, union_volume, AffineMap, Norm, Polytope,
-    SplitPolicy,
+    Prepared, SplitPolicy, FULLDIM_TOL,
 };
 
 /// splitmix64, so that one proptest seed determines a whole case.
@@ -130,6 +130,38 @@ fn sample_box(rng: &mut Rng, lo: &[f64], hi: &[f64]) -> Vec<f64> {
 
 proptest! {
     #![proptest_config(cfg(96))]
+
+    /// The synthesis overlap test `Prepared::meets_full_dim` (normalised rows kept, a box
+    /// filter in front) answers exactly as building `P ∩ Q` and testing it: on random pairs,
+    /// on boxes that share a face, and on boxes that overlap by a few multiples of
+    /// `FULLDIM_TOL` (where the box filter's threshold lies), shifted by a random translation.
+    #[test]
+    fn prepared_overlap_agrees(seed in any::<u64>(), n in 1usize..=4) {
+        let mut rng = Rng(seed);
+        let mut pairs = Vec::new();
+        for _ in 0..4 {
+            pairs.push((random_poly(&mut rng, n), random_poly(&mut rng, n)));
+        }
+        for &gap in &[0.0, 0.1, 0.25, 0.5, 1.0, 3.0, 30.0] {
+            let lo: Vec<f64> = (0..n).map(|_| rng.range(-2.0, 2.0)).collect();
+            let hi: Vec<f64> = lo.iter().map(|l| l + rng.range(0.5, 2.0)).collect();
+            let axis = (rng.unif() * n as f64) as usize % n;
+            let mut lo2: Vec<f64> = (0..n).map(|k| rng.range(lo[k] - 1.0, lo[k] + 0.2)).collect();
+            let mut hi2: Vec<f64> = (0..n).map(|k| rng.range(hi[k] - 0.2, hi[k] + 1.0)).collect();
+            // The second box starts `gap * FULLDIM_TOL` before the first one ends on `axis`.
+            lo2[axis] = hi[axis] - gap * FULLDIM_TOL;
+            hi2[axis] = lo2[axis] + rng.range(0.5, 2.0);
+            pairs.push((
+                Polytope::from_box(&lo, &hi).unwrap(),
+                Polytope::from_box(&lo2, &hi2).unwrap(),
+            ));
+        }
+        for (p, q) in &pairs {
+            let exact = p.intersect(q).unwrap().is_full_dim().unwrap();
+            let (pp, pq) = (Prepared::new(p).unwrap(), Prepared::new(q).unwrap());
+            prop_assert_eq!(pp.meets_full_dim(&pq).unwrap(), exact);
+        }
+    }
 
     /// Membership of sampled points: the raw rows, the irredundant rows and the canonical form
     /// agree away from the boundary; vertices satisfy the rows and are tight on `n` of them.
