@@ -9,12 +9,18 @@ use pwac::model::SpecBody;
 use pwac::synthesis::{classes::ClassChoice, game, paper, Overlap};
 use std::time::Duration;
 
-fn bench(c: &mut Criterion) {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/pola2013.pwa");
-    let src = std::fs::read_to_string(path).expect("the example exists");
-    let Ok(prog) = pwac::lower::compile_str("pola2013.pwa", &src) else {
-        panic!("the example compiles")
+/// An example of `examples/`, lowered.
+fn example(file: &str) -> pwac::model::Program {
+    let path = format!("{}/examples/{file}", env!("CARGO_MANIFEST_DIR"));
+    let src = std::fs::read_to_string(&path).expect("the example exists");
+    let Ok(prog) = pwac::lower::compile_str(file, &src) else {
+        panic!("{file} compiles")
     };
+    prog
+}
+
+fn bench(c: &mut Criterion) {
+    let prog = example("pola2013.pwa");
     let sys = &prog.systems[0];
     let props: Vec<String> = sys.regions.iter().map(|r| r.name.clone()).collect();
     let tour = prog.specs.iter().find(|s| s.name == "tour").expect("tour");
@@ -72,11 +78,7 @@ fn bench(c: &mut Criterion) {
 /// TuLiP's robot at order 2: 1,122 cells with about 430 transitions each, where the label
 /// graphs are big (the all-pairs component search was quadratic in them).
 fn tulip(c: &mut Criterion) {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/tulip_pwa_robot.pwa");
-    let src = std::fs::read_to_string(path).expect("the example exists");
-    let Ok(prog) = pwac::lower::compile_str("tulip_pwa_robot.pwa", &src) else {
-        panic!("the example compiles")
-    };
+    let prog = example("tulip_pwa_robot.pwa");
     let sys = &prog.systems[0];
     let props: Vec<String> = sys.regions.iter().map(|r| r.name.clone()).collect();
     let spec = prog
