@@ -104,3 +104,58 @@ fn minkowski_sums_contain_every_vertex_sum() {
         }
     }
 }
+
+/// The reproduction of the silent mode loss: a mode whose domain starts with a row that
+/// repeats a bound of X (`x1 >= 0` with X = [0, 10]², lowered to `-x1 <= -0`) lost all its
+/// cells to a hull that sorted `-0.0` before `0.0`. Both row orders must give the same cover,
+/// with cells in both modes and no remainder, in both backends.
+#[test]
+fn a_domain_repeating_a_bound_of_x_keeps_its_mode() {
+    use pwac::abstraction::{build_with, BackendChoice, BuildOptions};
+    let src = |dom: &str| {
+        format!(
+            "system s {{
+                state x1 in [0, 10], x2 in [0, 10];
+                input u1 in [-1, 1], u2 in [-1, 1];
+                region goal = {{ 8 <= x1 <= 10, 8 <= x2 <= 10 }};
+                mode bottom on {{ x2 <= 5 }} {{ x' = x + u; }}
+                mode top on {dom} {{ x' = x + u; }}
+            }}"
+        )
+    };
+    let mut covers = Vec::new();
+    for dom in [
+        "{ x1 >= 0, x2 >= 5 }",
+        "{ x2 >= 5, x1 >= 0 }",
+        "{ 0 <= x1 <= 10, 5 <= x2 <= 10 }",
+    ] {
+        let prog = pwac::lower::compile_str("s.pwa", &src(dom)).expect("compiles");
+        let sys = &prog.systems[0];
+        for choice in [BackendChoice::Auto, BackendChoice::Engine] {
+            let a = build_with(sys, &BuildOptions::order(1), choice).expect("builds");
+            assert_eq!(a.remainder, None, "{dom} {choice:?}: X is covered");
+            for mode in 0..2 {
+                assert!(
+                    a.cells.iter().any(|c| c.mode == mode),
+                    "{dom} {choice:?}: mode {mode} has no cell"
+                );
+            }
+            let total: f64 = a.orders[0].states as f64;
+            assert_eq!(
+                total, 4.0,
+                "{dom} {choice:?}: X_0 is bottom, top ∖ goal, goal"
+            );
+            let mut vols: Vec<(usize, i64)> = a
+                .cells
+                .iter()
+                .map(|c| (c.mode, (c.volume * 1e6).round() as i64))
+                .collect();
+            vols.sort();
+            covers.push(vols);
+        }
+    }
+    assert!(
+        covers.windows(2).all(|w| w[0] == w[1]),
+        "same cover for every row order"
+    );
+}

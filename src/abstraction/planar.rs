@@ -42,6 +42,13 @@ fn norm(a: P2) -> f64 {
 /// nearly vertical points arrive in an order decided by rounding noise; the tolerance is
 /// applied afterwards, on the finished convex polygon.
 pub fn hull(mut pts: Vec<P2>, eps: f64) -> Vec<P2> {
+    // The chain needs the points in lexicographic order *by value*; `total_cmp` alone puts
+    // `-0.0` before `0.0`, so `(-0, 10)` would sort before `(0, 5)` and the chain would start
+    // at the wrong point and lose a vertex (a mode whose domain repeats a bound of X, such as
+    // `x1 >= 0` read as `-x1 <= -0`, vanished that way). Adding `0.0` turns `-0.0` into `0.0`.
+    for p in &mut pts {
+        *p = [p[0] + 0.0, p[1] + 0.0];
+    }
     pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
     pts.dedup();
     if pts.len() < 3 {
@@ -473,6 +480,35 @@ mod tests {
         };
         assert_eq!(s.v.len(), 4);
         assert!((s.area() - 2.0 * 1.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn signed_zeros_do_not_break_the_hull() {
+        // The corners of [0, 10] × [5, 10] as the pairwise line intersections of
+        // `-x1 <= 0`, `-x1 <= -0`, … produce them: with `-0.0` sorted before `0.0` the chain
+        // started at (-0, 10) and returned a triangle.
+        let pts = vec![
+            [0.0, 5.0],
+            [-0.0, 10.0],
+            [-0.0, 10.0],
+            [10.0, 5.0],
+            [0.0, 5.0],
+            [10.0, 10.0],
+            [0.0, 10.0],
+        ];
+        let h = hull(pts, E);
+        assert_eq!(h.len(), 4, "{h:?}");
+        assert!((Polygon { v: h }.area() - 50.0).abs() < 1e-12);
+        let rows = [
+            ([-1.0, 0.0], 0.0),
+            ([0.0, -1.0], -5.0),
+            ([1.0, 0.0], 10.0),
+            ([-1.0, 0.0], -0.0),
+            ([0.0, 1.0], 10.0),
+            ([0.0, -1.0], -0.0),
+        ];
+        let p = Polygon::from_rows(&rows, 10.0 * E).expect("a bounded rectangle");
+        assert!((p.area() - 50.0).abs() < 1e-12);
     }
 
     #[test]

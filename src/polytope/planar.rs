@@ -233,6 +233,11 @@ fn from_points(r: &Rows) -> Planar {
 /// smallest point; then vertices closer than [`HULL_TOL`] × scale to the chord of their
 /// neighbours (collinear points, near-duplicates) are dropped.
 pub(crate) fn hull(mut pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
+    // Lexicographic order by value: `total_cmp` alone puts `-0.0` before `0.0`, which breaks
+    // the chain's precondition and loses vertices; adding `0.0` turns `-0.0` into `0.0`.
+    for p in &mut pts {
+        *p = [p[0] + 0.0, p[1] + 0.0];
+    }
     pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
     pts.dedup();
     if pts.len() < 3 {
