@@ -5,8 +5,8 @@
 
 use super::planar::{hull, minkowski, Polygon, P2, PLANAR_EPS};
 use crate::model::System;
-use crate::polytope::{self, AffineMap, Norm, Polytope, PolytopeError, SplitPolicy, FULLDIM_TOL};
-use nalgebra::{DMatrix, DVector};
+use crate::polytope::{Norm, Polytope, PolytopeError, SplitPolicy, VPoly, FULLDIM_TOL};
+use nalgebra::DMatrix;
 
 /// Result alias of the geometric layer.
 pub type GResult<T> = std::result::Result<T, PolytopeError>;
@@ -101,23 +101,23 @@ enum UShape {
     Interval(f64, f64),
     /// A polygon (`m = 2`).
     Poly(Polygon),
-    /// Anything else, through the engine.
-    General,
+    /// Anything else (`m >= 3`), as a vertex-and-facet polytope.
+    General(VPoly),
 }
 
 /// The input set in the form the backends use.
 #[derive(Debug, Clone)]
-struct InputSet {
-    u: Polytope,
+pub(crate) struct InputSet {
+    pub(crate) u: Polytope,
     shape: UShape,
     /// Vertices of U (for Minkowski sums), in u-space.
-    verts: Vec<Vec<f64>>,
-    eps: f64,
-    tol: f64,
+    pub(crate) verts: Vec<Vec<f64>>,
+    pub(crate) eps: f64,
+    pub(crate) tol: f64,
 }
 
 impl InputSet {
-    fn new(u: &Polytope, eps: f64, tol: f64) -> GResult<InputSet> {
+    pub(crate) fn new(u: &Polytope, eps: f64, tol: f64) -> GResult<InputSet> {
         let m = u.dim();
         let (shape, verts) = match m {
             0 => (UShape::Zero, vec![vec![]]),
@@ -145,12 +145,12 @@ impl InputSet {
                 (UShape::Poly(poly), verts)
             }
             _ => {
-                let verts = u
-                    .vertices()?
-                    .iter()
-                    .map(|v| v.iter().cloned().collect())
-                    .collect();
-                (UShape::General, verts)
+                // U is bounded (checked when the model is lowered), so its vertices come from
+                // its rows alone.
+                let v =
+                    VPoly::from_bounded_rows(u, tol / FULLDIM_TOL)?.ok_or(PolytopeError::Empty)?;
+                let verts = v.vertices().to_vec();
+                (UShape::General(v), verts)
             }
         };
         Ok(InputSet {
@@ -164,7 +164,7 @@ impl InputSet {
 
     /// `U ∩ {rows}` and whether it is full-dimensional. Rows with a zero normal are decided
     /// on the spot (kept only when violated).
-    fn cut(&self, rows: &[Row]) -> GResult<(Polytope, bool)> {
+    pub(crate) fn cut(&self, rows: &[Row]) -> GResult<(Polytope, bool)> {
         let m = self.u.dim();
         let mut live: Vec<Row> = Vec::new();
         for (a, b) in rows {
@@ -215,13 +215,14 @@ impl InputSet {
                     Ok((Polytope::from_rows(m, &all)?, false))
                 }
             }
-            UShape::General => {
-                let cut = Polytope::from_rows(m, &live)?;
-                let p = self.u.intersect(&cut)?;
-                let full = p.is_full_dim()?;
-                let p = if full { p.canonical()? } else { p };
-                Ok((p, full))
-            }
+            UShape::General(v) => match v.clip(&live)? {
+                Some(p) => Ok((p.polytope(), true)),
+                None => {
+                    let mut all: Vec<Row> = rows_of(&self.u);
+                    all.extend(live);
+                    Ok((Polytope::from_rows(m, &all)?, false))
+                }
+            },
         }
     }
 
@@ -230,7 +231,7 @@ impl InputSet {
             UShape::Zero => true,
             UShape::Interval(lo, hi) => hi - lo > 2.0 * self.tol,
             UShape::Poly(p) => p.is_full_dim(self.tol),
-            UShape::General => true,
+            UShape::General(_) => true,
         }
     }
 }
@@ -639,7 +640,7 @@ impl Backend for Planar {
 
 /// Recursion depth after which the contract policy gives up (a piece that never shrinks
 /// indicates a degenerate input, reported as an error rather than looping).
-const MAX_SPLIT_DEPTH: usize = 64;
+pub(crate) const MAX_SPLIT_DEPTH: usize = 64;
 
 impl Planar {
     fn halves(&self, c: &Polygon) -> (Option<Polygon>, Option<Polygon>) {
@@ -682,294 +683,5 @@ impl Planar {
             self.contract(&p, bound, norm, out, depth + 1)?;
         }
         Ok(())
-    }
-}
-
-/// The engine-backed cell: a canonical polytope and its bounding box.
-#[derive(Debug, Clone)]
-pub struct EngineCell {
-    /// Canonical form.
-    pub poly: Polytope,
-    /// Bounding box.
-    pub lo: Vec<f64>,
-    /// Bounding box.
-    pub hi: Vec<f64>,
-}
-
-/// The general backend on the polytope engine (any dimension it supports).
-#[derive(Debug, Clone)]
-pub struct Engine {
-    maps: Vec<AffineMap>,
-    domains: Vec<Polytope>,
-    x: Polytope,
-    u: Polytope,
-    input: InputSet,
-    u_lo: Vec<f64>,
-    u_hi: Vec<f64>,
-    pre_x: Vec<Option<Polytope>>,
-    grid: f64,
-}
-
-impl Engine {
-    /// Prepares a system of any dimension.
-    pub fn new(sys: &System) -> GResult<Engine> {
-        let xb = sys.x.bounding_box()?;
-        let lo: Vec<f64> = xb.lo.iter().cloned().collect();
-        let hi: Vec<f64> = xb.hi.iter().cloned().collect();
-        let s = scale_of(&lo, &hi);
-        let eps = PLANAR_EPS * s;
-        let tol = FULLDIM_TOL * s;
-        let (u_lo, u_hi) = if sys.u.dim() == 0 {
-            (vec![], vec![])
-        } else {
-            let ub = sys.u.bounding_box()?;
-            (
-                ub.lo.iter().cloned().collect(),
-                ub.hi.iter().cloned().collect(),
-            )
-        };
-        let mut pre_x = Vec::new();
-        for m in &sys.modes {
-            let p = sys.x.pre_with_input(&m.map, &sys.u)?;
-            pre_x.push(if p.is_empty()? { None } else { Some(p) });
-        }
-        Ok(Engine {
-            maps: sys.modes.iter().map(|m| m.map.clone()).collect(),
-            domains: sys.modes.iter().map(|m| m.domain.clone()).collect(),
-            x: sys.x.clone(),
-            u: sys.u.clone(),
-            input: InputSet::new(&sys.u, eps, tol)?,
-            u_lo,
-            u_hi,
-            pre_x,
-            grid: KEY_GRID * s,
-        })
-    }
-
-    fn cell(&self, p: Polytope) -> GResult<Option<EngineCell>> {
-        if !p.is_full_dim()? {
-            return Ok(None);
-        }
-        let poly = p.canonical()?;
-        let bb = poly.bounding_box()?;
-        Ok(Some(EngineCell {
-            poly,
-            lo: bb.lo.iter().cloned().collect(),
-            hi: bb.hi.iter().cloned().collect(),
-        }))
-    }
-
-    fn halves(&self, c: &EngineCell) -> GResult<Vec<EngineCell>> {
-        let axis = cut_axis(&c.lo, &c.hi);
-        let mid = 0.5 * (c.lo[axis] + c.hi[axis]);
-        let mut a = DVector::zeros(c.poly.dim());
-        a[axis] = 1.0;
-        let (l, u) = c.poly.cut(&a, mid)?;
-        let mut out = Vec::new();
-        for p in [l, u] {
-            if let Some(cell) = self.cell(p)? {
-                out.push(cell);
-            }
-        }
-        Ok(out)
-    }
-
-    fn contract(
-        &self,
-        c: &EngineCell,
-        bound: f64,
-        norm: Norm,
-        out: &mut Vec<EngineCell>,
-        depth: usize,
-    ) -> GResult<()> {
-        if c.poly.diameter(norm)? <= bound * (1.0 + SPLIT_TIE_TOL) {
-            out.push(c.clone());
-            return Ok(());
-        }
-        if depth >= MAX_SPLIT_DEPTH {
-            return Err(PolytopeError::Solver(
-                "the split policy does not converge on a degenerate cell".into(),
-            ));
-        }
-        for p in self.halves(c)? {
-            self.contract(&p, bound, norm, out, depth + 1)?;
-        }
-        Ok(())
-    }
-}
-
-impl Backend for Engine {
-    type C = EngineCell;
-    type Pre = Polytope;
-
-    fn dim(&self) -> usize {
-        self.x.dim()
-    }
-
-    fn grid(&self) -> f64 {
-        self.grid
-    }
-
-    fn x_volume(&self) -> GResult<f64> {
-        self.x.volume()
-    }
-
-    fn mode_cell(&self, mode: usize) -> GResult<Option<EngineCell>> {
-        self.cell(self.domains[mode].intersect(&self.x)?)
-    }
-
-    fn clip(&self, c: &EngineCell, rows: &[Row]) -> GResult<Option<EngineCell>> {
-        let h = Polytope::from_rows(c.poly.dim(), rows)?;
-        self.cell(c.poly.intersect(&h)?)
-    }
-
-    fn inside(&self, c: &EngineCell, p: &Polytope) -> GResult<bool> {
-        p.contains(&c.poly)
-    }
-
-    fn bbox(&self, c: &EngineCell) -> (Vec<f64>, Vec<f64>) {
-        (c.lo.clone(), c.hi.clone())
-    }
-
-    fn image_box(&self, mode: usize, c: &EngineCell) -> (Vec<f64>, Vec<f64>) {
-        // Interval arithmetic on the bounding boxes: an over-approximation, enough to prune.
-        let m = &self.maps[mode];
-        let n = m.a.nrows();
-        let mut lo = vec![0.0; n];
-        let mut hi = vec![0.0; n];
-        for r in 0..n {
-            let (mut l, mut h) = (m.f[r], m.f[r]);
-            for j in 0..m.a.ncols() {
-                let a = m.a[(r, j)];
-                let (p, q) = (a * c.lo[j], a * c.hi[j]);
-                l += p.min(q);
-                h += p.max(q);
-            }
-            for j in 0..m.b.ncols() {
-                let b = m.b[(r, j)];
-                let (p, q) = (b * self.u_lo[j], b * self.u_hi[j]);
-                l += p.min(q);
-                h += p.max(q);
-            }
-            lo[r] = l;
-            hi[r] = h;
-        }
-        (lo, hi)
-    }
-
-    fn image_dependent_axes(&self, mode: usize) -> Vec<bool> {
-        let a = &self.maps[mode].a;
-        (0..a.nrows())
-            .map(|r| (0..a.ncols()).any(|c| a[(r, c)] != 0.0))
-            .collect()
-    }
-
-    fn pre(&self, mode: usize, c: &EngineCell) -> GResult<Option<Polytope>> {
-        Ok(Some(c.poly.pre_with_input(&self.maps[mode], &self.u)?))
-    }
-
-    fn meet(&self, c: &EngineCell, pre: &Polytope) -> GResult<Option<EngineCell>> {
-        self.cell(c.poly.intersect(pre)?)
-    }
-
-    fn label(&self, mode: usize, from: &EngineCell, to: &EngineCell) -> GResult<Polytope> {
-        let m = &self.maps[mode];
-        if m.b.iter().all(|v| *v == 0.0) {
-            return Ok(self.u.clone());
-        }
-        polytope::label_set(&from.poly, m, &self.u, &to.poly)
-    }
-
-    fn exits(&self, mode: usize, c: &EngineCell) -> GResult<Vec<Polytope>> {
-        let m = &self.maps[mode];
-        let verts = c.poly.vertices()?;
-        let x = self.x.remove_redundancy()?;
-        let mut out = Vec::new();
-        for (g, h) in rows_of(&x) {
-            let g = DVector::from_vec(g);
-            let ga = m.a.transpose() * &g;
-            let max = verts
-                .iter()
-                .map(|v| ga.dot(v))
-                .fold(f64::NEG_INFINITY, f64::max);
-            let cr = h - g.dot(&m.f) - max;
-            let gb = m.b.transpose() * &g;
-            if gb.iter().all(|v| v.abs() <= self.input.eps) {
-                if cr < -self.input.tol {
-                    out.push(self.u.clone());
-                }
-                continue;
-            }
-            let row: Row = (gb.iter().map(|v| -v).collect(), -cr);
-            let (p, full) = self.input.cut(&[row])?;
-            if full {
-                out.push(p);
-            }
-        }
-        Ok(out)
-    }
-
-    fn inside_pre_x(&self, mode: usize, c: &EngineCell) -> GResult<bool> {
-        match &self.pre_x[mode] {
-            None => Ok(false),
-            Some(p) => p.contains(&c.poly),
-        }
-    }
-
-    fn outside_pre_x(&self, mode: usize, c: &EngineCell) -> GResult<Vec<EngineCell>> {
-        let p = match &self.pre_x[mode] {
-            None => return Ok(vec![c.clone()]),
-            Some(p) => p.remove_redundancy()?,
-        };
-        let mut out = Vec::new();
-        for (a, b) in rows_of(&p) {
-            let neg: Vec<f64> = a.iter().map(|v| -v).collect();
-            if let Some(q) = self.clip(c, &[(neg, -b)])? {
-                out.push(q);
-            }
-        }
-        Ok(out)
-    }
-
-    fn split(&self, c: &EngineCell, policy: &SplitPolicy) -> GResult<Vec<EngineCell>> {
-        match policy {
-            SplitPolicy::Bisect => self.halves(c),
-            SplitPolicy::Contract { lambda, norm } => {
-                let bound = lambda * c.poly.diameter(*norm)?;
-                let mut out = Vec::new();
-                self.contract(c, bound, *norm, &mut out, 0)?;
-                Ok(out)
-            }
-        }
-    }
-
-    fn key(&self, c: &EngineCell) -> Vec<i64> {
-        let q = self.grid;
-        let mut k = Vec::with_capacity(c.poly.n_rows() * (c.poly.dim() + 1));
-        for (a, b) in rows_of(&c.poly) {
-            k.extend(a.iter().map(|v| super::planar::quant(*v, q)));
-            k.push(super::planar::quant(b, q));
-        }
-        k
-    }
-
-    fn diam(&self, c: &EngineCell, norm: Norm) -> GResult<f64> {
-        c.poly.diameter(norm)
-    }
-
-    fn volume(&self, c: &EngineCell) -> GResult<f64> {
-        c.poly.volume()
-    }
-
-    fn polytope(&self, c: &EngineCell) -> GResult<Polytope> {
-        Ok(c.poly.clone())
-    }
-
-    fn vertices(&self, c: &EngineCell) -> GResult<Vec<Vec<f64>>> {
-        Ok(c.poly
-            .vertices()?
-            .iter()
-            .map(|v| v.iter().cloned().collect())
-            .collect())
     }
 }

@@ -71,10 +71,12 @@ pub struct Abstraction {
 
 mod backend;
 mod build;
+mod engine;
 pub mod planar;
 
-pub use backend::{polygon_polytope, Backend, Engine, EngineCell, Planar, KEY_GRID, SPLIT_TIE_TOL};
+pub use backend::{polygon_polytope, Backend, Planar, KEY_GRID, SPLIT_TIE_TOL};
 pub use build::REMAINDER_VOLUME_TOL;
+pub use engine::{Engine, EngineCell};
 
 use crate::model::System;
 use crate::polytope::{PolytopeError, SplitPolicy};

@@ -20,6 +20,7 @@ mod project;
 mod rows;
 pub mod split;
 mod volume;
+mod vrep;
 
 pub use enumerate::MAX_WALK_DIM;
 pub use lp::{lp_count, lp_count_thread, RETRY_MAX_ITER};
@@ -33,6 +34,10 @@ pub use rows::{
 };
 pub use split::{Norm, SplitPolicy};
 pub use volume::MAX_VOLUME_DIM;
+pub use vrep::{
+    VPoly, AFFINE_RANK_TOL, CONST_ROW_TOL, MAX_VREP_SUBSETS, VERTEX_FEAS_TOL, VERTEX_MERGE_TOL,
+    VERTEX_TIGHT_TOL,
+};
 
 use project::Order;
 use rows::Rows;

@@ -1,0 +1,417 @@
+//! The general backend, for every state dimension: cells are [`VPoly`]s — bounded polytopes
+//! kept with their facets *and* vertices — that start from X and are only ever clipped, so a
+//! cell is bounded by construction and is never reported unbounded, and every decision
+//! (full-dimensionality, containment, boxes, diameters, volumes) is read from exact vertex
+//! arithmetic with one LP only where the vertex bounds cannot decide full-dimensionality.
+//!
+//! Pre-sets are computed once per (mode, cell): `Pre_i(Y) = {x : A_i x + f_i ∈ Y ⊕ (-B_i U)}`,
+//! where the Minkowski sum is the projection of the invertible linear image
+//! `(y, u) ↦ (y - B_i u, u)` of `Y × U` (projection by Fourier–Motzkin with vertex-filtered
+//! rows, see `polytope/vrep.rs`). Labels `V = {u ∈ U : ∃x ∈ X^j, A x + B u + f ∈ X^k}` are the
+//! projection onto `u` of `(U × X^j) ∩ {A x + B u + f ∈ X^k}`.
+
+use super::backend::{cut_axis, rows_of, scale_of, Backend, GResult, InputSet, Row};
+use super::backend::{KEY_GRID, MAX_SPLIT_DEPTH, SPLIT_TIE_TOL};
+use crate::model::System;
+use crate::polytope::{self, AffineMap, Norm, Polytope, PolytopeError, SplitPolicy, VPoly};
+use crate::polytope::{FULLDIM_TOL, VERTEX_FEAS_TOL, VERTEX_TIGHT_TOL};
+
+/// The engine-backed cell: its vertex-and-facet form, the canonical polytope and its box.
+#[derive(Debug, Clone)]
+pub struct EngineCell {
+    /// Canonical form.
+    pub poly: Polytope,
+    /// Bounding box.
+    pub lo: Vec<f64>,
+    /// Bounding box.
+    pub hi: Vec<f64>,
+    /// Facets and vertices.
+    pub v: VPoly,
+}
+
+impl EngineCell {
+    fn new(v: VPoly) -> EngineCell {
+        let (lo, hi) = v.bbox();
+        EngineCell {
+            poly: v.polytope(),
+            lo,
+            hi,
+            v,
+        }
+    }
+}
+
+/// A mode's data prepared for the engine.
+#[derive(Debug, Clone)]
+struct EngineMode {
+    map: AffineMap,
+    /// `B = 0` (or no inputs): labels are U itself and pre-sets need no projection.
+    b_zero: bool,
+    /// Box of `B U`.
+    bu_lo: Vec<f64>,
+    bu_hi: Vec<f64>,
+    /// Rows of `Pre_i(X)` (`None`: empty).
+    pre_x: Option<Vec<Row>>,
+}
+
+/// The general backend (any dimension).
+#[derive(Debug, Clone)]
+pub struct Engine {
+    modes: Vec<EngineMode>,
+    domains: Vec<Polytope>,
+    x: VPoly,
+    x_facets: Vec<Row>,
+    /// U as a vertex-and-facet polytope (`None` when there are no inputs).
+    u_v: Option<VPoly>,
+    input: InputSet,
+    scale: f64,
+    grid: f64,
+}
+
+impl Engine {
+    /// Prepares a system of any dimension (X and U must be bounded, as the front end checks).
+    pub fn new(sys: &System) -> GResult<Engine> {
+        let n = sys.x.dim();
+        // The scale of every tolerance: X's box, from X's rows alone (X is bounded).
+        let x0 = VPoly::from_bounded_rows(&sys.x, 1.0)?.ok_or(PolytopeError::Empty)?;
+        let (lo, hi) = x0.bbox();
+        let scale = scale_of(&lo, &hi);
+        let x = VPoly::from_bounded_rows(&sys.x, scale)?.ok_or(PolytopeError::Empty)?;
+        let m = sys.u.dim();
+        let u_v = if m == 0 {
+            None
+        } else {
+            Some(VPoly::from_bounded_rows(&sys.u, scale)?.ok_or(PolytopeError::Empty)?)
+        };
+        let input = InputSet::new(&sys.u, polytope_eps(scale), FULLDIM_TOL * scale)?;
+        let mut modes = Vec::with_capacity(sys.modes.len());
+        for md in &sys.modes {
+            let map = md.map.clone();
+            let b_zero = m == 0 || map.b.iter().all(|v| *v == 0.0);
+            let (mut bu_lo, mut bu_hi) = (vec![0.0; n], vec![0.0; n]);
+            if !b_zero {
+                for r in 0..n {
+                    let vals = input
+                        .verts
+                        .iter()
+                        .map(|u| (0..m).map(|j| map.b[(r, j)] * u[j]).sum::<f64>());
+                    bu_lo[r] = vals.clone().fold(f64::INFINITY, f64::min);
+                    bu_hi[r] = vals.fold(f64::NEG_INFINITY, f64::max);
+                }
+            }
+            modes.push(EngineMode {
+                map,
+                b_zero,
+                bu_lo,
+                bu_hi,
+                pre_x: None,
+            });
+        }
+        let mut e = Engine {
+            modes,
+            domains: sys.modes.iter().map(|m| m.domain.clone()).collect(),
+            x_facets: x.facets(),
+            x,
+            u_v,
+            input,
+            scale,
+            grid: KEY_GRID * scale,
+        };
+        for i in 0..e.modes.len() {
+            let x = e.x.clone();
+            let pre = e.pre_rows(i, &x)?;
+            e.modes[i].pre_x = pre;
+        }
+        Ok(e)
+    }
+
+    /// Rows of `Pre_i(Y)` (`None`: empty).
+    fn pre_rows(&self, mode: usize, y: &VPoly) -> GResult<Option<Vec<Row>>> {
+        let md = &self.modes[mode];
+        let n = y.dim();
+        // Z = Y ⊕ (-B U): the projection of {(y - B u, u)}.
+        let z = match (&self.u_v, md.b_zero) {
+            (Some(u), false) => {
+                let m = u.dim();
+                let d = n + m;
+                let (mut fwd, mut inv) = (vec![0.0; d * d], vec![0.0; d * d]);
+                for k in 0..d {
+                    fwd[k * d + k] = 1.0;
+                    inv[k * d + k] = 1.0;
+                }
+                for r in 0..n {
+                    for j in 0..m {
+                        fwd[r * d + n + j] = -md.map.b[(r, j)];
+                        inv[r * d + n + j] = md.map.b[(r, j)];
+                    }
+                }
+                let lifted = y.product(u).affine_image(&fwd, &inv, &vec![0.0; d]);
+                match lifted.project(n)? {
+                    Some(z) => z,
+                    None => return Err(PolytopeError::Empty),
+                }
+            }
+            _ => y.clone(),
+        };
+        let feas = VERTEX_FEAS_TOL * self.scale;
+        let mut rows = Vec::new();
+        for (h, g) in z.facets() {
+            let a: Vec<f64> = (0..n)
+                .map(|c| (0..n).map(|r| h[r] * md.map.a[(r, c)]).sum())
+                .collect();
+            let b = g - (0..n).map(|r| h[r] * md.map.f[r]).sum::<f64>();
+            if a.iter().all(|v| v.abs() <= polytope::CONST_ROW_TOL) {
+                if b < -feas {
+                    return Ok(None);
+                }
+                continue;
+            }
+            rows.push((a, b));
+        }
+        Ok(Some(rows))
+    }
+
+    fn cell(&self, v: Option<VPoly>) -> Option<EngineCell> {
+        v.map(EngineCell::new)
+    }
+
+    fn halves(&self, c: &EngineCell) -> GResult<Vec<EngineCell>> {
+        let axis = cut_axis(&c.lo, &c.hi);
+        let mid = 0.5 * (c.lo[axis] + c.hi[axis]);
+        let n = c.lo.len();
+        let mut a = vec![0.0; n];
+        a[axis] = 1.0;
+        let neg: Vec<f64> = a.iter().map(|v| -v).collect();
+        let mut out = Vec::new();
+        for row in [(a, mid), (neg, -mid)] {
+            if let Some(p) = self.cell(c.v.clip(&[row])?) {
+                out.push(p);
+            }
+        }
+        Ok(out)
+    }
+
+    fn contract(
+        &self,
+        c: &EngineCell,
+        bound: f64,
+        norm: Norm,
+        out: &mut Vec<EngineCell>,
+        depth: usize,
+    ) -> GResult<()> {
+        if self.diam(c, norm)? <= bound * (1.0 + SPLIT_TIE_TOL) {
+            out.push(c.clone());
+            return Ok(());
+        }
+        if depth >= MAX_SPLIT_DEPTH {
+            return Err(PolytopeError::Solver(
+                "the split policy does not converge on a degenerate cell".into(),
+            ));
+        }
+        for p in self.halves(c)? {
+            self.contract(&p, bound, norm, out, depth + 1)?;
+        }
+        Ok(())
+    }
+}
+
+/// The on-the-line tolerance of the input-set helper at this scale.
+fn polytope_eps(scale: f64) -> f64 {
+    super::planar::PLANAR_EPS * scale
+}
+
+impl Backend for Engine {
+    type C = EngineCell;
+    type Pre = Vec<Row>;
+
+    fn dim(&self) -> usize {
+        self.x.dim()
+    }
+
+    fn grid(&self) -> f64 {
+        self.grid
+    }
+
+    fn x_volume(&self) -> GResult<f64> {
+        Ok(self.x.volume())
+    }
+
+    fn mode_cell(&self, mode: usize) -> GResult<Option<EngineCell>> {
+        Ok(self.cell(self.x.clip(&rows_of(&self.domains[mode]))?))
+    }
+
+    fn clip(&self, c: &EngineCell, rows: &[Row]) -> GResult<Option<EngineCell>> {
+        Ok(self.cell(c.v.clip(rows)?))
+    }
+
+    fn inside(&self, c: &EngineCell, p: &Polytope) -> GResult<bool> {
+        Ok(c.v.inside(p))
+    }
+
+    fn bbox(&self, c: &EngineCell) -> (Vec<f64>, Vec<f64>) {
+        (c.lo.clone(), c.hi.clone())
+    }
+
+    fn image_box(&self, mode: usize, c: &EngineCell) -> (Vec<f64>, Vec<f64>) {
+        // Exact: the box of the mapped vertices, plus the box of B U.
+        let md = &self.modes[mode];
+        let n = c.lo.len();
+        let mut lo = vec![f64::INFINITY; n];
+        let mut hi = vec![f64::NEG_INFINITY; n];
+        for v in c.v.vertices() {
+            for r in 0..n {
+                let y = (0..n).map(|k| md.map.a[(r, k)] * v[k]).sum::<f64>() + md.map.f[r];
+                lo[r] = lo[r].min(y);
+                hi[r] = hi[r].max(y);
+            }
+        }
+        for r in 0..n {
+            lo[r] += md.bu_lo[r];
+            hi[r] += md.bu_hi[r];
+        }
+        (lo, hi)
+    }
+
+    fn image_dependent_axes(&self, mode: usize) -> Vec<bool> {
+        let a = &self.modes[mode].map.a;
+        (0..a.nrows())
+            .map(|r| (0..a.ncols()).any(|c| a[(r, c)] != 0.0))
+            .collect()
+    }
+
+    fn pre(&self, mode: usize, c: &EngineCell) -> GResult<Option<Vec<Row>>> {
+        self.pre_rows(mode, &c.v)
+    }
+
+    fn meet(&self, c: &EngineCell, pre: &Vec<Row>) -> GResult<Option<EngineCell>> {
+        Ok(self.cell(c.v.clip(pre)?))
+    }
+
+    fn label(&self, mode: usize, from: &EngineCell, to: &EngineCell) -> GResult<Polytope> {
+        let md = &self.modes[mode];
+        let Some(u) = &self.u_v else {
+            return Ok(self.input.u.clone());
+        };
+        if md.b_zero {
+            return Ok(self.input.u.clone());
+        }
+        let (n, m) = (from.v.dim(), u.dim());
+        // (U × X^j) ∩ {h · (A x + B u + f) <= g for the facets (h, g) of X^k}, in (u, x) order.
+        let mut rows = Vec::new();
+        for (h, g) in to.v.facets() {
+            let mut a = Vec::with_capacity(m + n);
+            a.extend((0..m).map(|j| (0..n).map(|r| h[r] * md.map.b[(r, j)]).sum::<f64>()));
+            a.extend((0..n).map(|c| (0..n).map(|r| h[r] * md.map.a[(r, c)]).sum::<f64>()));
+            let b = g - (0..n).map(|r| h[r] * md.map.f[r]).sum::<f64>();
+            rows.push((a, b));
+        }
+        if let Some(l) = u.product(&from.v).clip(&rows)? {
+            if let Some(v) = l.project(m)? {
+                return Ok(v.polytope());
+            }
+        }
+        // A lower-dimensional label (the lifted set has no interior, e.g. an input pinned by
+        // a row of B that the target's face fixes): the exact projection of the H-form.
+        polytope::label_set(&from.poly, &md.map, &self.input.u, &to.poly)
+    }
+
+    fn exits(&self, mode: usize, c: &EngineCell) -> GResult<Vec<Polytope>> {
+        let md = &self.modes[mode];
+        let n = c.lo.len();
+        let mut out = Vec::new();
+        for (g, h) in &self.x_facets {
+            let ga: Vec<f64> = (0..n)
+                .map(|k| (0..n).map(|r| g[r] * md.map.a[(r, k)]).sum())
+                .collect();
+            let max =
+                c.v.vertices()
+                    .iter()
+                    .map(|v| ga.iter().zip(v).map(|(a, b)| a * b).sum::<f64>())
+                    .fold(f64::NEG_INFINITY, f64::max);
+            let cr = h - (0..n).map(|r| g[r] * md.map.f[r]).sum::<f64>() - max;
+            let gb: Vec<f64> = (0..md.map.b.ncols())
+                .map(|j| (0..n).map(|r| g[r] * md.map.b[(r, j)]).sum())
+                .collect();
+            if gb.iter().all(|v| v.abs() <= self.input.eps) {
+                // The successor does not depend on u along this row: all of U exits when an
+                // open set of the cell's points crosses the row.
+                if cr < -self.input.tol {
+                    out.push(self.input.u.clone());
+                }
+                continue;
+            }
+            let row: Row = (gb.iter().map(|v| -v).collect(), -cr);
+            let (p, full) = self.input.cut(&[row])?;
+            if full {
+                out.push(p);
+            }
+        }
+        Ok(out)
+    }
+
+    fn inside_pre_x(&self, mode: usize, c: &EngineCell) -> GResult<bool> {
+        let tol = VERTEX_TIGHT_TOL * self.scale;
+        Ok(match &self.modes[mode].pre_x {
+            None => false,
+            Some(rows) => rows.iter().all(|(a, b)| {
+                let nrm = a.iter().map(|v| v * v).sum::<f64>().sqrt();
+                c.v.vertices()
+                    .iter()
+                    .all(|v| (a.iter().zip(v).map(|(x, y)| x * y).sum::<f64>() - b) / nrm <= tol)
+            }),
+        })
+    }
+
+    fn outside_pre_x(&self, mode: usize, c: &EngineCell) -> GResult<Vec<EngineCell>> {
+        let rows = match &self.modes[mode].pre_x {
+            None => return Ok(vec![c.clone()]),
+            Some(r) => r,
+        };
+        let mut out = Vec::new();
+        for (a, b) in rows {
+            let neg: Vec<f64> = a.iter().map(|v| -v).collect();
+            if let Some(q) = self.clip(c, &[(neg, -b)])? {
+                out.push(q);
+            }
+        }
+        Ok(out)
+    }
+
+    fn split(&self, c: &EngineCell, policy: &SplitPolicy) -> GResult<Vec<EngineCell>> {
+        match policy {
+            SplitPolicy::Bisect => self.halves(c),
+            SplitPolicy::Contract { lambda, norm } => {
+                let bound = lambda * self.diam(c, *norm)?;
+                let mut out = Vec::new();
+                self.contract(c, bound, *norm, &mut out, 0)?;
+                Ok(out)
+            }
+        }
+    }
+
+    fn key(&self, c: &EngineCell) -> Vec<i64> {
+        let q = self.grid;
+        let mut k = Vec::with_capacity(c.poly.n_rows() * (c.poly.dim() + 1));
+        for (a, b) in rows_of(&c.poly) {
+            k.extend(a.iter().map(|v| super::planar::quant(*v, q)));
+            k.push(super::planar::quant(b, q));
+        }
+        k
+    }
+
+    fn diam(&self, c: &EngineCell, norm: Norm) -> GResult<f64> {
+        Ok(c.v.diameter(norm == Norm::Euclid))
+    }
+
+    fn volume(&self, c: &EngineCell) -> GResult<f64> {
+        Ok(c.v.volume())
+    }
+
+    fn polytope(&self, c: &EngineCell) -> GResult<Polytope> {
+        Ok(c.poly.clone())
+    }
+
+    fn vertices(&self, c: &EngineCell) -> GResult<Vec<Vec<f64>>> {
+        Ok(c.v.vertices().to_vec())
+    }
+}

@@ -1,0 +1,734 @@
+//! Bounded polytopes kept in both representations — irredundant rows (facets) *and*
+//! vertices — for the general engine in any small dimension.
+//!
+//! Why this exists: the edge walk of `enumerate.rs` decides boundedness with absolute
+//! tolerances, and redundancy removal built on it dropped facets of ordinary 3-D cells, which
+//! then were "unbounded". Here boundedness is never decided numerically. It is a structural
+//! precondition: a [`VPoly`] starts from a bounded set (X, or a product of bounded sets, or an
+//! invertible linear image of one) and is only ever *clipped* by half-spaces, and a clip of a
+//! bounded polytope is bounded. Clipping needs no LP: the vertices of `P ∩ {a·x <= b}` are the
+//! vertices of `P` that satisfy the row plus the points where the hyperplane meets the edges of
+//! `P`, and every such point is the unique solution of `n - 1` facet rows of `P` and the new row
+//! — so trying the `(n-1)`-subsets of `P`'s facets finds them all. The facets of the result are
+//! the rows whose tight vertices span an `(n-1)`-dimensional affine set.
+//!
+//! Projections (pre-sets, labels) use Fourier–Motzkin elimination whose candidate rows are
+//! filtered by the same vertex test against the projected vertices (the projection of a polytope
+//! is the hull of its projected vertices), so redundancy removal needs no LP either.
+//!
+//! Full-dimensionality is the one rule of the whole crate: the Chebyshev radius exceeds
+//! `tol = FULLDIM_TOL × scale`, with `scale` the system's scale that the caller passes. It is
+//! decided by two bounds from the vertices (half the smallest facet width is an upper bound
+//! of the radius; the depth of the vertex centroid a lower one) and by one Chebyshev LP only
+//! when they straddle `tol`. All tolerances below are relative to the same `scale`.
+
+use super::lp::{minimize, Lp};
+use super::rows::{binom, dot, for_each_subset, inf_dist, inf_norm, rank_and_null, solve, Rows};
+use super::{Polytope, PolytopeError, Result, CANON_GRID};
+
+/// A candidate vertex is feasible when no row is violated by more than this × scale.
+pub const VERTEX_FEAS_TOL: f64 = 1e-9;
+/// Two vertices within this × scale (∞-norm) are one.
+pub const VERTEX_MERGE_TOL: f64 = 1e-9;
+/// A vertex lies on a row when its slack is at most this × scale (facet and face detection).
+pub const VERTEX_TIGHT_TOL: f64 = 1e-8;
+/// Rank tolerance of the affine-hull tests (on unit difference vectors).
+pub const AFFINE_RANK_TOL: f64 = 1e-9;
+/// A row whose normal has norm below this (after the map that produced it) is constant.
+pub const CONST_ROW_TOL: f64 = 1e-12;
+/// Most subsets one enumeration tries before it stops with an error that names it.
+pub const MAX_VREP_SUBSETS: usize = 2_000_000;
+
+/// A bounded polytope with its facets and vertices (see the module docs).
+#[derive(Debug, Clone)]
+pub struct VPoly {
+    /// Facet rows with unit normals, in the order they were found.
+    rows: Rows,
+    /// Vertices, sorted lexicographically.
+    verts: Vec<Vec<f64>>,
+    /// The scale of every tolerance.
+    scale: f64,
+}
+
+fn too_complex(op: &'static str, dim: usize) -> PolytopeError {
+    PolytopeError::UnsupportedDimension { op, dim, max: 10 }
+}
+
+/// Lexicographic order by value (`-0.0 == 0.0`).
+fn lex(a: &[f64], b: &[f64]) -> std::cmp::Ordering {
+    for (x, y) in a.iter().zip(b) {
+        match (x + 0.0).total_cmp(&(y + 0.0)) {
+            std::cmp::Ordering::Equal => continue,
+            o => return o,
+        }
+    }
+    std::cmp::Ordering::Equal
+}
+
+/// The distinct points of a list (within [`VERTEX_MERGE_TOL`] × scale), sorted.
+fn dedup_points(mut pts: Vec<Vec<f64>>, s: f64) -> Vec<Vec<f64>> {
+    for p in &mut pts {
+        p.iter_mut().for_each(|v| *v += 0.0);
+    }
+    pts.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    let tol = VERTEX_MERGE_TOL * s;
+    let mut kept: Vec<Vec<f64>> = Vec::with_capacity(pts.len());
+    for p in pts {
+        let dup = kept
+            .iter()
+            .rev()
+            .take_while(|k| k[0] >= p[0] - tol)
+            .any(|k| inf_dist(k, &p) <= tol);
+        if !dup {
+            kept.push(p);
+        }
+    }
+    kept.sort_by(|a, b| lex(a, b));
+    kept
+}
+
+/// The dimension of the affine hull of some points of `R^n`.
+pub(crate) fn affine_dim(pts: &[&[f64]], n: usize) -> usize {
+    if pts.len() <= 1 {
+        return 0;
+    }
+    let mut m = Vec::with_capacity((pts.len() - 1) * n);
+    let mut rows = 0;
+    for p in &pts[1..] {
+        let d: Vec<f64> = p.iter().zip(pts[0]).map(|(a, b)| a - b).collect();
+        let nd = dot(&d, &d).sqrt();
+        if nd > 0.0 {
+            m.extend(d.iter().map(|x| x / nd));
+            rows += 1;
+        }
+    }
+    rank_and_null(rows, n, &m, AFFINE_RANK_TOL).0
+}
+
+/// Unit-normal copy of rows; `Err(())` when a constant row is violated (the set is empty).
+fn unit_rows(r: &Rows, s: f64) -> std::result::Result<Rows, ()> {
+    let mut out = Rows::new(r.n);
+    let mut buf = vec![0.0; r.n];
+    for i in 0..r.m() {
+        let a = r.row(i);
+        let nrm = dot(a, a).sqrt();
+        if nrm <= CONST_ROW_TOL * inf_norm(a).max(1.0) || !nrm.is_normal() {
+            if r.b[i] < -VERTEX_FEAS_TOL * s {
+                return Err(());
+            }
+            continue;
+        }
+        for (o, v) in buf.iter_mut().zip(a) {
+            *o = v / nrm;
+        }
+        out.push(&buf, r.b[i] / nrm);
+    }
+    Ok(out)
+}
+
+/// Indices of the rows that carry facets of the hull of `verts` (rows valid for it): the
+/// vertices tight on the row span `n - 1` dimensions. Rows with the same tight set (parallel
+/// duplicates) count once, the first.
+fn facet_rows(r: &Rows, verts: &[Vec<f64>], s: f64) -> Vec<usize> {
+    let n = r.n;
+    let tol = VERTEX_TIGHT_TOL * s;
+    let mut keep: Vec<usize> = Vec::new();
+    let mut seen: Vec<Vec<usize>> = Vec::new();
+    for i in 0..r.m() {
+        let tight: Vec<usize> = (0..verts.len())
+            .filter(|&k| (r.b[i] - dot(r.row(i), &verts[k])).abs() <= tol)
+            .collect();
+        if tight.len() < n.max(1) || seen.contains(&tight) {
+            continue;
+        }
+        let pts: Vec<&[f64]> = tight.iter().map(|&k| verts[k].as_slice()).collect();
+        if affine_dim(&pts, n) + 1 == n {
+            keep.push(i);
+            seen.push(tight);
+        }
+    }
+    keep
+}
+
+impl VPoly {
+    /// The bounded set `{x : rows}` by trying every `n`-subset of rows. The caller guarantees
+    /// that the rows bound the set (X's rows, say). `None` when the set is not
+    /// full-dimensional.
+    pub fn from_bounded_rows(p: &Polytope, scale: f64) -> Result<Option<VPoly>> {
+        let r = Rows::raw(p);
+        let Ok(r) = unit_rows(&r, scale) else {
+            return Ok(None);
+        };
+        let (n, m) = (r.n, r.m());
+        if n == 0 {
+            return Ok(None);
+        }
+        if binom(m, n) > MAX_VREP_SUBSETS {
+            return Err(too_complex("vertex enumeration (too many rows)", n));
+        }
+        let feas = VERTEX_FEAS_TOL * scale;
+        let mut cand = Vec::new();
+        let mut mat = vec![0.0; n * n];
+        let mut rhs = vec![0.0; n];
+        for_each_subset(m, n, |idx| {
+            for (k, &i) in idx.iter().enumerate() {
+                mat[k * n..(k + 1) * n].copy_from_slice(r.row(i));
+                rhs[k] = r.b[i];
+            }
+            if solve(n, &mut mat, &mut rhs).is_some()
+                && rhs.iter().all(|v| v.is_finite())
+                && (0..m).all(|k| r.slack(k, &rhs) <= feas)
+            {
+                cand.push(rhs.clone());
+            }
+            true
+        });
+        VPoly::finish(r, cand, scale)
+    }
+
+    /// The product `self × other` (facets and vertices of both, lifted).
+    pub fn product(&self, other: &VPoly) -> VPoly {
+        let (n1, n2) = (self.dim(), other.dim());
+        let mut rows = Rows::new(n1 + n2);
+        let mut buf = vec![0.0; n1 + n2];
+        for i in 0..self.rows.m() {
+            buf.iter_mut().for_each(|v| *v = 0.0);
+            buf[..n1].copy_from_slice(self.rows.row(i));
+            rows.push(&buf, self.rows.b[i]);
+        }
+        for i in 0..other.rows.m() {
+            buf.iter_mut().for_each(|v| *v = 0.0);
+            buf[n1..].copy_from_slice(other.rows.row(i));
+            rows.push(&buf, other.rows.b[i]);
+        }
+        let mut verts = Vec::with_capacity(self.verts.len() * other.verts.len());
+        for p in &self.verts {
+            for q in &other.verts {
+                let mut v = p.clone();
+                v.extend_from_slice(q);
+                verts.push(v);
+            }
+        }
+        verts.sort_by(|a, b| lex(a, b));
+        VPoly {
+            rows,
+            verts,
+            scale: self.scale.max(other.scale),
+        }
+    }
+
+    /// Keeps the facets among `r` for the vertices `cand` and decides full-dimensionality.
+    fn finish(r: Rows, cand: Vec<Vec<f64>>, scale: f64) -> Result<Option<VPoly>> {
+        let n = r.n;
+        let verts = dedup_points(cand, scale);
+        if verts.len() < n + 1 {
+            return Ok(None);
+        }
+        let pts: Vec<&[f64]> = verts.iter().map(|v| v.as_slice()).collect();
+        if affine_dim(&pts, n) < n {
+            return Ok(None);
+        }
+        let keep = facet_rows(&r, &verts, scale);
+        let rows = r.select(&keep);
+        if rows.m() < n + 1 {
+            return Ok(None);
+        }
+        // Points that are not extreme (projections of interior points of a lifted set, or
+        // candidates inside a facet) are dropped: a vertex has `n` independent tight facets.
+        let tol = VERTEX_TIGHT_TOL * scale;
+        let verts: Vec<Vec<f64>> = verts
+            .into_iter()
+            .filter(|v| {
+                let mut flat = Vec::new();
+                let mut k = 0;
+                for i in 0..rows.m() {
+                    if (rows.b[i] - dot(rows.row(i), v)).abs() <= tol {
+                        flat.extend_from_slice(rows.row(i));
+                        k += 1;
+                    }
+                }
+                k >= n && rank_and_null(k, n, &flat, AFFINE_RANK_TOL).0 == n
+            })
+            .collect();
+        let p = VPoly { rows, verts, scale };
+        Ok(if p.full_dim()? { Some(p) } else { None })
+    }
+
+    /// Chebyshev radius `> FULLDIM_TOL × scale`, by the vertex bounds or one LP.
+    fn full_dim(&self) -> Result<bool> {
+        let tol = super::FULLDIM_TOL * self.scale;
+        let n = self.dim();
+        let r = &self.rows;
+        // Upper bound: a ball of radius ρ inside needs width >= 2ρ across every facet.
+        let mut min_width = f64::INFINITY;
+        for i in 0..r.m() {
+            let lo = self
+                .verts
+                .iter()
+                .map(|v| dot(r.row(i), v))
+                .fold(f64::INFINITY, f64::min);
+            min_width = min_width.min(r.b[i] - lo);
+        }
+        if min_width <= 2.0 * tol {
+            return Ok(false);
+        }
+        // Lower bound: the depth of the vertex centroid.
+        let mut c = vec![0.0; n];
+        for v in &self.verts {
+            for (ci, vi) in c.iter_mut().zip(v) {
+                *ci += vi;
+            }
+        }
+        c.iter_mut().for_each(|v| *v /= self.verts.len() as f64);
+        let depth = (0..r.m())
+            .map(|i| r.b[i] - dot(r.row(i), &c))
+            .fold(f64::INFINITY, f64::min);
+        if depth > tol {
+            return Ok(true);
+        }
+        // The Chebyshev LP: max t s.t. a_i · x + t <= b_i (unit normals).
+        let mut a = Vec::with_capacity(r.m() * (n + 1));
+        for i in 0..r.m() {
+            a.extend_from_slice(r.row(i));
+            a.push(1.0);
+        }
+        let mut obj = vec![0.0; n + 1];
+        obj[n] = -1.0;
+        match minimize(&obj, &a, &r.b)? {
+            Lp::Optimal { x, .. } => Ok(x[n] > tol),
+            Lp::Infeasible => Ok(false),
+            Lp::Unbounded => Err(PolytopeError::Solver(
+                "the Chebyshev LP of a bounded cell is unbounded".into(),
+            )),
+        }
+    }
+
+    /// Dimension.
+    pub fn dim(&self) -> usize {
+        self.rows.n
+    }
+
+    /// The vertices, sorted lexicographically.
+    pub fn vertices(&self) -> &[Vec<f64>] {
+        &self.verts
+    }
+
+    /// The scale of the tolerances.
+    pub fn scale(&self) -> f64 {
+        self.scale
+    }
+
+    /// The facet rows `(a, b)` (unit normals).
+    pub fn facets(&self) -> Vec<(Vec<f64>, f64)> {
+        (0..self.rows.m())
+            .map(|i| (self.rows.row(i).to_vec(), self.rows.b[i]))
+            .collect()
+    }
+
+    /// `self ∩ {rows}` (rows in any scaling), `None` when not full-dimensional. Rows that no
+    /// vertex violates are skipped without work; the others clip one at a time.
+    pub fn clip(&self, rows: &[(Vec<f64>, f64)]) -> Result<Option<VPoly>> {
+        let mut raw = Rows::new(self.dim());
+        for (a, b) in rows {
+            super::rows::same_dim(self.dim(), a.len())?;
+            raw.push(a, *b);
+        }
+        let Ok(unit) = unit_rows(&raw, self.scale) else {
+            return Ok(None);
+        };
+        let mut cur = std::borrow::Cow::Borrowed(self);
+        for i in 0..unit.m() {
+            match cur.clip_one(unit.row(i), unit.b[i])? {
+                Clip::Unchanged => {}
+                Clip::Empty => return Ok(None),
+                Clip::New(p) => cur = std::borrow::Cow::Owned(p),
+            }
+        }
+        Ok(Some(cur.into_owned()))
+    }
+
+    /// One clip by a unit-normal row.
+    fn clip_one(&self, a: &[f64], b: f64) -> Result<Clip> {
+        let n = self.dim();
+        let s = self.scale;
+        let feas = VERTEX_FEAS_TOL * s;
+        let tight = VERTEX_TIGHT_TOL * s;
+        let sl: Vec<f64> = self.verts.iter().map(|v| dot(a, v) - b).collect();
+        if sl.iter().all(|&x| x <= feas) {
+            return Ok(Clip::Unchanged);
+        }
+        if sl.iter().all(|&x| x >= -tight) {
+            // at most a face of `self` remains
+            return Ok(Clip::Empty);
+        }
+        let m = self.rows.m();
+        if binom(m, n.saturating_sub(1)) > MAX_VREP_SUBSETS {
+            return Err(too_complex("polytope clip (too many facets)", n));
+        }
+        let mut cand: Vec<Vec<f64>> = self
+            .verts
+            .iter()
+            .zip(&sl)
+            .filter(|(_, &x)| x <= feas)
+            .map(|(v, _)| v.clone())
+            .collect();
+        let mut all = self.rows.clone();
+        all.push(a, b);
+        let mut mat = vec![0.0; n * n];
+        let mut rhs = vec![0.0; n];
+        for_each_subset(m, n - 1, |idx| {
+            for (k, &i) in idx.iter().enumerate() {
+                mat[k * n..(k + 1) * n].copy_from_slice(self.rows.row(i));
+                rhs[k] = self.rows.b[i];
+            }
+            mat[(n - 1) * n..].copy_from_slice(a);
+            rhs[n - 1] = b;
+            if solve(n, &mut mat, &mut rhs).is_some()
+                && rhs.iter().all(|v| v.is_finite())
+                && (0..all.m()).all(|k| all.slack(k, &rhs) <= feas)
+            {
+                cand.push(rhs.clone());
+            }
+            true
+        });
+        Ok(match VPoly::finish(all, cand, s)? {
+            None => Clip::Empty,
+            Some(p) => Clip::New(p),
+        })
+    }
+
+    /// The bounding box `(lo, hi)`.
+    pub fn bbox(&self) -> (Vec<f64>, Vec<f64>) {
+        let n = self.dim();
+        let mut lo = vec![f64::INFINITY; n];
+        let mut hi = vec![f64::NEG_INFINITY; n];
+        for v in &self.verts {
+            for k in 0..n {
+                lo[k] = lo[k].min(v[k]);
+                hi[k] = hi[k].max(v[k]);
+            }
+        }
+        (lo, hi)
+    }
+
+    /// Largest distance between two points, in the ∞-norm or the Euclidean norm.
+    pub fn diameter(&self, euclid: bool) -> f64 {
+        if !euclid {
+            let (lo, hi) = self.bbox();
+            return lo.iter().zip(&hi).fold(0.0, |m, (l, h)| m.max(h - l));
+        }
+        let mut d2 = 0.0f64;
+        for (i, p) in self.verts.iter().enumerate() {
+            for q in &self.verts[i + 1..] {
+                d2 = d2.max(p.iter().zip(q).map(|(x, y)| (x - y) * (x - y)).sum());
+            }
+        }
+        d2.sqrt()
+    }
+
+    /// Every vertex satisfies `p`'s rows (within the tight tolerance): `self ⊆ p`.
+    pub fn inside(&self, p: &Polytope) -> bool {
+        let tol = VERTEX_TIGHT_TOL * self.scale;
+        (0..p.n_rows()).all(|r| {
+            let a: Vec<f64> = (0..p.dim()).map(|c| p.a()[(r, c)]).collect();
+            let nrm = dot(&a, &a).sqrt().max(f64::MIN_POSITIVE);
+            self.verts
+                .iter()
+                .all(|v| (dot(&a, v) - p.b()[r]) / nrm <= tol)
+        })
+    }
+
+    /// The canonical H-representation, as `Polytope::canonical` writes it: unit normals on the
+    /// canonical grid, rows sorted lexicographically.
+    pub fn polytope(&self) -> Polytope {
+        let n = self.dim();
+        let q = |v: f64| (v / CANON_GRID).round() * CANON_GRID + 0.0;
+        let mut rows: Vec<Vec<f64>> = (0..self.rows.m())
+            .map(|i| {
+                let mut row: Vec<f64> = self.rows.row(i).iter().map(|v| q(*v)).collect();
+                row.push(q(self.rows.b[i]));
+                row
+            })
+            .collect();
+        rows.sort_by(|x, y| lex(x, y));
+        rows.dedup();
+        let mut out = Rows::new(n);
+        for row in &rows {
+            out.push(&row[..n], row[n]);
+        }
+        out.to_poly()
+    }
+
+    /// The exact volume, by the face lattice: `vol_d(F) = (1/d) Σ h(p, G) vol_{d-1}(G)` over the
+    /// facets `G` of a face `F` that miss its first vertex `p`, `h` the distance of `p` to `G`.
+    pub fn volume(&self) -> f64 {
+        let n = self.dim();
+        let tol = VERTEX_TIGHT_TOL * self.scale;
+        // the vertex set of every facet
+        let sets: Vec<Vec<usize>> = (0..self.rows.m())
+            .map(|i| {
+                (0..self.verts.len())
+                    .filter(|&k| {
+                        (self.rows.b[i] - dot(self.rows.row(i), &self.verts[k])).abs() <= tol
+                    })
+                    .collect()
+            })
+            .collect();
+        let all: Vec<usize> = (0..self.verts.len()).collect();
+        let mut memo = std::collections::HashMap::new();
+        face_volume(&self.verts, &sets, &all, n, &mut memo)
+    }
+
+    /// Projection onto the first `k` coordinates (bounded, so exact by Fourier–Motzkin with
+    /// vertex-filtered rows); `None` when not full-dimensional in `R^k`.
+    pub fn project(&self, k: usize) -> Result<Option<VPoly>> {
+        let n = self.dim();
+        if k == n {
+            return Ok(Some(self.clone()));
+        }
+        let s = self.scale;
+        let mut cur = self.rows.clone();
+        let mut pts: Vec<Vec<f64>> = self.verts.clone();
+        while cur.n > k {
+            let j = cur.n - 1;
+            pts = dedup_points(
+                pts.into_iter()
+                    .map(|mut p| {
+                        p.truncate(j);
+                        p
+                    })
+                    .collect(),
+                s,
+            );
+            let raw = fm_step(&cur, j);
+            let Ok(unit) = unit_rows(&raw, s) else {
+                return Ok(None);
+            };
+            // keep the rows that are facets of the projection (the hull of `pts`)
+            let keep = facet_rows(&unit, &pts, s);
+            cur = unit.select(&keep);
+            if keep.len() > 4096 {
+                return Err(too_complex("projection (too many facets)", n));
+            }
+        }
+        VPoly::finish(cur, pts, s)
+    }
+
+    /// The image `{M x + t}` under an invertible map, given by its inverse `Minv` (rows
+    /// `a·x <= b` become `a Minv · (y - t) <= b`).
+    pub fn affine_image(&self, m: &[f64], minv: &[f64], t: &[f64]) -> VPoly {
+        let n = self.dim();
+        let mut rows = Rows::new(n);
+        let mut buf = vec![0.0; n];
+        for i in 0..self.rows.m() {
+            let a = self.rows.row(i);
+            for c in 0..n {
+                buf[c] = (0..n).map(|r| a[r] * minv[r * n + c]).sum();
+            }
+            let b = self.rows.b[i] + dot(&buf, t);
+            rows.push(&buf, b);
+        }
+        let rows = unit_rows(&rows, self.scale).unwrap_or_else(|_| Rows::new(n));
+        let verts = self
+            .verts
+            .iter()
+            .map(|v| {
+                (0..n)
+                    .map(|r| (0..n).map(|c| m[r * n + c] * v[c]).sum::<f64>() + t[r])
+                    .collect()
+            })
+            .collect();
+        VPoly {
+            rows,
+            verts: dedup_points(verts, self.scale),
+            scale: self.scale,
+        }
+    }
+}
+
+/// The outcome of one clip.
+enum Clip {
+    Unchanged,
+    Empty,
+    New(VPoly),
+}
+
+/// One Fourier–Motzkin step eliminating the last coordinate `j` (rows unit normal).
+fn fm_step(r: &Rows, j: usize) -> Rows {
+    let n = r.n;
+    let mut out = Rows::new(n - 1);
+    let (mut pos, mut neg) = (Vec::new(), Vec::new());
+    for i in 0..r.m() {
+        let v = r.row(i)[j];
+        if v > super::FM_ZERO {
+            pos.push(i);
+        } else if v < -super::FM_ZERO {
+            neg.push(i);
+        } else {
+            out.push(&r.row(i)[..j], r.b[i]);
+        }
+    }
+    let mut buf = vec![0.0; n - 1];
+    for &p in &pos {
+        let cp = r.row(p)[j];
+        for &q in &neg {
+            let cq = -r.row(q)[j];
+            for c in 0..n - 1 {
+                buf[c] = r.row(p)[c] / cp + r.row(q)[c] / cq;
+            }
+            out.push(&buf, r.b[p] / cp + r.b[q] / cq);
+        }
+    }
+    out
+}
+
+/// Volume of the face with vertex set `face` (indices) of dimension `d`.
+fn face_volume(
+    verts: &[Vec<f64>],
+    facets: &[Vec<usize>],
+    face: &[usize],
+    d: usize,
+    memo: &mut std::collections::HashMap<Vec<usize>, f64>,
+) -> f64 {
+    if d == 0 {
+        return 1.0;
+    }
+    if let Some(v) = memo.get(face) {
+        return *v;
+    }
+    let n = verts[0].len();
+    let vol = if d == 1 {
+        let mut best = 0.0f64;
+        for (i, &p) in face.iter().enumerate() {
+            for &q in &face[i + 1..] {
+                let l: f64 = verts[p]
+                    .iter()
+                    .zip(&verts[q])
+                    .map(|(a, b)| (a - b) * (a - b))
+                    .sum();
+                best = best.max(l.sqrt());
+            }
+        }
+        best
+    } else {
+        // the sub-faces of dimension d - 1: intersections with the facets
+        let mut subs: Vec<Vec<usize>> = Vec::new();
+        for g in facets {
+            let s: Vec<usize> = face.iter().filter(|k| g.contains(k)).copied().collect();
+            if s.len() < d || s.len() == face.len() || subs.contains(&s) {
+                continue;
+            }
+            let pts: Vec<&[f64]> = s.iter().map(|&k| verts[k].as_slice()).collect();
+            if affine_dim(&pts, n) + 1 == d {
+                subs.push(s);
+            }
+        }
+        let apex = face[0];
+        let mut total = 0.0;
+        for s in &subs {
+            if s.contains(&apex) {
+                continue;
+            }
+            let h = dist_to_affine(&verts[apex], s.iter().map(|&k| verts[k].as_slice()));
+            total += h * face_volume(verts, facets, s, d - 1, memo);
+        }
+        total / d as f64
+    };
+    memo.insert(face.to_vec(), vol);
+    vol
+}
+
+/// Distance from `p` to the affine hull of some points (Gram–Schmidt on their differences).
+fn dist_to_affine<'a>(p: &[f64], pts: impl Iterator<Item = &'a [f64]>) -> f64 {
+    let pts: Vec<&[f64]> = pts.collect();
+    let o = pts[0];
+    let mut basis: Vec<Vec<f64>> = Vec::new();
+    for q in &pts[1..] {
+        let mut d: Vec<f64> = q.iter().zip(o).map(|(a, b)| a - b).collect();
+        for e in &basis {
+            let c = dot(&d, e);
+            d.iter_mut().zip(e).for_each(|(x, y)| *x -= c * y);
+        }
+        let l = dot(&d, &d).sqrt();
+        let scale = q
+            .iter()
+            .zip(o)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        if l > AFFINE_RANK_TOL * scale.max(f64::MIN_POSITIVE) {
+            d.iter_mut().for_each(|x| *x /= l);
+            basis.push(d);
+        }
+    }
+    let mut r: Vec<f64> = p.iter().zip(o).map(|(a, b)| a - b).collect();
+    for e in &basis {
+        let c = dot(&r, e);
+        r.iter_mut().zip(e).for_each(|(x, y)| *x -= c * y);
+    }
+    dot(&r, &r).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cube(n: usize) -> VPoly {
+        let p = Polytope::from_box(&vec![-1.0; n], &vec![1.0; n]).expect("box");
+        VPoly::from_bounded_rows(&p, 1.0)
+            .expect("enumerates")
+            .expect("full")
+    }
+
+    #[test]
+    fn cubes_have_their_vertices_facets_and_volume() {
+        for n in 1..=6 {
+            let c = cube(n);
+            assert_eq!(c.vertices().len(), 1 << n, "n = {n}");
+            assert_eq!(c.facets().len(), 2 * n);
+            assert!((c.volume() - 2f64.powi(n as i32)).abs() < 1e-9, "n = {n}");
+            assert!((c.diameter(true) - 2.0 * (n as f64).sqrt()).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn a_clip_through_a_corner_and_a_sliver() {
+        // x1 + x2 + x3 <= 0 halves the cube; a clip that leaves a sliver 1e-9 thick is
+        // not full-dimensional; a clip through a vertex that keeps only the vertex is empty.
+        let c = cube(3);
+        let h = c
+            .clip(&[(vec![1.0, 1.0, 1.0], 0.0)])
+            .expect("clips")
+            .expect("half");
+        assert!((h.volume() - 4.0).abs() < 1e-9);
+        assert_eq!(h.facets().len(), 7);
+        let sliver = c
+            .clip(&[(vec![1.0, 0.0, 0.0], -1.0 + 1e-9)])
+            .expect("clips");
+        assert!(sliver.is_none());
+        let corner = c.clip(&[(vec![1.0, 1.0, 1.0], -3.0)]).expect("clips");
+        assert!(corner.is_none());
+        // the duplicate of a facet, and -0.0 right-hand sides, change nothing
+        let same = c
+            .clip(&[(vec![1.0, 0.0, 0.0], 1.0), (vec![-0.0, 0.0, -1.0], 1.0)])
+            .expect("clips")
+            .expect("full");
+        assert_eq!(same.vertices().len(), 8);
+    }
+
+    #[test]
+    fn projection_of_a_simplex_prism() {
+        // {(x, u) : x ∈ [0, 1]^2, u ∈ [0, 1], x1 + x2 + u <= 1.5} projected to x
+        let p = cube(3)
+            .affine_image(
+                &[0.5, 0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.5],
+                &[2.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 2.0],
+                &[0.5, 0.5, 0.5],
+            )
+            .clip(&[(vec![1.0, 1.0, 1.0], 1.5)])
+            .expect("clips")
+            .expect("full");
+        let q = p.project(2).expect("projects").expect("full");
+        // x1 + x2 <= 1.5 within the unit square
+        assert!((q.volume() - (1.0 - 0.125)).abs() < 1e-9, "{}", q.volume());
+        assert_eq!(q.vertices().len(), 5);
+    }
+}
