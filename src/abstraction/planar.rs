@@ -74,12 +74,23 @@ pub fn hull(mut pts: Vec<P2>, eps: f64) -> Vec<P2> {
     Polygon { v: lower }.cleaned(eps).v
 }
 
-/// True when `o → a → b` does not turn strictly left (so `a` is dropped from a hull).
+/// True when `a` lies (within `eps`) on the segment `o–b` between its neighbours, so that
+/// dropping it keeps the hull: its height over the chord is at most `eps` *and* it projects
+/// inside the chord. The second condition matters for flat point sets (the image of a cell
+/// under a rank-1 map): there every vertex has a tiny height over the chord of its neighbours,
+/// and dropping an end point of the segment shrank the image and made labels too small.
 fn turn(o: P2, a: P2, b: P2, eps: f64) -> bool {
     let c = cross(o, a, b);
-    // Scale-aware collinearity: the height of `a` over the segment o–b.
-    let base = norm(sub(b, o)).max(f64::MIN_POSITIVE);
-    c / base <= eps
+    let ob = sub(b, o);
+    let base2 = ob[0] * ob[0] + ob[1] * ob[1];
+    let base = base2.sqrt().max(f64::MIN_POSITIVE);
+    if c / base > eps {
+        return false;
+    }
+    let oa = sub(a, o);
+    let t = (oa[0] * ob[0] + oa[1] * ob[1]) / base2.max(f64::MIN_POSITIVE);
+    let slack = eps / base;
+    (-slack..=1.0 + slack).contains(&t)
 }
 
 impl Polygon {

@@ -274,7 +274,12 @@ pub(crate) fn hull(mut pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
             let near = (v[0] - p[0])
                 .hypot(v[1] - p[1])
                 .min((v[0] - q[0]).hypot(v[1] - q[1]));
-            if near <= tol || (chord > 0.0 && cross(p, v, q).abs() / chord <= tol) {
+            // drop a vertex on the chord of its neighbours, but never an end point of a
+            // flat set (it projects outside the chord)
+            let t = ((v[0] - p[0]) * (q[0] - p[0]) + (v[1] - p[1]) * (q[1] - p[1]))
+                / (chord * chord).max(f64::MIN_POSITIVE);
+            let between = chord > 0.0 && (-tol / chord..=1.0 + tol / chord).contains(&t);
+            if near <= tol || (between && cross(p, v, q).abs() / chord <= tol) {
                 h.remove(i);
                 changed = true;
                 break;

@@ -24,7 +24,7 @@
 
 use super::lp::{minimize, Lp};
 use super::rows::{binom, dot, for_each_subset, inf_dist, inf_norm, rank_and_null, solve, Rows};
-use super::{Polytope, PolytopeError, Result, CANON_GRID};
+use super::{Polytope, PolytopeError, Result};
 
 /// A candidate vertex is feasible when no row is violated by more than this × scale.
 pub const VERTEX_FEAS_TOL: f64 = 1e-9;
@@ -438,11 +438,12 @@ impl VPoly {
         })
     }
 
-    /// The canonical H-representation, as `Polytope::canonical` writes it: unit normals on the
-    /// canonical grid, rows sorted lexicographically.
+    /// The H-representation: the facets with unit normals, sorted lexicographically. The
+    /// coefficients are not rounded (rounding normals moves vertices where facets meet at a
+    /// small angle by far more than the rounding); equal sets are recognised by keys on a grid.
     pub fn polytope(&self) -> Polytope {
         let n = self.dim();
-        let q = |v: f64| (v / CANON_GRID).round() * CANON_GRID + 0.0;
+        let q = |v: f64| v + 0.0;
         let mut rows: Vec<Vec<f64>> = (0..self.rows.m())
             .map(|i| {
                 let mut row: Vec<f64> = self.rows.row(i).iter().map(|v| q(*v)).collect();
