@@ -76,6 +76,22 @@ pub fn split_json(p: &SplitPolicy) -> Value {
 /// `vol(X \ ∪ cells)`, exactly (the engine's union volume).
 pub fn remainder_volume(sys: &System, abs: &Abstraction) -> Result<f64, PolytopeError> {
     let polys: Vec<_> = abs.cells.iter().map(|c| c.poly.clone()).collect();
+    if sys.x.dim() >= 3 {
+        // the vertex-and-facet engine's exact union (3-D); beyond, it is not computed
+        let (share, method) = crate::synthesis::coverage(sys, &polys).map_err(|e| match e {
+            crate::synthesis::SynthesisError::Polytope(p) => p,
+            other => PolytopeError::Solver(other.to_string()),
+        })?;
+        if method != crate::synthesis::CoverageMethod::Exact {
+            return Err(PolytopeError::UnsupportedDimension {
+                op: "remainder volume",
+                dim: sys.x.dim(),
+                max: crate::synthesis::MAX_EXACT_COVERAGE_DIM,
+            });
+        }
+        let x = polytope::VPoly::from_bounded_rows(&sys.x, 1.0)?.ok_or(PolytopeError::Empty)?;
+        return Ok(((1.0 - share) * x.volume()).max(0.0));
+    }
     Ok((sys.x.volume()? - polytope::union_volume(&polys)?).max(0.0))
 }
 

@@ -7,7 +7,7 @@
 
 use super::automaton::automaton_json;
 use super::{num, polytope_json};
-use crate::synthesis::Controller;
+use crate::synthesis::{Controller, CoverageMethod};
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 
@@ -26,7 +26,7 @@ pub fn controller_value(c: &Controller) -> Value {
             })
         })
         .collect();
-    json!({
+    let mut doc = json!({
         "format": "pwac-controller",
         "version": 1,
         "semantics": c.semantics,
@@ -37,7 +37,21 @@ pub fn controller_value(c: &Controller) -> Value {
         "inputs_grid": c.inputs_grid,
         "automaton": automaton_json(&c.automaton),
         "entries": entries,
-    })
+    });
+    // A sampled coverage (state dimension above 3) says so; exact ones add nothing, so the
+    // files of 1-D to 3-D systems are as before.
+    if let CoverageMethod::Sampled {
+        samples,
+        half_width,
+    } = c.coverage_method
+    {
+        if let Some(m) = doc.as_object_mut() {
+            m.insert("coverage_method".into(), json!("sampled"));
+            m.insert("coverage_samples".into(), json!(samples));
+            m.insert("coverage_half_width".into(), num(half_width));
+        }
+    }
+    doc
 }
 
 /// `*.controller.json`: pretty JSON with a trailing newline.

@@ -36,8 +36,12 @@ pub const VERTEX_TIGHT_TOL: f64 = 1e-8;
 pub const AFFINE_RANK_TOL: f64 = 1e-9;
 /// A row whose normal has norm below this (after the map that produced it) is constant.
 pub const CONST_ROW_TOL: f64 = 1e-12;
-/// Most subsets one enumeration tries before it stops with an error that names it.
+/// Most subsets (or vertex pairs) one enumeration tries before it stops with an error that
+/// names it.
 pub const MAX_VREP_SUBSETS: usize = 2_000_000;
+/// A clip tries every `(n-1)`-subset of facets up to this many subsets, and walks the edges
+/// between kept and cut-off vertices beyond (where lifted sets have many facets).
+pub const MAX_CLIP_SUBSETS: usize = 5_000;
 
 /// A bounded polytope with its facets and vertices (see the module docs).
 #[derive(Debug, Clone)]
@@ -362,9 +366,6 @@ impl VPoly {
             return Ok(Clip::Empty);
         }
         let m = self.rows.m();
-        if binom(m, n.saturating_sub(1)) > MAX_VREP_SUBSETS {
-            return Err(too_complex("polytope clip (too many facets)", n));
-        }
         let mut cand: Vec<Vec<f64>> = self
             .verts
             .iter()
@@ -374,23 +375,75 @@ impl VPoly {
             .collect();
         let mut all = self.rows.clone();
         all.push(a, b);
-        let mut mat = vec![0.0; n * n];
-        let mut rhs = vec![0.0; n];
-        for_each_subset(m, n - 1, |idx| {
-            for (k, &i) in idx.iter().enumerate() {
-                mat[k * n..(k + 1) * n].copy_from_slice(self.rows.row(i));
-                rhs[k] = self.rows.b[i];
+        if binom(m, n.saturating_sub(1)) <= MAX_CLIP_SUBSETS {
+            // Few facets: every (n-1)-subset of facets with the new row, solved.
+            let mut mat = vec![0.0; n * n];
+            let mut rhs = vec![0.0; n];
+            for_each_subset(m, n - 1, |idx| {
+                for (k, &i) in idx.iter().enumerate() {
+                    mat[k * n..(k + 1) * n].copy_from_slice(self.rows.row(i));
+                    rhs[k] = self.rows.b[i];
+                }
+                mat[(n - 1) * n..].copy_from_slice(a);
+                rhs[n - 1] = b;
+                if solve(n, &mut mat, &mut rhs).is_some()
+                    && rhs.iter().all(|v| v.is_finite())
+                    && (0..all.m()).all(|k| all.slack(k, &rhs) <= feas)
+                {
+                    cand.push(rhs.clone());
+                }
+                true
+            });
+        } else {
+            // Many facets (lifted sets): the new vertices lie on the edges from a kept
+            // vertex to a cut-off one, and two vertices span an edge iff the facets tight at
+            // both have rank n - 1 (a double-description step).
+            let words = m.div_ceil(64);
+            let tight_sets: Vec<Vec<u64>> = self
+                .verts
+                .iter()
+                .map(|v| {
+                    let mut bits = vec![0u64; words];
+                    for i in 0..m {
+                        if (self.rows.b[i] - dot(self.rows.row(i), v)).abs() <= tight {
+                            bits[i / 64] |= 1 << (i % 64);
+                        }
+                    }
+                    bits
+                })
+                .collect();
+            let inside: Vec<usize> = (0..sl.len()).filter(|&k| sl[k] < -tight).collect();
+            let outside: Vec<usize> = (0..sl.len()).filter(|&k| sl[k] > tight).collect();
+            if inside.len() * outside.len() > MAX_VREP_SUBSETS {
+                return Err(too_complex("polytope clip (too many vertices)", n));
             }
-            mat[(n - 1) * n..].copy_from_slice(a);
-            rhs[n - 1] = b;
-            if solve(n, &mut mat, &mut rhs).is_some()
-                && rhs.iter().all(|v| v.is_finite())
-                && (0..all.m()).all(|k| all.slack(k, &rhs) <= feas)
-            {
-                cand.push(rhs.clone());
+            let mut flat = Vec::with_capacity(m * n);
+            for &p in &inside {
+                for &q in &outside {
+                    let common: Vec<u64> = tight_sets[p]
+                        .iter()
+                        .zip(&tight_sets[q])
+                        .map(|(x, y)| x & y)
+                        .collect();
+                    let count: u32 = common.iter().map(|w| w.count_ones()).sum();
+                    if (count as usize) + 1 < n {
+                        continue;
+                    }
+                    flat.clear();
+                    for i in 0..m {
+                        if common[i / 64] >> (i % 64) & 1 == 1 {
+                            flat.extend_from_slice(self.rows.row(i));
+                        }
+                    }
+                    if rank_and_null(count as usize, n, &flat, AFFINE_RANK_TOL).0 + 1 != n {
+                        continue;
+                    }
+                    let t = sl[p] / (sl[p] - sl[q]);
+                    let (v, w) = (&self.verts[p], &self.verts[q]);
+                    cand.push(v.iter().zip(w).map(|(x, y)| x + t * (y - x)).collect());
+                }
             }
-            true
-        });
+        }
         Ok(match VPoly::finish(all, cand, s)? {
             None => Clip::Empty,
             Some(p) => Clip::New(p),
@@ -544,6 +597,57 @@ impl VPoly {
             verts: dedup_points(verts, self.scale),
             scale: self.scale,
         }
+    }
+}
+
+/// `vol(∪ polys)`, exactly: each polytope minus the earlier ones that its box meets, the
+/// difference as disjoint clipped pieces (`P \ Q = ∪_k P ∩ {q_1..q_{k-1} hold, q_k fails}`).
+pub fn union_volume(polys: &[VPoly]) -> Result<f64> {
+    let boxes: Vec<(Vec<f64>, Vec<f64>)> = polys.iter().map(|p| p.bbox()).collect();
+    let mut total = 0.0;
+    for i in 0..polys.len() {
+        let mut pieces = vec![polys[i].clone()];
+        for j in 0..i {
+            let (li, hi) = &boxes[i];
+            let (lj, hj) = &boxes[j];
+            if (0..li.len()).any(|k| li[k] >= hj[k] || lj[k] >= hi[k]) {
+                continue;
+            }
+            let mut next = Vec::new();
+            for piece in &pieces {
+                difference(piece, &polys[j], &mut next)?;
+            }
+            pieces = next;
+            if pieces.is_empty() {
+                break;
+            }
+        }
+        total += pieces.iter().map(VPoly::volume).sum::<f64>();
+    }
+    Ok(total)
+}
+
+/// Full-dimensional pieces of `p \ q`, disjoint up to measure zero.
+fn difference(p: &VPoly, q: &VPoly, out: &mut Vec<VPoly>) -> Result<()> {
+    let mut cur = p.clone();
+    for (a, b) in q.facets() {
+        let neg: Vec<f64> = a.iter().map(|v| -v).collect();
+        if let Some(piece) = cur.clip(&[(neg, -b)])? {
+            out.push(piece);
+        }
+        match cur.clip(&[(a, b)])? {
+            Some(c) => cur = c,
+            None => return Ok(()),
+        }
+    }
+    Ok(())
+}
+
+impl VPoly {
+    /// `x` satisfies every facet row within the tight tolerance.
+    pub fn contains_point(&self, x: &[f64]) -> bool {
+        let tol = VERTEX_TIGHT_TOL * self.scale;
+        (0..self.rows.m()).all(|i| self.rows.slack(i, x) <= tol)
     }
 }
 
@@ -731,5 +835,34 @@ mod tests {
         // x1 + x2 <= 1.5 within the unit square
         assert!((q.volume() - (1.0 - 0.125)).abs() < 1e-9, "{}", q.volume());
         assert_eq!(q.vertices().len(), 5);
+    }
+
+    #[test]
+    fn the_edge_walk_and_the_subsets_agree() {
+        // A 7-D cube has 14 facets: C(14, 6) = 3003 subsets (subset path); the same clips on
+        // its product with a 3-D cube (20 facets, C(20, 9) > MAX_CLIP_SUBSETS) take the edge
+        // walk, and projecting back must give the same polytope.
+        let rows = [
+            (vec![1.0, 1.0, 1.0, 0.5, 0.0, 0.0, 0.0], 1.0),
+            (vec![-1.0, 0.3, 0.0, 0.0, 0.2, 0.0, 1.0], 0.5),
+        ];
+        let small = cube(7).clip(&rows).expect("clips").expect("full");
+        let lifted_rows: Vec<(Vec<f64>, f64)> = rows
+            .iter()
+            .map(|(a, b)| {
+                let mut a = a.clone();
+                a.extend([0.0; 3]);
+                (a, *b)
+            })
+            .collect();
+        let big = cube(7)
+            .product(&cube(3))
+            .clip(&lifted_rows)
+            .expect("clips")
+            .expect("full");
+        assert_eq!(big.vertices().len(), small.vertices().len() * 8);
+        let back = big.project(7).expect("projects").expect("full");
+        assert_eq!(back.vertices().len(), small.vertices().len());
+        assert!((back.volume() - small.volume()).abs() < 1e-9 * small.volume());
     }
 }

@@ -146,6 +146,7 @@ pub fn synthesize_with(
             losing_initial.push(s);
         }
     }
+    let (coverage, coverage_method) = coverage(system, &won)?;
     Ok(Controller {
         semantics: Semantics::Game,
         spec: spec.to_string(),
@@ -154,7 +155,8 @@ pub fn synthesize_with(
             ClassChoice::Grid(k) => Some(k),
             ClassChoice::Components(_) => None,
         },
-        coverage: coverage(system, &won)?,
+        coverage,
+        coverage_method,
         realizable: !won.is_empty(),
         automaton: dfa.clone(),
         entries,

@@ -24,7 +24,7 @@ pub mod paper;
 use crate::abstraction::Abstraction;
 use crate::ltl::{Automaton, Letter};
 use crate::model::{Semantics, System};
-use crate::polytope::{Polytope, PolytopeError};
+use crate::polytope::{Polytope, PolytopeError, VPoly};
 
 pub use classes::{InputClass, Overlap};
 
@@ -108,6 +108,8 @@ pub struct Controller {
     pub inputs_grid: Option<usize>,
     /// vol(∪ cells from which the spec is enforced) / vol(X), in `[0, 1]`.
     pub coverage: f64,
+    /// Exact, or estimated by sampling (state dimensions above [`MAX_EXACT_COVERAGE_DIM`]).
+    pub coverage_method: CoverageMethod,
     /// Some initial cell wins.
     pub realizable: bool,
     /// The automaton the controller reads (DFA for `game`, the region automaton for `paper`).
@@ -185,14 +187,63 @@ pub fn dfa_step(automaton: &Automaton, q: usize, letter: Letter) -> Option<usize
     }
 }
 
-/// Coverage: vol(∪ polys) / vol(X), exact (the cells overlap, so volumes are never summed).
-pub fn coverage(system: &System, polys: &[Polytope]) -> Result<f64> {
+/// How a controller's coverage was computed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CoverageMethod {
+    /// The exact union volume (state dimensions up to [`MAX_EXACT_COVERAGE_DIM`]).
+    Exact,
+    /// A Monte Carlo estimate from `samples` uniform points of X (fixed seed), with the 95 %
+    /// half-width of the estimate.
+    Sampled {
+        /// Points drawn.
+        samples: usize,
+        /// `1.96 × sqrt(p (1 - p) / samples)`.
+        half_width: f64,
+    },
+}
+
+/// Largest state dimension whose coverage is computed exactly (the union of overlapping cells
+/// is cut into disjoint pieces, which grows quickly with the dimension).
+pub const MAX_EXACT_COVERAGE_DIM: usize = 3;
+
+/// Points of X drawn for a sampled coverage (half-width at most 0.7 percentage points).
+pub const COVERAGE_SAMPLES: usize = 20_000;
+
+/// Seed of the sampled coverage (fixed, so that outputs are reproducible).
+pub const COVERAGE_SEED: u64 = 0x9E37_79B9_7F4A_7C15;
+
+/// Coverage: vol(∪ polys) / vol(X), exact up to [`MAX_EXACT_COVERAGE_DIM`] (the cells overlap,
+/// so volumes are never summed), estimated by sampling beyond.
+pub fn coverage(system: &System, polys: &[Polytope]) -> Result<(f64, CoverageMethod)> {
+    let n = system.x.dim();
+    if n > MAX_EXACT_COVERAGE_DIM {
+        return sampled_coverage(system, polys);
+    }
     if polys.is_empty() {
-        return Ok(0.0);
+        return Ok((0.0, CoverageMethod::Exact));
+    }
+    if n == 3 {
+        // The vertex-and-facet engine: every cell is bounded, so its vertices come from its
+        // rows, and the union is cut into clipped pieces.
+        let scale = system_scale(system)?;
+        let x = VPoly::from_bounded_rows(&system.x, scale)?
+            .ok_or(crate::polytope::PolytopeError::Empty)?;
+        let mut cells: Vec<VPoly> = Vec::with_capacity(polys.len());
+        for p in polys {
+            if let Some(v) = VPoly::from_bounded_rows(p, scale)? {
+                cells.push(v);
+            }
+        }
+        cells.sort_by(|a, b| b.volume().total_cmp(&a.volume()));
+        let covered = crate::polytope::union_volume_vrep(&cells)?;
+        return Ok((
+            (covered / x.volume()).clamp(0.0, 1.0),
+            CoverageMethod::Exact,
+        ));
     }
     let total = system.x.volume()?;
     if total <= 0.0 {
-        return Ok(0.0);
+        return Ok((0.0, CoverageMethod::Exact));
     }
     // Largest first: the union subtracts earlier sets from later ones, and a small cell inside
     // a big one then vanishes at its first subtraction (the result does not depend on the
@@ -204,7 +255,69 @@ pub fn coverage(system: &System, polys: &[Polytope]) -> Result<f64> {
     keyed.sort_by(|a, b| b.0.total_cmp(&a.0));
     let sorted: Vec<Polytope> = keyed.into_iter().map(|(_, p)| p.clone()).collect();
     let covered = crate::polytope::union_volume(&sorted)?;
-    Ok((covered / total).clamp(0.0, 1.0))
+    Ok(((covered / total).clamp(0.0, 1.0), CoverageMethod::Exact))
+}
+
+/// The system's scale (largest coordinate of X's box, at least 1), as the engine uses it.
+fn system_scale(system: &System) -> Result<f64> {
+    let x =
+        VPoly::from_bounded_rows(&system.x, 1.0)?.ok_or(crate::polytope::PolytopeError::Empty)?;
+    let (lo, hi) = x.bbox();
+    Ok(lo.iter().chain(&hi).fold(1.0f64, |m, v| m.max(v.abs())))
+}
+
+/// [`COVERAGE_SAMPLES`] uniform points of X (rejection from X's box, xorshift with
+/// [`COVERAGE_SEED`]); the share that lies in some cell.
+fn sampled_coverage(system: &System, polys: &[Polytope]) -> Result<(f64, CoverageMethod)> {
+    let scale = system_scale(system)?;
+    let x =
+        VPoly::from_bounded_rows(&system.x, scale)?.ok_or(crate::polytope::PolytopeError::Empty)?;
+    let mut cells: Vec<(VPoly, Vec<f64>, Vec<f64>)> = Vec::with_capacity(polys.len());
+    for p in polys {
+        if let Some(v) = VPoly::from_bounded_rows(p, scale)? {
+            let (lo, hi) = v.bbox();
+            cells.push((v, lo, hi));
+        }
+    }
+    let (lo, hi) = x.bbox();
+    let mut state = COVERAGE_SEED;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let (mut drawn, mut hits) = (0usize, 0usize);
+    let mut p = vec![0.0; lo.len()];
+    // X fills a positive share of its box; the bound on tries only guards against a bug.
+    let mut tries = 0usize;
+    while drawn < COVERAGE_SAMPLES && tries < 1000 * COVERAGE_SAMPLES {
+        tries += 1;
+        for k in 0..p.len() {
+            p[k] = lo[k] + (hi[k] - lo[k]) * next();
+        }
+        if !x.contains_point(&p) {
+            continue;
+        }
+        drawn += 1;
+        let inside = cells.iter().any(|(c, l, h)| {
+            (0..p.len()).all(|k| l[k] <= p[k] && p[k] <= h[k]) && c.contains_point(&p)
+        });
+        hits += usize::from(inside);
+    }
+    let share = if drawn == 0 {
+        0.0
+    } else {
+        hits as f64 / drawn as f64
+    };
+    let half_width = 1.96 * (share * (1.0 - share) / drawn.max(1) as f64).sqrt();
+    Ok((
+        share,
+        CoverageMethod::Sampled {
+            samples: drawn,
+            half_width,
+        },
+    ))
 }
 
 /// An ordered list of polytopes without exact duplicates (same rows, bit for bit), with

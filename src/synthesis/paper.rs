@@ -263,13 +263,14 @@ pub fn synthesize(
             successors,
         });
     }
-    let coverage = coverage(system, &won)?;
+    let (coverage, coverage_method) = coverage(system, &won)?;
     Ok(Controller {
         semantics: Semantics::Paper,
         spec: spec.to_string(),
         order: abs.order,
         inputs_grid: None,
         coverage,
+        coverage_method,
         realizable,
         automaton: q.to_automaton(system),
         entries,
