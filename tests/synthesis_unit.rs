@@ -76,6 +76,7 @@ fn abstraction(sys: &System, cells: &[Polytope]) -> Abstraction {
         }
         out.push(Cell {
             id,
+            name: format!("c{id}"),
             mode: 0,
             labels,
             poly: c.clone(),
@@ -315,6 +316,7 @@ fn abstraction_without_inputs(sys: &System, cells: &[Polytope], map: &AffineMap)
             .collect();
         out.push(Cell {
             id: j,
+            name: format!("c{j}"),
             mode: 0,
             labels,
             poly: cj.clone(),

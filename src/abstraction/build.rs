@@ -11,6 +11,7 @@
 //! thread count.
 
 use super::backend::{rows_of, Backend, GResult, Row};
+use super::names;
 use super::planar::quant;
 use super::{
     Abstraction, AbstractionError, BuildOptions, Cell, OrderStats, OrderTarget, Transition,
@@ -18,7 +19,8 @@ use super::{
 use crate::model::System;
 use crate::polytope::{self, Norm, Polytope, SplitPolicy};
 use rayon::prelude::*;
-use std::collections::HashSet;
+use std::collections::hash_map::Entry;
+use std::collections::{HashMap, HashSet};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::OnceLock;
 use std::time::Instant;
@@ -30,6 +32,8 @@ pub const REMAINDER_VOLUME_TOL: f64 = 1e-9;
 #[derive(Debug, Clone)]
 struct Item<C> {
     c: C,
+    /// Its stable name (see [`super::names`]).
+    name: String,
     mode: usize,
     labels: Vec<usize>,
     lo: Vec<f64>,
@@ -85,6 +89,7 @@ pub fn run<B: Backend>(
         });
     }
     sort_items(&mut cur, grid);
+    name_initial(&mut cur, sys);
     let x_vol = b.x_volume().ok();
     // X_0 is a partition (domains do not overlap, the refinement cuts cells into pieces), so
     // its union's volume is the sum of the cells' volumes. An empty cover means nothing finer
@@ -162,6 +167,7 @@ fn item<B: Backend>(b: &B, c: B::C, mode: usize, labels: Vec<usize>) -> Item<B::
     let key = b.key(&c);
     Item {
         c,
+        name: String::new(),
         mode,
         labels,
         lo,
@@ -220,6 +226,20 @@ fn initial_cover<B: Backend>(b: &B, sys: &System) -> GResult<Vec<Item<B::C>>> {
         out.push(item(b, c, mode, labels));
     }
     Ok(out)
+}
+
+/// Names the cells of X_0 (in their canonical order) after their mode and valuation.
+fn name_initial<C>(cells: &mut [Item<C>], sys: &System) {
+    let desc: Vec<(String, Vec<String>)> = cells
+        .iter()
+        .map(|it| {
+            let regions = it.labels.iter().map(|&r| sys.regions[r].name.clone());
+            (sys.modes[it.mode].name.clone(), regions.collect())
+        })
+        .collect();
+    for (it, name) in cells.iter_mut().zip(names::initial_names(&desc)) {
+        it.name = name;
+    }
 }
 
 /// The canonical numbering: by mode, then the lower corner, the upper corner and the vertex
@@ -406,16 +426,41 @@ fn next_cover<B: Backend>(
         .map(|(c, j)| {
             Ok(b.split(c, policy)?
                 .into_iter()
-                .map(|p| item(b, p, cells[*j].mode, cells[*j].labels.clone()))
+                .map(|p| {
+                    let mut it = item(b, p, cells[*j].mode, cells[*j].labels.clone());
+                    it.name = names::child_name(&cells[*j].name, &it.key);
+                    it
+                })
                 .collect())
         })
         .collect::<GResult<_>>()?;
-    let mut seen: HashSet<Vec<i64>> = HashSet::new();
-    let mut out = Vec::new();
+    // The first copy of a piece is kept (as before names existed); its name is the smallest
+    // of its copies', which does not depend on the order the parents come in.
+    let mut seen: HashMap<Vec<i64>, usize> = HashMap::new();
+    let mut out: Vec<Item<B::C>> = Vec::new();
     for it in pieces.into_iter().flatten() {
-        if seen.insert(it.key.clone()) {
-            out.push(it);
+        match seen.entry(it.key.clone()) {
+            Entry::Vacant(e) => {
+                e.insert(out.len());
+                out.push(it);
+            }
+            Entry::Occupied(e) => {
+                let kept = &mut out[*e.get()];
+                if it.name < kept.name {
+                    kept.name = it.name;
+                }
+            }
         }
+    }
+    let unique = {
+        let named: Vec<(String, &[i64])> = out
+            .iter()
+            .map(|it| (it.name.clone(), it.key.as_slice()))
+            .collect();
+        names::make_unique(&named)
+    };
+    for (it, name) in out.iter_mut().zip(unique) {
+        it.name = name;
     }
     sort_items(&mut out, grid);
     Ok(out)
@@ -586,6 +631,7 @@ fn finish<B: Backend>(
     for (id, (it, ex)) in cur.into_iter().zip(exits).enumerate() {
         cells.push(Cell {
             id,
+            name: it.name,
             mode: it.mode,
             labels: it.labels,
             volume: b.volume(&it.c)?,

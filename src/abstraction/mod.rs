@@ -11,6 +11,9 @@ use crate::polytope::Polytope;
 pub struct Cell {
     /// State id (cells are numbered 0.. in a canonical order; the remainder comes last).
     pub id: usize,
+    /// Its stable name, derived from its origin: the X_0 cell (mode and valuation) and the
+    /// path of Bisim/Split pieces that led to it (docs/formats.md, "State names").
+    pub name: String,
     /// Index of its mode in `System::modes`.
     pub mode: usize,
     /// Indices (into `System::regions`) of the regions that contain it, ascending.
@@ -71,13 +74,25 @@ pub struct Abstraction {
 
 mod backend;
 mod build;
+pub mod names;
 pub mod planar;
 
 pub use backend::{polygon_polytope, Backend, Engine, EngineCell, Planar, KEY_GRID, SPLIT_TIE_TOL};
 pub use build::REMAINDER_VOLUME_TOL;
+pub use names::REMAINDER_NAME;
 
 use crate::model::System;
 use crate::polytope::{PolytopeError, SplitPolicy};
+
+impl Abstraction {
+    /// The stable name of a state: the cell's name, or [`REMAINDER_NAME`].
+    pub fn state_name(&self, id: usize) -> &str {
+        match self.cells.get(id) {
+            Some(c) => &c.name,
+            None => REMAINDER_NAME,
+        }
+    }
+}
 
 /// Default bound on the number of states of one order (`--max-states`).
 pub const DEFAULT_MAX_STATES: usize = 200_000;
