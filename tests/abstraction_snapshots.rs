@@ -95,7 +95,7 @@ fn streamed_json_equals_the_in_memory_document() {
                 .expect("json");
                 assert_eq!(
                     streamed,
-                    pwac::emit::to_string(&v),
+                    pwac::emit::layout::to_string(&v),
                     "{} at {order}",
                     sys.name
                 );

@@ -1,11 +1,13 @@
-//! `<system>.abstraction.json` (DESIGN.md §5) and `<system>.abstraction.dot`.
+//! `<system>.abstraction.json` and `<system>.abstraction.dot` (docs/formats.md).
 //!
-//! Both are deterministic: states in id order, transitions sorted by `(from, to)`, floats
+//! Both are deterministic and laid out for review: states sorted by their stable name,
+//! transitions by the names of their ends, one record per line ([`super::layout`]), floats
 //! through [`num`]. Wall-clock seconds are the only figures that differ between runs, so the
 //! JSON writes `"seconds": null` unless the caller asks for timings.
 //!
 //! The remainder state (when `X \ ∪X_M` has positive volume) has no geometry: its `mode`,
-//! `A`, `b` and `vertices` are `null`, its labels empty, its volume that of `X \ ∪X_M`.
+//! `A`, `b` and `vertices` are `null`, its labels empty, its volume that of `X \ ∪X_M`; its
+//! name is [`crate::abstraction::REMAINDER_NAME`].
 
 use super::{num, polytope_json};
 use crate::abstraction::{vertices_of, Abstraction};
@@ -20,7 +22,7 @@ pub struct AbstractionEmitOptions {
     pub timings: bool,
 }
 
-/// The lowered system, as in the `system` object of DESIGN.md §5.
+/// The lowered system: the `system` object of docs/formats.md.
 pub fn system_json(sys: &System) -> Value {
     let mat = |m: &nalgebra::DMatrix<f64>| -> Value {
         Value::Array(
@@ -79,6 +81,24 @@ pub fn remainder_volume(sys: &System, abs: &Abstraction) -> Result<f64, Polytope
     Ok((sys.x.volume()? - polytope::union_volume(&polys)?).max(0.0))
 }
 
+/// The states in file order: sorted by name, each with its id in the [`Abstraction`].
+pub fn states_by_name(abs: &Abstraction) -> Vec<usize> {
+    let n = abs.cells.len() + usize::from(abs.remainder.is_some());
+    let mut ids: Vec<usize> = (0..n).collect();
+    ids.sort_by(|&a, &b| abs.state_name(a).cmp(abs.state_name(b)));
+    ids
+}
+
+/// The transitions in file order: sorted by the names of their ends.
+pub fn transitions_by_name(abs: &Abstraction) -> Vec<&crate::abstraction::Transition> {
+    let mut ts: Vec<_> = abs.transitions.iter().collect();
+    ts.sort_by(|a, b| {
+        (abs.state_name(a.from), abs.state_name(a.to))
+            .cmp(&(abs.state_name(b.from), abs.state_name(b.to)))
+    });
+    ts
+}
+
 /// The `*.abstraction.json` document without its `transitions` (the bulk of the file).
 fn abstraction_head(
     sys: &System,
@@ -101,11 +121,25 @@ fn abstraction_head(
         })
         .collect();
     let mut states = Vec::with_capacity(abs.cells.len() + 1);
-    for c in &abs.cells {
+    for id in states_by_name(abs) {
+        let Some(c) = abs.cells.get(id) else {
+            let vol = remainder_volume(sys, abs).map(num).unwrap_or(Value::Null);
+            states.push(json!({
+                "name": abs.state_name(id),
+                "mode": null,
+                "labels": [],
+                "A": null,
+                "b": null,
+                "vertices": null,
+                "volume": vol,
+                "exits": [],
+            }));
+            continue;
+        };
         let verts = vertices_of(&c.poly)?;
         let p = polytope_json(&c.poly);
         states.push(json!({
-            "id": c.id,
+            "name": c.name,
             "mode": sys.modes[c.mode].name,
             "labels": c.labels.iter().map(|l| &sys.regions[*l].name).collect::<Vec<_>>(),
             "A": p["A"],
@@ -118,22 +152,9 @@ fn abstraction_head(
             "exits": c.exits.iter().map(polytope_json).collect::<Vec<_>>(),
         }));
     }
-    if let Some(r) = abs.remainder {
-        let vol = remainder_volume(sys, abs).map(num).unwrap_or(Value::Null);
-        states.push(json!({
-            "id": r,
-            "mode": null,
-            "labels": [],
-            "A": null,
-            "b": null,
-            "vertices": null,
-            "volume": vol,
-            "exits": [],
-        }));
-    }
     let mut head = serde_json::Map::new();
     head.insert("format".into(), json!("pwac-abstraction"));
-    head.insert("version".into(), json!(1));
+    head.insert("version".into(), json!(FORMAT_VERSION));
     head.insert("system".into(), system_json(sys));
     head.insert("split".into(), split_json(split));
     head.insert("orders".into(), Value::Array(orders));
@@ -142,8 +163,15 @@ fn abstraction_head(
     Ok(head)
 }
 
-fn transition_json(t: &crate::abstraction::Transition) -> Value {
-    json!({"from": t.from, "to": t.to, "inputs": polytope_json(&t.inputs)})
+/// The version of `pwac-abstraction` written here (docs/formats.md, "Versions").
+pub const FORMAT_VERSION: u64 = 2;
+
+fn transition_json(abs: &Abstraction, t: &crate::abstraction::Transition) -> Value {
+    json!({
+        "from": abs.state_name(t.from),
+        "to": abs.state_name(t.to),
+        "inputs": polytope_json(&t.inputs),
+    })
 }
 
 /// The whole `*.abstraction.json` document, in memory (for tests and small systems; the
@@ -155,59 +183,19 @@ pub fn abstraction_json(
     opts: AbstractionEmitOptions,
 ) -> Result<Value, PolytopeError> {
     let mut m = abstraction_head(sys, split, abs, opts)?;
-    let ts = abs.transitions.iter().map(transition_json).collect();
+    let ts = transitions_by_name(abs)
+        .into_iter()
+        .map(|t| transition_json(abs, t))
+        .collect();
     m.insert("transitions".to_string(), Value::Array(ts));
     Ok(Value::Object(m))
 }
 
-/// The document as serde sees it: the head's entries in key order with `transitions`
-/// slotted in where [`abstraction_json`]'s map puts it, each transition turned into JSON only when
-/// it is written. Memory stays at one transition's JSON instead of the whole array's
-/// (TuLiP's robot at order 2: 487k transitions, a 207 MB file).
-struct Streamed<'a> {
-    head: &'a serde_json::Map<String, Value>,
-    transitions: &'a [crate::abstraction::Transition],
-}
-
-/// The transitions as a JSON array, built one element at a time.
-struct TransitionSeq<'a>(&'a [crate::abstraction::Transition]);
-
-impl serde::Serialize for TransitionSeq<'_> {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        use serde::ser::SerializeSeq;
-        let mut seq = s.serialize_seq(Some(self.0.len()))?;
-        for t in self.0 {
-            seq.serialize_element(&transition_json(t))?;
-        }
-        seq.end()
-    }
-}
-
-impl serde::Serialize for Streamed<'_> {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        use serde::ser::SerializeMap;
-        const KEY: &str = "transitions";
-        // The key order [`abstraction_json`] prints, whatever serde_json's map keeps
-        // (sorted keys, or insertion order with its `preserve_order` feature): the same
-        // insertions into an empty map, without the values.
-        let mut order = serde_json::Map::new();
-        for k in self.head.keys() {
-            order.insert(k.clone(), Value::Null);
-        }
-        order.insert(KEY.to_string(), Value::Null);
-        let mut map = s.serialize_map(Some(order.len()))?;
-        for k in order.keys() {
-            match self.head.get(k) {
-                Some(v) if k != KEY => map.serialize_entry(k, v)?,
-                _ => map.serialize_entry(KEY, &TransitionSeq(self.transitions))?,
-            }
-        }
-        map.end()
-    }
-}
-
 /// Writes the whole `*.abstraction.json` document to `w`: byte for byte what
-/// `to_string(&abstraction_json(..))` gives (pretty, trailing newline), but streamed.
+/// `layout::to_string(&abstraction_json(..))` gives, but with each transition turned into
+/// JSON only when it is written. Memory stays at one transition's JSON instead of the whole
+/// array's (TuLiP's robot at order 2: 487k transitions). `transitions` sorts after every
+/// other key of the head, so writing it last is the layout's own order.
 pub fn write_abstraction_json<W: std::io::Write>(
     w: W,
     sys: &System,
@@ -215,16 +203,20 @@ pub fn write_abstraction_json<W: std::io::Write>(
     abs: &Abstraction,
     opts: AbstractionEmitOptions,
 ) -> Result<(), String> {
-    let head = abstraction_head(sys, split, abs, opts).map_err(|e| e.to_string())?;
-    let doc = Streamed {
-        head: &head,
-        transitions: &abs.transitions,
-    };
     use std::io::Write;
+    let m = abstraction_head(sys, split, abs, opts).map_err(|e| e.to_string())?;
+    let entries: Vec<(&str, &Value)> = super::layout::ordered_keys(&m)
+        .into_iter()
+        .map(|k| (k.as_str(), &m[k]))
+        .collect();
+    let mut ts = transitions_by_name(abs)
+        .into_iter()
+        .map(|t| super::layout::compact(&transition_json(abs, t)));
     let mut w = std::io::BufWriter::new(w);
-    serde_json::to_writer_pretty(&mut w, &doc).map_err(|e| e.to_string())?;
-    w.write_all(b"\n").map_err(|e| e.to_string())?;
-    w.flush().map_err(|e| e.to_string())
+    super::layout::write_object(&mut w, &entries, 0, Some(("transitions", &mut ts)))
+        .and_then(|_| w.write_all(b"\n"))
+        .and_then(|_| w.flush())
+        .map_err(|e| e.to_string())
 }
 
 /// Quotes a string for DOT.
@@ -243,8 +235,9 @@ fn dot_str(s: &str) -> String {
     out
 }
 
-/// The transition graph in Graphviz DOT: one node per state (id, mode, labels), one edge per
-/// transition, in id and `(from, to)` order.
+/// The transition graph in Graphviz DOT: one node per state, named by its stable name (the
+/// remainder dashed), one edge per transition; nodes and edges sorted by name, so that a
+/// change to a few cells changes a few lines.
 pub fn abstraction_dot(sys: &System, abs: &Abstraction) -> String {
     let mut s = String::new();
     s.push_str(&format!(
@@ -252,33 +245,22 @@ pub fn abstraction_dot(sys: &System, abs: &Abstraction) -> String {
         dot_str(&format!("{}_A{}", sys.name, abs.order))
     ));
     s.push_str("  node [shape=box, fontname=\"monospace\"];\n");
-    for c in &abs.cells {
-        let labels: Vec<&str> = c
-            .labels
-            .iter()
-            .map(|l| sys.regions[*l].name.as_str())
-            .collect();
-        let label = format!(
-            "{}\n{}\n{}",
-            c.id,
-            sys.modes[c.mode].name,
-            if labels.is_empty() {
-                "-".to_string()
-            } else {
-                labels.join(",")
-            }
-        );
-        s.push_str(&format!("  s{} [label={}];\n", c.id, dot_str(&label)));
+    for id in states_by_name(abs) {
+        let name = abs.state_name(id);
+        let style = if abs.cells.get(id).is_none() {
+            " [style=dashed]"
+        } else {
+            ""
+        };
+        // Graphviz shows a node's id when it has no label: the name, once per line.
+        s.push_str(&format!("  {}{style};\n", dot_str(name)));
     }
-    if let Some(r) = abs.remainder {
+    for t in transitions_by_name(abs) {
         s.push_str(&format!(
-            "  s{} [label={}, style=dashed];\n",
-            r,
-            dot_str(&format!("{r}\nremainder"))
+            "  {} -> {};\n",
+            dot_str(abs.state_name(t.from)),
+            dot_str(abs.state_name(t.to))
         ));
-    }
-    for t in &abs.transitions {
-        s.push_str(&format!("  s{} -> s{};\n", t.from, t.to));
     }
     s.push_str("}\n");
     s

@@ -1,4 +1,4 @@
-//! Automata as JSON (DESIGN.md §5 `pwac-automaton`), Graphviz DOT and HOA v1 (state-based
+//! Automata as JSON (`pwac-automaton`, docs/formats.md), Graphviz DOT and HOA v1 (state-based
 //! Büchi acceptance, so that Spot's `autfilt` reads them; every accepting state of a pwac
 //! automaton loops on `true`, so the ω-language is the co-safe formula's).
 //!
@@ -44,7 +44,7 @@ pub fn guard_json(a: &Automaton, g: &Guard) -> Value {
     )
 }
 
-/// The `pwac-automaton` JSON document of DESIGN.md §5.
+/// The `pwac-automaton` JSON document (docs/formats.md).
 pub fn automaton_json(a: &Automaton) -> Value {
     let states: Vec<Value> = a
         .states

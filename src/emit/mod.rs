@@ -1,7 +1,9 @@
-//! Writers of the output formats (DESIGN.md §5): JSON, DOT and SVG. Everything here is
-//! deterministic: same input and options, byte-identical output.
+//! Writers of the output formats (docs/formats.md): JSON, DOT and SVG. Everything here is
+//! deterministic: same input and options, byte-identical output. The JSON files of
+//! `pwac compile` are laid out one record per line by [`layout`].
 
 pub mod abstraction;
+pub mod layout;
 
 use crate::polytope::Polytope;
 use serde_json::{json, Value};
@@ -33,7 +35,8 @@ pub fn polytope_json(p: &Polytope) -> Value {
     json!({ "A": a, "b": b })
 }
 
-/// Pretty JSON with a trailing newline.
+/// Pretty JSON with a trailing newline (`pwac ltl`'s output on stdout; the files of
+/// `pwac compile` use [`layout::to_string`]).
 pub fn to_string(v: &Value) -> String {
     let mut s = serde_json::to_string_pretty(v).unwrap_or_default();
     s.push('\n');

@@ -85,8 +85,8 @@ pub fn controller_svg(sys: &System, abs: &Abstraction, c: &Controller) -> Result
         };
         let rank = c.initial_rank.get(i).copied().flatten();
         let tip = match rank {
-            Some(r) => format!("cell {i}: wins, rank {r}"),
-            None => format!("cell {i}: loses"),
+            Some(r) => format!("{}: wins, rank {r}", esc(&cell.name)),
+            None => format!("{}: loses", esc(&cell.name)),
         };
         let _ = writeln!(
             s,
