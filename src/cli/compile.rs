@@ -8,6 +8,7 @@
 //! then the file's `max_states`, then [`DEFAULT_MAX_STATES`]; the transition bound likewise
 //! (`--max-transitions`, `max_transitions`, [`DEFAULT_MAX_TRANSITIONS`]).
 
+use super::outputs::Sink;
 use super::{CompileArgs, EmitFormat, SemanticsArg, EXIT_INPUT, EXIT_OK, EXIT_USAGE};
 use crate::abstraction::{
     self, Abstraction, BuildOptions, OrderTarget, DEFAULT_MAX_STATES, DEFAULT_MAX_TRANSITIONS,
@@ -62,7 +63,7 @@ pub fn plan(args: &CompileArgs, sys: &System) -> AbstractionPlan {
 
 /// Runs `pwac compile`; returns the exit code.
 pub fn run(args: &CompileArgs) -> i32 {
-    if let Some(code) = check_usage(args) {
+    if let Some(code) = check_usage(args).or_else(|| super::check_outputs::usage(args)) {
         return code;
     }
     let name = args.file.display().to_string();
@@ -95,6 +96,7 @@ pub fn run(args: &CompileArgs) -> i32 {
         None => None,
     };
     let mut code = EXIT_OK;
+    let sink = Sink::new(args.check);
     for sys in &program.systems {
         let plan = plan(args, sys);
         let built = match &pool {
@@ -109,7 +111,7 @@ pub fn run(args: &CompileArgs) -> i32 {
                 continue;
             }
         };
-        if let Err(msg) = write_abstraction(args, sys, &plan, &abs) {
+        if let Err(msg) = write_abstraction(args, sys, &plan, &abs, &sink) {
             print_summary(sys, &plan, &abs, &[]);
             eprintln!("error: {msg}");
             code = EXIT_INPUT;
@@ -123,8 +125,8 @@ pub fn run(args: &CompileArgs) -> i32 {
             .filter(|s| args.spec.as_ref().is_none_or(|n| *n == s.name))
             .collect();
         let done = match &pool {
-            Some(p) => p.install(|| synthesis_stage(args, sys, &abs, &specs)),
-            None => synthesis_stage(args, sys, &abs, &specs),
+            Some(p) => p.install(|| synthesis_stage(args, sys, &abs, &specs, &sink)),
+            None => synthesis_stage(args, sys, &abs, &specs, &sink),
         };
         let reports = match done {
             Ok(r) => r,
@@ -137,6 +139,9 @@ pub fn run(args: &CompileArgs) -> i32 {
         };
         print_summary(sys, &plan, &abs, &reports);
         print_controllers(sys, &abs, &reports);
+    }
+    if args.check && code == EXIT_OK {
+        return super::check_outputs::run(args, &program, sink.into_files());
     }
     code
 }
@@ -238,24 +243,20 @@ pub fn synthesize_spec_cached(
     Ok((c, dfa))
 }
 
-/// Stages 4-6 for one system: per spec its DFA (`<spec>.automaton.{json,dot}`), its
-/// controller (`<spec>.controller.{json,dot}`) and, for 2-D systems, the picture of the
-/// first spec's controller (`<system>.svg`).
+/// Stages 4-6 for one system: per spec its DFA (`<system>.<spec>.automaton.{json,dot}`),
+/// its controller (`<system>.<spec>.controller.{json,dot}`) and, for 2-D systems, the
+/// picture of the first spec's controller (`<system>.svg`).
 fn synthesis_stage(
     args: &CompileArgs,
     sys: &System,
     abs: &Abstraction,
     specs: &[&Spec],
+    sink: &Sink,
 ) -> Result<Vec<SpecReport>, StageError> {
     let wants = |f: EmitFormat| args.emit.contains(&f);
-    let write = |path: PathBuf, text: String| {
-        std::fs::write(&path, text)
-            .map_err(|e| StageError::Io(format!("cannot write `{}`: {e}", path.display())))
-    };
+    let write = |path: PathBuf, text: String| sink.put(path, text).map_err(StageError::Io);
     if !specs.is_empty() && !args.emit.is_empty() {
-        std::fs::create_dir_all(&args.out_dir).map_err(|e| {
-            StageError::Io(format!("cannot create `{}`: {e}", args.out_dir.display()))
-        })?;
+        sink.create_dir(&args.out_dir).map_err(StageError::Io)?;
     }
     let mut reports = Vec::new();
     let mut cache = ClassCache::new();
@@ -272,24 +273,26 @@ fn synthesis_stage(
         let start = std::time::Instant::now();
         let (c, dfa) = synthesize_spec_cached(sys, abs, spec, semantics, grid, &mut cache)?;
         let seconds = start.elapsed().as_secs_f64();
+        // `<system>.<spec>`: two systems with a spec of the same name do not collide.
+        let stem = format!("{}.{}", sys.name, spec.name);
         if wants(EmitFormat::Json) {
             write(
-                out_path(&args.out_dir, &spec.name, "automaton.json"),
-                crate::emit::to_string(&crate::emit::automaton::automaton_json(&dfa)),
+                out_path(&args.out_dir, &stem, "automaton.json"),
+                crate::emit::layout::to_string(&crate::emit::automaton::automaton_json(&dfa)),
             )?;
             write(
-                out_path(&args.out_dir, &spec.name, "controller.json"),
-                crate::emit::controller::controller_json(&c),
+                out_path(&args.out_dir, &stem, "controller.json"),
+                crate::emit::controller::controller_json(&c, &sys.name, abs),
             )?;
         }
         if wants(EmitFormat::Dot) {
             write(
-                out_path(&args.out_dir, &spec.name, "automaton.dot"),
+                out_path(&args.out_dir, &stem, "automaton.dot"),
                 crate::emit::automaton::automaton_dot(&dfa),
             )?;
             write(
-                out_path(&args.out_dir, &spec.name, "controller.dot"),
-                crate::emit::controller::controller_dot(&c),
+                out_path(&args.out_dir, &stem, "controller.dot"),
+                crate::emit::controller::controller_dot(&c, abs),
             )?;
         }
         if wants(EmitFormat::Svg) && reports.is_empty() {
@@ -509,26 +512,23 @@ fn write_abstraction(
     sys: &System,
     plan: &AbstractionPlan,
     abs: &Abstraction,
+    sink: &Sink,
 ) -> Result<(), String> {
     let wants = |f: EmitFormat| args.emit.contains(&f);
     if !wants(EmitFormat::Json) && !wants(EmitFormat::Dot) {
         return Ok(());
     }
-    std::fs::create_dir_all(&args.out_dir)
-        .map_err(|e| format!("cannot create `{}`: {e}", args.out_dir.display()))?;
-    let write = |path: PathBuf, text: String| {
-        std::fs::write(&path, text).map_err(|e| format!("cannot write `{}`: {e}", path.display()))
-    };
+    sink.create_dir(&args.out_dir)?;
+    let write = |path: PathBuf, text: String| sink.put(path, text);
     if wants(EmitFormat::Json) {
         let opts = AbstractionEmitOptions {
             timings: args.timings,
         };
         // Streamed: the in-memory JSON of a large order costs GBs.
         let path = out_path(&args.out_dir, &sys.name, "abstraction.json");
-        let file = std::fs::File::create(&path)
-            .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
-        write_abstraction_json(file, sys, &plan.split, abs, opts)
-            .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+        sink.put_with(path, |w| {
+            write_abstraction_json(w, sys, &plan.split, abs, opts)
+        })?;
     }
     if wants(EmitFormat::Dot) {
         write(

@@ -1,10 +1,14 @@
-//! The command line (DESIGN.md §4): `check`, `compile`, `ltl`, `simulate`. Each subcommand
+//! The command line (README.md, "A tour of the language"): `check`, `compile`, `diff`,
+//! `ltl`, `simulate`. Each subcommand
 //! lives in its own module and returns the process exit code: 0 success, 1 a diagnosed error
 //! in the input, 2 a usage error.
 
 mod check;
+mod check_outputs;
 mod compile;
+mod diff;
 mod ltl;
+mod outputs;
 mod simulate;
 
 use clap::{Parser, Subcommand, ValueEnum};
@@ -33,6 +37,8 @@ pub enum Command {
     Check(CheckArgs),
     /// Build the abstraction, the automata and the controllers, and write them out.
     Compile(CompileArgs),
+    /// Show what changed between two outputs (files of one format, or output directories).
+    Diff(DiffArgs),
     /// Translate one LTL formula to an automaton.
     Ltl(LtlArgs),
     /// Run the closed loop from a state.
@@ -84,6 +90,33 @@ pub struct CompileArgs {
     /// Record the measured seconds per order in the JSON (which then differs between runs).
     #[arg(long)]
     pub timings: bool,
+    /// Build everything in memory and compare it with the files in the output directory,
+    /// writing nothing: exit 0 if they are identical, 1 with the differences if not.
+    #[arg(long)]
+    pub check: bool,
+}
+
+/// `pwac diff OLD NEW`
+#[derive(Debug, clap::Args)]
+pub struct DiffArgs {
+    /// The old file or output directory.
+    pub old: PathBuf,
+    /// The new file or output directory.
+    pub new: PathBuf,
+    /// How to print the differences.
+    #[arg(long, value_enum, default_value = "text")]
+    pub format: DiffFormat,
+}
+
+/// Renderings of `pwac diff`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum DiffFormat {
+    /// Plain text.
+    Text,
+    /// Markdown, to paste into a pull-request comment.
+    Markdown,
+    /// JSON, every list in full.
+    Json,
 }
 
 /// Controller semantics on the command line.
@@ -98,7 +131,7 @@ pub enum SemanticsArg {
 /// Output formats of `compile`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum EmitFormat {
-    /// JSON (DESIGN.md §5).
+    /// JSON (docs/formats.md).
     Json,
     /// Graphviz DOT.
     Dot,
@@ -180,6 +213,7 @@ pub fn run(cli: Cli) -> i32 {
     match cli.command {
         Command::Check(a) => check::run(&a),
         Command::Compile(a) => compile::run(&a),
+        Command::Diff(a) => diff::run(&a),
         Command::Ltl(a) => ltl::run(&a),
         Command::Simulate(a) => simulate::run(&a),
     }

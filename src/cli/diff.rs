@@ -1,0 +1,37 @@
+//! `pwac diff OLD NEW`: the semantic differences between two outputs ([`crate::diff`]).
+//! Exit 0 when they are equal, 1 when they differ, 2 on an error.
+
+use super::{DiffArgs, DiffFormat, EXIT_OK, EXIT_USAGE};
+use crate::diagnostics::render_plain;
+use crate::diff::{self, render};
+
+/// Exit code of `pwac diff` when the outputs differ.
+pub const EXIT_DIFFERENT: i32 = 1;
+
+/// Prints a report in the chosen format.
+pub fn print(report: &diff::Report, format: DiffFormat) {
+    let out = match format {
+        DiffFormat::Text => render::text(report),
+        DiffFormat::Markdown => render::markdown(report),
+        DiffFormat::Json => render::json(report),
+    };
+    print!("{out}");
+}
+
+/// Runs `pwac diff`; returns the exit code.
+pub fn run(args: &DiffArgs) -> i32 {
+    match diff::diff_paths(&args.old, &args.new) {
+        Ok(report) => {
+            print(&report, args.format);
+            if report.is_equal() {
+                EXIT_OK
+            } else {
+                EXIT_DIFFERENT
+            }
+        }
+        Err(e) => {
+            eprint!("{}", render_plain(&e, &args.old.display().to_string(), ""));
+            EXIT_USAGE
+        }
+    }
+}

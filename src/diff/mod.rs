@@ -1,0 +1,767 @@
+//! Semantic differences between two sets of pwac outputs (`pwac diff`, `pwac compile
+//! --check`): what a change to a model *means* — which rows of the orders table moved, which
+//! states appeared, vanished or changed (by stable name, grouped by mode and valuation),
+//! which transitions appeared or vanished, how an automaton changed, how a controller's
+//! coverage and winning set moved.
+//!
+//! The comparison reads the JSON documents of docs/formats.md (version 1 files, which
+//! number their states instead of naming them, are read with the numbers as names, so that
+//! an old output can be compared with a new one); DOT, SVG and unknown files are compared
+//! line by line. Everything is sorted, so the report is deterministic.
+
+pub mod render;
+
+use serde::Serialize;
+use serde_json::Value;
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
+
+/// Errors of `pwac diff`.
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+pub enum DiffError {
+    /// A file or directory cannot be read.
+    #[error("cannot read `{path}`: {reason}")]
+    #[diagnostic(
+        code(pwac::diff::read),
+        help("give two files of one format, or two output directories")
+    )]
+    Read {
+        /// The path.
+        path: String,
+        /// Why.
+        reason: String,
+    },
+    /// A `.json` file is not JSON.
+    #[error("`{path}` is not valid JSON: {reason}")]
+    #[diagnostic(
+        code(pwac::diff::json),
+        help("regenerate it with `pwac compile`; hand edits must keep it valid JSON")
+    )]
+    Json {
+        /// The path.
+        path: String,
+        /// The parser's message.
+        reason: String,
+    },
+    /// The two sides are of different kinds.
+    #[error("`{old}` is {old_kind} but `{new}` is {new_kind}")]
+    #[diagnostic(
+        code(pwac::diff::mismatch),
+        help("compare two files of the same format, or two directories")
+    )]
+    Mismatch {
+        /// The old path.
+        old: String,
+        /// Its kind.
+        old_kind: String,
+        /// The new path.
+        new: String,
+        /// Its kind.
+        new_kind: String,
+    },
+    /// A pwac document lacks a field or has one of the wrong type.
+    #[error("`{path}` is not a valid `{format}` document: {what}")]
+    #[diagnostic(
+        code(pwac::diff::shape),
+        help("check the file against its schema in `schemas/` (docs/formats.md)")
+    )]
+    Shape {
+        /// The path.
+        path: String,
+        /// Its format.
+        format: String,
+        /// What is wrong.
+        what: String,
+    },
+}
+
+/// What changed in one file.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FileDiff {
+    /// The file name (relative to the directories, or as given).
+    pub file: String,
+    /// `same`, `changed`, `added` (only in NEW) or `removed` (only in OLD).
+    pub status: Status,
+    /// The semantic detail, for changed files.
+    pub detail: Detail,
+}
+
+/// The status of a file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    /// Byte for byte identical.
+    Same,
+    /// Present on both sides, different.
+    Changed,
+    /// Only in NEW.
+    Added,
+    /// Only in OLD.
+    Removed,
+}
+
+/// The semantic difference of a changed file.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum Detail {
+    /// Nothing to say (same, added or removed files).
+    None,
+    /// A `pwac-abstraction` document.
+    Abstraction(AbstractionDiff),
+    /// A `pwac-automaton` document.
+    Automaton(AutomatonDiff),
+    /// A `pwac-controller` document.
+    Controller(ControllerDiff),
+    /// Any other file, line by line.
+    Text(TextDiff),
+}
+
+/// One row of the orders (or rounds) table on both sides.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RowDelta {
+    /// The order (or round).
+    pub index: u64,
+    /// The old row (`states`, `transitions`, `granularity`, …), absent if the order is new.
+    pub old: Option<BTreeMap<String, Value>>,
+    /// The new row, absent if the order is gone.
+    pub new: Option<BTreeMap<String, Value>>,
+}
+
+/// Counts of one group of states (a mode and a valuation).
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct GroupDelta {
+    /// States only in NEW.
+    pub added: Vec<String>,
+    /// States only in OLD.
+    pub removed: Vec<String>,
+    /// States on both sides with different geometry, volume or exits.
+    pub changed: Vec<String>,
+}
+
+/// What changed in an abstraction.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct AbstractionDiff {
+    /// The fields of the head that differ (`system.regions`, `split`, `order`, …).
+    pub head: Vec<String>,
+    /// `orders` or `rounds`: which table the file has.
+    pub table: String,
+    /// The rows of the table that differ.
+    pub rows: Vec<RowDelta>,
+    /// States by group `MODE{R1,…}` (the remainder is its own group).
+    pub groups: BTreeMap<String, GroupDelta>,
+    /// Transitions `(from, to)` only in NEW.
+    pub transitions_added: Vec<(String, String)>,
+    /// Transitions only in OLD.
+    pub transitions_removed: Vec<(String, String)>,
+    /// Transitions on both sides whose input label differs.
+    pub transitions_relabelled: Vec<(String, String)>,
+    /// State and transition counts, old and new.
+    pub counts: Counts,
+}
+
+/// Old and new sizes.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Counts {
+    /// States in OLD.
+    pub old_states: usize,
+    /// States in NEW.
+    pub new_states: usize,
+    /// Transitions (or entries) in OLD.
+    pub old_transitions: usize,
+    /// Transitions (or entries) in NEW.
+    pub new_transitions: usize,
+}
+
+/// What changed in an automaton (states are numbered canonically, so they compare by
+/// number).
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct AutomatonDiff {
+    /// Head fields that differ (`kind`, `propositions`, `initial`).
+    pub head: Vec<String>,
+    /// State counts, old and new.
+    pub states: (usize, usize),
+    /// States whose `accepting` or `sink` flag differs, or that exist on one side only.
+    pub states_changed: Vec<u64>,
+    /// Edges `FROM -> TO [guard]` only in NEW.
+    pub transitions_added: Vec<String>,
+    /// Edges only in OLD.
+    pub transitions_removed: Vec<String>,
+}
+
+/// What changed in a controller.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct ControllerDiff {
+    /// Head fields that differ (`semantics`, `order`, `realizable`, `inputs_grid`, …).
+    pub head: Vec<String>,
+    /// Coverage in percent of vol X, old and new.
+    pub coverage_percent: (Option<f64>, Option<f64>),
+    /// Realizable, old and new.
+    pub realizable: (Option<bool>, Option<bool>),
+    /// Cells that win in NEW only (some entry names them).
+    pub winning_added: Vec<String>,
+    /// Cells that win in OLD only.
+    pub winning_removed: Vec<String>,
+    /// Entries `(state, q)` only in NEW.
+    pub entries_added: Vec<(String, u64)>,
+    /// Entries only in OLD.
+    pub entries_removed: Vec<(String, u64)>,
+    /// Entries on both sides whose rank, inputs or successors differ.
+    pub entries_changed: Vec<(String, u64)>,
+    /// The embedded automaton, when it changed.
+    pub automaton: Option<AutomatonDiff>,
+    /// Entry counts, old and new.
+    pub counts: Counts,
+}
+
+/// A line-by-line comparison (as multisets of lines: DOT and SVG are sorted, so a moved
+/// line is a changed record anyway).
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct TextDiff {
+    /// Lines only in NEW (with multiplicity).
+    pub lines_added: usize,
+    /// Lines only in OLD.
+    pub lines_removed: usize,
+}
+
+/// The whole comparison.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Report {
+    /// One entry per file, sorted by name.
+    pub files: Vec<FileDiff>,
+}
+
+impl Report {
+    /// No file differs.
+    pub fn is_equal(&self) -> bool {
+        self.files.iter().all(|f| f.status == Status::Same)
+    }
+}
+
+/// Compares two sets of files given by name and bytes (`path` names them in errors).
+pub fn diff_sets(
+    old: &BTreeMap<String, Vec<u8>>,
+    new: &BTreeMap<String, Vec<u8>>,
+) -> Result<Report, DiffError> {
+    let names: BTreeSet<&String> = old.keys().chain(new.keys()).collect();
+    let mut files = Vec::new();
+    for name in names {
+        let f = match (old.get(name), new.get(name)) {
+            (Some(a), Some(b)) => diff_bytes(name, a, name, b)?,
+            (None, Some(_)) => FileDiff {
+                file: name.clone(),
+                status: Status::Added,
+                detail: Detail::None,
+            },
+            (Some(_), None) => FileDiff {
+                file: name.clone(),
+                status: Status::Removed,
+                detail: Detail::None,
+            },
+            (None, None) => continue,
+        };
+        files.push(f);
+    }
+    Ok(Report { files })
+}
+
+/// Reads the output files of a directory (not recursive): `*.json`, `*.dot`, `*.svg`.
+pub fn read_dir(dir: &Path) -> Result<BTreeMap<String, Vec<u8>>, DiffError> {
+    let err = |e: std::io::Error| DiffError::Read {
+        path: dir.display().to_string(),
+        reason: e.to_string(),
+    };
+    let mut out = BTreeMap::new();
+    for entry in std::fs::read_dir(dir).map_err(err)? {
+        let entry = entry.map_err(err)?;
+        let path = entry.path();
+        let wanted = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| matches!(e, "json" | "dot" | "svg"));
+        if !wanted || !path.is_file() {
+            continue;
+        }
+        let Some(name) = path.file_name().and_then(|n| n.to_str()) else {
+            continue;
+        };
+        let bytes = std::fs::read(&path).map_err(|e| DiffError::Read {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        })?;
+        out.insert(name.to_string(), bytes);
+    }
+    Ok(out)
+}
+
+/// Compares two paths: two directories, or two files of one format.
+pub fn diff_paths(old: &Path, new: &Path) -> Result<Report, DiffError> {
+    let read = |p: &Path| {
+        std::fs::read(p).map_err(|e| DiffError::Read {
+            path: p.display().to_string(),
+            reason: e.to_string(),
+        })
+    };
+    match (old.is_dir(), new.is_dir()) {
+        (true, true) => diff_sets(&read_dir(old)?, &read_dir(new)?),
+        (false, false) => {
+            let (a, b) = (read(old)?, read(new)?);
+            let name = new
+                .file_name()
+                .and_then(|n| n.to_str())
+                .unwrap_or("file")
+                .to_string();
+            let mut f = diff_bytes(
+                &old.display().to_string(),
+                &a,
+                &new.display().to_string(),
+                &b,
+            )?;
+            f.file = name;
+            Ok(Report { files: vec![f] })
+        }
+        (o, _) => {
+            let kind = |d: bool| if d { "a directory" } else { "a file" }.to_string();
+            Err(DiffError::Mismatch {
+                old: old.display().to_string(),
+                old_kind: kind(o),
+                new: new.display().to_string(),
+                new_kind: kind(!o),
+            })
+        }
+    }
+}
+
+/// The `format` field of a pwac JSON document, if it is one.
+fn format_of(v: &Value) -> Option<&str> {
+    v.get("format").and_then(Value::as_str)
+}
+
+/// Compares one file's two versions.
+pub fn diff_bytes(
+    old_path: &str,
+    old: &[u8],
+    new_path: &str,
+    new: &[u8],
+) -> Result<FileDiff, DiffError> {
+    let file = new_path.to_string();
+    if old == new {
+        return Ok(FileDiff {
+            file,
+            status: Status::Same,
+            detail: Detail::None,
+        });
+    }
+    let is_json = |p: &str| p.ends_with(".json");
+    let detail = if is_json(old_path) && is_json(new_path) {
+        let parse = |path: &str, b: &[u8]| {
+            serde_json::from_slice::<Value>(b).map_err(|e| DiffError::Json {
+                path: path.to_string(),
+                reason: e.to_string(),
+            })
+        };
+        let (a, b) = (parse(old_path, old)?, parse(new_path, new)?);
+        match (format_of(&a), format_of(&b)) {
+            (Some(fa), Some(fb)) if fa != fb => {
+                return Err(DiffError::Mismatch {
+                    old: old_path.to_string(),
+                    old_kind: format!("a `{fa}` document"),
+                    new: new_path.to_string(),
+                    new_kind: format!("a `{fb}` document"),
+                })
+            }
+            (Some("pwac-abstraction"), _) => {
+                Detail::Abstraction(abstraction(old_path, &a, new_path, &b)?)
+            }
+            (Some("pwac-automaton"), _) => {
+                Detail::Automaton(automaton(old_path, &a, new_path, &b)?)
+            }
+            (Some("pwac-controller"), _) => {
+                Detail::Controller(controller(old_path, &a, new_path, &b)?)
+            }
+            _ => Detail::Text(text(old, new)),
+        }
+    } else {
+        Detail::Text(text(old, new))
+    };
+    Ok(FileDiff {
+        file,
+        status: Status::Changed,
+        detail,
+    })
+}
+
+fn text(old: &[u8], new: &[u8]) -> TextDiff {
+    let count = |b: &[u8]| {
+        let mut m: BTreeMap<Vec<u8>, usize> = BTreeMap::new();
+        for l in b.split(|c| *c == b'\n') {
+            *m.entry(l.to_vec()).or_default() += 1;
+        }
+        m
+    };
+    let (a, b) = (count(old), count(new));
+    let only = |x: &BTreeMap<Vec<u8>, usize>, y: &BTreeMap<Vec<u8>, usize>| {
+        x.iter()
+            .map(|(l, n)| n.saturating_sub(*y.get(l).unwrap_or(&0)))
+            .sum()
+    };
+    TextDiff {
+        lines_added: only(&b, &a),
+        lines_removed: only(&a, &b),
+    }
+}
+
+/// Reads fields of one document, with errors naming the file.
+struct Doc<'a> {
+    path: &'a str,
+    format: &'a str,
+    v: &'a Value,
+}
+
+impl<'a> Doc<'a> {
+    fn shape(&self, what: String) -> DiffError {
+        DiffError::Shape {
+            path: self.path.to_string(),
+            format: self.format.to_string(),
+            what,
+        }
+    }
+
+    /// A top-level array (missing counts as empty only where `optional`).
+    fn array(&self, key: &str) -> Result<&'a [Value], DiffError> {
+        match self.v.get(key) {
+            Some(Value::Array(a)) => Ok(a),
+            _ => Err(self.shape(format!("`{key}` is not an array"))),
+        }
+    }
+}
+
+/// A state reference: a name (version 2) or a number (version 1).
+fn state_ref(v: &Value) -> Option<String> {
+    match v {
+        Value::String(s) => Some(s.clone()),
+        Value::Number(n) => Some(n.to_string()),
+        _ => None,
+    }
+}
+
+/// The group of a state record: `MODE{R1,…}`, or `remainder`.
+fn group_of(s: &Value) -> String {
+    let Some(mode) = s.get("mode").and_then(Value::as_str) else {
+        return crate::abstraction::REMAINDER_NAME.to_string();
+    };
+    let labels: Vec<&str> = s
+        .get("labels")
+        .and_then(Value::as_array)
+        .map(|a| a.iter().filter_map(Value::as_str).collect())
+        .unwrap_or_default();
+    crate::abstraction::names::initial_name(mode, &labels)
+}
+
+fn head_changes(a: &Value, b: &Value, skip: &[&str], prefix: &str, out: &mut Vec<String>) {
+    let (Some(ma), Some(mb)) = (a.as_object(), b.as_object()) else {
+        if a != b {
+            out.push(prefix.trim_end_matches('.').to_string());
+        }
+        return;
+    };
+    let keys: BTreeSet<&String> = ma.keys().chain(mb.keys()).collect();
+    for k in keys {
+        if skip.contains(&k.as_str()) {
+            continue;
+        }
+        if ma.get(k) != mb.get(k) {
+            out.push(format!("{prefix}{k}"));
+        }
+    }
+}
+
+fn abstraction(
+    old_path: &str,
+    a: &Value,
+    new_path: &str,
+    b: &Value,
+) -> Result<AbstractionDiff, DiffError> {
+    let da = Doc {
+        path: old_path,
+        format: "pwac-abstraction",
+        v: a,
+    };
+    let db = Doc {
+        path: new_path,
+        format: "pwac-abstraction",
+        v: b,
+    };
+    let mut d = AbstractionDiff::default();
+    head_changes(
+        a,
+        b,
+        &["system", "states", "transitions", "orders", "rounds"],
+        "",
+        &mut d.head,
+    );
+    match (a.get("system"), b.get("system")) {
+        (Some(sa), Some(sb)) => head_changes(sa, sb, &[], "system.", &mut d.head),
+        (sa, sb) if sa != sb => d.head.push("system".into()),
+        _ => {}
+    }
+    // The table: `orders` (uniform A_M) or `rounds` (refinement).
+    let table = if b.get("rounds").is_some() || a.get("rounds").is_some() {
+        "rounds"
+    } else {
+        "orders"
+    };
+    d.table = table.to_string();
+    let key = if table == "rounds" { "round" } else { "order" };
+    let rows = |doc: &Doc| -> Result<BTreeMap<u64, BTreeMap<String, Value>>, DiffError> {
+        let mut m = BTreeMap::new();
+        let list = match doc.v.get(table) {
+            Some(Value::Array(l)) => l.as_slice(),
+            None => &[],
+            Some(_) => return Err(doc.shape(format!("`{table}` is not an array"))),
+        };
+        for r in list {
+            let Some(i) = r.get(key).and_then(Value::as_u64) else {
+                return Err(doc.shape(format!("a row of `{table}` has no `{key}`")));
+            };
+            let mut row: BTreeMap<String, Value> = r
+                .as_object()
+                .map(|o| o.iter().map(|(k, v)| (k.clone(), v.clone())).collect())
+                .unwrap_or_default();
+            row.remove(key);
+            m.insert(i, row);
+        }
+        Ok(m)
+    };
+    let (ra, rb) = (rows(&da)?, rows(&db)?);
+    let idx: BTreeSet<&u64> = ra.keys().chain(rb.keys()).collect();
+    for i in idx {
+        let (x, y) = (ra.get(i), rb.get(i));
+        if x != y {
+            d.rows.push(RowDelta {
+                index: *i,
+                old: x.cloned(),
+                new: y.cloned(),
+            });
+        }
+    }
+    // States by name.
+    fn states<'a>(doc: &Doc<'a>) -> Result<BTreeMap<String, &'a Value>, DiffError> {
+        let mut m = BTreeMap::new();
+        for s in doc.array("states")? {
+            let name = s
+                .get("name")
+                .or_else(|| s.get("id"))
+                .and_then(state_ref)
+                .ok_or_else(|| doc.shape("a state has neither `name` nor `id`".into()))?;
+            m.insert(name, s);
+        }
+        Ok(m)
+    }
+    let (sa, sb) = (states(&da)?, states(&db)?);
+    d.counts.old_states = sa.len();
+    d.counts.new_states = sb.len();
+    let names: BTreeSet<&String> = sa.keys().chain(sb.keys()).collect();
+    for n in names {
+        match (sa.get(n), sb.get(n)) {
+            (Some(x), Some(y)) => {
+                if x != y {
+                    d.groups
+                        .entry(group_of(y))
+                        .or_default()
+                        .changed
+                        .push(n.clone());
+                }
+            }
+            (None, Some(y)) => d
+                .groups
+                .entry(group_of(y))
+                .or_default()
+                .added
+                .push(n.clone()),
+            (Some(x), None) => d
+                .groups
+                .entry(group_of(x))
+                .or_default()
+                .removed
+                .push(n.clone()),
+            (None, None) => {}
+        }
+    }
+    // Transitions by their ends.
+    type Ends = (String, String);
+    fn transitions<'a>(doc: &Doc<'a>) -> Result<BTreeMap<Ends, &'a Value>, DiffError> {
+        let mut m = BTreeMap::new();
+        for t in doc.array("transitions")? {
+            let end = |k: &str| {
+                t.get(k)
+                    .and_then(state_ref)
+                    .ok_or_else(|| doc.shape(format!("a transition has no `{k}`")))
+            };
+            m.insert(
+                (end("from")?, end("to")?),
+                t.get("inputs").unwrap_or(&Value::Null),
+            );
+        }
+        Ok(m)
+    }
+    let (ta, tb) = (transitions(&da)?, transitions(&db)?);
+    d.counts.old_transitions = ta.len();
+    d.counts.new_transitions = tb.len();
+    let ends: BTreeSet<&Ends> = ta.keys().chain(tb.keys()).collect();
+    for e in ends {
+        match (ta.get(e), tb.get(e)) {
+            (Some(x), Some(y)) if x != y => d.transitions_relabelled.push(e.clone()),
+            (None, Some(_)) => d.transitions_added.push(e.clone()),
+            (Some(_), None) => d.transitions_removed.push(e.clone()),
+            _ => {}
+        }
+    }
+    Ok(d)
+}
+
+/// The edges of an automaton as text, `FROM -> TO [guard]`.
+fn edges(doc: &Doc) -> Result<BTreeSet<String>, DiffError> {
+    let mut out = BTreeSet::new();
+    for t in doc.array("transitions")? {
+        let end = |k: &str| {
+            t.get(k)
+                .and_then(Value::as_u64)
+                .ok_or_else(|| doc.shape(format!("an automaton edge has no `{k}`")))
+        };
+        out.insert(format!(
+            "{} -> {} {}",
+            end("from")?,
+            end("to")?,
+            guard_text(t.get("guard"))
+        ));
+    }
+    Ok(out)
+}
+
+/// A DNF guard as Spot-style text (`p & !q | r`, `true`, `false`).
+fn guard_text(g: Option<&Value>) -> String {
+    let Some(Value::Array(conj)) = g else {
+        return "?".into();
+    };
+    if conj.is_empty() {
+        return "[false]".into();
+    }
+    let parts: Vec<String> = conj
+        .iter()
+        .map(|c| match c {
+            Value::Array(lits) if lits.is_empty() => "true".to_string(),
+            Value::Array(lits) => lits
+                .iter()
+                .filter_map(Value::as_str)
+                .collect::<Vec<_>>()
+                .join(" & "),
+            _ => "?".into(),
+        })
+        .collect();
+    format!("[{}]", parts.join(" | "))
+}
+
+fn automaton_doc(da: &Doc, db: &Doc) -> Result<AutomatonDiff, DiffError> {
+    let mut d = AutomatonDiff::default();
+    head_changes(da.v, db.v, &["states", "transitions"], "", &mut d.head);
+    let (sa, sb) = (da.array("states")?, db.array("states")?);
+    d.states = (sa.len(), sb.len());
+    let flags = |s: &Value| (s.get("accepting").cloned(), s.get("sink").cloned());
+    for i in 0..sa.len().max(sb.len()) {
+        if sa.get(i).map(flags) != sb.get(i).map(flags) {
+            d.states_changed.push(i as u64);
+        }
+    }
+    let (ea, eb) = (edges(da)?, edges(db)?);
+    d.transitions_added = eb.difference(&ea).cloned().collect();
+    d.transitions_removed = ea.difference(&eb).cloned().collect();
+    Ok(d)
+}
+
+fn automaton(
+    old_path: &str,
+    a: &Value,
+    new_path: &str,
+    b: &Value,
+) -> Result<AutomatonDiff, DiffError> {
+    let doc = |path, v| Doc {
+        path,
+        format: "pwac-automaton",
+        v,
+    };
+    automaton_doc(&doc(old_path, a), &doc(new_path, b))
+}
+
+fn controller(
+    old_path: &str,
+    a: &Value,
+    new_path: &str,
+    b: &Value,
+) -> Result<ControllerDiff, DiffError> {
+    let doc = |path, v| Doc {
+        path,
+        format: "pwac-controller",
+        v,
+    };
+    let (da, db) = (doc(old_path, a), doc(new_path, b));
+    let mut d = ControllerDiff::default();
+    head_changes(
+        a,
+        b,
+        &["entries", "automaton", "coverage", "coverage_percent"],
+        "",
+        &mut d.head,
+    );
+    let cov = |v: &Value| v.get("coverage").and_then(Value::as_f64).map(|c| c * 100.0);
+    d.coverage_percent = (cov(a), cov(b));
+    let real = |v: &Value| v.get("realizable").and_then(Value::as_bool);
+    d.realizable = (real(a), real(b));
+    type Entries<'a> = BTreeMap<(String, u64), &'a Value>;
+    fn entries<'a>(doc: &Doc<'a>) -> Result<Entries<'a>, DiffError> {
+        let mut m = BTreeMap::new();
+        for e in doc.array("entries")? {
+            let state = e
+                .get("state")
+                .and_then(state_ref)
+                .ok_or_else(|| doc.shape("an entry has no `state`".into()))?;
+            let q = e
+                .get("q")
+                .and_then(Value::as_u64)
+                .ok_or_else(|| doc.shape("an entry has no `q`".into()))?;
+            m.insert((state, q), e);
+        }
+        Ok(m)
+    }
+    let (ea, eb) = (entries(&da)?, entries(&db)?);
+    d.counts.old_transitions = ea.len();
+    d.counts.new_transitions = eb.len();
+    let keys: BTreeSet<&(String, u64)> = ea.keys().chain(eb.keys()).collect();
+    for k in keys {
+        match (ea.get(k), eb.get(k)) {
+            (Some(x), Some(y)) if x != y => d.entries_changed.push(k.clone()),
+            (None, Some(_)) => d.entries_added.push(k.clone()),
+            (Some(_), None) => d.entries_removed.push(k.clone()),
+            _ => {}
+        }
+    }
+    let cells = |m: &BTreeMap<(String, u64), &Value>| -> BTreeSet<String> {
+        m.keys().map(|(s, _)| s.clone()).collect()
+    };
+    let (ca, cb) = (cells(&ea), cells(&eb));
+    d.counts.old_states = ca.len();
+    d.counts.new_states = cb.len();
+    d.winning_added = cb.difference(&ca).cloned().collect();
+    d.winning_removed = ca.difference(&cb).cloned().collect();
+    match (a.get("automaton"), b.get("automaton")) {
+        (Some(x), Some(y)) if x != y => {
+            let aut = |path, v| Doc {
+                path,
+                format: "pwac-controller",
+                v,
+            };
+            d.automaton = Some(automaton_doc(&aut(old_path, x), &aut(new_path, y))?);
+        }
+        _ => {}
+    }
+    Ok(d)
+}
