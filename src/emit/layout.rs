@@ -17,7 +17,7 @@ use std::io::{self, Write};
 
 /// Keys written before all others, in this order; the remaining keys follow sorted.
 pub const LEADING_KEYS: &[&str] = &[
-    "format", "version", "name", "system", "spec", "from", "to", "state", "q",
+    "format", "version", "name", "system", "spec", "id", "from", "to", "state", "q",
 ];
 
 /// The keys of an object in layout order.

@@ -1,0 +1,463 @@
+//! The reviewable outputs (docs/formats.md): every emitted JSON file validates against its
+//! schema in `schemas/`; `pwac compile --check` compares without writing; `pwac diff` exit
+//! codes and renderings; stable names (a cell keeps its name when unrelated cells change);
+//! file names that carry the system.
+
+mod schema_support;
+
+use schema_support::validate;
+use serde_json::{json, Value};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::SystemTime;
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("pwac_outputs_{}_{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn pwac(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pwac"))
+        .args(args)
+        .output()
+        .expect("pwac runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn schema(name: &str) -> Value {
+    let path = root().join("schemas").join(format!("{name}.schema.json"));
+    serde_json::from_str(&std::fs::read_to_string(&path).expect("schema file")).expect("JSON")
+}
+
+/// Every file of a directory with its bytes and modification time.
+fn snapshot(dir: &Path) -> BTreeMap<String, (Vec<u8>, SystemTime)> {
+    let mut out = BTreeMap::new();
+    for e in std::fs::read_dir(dir).expect("dir") {
+        let p = e.expect("entry").path();
+        let meta = std::fs::metadata(&p).expect("metadata");
+        out.insert(
+            p.file_name().expect("name").to_string_lossy().into_owned(),
+            (
+                std::fs::read(&p).expect("read"),
+                meta.modified().expect("mtime"),
+            ),
+        );
+    }
+    out
+}
+
+// ---- the validator itself ----
+
+#[test]
+fn the_validator_accepts_and_rejects_each_keyword() {
+    let s = json!({
+        "type": "object",
+        "required": ["a"],
+        "additionalProperties": false,
+        "properties": {
+            "a": {"type": "integer", "minimum": 0, "maximum": 9},
+            "b": {"anyOf": [{"type": "null"}, {"$ref": "#/$defs/pair"}]},
+            "c": {"enum": ["x", "y"]},
+            "d": {"const": 2},
+            "e": {"type": "string", "minLength": 2},
+            "f": {"type": "array", "items": {"type": "number"}, "minItems": 1, "maxItems": 2}
+        },
+        "$defs": {"pair": {"type": "array", "prefixItems": [{"type": "string"}, {"type": "boolean"}], "minItems": 2, "maxItems": 2}}
+    });
+    assert_eq!(validate(&s, &json!({"a": 3})), Vec::<String>::new());
+    let ok = json!({"a": 0, "b": ["s", true], "c": "y", "d": 2, "e": "ab", "f": [1.5]});
+    assert_eq!(validate(&s, &ok), Vec::<String>::new());
+    let bad = [
+        json!({}),                       // required
+        json!({"a": 1, "z": 0}),         // additionalProperties
+        json!({"a": 1.5}),               // integer
+        json!({"a": -1}),                // minimum
+        json!({"a": 10}),                // maximum
+        json!({"a": 1, "b": ["s", 1]}),  // anyOf / $ref / prefixItems
+        json!({"a": 1, "b": ["s"]}),     // minItems through $ref
+        json!({"a": 1, "c": "z"}),       // enum
+        json!({"a": 1, "d": 3}),         // const
+        json!({"a": 1, "e": "a"}),       // minLength
+        json!({"a": 1, "f": []}),        // minItems
+        json!({"a": 1, "f": [1, 2, 3]}), // maxItems
+        json!({"a": 1, "f": ["x"]}),     // items
+        json!([1]),                      // type
+    ];
+    for b in bad {
+        assert!(!validate(&s, &b).is_empty(), "{b} should be rejected");
+    }
+    // Keywords it does not know are errors, not silently ignored.
+    let unknown = json!({"type": "string", "pattern": "^a"});
+    assert!(!validate(&unknown, &json!("a")).is_empty());
+}
+
+#[test]
+fn the_controller_schema_embeds_the_automaton_schema() {
+    let mut aut = schema("automaton");
+    let ctl = schema("controller");
+    if let Value::Object(m) = &mut aut {
+        for k in ["$schema", "$id", "title", "description"] {
+            m.remove(k);
+        }
+    }
+    assert_eq!(ctl["$defs"]["automaton"], aut);
+}
+
+// ---- every emitted file against its schema ----
+
+/// The `.pwa` files of `examples/` and `tests/ok/`.
+fn model_files() -> Vec<PathBuf> {
+    let mut files = Vec::new();
+    for dir in ["examples", "tests/ok"] {
+        for e in std::fs::read_dir(root().join(dir)).expect("dir") {
+            let p = e.expect("entry").path();
+            if p.extension().is_some_and(|x| x == "pwa") {
+                files.push(p);
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+/// The files of `tests/ok/` that `pwac compile` cannot finish by design (front-end corpus
+/// files: a spec that is not co-safe, an LTL spec under `semantics paper`).
+const NOT_COMPILABLE: &[&str] = &["ltl_operators.pwa", "one_dim.pwa"];
+
+/// Every example and every compilable `tests/ok` file.
+fn compilable_files() -> Vec<PathBuf> {
+    model_files()
+        .into_iter()
+        .filter(|f| {
+            let name = f.file_name().and_then(|n| n.to_str()).unwrap_or_default();
+            !NOT_COMPILABLE.contains(&name)
+        })
+        .collect()
+}
+
+#[test]
+fn every_emitted_json_file_validates_against_its_schema() {
+    let schemas: BTreeMap<&str, Value> = [
+        ("pwac-abstraction", schema("abstraction")),
+        ("pwac-automaton", schema("automaton")),
+        ("pwac-controller", schema("controller")),
+    ]
+    .into_iter()
+    .collect();
+    let mut validated: BTreeMap<String, usize> = BTreeMap::new();
+    let mut expected = 0;
+    // Order 1 everywhere (the files' own orders reach 200 MB on TuLiP's robot), and the
+    // paper's example also at its own order 4.
+    let mut runs: Vec<(PathBuf, Vec<&str>)> = compilable_files()
+        .into_iter()
+        .map(|f| (f, vec!["--order", "1"]))
+        .collect();
+    runs.push((root().join("examples/pola2013.pwa"), vec![]));
+    for (i, (file, extra)) in runs.iter().enumerate() {
+        let out = tmp(&format!("schema{i}"));
+        let f = file.to_str().expect("path");
+        let d = out.to_str().expect("path");
+        let mut args = vec!["compile", f, "--emit", "json", "--out-dir", d];
+        args.extend(extra.iter());
+        let o = pwac(&args);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{f}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let prog = pwac::lower::compile_file(file).expect("compiles").0;
+        expected += prog.systems.len() + 2 * prog.specs.len();
+        for (name, (bytes, _)) in snapshot(&out) {
+            let v: Value = serde_json::from_slice(&bytes).expect("JSON");
+            let format = v["format"].as_str().expect("a format field").to_string();
+            let errors = validate(&schemas[format.as_str()], &v);
+            assert!(errors.is_empty(), "{f}: {name}: {errors:#?}");
+            *validated.entry(format).or_default() += 1;
+        }
+        let _ = std::fs::remove_dir_all(&out);
+    }
+    // Every example is among them.
+    let examples = runs
+        .iter()
+        .filter(|(f, _)| f.starts_with(root().join("examples")))
+        .count();
+    assert!(examples >= 5, "{examples} runs of examples");
+    let total: usize = validated.values().sum();
+    println!("validated {total} files against their schemas: {validated:?}");
+    assert_eq!(total, expected, "{validated:?}");
+    assert!(
+        validated.len() == 3,
+        "all three formats seen: {validated:?}"
+    );
+}
+
+// ---- compile --check ----
+
+#[test]
+fn check_passes_on_fresh_outputs_and_writes_nothing() {
+    let out = tmp("check_fresh");
+    let f = root().join("examples/pola2013.pwa");
+    let (f, d) = (f.to_str().expect("path"), out.to_str().expect("path"));
+    assert_eq!(
+        pwac(&["compile", f, "--order", "2", "--out-dir", d])
+            .status
+            .code(),
+        Some(0)
+    );
+    let before = snapshot(&out);
+    assert_eq!(before.len(), 11, "{:?}", before.keys().collect::<Vec<_>>());
+    let o = pwac(&["compile", f, "--order", "2", "--out-dir", d, "--check"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stdout(&o));
+    assert!(stdout(&o).contains("are up to date"), "{}", stdout(&o));
+    assert_eq!(snapshot(&out), before, "--check changed the directory");
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn check_fails_on_stale_outputs_and_writes_nothing() {
+    let out = tmp("check_stale");
+    let f = root().join("examples/pola2013.pwa");
+    let (f, d) = (f.to_str().expect("path"), out.to_str().expect("path"));
+    assert_eq!(
+        pwac(&["compile", f, "--order", "1", "--out-dir", d])
+            .status
+            .code(),
+        Some(0)
+    );
+    // A leftover of a spec that no longer exists, and one of the old naming.
+    std::fs::write(out.join("pola2013.gone.controller.json"), "{}").expect("write");
+    std::fs::write(out.join("tour.automaton.json"), "{}").expect("write");
+    let before = snapshot(&out);
+    // Order 2 against outputs of order 1.
+    let o = pwac(&["compile", f, "--order", "2", "--out-dir", d, "--check"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
+    let text = stdout(&o);
+    assert!(
+        text.contains("pola2013.abstraction.json: changed"),
+        "{text}"
+    );
+    assert!(text.contains("order 2: states – → 48"), "{text}");
+    assert!(
+        text.contains("pola2013.gone.controller.json: removed"),
+        "{text}"
+    );
+    assert!(text.contains("tour.automaton.json: removed"), "{text}");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("delete pola2013.gone.controller.json, tour.automaton.json"),
+        "{err}"
+    );
+    assert_eq!(snapshot(&out), before, "--check changed the directory");
+    // A directory that does not exist stays so.
+    let none = tmp("check_none");
+    let o = pwac(&[
+        "compile",
+        f,
+        "--order",
+        "1",
+        "--out-dir",
+        none.to_str().expect("p"),
+        "--check",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(!none.exists(), "--check created the output directory");
+    // With --timings it could never pass.
+    let o = pwac(&["compile", f, "--out-dir", d, "--check", "--timings"]);
+    assert_eq!(o.status.code(), Some(2));
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+// ---- pwac diff ----
+
+#[test]
+fn diff_exit_codes_and_renderings() {
+    let (a, b) = (tmp("diff_a"), tmp("diff_b"));
+    let f = root().join("examples/pola2013.pwa");
+    let f = f.to_str().expect("path");
+    for (d, order) in [(&a, "1"), (&b, "2")] {
+        let o = pwac(&[
+            "compile",
+            f,
+            "--order",
+            order,
+            "--out-dir",
+            d.to_str().expect("p"),
+        ]);
+        assert_eq!(o.status.code(), Some(0));
+    }
+    let (sa, sb) = (a.to_str().expect("p"), b.to_str().expect("p"));
+    let same = pwac(&["diff", sa, sa]);
+    assert_eq!(same.status.code(), Some(0));
+    assert!(
+        stdout(&same).contains("no differences (11 file(s) compared)"),
+        "{}",
+        stdout(&same)
+    );
+    let text = pwac(&["diff", sa, sb]);
+    assert_eq!(text.status.code(), Some(1));
+    assert!(
+        stdout(&text).contains("states: 14 → 48"),
+        "{}",
+        stdout(&text)
+    );
+    let md = pwac(&["diff", sa, sb, "--format", "markdown"]);
+    assert_eq!(md.status.code(), Some(1));
+    assert!(stdout(&md).starts_with("## pwac diff: "), "{}", stdout(&md));
+    assert!(stdout(&md).contains("| `m4{X4}` |"), "{}", stdout(&md));
+    // JSON lists everything: the added states of order 2 are the 48 minus the kept ones.
+    let js = pwac(&["diff", sa, sb, "--format", "json"]);
+    assert_eq!(js.status.code(), Some(1));
+    let v: Value = serde_json::from_slice(&js.stdout).expect("JSON report");
+    let abs = v["files"]
+        .as_array()
+        .expect("files")
+        .iter()
+        .find(|f| f["file"] == "pola2013.abstraction.json")
+        .expect("the abstraction");
+    let (mut added, mut removed) = (0, 0);
+    for g in abs["detail"]["groups"]
+        .as_object()
+        .expect("groups")
+        .values()
+    {
+        added += g["added"].as_array().expect("added").len();
+        removed += g["removed"].as_array().expect("removed").len();
+    }
+    assert_eq!(14 - removed + added, 48);
+    // One file against itself, and errors.
+    let one = a.join("pola2013.tour.controller.json");
+    let one = one.to_str().expect("p");
+    assert_eq!(pwac(&["diff", one, one]).status.code(), Some(0));
+    assert_eq!(pwac(&["diff", one, sa]).status.code(), Some(2));
+    assert_eq!(
+        pwac(&["diff", "/nonexistent/a.json", one]).status.code(),
+        Some(2)
+    );
+    let ctl_vs_abs = b.join("pola2013.abstraction.json");
+    let o = pwac(&["diff", one, ctl_vs_abs.to_str().expect("p")]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("pwac::diff::mismatch"));
+    let _ = std::fs::remove_dir_all(&a);
+    let _ = std::fs::remove_dir_all(&b);
+}
+
+// ---- stable names ----
+
+/// `(name, vertices)` of every state of the paper's example at `order`, with `extra`
+/// inserted after the regions.
+fn named_cells(extra: &str, order: usize) -> BTreeMap<String, String> {
+    let src = std::fs::read_to_string(root().join("examples/pola2013.pwa")).expect("example");
+    let anchor = "    region X4 = { -3 <= x1 <= 3, -2 <= x2 <= 0 };\n";
+    assert!(
+        src.contains(anchor),
+        "the example changed; update the anchor"
+    );
+    let src = src.replace(anchor, &format!("{anchor}{extra}"));
+    let path = tmp(&format!("names_{}.pwa", extra.len()));
+    std::fs::write(&path, src).expect("write");
+    let prog = pwac::lower::compile_file(&path).expect("compiles").0;
+    let _ = std::fs::remove_file(&path);
+    let sys = &prog.systems[0];
+    let a = pwac::abstraction::build(sys, &pwac::abstraction::BuildOptions::order(order))
+        .expect("builds");
+    a.cells
+        .iter()
+        .map(|c| {
+            let v = pwac::abstraction::vertices_of(&c.poly).expect("vertices");
+            (c.name.clone(), format!("{v:?}"))
+        })
+        .collect()
+}
+
+#[test]
+fn a_cell_keeps_its_name_when_unrelated_cells_change() {
+    let base = named_cells("", 3);
+    // A region inside X4: it cuts m4's cells only. m2 and m3 never reach m4 (their images
+    // lie in x2 >= 0), so their cells are the same sets, and must keep their names.
+    let cut = named_cells(
+        "    region Dock = { 1.5 <= x1 <= 2.5, -1.5 <= x2 <= -0.5 };\n",
+        3,
+    );
+    let of = |m: &BTreeMap<String, String>, mode: &str| -> BTreeMap<String, String> {
+        m.iter()
+            .filter(|(n, _)| n.starts_with(mode))
+            .map(|(n, v)| (n.clone(), v.clone()))
+            .collect()
+    };
+    for mode in ["m2{", "m3{"] {
+        let (x, y) = (of(&base, mode), of(&cut, mode));
+        assert!(!x.is_empty());
+        assert_eq!(x, y, "the cells of {mode} were renamed or changed");
+    }
+    // m4 changed, and its new cells carry the new valuation.
+    assert!(cut.keys().any(|n| n.starts_with("m4{X4,Dock}")));
+    assert_ne!(of(&base, "m4{"), of(&cut, "m4{"));
+    // Across the two builds, one name never means two different cells.
+    for (n, v) in &cut {
+        if let Some(w) = base.get(n) {
+            assert_eq!(v, w, "{n} names two different cells");
+        }
+    }
+}
+
+#[test]
+fn names_are_unique_in_every_example() {
+    for file in model_files() {
+        let prog = pwac::lower::compile_file(&file).expect("compiles").0;
+        for sys in &prog.systems {
+            let a = pwac::abstraction::build(sys, &pwac::abstraction::BuildOptions::order(1))
+                .expect("builds");
+            let mut names: Vec<&str> = (0..a.cells.len() + usize::from(a.remainder.is_some()))
+                .map(|i| a.state_name(i))
+                .collect();
+            let n = names.len();
+            names.sort_unstable();
+            names.dedup();
+            assert_eq!(names.len(), n, "{}: duplicate names", file.display());
+        }
+    }
+}
+
+// ---- file names ----
+
+#[test]
+fn two_systems_with_one_spec_name_do_not_overwrite_each_other() {
+    let out = tmp("two_specs");
+    let d = out.to_str().expect("p");
+    for sys in ["one", "two"] {
+        let src = format!(
+            "system {sys} {{\n  state x in [0, 1];\n  region a = {{ x <= 0.5 }};\n  mode m on {{ x <= 1 }} {{ x' = 0.5 x; }}\n}}\nspec reach for {sys} = F a;\n"
+        );
+        let path = tmp(&format!("{sys}.pwa"));
+        std::fs::write(&path, src).expect("write");
+        let o = pwac(&["compile", path.to_str().expect("p"), "--out-dir", d]);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let _ = std::fs::remove_file(&path);
+    }
+    for sys in ["one", "two"] {
+        let p = out.join(format!("{sys}.reach.controller.json"));
+        let v: Value =
+            serde_json::from_str(&std::fs::read_to_string(&p).expect("written")).expect("JSON");
+        assert_eq!(v["system"], sys);
+        let c = v["coverage"].as_f64().expect("coverage");
+        let pc = v["coverage_percent"].as_f64().expect("coverage_percent");
+        assert!((pc - 100.0 * c).abs() < 1e-6, "{c} vs {pc}");
+        assert!(out.join(format!("{sys}.reach.automaton.json")).exists());
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
