@@ -2,7 +2,7 @@
 //! co-safe LTL specifications to the symbolic models A_M of Pola & Di Benedetto, automata and
 //! controllers.
 //!
-//! The pipeline (docs/abstraction.md, "Pipeline") is phase-typed: `syntax` (pest grammar → spanned AST), `sema`
+//! The pipeline (docs/semantics.md, "Pipeline") is phase-typed: `syntax` (pest grammar → spanned AST), `sema`
 //! (names and checks that need no LP), `lower` (the core [`model`] on nalgebra, with the
 //! geometric checks), [`abstraction`] (X_0, Bisim, Split, A_M on the [`polytope`] engine),
 //! [`ltl`] (NNF, co-safety, NFA, minimal DFA), [`synthesis`] (the paper's K_M and the game

@@ -1,4 +1,4 @@
-//! The paper's approximate simulation relation, checked by sampling (DESIGN.md §6), and the
+//! The paper's approximate simulation relation, checked by sampling (docs/semantics.md, "How the claims are tested"), and the
 //! theorem checks of Section 6, on every example and every `tests/ok` file.
 //!
 //! For each system and each order 0..=3 (orders with more than [`MAX_CELLS`] cells or

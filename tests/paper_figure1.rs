@@ -1,4 +1,4 @@
-//! The paper's Figure 1 and Table 1, reproduced exactly (DESIGN.md §3): A_0 (Figure 1(a)),
+//! The paper's Figure 1 and Table 1, reproduced exactly (docs/semantics.md): A_0 (Figure 1(a)),
 //! A_1 edge for edge (Figure 1(b), the paper's numbering X_1^1..X_1^14), and the state counts
 //! and granularities of the Table for M = 1..3.
 //!

@@ -1,6 +1,6 @@
 //! Synthesis on small hand-built systems whose controllers are derived by hand: 1-D
 //! systems partitioned into intervals, with the abstraction built here directly from the
-//! definitions (DESIGN.md §3 "A_M") rather than by the abstraction engine.
+//! definitions (docs/semantics.md, "A_M") rather than by the abstraction engine.
 
 use nalgebra::{DMatrix, DVector};
 use pwac::abstraction::{Abstraction, Cell, Transition};

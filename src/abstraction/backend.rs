@@ -14,7 +14,7 @@ pub type GResult<T> = std::result::Result<T, PolytopeError>;
 /// One half-space `a · x <= b`.
 pub type Row = (Vec<f64>, f64);
 
-/// Relative tolerance of the split policy's tie between equally long sides (DESIGN.md §3).
+/// Relative tolerance of the split policy's tie between equally long sides (docs/semantics.md).
 pub const SPLIT_TIE_TOL: f64 = 1e-9;
 
 /// Relative grid on which cell coordinates are compared for equality (set semantics of X_M).

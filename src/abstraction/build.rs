@@ -1,4 +1,4 @@
-//! The construction of DESIGN.md §3, written once against [`Backend`]: the canonical
+//! The construction defined in docs/semantics.md, written once against [`Backend`]: the canonical
 //! proposition-preserving cover X_0, the pairs `Y_j ∩ Pre_i(Y_k)` of every order (which are
 //! at the same time the transitions of A_M and the sets of Bisim(X_M)), Split, the set
 //! semantics of X_{M+1}, the remainder, the labels and the exits of the emitted order.

@@ -1,4 +1,4 @@
-//! The symbolic models A_M of Pola & Di Benedetto (DESIGN.md §3): the proposition-preserving
+//! The symbolic models A_M of Pola & Di Benedetto (docs/semantics.md): the proposition-preserving
 //! initial cover X_0, the Bisim and Split operators, and the states, transitions and input
 //! labels of A_M.
 //!
@@ -244,7 +244,7 @@ pub fn lp_counter() -> u64 {
     crate::polytope::lp_count()
 }
 
-/// Builds the symbolic model A_M of a system (DESIGN.md §3), with the figures of every order
+/// Builds the symbolic model A_M of a system (docs/semantics.md), with the figures of every order
 /// `0..=M`. 2-D systems use the exact polygon backend, others the polytope engine.
 pub fn build(sys: &System, opts: &BuildOptions) -> Result<Abstraction, AbstractionError> {
     build_with(sys, opts, BackendChoice::Auto)

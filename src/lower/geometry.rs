@@ -1,4 +1,4 @@
-//! The geometric checks of a system (DESIGN.md §3): X bounded and full-dimensional, U
+//! The geometric checks of a system (docs/semantics.md): X bounded and full-dimensional, U
 //! bounded and non-empty, every region piece full-dimensional and meeting X in volume, every
 //! mode domain full-dimensional, no two domains overlapping in volume, and the domains
 //! covering X. "Volume" is the engine's full-dimensionality test, so sets that touch along a

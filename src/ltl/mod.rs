@@ -1,4 +1,4 @@
-//! scLTL to automata (DESIGN.md §3 "Automata"): negation normal form, the syntactic
+//! scLTL to automata (docs/semantics.md, "Automata"): negation normal form, the syntactic
 //! co-safety check, the NFA of informative prefixes and the minimal DFA of good prefixes, and
 //! the lowering of region automata (`runs { … }`).
 //!

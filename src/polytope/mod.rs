@@ -1,7 +1,7 @@
 //! H-polytopes `{x : A x <= b}` on nalgebra, and every geometric operation pwac needs.
 //!
 //! This is the only module that talks to clarabel. Sets are closed and convex; "non-empty"
-//! means full-dimensional (DESIGN.md §3): a set counts iff its Chebyshev ball has radius
+//! means full-dimensional (docs/semantics.md): a set counts iff its Chebyshev ball has radius
 //! greater than [`FULLDIM_TOL`] (relative to the problem's scale).
 //!
 //! INTERFACE CONTRACT (set by the skeleton; the polytope engine issue fills in the bodies and
@@ -571,7 +571,7 @@ impl Polytope {
         Ok((self.intersect(&lo)?, self.intersect(&hi)?))
     }
 
-    /// The pieces of DESIGN.md §3's split policies (full-dimensional pieces only, in a
+    /// The pieces of the split policies of docs/semantics.md (full-dimensional pieces only, in a
     /// deterministic order: lower half before upper half, recursively). Pieces come without
     /// redundant rows; a set that is not full-dimensional has no pieces.
     pub fn split(&self, policy: &SplitPolicy) -> Result<Vec<Polytope>> {

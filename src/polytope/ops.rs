@@ -2,7 +2,7 @@
 //! closed forms in 1-D, the polygon in 2-D (`planar.rs`), vertex enumeration for bounded sets
 //! in small dimensions (`enumerate.rs`), and clarabel LPs (`lp.rs`) otherwise.
 //!
-//! Full-dimensionality (DESIGN.md §3): a set counts iff its Chebyshev radius `r` exceeds
+//! Full-dimensionality (docs/semantics.md): a set counts iff its Chebyshev radius `r` exceeds
 //! `FULLDIM_TOL × max(1, ‖c‖∞ + r)`, where `c` is the Chebyshev centre — the scale is the size
 //! of the largest inscribed ball's extent from the origin, which does not depend on redundant
 //! rows. In 2-D the inradius is bracketed by `A/L <= r <= 2A/L` (area `A`, perimeter `L`; the

@@ -1,4 +1,4 @@
-//! Split policies (DESIGN.md §3 "Split"): `contract(lambda, norm)` and `bisect`.
+//! Split policies (docs/semantics.md, "Split"): `contract(lambda, norm)` and `bisect`.
 
 /// The norm in which diameters are measured by the `contract` policy.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
@@ -36,7 +36,7 @@ impl Default for SplitPolicy {
 }
 
 /// Relative tolerance of the tie rule: sides within this of the longest count as longest, and
-/// the last such axis is cut (DESIGN.md §3).
+/// the last such axis is cut (docs/semantics.md).
 pub const TIE_REL: f64 = 1e-9;
 /// A piece meets the contraction bound if `Diam <= lambda · Diam(P) · (1 + CONTRACT_SLACK)`
 /// (absorbs the round-off of recomputed diameters).
@@ -79,7 +79,7 @@ fn halves(p: &Polytope) -> Result<Vec<Polytope>> {
     Ok(out)
 }
 
-/// DESIGN.md §3's split of `p` under `policy`.
+/// The split of `p` under `policy` (docs/semantics.md, "Split").
 pub(crate) fn split(p: &Polytope, policy: &SplitPolicy) -> Result<Vec<Polytope>> {
     if !p.is_full_dim()? {
         return Ok(Vec::new());

@@ -1,7 +1,7 @@
 //! Input classes: the sets of inputs between which a controller chooses at a cell, each with
 //! the successor states its inputs can lead to.
 //!
-//! Two kinds (DESIGN.md §3 "Controllers"):
+//! Two kinds (docs/semantics.md, "Controllers"):
 //! - **label components** (the paper's Definition SymbContrDef): the graph on the labels V of
 //!   the cell's transitions, with an edge when two labels overlap, and its connected
 //!   components; a component's inputs are the union of its labels, its successors the targets
@@ -24,7 +24,7 @@ use rayon::prelude::*;
 /// How "V ∩ V' ≠ ∅" between two input sets is decided.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Overlap {
-    /// The intersection is full-dimensional (DESIGN.md §3: touching along a face never
+    /// The intersection is full-dimensional (docs/semantics.md: touching along a face never
     /// counts). The default.
     #[default]
     FullDim,

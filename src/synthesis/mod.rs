@@ -1,4 +1,4 @@
-//! Controllers (DESIGN.md §3 "Controllers"): the paper's K_M for region automata and the
+//! Controllers (docs/semantics.md, "Controllers"): the paper's K_M for region automata and the
 //! game controller on the product of A_M with the minimal DFA.
 //!
 //! Both read an [`Abstraction`] (cells with their mode, labels, exits; transitions with their
@@ -9,7 +9,7 @@
 //!
 //! Decisions (documented in `docs/controllers.md`):
 //! - "V ∩ V' ≠ ∅" between labels is decided by full-dimensionality ([`Overlap::FullDim`],
-//!   DESIGN.md §3); the closed-set reading ([`Overlap::Closed`]) is available for comparison.
+//!   docs/semantics.md); the closed-set reading ([`Overlap::Closed`]) is available for comparison.
 //! - Inputs that can take a state out of X (the cell's `exits`) are nodes of the label graph
 //!   whose target, "outside X", lies in no `Post_q` and wins no game: a component or class
 //!   that meets an exit set in volume is never allowed.
@@ -95,7 +95,7 @@ pub struct Entry {
     pub successors: Vec<(usize, usize)>,
 }
 
-/// A synthesised controller, ready to be written out (DESIGN.md §5).
+/// A synthesised controller, ready to be written out (docs/formats.md).
 #[derive(Debug, Clone)]
 pub struct Controller {
     /// Which semantics built it.
