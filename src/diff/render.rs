@@ -48,6 +48,23 @@ fn scalar(v: Option<&Value>) -> String {
     }
 }
 
+/// `a → b` (or `a` when equal) for every column of a row.
+fn row_all_cells(r: &RowDelta) -> Vec<(String, String)> {
+    let empty = BTreeMap::new();
+    let (o, n) = (
+        r.old.as_ref().unwrap_or(&empty),
+        r.new.as_ref().unwrap_or(&empty),
+    );
+    let cols: std::collections::BTreeSet<&String> = o.keys().chain(n.keys()).collect();
+    cols.into_iter()
+        .map(|c| {
+            let (x, y) = (scalar(o.get(c)), scalar(n.get(c)));
+            let cell = if x == y { x } else { format!("{x} → {y}") };
+            (c.clone(), cell)
+        })
+        .collect()
+}
+
 /// Columns always shown for a row that differs, for context.
 const ROW_CONTEXT: &[&str] = &["states", "transitions"];
 
@@ -329,7 +346,8 @@ fn file_markdown(s: &mut String, f: &FileDiff) {
                 let _ = writeln!(s, "| {key} | {} |", cols.join(" | "));
                 let _ = writeln!(s, "|---:|{}", "---:|".repeat(cols.len()));
                 for r in &a.rows {
-                    let cells: BTreeMap<String, String> = row_cells(r).into_iter().collect();
+                    // Every column of the table, unchanged values too.
+                    let cells: BTreeMap<String, String> = row_all_cells(r).into_iter().collect();
                     let vals: Vec<String> = cols
                         .iter()
                         .map(|c| cells.get(c).cloned().unwrap_or_else(|| "–".into()))
