@@ -1,6 +1,6 @@
 //! Synthesis on small hand-built systems whose controllers are derived by hand: 1-D
 //! systems partitioned into intervals, with the abstraction built here directly from the
-//! definitions (DESIGN.md §3 "A_M") rather than by the abstraction engine.
+//! definitions (docs/semantics.md, "A_M") rather than by the abstraction engine.
 
 use nalgebra::{DMatrix, DVector};
 use pwac::abstraction::{Abstraction, Cell, Transition};
@@ -76,6 +76,7 @@ fn abstraction(sys: &System, cells: &[Polytope]) -> Abstraction {
         }
         out.push(Cell {
             id,
+            name: format!("c{id}"),
             mode: 0,
             labels,
             poly: c.clone(),
@@ -315,6 +316,7 @@ fn abstraction_without_inputs(sys: &System, cells: &[Polytope], map: &AffineMap)
             .collect();
         out.push(Cell {
             id: j,
+            name: format!("c{j}"),
             mode: 0,
             labels,
             poly: cj.clone(),

@@ -1,4 +1,4 @@
-//! The symbolic models A_M of Pola & Di Benedetto (DESIGN.md §3): the proposition-preserving
+//! The symbolic models A_M of Pola & Di Benedetto (docs/semantics.md): the proposition-preserving
 //! initial cover X_0, the Bisim and Split operators, and the states, transitions and input
 //! labels of A_M.
 //!
@@ -11,6 +11,9 @@ use crate::polytope::Polytope;
 pub struct Cell {
     /// State id (cells are numbered 0.. in a canonical order; the remainder comes last).
     pub id: usize,
+    /// Its stable name, derived from its origin: the X_0 cell (mode and valuation) and the
+    /// path of Bisim/Split pieces that led to it (docs/formats.md, "State names").
+    pub name: String,
     /// Index of its mode in `System::modes`.
     pub mode: usize,
     /// Indices (into `System::regions`) of the regions that contain it, ascending.
@@ -72,14 +75,26 @@ pub struct Abstraction {
 mod backend;
 mod build;
 mod engine;
+pub mod names;
 pub mod planar;
 
 pub use backend::{polygon_polytope, Backend, Planar, KEY_GRID, SPLIT_TIE_TOL};
 pub use build::REMAINDER_VOLUME_TOL;
 pub use engine::{Engine, EngineCell};
+pub use names::REMAINDER_NAME;
 
 use crate::model::System;
 use crate::polytope::{PolytopeError, SplitPolicy};
+
+impl Abstraction {
+    /// The stable name of a state: the cell's name, or [`REMAINDER_NAME`].
+    pub fn state_name(&self, id: usize) -> &str {
+        match self.cells.get(id) {
+            Some(c) => &c.name,
+            None => REMAINDER_NAME,
+        }
+    }
+}
 
 /// Default bound on the number of states of one order (`--max-states`).
 pub const DEFAULT_MAX_STATES: usize = 200_000;
@@ -231,7 +246,7 @@ pub fn lp_counter() -> u64 {
     crate::polytope::lp_count()
 }
 
-/// Builds the symbolic model A_M of a system (DESIGN.md §3), with the figures of every order
+/// Builds the symbolic model A_M of a system (docs/semantics.md), with the figures of every order
 /// `0..=M`. 2-D systems use the exact polygon backend, others the polytope engine.
 pub fn build(sys: &System, opts: &BuildOptions) -> Result<Abstraction, AbstractionError> {
     build_with(sys, opts, BackendChoice::Auto)
