@@ -16,6 +16,7 @@ pub mod lower;
 pub mod ltl;
 pub mod model;
 pub mod polytope;
+pub mod resources;
 pub mod sema;
 pub mod syntax;
 pub mod synthesis;

@@ -196,7 +196,9 @@ fn sampled_simulation_relation_and_theorems() {
                     split: sys.abstraction.split,
                     max_states: MAX_CELLS,
                     max_transitions: MAX_TRANSITIONS,
+                    max_memory: pwac::resources::default_max_memory(),
                     progress: None,
+                    order_done: None,
                 };
                 let a = match build(sys, &opts) {
                     Ok(a) => a,

@@ -17,6 +17,7 @@ use super::{
 };
 use crate::model::System;
 use crate::polytope::{self, Norm, Polytope, SplitPolicy};
+use crate::resources::{human_bytes, BYTES_PER_CELL, BYTES_PER_TRANSITION};
 use rayon::prelude::*;
 use std::collections::HashSet;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -109,12 +110,25 @@ pub fn run<B: Backend>(
             OrderTarget::Order(m) => order >= m,
             OrderTarget::Precision(eps) => gran <= eps * (1.0 + 1e-9),
         };
-        let Some(pairs) = compute_pairs(b, &cur, last, order, opts).map_err(&w)? else {
-            return Err(AbstractionError::TooManyTransitions {
-                system: sys.name.clone(),
-                order,
-                limit: opts.max_transitions,
-            });
+        let pairs = match compute_pairs(b, &cur, last, order, opts).map_err(&w)? {
+            Ok(p) => p,
+            Err(Stop::Transitions) => {
+                return Err(AbstractionError::TooManyTransitions {
+                    system: sys.name.clone(),
+                    order,
+                    limit: opts.max_transitions,
+                    built: super::built_summary(&stats),
+                })
+            }
+            Err(Stop::Memory(found)) => {
+                return Err(too_much_memory(
+                    sys,
+                    opts,
+                    order,
+                    format!("{} cells, at least {found} transitions", cur.len()),
+                    &stats,
+                ))
+            }
         };
         let rem_edges = if rem.exists {
             remainder_edges(b, sys, &cur, &rem, last).map_err(&w)?
@@ -133,27 +147,104 @@ pub fn run<B: Backend>(
             lps: lps().saturating_sub(lp_start),
         });
         if last {
-            return finish(
+            let abs = finish(
                 b, sys, cur, pairs, rem, rem_edges, stats, order, t_start, lp_start,
             )
-            .map_err(&w);
+            .map_err(&w)?;
+            if let (Some(f), Some(o)) = (opts.order_done, abs.orders.last()) {
+                f(o);
+            }
+            return Ok(abs);
+        }
+        if let (Some(f), Some(o)) = (opts.order_done, stats.last()) {
+            f(o);
         }
         t_start = Instant::now();
         lp_start = lps();
         // X_{M+1} = Split(Bisim(X_M)), as a set.
-        let next = next_cover(b, &cur, &pairs, &opts.split, grid).map_err(&w)?;
-        if next.len() > opts.max_states {
-            return Err(AbstractionError::TooManyStates {
-                system: sys.name.clone(),
-                order: order + 1,
-                states: next.len(),
-                limit: opts.max_states,
-            });
-        }
+        let next = match next_cover(b, &cur, &pairs, &opts.split, grid, opts).map_err(&w)? {
+            Ok(next) if next.len() > opts.max_states => {
+                return Err(too_many_states(
+                    sys,
+                    opts,
+                    order + 1,
+                    next.len(),
+                    false,
+                    &stats,
+                ))
+            }
+            Ok(next) => next,
+            Err(Stop::Transitions) => unreachable!("next_cover stops on states or memory only"),
+            Err(Stop::Memory(n)) if n > opts.max_states => {
+                return Err(too_many_states(sys, opts, order + 1, n, true, &stats))
+            }
+            Err(Stop::Memory(n)) => {
+                return Err(too_much_memory(
+                    sys,
+                    opts,
+                    order + 1,
+                    format!("at least {n} cells"),
+                    &stats,
+                ))
+            }
+        };
         let rem_next = next_remainder(b, &cur, &rem).map_err(&w)?;
         rem = rem_next;
         cur = next;
         order += 1;
+    }
+}
+
+/// Why a step of the construction stopped before it finished.
+enum Stop {
+    /// More transitions than `max_transitions`.
+    Transitions,
+    /// The memory estimate passed `max_memory`; the count (transitions or cells) reached.
+    Memory(usize),
+}
+
+/// Does an order with `cells` cells and `transitions` transitions pass the memory budget?
+fn over_budget(opts: &BuildOptions, cells: usize, transitions: usize) -> bool {
+    let bytes = cells
+        .saturating_mul(BYTES_PER_CELL)
+        .saturating_add(transitions.saturating_mul(BYTES_PER_TRANSITION));
+    bytes > opts.max_memory
+}
+
+fn too_many_states(
+    sys: &System,
+    opts: &BuildOptions,
+    order: usize,
+    n: usize,
+    stopped: bool,
+    stats: &[OrderStats],
+) -> AbstractionError {
+    AbstractionError::TooManyStates {
+        system: sys.name.clone(),
+        order,
+        states: if stopped {
+            format!("at least {n}")
+        } else {
+            n.to_string()
+        },
+        limit: opts.max_states,
+        built: super::built_summary(stats),
+    }
+}
+
+fn too_much_memory(
+    sys: &System,
+    opts: &BuildOptions,
+    order: usize,
+    what: String,
+    stats: &[OrderStats],
+) -> AbstractionError {
+    AbstractionError::TooMuchMemory {
+        system: sys.name.clone(),
+        order,
+        budget: human_bytes(opts.max_memory),
+        what,
+        built: super::built_summary(stats),
     }
 }
 
@@ -303,17 +394,17 @@ impl Index {
 type PairsBySource<C> = Vec<Vec<Pair<C>>>;
 
 /// Every full-dimensional `Y_j ∩ Pre_i(Y_k)`, grouped by `j`, sorted by `k`; with the labels
-/// when `labels` is set. `None` when there are more than `opts.max_transitions` of them: the
-/// count is kept as source cells finish, and once it is over the bound the remaining cells
-/// are skipped, so memory stays near the bound (whichever cells tripped it, the answer is the
-/// same `None`).
+/// when `labels` is set. A [`Stop`] when there are more than `opts.max_transitions` of them
+/// or their memory estimate passes `opts.max_memory`: the count is kept as source cells
+/// finish, and once it is over a bound the remaining cells are skipped, so memory stays near
+/// the bound (whichever cells tripped it, the answer is the same).
 fn compute_pairs<B: Backend>(
     b: &B,
     cells: &[Item<B::C>],
     labels: bool,
     order: usize,
     opts: &BuildOptions,
-) -> GResult<Option<PairsBySource<B::C>>> {
+) -> GResult<Result<PairsBySource<B::C>, Stop>> {
     let n_modes = cells.iter().map(|c| c.mode + 1).max().unwrap_or(0);
     let index = Index::new(cells);
     let eps = cells
@@ -348,7 +439,8 @@ fn compute_pairs<B: Backend>(
         .par_iter()
         .map(|it| {
             let mut out = Vec::new();
-            if found.load(Ordering::Relaxed) > opts.max_transitions {
+            let so_far = found.load(Ordering::Relaxed);
+            if so_far > opts.max_transitions || over_budget(opts, total, so_far) {
                 return Ok(out);
             }
             for k in cands(it) {
@@ -373,20 +465,31 @@ fn compute_pairs<B: Backend>(
         })
         .collect::<GResult<_>>()?;
     // Remainder edges come on top; the bound is on the cell-to-cell transitions.
-    if found.into_inner() > opts.max_transitions {
-        return Ok(None);
+    let found = found.into_inner();
+    if found > opts.max_transitions {
+        return Ok(Err(Stop::Transitions));
     }
-    Ok(Some(pairs))
+    if over_budget(opts, total, found) {
+        return Ok(Err(Stop::Memory(found)));
+    }
+    Ok(Ok(pairs))
 }
 
-/// Split(Bisim(X_M)) with exact duplicates removed, sorted canonically.
+/// Bisim sets split per batch in [`next_cover`]: the bounds are checked between batches, so
+/// at most one batch's pieces are allocated past them.
+const SPLIT_BATCH: usize = 1 << 14;
+
+/// Split(Bisim(X_M)) with exact duplicates removed, sorted canonically. Stops with
+/// [`Stop::Memory`] (and the cells counted so far) once there are more cells than
+/// `opts.max_states` or their memory, beside the pairs still held, passes `opts.max_memory`.
 fn next_cover<B: Backend>(
     b: &B,
     cells: &[Item<B::C>],
     pairs: &[Vec<Pair<B::C>>],
     policy: &SplitPolicy,
     grid: f64,
-) -> GResult<Vec<Item<B::C>>> {
+    opts: &BuildOptions,
+) -> GResult<Result<Vec<Item<B::C>>, Stop>> {
     // Keys, splits and the pieces' keys in parallel; the de-duplication in pair order.
     let flat: Vec<(&B::C, usize)> = pairs
         .iter()
@@ -401,24 +504,37 @@ fn next_cover<B: Backend>(
             bisim.push(entry);
         }
     }
-    let pieces: Vec<Vec<Item<B::C>>> = bisim
-        .par_iter()
-        .map(|(c, j)| {
-            Ok(b.split(c, policy)?
-                .into_iter()
-                .map(|p| item(b, p, cells[*j].mode, cells[*j].labels.clone()))
-                .collect())
-        })
-        .collect::<GResult<_>>()?;
+    let n_pairs: usize = pairs.iter().map(Vec::len).sum();
     let mut seen: HashSet<Vec<i64>> = HashSet::new();
     let mut out = Vec::new();
-    for it in pieces.into_iter().flatten() {
-        if seen.insert(it.key.clone()) {
-            out.push(it);
+    // In batches, in pair order: the result is the same as in one go, and a bound that trips
+    // stops before the remaining sets are split.
+    let n_batches = bisim.len().div_ceil(SPLIT_BATCH);
+    for (i, batch) in bisim.chunks(SPLIT_BATCH).enumerate() {
+        let pieces: Vec<Vec<Item<B::C>>> = batch
+            .par_iter()
+            .map(|(c, j)| {
+                Ok(b.split(c, policy)?
+                    .into_iter()
+                    .map(|p| item(b, p, cells[*j].mode, cells[*j].labels.clone()))
+                    .collect())
+            })
+            .collect::<GResult<_>>()?;
+        for it in pieces.into_iter().flatten() {
+            if seen.insert(it.key.clone()) {
+                out.push(it);
+            }
+        }
+        // After the last batch the count is exact and the caller reports it as such.
+        let more = i + 1 < n_batches;
+        if (more && out.len() > opts.max_states)
+            || over_budget(opts, cells.len() + out.len(), n_pairs)
+        {
+            return Ok(Err(Stop::Memory(out.len())));
         }
     }
     sort_items(&mut out, grid);
-    Ok(out)
+    Ok(Ok(out))
 }
 
 /// The remainder of X_{M+1}, exactly and without volumes. `∪X_{M+1} ⊆ ∪X_M`, so a remainder

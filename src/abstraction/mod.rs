@@ -103,6 +103,9 @@ pub enum OrderTarget {
 /// Progress callback: `(order, source cells done, source cells in this order)`.
 pub type Progress<'a> = &'a (dyn Fn(usize, usize, usize) + Sync);
 
+/// Called once per order as it is finished, with its figures (for a live summary table).
+pub type OrderDone<'a> = &'a (dyn Fn(&OrderStats) + Sync);
+
 /// Options of [`build`].
 #[derive(Clone, Copy)]
 pub struct BuildOptions<'a> {
@@ -115,8 +118,14 @@ pub struct BuildOptions<'a> {
     /// Stop with [`AbstractionError::TooManyTransitions`] beyond this many transitions in one
     /// order (checked while they are computed, so memory stays bounded).
     pub max_transitions: usize,
+    /// Stop with [`AbstractionError::TooMuchMemory`] when the estimated memory of an order
+    /// (cells and transitions, at the costs of [`crate::resources`]) would pass this many
+    /// bytes; checked as they are computed, before the next batch is allocated.
+    pub max_memory: usize,
     /// Called from the worker threads as source cells are done.
     pub progress: Option<Progress<'a>>,
+    /// Called from the calling thread as each order is finished.
+    pub order_done: Option<OrderDone<'a>>,
 }
 
 impl std::fmt::Debug for BuildOptions<'_> {
@@ -126,19 +135,22 @@ impl std::fmt::Debug for BuildOptions<'_> {
             .field("split", &self.split)
             .field("max_states", &self.max_states)
             .field("max_transitions", &self.max_transitions)
+            .field("max_memory", &self.max_memory)
             .finish()
     }
 }
 
 impl<'a> BuildOptions<'a> {
-    /// Order `m`, the default split policy, the default state bound, no progress.
+    /// Order `m`, the default split policy, the default bounds, no progress.
     pub fn order(m: usize) -> BuildOptions<'a> {
         BuildOptions {
             target: OrderTarget::Order(m),
             split: SplitPolicy::default(),
             max_states: DEFAULT_MAX_STATES,
             max_transitions: DEFAULT_MAX_TRANSITIONS,
+            max_memory: crate::resources::default_max_memory(),
             progress: None,
+            order_done: None,
         }
     }
 }
@@ -182,17 +194,22 @@ pub enum AbstractionError {
     #[error("order {order} of `{system}` has {states} states, more than the limit of {limit}")]
     #[diagnostic(
         code(pwac::abstraction::too_many_states),
-        help("ask for a lower `--order` or a coarser `--precision`, or raise `--max-states`")
+        help(
+            "{built}; ask for a lower `--order` or a coarser `--precision`, or raise \
+             `--max-states`"
+        )
     )]
     TooManyStates {
         /// The system.
         system: String,
         /// The order that grew too large.
         order: usize,
-        /// Its number of cells.
-        states: usize,
+        /// Its number of cells (`at least N` when the count was stopped at the bound).
+        states: String,
         /// The limit.
         limit: usize,
+        /// The orders already built and the best Gran reached ([`built_summary`]).
+        built: String,
     },
     /// An order would exceed the transition bound.
     #[error(
@@ -201,8 +218,8 @@ pub enum AbstractionError {
     #[diagnostic(
         code(pwac::abstraction::too_many_transitions),
         help(
-            "ask for a lower `--order` or a coarser `--precision`, or raise `--max-transitions` \
-             (each transition costs about 1 KB of memory and 430 bytes of JSON)"
+            "{built}; ask for a lower `--order` or a coarser `--precision`, or raise \
+             `--max-transitions` (each transition costs about 1 KB of memory and 430 bytes of JSON)"
         )
     )]
     TooManyTransitions {
@@ -212,6 +229,29 @@ pub enum AbstractionError {
         order: usize,
         /// The limit.
         limit: usize,
+        /// The orders already built and the best Gran reached ([`built_summary`]).
+        built: String,
+    },
+    /// An order would need more memory than the budget.
+    #[error("order {order} of `{system}` would need more than {budget} of memory ({what} so far)")]
+    #[diagnostic(
+        code(pwac::abstraction::too_much_memory),
+        help(
+            "{built}; ask for a lower `--order` or a coarser `--precision`, or raise \
+             `--max-memory` (the default is half of the memory this process may use)"
+        )
+    )]
+    TooMuchMemory {
+        /// The system.
+        system: String,
+        /// The order that grew too large.
+        order: usize,
+        /// The budget, human-readable.
+        budget: String,
+        /// What was counted when the estimate passed it (`N cells, M transitions`).
+        what: String,
+        /// The orders already built and the best Gran reached ([`built_summary`]).
+        built: String,
     },
     /// An option is out of range.
     #[error("invalid abstraction setting: {what}")]
@@ -222,6 +262,30 @@ pub enum AbstractionError {
         /// How to fix it.
         help: String,
     },
+}
+
+/// The orders of `stats` as `orders built: 0 (14 states, 30 transitions, Gran 3), …; best
+/// Gran 1.5 at order 3`, for the help of the bound errors; `no order was built` when empty.
+pub fn built_summary(stats: &[OrderStats]) -> String {
+    if stats.is_empty() {
+        return "no order was built".into();
+    }
+    let rows: Vec<String> = stats
+        .iter()
+        .map(|o| {
+            format!(
+                "{} ({} states, {} transitions, Gran {})",
+                o.order, o.states, o.transitions, o.granularity
+            )
+        })
+        .collect();
+    // Gran decreases with the order, but say which order reached the best one explicitly.
+    let best = stats
+        .iter()
+        .min_by(|a, b| a.granularity.total_cmp(&b.granularity))
+        .map(|o| format!("; best Gran {} at order {}", o.granularity, o.order))
+        .unwrap_or_default();
+    format!("orders built: {}{best}", rows.join(", "))
 }
 
 /// LPs solved so far by the polytope engine in this process.

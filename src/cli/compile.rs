@@ -6,17 +6,28 @@
 //! command line, then the file's `abstraction` block, then
 //! [`DEFAULT_ORDER`](crate::abstraction::DEFAULT_ORDER). The state bound: `--max-states`,
 //! then the file's `max_states`, then [`DEFAULT_MAX_STATES`]; the transition bound likewise
-//! (`--max-transitions`, `max_transitions`, [`DEFAULT_MAX_TRANSITIONS`]).
+//! (`--max-transitions`, `max_transitions`, [`DEFAULT_MAX_TRANSITIONS`]); the memory budget
+//! is `--max-memory`, then [`default_max_memory`].
+//!
+//! Everything that needs no geometry is checked before anything is built: the flags' ranges
+//! (by the argument parser), `--emit none` alone, the input grid's class count, `--semantics
+//! paper` on an LTL spec, and that `--out-dir` can be created. Progress goes to stderr: a bar
+//! on a terminal, plain lines otherwise (CI logs); each order's row of the summary table is
+//! printed on stdout as soon as the order is built.
 
-use super::{CompileArgs, EmitFormat, SemanticsArg, EXIT_INPUT, EXIT_OK, EXIT_USAGE};
+use super::{
+    CompileArgs, EmitFormat, SemanticsArg, EXIT_INPUT, EXIT_OK, EXIT_UNREALIZABLE, EXIT_USAGE,
+    MAX_GRID_CLASSES,
+};
 use crate::abstraction::{
-    self, Abstraction, BuildOptions, OrderTarget, DEFAULT_MAX_STATES, DEFAULT_MAX_TRANSITIONS,
-    DEFAULT_ORDER,
+    self, Abstraction, BuildOptions, OrderStats, OrderTarget, DEFAULT_MAX_STATES,
+    DEFAULT_MAX_TRANSITIONS, DEFAULT_ORDER,
 };
 use crate::diagnostics::render_plain;
 use crate::emit::abstraction::{abstraction_dot, write_abstraction_json, AbstractionEmitOptions};
 use crate::model::{Program, Semantics, Spec, SpecBody, System};
 use crate::polytope::SplitPolicy;
+use crate::resources::{default_max_memory, human_bytes, BYTES_PER_CLASS_ENTRY};
 use crate::synthesis::{
     self, classes::ClassChoice, Controller, InputClass, Overlap, SynthesisError,
 };
@@ -34,6 +45,8 @@ pub struct AbstractionPlan {
     pub max_states: usize,
     /// The transition bound (per order).
     pub max_transitions: usize,
+    /// The memory budget in bytes.
+    pub max_memory: usize,
 }
 
 /// Resolves the order, precision and state and transition bounds of a system from the flags and the file.
@@ -57,6 +70,7 @@ pub fn plan(args: &CompileArgs, sys: &System) -> AbstractionPlan {
             .max_transitions
             .or(file.max_transitions)
             .unwrap_or(DEFAULT_MAX_TRANSITIONS),
+        max_memory: args.max_memory.unwrap_or_else(default_max_memory),
     }
 }
 
@@ -84,19 +98,27 @@ pub fn run(args: &CompileArgs) -> i32 {
             return EXIT_INPUT;
         }
     }
+    if let Some(code) = validate(args, &program, &name, &source) {
+        return code;
+    }
     let pool = match args.threads {
         Some(n) => match rayon::ThreadPoolBuilder::new().num_threads(n).build() {
             Ok(p) => Some(p),
             Err(e) => {
-                eprintln!("error: cannot start {n} worker threads: {e}");
+                eprintln!(
+                    "error: cannot start {n} worker threads: {e}\n  help: ask for fewer with `--threads`"
+                );
                 return EXIT_INPUT;
             }
         },
         None => None,
     };
     let mut code = EXIT_OK;
+    let mut written = Written::default();
+    let mut unrealizable = Vec::new();
     for sys in &program.systems {
         let plan = plan(args, sys);
+        print_head(sys, &plan);
         let built = match &pool {
             Some(p) => p.install(|| build_abstraction(sys, &plan)),
             None => build_abstraction(sys, &plan),
@@ -109,8 +131,8 @@ pub fn run(args: &CompileArgs) -> i32 {
                 continue;
             }
         };
-        if let Err(msg) = write_abstraction(args, sys, &plan, &abs) {
-            print_summary(sys, &plan, &abs, &[]);
+        print_remainder(&abs);
+        if let Err(msg) = write_abstraction(args, sys, &plan, &abs, &mut written) {
             eprintln!("error: {msg}");
             code = EXIT_INPUT;
             continue;
@@ -123,22 +145,211 @@ pub fn run(args: &CompileArgs) -> i32 {
             .filter(|s| args.spec.as_ref().is_none_or(|n| *n == s.name))
             .collect();
         let done = match &pool {
-            Some(p) => p.install(|| synthesis_stage(args, sys, &abs, &specs)),
-            None => synthesis_stage(args, sys, &abs, &specs),
+            Some(p) => p.install(|| synthesis_stage(args, sys, &plan, &abs, &specs, &mut written)),
+            None => synthesis_stage(args, sys, &plan, &abs, &specs, &mut written),
         };
         let reports = match done {
             Ok(r) => r,
             Err(e) => {
-                print_summary(sys, &plan, &abs, &[]);
                 eprint!("{}", e.render(&name, &source));
                 code = EXIT_INPUT;
                 continue;
             }
         };
-        print_summary(sys, &plan, &abs, &reports);
         print_controllers(sys, &abs, &reports);
+        unrealizable.extend(
+            reports
+                .iter()
+                .filter(|r| !r.controller.realizable)
+                .map(|r| r.controller.spec.clone()),
+        );
+    }
+    written.warn(args);
+    if code == EXIT_OK && args.require_realizable && !unrealizable.is_empty() {
+        eprintln!(
+            "error: {} spec(s) unrealizable: {} (`--require-realizable`)",
+            unrealizable.len(),
+            unrealizable.join(", ")
+        );
+        return EXIT_UNREALIZABLE;
     }
     code
+}
+
+/// The files written so far, for the size warning.
+#[derive(Debug, Default)]
+struct Written {
+    bytes: u64,
+    files: Vec<(PathBuf, u64)>,
+}
+
+impl Written {
+    fn add(&mut self, path: &Path) {
+        if let Ok(m) = std::fs::metadata(path) {
+            self.bytes += m.len();
+            self.files.push((path.to_path_buf(), m.len()));
+        }
+    }
+
+    /// Warns on stderr when the files passed `--warn-size` MB, naming the largest.
+    fn warn(&self, args: &CompileArgs) {
+        let limit = args.warn_size.saturating_mul(1_000_000);
+        if self.bytes <= limit {
+            return;
+        }
+        let mut big = self.files.clone();
+        big.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+        let list: Vec<String> = big
+            .iter()
+            .take(3)
+            .map(|(p, n)| format!("`{}` {}", p.display(), human_bytes(*n as usize)))
+            .collect();
+        eprintln!(
+            "warning: wrote {} in {} file(s), more than {} MB (largest: {})\n  help: a lower `--order` \
+             or `--emit json` / `--emit none` writes less; `--warn-size MB` moves this threshold",
+            human_bytes(self.bytes as usize),
+            self.files.len(),
+            args.warn_size,
+            list.join(", ")
+        );
+    }
+}
+
+/// A usage error found before building, as a coded diagnostic.
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+pub enum UsageError {
+    /// `--emit none` beside another format.
+    #[error("`--emit none` cannot be combined with other formats")]
+    #[diagnostic(
+        code(pwac::cli::emit_none),
+        help("write `--emit none` alone for the summary only, or list the formats to write")
+    )]
+    EmitNone,
+    /// The input grid has too many classes.
+    #[error("an input grid of {k} per axis over {m} input(s) of `{system}` has {classes} classes, more than {max}")]
+    #[diagnostic(
+        code(pwac::cli::grid_too_fine),
+        help("use at most `--inputs-grid {best}` (each class gets its successors computed exactly in every cell)")
+    )]
+    GridTooFine {
+        /// The system.
+        system: String,
+        /// K.
+        k: usize,
+        /// The number of inputs.
+        m: usize,
+        /// `K^m` (saturated).
+        classes: String,
+        /// [`MAX_GRID_CLASSES`].
+        max: usize,
+        /// The largest K within the bound.
+        best: usize,
+    },
+    /// The output directory cannot be created.
+    #[error("cannot create the output directory `{dir}`: {reason}")]
+    #[diagnostic(
+        code(pwac::cli::out_dir),
+        help("pass a writable directory with `--out-dir`, or `--emit none` to write nothing")
+    )]
+    OutDir {
+        /// The directory.
+        dir: String,
+        /// The system's error.
+        reason: String,
+    },
+    /// The synthesis would pass the memory budget.
+    #[error("the input classes of `{system}` would need about {need} of memory, more than the budget of {budget}")]
+    #[diagnostic(
+        code(pwac::synthesis::too_much_memory),
+        help("use a coarser `--inputs-grid`, a lower `--order`, or raise `--max-memory`")
+    )]
+    TooMuchMemory {
+        /// The system.
+        system: String,
+        /// The estimate.
+        need: String,
+        /// The budget.
+        budget: String,
+    },
+}
+
+/// The number of classes of a K-per-axis grid over `m` inputs, saturated.
+fn grid_classes(k: usize, m: usize) -> usize {
+    (0..m).fold(1usize, |n, _| n.saturating_mul(k))
+}
+
+/// Checks everything that needs no geometry, before anything is built; prints the
+/// diagnostics and returns the exit code when something is wrong.
+fn validate(args: &CompileArgs, program: &Program, name: &str, source: &str) -> Option<i32> {
+    let mut errors: Vec<(String, i32)> = Vec::new();
+    let fail = |errors: &mut Vec<(String, i32)>, text: String, c: i32| {
+        if !errors.iter().any(|(t, _)| *t == text) {
+            errors.push((text, c));
+        }
+    };
+    for sys in &program.systems {
+        let specs: Vec<&Spec> = program
+            .specs
+            .iter()
+            .filter(|s| s.system == sys.name)
+            .filter(|s| args.spec.as_ref().is_none_or(|n| *n == s.name))
+            .collect();
+        let m = sys.input_vars.len();
+        for spec in &specs {
+            let semantics = semantics_of(args.semantics, sys, spec);
+            if let (Semantics::Paper, SpecBody::Ltl(_)) = (semantics, &spec.body) {
+                let e = SynthesisError::PaperNeedsRuns {
+                    spec: spec.name.clone(),
+                };
+                let c = if args.semantics.is_some() {
+                    EXIT_USAGE
+                } else {
+                    EXIT_INPUT
+                };
+                fail(&mut errors, render_plain(&e, name, source), c);
+            }
+            let grid = args.inputs_grid.or(sys.controller.inputs_grid);
+            if let (Semantics::Game, Some(k)) = (semantics, grid) {
+                let classes = grid_classes(k, m);
+                if classes > MAX_GRID_CLASSES {
+                    let best = (1..=k)
+                        .rev()
+                        .find(|&b| grid_classes(b, m) <= MAX_GRID_CLASSES)
+                        .unwrap_or(1);
+                    let e = UsageError::GridTooFine {
+                        system: sys.name.clone(),
+                        k,
+                        m,
+                        classes: if classes == usize::MAX {
+                            "too many".into()
+                        } else {
+                            classes.to_string()
+                        },
+                        max: MAX_GRID_CLASSES,
+                        best,
+                    };
+                    fail(&mut errors, render_plain(&e, name, source), EXIT_USAGE);
+                }
+            }
+        }
+    }
+    if !args.emit.contains(&EmitFormat::None) {
+        // Created now, so that an impossible directory is reported before minutes of work.
+        if let Err(e) = std::fs::create_dir_all(&args.out_dir) {
+            let e = UsageError::OutDir {
+                dir: args.out_dir.display().to_string(),
+                reason: e.to_string(),
+            };
+            fail(&mut errors, render_plain(&e, name, source), EXIT_USAGE);
+        }
+    }
+    if errors.is_empty() {
+        return None;
+    }
+    for (e, _) in &errors {
+        eprint!("{e}");
+    }
+    errors.iter().map(|(_, c)| *c).max()
 }
 
 /// What the synthesis stage reports about one spec.
@@ -161,6 +372,8 @@ pub enum StageError {
     Synthesis(SynthesisError),
     /// An output file could not be written.
     Io(String),
+    /// A bound checked before the work would be passed.
+    Usage(UsageError),
 }
 
 impl StageError {
@@ -170,6 +383,7 @@ impl StageError {
             StageError::Ltl(e) => render_plain(e, name, source),
             StageError::Synthesis(e) => render_plain(e, name, source),
             StageError::Io(m) => format!("error: {m}\n"),
+            StageError::Usage(e) => render_plain(e, name, source),
         }
     }
 }
@@ -239,26 +453,28 @@ pub fn synthesize_spec_cached(
 }
 
 /// Stages 4-6 for one system: per spec its DFA (`<spec>.automaton.{json,dot}`), its
-/// controller (`<spec>.controller.{json,dot}`) and, for 2-D systems, the picture of the
-/// first spec's controller (`<system>.svg`).
+/// controller (`<spec>.controller.{json,dot}`) and, for 2-D systems, its picture
+/// (`<system>.<spec>.svg`, one per controller).
 fn synthesis_stage(
     args: &CompileArgs,
     sys: &System,
+    plan: &AbstractionPlan,
     abs: &Abstraction,
     specs: &[&Spec],
+    written: &mut Written,
 ) -> Result<Vec<SpecReport>, StageError> {
     let wants = |f: EmitFormat| args.emit.contains(&f);
-    let write = |path: PathBuf, text: String| {
+    let progress = Progress::new();
+    let mut write = |path: PathBuf, text: String| {
+        progress.line(&format!("writing `{}`", path.display()));
         std::fs::write(&path, text)
-            .map_err(|e| StageError::Io(format!("cannot write `{}`: {e}", path.display())))
+            .map_err(|e| StageError::Io(format!("cannot write `{}`: {e}", path.display())))?;
+        written.add(&path);
+        Ok::<(), StageError>(())
     };
-    if !specs.is_empty() && !args.emit.is_empty() {
-        std::fs::create_dir_all(&args.out_dir).map_err(|e| {
-            StageError::Io(format!("cannot create `{}`: {e}", args.out_dir.display()))
-        })?;
-    }
     let mut reports = Vec::new();
     let mut cache = ClassCache::new();
+    let mut svg_skipped = false;
     for spec in specs {
         let semantics = semantics_of(args.semantics, sys, spec);
         let mut grid = args.inputs_grid.or(sys.controller.inputs_grid);
@@ -269,6 +485,31 @@ fn synthesis_stage(
             );
             grid = None;
         }
+        if let (Semantics::Game, Some(k)) = (semantics, grid) {
+            // Each (cell, class) pair holds a successor set and its class polytope.
+            let need = abs
+                .cells
+                .len()
+                .saturating_mul(grid_classes(k, sys.input_vars.len()))
+                .saturating_mul(BYTES_PER_CLASS_ENTRY);
+            if need > plan.max_memory {
+                return Err(StageError::Usage(UsageError::TooMuchMemory {
+                    system: sys.name.clone(),
+                    need: human_bytes(need),
+                    budget: human_bytes(plan.max_memory),
+                }));
+            }
+        }
+        progress.line(&format!(
+            "synthesising `{}` ({}) on {} cells",
+            spec.name,
+            match (semantics, grid) {
+                (Semantics::Paper, _) => "paper".to_string(),
+                (Semantics::Game, Some(k)) => format!("game, grid {k}"),
+                (Semantics::Game, None) => "game, label components".to_string(),
+            },
+            abs.cells.len()
+        ));
         let start = std::time::Instant::now();
         let (c, dfa) = synthesize_spec_cached(sys, abs, spec, semantics, grid, &mut cache)?;
         let seconds = start.elapsed().as_secs_f64();
@@ -292,11 +533,23 @@ fn synthesis_stage(
                 crate::emit::controller::controller_dot(&c),
             )?;
         }
-        if wants(EmitFormat::Svg) && reports.is_empty() {
+        if wants(EmitFormat::Svg) {
             let svg = crate::emit::svg::controller_svg(sys, abs, &c)
                 .map_err(|e| StageError::Synthesis(e.into()))?;
-            if let Some(svg) = svg {
-                write(out_path(&args.out_dir, &sys.name, "svg"), svg)?;
+            match svg {
+                Some(svg) => write(
+                    out_path(&args.out_dir, &format!("{}.{}", sys.name, spec.name), "svg"),
+                    svg,
+                )?,
+                None if !svg_skipped => {
+                    svg_skipped = true;
+                    eprintln!(
+                        "note: no SVG for `{}`: pictures are drawn for 1-D and 2-D systems only, it has {} state variables",
+                        sys.name,
+                        sys.state_vars.len()
+                    );
+                }
+                None => {}
             }
         }
         reports.push(SpecReport {
@@ -308,7 +561,38 @@ fn synthesis_stage(
             seconds,
         });
     }
+    progress.finish();
     Ok(reports)
+}
+
+/// Progress of the synthesis and writing stage on stderr: a spinner on a terminal, plain
+/// lines otherwise.
+struct Progress {
+    bar: Option<indicatif::ProgressBar>,
+}
+
+impl Progress {
+    fn new() -> Progress {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let pb = indicatif::ProgressBar::new_spinner();
+            pb.enable_steady_tick(std::time::Duration::from_millis(200));
+            pb
+        });
+        Progress { bar }
+    }
+
+    fn line(&self, msg: &str) {
+        match &self.bar {
+            Some(pb) => pb.set_message(msg.to_string()),
+            None => eprintln!("progress: {msg}"),
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(pb) = &self.bar {
+            pb.finish_and_clear();
+        }
+    }
 }
 
 /// One line per controller, and for unrealizable specs what to try.
@@ -320,7 +604,7 @@ fn print_controllers(sys: &System, abs: &Abstraction, reports: &[SpecReport]) {
             Semantics::Game => "game",
         };
         println!(
-            "spec `{}` ({sem}, {}): coverage {:.2} %, {} winning initial cell(s), {} controller entries, max rank {}, {:.4} s",
+            "spec `{}` ({sem}, {}): coverage {:.2} %, {} winning initial cell(s), {} product entries, max rank {}, {:.4} s",
             c.spec,
             r.classes,
             c.coverage * 100.0,
@@ -362,24 +646,16 @@ fn print_controllers(sys: &System, abs: &Abstraction, reports: &[SpecReport]) {
     }
 }
 
-/// Usage errors the argument parser cannot express.
+/// Usage errors the argument parser cannot express (ranges are the parser's).
 fn check_usage(args: &CompileArgs) -> Option<i32> {
-    if args.threads == Some(0) {
-        eprintln!("error: `--threads` must be at least 1");
-        return Some(EXIT_USAGE);
-    }
     if let Some(e) = args.precision {
         if !(e > 0.0 && e.is_finite()) {
             eprintln!("error: `--precision` must be a positive number, got `{e}`");
             return Some(EXIT_USAGE);
         }
     }
-    if args.max_states == Some(0) {
-        eprintln!("error: `--max-states` must be at least 1");
-        return Some(EXIT_USAGE);
-    }
-    if args.max_transitions == Some(0) {
-        eprintln!("error: `--max-transitions` must be at least 1");
+    if args.emit.contains(&EmitFormat::None) && args.emit.len() > 1 {
+        eprint!("{}", render_plain(&UsageError::EmitNone, "", ""));
         return Some(EXIT_USAGE);
     }
     None
@@ -402,12 +678,14 @@ fn load(args: &CompileArgs) -> Result<(Program, String), i32> {
     }
 }
 
-/// Stage 2: the abstraction, with a progress bar on stderr when it is a terminal.
+/// Stage 2: the abstraction, with progress on stderr (a bar on a terminal, a plain line per
+/// order and every few seconds otherwise) and each order's row on stdout as it is done.
 pub fn build_abstraction(
     sys: &System,
     plan: &AbstractionPlan,
 ) -> Result<Abstraction, abstraction::AbstractionError> {
-    let bar = if std::io::stderr().is_terminal() {
+    let tty = std::io::stderr().is_terminal();
+    let bar = if tty {
         let pb = indicatif::ProgressBar::new(0);
         if let Ok(style) = indicatif::ProgressStyle::with_template(
             "{msg} [{bar:40}] {pos}/{len} cells ({elapsed})",
@@ -419,6 +697,9 @@ pub fn build_abstraction(
         None
     };
     let name = sys.name.clone();
+    // Plain progress: a line every PLAIN_EVERY while an order is being built (orders that
+    // take less show only their row).
+    let last_line = std::sync::Mutex::new((usize::MAX, std::time::Instant::now()));
     let progress = |order: usize, done: usize, total: usize| {
         if let Some(pb) = &bar {
             if pb.length() != Some(total as u64) || done == 1 {
@@ -426,14 +707,27 @@ pub fn build_abstraction(
                 pb.set_message(format!("{name}: order {order}"));
             }
             pb.set_position(done as u64);
+        } else if let Ok(mut last) = last_line.lock() {
+            if last.0 != order {
+                *last = (order, std::time::Instant::now());
+            } else if last.1.elapsed() >= PLAIN_EVERY {
+                eprintln!("progress: `{name}` order {order}: {done}/{total} source cells done");
+                last.1 = std::time::Instant::now();
+            }
         }
+    };
+    let row = |o: &OrderStats| match &bar {
+        Some(pb) => pb.suspend(|| println!("{}", order_row(o))),
+        None => println!("{}", order_row(o)),
     };
     let opts = BuildOptions {
         target: plan.target,
         split: plan.split,
         max_states: plan.max_states,
         max_transitions: plan.max_transitions,
-        progress: if bar.is_some() { Some(&progress) } else { None },
+        max_memory: plan.max_memory,
+        progress: Some(&progress),
+        order_done: Some(&row),
     };
     let out = abstraction::build(sys, &opts);
     if let Some(pb) = &bar {
@@ -441,6 +735,9 @@ pub fn build_abstraction(
     }
     out
 }
+
+/// How often plain progress lines are printed while an order is built.
+const PLAIN_EVERY: std::time::Duration = std::time::Duration::from_secs(5);
 
 /// The split policy as written in the language.
 fn split_text(p: &SplitPolicy) -> String {
@@ -456,44 +753,38 @@ fn split_text(p: &SplitPolicy) -> String {
     }
 }
 
-/// The summary table (like the paper's Table) on stdout, with one coverage column per spec
-/// (filled at the order whose controller was built).
-fn print_summary(sys: &System, plan: &AbstractionPlan, abs: &Abstraction, reports: &[SpecReport]) {
+/// The head of the summary table (like the paper's Table) on stdout; the rows follow as the
+/// orders are built ([`order_row`]).
+fn print_head(sys: &System, plan: &AbstractionPlan) {
     println!(
-        "system `{}`: A_{} with split {}{}",
+        "system `{}`: {} with split {}",
         sys.name,
-        abs.order,
-        split_text(&plan.split),
         match plan.target {
-            OrderTarget::Precision(e) => format!(", precision {e}"),
-            OrderTarget::Order(_) => String::new(),
-        }
+            OrderTarget::Precision(e) => format!("the first A_M with Gran <= {e}"),
+            OrderTarget::Order(m) => format!("A_{m}"),
+        },
+        split_text(&plan.split),
     );
-    let mut head = format!(
+    println!(
         "{:>5}  {:>8}  {:>11}  {:>9}  {:>12}  {:>9}  {:>8}",
         "order", "states", "transitions", "Gran", "Gran(euclid)", "seconds", "LPs"
     );
-    for r in reports {
-        head.push_str(&format!("  {:>10}", format!("% {}", r.controller.spec)));
-    }
-    println!("{head}");
-    for o in &abs.orders {
-        let mut line = format!(
-            "{:>5}  {:>8}  {:>11}  {:>9.4}  {:>12.4}  {:>9.4}  {:>8}",
-            o.order, o.states, o.transitions, o.granularity, o.granularity_euclid, o.seconds, o.lps
-        );
-        for r in reports {
-            if o.order == abs.order {
-                line.push_str(&format!("  {:>10.2}", r.controller.coverage * 100.0));
-            } else {
-                line.push_str(&format!("  {:>10}", "-"));
-            }
-        }
-        println!("{line}");
-    }
+}
+
+/// One row of the summary table.
+fn order_row(o: &OrderStats) -> String {
+    format!(
+        "{:>5}  {:>8}  {:>11}  {:>9.4}  {:>12.4}  {:>9.4}  {:>8}",
+        o.order, o.states, o.transitions, o.granularity, o.granularity_euclid, o.seconds, o.lps
+    )
+}
+
+/// The remainder line under the table.
+fn print_remainder(abs: &Abstraction) {
     if let Some(r) = abs.remainder {
         println!(
-            "state {r} is the remainder X \\ ∪X_{} (no geometry)",
+            "state {r} is the remainder X \\ ∪X_{}: no mode's dynamics are known to keep it \
+             inside X, so no controller starts there (no geometry)",
             abs.order
         );
     }
@@ -509,6 +800,7 @@ fn write_abstraction(
     sys: &System,
     plan: &AbstractionPlan,
     abs: &Abstraction,
+    written: &mut Written,
 ) -> Result<(), String> {
     let wants = |f: EmitFormat| args.emit.contains(&f);
     if !wants(EmitFormat::Json) && !wants(EmitFormat::Dot) {
@@ -516,25 +808,27 @@ fn write_abstraction(
     }
     std::fs::create_dir_all(&args.out_dir)
         .map_err(|e| format!("cannot create `{}`: {e}", args.out_dir.display()))?;
-    let write = |path: PathBuf, text: String| {
-        std::fs::write(&path, text).map_err(|e| format!("cannot write `{}`: {e}", path.display()))
-    };
+    let progress = Progress::new();
     if wants(EmitFormat::Json) {
         let opts = AbstractionEmitOptions {
             timings: args.timings,
         };
         // Streamed: the in-memory JSON of a large order costs GBs.
         let path = out_path(&args.out_dir, &sys.name, "abstraction.json");
+        progress.line(&format!("writing `{}`", path.display()));
         let file = std::fs::File::create(&path)
             .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
         write_abstraction_json(file, sys, &plan.split, abs, opts)
             .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+        written.add(&path);
     }
     if wants(EmitFormat::Dot) {
-        write(
-            out_path(&args.out_dir, &sys.name, "abstraction.dot"),
-            abstraction_dot(sys, abs),
-        )?;
+        let path = out_path(&args.out_dir, &sys.name, "abstraction.dot");
+        progress.line(&format!("writing `{}`", path.display()));
+        std::fs::write(&path, abstraction_dot(sys, abs))
+            .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+        written.add(&path);
     }
+    progress.finish();
     Ok(())
 }

@@ -1,6 +1,7 @@
 //! The command line (DESIGN.md §4): `check`, `compile`, `ltl`, `simulate`. Each subcommand
 //! lives in its own module and returns the process exit code: 0 success, 1 a diagnosed error
-//! in the input, 2 a usage error.
+//! in the input (or a resource bound reached), 2 a usage error, 3 an unrealizable spec under
+//! `compile --require-realizable`.
 
 mod check;
 mod compile;
@@ -16,6 +17,8 @@ pub const EXIT_OK: i32 = 0;
 pub const EXIT_INPUT: i32 = 1;
 /// Exit code: a usage error.
 pub const EXIT_USAGE: i32 = 2;
+/// Exit code of `compile --require-realizable` when a spec is unrealizable.
+pub const EXIT_UNREALIZABLE: i32 = 3;
 
 /// pwac — compile PWA systems and scLTL specs to symbolic models and controllers.
 #[derive(Debug, Parser)]
@@ -46,15 +49,45 @@ pub struct CheckArgs {
     pub file: PathBuf,
 }
 
+/// The highest order accepted by `--order` (the same bound as the file's `order M;`).
+pub const MAX_ORDER: usize = 1000;
+/// The most worker threads accepted by `--threads`: more threads than cores only add
+/// overhead, and each costs a stack.
+pub const MAX_THREADS: usize = 256;
+/// The largest `--inputs-grid K` (the same bound as the file's `inputs grid K;`).
+pub const MAX_GRID: usize = 1000;
+/// The most input classes a grid may have in all (`K^m` for m inputs): each class gets its
+/// successor set computed exactly in every cell.
+pub const MAX_GRID_CLASSES: usize = 1024;
+/// The most steps of `pwac simulate`.
+pub const MAX_STEPS: usize = 1_000_000;
+
+/// A whole-number flag in `lo..=hi`; clap names the range when a value is outside it.
+fn ranged(lo: usize, hi: usize) -> clap::builder::RangedU64ValueParser<usize> {
+    clap::builder::RangedU64ValueParser::<usize>::new().range(lo as u64..=hi as u64)
+}
+
+fn parse_memory(s: &str) -> Result<usize, String> {
+    let v = crate::resources::parse_size(s)?;
+    if v < crate::resources::MIN_MAX_MEMORY {
+        return Err(format!(
+            "at least {}M is needed",
+            crate::resources::MIN_MAX_MEMORY >> 20
+        ));
+    }
+    Ok(v)
+}
+
 /// `pwac compile FILE …`
 #[derive(Debug, clap::Args)]
 pub struct CompileArgs {
     /// The `.pwa` file.
     pub file: PathBuf,
-    /// Build A_M of this order (overrides the file's `order`).
-    #[arg(long, conflicts_with = "precision")]
+    /// Build A_M of this order (overrides the file's `order`; default 2), at most 1000.
+    #[arg(long, conflicts_with = "precision",
+          value_parser = ranged(0, MAX_ORDER))]
     pub order: Option<usize>,
-    /// Build the smallest order M with Gran(A_M) <= EPS.
+    /// Build the smallest order M with Gran(A_M) <= EPS (Gran in the infinity norm).
     #[arg(long, value_name = "EPS")]
     pub precision: Option<f64>,
     /// Only this spec (default: every spec of the system).
@@ -63,24 +96,36 @@ pub struct CompileArgs {
     /// Controller semantics (default: game for LTL specs, paper for region automata).
     #[arg(long, value_enum)]
     pub semantics: Option<SemanticsArg>,
-    /// Input classes: the cells of a K-per-axis grid of U.
-    #[arg(long, value_name = "K")]
+    /// Input classes: the cells of a K-per-axis grid of U (1 to 1000, at most 1024 classes).
+    #[arg(long, value_name = "K",
+          value_parser = ranged(1, MAX_GRID))]
     pub inputs_grid: Option<usize>,
-    /// Formats to write, comma separated.
+    /// Formats to write, comma separated; `none` writes nothing (the summary only).
     #[arg(long, value_delimiter = ',', default_value = "json,dot,svg")]
     pub emit: Vec<EmitFormat>,
     /// Output directory.
     #[arg(long, default_value = "out")]
     pub out_dir: PathBuf,
-    /// Worker threads (default: all cores). Output is identical for every value.
-    #[arg(long)]
+    /// Worker threads (default: all cores; at most 256). Output is identical for every value.
+    #[arg(long, value_parser = ranged(1, MAX_THREADS))]
     pub threads: Option<usize>,
-    /// Stop with an error instead of building more states than this.
-    #[arg(long, value_name = "N")]
+    /// Stop with an error instead of building more states than this (default 200,000).
+    #[arg(long, value_name = "N", value_parser = ranged(1, usize::MAX))]
     pub max_states: Option<usize>,
-    /// Stop with an error instead of building more transitions than this in one order.
-    #[arg(long, value_name = "N")]
+    /// Stop with an error instead of building more transitions than this in one order
+    /// (default 2,000,000).
+    #[arg(long, value_name = "N", value_parser = ranged(1, usize::MAX))]
     pub max_transitions: Option<usize>,
+    /// Stop with an error before the estimated memory passes SIZE (`4G`, `512M`; default: half
+    /// of the memory this process may use, `ulimit -v` and cgroup limits included).
+    #[arg(long, value_name = "SIZE", value_parser = parse_memory)]
+    pub max_memory: Option<usize>,
+    /// Warn when the files written pass this many megabytes (default 100).
+    #[arg(long, value_name = "MB", default_value_t = 100)]
+    pub warn_size: u64,
+    /// Exit 3 when a spec is unrealizable (no initial cell wins), for CI.
+    #[arg(long)]
+    pub require_realizable: bool,
     /// Record the measured seconds per order in the JSON (which then differs between runs).
     #[arg(long)]
     pub timings: bool,
@@ -98,6 +143,8 @@ pub enum SemanticsArg {
 /// Output formats of `compile`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum EmitFormat {
+    /// Nothing: the summary only (alone, or it is an error).
+    None,
     /// JSON (DESIGN.md §5).
     Json,
     /// Graphviz DOT.
@@ -152,8 +199,8 @@ pub struct SimulateArgs {
         required = true
     )]
     pub from: Vec<f64>,
-    /// Steps at most.
-    #[arg(long, default_value_t = 20)]
+    /// Steps at most (up to 1,000,000).
+    #[arg(long, default_value_t = 20, value_parser = ranged(0, MAX_STEPS))]
     pub steps: usize,
     /// The spec to follow (default: the first of the system).
     #[arg(long)]

@@ -1,0 +1,281 @@
+//! `pwac compile`: no flag may take the machine down. Every flag is bounded, what needs no
+//! geometry is checked before anything is built, the memory budget stops a run with a coded
+//! diagnostic (also under `ulimit -v`, without an abort), and the exit codes and summary
+//! options (`--emit none`, `--require-realizable`, the size warning) behave as documented.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("pwac_guards_{}_{name}", std::process::id()))
+}
+
+fn pola() -> String {
+    root().join("examples/pola2013.pwa").display().to_string()
+}
+
+fn pwac(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pwac"))
+        .args(args)
+        .output()
+        .expect("pwac runs")
+}
+
+/// stdout as printed, and stderr with its whitespace collapsed (diagnostics wrap lines).
+fn text(o: &Output) -> (String, String) {
+    let err = String::from_utf8_lossy(&o.stderr);
+    let err: Vec<&str> = err
+        .split_whitespace()
+        .filter(|w| *w != "│" && *w != "×")
+        .collect();
+    (
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        err.join(" "),
+    )
+}
+
+/// A usage error: exit 2, quickly, nothing built (no row of the table printed).
+fn refused(args: &[&str], needle: &str) {
+    let t = Instant::now();
+    let o = pwac(args);
+    let (out, err) = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {out}{err}");
+    assert!(err.contains(needle), "{args:?}: {err}");
+    assert!(!out.contains("    0  "), "{args:?} built something: {out}");
+    assert!(t.elapsed() < Duration::from_secs(20), "{args:?} took long");
+}
+
+#[test]
+fn every_flag_is_bounded() {
+    let f = pola();
+    let d = tmp("bounded");
+    let d = d.to_str().unwrap();
+    refused(
+        &["compile", &f, "--threads", "100000", "--out-dir", d],
+        "1..=256",
+    );
+    refused(
+        &["compile", &f, "--order", "1001", "--out-dir", d],
+        "0..=1000",
+    );
+    refused(
+        &["compile", &f, "--inputs-grid", "0", "--out-dir", d],
+        "1..=1000",
+    );
+    // 1000 per axis over two inputs is 10^6 classes: refused before the abstraction.
+    refused(
+        &["compile", &f, "--inputs-grid", "1000", "--out-dir", d],
+        "pwac::cli::grid_too_fine",
+    );
+    refused(
+        &["compile", &f, "--inputs-grid", "1000", "--out-dir", d],
+        "at most `--inputs-grid 32`",
+    );
+    refused(
+        &["compile", &f, "--max-memory", "1K", "--out-dir", d],
+        "at least 16M",
+    );
+    refused(
+        &["compile", &f, "--max-memory", "lots", "--out-dir", d],
+        "is not a size",
+    );
+    refused(
+        &["compile", &f, "--max-states", "0", "--out-dir", d],
+        "--max-states",
+    );
+    refused(
+        &["simulate", &f, "--from", "-2,1", "--steps", "2000000"],
+        "0..=1000000",
+    );
+    let _ = std::fs::remove_dir_all(d);
+}
+
+#[test]
+fn checks_that_need_no_geometry_come_first() {
+    let f = pola();
+    let d = tmp("early");
+    let d = d.to_str().unwrap();
+    // `tour` is an LTL formula: `paper` needs a region automaton.
+    refused(
+        &["compile", &f, "--semantics", "paper", "--out-dir", d],
+        "pwac::synthesis::paper_needs_runs",
+    );
+    // A directory below a regular file cannot be created.
+    let file = tmp("a_file");
+    std::fs::write(&file, "x").unwrap();
+    let below = file.join("out");
+    refused(
+        &["compile", &f, "--out-dir", below.to_str().unwrap()],
+        "pwac::cli::out_dir",
+    );
+    refused(
+        &["compile", &f, "--emit", "none,json", "--out-dir", d],
+        "pwac::cli::emit_none",
+    );
+    let _ = std::fs::remove_file(&file);
+}
+
+#[test]
+fn emit_none_writes_nothing_and_prints_the_summary() {
+    let f = pola();
+    let d = tmp("none");
+    let o = pwac(&[
+        "compile",
+        &f,
+        "--order",
+        "2",
+        "--emit",
+        "none",
+        "--out-dir",
+        d.to_str().unwrap(),
+    ]);
+    let (out, err) = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(!d.exists(), "--emit none created {}", d.display());
+    // The order-2 row of the paper's Table and a line per spec.
+    assert!(out.contains("    2        48          168"), "{out}");
+    assert!(out.contains("spec `tour`"), "{out}");
+    assert!(out.contains("spec `paper_q`"), "{out}");
+    assert!(out.contains("product entries"), "{out}");
+    assert!(!out.contains("controller entries"), "{out}");
+}
+
+#[test]
+fn require_realizable_exits_3_on_an_unrealizable_spec() {
+    let f = pola();
+    let run = |spec: &str| {
+        pwac(&[
+            "compile",
+            &f,
+            "--order",
+            "3",
+            "--spec",
+            spec,
+            "--emit",
+            "none",
+            "--require-realizable",
+        ])
+    };
+    // `tour` has no winning initial cell at order 3 (README, Controllers), `paper_q` has 93.
+    let o = run("tour");
+    let (out, err) = text(&o);
+    assert_eq!(o.status.code(), Some(3), "{out}{err}");
+    assert!(err.contains("unrealizable: tour"), "{err}");
+    let o = run("paper_q");
+    assert_eq!(o.status.code(), Some(0), "{:?}", text(&o));
+    // Without the flag an unrealizable spec is reported, not an error.
+    let o = pwac(&[
+        "compile", &f, "--order", "3", "--spec", "tour", "--emit", "none",
+    ]);
+    assert_eq!(o.status.code(), Some(0));
+}
+
+#[test]
+fn large_outputs_are_warned_about() {
+    let f = pola();
+    let d = tmp("size");
+    let o = pwac(&[
+        "compile",
+        &f,
+        "--order",
+        "2",
+        "--warn-size",
+        "0",
+        "--out-dir",
+        d.to_str().unwrap(),
+    ]);
+    let (_, err) = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(err.contains("warning: wrote"), "{err}");
+    assert!(err.contains("more than 0 MB"), "{err}");
+    // At the default threshold (100 MB) the same run is silent about sizes.
+    let o = pwac(&[
+        "compile",
+        &f,
+        "--order",
+        "2",
+        "--out-dir",
+        d.to_str().unwrap(),
+    ]);
+    let (_, err) = text(&o);
+    assert!(!err.contains("warning: wrote"), "{err}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn one_picture_per_controller() {
+    let f = pola();
+    let d = tmp("svg");
+    let o = pwac(&[
+        "compile",
+        &f,
+        "--order",
+        "2",
+        "--emit",
+        "svg",
+        "--out-dir",
+        d.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{:?}", text(&o));
+    for spec in ["tour", "paper_q"] {
+        let svg = std::fs::read_to_string(d.join(format!("pola2013.{spec}.svg")))
+            .unwrap_or_else(|e| panic!("{spec}: {e}"));
+        assert!(svg.contains(&format!("spec {spec} (")), "{spec}");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn the_memory_budget_stops_with_the_orders_built() {
+    // 32 MiB: order 4 (574 cells, 4,916 transitions) fits, order 5 (2,402 cells, 54,304
+    // transitions, about 65 MB at the estimate's costs) does not.
+    let o = pwac(&[
+        "compile",
+        &pola(),
+        "--order",
+        "6",
+        "--max-memory",
+        "32M",
+        "--emit",
+        "none",
+    ]);
+    let (out, err) = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{out}{err}");
+    assert!(err.contains("pwac::abstraction::too_much_memory"), "{err}");
+    assert!(err.contains("order 5 of `pola2013`"), "{err}");
+    assert!(err.contains("more than 32 MiB"), "{err}");
+    assert!(
+        err.contains("4 (574 states, 4916 transitions, Gran 1)"),
+        "{err}"
+    );
+    assert!(err.contains("best Gran 1 at order 4"), "{err}");
+    // The rows of the orders built were printed as they finished.
+    assert!(out.contains("    4       574         4916"), "{out}");
+}
+
+/// The case of the first day: order 50 with the transition bound lifted aborted with
+/// `memory allocation … failed` (SIGABRT, exit 134). Under an address-space limit of 1.5 GB
+/// the default budget (half of it) must stop the run with the diagnostic, exit 1.
+#[test]
+fn no_abort_under_an_address_space_limit() {
+    let bin = env!("CARGO_BIN_EXE_pwac");
+    let script = format!(
+        "ulimit -v 1500000 && exec '{bin}' compile '{}' --order 50 --max-transitions 1000000000 --emit none",
+        pola()
+    );
+    let o = Command::new("sh")
+        .arg("-c")
+        .arg(&script)
+        .output()
+        .expect("sh runs");
+    let (out, err) = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{out}{err}");
+    assert!(err.contains("pwac::abstraction::too_much_memory"), "{err}");
+    assert!(!err.contains("memory allocation"), "{err}");
+    assert!(err.contains("best Gran"), "{err}");
+}
