@@ -6,7 +6,11 @@ use super::{EXIT_INPUT, EXIT_OK};
 /// Runs `pwac check`; returns the exit code.
 pub fn run(args: &super::CheckArgs) -> i32 {
     match crate::lower::compile_file(&args.file) {
-        Ok(_) => EXIT_OK,
+        Ok((_, source)) => {
+            let name = args.file.display().to_string();
+            eprint!("{}", crate::sema::lint::render_warnings(&name, &source));
+            EXIT_OK
+        }
         Err(e) => {
             eprint!("{}", e.render(&args.file.display().to_string()));
             let n = e.diagnostics.len();

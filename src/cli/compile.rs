@@ -664,7 +664,11 @@ fn check_usage(args: &CompileArgs) -> Option<i32> {
 /// Stage 1: the front end. Diagnostics go to stderr.
 fn load(args: &CompileArgs) -> Result<(Program, String), i32> {
     match crate::lower::compile_file(&args.file) {
-        Ok(p) => Ok(p),
+        Ok(p) => {
+            let name = args.file.display().to_string();
+            eprint!("{}", crate::sema::lint::render_warnings(&name, &p.1));
+            Ok(p)
+        }
         Err(e) => {
             eprint!("{}", e.render(&args.file.display().to_string()));
             let n = e.diagnostics.len();

@@ -36,6 +36,25 @@ pub enum LowerError {
         /// The OS error.
         reason: String,
     },
+    /// A file that is not UTF-8 text.
+    #[error("`{path}` is not UTF-8 text: byte {byte} on line {line} (`{context}`)")]
+    #[diagnostic(
+        code(pwac::lower::not_utf8),
+        help(
+            "`.pwa` files are UTF-8; save it as UTF-8 (most editors: \"save with encoding\"), or \
+             convert it with `iconv -f latin1 -t utf-8`; non-ASCII text is allowed in comments only"
+        )
+    )]
+    NotUtf8 {
+        /// The path.
+        path: String,
+        /// The line of the first invalid byte (1-based).
+        line: usize,
+        /// That byte, as `0xE9`.
+        byte: String,
+        /// The line, with the invalid bytes replaced.
+        context: String,
+    },
     /// A system without modes.
     #[error("system `{name}` has no modes")]
     #[diagnostic(
@@ -98,7 +117,9 @@ pub enum LowerError {
     #[diagnostic(
         code(pwac::lower::empty_region),
         help(
-            "its constraints contradict each other or leave no volume; check the signs and bounds"
+            "its constraints contradict each other or leave no volume; check the signs and bounds, \
+             and the commas: `{{ x1 >= 3 x2 >= 0 }}` is the one chain `x1 >= 3 x2 >= 0`, not two \
+             constraints"
         )
     )]
     EmptyRegion {
@@ -225,7 +246,7 @@ pub fn compile_str(name: &str, src: &str) -> Result<Program, Diagnostics> {
 
 /// [`compile_str`] on a file; returns the program and the source text.
 pub fn compile_file(path: &Path) -> Result<(Program, String), CompileError> {
-    let source = match std::fs::read_to_string(path) {
+    let bytes = match std::fs::read(path) {
         Ok(s) => s,
         Err(e) => {
             return Err(CompileError {
@@ -236,6 +257,36 @@ pub fn compile_file(path: &Path) -> Result<(Program, String), CompileError> {
                 }]),
             })
         }
+    };
+    let source = match String::from_utf8(bytes) {
+        Ok(s) => s,
+        Err(e) => {
+            // Show the valid text before the first bad byte so that the error points at it.
+            let at = e.utf8_error().valid_up_to();
+            let bytes = e.into_bytes();
+            let text = String::from_utf8_lossy(&bytes).into_owned();
+            let line = bytes[..at].iter().filter(|b| **b == b'\n').count() + 1;
+            return Err(CompileError {
+                source: String::new(),
+                diagnostics: boxed(vec![LowerError::NotUtf8 {
+                    path: path.display().to_string(),
+                    line,
+                    byte: format!("0x{:02X}", bytes[at]),
+                    context: text
+                        .lines()
+                        .nth(line - 1)
+                        .unwrap_or("")
+                        .chars()
+                        .take(60)
+                        .collect(),
+                }]),
+            });
+        }
+    };
+    // A UTF-8 byte-order mark (written by some Windows editors) is not part of the text.
+    let source = match source.strip_prefix('\u{FEFF}') {
+        Some(rest) => rest.to_string(),
+        None => source,
     };
     let name = path.display().to_string();
     match compile_str(&name, &source) {

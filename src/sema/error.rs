@@ -267,6 +267,20 @@ pub enum SemaError {
         #[label("this is 0")]
         span: Span,
     },
+    /// A file that declares nothing.
+    #[error("the file declares nothing (it is empty or holds only comments)")]
+    #[diagnostic(
+        code(pwac::sema::empty_file),
+        help(
+            "declare a system: `system S {{ state p in [0, 1]; mode m on {{ p <= 1 }} {{ p' = 0.5 p; }} }}` \
+             (docs/language.md is the reference)"
+        )
+    )]
+    EmptyFile {
+        /// The start of the file.
+        #[label("nothing here")]
+        span: Span,
+    },
     /// A call of an unknown function.
     #[error("unknown function `{name}`")]
     #[diagnostic(code(pwac::sema::unknown_function))]

@@ -417,6 +417,15 @@ impl Ctx<'_> {
             AtomKind::Paren(e) => self.eval(e),
             AtomKind::Name(n) => self.name(n, a.span),
             AtomKind::Call(name, args) => {
+                // Only the built-in functions are calls: any other known name followed by
+                // `(…)` is a product by juxtaposition (`dt (1 + r)`, `A (x - xr)`), as the
+                // language reference says.
+                let builtin = FUNCTIONS.iter().any(|f| f.0 == name.name);
+                if !builtin && self.names.contains_key(&name.name) && args.len() == 1 {
+                    let lhs = self.name(&name.name, name.span)?;
+                    let rhs = self.eval(&args[0])?;
+                    return self.mul(lhs, name.span, rhs, args[0].span);
+                }
                 let vals: Vec<Option<Val>> = args.iter().map(|e| self.eval(e)).collect();
                 let Some(&(_, arity, sig)) = FUNCTIONS.iter().find(|f| f.0 == name.name) else {
                     let cands: Vec<&str> = FUNCTIONS.iter().map(|f| f.0).collect();
@@ -433,8 +442,9 @@ impl Ctx<'_> {
                     };
                     let help = if self.names.contains_key(&name.name) {
                         format!(
-                            "`{}` is not a function; multiply with `*` or a space: `{} (…)`",
-                            name.name, name.name
+                            "`{}` is not a function, and `{} (a, b)` is not one factor: multiply \
+                             by one parenthesised expression, `{} (a + b)`, or write `{} * a`",
+                            name.name, name.name, name.name, name.name
                         )
                     } else {
                         help
@@ -460,6 +470,19 @@ impl Ctx<'_> {
                 for (v, e) in vals.into_iter().zip(args) {
                     match v? {
                         Val::Num(x) => xs.push(x),
+                        Val::Aff(_) => {
+                            self.errors.push(SemaError::NonAffine {
+                                span: e.span,
+                                note: format!("`{}` of a variable", name.name),
+                                help: format!(
+                                    "`{}` is not affine, and the dynamics must be: approximate it \
+                                     with modes (split the variable's range into regions, each \
+                                     with an affine law such as a tangent or a chord)",
+                                    name.name
+                                ),
+                            });
+                            return None;
+                        }
                         other => {
                             self.errors.push(SemaError::NotScalar {
                                 found: other.describe(),

@@ -17,6 +17,7 @@
 
 pub mod error;
 pub mod eval;
+pub mod lint;
 pub mod stdlib;
 
 pub use error::SemaError;
@@ -193,6 +194,12 @@ pub fn analyze(file: &ast::File) -> Result<Hir, Vec<SemaError>> {
         patterns: BTreeMap::new(),
         sys_names: BTreeMap::new(),
     };
+    if file.items.is_empty() {
+        // Nothing to check or build: say so rather than succeed silently.
+        a.errors.push(SemaError::EmptyFile {
+            span: Span::new(0, 0),
+        });
+    }
     let hir = a.run(file);
     if a.errors.is_empty() {
         Ok(hir)

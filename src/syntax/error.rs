@@ -45,16 +45,16 @@ pub enum SyntaxError {
     },
     /// A character that is not part of the language.
     #[error("invalid character `{ch}`")]
-    #[diagnostic(
-        code(pwac::syntax::invalid_character),
-        help("remove it; names are ASCII letters, digits and `_`, and operators are listed in docs/language.md")
-    )]
+    #[diagnostic(code(pwac::syntax::invalid_character))]
     InvalidCharacter {
         /// The character.
         ch: String,
         /// Where it is.
         #[label("not allowed here")]
         span: Span,
+        /// What to write instead ([`char_hint`]).
+        #[help]
+        help: String,
     },
     /// A `/*` without `*/`.
     #[error("unterminated block comment")]
@@ -203,6 +203,49 @@ pub fn item_starts(src: &str) -> Vec<usize> {
             }
         }
         i += 1;
+    }
+    out
+}
+
+/// Byte offsets of the lines that start, at column 0, with a top-level keyword (outside
+/// block comments): where items most likely start when the brackets cannot be trusted.
+pub fn item_starts_at_column0(src: &str) -> Vec<usize> {
+    const TOP: [&str; 7] = [
+        "system",
+        "spec",
+        "const",
+        "pattern",
+        "use",
+        "abstraction",
+        "controller",
+    ];
+    let mut out = Vec::new();
+    let mut in_comment = false;
+    let mut offset = 0;
+    for line in src.split_inclusive('\n') {
+        let starts_item = !in_comment
+            && TOP.iter().any(|k| {
+                line.strip_prefix(k).is_some_and(|r| {
+                    !r.starts_with(|c: char| c.is_ascii_alphanumeric() || c == '_')
+                })
+            });
+        if starts_item {
+            out.push(offset);
+        }
+        // Track `/* … */` across lines (a `//` comment cannot hide the markers from this
+        // rough scan, which only has to find candidates).
+        let mut rest = line;
+        loop {
+            let marker = if in_comment { "*/" } else { "/*" };
+            match rest.find(marker) {
+                Some(k) => {
+                    in_comment = !in_comment;
+                    rest = &rest[k + 2..];
+                }
+                None => break,
+            }
+        }
+        offset += line.len();
     }
     out
 }
@@ -463,6 +506,7 @@ pub fn from_pest(err: &pest::error::Error<Rule>, src: &str) -> SyntaxError {
             return SyntaxError::InvalidCharacter {
                 ch: c.to_string(),
                 span: Span::new(pos, pos + c.len_utf8()),
+                help: char_hint(c),
             };
         }
     }
@@ -504,6 +548,37 @@ const KEYWORDS: [&str; 16] = [
 ];
 
 /// Targeted advice for common slips.
+/// The help for a character outside the language: the ASCII operator it looks like (text
+/// pasted from papers and word processors), or how to remove an invisible one.
+pub fn char_hint(c: char) -> String {
+    let ascii = match c {
+        '\u{2212}' | '\u{2013}' | '\u{2014}' | '\u{2010}' | '\u{2011}' => Some("-"),
+        '\u{00D7}' | '\u{22C5}' | '\u{00B7}' | '\u{2217}' => Some("*"),
+        '\u{2264}' | '\u{2A7D}' => Some("<="),
+        '\u{2265}' | '\u{2A7E}' => Some(">="),
+        '\u{2019}' | '\u{2032}' => Some("'"),
+        '\u{00F7}' | '\u{2215}' => Some("/"),
+        '\u{2227}' => Some("&"),
+        '\u{2228}' => Some("|"),
+        '\u{00AC}' => Some("!"),
+        _ => None,
+    };
+    if let Some(a) = ascii {
+        return format!(
+            "`{c}` (U+{:04X}) looks like `{a}`: use ASCII `{a}`",
+            c as u32
+        );
+    }
+    if c.is_whitespace() || matches!(c, '\u{200B}'..='\u{200D}' | '\u{2060}' | '\u{FEFF}') {
+        return format!(
+            "an invisible character (U+{:04X}) is here: delete it and retype the space",
+            c as u32
+        );
+    }
+    "remove it; names are ASCII letters, digits and `_`, and operators are listed in docs/language.md"
+        .into()
+}
+
 fn hint_for(found: &str, expected: &[&str]) -> Option<String> {
     let word = found.trim_matches('`');
     let wants_keyword = expected.iter().any(|e| {
@@ -527,6 +602,19 @@ fn hint_for(found: &str, expected: &[&str]) -> Option<String> {
         "`'`" => "write dynamics as `x1' = …;` inside a `mode`".into(),
         "`(`" if expected == ["`[`"] => "intervals are written `[lo, hi]` (sets are closed)".into(),
         "`}`" if expected.contains(&"`;`") => "add the missing `;` before `}`".into(),
+        "`{`" if expected.contains(&"a formula") => {
+            "specs name regions: declare `region hot = { … };` in the system and write `F hot`"
+                .into()
+        }
+        "`!`" | "`~`"
+            if expected
+                .iter()
+                .any(|e| e.contains("constraint set") || e.contains("region")) =>
+        {
+            "regions have no complement: write the complement as a union of constraint sets \
+             (`{ x1 <= 1 } | { x1 >= 2 }`), or negate in the spec (`!obs U goal`)"
+                .into()
+        }
         "`&`" if expected.contains(&"`|`") => {
             "a region is a union `A | B`; to intersect, list all constraints in one `{ … }`".into()
         }

@@ -26,7 +26,7 @@ pub struct PwaParser;
 fn run_pest(rule: Rule, src: &str) -> Result<pest::iterators::Pairs<'_, Rule>, Vec<SyntaxError>> {
     let pre = error::prescan(src);
     if !pre.is_empty() {
-        return Err(pre);
+        return Err(with_later_items(src, pre));
     }
     PwaParser::parse(rule, src).map_err(|e| vec![error::from_pest(&e, src)])
 }
@@ -40,7 +40,7 @@ pub const MAX_SYNTAX_ERRORS: usize = 20;
 pub fn parse_file(src: &str) -> Result<ast::File, Vec<SyntaxError>> {
     let pre = error::prescan(src);
     if !pre.is_empty() {
-        return Err(pre);
+        return Err(with_later_items(src, pre));
     }
     let mut pairs = match PwaParser::parse(Rule::file, src) {
         Ok(p) => p,
@@ -71,6 +71,34 @@ pub fn parse_file(src: &str) -> Result<ast::File, Vec<SyntaxError>> {
         return Ok(ast::File::default());
     };
     build::build_file(file).map_err(|e| vec![e])
+}
+
+/// A bracket error stops the scan of the item it is in, but not the report: the items that
+/// start after it (top-level keywords at the start of a line, at column 0, since the bracket
+/// depth is unreliable past the error) are parsed on their own and their errors added.
+fn with_later_items(src: &str, mut errors: Vec<SyntaxError>) -> Vec<SyntaxError> {
+    let at = match errors.as_slice() {
+        [SyntaxError::UnbalancedBracket { span, .. }] => span.start,
+        _ => return errors,
+    };
+    let starts: Vec<usize> = error::item_starts_at_column0(src)
+        .into_iter()
+        .filter(|s| *s > at)
+        .collect();
+    for (k, &s) in starts.iter().enumerate() {
+        if errors.len() >= MAX_SYNTAX_ERRORS {
+            break;
+        }
+        let end = starts.get(k + 1).copied().unwrap_or(src.len());
+        let chunk = &src[s..end];
+        let pre = error::prescan(chunk);
+        if let Some(e) = pre.into_iter().next() {
+            errors.push(e.shifted(s));
+        } else if let Err(e) = PwaParser::parse(Rule::file, chunk) {
+            errors.push(error::from_pest(&e, chunk).shifted(s));
+        }
+    }
+    errors
 }
 
 /// Parses one standalone LTL formula (atoms are identifiers; Spot's operators
