@@ -6,7 +6,7 @@
 mod check;
 mod compile;
 mod ltl;
-mod simulate;
+pub mod simulate;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
@@ -191,23 +191,51 @@ pub enum LtlEmit {
 pub struct SimulateArgs {
     /// The `.pwa` file.
     pub file: PathBuf,
-    /// The initial state, comma separated.
-    #[arg(
-        long,
-        value_delimiter = ',',
-        allow_hyphen_values = true,
-        required = true
-    )]
-    pub from: Vec<f64>,
+    /// The initial state: numbers separated by commas or spaces (`-2.5,0.5`, `'3.5, 0.5'`).
+    #[arg(long, allow_hyphen_values = true, required = true, value_name = "X")]
+    pub from: String,
     /// Steps at most (up to 1,000,000).
     #[arg(long, default_value_t = 20, value_parser = ranged(0, MAX_STEPS))]
     pub steps: usize,
-    /// The spec to follow (default: the first of the system).
+    /// The spec to follow (default: the first of the file).
     #[arg(long)]
     pub spec: Option<String>,
-    /// Build A_M of this order (overrides the file's `order`).
-    #[arg(long)]
+    /// Replay this controller JSON written by `compile` instead of building one.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["order", "precision", "inputs_grid", "semantics"])]
+    pub controller: Option<PathBuf>,
+    /// The abstraction JSON of `--controller` (default: `<system>.abstraction.json` beside it).
+    #[arg(long, value_name = "FILE", requires = "controller")]
+    pub abstraction: Option<PathBuf>,
+    /// Build A_M of this order (overrides the file's `order`; default 2), at most 1000.
+    #[arg(long, conflicts_with = "precision", value_parser = ranged(0, MAX_ORDER))]
     pub order: Option<usize>,
+    /// Build the smallest order M with Gran(A_M) <= EPS (Gran in the infinity norm).
+    #[arg(long, value_name = "EPS")]
+    pub precision: Option<f64>,
+    /// Controller semantics (default: game for LTL specs, paper for region automata).
+    #[arg(long, value_enum)]
+    pub semantics: Option<SemanticsArg>,
+    /// Input classes: the cells of a K-per-axis grid of U.
+    #[arg(long, value_name = "K", value_parser = ranged(1, MAX_GRID))]
+    pub inputs_grid: Option<usize>,
+    /// Run the dynamics alone, u at the centre of U (no controller, no guarantee).
+    #[arg(long, conflicts_with = "controller")]
+    pub open_loop: bool,
+    /// How to print the steps.
+    #[arg(long, value_enum, default_value = "table")]
+    pub format: SimFormat,
+    /// Also draw the trajectory on the controller's picture, into this SVG file.
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<PathBuf>,
+}
+
+/// Output formats of `simulate`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SimFormat {
+    /// An aligned table.
+    Table,
+    /// CSV: `t, <state variables>, mode, cell, q, rank, <input variables>`.
+    Csv,
 }
 
 /// Parses the process arguments and runs; returns the exit code.

@@ -1,8 +1,11 @@
-//! `*.svg` pictures of 2-D controllers, like the paper's Figure 2: every cell of A_M drawn
-//! in the plane, coloured by the rank of its initial product state when the controller wins
-//! from it (grey when it could start the spec but loses, white when the spec cannot start
-//! there), the regions outlined and named on top. Deterministic: coordinates are printed
-//! with a fixed number of decimals.
+//! `*.svg` pictures of controllers, like the paper's Figure 2: every cell of A_M drawn in the
+//! plane (2-D) or along a strip (1-D), coloured by the rank of its initial product state when
+//! the controller wins from it, grey when it could start the spec but loses, pale yellow where
+//! the spec cannot start; the remainder `X \ ∪X_M` (no cell) hatched; task regions dashed
+//! with bold names, mode domains solid with italic names; axes with ticks; optionally a
+//! trajectory (`pwac simulate --svg`). Systems with more than two state variables get no
+//! picture (the caller says so). Deterministic: coordinates are printed with a fixed number
+//! of decimals, labels placed in declaration order.
 
 use crate::abstraction::Abstraction;
 use crate::model::{Semantics, System};
@@ -10,91 +13,343 @@ use crate::polytope::{Polytope, Result};
 use crate::synthesis::Controller;
 use std::fmt::Write as _;
 
-/// Width of the drawing area in pixels (the height follows X's aspect ratio).
+/// Width of the drawing area in pixels (the height follows X's aspect ratio in 2-D).
 const PLOT_WIDTH: f64 = 640.0;
-/// Margin around the plot (pixels), room for the title, the axes and the legend.
-const MARGIN: f64 = 48.0;
+/// Margin around the plot (pixels), room for the title and the axes.
+const MARGIN: f64 = 56.0;
+/// Width of the legend column (pixels).
+const LEGEND_WIDTH: f64 = 210.0;
+/// Height of the 1-D strip (pixels).
+const STRIP_HEIGHT: f64 = 70.0;
+/// Pixels per step of the 1-D trajectory panel, and its largest height.
+const STEP_HEIGHT: f64 = 14.0;
+const MAX_PANEL: f64 = 420.0;
 /// Colour of cells that could start the spec but lose.
 const LOSING: &str = "#d9d9d9";
 /// Colour of cells where the spec cannot start (its automaton is in the rejecting sink).
-const OUTSIDE: &str = "#ffffff";
+const OUTSIDE: &str = "#fff4d6";
+/// Colour of mode-domain outlines and names.
+const MODE_COLOUR: &str = "#7b3294";
+/// Colour of the trajectory.
+const TRAJECTORY: &str = "#d7301f";
+/// Font size of region names; their width is estimated at this fraction of it per character.
+const LABEL_FONT: f64 = 18.0;
+const CHAR_WIDTH: f64 = 0.62;
 
-/// The picture, or `None` when the system is not 2-D.
-pub fn controller_svg(sys: &System, abs: &Abstraction, c: &Controller) -> Result<Option<String>> {
-    if sys.x.dim() != 2 {
-        return Ok(None);
+/// One cell of a picture.
+#[derive(Debug, Clone)]
+pub struct PicCell {
+    /// Its polytope.
+    pub poly: Polytope,
+    /// The rank of its initial product state when it wins.
+    pub rank: Option<usize>,
+    /// It could start the spec but loses (otherwise, without a rank, the spec cannot start).
+    pub losing: bool,
+}
+
+/// What a picture shows: a controller's cells, or only the regions (`cells` empty).
+#[derive(Debug, Clone)]
+pub struct Picture {
+    /// The title line (`spec tour (game), M = 4, coverage 0.59 %`); empty for none.
+    pub title: String,
+    /// The controller's semantics (`None`: no controller).
+    pub semantics: Option<Semantics>,
+    /// The cells.
+    pub cells: Vec<PicCell>,
+}
+
+impl Picture {
+    /// The picture of a controller on its abstraction.
+    pub fn of_controller(abs: &Abstraction, c: &Controller) -> Picture {
+        Picture {
+            title: title(&c.spec, c.semantics, c.order, c.coverage),
+            semantics: Some(c.semantics),
+            cells: abs
+                .cells
+                .iter()
+                .enumerate()
+                .map(|(i, cell)| PicCell {
+                    poly: cell.poly.clone(),
+                    rank: c.initial_rank.get(i).copied().flatten(),
+                    losing: c.losing.binary_search(&i).is_ok(),
+                })
+                .collect(),
+        }
     }
-    let bb = sys.x.bounding_box()?;
-    let (x0, x1, y0, y1) = (bb.lo[0], bb.hi[0], bb.lo[1], bb.hi[1]);
-    let scale = PLOT_WIDTH / (x1 - x0).max(f64::MIN_POSITIVE);
-    let height = (y1 - y0) * scale;
-    let px = |x: f64| MARGIN + (x - x0) * scale;
-    let py = |y: f64| MARGIN + (y1 - y) * scale;
-    let points = |p: &Polytope| -> Result<String> {
+
+    /// The regions and mode domains only (an open-loop trajectory).
+    pub fn regions_only(sys: &System) -> Picture {
+        Picture {
+            title: format!("{} — open loop", sys.name),
+            semantics: None,
+            cells: Vec::new(),
+        }
+    }
+}
+
+/// The title line of a controller's picture.
+pub fn title(spec: &str, sem: Semantics, order: usize, coverage: f64) -> String {
+    let sem = match sem {
+        Semantics::Paper => "paper",
+        Semantics::Game => "game",
+    };
+    format!(
+        "spec {spec} ({sem}), M = {order}, coverage {:.2} %",
+        coverage * 100.0
+    )
+}
+
+/// The picture of a controller, or `None` when the system has more than two state variables.
+pub fn controller_svg(sys: &System, abs: &Abstraction, c: &Controller) -> Result<Option<String>> {
+    picture_svg(sys, &Picture::of_controller(abs, c), &[])
+}
+
+/// Maps model coordinates to pixels.
+struct Frame {
+    x0: f64,
+    x1: f64,
+    y0: f64,
+    y1: f64,
+    scale_x: f64,
+    scale_y: f64,
+    height: f64,
+    one_d: bool,
+}
+
+impl Frame {
+    fn px(&self, x: f64) -> f64 {
+        MARGIN + (x - self.x0) * self.scale_x
+    }
+    fn py(&self, y: f64) -> f64 {
+        MARGIN + (self.y1 - y) * self.scale_y
+    }
+    /// A polytope's outline as SVG points: its polygon in 2-D, its interval as a bar of the
+    /// strip in 1-D (`band` = the bar's top and bottom in pixels).
+    fn points(&self, p: &Polytope, band: (f64, f64)) -> Result<String> {
         let mut s = String::new();
+        if self.one_d {
+            let bb = p.bounding_box()?;
+            let (l, h) = (self.px(bb.lo[0]), self.px(bb.hi[0]));
+            let _ = write!(
+                s,
+                "{l:.2},{:.2} {h:.2},{:.2} {h:.2},{:.2} {l:.2},{:.2}",
+                band.0, band.0, band.1, band.1
+            );
+            return Ok(s);
+        }
         for v in p.vertices()? {
-            let _ = write!(s, "{:.2},{:.2} ", px(v[0]), py(v[1]));
+            let _ = write!(s, "{:.2},{:.2} ", self.px(v[0]), self.py(v[1]));
         }
         Ok(s.trim_end().to_string())
+    }
+    /// Where a name goes: the centroid (2-D), the middle of the interval at height `y` (1-D).
+    fn anchor(&self, p: &Polytope, y: f64) -> Result<Option<(f64, f64)>> {
+        if self.one_d {
+            let bb = p.bounding_box()?;
+            return Ok(Some((self.px((bb.lo[0] + bb.hi[0]) / 2.0), y)));
+        }
+        Ok(p.centroid()?.map(|c| (self.px(c[0]), self.py(c[1]))))
+    }
+}
+
+/// Places labels so that their estimated boxes do not overlap: each goes at its anchor or,
+/// if that box meets a placed one, one line lower (then higher), deterministically.
+#[derive(Default)]
+struct Labels {
+    placed: Vec<(f64, f64, f64, f64)>,
+}
+
+impl Labels {
+    fn place(&mut self, x: f64, y: f64, text: &str, font: f64) -> (f64, f64) {
+        let w = text.chars().count() as f64 * font * CHAR_WIDTH;
+        let h = font * 1.15;
+        let meets = |cx: f64, cy: f64, placed: &[(f64, f64, f64, f64)]| {
+            placed.iter().any(|&(a, b, c, d)| {
+                cx - w / 2.0 < c && cx + w / 2.0 > a && cy - h / 2.0 < d && cy + h / 2.0 > b
+            })
+        };
+        let mut at = (x, y);
+        for k in 0..24 {
+            // 0, +1, -1, +2, -2, … lines.
+            let shift = if k % 2 == 0 {
+                (k / 2) as f64
+            } else {
+                -(((k + 1) / 2) as f64)
+            };
+            let cy = y + shift * h;
+            if !meets(x, cy, &self.placed) {
+                at = (x, cy);
+                break;
+            }
+        }
+        self.placed.push((
+            at.0 - w / 2.0,
+            at.1 - h / 2.0,
+            at.0 + w / 2.0,
+            at.1 + h / 2.0,
+        ));
+        at
+    }
+}
+
+/// "Nice" tick positions (steps of 1, 2 or 5 times a power of ten) covering `[lo, hi]`.
+fn ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let span = hi - lo;
+    if !(span > 0.0 && span.is_finite()) {
+        return vec![lo];
+    }
+    let raw = span / 6.0;
+    let p = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * p)
+        .find(|s| span / s <= 8.0)
+        .unwrap_or(10.0 * p);
+    let first = (lo / step).ceil();
+    let mut out = Vec::new();
+    let mut k = first;
+    while k * step <= hi + step * 1e-9 {
+        out.push(k * step);
+        k += 1.0;
+    }
+    out
+}
+
+/// A picture with an optional trajectory (a list of states), or `None` when the system has
+/// more than two state variables.
+pub fn picture_svg(sys: &System, pic: &Picture, trajectory: &[Vec<f64>]) -> Result<Option<String>> {
+    let dim = sys.x.dim();
+    if dim == 0 || dim > 2 {
+        return Ok(None);
+    }
+    let one_d = dim == 1;
+    let bb = sys.x.bounding_box()?;
+    let (x0, x1) = (bb.lo[0], bb.hi[0]);
+    let scale_x = PLOT_WIDTH / (x1 - x0).max(f64::MIN_POSITIVE);
+    let (y0, y1, scale_y, height) = if one_d {
+        (0.0, 1.0, STRIP_HEIGHT, STRIP_HEIGHT)
+    } else {
+        let (y0, y1) = (bb.lo[1], bb.hi[1]);
+        (y0, y1, scale_x, (y1 - y0) * scale_x)
     };
-    let max_rank = c.initial_rank.iter().flatten().copied().max().unwrap_or(0);
-    let w = PLOT_WIDTH + 2.0 * MARGIN + 150.0;
-    let h = height + 2.0 * MARGIN;
+    let f = Frame {
+        x0,
+        x1,
+        y0,
+        y1,
+        scale_x,
+        scale_y,
+        height,
+        one_d,
+    };
+    // The strip's bars: cells fill it, regions and domains sit in bands above it.
+    let strip = (MARGIN, MARGIN + STRIP_HEIGHT);
+    let panel = if one_d && !trajectory.is_empty() {
+        (trajectory.len() as f64 * STEP_HEIGHT).min(MAX_PANEL)
+    } else {
+        0.0
+    };
+    let extra_1d = if one_d { 40.0 + panel } else { 0.0 };
+    let w = PLOT_WIDTH + 2.0 * MARGIN + LEGEND_WIDTH;
+    let h = (f.height + 2.0 * MARGIN + extra_1d).max(MARGIN + 260.0);
     let mut s = String::new();
     let _ = writeln!(
         s,
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w:.0}\" height=\"{h:.0}\" \
          viewBox=\"0 0 {w:.0} {h:.0}\" font-family=\"sans-serif\">"
     );
-    let sem = match c.semantics {
-        Semantics::Paper => "paper",
-        Semantics::Game => "game",
+    let head = if pic.title.is_empty() {
+        esc(&sys.name)
+    } else {
+        format!("{} — {}", esc(&sys.name), esc(&pic.title))
     };
+    let _ = writeln!(s, "  <title>{head}</title>");
     let _ = writeln!(
         s,
-        "  <title>{} — spec {} ({sem}), order {}, coverage {:.2} %</title>",
-        esc(&sys.name),
-        esc(&c.spec),
-        c.order,
-        c.coverage * 100.0
+        "  <defs><pattern id=\"remainder\" width=\"8\" height=\"8\" patternUnits=\"userSpaceOnUse\" \
+         patternTransform=\"rotate(45)\"><rect width=\"8\" height=\"8\" fill=\"#ffffff\"/>\
+         <line x1=\"0\" y1=\"0\" x2=\"0\" y2=\"8\" stroke=\"#e08080\" stroke-width=\"2\"/></pattern></defs>"
     );
     let _ = writeln!(s, "  <rect width=\"100%\" height=\"100%\" fill=\"white\"/>");
     let _ = writeln!(
         s,
-        "  <text x=\"{MARGIN}\" y=\"{:.0}\" font-size=\"15\">{} — spec <tspan font-weight=\"bold\">{}</tspan> ({sem}), M = {}, coverage {:.2} %</text>",
-        MARGIN * 0.55,
-        esc(&sys.name),
-        esc(&c.spec),
-        c.order,
-        c.coverage * 100.0
+        "  <text x=\"{MARGIN}\" y=\"{:.0}\" font-size=\"15\">{head}</text>",
+        MARGIN * 0.45
+    );
+    // X itself, hatched: whatever no cell covers (the remainder) shows through.
+    let _ = writeln!(
+        s,
+        "  <polygon points=\"{}\" fill=\"{}\" stroke=\"#555555\"/>",
+        f.points(&sys.x, strip)?,
+        if pic.cells.is_empty() {
+            "#ffffff"
+        } else {
+            "url(#remainder)"
+        }
     );
     // Losing and outside cells first, then winning cells from the highest rank down, so
     // that the union of the winning cells (they overlap) shows on top in its best rank.
-    let mut order: Vec<usize> = (0..abs.cells.len()).collect();
-    order.sort_by_key(|&i| match c.initial_rank.get(i).copied().flatten() {
+    let max_rank = pic.cells.iter().filter_map(|c| c.rank).max().unwrap_or(0);
+    let sem = pic.semantics.unwrap_or(Semantics::Game);
+    let mut order: Vec<usize> = (0..pic.cells.len()).collect();
+    order.sort_by_key(|&i| match pic.cells[i].rank {
         None => (0, 0, i),
         Some(r) => (1, usize::MAX - r, i),
     });
     let _ = writeln!(s, "  <g stroke=\"#555555\" stroke-width=\"0.6\">");
     for i in order {
-        let cell = &abs.cells[i];
-        let fill = match c.initial_rank.get(i).copied().flatten() {
-            Some(r) => rank_colour(r, max_rank, c.semantics),
-            None if c.losing.binary_search(&i).is_ok() => LOSING.to_string(),
+        let cell = &pic.cells[i];
+        let fill = match cell.rank {
+            Some(r) => rank_colour(r, max_rank, sem),
+            None if cell.losing => LOSING.to_string(),
             None => OUTSIDE.to_string(),
         };
-        let rank = c.initial_rank.get(i).copied().flatten();
-        let tip = match rank {
+        let tip = match cell.rank {
             Some(r) => format!("cell {i}: wins, rank {r}"),
-            None => format!("cell {i}: loses"),
+            None if cell.losing => format!("cell {i}: loses"),
+            None => format!("cell {i}: the spec cannot start here"),
         };
         let _ = writeln!(
             s,
             "    <polygon points=\"{}\" fill=\"{fill}\"><title>{tip}</title></polygon>",
-            points(&cell.poly)?
+            f.points(&cell.poly, strip)?
         );
     }
     let _ = writeln!(s, "  </g>");
+    let mut labels = Labels::default();
+    // Mode domains: solid, thin, italic names (in 1-D a band just above the strip).
+    let dom_band = (MARGIN - 14.0, MARGIN - 6.0);
+    let reg_band = (MARGIN - 30.0, MARGIN - 20.0);
+    let mut mode_names = String::new();
+    if sys.modes.len() > 1 || one_d {
+        let _ = writeln!(
+            s,
+            "  <g fill=\"none\" stroke=\"{MODE_COLOUR}\" stroke-width=\"1.6\">"
+        );
+        for m in &sys.modes {
+            let p = m.domain.intersect(&sys.x)?;
+            if !p.is_full_dim()? {
+                continue;
+            }
+            let _ = writeln!(s, "    <polygon points=\"{}\"/>", f.points(&p, dom_band)?);
+            // The name near the domain's top-left corner, where region names are not.
+            let pb = p.bounding_box()?;
+            let (ax, ay) = if one_d {
+                (f.px(pb.lo[0]) + 4.0, dom_band.0 - 2.0)
+            } else {
+                (f.px(pb.lo[0]) + 4.0, f.py(pb.hi[1]) + 12.0)
+            };
+            let tw = m.name.chars().count() as f64 * 12.0 * CHAR_WIDTH;
+            let (lx, ly) = labels.place(ax + tw / 2.0, ay, &m.name, 12.0);
+            let _ = writeln!(
+                mode_names,
+                "    <text x=\"{lx:.2}\" y=\"{ly:.2}\">{}</text>",
+                esc(&m.name)
+            );
+        }
+        let _ = writeln!(s, "  </g>");
+    }
+    // Task regions: dashed, bold names at their centroids, moved apart when they collide.
     let _ = writeln!(
         s,
         "  <g fill=\"none\" stroke=\"black\" stroke-width=\"2.2\" stroke-dasharray=\"7 4\">"
@@ -106,13 +361,17 @@ pub fn controller_svg(sys: &System, abs: &Abstraction, c: &Controller) -> Result
             if !p.is_full_dim()? {
                 continue;
             }
-            let _ = writeln!(s, "    <polygon points=\"{}\"/>", points(&p)?);
-            if let Some(cen) = p.centroid()? {
+            let _ = writeln!(s, "    <polygon points=\"{}\"/>", f.points(&p, reg_band)?);
+            let y = if one_d {
+                MARGIN + STRIP_HEIGHT / 2.0
+            } else {
+                0.0
+            };
+            if let Some((cx, cy)) = f.anchor(&p, y)? {
+                let (lx, ly) = labels.place(cx, cy, &r.name, LABEL_FONT);
                 let _ = writeln!(
                     names,
-                    "    <text x=\"{:.2}\" y=\"{:.2}\">{}</text>",
-                    px(cen[0]),
-                    py(cen[1]),
+                    "    <text x=\"{lx:.2}\" y=\"{ly:.2}\">{}</text>",
                     esc(&r.name)
                 );
             }
@@ -121,61 +380,129 @@ pub fn controller_svg(sys: &System, abs: &Abstraction, c: &Controller) -> Result
     let _ = writeln!(s, "  </g>");
     let _ = writeln!(
         s,
-        "  <g font-size=\"20\" font-weight=\"bold\" text-anchor=\"middle\" dominant-baseline=\"middle\" \
+        "  <g font-size=\"{LABEL_FONT}\" font-weight=\"bold\" text-anchor=\"middle\" dominant-baseline=\"middle\" \
          fill=\"black\" stroke=\"white\" stroke-width=\"3\" paint-order=\"stroke\">"
     );
     s.push_str(&names);
     let _ = writeln!(s, "  </g>");
-    // Axes: X's bounds and the variable names.
-    let _ = writeln!(s, "  <g font-size=\"12\" fill=\"#333333\">");
+    if !mode_names.is_empty() {
+        let _ = writeln!(
+            s,
+            "  <g font-size=\"12\" font-style=\"italic\" text-anchor=\"middle\" dominant-baseline=\"middle\" \
+             fill=\"{MODE_COLOUR}\" stroke=\"white\" stroke-width=\"3\" paint-order=\"stroke\">"
+        );
+        s.push_str(&mode_names);
+        let _ = writeln!(s, "  </g>");
+    }
+    axes(&mut s, sys, &f, panel, trajectory.len());
+    trajectory_svg(&mut s, &f, trajectory, panel);
+    legend(&mut s, pic, max_rank, sem, one_d, !trajectory.is_empty());
+    s.push_str("</svg>\n");
+    Ok(Some(s))
+}
+
+/// Axes with ticks on X's range (and, in 1-D with a trajectory, the time axis).
+fn axes(s: &mut String, sys: &System, f: &Frame, panel: f64, steps: usize) {
+    let _ = writeln!(s, "  <g font-size=\"11\" fill=\"#333333\" stroke=\"none\">");
+    let bottom = MARGIN + f.height;
     let xv = sys.state_vars.first().map_or("x1", String::as_str);
-    let yv = sys.state_vars.get(1).map_or("x2", String::as_str);
-    let bottom = MARGIN + height;
+    for t in ticks(f.x0, f.x1) {
+        let x = f.px(t);
+        let _ = writeln!(
+            s,
+            "    <line x1=\"{x:.2}\" y1=\"{bottom:.2}\" x2=\"{x:.2}\" y2=\"{:.2}\" stroke=\"#333333\"/>\
+             <text x=\"{x:.2}\" y=\"{:.2}\" text-anchor=\"middle\">{}</text>",
+            bottom + 5.0,
+            bottom + 17.0,
+            fmt_num(t)
+        );
+    }
     let _ = writeln!(
         s,
-        "    <text x=\"{:.2}\" y=\"{:.2}\" text-anchor=\"start\">{}</text>",
-        px(x0),
-        bottom + 16.0,
-        fmt_num(x0)
-    );
-    let _ = writeln!(
-        s,
-        "    <text x=\"{:.2}\" y=\"{:.2}\" text-anchor=\"end\">{}</text>",
-        px(x1),
-        bottom + 16.0,
-        fmt_num(x1)
-    );
-    let _ = writeln!(
-        s,
-        "    <text x=\"{:.2}\" y=\"{:.2}\" text-anchor=\"middle\">{}</text>",
-        px((x0 + x1) / 2.0),
-        bottom + 30.0,
+        "    <text x=\"{:.2}\" y=\"{:.2}\" text-anchor=\"middle\" font-size=\"13\">{}</text>",
+        f.px((f.x0 + f.x1) / 2.0),
+        bottom + 32.0,
         esc(xv)
     );
-    let _ = writeln!(
-        s,
-        "    <text x=\"{:.2}\" y=\"{:.2}\" text-anchor=\"end\">{}</text>",
-        MARGIN - 4.0,
-        bottom,
-        fmt_num(y0)
-    );
-    let _ = writeln!(
-        s,
-        "    <text x=\"{:.2}\" y=\"{:.2}\" text-anchor=\"end\" dominant-baseline=\"hanging\">{}</text>",
-        MARGIN - 4.0,
-        MARGIN,
-        fmt_num(y1)
-    );
-    let _ = writeln!(
-        s,
-        "    <text x=\"{:.2}\" y=\"{:.2}\" text-anchor=\"end\">{}</text>",
-        MARGIN - 4.0,
-        MARGIN + height / 2.0,
-        esc(yv)
-    );
+    if !f.one_d {
+        let yv = sys.state_vars.get(1).map_or("x2", String::as_str);
+        for t in ticks(f.y0, f.y1) {
+            let y = f.py(t);
+            let _ = writeln!(
+                s,
+                "    <line x1=\"{:.2}\" y1=\"{y:.2}\" x2=\"{MARGIN:.2}\" y2=\"{y:.2}\" stroke=\"#333333\"/>\
+                 <text x=\"{:.2}\" y=\"{y:.2}\" text-anchor=\"end\" dominant-baseline=\"middle\">{}</text>",
+                MARGIN - 5.0,
+                MARGIN - 7.0,
+                fmt_num(t)
+            );
+        }
+        let _ = writeln!(
+            s,
+            "    <text x=\"{:.2}\" y=\"{:.2}\" text-anchor=\"middle\" font-size=\"13\" transform=\"rotate(-90 {:.2} {:.2})\">{}</text>",
+            MARGIN - 40.0,
+            MARGIN + f.height / 2.0,
+            MARGIN - 40.0,
+            MARGIN + f.height / 2.0,
+            esc(yv)
+        );
+    } else if panel > 0.0 && steps > 1 {
+        let top = bottom + 40.0;
+        let _ = writeln!(
+            s,
+            "    <text x=\"{:.2}\" y=\"{top:.2}\" text-anchor=\"end\">t = 0</text>\
+             <text x=\"{:.2}\" y=\"{:.2}\" text-anchor=\"end\">t = {}</text>",
+            MARGIN - 5.0,
+            MARGIN - 5.0,
+            top + panel,
+            steps - 1
+        );
+    }
     let _ = writeln!(s, "  </g>");
-    // Legend.
-    let lx = PLOT_WIDTH + 2.0 * MARGIN;
+}
+
+/// The trajectory: a polyline through the states with the start marked (2-D), or x against
+/// time in a panel under the strip (1-D).
+fn trajectory_svg(s: &mut String, f: &Frame, traj: &[Vec<f64>], panel: f64) {
+    if traj.is_empty() {
+        return;
+    }
+    let top = MARGIN + f.height + 40.0;
+    let dt = if traj.len() > 1 {
+        panel / (traj.len() - 1) as f64
+    } else {
+        0.0
+    };
+    let pts: Vec<(f64, f64)> = traj
+        .iter()
+        .enumerate()
+        .map(|(t, x)| {
+            if f.one_d {
+                (f.px(x[0]), top + t as f64 * dt)
+            } else {
+                (f.px(x[0]), f.py(x.get(1).copied().unwrap_or(0.0)))
+            }
+        })
+        .collect();
+    let line: Vec<String> = pts.iter().map(|(x, y)| format!("{x:.2},{y:.2}")).collect();
+    let _ = writeln!(
+        s,
+        "  <g stroke=\"{TRAJECTORY}\" fill=\"{TRAJECTORY}\">\n    <polyline points=\"{}\" fill=\"none\" stroke-width=\"2\"/>",
+        line.join(" ")
+    );
+    for (i, (x, y)) in pts.iter().enumerate() {
+        let r = if i == 0 { 5.0 } else { 2.5 };
+        let _ = writeln!(
+            s,
+            "    <circle cx=\"{x:.2}\" cy=\"{y:.2}\" r=\"{r}\"><title>x({i})</title></circle>"
+        );
+    }
+    let _ = writeln!(s, "  </g>");
+}
+
+/// The legend, in its own column right of the plot.
+fn legend(s: &mut String, pic: &Picture, max_rank: usize, sem: Semantics, one_d: bool, traj: bool) {
+    let lx = PLOT_WIDTH + 2.0 * MARGIN - 16.0;
     let mut ly = MARGIN;
     let _ = writeln!(s, "  <g font-size=\"12\">");
     let mut swatch = |s: &mut String, fill: &str, text: &str| {
@@ -188,32 +515,80 @@ pub fn controller_svg(sys: &System, abs: &Abstraction, c: &Controller) -> Result
         );
         ly += 22.0;
     };
-    match c.semantics {
-        Semantics::Paper => swatch(&mut s, &rank_colour(1, 1, c.semantics), "K_M ≠ ∅"),
-        Semantics::Game => {
-            for r in 0..=max_rank {
-                if c.initial_rank.contains(&Some(r)) {
-                    swatch(
-                        &mut s,
-                        &rank_colour(r, max_rank, c.semantics),
-                        &format!("wins, rank {r}"),
-                    );
+    if pic.semantics.is_some() {
+        match sem {
+            Semantics::Paper => swatch(s, &rank_colour(1, 1, sem), "K_M ≠ ∅"),
+            Semantics::Game => {
+                for r in 0..=max_rank {
+                    if pic.cells.iter().any(|c| c.rank == Some(r)) {
+                        swatch(
+                            s,
+                            &rank_colour(r, max_rank, sem),
+                            &format!("wins, rank {r}"),
+                        );
+                    }
                 }
             }
         }
+        swatch(s, LOSING, "loses");
+        if pic.cells.iter().any(|c| c.rank.is_none() && !c.losing) {
+            swatch(
+                s,
+                OUTSIDE,
+                match sem {
+                    Semantics::Paper => "outside X^q",
+                    Semantics::Game => "spec cannot start",
+                },
+            );
+        }
+        swatch(s, "url(#remainder)", "remainder: no cell");
     }
-    swatch(&mut s, LOSING, "loses");
-    swatch(
-        &mut s,
-        OUTSIDE,
-        match c.semantics {
-            Semantics::Paper => "outside X^q",
-            Semantics::Game => "spec cannot start",
+    let line = |s: &mut String, ly: f64, style: &str, text: &str, font: &str| {
+        let _ = writeln!(
+            s,
+            "    <line x1=\"{lx:.0}\" y1=\"{:.0}\" x2=\"{:.0}\" y2=\"{:.0}\" {style}/>\n    <text x=\"{:.0}\" y=\"{:.0}\" {font}>{}</text>",
+            ly + 8.0,
+            lx + 16.0,
+            ly + 8.0,
+            lx + 22.0,
+            ly + 12.0,
+            esc(text)
+        );
+    };
+    line(
+        s,
+        ly,
+        "stroke=\"black\" stroke-width=\"2.2\" stroke-dasharray=\"5 3\"",
+        if one_d {
+            "task region (upper band)"
+        } else {
+            "task region"
         },
+        "font-weight=\"bold\"",
     );
+    ly += 22.0;
+    line(
+        s,
+        ly,
+        &format!("stroke=\"{MODE_COLOUR}\" stroke-width=\"1.6\""),
+        if one_d {
+            "mode domain (lower band)"
+        } else {
+            "mode domain"
+        },
+        &format!("font-style=\"italic\" fill=\"{MODE_COLOUR}\""),
+    );
+    ly += 22.0;
+    if traj {
+        line(
+            s,
+            ly,
+            &format!("stroke=\"{TRAJECTORY}\" stroke-width=\"2\""),
+            "trajectory (big dot: x(0))",
+            "",
+        );
+    }
     let _ = writeln!(s, "  </g>");
-    s.push_str("</svg>\n");
-    Ok(Some(s))
 }
 
 /// Rank 0 dark green to the highest rank light yellow-green (`game`); one blue (`paper`).
@@ -246,4 +621,29 @@ fn esc(s: &str) -> String {
         .replace('<', "&lt;")
         .replace('>', "&gt;")
         .replace('"', "&quot;")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_are_round_and_cover_the_range() {
+        assert_eq!(ticks(-3.0, 3.0), vec![-3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0]);
+        assert_eq!(ticks(0.0, 10.0), vec![0.0, 2.0, 4.0, 6.0, 8.0, 10.0]);
+        let t = ticks(-2.0, 2.0);
+        assert!(t.len() >= 4 && t.first() == Some(&-2.0) && t.last() == Some(&2.0));
+    }
+
+    #[test]
+    fn labels_at_the_same_anchor_do_not_overlap() {
+        let mut l = Labels::default();
+        let a = l.place(100.0, 100.0, "west", LABEL_FONT);
+        let b = l.place(100.0, 100.0, "all_docks", LABEL_FONT);
+        let c = l.place(100.0, 100.0, "east", LABEL_FONT);
+        let h = LABEL_FONT * 1.15;
+        for (p, q) in [(a, b), (a, c), (b, c)] {
+            assert!((p.1 - q.1).abs() >= h - 1e-9, "{p:?} {q:?}");
+        }
+    }
 }
