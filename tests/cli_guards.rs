@@ -193,6 +193,9 @@ fn large_outputs_are_warned_about() {
     assert_eq!(o.status.code(), Some(0), "{err}");
     assert!(err.contains("warning: wrote"), "{err}");
     assert!(err.contains("more than 0 MB"), "{err}");
+    // Off a terminal, progress is plain lines for synthesis and writing.
+    assert!(err.contains("progress: synthesising `tour`"), "{err}");
+    assert!(err.contains("progress: writing"), "{err}");
     // At the default threshold (100 MB) the same run is silent about sizes.
     let o = pwac(&[
         "compile",
@@ -226,6 +229,13 @@ fn one_picture_per_controller() {
         let svg = std::fs::read_to_string(d.join(format!("pola2013.{spec}.svg")))
             .unwrap_or_else(|e| panic!("{spec}: {e}"));
         assert!(svg.contains(&format!("spec {spec} (")), "{spec}");
+        // X is hatched under the cells (the remainder is not white), mode domains have their
+        // own legend entry, and the x axis of [-3, 3] has a tick at every unit.
+        assert!(svg.contains("fill=\"url(#remainder)\""), "{spec}");
+        assert!(svg.contains(">mode domain</text>"), "{spec}");
+        for t in ["-3", "-2", "-1", "0", "1", "2", "3"] {
+            assert!(svg.contains(&format!(">{t}</text>")), "{spec}: tick {t}");
+        }
     }
     let _ = std::fs::remove_dir_all(&d);
 }
