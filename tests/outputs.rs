@@ -215,7 +215,7 @@ fn check_passes_on_fresh_outputs_and_writes_nothing() {
         Some(0)
     );
     let before = snapshot(&out);
-    assert_eq!(before.len(), 11, "{:?}", before.keys().collect::<Vec<_>>());
+    assert_eq!(before.len(), 12, "{:?}", before.keys().collect::<Vec<_>>());
     let o = pwac(&["compile", f, "--order", "2", "--out-dir", d, "--check"]);
     assert_eq!(o.status.code(), Some(0), "{}", stdout(&o));
     assert!(stdout(&o).contains("are up to date"), "{}", stdout(&o));
@@ -299,7 +299,7 @@ fn diff_exit_codes_and_renderings() {
     let same = pwac(&["diff", sa, sa]);
     assert_eq!(same.status.code(), Some(0));
     assert!(
-        stdout(&same).contains("no differences (11 file(s) compared)"),
+        stdout(&same).contains("no differences (12 file(s) compared)"),
         "{}",
         stdout(&same)
     );
