@@ -1,0 +1,434 @@
+//! The 2-D geometry fuzz corpus of issue 14: [`SYSTEMS`] random 2-D systems with degenerate
+//! domains and dynamics (tests/corpus_support), compiled from source text, built at orders 1
+//! and 2 by the exact planar kernel and by the general engine.
+//!
+//! Checked per system and order:
+//! * the two backends agree cell for cell (same mode, same vertex set within
+//!   [`VERTEX_TOL`] × scale, by the checker's own vertex enumeration), region label for
+//!   region label, exit count for exit count, edge for edge, and input label for input label
+//!   (same vertex set); both have a remainder or neither; both stop for the same resource
+//!   limit or neither does;
+//! * the independent per-pair computation (corpus_support::pair_radius, an SOCP on clarabel):
+//!   every pair `(j, k)` for up to [`SOURCES`] random source cells `j` (all of them when
+//!   there are fewer) and every target `k`; pairs whose image box misses the target's box (interval
+//!   arithmetic on the checker's own vertices) are decided without the SOCP; each edge's
+//!   label at [`LABEL_SAMPLES`] random inputs;
+//! * sampled soundness of both backends ([`SAMPLES`] pairs `(x, u)` per build);
+//! * at order 0: every mode whose domain meets X in volume has a cell, and there is no
+//!   remainder (the modes partition X).
+//!
+//! Failing systems are written to `/tmp/corpus_failures/`. The test `issue_14_reproduction`
+//! is the issue's system: mode `top` must have cells and `F goal` must win somewhere.
+
+mod corpus_support;
+
+use corpus_support::*;
+use pwac::abstraction::{
+    build_with, Abstraction, AbstractionError, BackendChoice, BuildOptions, OrderTarget,
+    DEFAULT_MAX_STATES, DEFAULT_MAX_TRANSITIONS,
+};
+use pwac::model::System;
+
+/// Systems in the corpus (issue 14 asks for at least 500).
+const SYSTEMS: usize = 500;
+/// Sampled `(x, u)` pairs per system, order and backend.
+const SAMPLES: usize = 60;
+/// Random inputs checked per edge label.
+const LABEL_SAMPLES: usize = 1;
+/// Source cells (drawn at random) whose pairs with every cell are checked, per order.
+const SOURCES: [usize; 3] = [0, 10, 4];
+/// Boxes apart by more than this (× scale) cannot hold a transition.
+const BOX_SEP: f64 = 1e-9;
+
+fn options(sys: &System, order: usize) -> BuildOptions<'static> {
+    BuildOptions {
+        target: OrderTarget::Order(order),
+        split: sys.abstraction.split,
+        max_states: sys.abstraction.max_states.unwrap_or(DEFAULT_MAX_STATES),
+        max_transitions: sys
+            .abstraction
+            .max_transitions
+            .unwrap_or(DEFAULT_MAX_TRANSITIONS),
+        progress: None,
+    }
+}
+
+fn is_limit(e: &AbstractionError) -> bool {
+    matches!(
+        e,
+        AbstractionError::TooManyStates { .. } | AbstractionError::TooManyTransitions { .. }
+    )
+}
+
+/// Vertices of a label polytope in u-space (m = 1: the interval's ends).
+fn label_vertices(p: &pwac::polytope::Polytope, tol: f64) -> Vec<[f64; 2]> {
+    let rows = rows_of(p);
+    match p.dim() {
+        1 => {
+            let [lo, hi] = interval_1d(&rows);
+            if hi < lo - tol {
+                vec![]
+            } else {
+                vec![[lo, 0.0], [hi, 0.0]]
+            }
+        }
+        _ => vertices_2d(&rows, tol),
+    }
+}
+
+/// Planar kernel against the general engine, cell for cell and edge for edge.
+fn compare(g: &GenSystem, fast: &Abstraction, slow: &Abstraction) -> Vec<String> {
+    let tol = VERTEX_TOL * g.scale();
+    let ctx = format!("{} order {}", g.name, fast.order);
+    let mut f = Vec::new();
+    if fast.remainder.is_some() != slow.remainder.is_some() {
+        f.push(format!(
+            "{ctx}: remainder planar {:?}, engine {:?}",
+            fast.remainder, slow.remainder
+        ));
+    }
+    if fast.cells.len() != slow.cells.len() {
+        f.push(format!(
+            "{ctx}: {} planar cells, {} engine cells",
+            fast.cells.len(),
+            slow.cells.len()
+        ));
+        return f;
+    }
+    let vs: Vec<Vec<[f64; 2]>> = slow
+        .cells
+        .iter()
+        .map(|c| vertices_2d(&rows_of(&c.poly), tol))
+        .collect();
+    let mut map = vec![usize::MAX; fast.cells.len()];
+    let mut used = vec![false; slow.cells.len()];
+    for c in &fast.cells {
+        let v = vertices_2d(&rows_of(&c.poly), tol);
+        let m: Vec<usize> = (0..slow.cells.len())
+            .filter(|&d| slow.cells[d].mode == c.mode && same_vertices(&v, &vs[d], tol))
+            .collect();
+        match m.as_slice() {
+            [d] if !used[*d] => {
+                used[*d] = true;
+                map[c.id] = *d;
+                let e = &slow.cells[*d];
+                if c.labels != e.labels || c.exits.len() != e.exits.len() {
+                    f.push(format!(
+                        "{ctx}: cell {} labels {:?} exits {} vs engine {} labels {:?} exits {}",
+                        c.id,
+                        c.labels,
+                        c.exits.len(),
+                        d,
+                        e.labels,
+                        e.exits.len()
+                    ));
+                }
+            }
+            _ => {
+                f.push(format!(
+                    "{ctx}: planar cell {} (mode {}, vertices {v:?}) matches engine cells {m:?}",
+                    c.id, c.mode
+                ));
+                return f;
+            }
+        }
+    }
+    let rem = |a: &Abstraction, k: usize| if k < a.cells.len() { None } else { Some(()) };
+    let key = |k: usize| {
+        if k < fast.cells.len() {
+            map[k]
+        } else {
+            usize::MAX
+        }
+    };
+    let mut got: Vec<(usize, usize, usize)> = fast
+        .transitions
+        .iter()
+        .enumerate()
+        .map(|(i, t)| (map[t.from], key(t.to), i))
+        .collect();
+    got.sort();
+    let mut want: Vec<(usize, usize, usize)> = slow
+        .transitions
+        .iter()
+        .enumerate()
+        .map(|(i, t)| {
+            (
+                t.from,
+                if rem(slow, t.to).is_some() {
+                    usize::MAX
+                } else {
+                    t.to
+                },
+                i,
+            )
+        })
+        .collect();
+    want.sort();
+    let ge: Vec<(usize, usize)> = got.iter().map(|x| (x.0, x.1)).collect();
+    let we: Vec<(usize, usize)> = want.iter().map(|x| (x.0, x.1)).collect();
+    if ge != we {
+        let extra: Vec<_> = ge.iter().filter(|e| !we.contains(e)).take(5).collect();
+        let missing: Vec<_> = we.iter().filter(|e| !ge.contains(e)).take(5).collect();
+        f.push(format!(
+            "{ctx}: edges differ (engine numbering): planar only {extra:?}, engine only {missing:?}"
+        ));
+        return f;
+    }
+    for (x, y) in got.iter().zip(&want) {
+        let lf = label_vertices(&fast.transitions[x.2].inputs, tol);
+        let ls = label_vertices(&slow.transitions[y.2].inputs, tol);
+        if !same_vertices(&lf, &ls, tol) {
+            f.push(format!(
+                "{ctx}: label of edge {:?} (engine numbering): planar {lf:?}, engine {ls:?}",
+                (x.0, x.1)
+            ));
+            break;
+        }
+    }
+    f
+}
+
+/// The box of a set of 2-D vertices.
+fn bbox(v: &[[f64; 2]]) -> ([f64; 2], [f64; 2]) {
+    let mut lo = [f64::INFINITY; 2];
+    let mut hi = [f64::NEG_INFINITY; 2];
+    for p in v {
+        for i in 0..2 {
+            lo[i] = lo[i].min(p[i]);
+            hi[i] = hi[i].max(p[i]);
+        }
+    }
+    (lo, hi)
+}
+
+/// The independent per-pair check of one abstraction: all pairs from the chosen sources.
+fn independent(g: &GenSystem, a: &Abstraction, sources: &[usize], rng: &mut Rng) -> Tally {
+    let mut t = Tally::default();
+    let out = outgoing(a);
+    let tol = VERTEX_TOL * g.scale();
+    let boxes: Vec<([f64; 2], [f64; 2])> = a
+        .cells
+        .iter()
+        .map(|c| bbox(&vertices_2d(&rows_of(&c.poly), tol)))
+        .collect();
+    for &j in sources.iter().filter(|&&j| j < a.cells.len()) {
+        let md = &g.modes[a.cells[j].mode];
+        // the image box of cell j × U: the vertices mapped, plus the box of B U
+        let verts = vertices_2d(&rows_of(&a.cells[j].poly), tol);
+        let mut lo = [f64::INFINITY; 2];
+        let mut hi = [f64::NEG_INFINITY; 2];
+        for v in &verts {
+            let y = md.step(v, &vec![0.0; g.m]);
+            for i in 0..2 {
+                let spread: f64 = (0..g.m)
+                    .map(|l| md.b[i][l].abs() * (g.u_hi[l] - g.u_lo[l]) * 0.5)
+                    .sum();
+                let mid: f64 = (0..g.m)
+                    .map(|l| md.b[i][l] * (g.u_hi[l] + g.u_lo[l]) * 0.5)
+                    .sum();
+                lo[i] = lo[i].min(y[i] + mid - spread);
+                hi[i] = hi[i].max(y[i] + mid + spread);
+            }
+        }
+        let sep = BOX_SEP * g.scale();
+        for (k, &(klo, khi)) in boxes.iter().enumerate() {
+            let apart = (0..2).any(|i| klo[i] > hi[i] + sep || khi[i] < lo[i] - sep);
+            if apart {
+                t.pairs += 1;
+                if out[j].iter().any(|&e| a.transitions[e].to == k) {
+                    t.failures.push(format!(
+                        "{} order {}: transition {j} -> {k} although the image box {lo:?}..{hi:?} \
+                         misses the target's box {klo:?}..{khi:?}",
+                        g.name, a.order
+                    ));
+                }
+                continue;
+            }
+            check_pair(g, a, &out, (j, k), LABEL_SAMPLES, rng, &mut t);
+        }
+    }
+    t
+}
+
+#[test]
+fn corpus_2d_planar_equals_engine_and_the_independent_check() {
+    let t0 = std::time::Instant::now();
+    let mut total = Tally::default();
+    let (mut built, mut limited) = (0usize, 0usize);
+    let (mut t_planar, mut t_engine, mut t_pairs, mut t_samp) = (0.0, 0.0, 0.0, 0.0);
+    let mut failing: Vec<(usize, String)> = Vec::new();
+    for i in 0..SYSTEMS {
+        let g = gen_2d(i);
+        let mut fails: Vec<String> = Vec::new();
+        let prog = match pwac::lower::compile_str(&g.name, &g.src) {
+            Ok(p) => p,
+            Err(d) => {
+                fails.push(format!("{}: the front end rejects it: {d:?}", g.name));
+                save_failure(&g, &fails[0]);
+                failing.push((g.src.len(), fails.remove(0)));
+                continue;
+            }
+        };
+        let sys = &prog.systems[0];
+        assert!(
+            sys.modes
+                .iter()
+                .zip(&g.modes)
+                .all(|(a, b)| a.name == b.name),
+            "mode order"
+        );
+        let mut rng = Rng::new(0xC0FFEE ^ i as u64);
+        // order 0: no mode lost
+        for choice in [BackendChoice::Auto, BackendChoice::Engine] {
+            match build_with(sys, &options(sys, 0), choice) {
+                Ok(a0) => fails.extend(
+                    check_modes(&g, &a0)
+                        .into_iter()
+                        .map(|s| format!("{s} ({choice:?})")),
+                ),
+                Err(e) => fails.push(format!("{} order 0 ({choice:?}): {e}", g.name)),
+            }
+        }
+        for order in [1usize, 2] {
+            if !fails.is_empty() {
+                break;
+            }
+            let opts = options(sys, order);
+            let tb = std::time::Instant::now();
+            let fast = build_with(sys, &opts, BackendChoice::Auto);
+            t_planar += tb.elapsed().as_secs_f64();
+            let tb = std::time::Instant::now();
+            let slow = build_with(sys, &opts, BackendChoice::Engine);
+            t_engine += tb.elapsed().as_secs_f64();
+            let (fast, slow) = match (fast, slow) {
+                (Ok(f), Ok(s)) => (f, s),
+                (Err(a), Err(b)) if is_limit(&a) && is_limit(&b) => {
+                    limited += 1;
+                    break;
+                }
+                (f, s) => {
+                    fails.push(format!(
+                        "{} order {order}: planar {:?}, engine {:?}",
+                        g.name,
+                        f.as_ref().map(|a| a.cells.len()).map_err(|e| e.to_string()),
+                        s.as_ref().map(|a| a.cells.len()).map_err(|e| e.to_string())
+                    ));
+                    break;
+                }
+            };
+            built += 1;
+            fails.extend(compare(&g, &fast, &slow));
+            let n = fast.cells.len();
+            let sources: Vec<usize> = if n <= SOURCES[order] {
+                (0..n).collect()
+            } else {
+                (0..SOURCES[order]).map(|_| rng.below(n)).collect()
+            };
+            let tb = std::time::Instant::now();
+            let mut t = independent(&g, &fast, &sources, &mut rng);
+            if !fails.is_empty() {
+                // the backends differ: check the engine too, to tell which one is wrong
+                let mut e = independent(&g, &slow, &sources, &mut rng);
+                for f in e.failures.iter_mut() {
+                    *f = format!("{f} (engine)");
+                }
+                t.add(e);
+            }
+            t_pairs += tb.elapsed().as_secs_f64();
+            let tb = std::time::Instant::now();
+            for (a, which) in [(&fast, "planar"), (&slow, "engine")] {
+                let out = outgoing(a);
+                let mut s = Tally::default();
+                check_sampled(&g, a, &out, SAMPLES, &mut rng, &mut s);
+                for f in s.failures.iter_mut() {
+                    *f = format!("{f} ({which})");
+                }
+                t.add(s);
+            }
+            t_samp += tb.elapsed().as_secs_f64();
+            fails.append(&mut t.failures);
+            total.add(t);
+        }
+        if !fails.is_empty() {
+            save_failure(&g, &fails.join("\n"));
+            failing.push((g.src.len(), fails.join("\n")));
+        }
+    }
+    failing.sort();
+    eprintln!(
+        "2-D corpus: {SYSTEMS} systems, {built} builds compared, {limited} stopped by a \
+         resource limit; {} pairs checked independently ({} borderline), {} label inputs \
+         ({} borderline), {} sampled pairs, {} conic programs ({} unanswered, borderline); {} failing systems; {:.1} s",
+        total.pairs,
+        total.borderline,
+        total.label_inputs,
+        total.label_borderline,
+        total.samples,
+        SOLVES.load(std::sync::atomic::Ordering::Relaxed),
+        SOLVER_FAILURES.load(std::sync::atomic::Ordering::Relaxed),
+        failing.len(),
+        t0.elapsed().as_secs_f64()
+    );
+    eprintln!(
+        "seconds: planar builds {t_planar:.1}, engine builds {t_engine:.1}, pair checks \
+         {t_pairs:.1}, sampling {t_samp:.1}"
+    );
+    for (_, f) in failing.iter().take(10) {
+        eprintln!(
+            "FAIL {}",
+            f.lines().take(3).collect::<Vec<_>>().join("\n     ")
+        );
+    }
+    assert!(failing.is_empty(), "{} failing systems", failing.len());
+}
+
+/// The system of issue 14 as reported (the domain of `top` starts with a row that repeats a
+/// bound of X), and with the rows swapped.
+const ISSUE_14: &str = "
+system s {
+    state x1 in [0, 10], x2 in [0, 10];
+    input u1 in [-1, 1], u2 in [-1, 1];
+    region goal = { 8 <= x1 <= 10, 8 <= x2 <= 10 };
+    mode bottom on { x2 <= 5 } { x' = x + u; }
+    mode top on { TOP } { x' = x + u; }
+    EXTRA
+}
+spec go for s = F goal;
+controller for s { inputs grid 4; }
+";
+
+#[test]
+fn issue_14_reproduction() {
+    use pwac::synthesis::{classes::ClassChoice, game};
+    let mut coverages = Vec::new();
+    let right = "mode right on { 5 <= x1 <= 10, 5 <= x2 <= 10 } { x' = x + u; }";
+    for (top, extra) in [
+        ("x1 >= 0, x2 >= 5", ""),
+        ("x2 >= 5, x1 >= 0", ""),
+        ("0 <= x1 <= 5, 5 <= x2 <= 10", right),
+    ] {
+        let src = ISSUE_14.replace("TOP", top).replace("EXTRA", extra);
+        let prog = pwac::lower::compile_str("issue14.pwa", &src).expect("compiles");
+        let sys = &prog.systems[0];
+        let top_mode = sys.modes.iter().position(|m| m.name == "top").expect("top");
+        for choice in [BackendChoice::Auto, BackendChoice::Engine] {
+            let a0 = build_with(sys, &BuildOptions::order(0), choice).expect("order 0");
+            assert!(
+                a0.cells.iter().any(|c| c.mode == top_mode),
+                "`{top}` ({choice:?}): mode `top` has no cell"
+            );
+        }
+        let abs = build_with(sys, &BuildOptions::order(1), BackendChoice::Auto).expect("order 1");
+        let props: Vec<String> = sys.regions.iter().map(|r| r.name.clone()).collect();
+        let dfa = pwac::ltl::spec_dfa(&prog.specs[0].body, &props).expect("DFA");
+        let c = game::synthesize(sys, &abs, &dfa, "go", ClassChoice::Grid(4)).expect("game");
+        assert!(c.coverage > 0.0, "`{top}`: coverage {}", c.coverage);
+        coverages.push(c.coverage);
+    }
+    // The order of the rows does not change the answer (the issue saw 5.50 %).
+    assert!(
+        (coverages[0] - coverages[1]).abs() < 1e-12,
+        "coverages {coverages:?}"
+    );
+}

@@ -1,0 +1,184 @@
+//! The n-D geometry fuzz corpus of issue 14: [`SYSTEMS`] random systems with n = 3..6 state
+//! variables, m = 0..3 inputs, 2–4 modes from axis-aligned or slanted cuts, unbounded region
+//! pieces cut by X, degenerate inputs (`B` zero or with a zero row) and contractive, rank-1,
+//! flat-image, zero or identity dynamics (tests/corpus_support), compiled from source text and
+//! built by the general engine at orders 1 and 2 (bounded by the file's `max_states` and
+//! `max_transitions`).
+//!
+//! Checked:
+//! * every system compiles, and every order builds or stops with a coded resource limit
+//!   (`pwac::abstraction::too_many_states` / `too_many_transitions`), never a geometry or
+//!   any other error; the counts of each outcome are printed;
+//! * order 0: every mode whose domain meets X in volume has a cell, and there is no remainder;
+//! * sampled soundness: [`SAMPLES`] pairs `(x, u)` per order built, at least [`MIN_SAMPLES`]
+//!   in all, 0 misses;
+//! * the independent per-pair computation (corpus_support::verdict, an SOCP on clarabel) on
+//!   [`PAIRS`] pairs per order built — a third from the sampled `(x, x')` pairs, a third from
+//!   the abstraction's edges, a third at random — at least [`MIN_PAIRS`] in all, 0 mismatches
+//!   (borderline pairs are counted apart), with each edge's label at [`LABEL_SAMPLES`] random
+//!   inputs.
+//!
+//! Failing systems are written to `/tmp/corpus_failures/`.
+
+mod corpus_support;
+
+use corpus_support::*;
+use miette::Diagnostic;
+use pwac::abstraction::{
+    build_with, BackendChoice, BuildOptions, OrderTarget, DEFAULT_MAX_STATES,
+    DEFAULT_MAX_TRANSITIONS,
+};
+use pwac::model::System;
+use std::collections::BTreeMap;
+
+/// Systems in the corpus (40 per dimension 3..6).
+const SYSTEMS: usize = 160;
+/// Sampled `(x, u)` pairs per system and order built.
+const SAMPLES: usize = 500;
+/// Pairs checked independently per system and order built.
+const PAIRS: usize = 60;
+/// Random inputs checked per edge label.
+const LABEL_SAMPLES: usize = 1;
+/// The issue's minimum of sampled pairs.
+const MIN_SAMPLES: usize = 100_000;
+/// The issue's minimum of independently checked pairs.
+const MIN_PAIRS: usize = 10_000;
+
+fn options(sys: &System, order: usize) -> BuildOptions<'static> {
+    BuildOptions {
+        target: OrderTarget::Order(order),
+        split: sys.abstraction.split,
+        max_states: sys.abstraction.max_states.unwrap_or(DEFAULT_MAX_STATES),
+        max_transitions: sys
+            .abstraction
+            .max_transitions
+            .unwrap_or(DEFAULT_MAX_TRANSITIONS),
+        progress: None,
+    }
+}
+
+fn code(e: &dyn Diagnostic) -> String {
+    e.code().map_or("(no code)".to_string(), |c| c.to_string())
+}
+
+#[test]
+fn corpus_nd_builds_and_matches_the_independent_check() {
+    let t0 = std::time::Instant::now();
+    let mut outcomes: BTreeMap<String, usize> = BTreeMap::new();
+    let mut total = Tally::default();
+    let mut failing: Vec<(usize, String)> = Vec::new();
+    for i in 0..SYSTEMS {
+        let g = gen_nd(i);
+        let mut fails: Vec<String> = Vec::new();
+        let prog = match pwac::lower::compile_str(&g.name, &g.src) {
+            Ok(p) => p,
+            Err(d) => {
+                let msg: Vec<String> = d.iter().map(|e| format!("{e} [{}]", code(&**e))).collect();
+                let msg = msg.join(" / ");
+                *outcomes
+                    .entry(format!("n={} front end error", g.n))
+                    .or_default() += 1;
+                let f = format!("{} (n = {}): the front end rejects it: {msg}", g.name, g.n);
+                save_failure(&g, &f);
+                failing.push((g.src.len(), f));
+                continue;
+            }
+        };
+        let sys = &prog.systems[0];
+        assert!(
+            sys.modes
+                .iter()
+                .zip(&g.modes)
+                .all(|(a, b)| a.name == b.name),
+            "mode order"
+        );
+        let mut rng = Rng::new(0x5EED ^ i as u64);
+        match build_with(sys, &options(sys, 0), BackendChoice::Auto) {
+            Ok(a0) => fails.extend(check_modes(&g, &a0)),
+            Err(e) => fails.push(format!("{} order 0: {} [{}]", g.name, e, code(&e))),
+        }
+        for order in [1usize, 2] {
+            let key = |what: &str| format!("n={} order {order}: {what}", g.n);
+            let a = match build_with(sys, &options(sys, order), BackendChoice::Auto) {
+                Ok(a) => a,
+                Err(e) => {
+                    let c = code(&e);
+                    if c.ends_with("too_many_states") || c.ends_with("too_many_transitions") {
+                        *outcomes.entry(key(&c)).or_default() += 1;
+                        if order == 1 {
+                            // order 2 refines order 1: beyond the bound as well
+                            *outcomes
+                                .entry(format!("n={} order 2: {c} (at order 1)", g.n))
+                                .or_default() += 1;
+                        }
+                    } else {
+                        *outcomes.entry(key(&c)).or_default() += 1;
+                        fails.push(format!("{} order {order}: {e} [{c}]", g.name));
+                    }
+                    break;
+                }
+            };
+            *outcomes.entry(key("built")).or_default() += 1;
+            let out = outgoing(&a);
+            let mut t = Tally::default();
+            let seen = check_sampled(&g, &a, &out, SAMPLES, &mut rng, &mut t);
+            let n = a.cells.len();
+            let edges: Vec<(usize, usize)> = a
+                .transitions
+                .iter()
+                .filter(|t| t.to < n)
+                .map(|t| (t.from, t.to))
+                .collect();
+            for p in 0..PAIRS {
+                let (j, k) = match p % 3 {
+                    0 if !seen.is_empty() => seen[rng.below(seen.len())],
+                    1 if !edges.is_empty() => edges[rng.below(edges.len())],
+                    _ => (rng.below(n), rng.below(n)),
+                };
+                check_pair(&g, &a, &out, (j, k), LABEL_SAMPLES, &mut rng, &mut t);
+            }
+            fails.append(&mut t.failures);
+            total.add(t);
+        }
+        if !fails.is_empty() {
+            save_failure(&g, &fails.join("\n"));
+            failing.push((g.src.len(), fails.join("\n")));
+        }
+    }
+    eprintln!("n-D corpus outcomes:");
+    for (k, v) in &outcomes {
+        eprintln!("  {k}: {v}");
+    }
+    eprintln!(
+        "n-D corpus: {SYSTEMS} systems; {} sampled pairs; {} pairs checked independently \
+         ({} borderline), {} label inputs ({} borderline), {} conic programs ({} unanswered); \
+         {} failing systems; {:.1} s",
+        total.samples,
+        total.pairs,
+        total.borderline,
+        total.label_inputs,
+        total.label_borderline,
+        SOLVES.load(std::sync::atomic::Ordering::Relaxed),
+        SOLVER_FAILURES.load(std::sync::atomic::Ordering::Relaxed),
+        failing.len(),
+        t0.elapsed().as_secs_f64()
+    );
+    failing.sort();
+    for (_, f) in failing.iter().take(10) {
+        eprintln!(
+            "FAIL {}",
+            f.lines().take(3).collect::<Vec<_>>().join("\n     ")
+        );
+    }
+    assert!(failing.is_empty(), "{} failing systems", failing.len());
+    assert!(
+        total.samples >= MIN_SAMPLES,
+        "only {} sampled pairs",
+        total.samples
+    );
+    assert!(
+        total.pairs >= MIN_PAIRS,
+        "only {} independently checked pairs",
+        total.pairs
+    );
+}
