@@ -4,9 +4,9 @@
 //!
 //! Checked per system and order:
 //! * the two backends agree cell for cell (same mode, same vertex set within
-//!   [`VERTEX_TOL`] × scale, by the checker's own vertex enumeration), region label for
-//!   region label, exit count for exit count, edge for edge, and input label for input label
-//!   (same vertex set); both have a remainder or neither; both stop for the same resource
+//!   [`VERTEX_TOL`] × scale: the corner points of each, by the checker's own enumeration, lie
+//!   in the other), region label for region label, exit count for exit count, edge for edge,
+//!   and input label for input label (the same set, likewise); both have a remainder or neither; both stop for the same resource
 //!   limit or neither does;
 //! * the independent per-pair computation (corpus_support::pair_radius, an SOCP on clarabel):
 //!   every pair `(j, k)` for up to [`SOURCES`] random source cells `j` (all of them when
@@ -60,17 +60,25 @@ fn is_limit(e: &AbstractionError) -> bool {
     )
 }
 
-/// Vertices of a label polytope in u-space (m = 1: the interval's ends).
+/// Two labels (polytopes in u-space, m = 1 or 2) are the same set within `tol`.
+fn same_label(p: &pwac::polytope::Polytope, q: &pwac::polytope::Polytope, tol: f64) -> bool {
+    let (rp, rq) = (rows_of(p), rows_of(q));
+    match p.dim() {
+        1 => {
+            let ([a, b], [c, d]) = (interval_1d(&rp), interval_1d(&rq));
+            (b < a - tol && d < c - tol) || ((a - c).abs() <= tol && (b - d).abs() <= tol)
+        }
+        _ => same_set_2d(&rp, &rq, tol),
+    }
+}
+
+/// The corner points of a label (m = 1: the interval's ends), for reports.
 fn label_vertices(p: &pwac::polytope::Polytope, tol: f64) -> Vec<[f64; 2]> {
     let rows = rows_of(p);
     match p.dim() {
         1 => {
             let [lo, hi] = interval_1d(&rows);
-            if hi < lo - tol {
-                vec![]
-            } else {
-                vec![[lo, 0.0], [hi, 0.0]]
-            }
+            vec![[lo, 0.0], [hi, 0.0]]
         }
         _ => vertices_2d(&rows, tol),
     }
@@ -95,17 +103,13 @@ fn compare(g: &GenSystem, fast: &Abstraction, slow: &Abstraction) -> Vec<String>
         ));
         return f;
     }
-    let vs: Vec<Vec<[f64; 2]>> = slow
-        .cells
-        .iter()
-        .map(|c| vertices_2d(&rows_of(&c.poly), tol))
-        .collect();
+    let rs: Vec<Vec<Row>> = slow.cells.iter().map(|c| rows_of(&c.poly)).collect();
     let mut map = vec![usize::MAX; fast.cells.len()];
     let mut used = vec![false; slow.cells.len()];
     for c in &fast.cells {
-        let v = vertices_2d(&rows_of(&c.poly), tol);
+        let rc = rows_of(&c.poly);
         let m: Vec<usize> = (0..slow.cells.len())
-            .filter(|&d| slow.cells[d].mode == c.mode && same_vertices(&v, &vs[d], tol))
+            .filter(|&d| slow.cells[d].mode == c.mode && same_set_2d(&rc, &rs[d], tol))
             .collect();
         match m.as_slice() {
             [d] if !used[*d] => {
@@ -126,8 +130,10 @@ fn compare(g: &GenSystem, fast: &Abstraction, slow: &Abstraction) -> Vec<String>
             }
             _ => {
                 f.push(format!(
-                    "{ctx}: planar cell {} (mode {}, vertices {v:?}) matches engine cells {m:?}",
-                    c.id, c.mode
+                    "{ctx}: planar cell {} (mode {}, vertices {:?}) matches engine cells {m:?}",
+                    c.id,
+                    c.mode,
+                    vertices_2d(&rc, tol)
                 ));
                 return f;
             }
@@ -170,17 +176,71 @@ fn compare(g: &GenSystem, fast: &Abstraction, slow: &Abstraction) -> Vec<String>
     if ge != we {
         let extra: Vec<_> = ge.iter().filter(|e| !we.contains(e)).take(5).collect();
         let missing: Vec<_> = we.iter().filter(|e| !ge.contains(e)).take(5).collect();
+        // what the independent computation says about each differing edge
+        let judge = |e: &(usize, usize)| {
+            if e.1 == usize::MAX {
+                return "remainder".to_string();
+            }
+            let c = &slow.cells[e.0];
+            let v = verdict(
+                g,
+                &g.modes[c.mode],
+                &rows_of(&c.poly),
+                &rows_of(&slow.cells[e.1].poly),
+            );
+            format!("{v:?}")
+        };
+        let extra: Vec<String> = extra
+            .iter()
+            .map(|e| format!("{e:?}: {}", judge(e)))
+            .collect();
+        let missing: Vec<String> = missing
+            .iter()
+            .map(|e| format!("{e:?}: {}", judge(e)))
+            .collect();
         f.push(format!(
-            "{ctx}: edges differ (engine numbering): planar only {extra:?}, engine only {missing:?}"
+            "{ctx}: edges differ (engine numbering; the independent verdict after each): \
+             planar only {extra:?}, engine only {missing:?}"
         ));
         return f;
     }
     for (x, y) in got.iter().zip(&want) {
         let lf = label_vertices(&fast.transitions[x.2].inputs, tol);
         let ls = label_vertices(&slow.transitions[y.2].inputs, tol);
-        if !same_vertices(&lf, &ls, tol) {
+        if !same_label(
+            &fast.transitions[x.2].inputs,
+            &slow.transitions[y.2].inputs,
+            tol,
+        ) {
+            // the label slack at the vertices of one label outside the other: positive means
+            // the vertex reaches the target (the label without it is too small), negative that
+            // it does not (the label with it is too large)
+            let judged = if x.1 == usize::MAX {
+                String::new()
+            } else {
+                let c = &slow.cells[x.0];
+                let (from, to) = (rows_of(&c.poly), rows_of(&slow.cells[x.1].poly));
+                let rf = rows_of(&fast.transitions[x.2].inputs);
+                let rs = rows_of(&slow.transitions[y.2].inputs);
+                let only = |p: &[[f64; 2]], q: &[Row]| -> Vec<String> {
+                    p.iter()
+                        .filter(|v| !contains(q, &v[..g.m], tol))
+                        .map(|v| {
+                            let u = &v[..g.m];
+                            let s = label_slack(g, &g.modes[c.mode], &from, &to, u);
+                            format!("{u:?} slack {s:.3e}")
+                        })
+                        .collect()
+                };
+                format!(
+                    "; planar vertices outside the engine's label {:?}, engine vertices outside \
+                     the planar label {:?}",
+                    only(&lf, &rs),
+                    only(&ls, &rf)
+                )
+            };
             f.push(format!(
-                "{ctx}: label of edge {:?} (engine numbering): planar {lf:?}, engine {ls:?}",
+                "{ctx}: label of edge {:?} (engine numbering): planar {lf:?}, engine {ls:?}{judged}",
                 (x.0, x.1)
             ));
             break;
@@ -210,12 +270,12 @@ fn independent(g: &GenSystem, a: &Abstraction, sources: &[usize], rng: &mut Rng)
     let boxes: Vec<([f64; 2], [f64; 2])> = a
         .cells
         .iter()
-        .map(|c| bbox(&vertices_2d(&rows_of(&c.poly), tol)))
+        .map(|c| bbox(&corner_points(&rows_of(&c.poly), tol)))
         .collect();
     for &j in sources.iter().filter(|&&j| j < a.cells.len()) {
         let md = &g.modes[a.cells[j].mode];
         // the image box of cell j × U: the vertices mapped, plus the box of B U
-        let verts = vertices_2d(&rows_of(&a.cells[j].poly), tol);
+        let verts = corner_points(&rows_of(&a.cells[j].poly), tol);
         let mut lo = [f64::INFINITY; 2];
         let mut hi = [f64::NEG_INFINITY; 2];
         for v in &verts {
@@ -431,4 +491,67 @@ fn issue_14_reproduction() {
         (coverages[0] - coverages[1]).abs() < 1e-12,
         "coverages {coverages:?}"
     );
+}
+
+/// The checker itself on cases worked out by hand.
+#[test]
+fn checker_on_hand_worked_cases() {
+    // the unit square with a duplicated row and a redundant row touching a corner: 4 vertices
+    let mut sq = box_rows(&[0.0, 0.0], &[1.0, 1.0]);
+    sq.push((vec![1.0, 0.0], 1.0));
+    sq.push((vec![1.0, 1.0], 2.0));
+    sq.push((vec![0.0, 1.0], 1.0 + 1e-12));
+    let v = vertices_2d(&sq, 1e-9);
+    assert_eq!(v, vec![[0.0, 0.0], [0.0, 1.0], [1.0, 0.0], [1.0, 1.0]]);
+    // collinear points: only the ends are extreme
+    let e = extreme_points(vec![[0.0, 0.0], [1.0, 1.0], [2.0, 2.0], [0.5, 0.5]], 1e-9);
+    assert_eq!(e, vec![[0.0, 0.0], [2.0, 2.0]]);
+    assert!((cheb_radius(&sq).expect("non-empty") - 0.5).abs() < 1e-6);
+    assert_eq!(cheb_radius(&[(vec![1.0], -1.0), (vec![-1.0], 0.0)]), None);
+
+    // x' = (x1 + u, x1 + u), U = [-1, 1], X^j = [4, 5] × [0, 1], X^k = {x'1 <= 5, x'2 >= 5}
+    // in [0, 10]²: every x reaches the corner (5, 5) with u = 5 - x1, so Pre(X^k) ⊇ X^j
+    // (Chebyshev radius 0.5); no constant input works for a ball. A perturbation of the
+    // corner destroys it: borderline.
+    let g = GenSystem {
+        name: "hand".into(),
+        n: 2,
+        m: 1,
+        x_lo: vec![0.0, 0.0],
+        x_hi: vec![10.0, 10.0],
+        u_lo: vec![-1.0],
+        u_hi: vec![1.0],
+        modes: vec![GenMode {
+            name: "m".into(),
+            rows: vec![],
+            a: vec![vec![1.0, 0.0], vec![1.0, 0.0]],
+            b: vec![vec![1.0], vec![1.0]],
+            f: vec![0.0, 0.0],
+        }],
+        src: String::new(),
+        features: vec![],
+    };
+    let md = &g.modes[0];
+    let from = box_rows(&[4.0, 0.0], &[5.0, 1.0]);
+    let mut corner = box_rows(&[0.0, 5.0], &[5.0, 10.0]);
+    corner.push((vec![1.0, 0.0], 5.0));
+    let r = pair_radius(&g, md, &from, &corner)
+        .expect("solved")
+        .expect("feasible");
+    assert!((r - 0.5).abs() < 1e-5, "radius {r}");
+    assert_eq!(verdict(&g, md, &from, &corner), Verdict::Borderline);
+    // a target the image crosses: x'1 = x'2 ∈ [3, 6] meets [4, 6]² on a segment of the
+    // diagonal, inside it: an edge
+    let across = box_rows(&[4.0, 4.0], &[6.0, 6.0]);
+    assert_eq!(verdict(&g, md, &from, &across), Verdict::Edge);
+    // a target off the diagonal: no edge
+    let off = box_rows(&[6.0, 0.0], &[8.0, 2.0]);
+    assert_eq!(verdict(&g, md, &from, &off), Verdict::NoEdge);
+    // labels: from x1 = 4.5 (the centre), u = 0 gives x' = (4.5, 4.5), inside `across` with
+    // margin 0.5 (from X^j's rows too: 0.5 in x1, 0.5 in x2); u = -1 reaches (3..4, 3..4) only
+    // with x1 = 4 on the boundary: margin 0 at best
+    let s0 = label_slack(&g, md, &from, &across, &[0.0]);
+    assert!((s0 - 0.5).abs() < 1e-6, "slack {s0}");
+    let s1 = label_slack(&g, md, &from, &across, &[-1.0]);
+    assert!(s1.abs() < 1e-6, "slack {s1}");
 }

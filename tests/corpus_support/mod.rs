@@ -1301,28 +1301,81 @@ pub fn check_modes(g: &GenSystem, a0: &Abstraction) -> Vec<String> {
     f
 }
 
-/// The vertices of a bounded 2-D polygon `{a · x <= b}`, by intersecting every pair of rows
-/// (the checker's own enumeration), deduplicated within `tol` and sorted.
-pub fn vertices_2d(rows: &[Row], tol: f64) -> Vec<[f64; 2]> {
+/// The feasible intersection points of every pair of rows of a bounded 2-D polygon
+/// `{a · x <= b}` (the checker's own enumeration; they include every vertex, and possibly
+/// points on edges where a redundant row touches), deduplicated within `tol`.
+pub fn corner_points(rows: &[Row], tol: f64) -> Vec<[f64; 2]> {
     let mut pts: Vec<[f64; 2]> = Vec::new();
     for i in 0..rows.len() {
         for j in i + 1..rows.len() {
             let (a, b) = (&rows[i].0, &rows[j].0);
             let det = a[0] * b[1] - a[1] * b[0];
-            if det.abs() <= 1e-12 * norm(a) * norm(b) {
+            if det.abs() <= 1e-14 * norm(a) * norm(b) {
                 continue;
             }
             let p = [
-                (rows[i].1 * b[1] - rows[j].1 * a[1]) / det,
-                (a[0] * rows[j].1 - b[0] * rows[i].1) / det,
+                (rows[i].1 * b[1] - rows[j].1 * a[1]) / det + 0.0,
+                (a[0] * rows[j].1 - b[0] * rows[i].1) / det + 0.0,
             ];
             if contains(rows, &p, tol) && !pts.iter().any(|q| close(q, &p, tol)) {
                 pts.push(p);
             }
         }
     }
-    pts.sort_by(|p, q| p[0].total_cmp(&q[0]).then(p[1].total_cmp(&q[1])));
     pts
+}
+
+/// The vertices of a bounded 2-D polygon: the extreme [`corner_points`], sorted.
+pub fn vertices_2d(rows: &[Row], tol: f64) -> Vec<[f64; 2]> {
+    extreme_points(corner_points(rows, tol), tol)
+}
+
+/// Two bounded 2-D polygons are the same set within `tol`: each one's corner points lie in
+/// the other (a containment test, so redundant rows and near-collinear vertices do not
+/// matter); two empty sets are equal.
+pub fn same_set_2d(p: &[Row], q: &[Row], tol: f64) -> bool {
+    let (cp, cq) = (corner_points(p, tol), corner_points(q, tol));
+    cp.is_empty() == cq.is_empty()
+        && cp.iter().all(|v| contains(q, v, tol))
+        && cq.iter().all(|v| contains(p, v, tol))
+}
+
+/// The extreme points of a finite planar set (Andrew's monotone chain; a point within `tol`
+/// of the chord of its neighbours is not extreme), sorted.
+pub fn extreme_points(mut pts: Vec<[f64; 2]>, tol: f64) -> Vec<[f64; 2]> {
+    // `-0.0 + 0.0` is `0.0`: `total_cmp` would order `-0.0` before `0.0` (issue 14's bug)
+    for p in pts.iter_mut() {
+        *p = [p[0] + 0.0, p[1] + 0.0];
+    }
+    pts.sort_by(|p, q| p[0].total_cmp(&q[0]).then(p[1].total_cmp(&q[1])));
+    if pts.len() <= 2 {
+        return pts;
+    }
+    // `b` is kept when it lies clearly left of the chord `a → c`
+    let left = |a: &[f64; 2], b: &[f64; 2], c: &[f64; 2]| {
+        let cross = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+        let len = (c[0] - a[0]).hypot(c[1] - a[1]);
+        cross > tol * len
+    };
+    let mut hull: Vec<[f64; 2]> = Vec::new();
+    for pass in 0..2 {
+        let start = hull.len();
+        let seq: Vec<[f64; 2]> = if pass == 0 {
+            pts.clone()
+        } else {
+            pts.iter().rev().cloned().collect()
+        };
+        for p in seq {
+            while hull.len() >= start + 2 && !left(&hull[hull.len() - 2], &hull[hull.len() - 1], &p)
+            {
+                hull.pop();
+            }
+            hull.push(p);
+        }
+        hull.pop();
+    }
+    hull.sort_by(|p, q| p[0].total_cmp(&q[0]).then(p[1].total_cmp(&q[1])));
+    hull
 }
 
 /// The end points of an interval `{a x <= b}` in 1-D.
@@ -1340,13 +1393,6 @@ pub fn interval_1d(rows: &[Row]) -> [f64; 2] {
 
 fn close(p: &[f64; 2], q: &[f64; 2], tol: f64) -> bool {
     (p[0] - q[0]).abs() <= tol && (p[1] - q[1]).abs() <= tol
-}
-
-/// Same vertex sets within `tol` (each vertex of one is near a vertex of the other).
-pub fn same_vertices(p: &[[f64; 2]], q: &[[f64; 2]], tol: f64) -> bool {
-    p.len() == q.len()
-        && p.iter().all(|v| q.iter().any(|w| close(v, w, tol)))
-        && q.iter().all(|v| p.iter().any(|w| close(v, w, tol)))
 }
 
 /// Writes a failing system's source to `/tmp/corpus_failures/NAME.pwa`, with the failure on
