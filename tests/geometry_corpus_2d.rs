@@ -554,4 +554,18 @@ fn checker_on_hand_worked_cases() {
     assert!((s0 - 0.5).abs() < 1e-6, "slack {s0}");
     let s1 = label_slack(&g, md, &from, &across, &[-1.0]);
     assert!(s1.abs() < 1e-6, "slack {s1}");
+
+    // a constant map onto the common facet x'1 = 5 of two cells: an edge to both closed
+    // cells (the row x'1 <= 5, resp. -x'1 <= -5, holds for every (x, u) with equality)
+    let mut k = g.clone();
+    k.modes[0].a = vec![vec![0.0, 0.0], vec![0.0, 0.0]];
+    k.modes[0].b = vec![vec![0.0], vec![0.0]];
+    k.modes[0].f = vec![5.0, 1.0];
+    let mk = &k.modes[0];
+    let left = box_rows(&[4.0, 0.0], &[5.0, 2.0]);
+    let right = box_rows(&[5.0, 0.0], &[6.0, 2.0]);
+    let far = box_rows(&[6.0, 0.0], &[7.0, 2.0]);
+    assert_eq!(verdict(&k, mk, &from, &left), Verdict::FacetEdge);
+    assert_eq!(verdict(&k, mk, &from, &right), Verdict::FacetEdge);
+    assert_eq!(verdict(&k, mk, &from, &far), Verdict::NoEdge);
 }

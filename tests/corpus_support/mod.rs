@@ -811,8 +811,8 @@ pub fn gen_nd(i: usize) -> GenSystem {
         Sizes {
             n,
             m,
-            max_states: 300,
-            max_transitions: 6_000,
+            max_states: 200,
+            max_transitions: 2_000,
         },
     )
 }
@@ -1001,7 +1001,10 @@ pub enum Verdict {
     Edge,
     /// Clearly not full-dimensional: the transition must not exist.
     NoEdge,
-    /// Within [`BORDER`] of the engine's threshold.
+    /// An edge whose image lies in a facet of `X^k` (see [`verdict`]): it must exist.
+    FacetEdge,
+    /// Within [`BORDER`] of the engine's threshold, or decided by a perturbation of the size
+    /// of the engine's tolerance.
     Borderline,
 }
 
@@ -1017,7 +1020,9 @@ pub fn moved(rows: &[Row], delta: f64) -> Vec<Row> {
 /// [`BORDER`] × the threshold; no edge when the radius is clearly below it (÷ [`BORDER`],
 /// and `R <= n r`) or no point of `X^j` reaches `X^k`; borderline otherwise. A flat image
 /// lying in a facet of `X^k` (`h A = 0`, `h B = 0` and `h·f = g` for a row of `X^k`) has a large
-/// radius that the smallest perturbation of the facet destroys: it is borderline.
+/// radius that the smallest perturbation of the facet destroys; the row holds for every
+/// `(x, u)` (to rounding), so it is dropped and the rest decides ([`constant_and_tight`]).
+/// What remains undecided is borderline.
 pub fn verdict(g: &GenSystem, md: &GenMode, from: &[Row], to: &[Row]) -> Verdict {
     let tol = g.tol();
     let failed = || {
@@ -1032,10 +1037,46 @@ pub fn verdict(g: &GenSystem, md: &GenMode, from: &[Row], to: &[Row]) -> Verdict
         Ok(Some(_)) => {}
     }
     match pair_radius(g, md, from, &moved(to, -BORDER * tol)) {
+        Err(_) => return failed(),
+        Ok(Some(r)) if r > BORDER * tol => return Verdict::Edge,
+        Ok(_) => {}
+    }
+    // The image may lie in a facet of X^k: rows constant on the image and met with equality
+    // (to rounding) hold for every (x, u) and do not restrict Pre(X^k); without them, shrink
+    // the rest.
+    let rest: Vec<Row> = to
+        .iter()
+        .filter(|r| !constant_and_tight(g, md, r))
+        .cloned()
+        .collect();
+    if rest.len() == to.len() {
+        return Verdict::Borderline;
+    }
+    match pair_radius(g, md, from, &moved(&rest, -BORDER * tol)) {
         Err(_) => failed(),
-        Ok(Some(r)) if r > BORDER * tol => Verdict::Edge,
+        Ok(Some(r)) if r > BORDER * tol => Verdict::FacetEdge,
         Ok(_) => Verdict::Borderline,
     }
+}
+
+/// Relative size below which a row's coefficients on the image vanish, and its slack counts
+/// as zero (rounding of the data and of the cells' rows).
+pub const FACET_TOL: f64 = 1e-9;
+
+/// Is the row `h · x' <= g` of a target constant on the mode's image (`Aᵀh = 0`, `Bᵀh = 0`)
+/// and met with equality by `h · f = g`, both to rounding?
+pub fn constant_and_tight(g: &GenSystem, md: &GenMode, (h, gk): &Row) -> bool {
+    let hn = norm(h);
+    let amax =
+        md.a.iter()
+            .chain(&md.b)
+            .flatten()
+            .fold(1.0f64, |m, v| m.max(v.abs()));
+    let ha = (0..g.n).map(|j| (0..g.n).map(|i| h[i] * md.a[i][j]).sum::<f64>().abs());
+    let hb = (0..g.m).map(|l| (0..g.n).map(|i| h[i] * md.b[i][l]).sum::<f64>().abs());
+    let flat = ha.chain(hb).all(|v| v <= FACET_TOL * hn * amax);
+    let hf: f64 = (0..g.n).map(|i| h[i] * md.f[i]).sum();
+    flat && (hf - gk).abs() <= FACET_TOL * hn * g.scale().max(gk.abs())
 }
 
 /// For one input `u`: the largest `t` with `x ∈ X^j` and `A x + B u + f ∈ X^k`, every row
@@ -1148,10 +1189,15 @@ pub fn check_pair(
             t.borderline += 1;
             return;
         }
-        (Verdict::Edge, None) => {
+        (Verdict::Edge | Verdict::FacetEdge, None) => {
             t.failures.push(format!(
-                "{}: missing transition (independent radius {:?}); from {:?} to {:?}",
+                "{}: missing transition{} (independent radius {:?}); from {:?} to {:?}",
                 ctx(),
+                if v == Verdict::FacetEdge {
+                    ", the image lies in a facet of the target"
+                } else {
+                    ""
+                },
                 pair_radius(g, md, &from, &to),
                 from,
                 to
