@@ -311,12 +311,120 @@ fn independent(g: &GenSystem, a: &Abstraction, sources: &[usize], rng: &mut Rng)
     t
 }
 
+/// Every check of the corpus on one system; returns the failures and adds to the tallies.
+fn check_system(g: &GenSystem, sys: &System, seed: u64, stats: &mut Stats) -> Vec<String> {
+    let mut fails: Vec<String> = Vec::new();
+    let mut rng = Rng::new(seed);
+    // order 0: no mode lost
+    for choice in [BackendChoice::Auto, BackendChoice::Engine] {
+        match build_with(sys, &options(sys, 0), choice) {
+            Ok(a0) => fails.extend(
+                check_modes(g, &a0)
+                    .into_iter()
+                    .map(|s| format!("{s} ({choice:?})")),
+            ),
+            Err(e) => fails.push(format!("{} order 0 ({choice:?}): {e}", g.name)),
+        }
+    }
+    for order in [1usize, 2] {
+        if !fails.is_empty() {
+            break;
+        }
+        let opts = options(sys, order);
+        let tb = std::time::Instant::now();
+        let fast = build_with(sys, &opts, BackendChoice::Auto);
+        stats.t_planar += tb.elapsed().as_secs_f64();
+        let tb = std::time::Instant::now();
+        let slow = build_with(sys, &opts, BackendChoice::Engine);
+        stats.t_engine += tb.elapsed().as_secs_f64();
+        let (fast, slow) = match (fast, slow) {
+            (Ok(f), Ok(s)) => (f, s),
+            (Err(a), Err(b)) if is_limit(&a) && is_limit(&b) => {
+                stats.limited += 1;
+                break;
+            }
+            (f, s) => {
+                fails.push(format!(
+                    "{} order {order}: planar {:?}, engine {:?}",
+                    g.name,
+                    f.as_ref().map(|a| a.cells.len()).map_err(|e| e.to_string()),
+                    s.as_ref().map(|a| a.cells.len()).map_err(|e| e.to_string())
+                ));
+                break;
+            }
+        };
+        stats.built += 1;
+        fails.extend(compare(g, &fast, &slow));
+        let n = fast.cells.len();
+        let sources: Vec<usize> = if n <= SOURCES[order] {
+            (0..n).collect()
+        } else {
+            (0..SOURCES[order]).map(|_| rng.below(n)).collect()
+        };
+        let tb = std::time::Instant::now();
+        let mut t = independent(g, &fast, &sources, &mut rng);
+        if !fails.is_empty() {
+            // the backends differ: check the engine too, to tell which one is wrong (failures
+            // without a tag are the planar kernel's)
+            let mut e = independent(g, &slow, &sources, &mut rng);
+            for f in e.failures.iter_mut() {
+                *f = format!("[engine] {f}");
+            }
+            t.add(e);
+        }
+        stats.t_pairs += tb.elapsed().as_secs_f64();
+        let tb = std::time::Instant::now();
+        for (a, which) in [(&fast, "planar"), (&slow, "engine")] {
+            let out = outgoing(a);
+            let mut s = Tally::default();
+            check_sampled(g, a, &out, SAMPLES, &mut rng, &mut s);
+            for f in s.failures.iter_mut() {
+                *f = format!("[{which}] {f}");
+            }
+            t.add(s);
+        }
+        stats.t_samp += tb.elapsed().as_secs_f64();
+        fails.append(&mut t.failures);
+        stats.total.add(t);
+    }
+    fails
+}
+
+/// Counts and seconds of a corpus run.
+#[derive(Default)]
+struct Stats {
+    total: Tally,
+    built: usize,
+    limited: usize,
+    t_planar: f64,
+    t_engine: f64,
+    t_pairs: f64,
+    t_samp: f64,
+}
+
+/// The corpus checks on one file (`CORPUS_FILE=path cargo test --release --test
+/// geometry_corpus_2d -- --ignored one_file`): for minimising a failing system by hand.
+#[test]
+#[ignore]
+fn one_file() {
+    let path = std::env::var("CORPUS_FILE").expect("CORPUS_FILE names a .pwa file");
+    let src = std::fs::read_to_string(&path).expect("readable");
+    let prog = pwac::lower::compile_str(&path, &src)
+        .unwrap_or_else(|d| panic!("the front end rejects it: {d:?}"));
+    let sys = &prog.systems[0];
+    let g = GenSystem::from_system(sys, &src).expect("X and U are boxes");
+    let mut stats = Stats::default();
+    let fails = check_system(&g, sys, 1, &mut stats);
+    for f in &fails {
+        eprintln!("FAIL {f}");
+    }
+    assert!(fails.is_empty(), "{} failures", fails.len());
+}
+
 #[test]
 fn corpus_2d_planar_equals_engine_and_the_independent_check() {
     let t0 = std::time::Instant::now();
-    let mut total = Tally::default();
-    let (mut built, mut limited) = (0usize, 0usize);
-    let (mut t_planar, mut t_engine, mut t_pairs, mut t_samp) = (0.0, 0.0, 0.0, 0.0);
+    let mut stats = Stats::default();
     let mut failing: Vec<(usize, String)> = Vec::new();
     for i in 0..SYSTEMS {
         let g = gen_2d(i);
@@ -338,88 +446,21 @@ fn corpus_2d_planar_equals_engine_and_the_independent_check() {
                 .all(|(a, b)| a.name == b.name),
             "mode order"
         );
-        let mut rng = Rng::new(0xC0FFEE ^ i as u64);
-        // order 0: no mode lost
-        for choice in [BackendChoice::Auto, BackendChoice::Engine] {
-            match build_with(sys, &options(sys, 0), choice) {
-                Ok(a0) => fails.extend(
-                    check_modes(&g, &a0)
-                        .into_iter()
-                        .map(|s| format!("{s} ({choice:?})")),
-                ),
-                Err(e) => fails.push(format!("{} order 0 ({choice:?}): {e}", g.name)),
-            }
-        }
-        for order in [1usize, 2] {
-            if !fails.is_empty() {
-                break;
-            }
-            let opts = options(sys, order);
-            let tb = std::time::Instant::now();
-            let fast = build_with(sys, &opts, BackendChoice::Auto);
-            t_planar += tb.elapsed().as_secs_f64();
-            let tb = std::time::Instant::now();
-            let slow = build_with(sys, &opts, BackendChoice::Engine);
-            t_engine += tb.elapsed().as_secs_f64();
-            let (fast, slow) = match (fast, slow) {
-                (Ok(f), Ok(s)) => (f, s),
-                (Err(a), Err(b)) if is_limit(&a) && is_limit(&b) => {
-                    limited += 1;
-                    break;
-                }
-                (f, s) => {
-                    fails.push(format!(
-                        "{} order {order}: planar {:?}, engine {:?}",
-                        g.name,
-                        f.as_ref().map(|a| a.cells.len()).map_err(|e| e.to_string()),
-                        s.as_ref().map(|a| a.cells.len()).map_err(|e| e.to_string())
-                    ));
-                    break;
-                }
-            };
-            built += 1;
-            fails.extend(compare(&g, &fast, &slow));
-            let n = fast.cells.len();
-            let sources: Vec<usize> = if n <= SOURCES[order] {
-                (0..n).collect()
-            } else {
-                (0..SOURCES[order]).map(|_| rng.below(n)).collect()
-            };
-            let tb = std::time::Instant::now();
-            let mut t = independent(&g, &fast, &sources, &mut rng);
-            if !fails.is_empty() {
-                // the backends differ: check the engine too, to tell which one is wrong
-                let mut e = independent(&g, &slow, &sources, &mut rng);
-                for f in e.failures.iter_mut() {
-                    *f = format!("{f} (engine)");
-                }
-                t.add(e);
-            }
-            t_pairs += tb.elapsed().as_secs_f64();
-            let tb = std::time::Instant::now();
-            for (a, which) in [(&fast, "planar"), (&slow, "engine")] {
-                let out = outgoing(a);
-                let mut s = Tally::default();
-                check_sampled(&g, a, &out, SAMPLES, &mut rng, &mut s);
-                for f in s.failures.iter_mut() {
-                    *f = format!("{f} ({which})");
-                }
-                t.add(s);
-            }
-            t_samp += tb.elapsed().as_secs_f64();
-            fails.append(&mut t.failures);
-            total.add(t);
-        }
+        fails.extend(check_system(&g, sys, 0xC0FFEE ^ i as u64, &mut stats));
         if !fails.is_empty() {
             save_failure(&g, &fails.join("\n"));
             failing.push((g.src.len(), fails.join("\n")));
         }
     }
     failing.sort();
+    let total = &stats.total;
     eprintln!(
-        "2-D corpus: {SYSTEMS} systems, {built} builds compared, {limited} stopped by a \
-         resource limit; {} pairs checked independently ({} borderline), {} label inputs \
-         ({} borderline), {} sampled pairs, {} conic programs ({} unanswered, borderline); {} failing systems; {:.1} s",
+        "2-D corpus: {SYSTEMS} systems, {} builds compared, {} stopped by a resource limit; \
+         {} pairs checked independently ({} borderline), {} label inputs ({} borderline), {} \
+         sampled pairs, {} conic programs ({} unanswered, borderline); {} failing systems; \
+         {:.1} s",
+        stats.built,
+        stats.limited,
         total.pairs,
         total.borderline,
         total.label_inputs,
@@ -431,8 +472,8 @@ fn corpus_2d_planar_equals_engine_and_the_independent_check() {
         t0.elapsed().as_secs_f64()
     );
     eprintln!(
-        "seconds: planar builds {t_planar:.1}, engine builds {t_engine:.1}, pair checks \
-         {t_pairs:.1}, sampling {t_samp:.1}"
+        "seconds: planar builds {:.1}, engine builds {:.1}, pair checks {:.1}, sampling {:.1}",
+        stats.t_planar, stats.t_engine, stats.t_pairs, stats.t_samp
     );
     for (_, f) in failing.iter().take(10) {
         eprintln!(
@@ -479,19 +520,36 @@ fn issue_14_reproduction() {
                 "`{top}` ({choice:?}): mode `top` has no cell"
             );
         }
-        let abs = build_with(sys, &BuildOptions::order(1), BackendChoice::Auto).expect("order 1");
         let props: Vec<String> = sys.regions.iter().map(|r| r.name.clone()).collect();
         let dfa = pwac::ltl::spec_dfa(&prog.specs[0].body, &props).expect("DFA");
-        let c = game::synthesize(sys, &abs, &dfa, "go", ClassChoice::Grid(4)).expect("game");
-        assert!(c.coverage > 0.0, "`{top}`: coverage {}", c.coverage);
-        coverages.push(c.coverage);
+        let mut per_order = Vec::new();
+        for order in [1, 2] {
+            let abs =
+                build_with(sys, &BuildOptions::order(order), BackendChoice::Auto).expect("builds");
+            let c = game::synthesize(sys, &abs, &dfa, "go", ClassChoice::Grid(4)).expect("game");
+            assert!(
+                c.coverage > 0.0,
+                "`{top}` order {order}: coverage {}",
+                c.coverage
+            );
+            per_order.push(c.coverage);
+        }
+        coverages.push(per_order);
     }
-    // The order of the rows does not change the answer (the issue saw 5.50 %).
+    // The order of the rows does not change the answer; at order 2 it is the issue's 5.50 %
+    // (measured with the rows swapped, `pwac compile`'s default order).
     assert!(
-        (coverages[0] - coverages[1]).abs() < 1e-12,
+        (0..2).all(|o| (coverages[0][o] - coverages[1][o]).abs() < 1e-9),
+        "coverages {coverages:?}"
+    );
+    assert!(
+        (coverages[0][1] - ISSUE_14_COVERAGE).abs() < 1e-9,
         "coverages {coverages:?}"
     );
 }
+
+/// The issue's coverage of `F goal` with the rows swapped (order 2, `inputs grid 4`).
+const ISSUE_14_COVERAGE: f64 = 0.055;
 
 /// The checker itself on cases worked out by hand.
 #[test]

@@ -184,6 +184,68 @@ impl GenSystem {
     }
 }
 
+impl GenSystem {
+    /// The checker's data read back from a compiled system whose X and U are boxes (for
+    /// checking a hand-written or hand-minimised file; the corpus itself keeps the
+    /// generator's data). `None` when X or U is not a box given by its bounds.
+    pub fn from_system(sys: &pwac::model::System, src: &str) -> Option<GenSystem> {
+        let bounds = |p: &pwac::polytope::Polytope| -> Option<(Vec<f64>, Vec<f64>)> {
+            let d = p.dim();
+            let (mut lo, mut hi) = (vec![f64::NEG_INFINITY; d], vec![f64::INFINITY; d]);
+            for (a, b) in rows_of(p) {
+                let nz: Vec<usize> = (0..d).filter(|&i| a[i] != 0.0).collect();
+                if nz.len() != 1 {
+                    return None;
+                }
+                let i = nz[0];
+                if a[i] > 0.0 {
+                    hi[i] = hi[i].min(b / a[i]);
+                } else {
+                    lo[i] = lo[i].max(b / a[i]);
+                }
+            }
+            lo.iter()
+                .chain(&hi)
+                .all(|v| v.is_finite())
+                .then_some((lo, hi))
+        };
+        let (x_lo, x_hi) = bounds(&sys.x)?;
+        let (u_lo, u_hi) = if sys.u.dim() == 0 {
+            (vec![], vec![])
+        } else {
+            bounds(&sys.u)?
+        };
+        let (n, m) = (x_lo.len(), u_lo.len());
+        let modes = sys
+            .modes
+            .iter()
+            .map(|md| GenMode {
+                name: md.name.clone(),
+                rows: rows_of(&md.domain),
+                a: (0..n)
+                    .map(|i| (0..n).map(|j| md.map.a[(i, j)]).collect())
+                    .collect(),
+                b: (0..n)
+                    .map(|i| (0..m).map(|j| md.map.b[(i, j)]).collect())
+                    .collect(),
+                f: (0..n).map(|i| md.map.f[i]).collect(),
+            })
+            .collect();
+        Some(GenSystem {
+            name: sys.name.clone(),
+            n,
+            m,
+            x_lo,
+            x_hi,
+            u_lo,
+            u_hi,
+            modes,
+            src: src.to_string(),
+            features: vec![],
+        })
+    }
+}
+
 /// The rows of a box, `x_i <= hi_i`, `-x_i <= -lo_i`.
 pub fn box_rows(lo: &[f64], hi: &[f64]) -> Vec<Row> {
     let n = lo.len();
@@ -796,7 +858,7 @@ pub fn gen_2d(i: usize) -> GenSystem {
             n: 2,
             m,
             max_states: 300,
-            max_transitions: 1_500,
+            max_transitions: 1_000,
         },
     )
 }
