@@ -49,7 +49,9 @@ fn options(sys: &System, order: usize) -> BuildOptions<'static> {
             .abstraction
             .max_transitions
             .unwrap_or(DEFAULT_MAX_TRANSITIONS),
+        max_memory: pwac::resources::default_max_memory(),
         progress: None,
+        order_done: None,
     }
 }
 

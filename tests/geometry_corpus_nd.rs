@@ -53,7 +53,9 @@ fn options(sys: &System, order: usize) -> BuildOptions<'static> {
             .abstraction
             .max_transitions
             .unwrap_or(DEFAULT_MAX_TRANSITIONS),
+        max_memory: pwac::resources::default_max_memory(),
         progress: None,
+        order_done: None,
     }
 }
 
@@ -61,14 +63,45 @@ fn code(e: &dyn Diagnostic) -> String {
     e.code().map_or("(no code)".to_string(), |c| c.to_string())
 }
 
+/// Prints a system's time when dropped (see `CORPUS_TRACE`).
+struct Trace(bool, std::time::Instant, String);
+
+impl Drop for Trace {
+    fn drop(&mut self) {
+        if self.0 {
+            eprintln!("{}: {:.2} s", self.2, self.1.elapsed().as_secs_f64());
+        }
+    }
+}
+
+/// The whole corpus, with the issue's minimums of sampled and independently checked pairs.
+/// Lifted sets of 7 to 9 dimensions (n = 5, 6 with two or three inputs) make it take about a
+/// quarter of an hour on two cores, too long for every CI run:
+/// `cargo test --release --test geometry_corpus_nd -- --ignored`.
 #[test]
+#[ignore = "the full n-D corpus takes about 15 minutes on 2 cores; run it with --ignored"]
 fn corpus_nd_builds_and_matches_the_independent_check() {
+    corpus_nd(|_| true, true);
+}
+
+/// The systems whose lifted dimension n + m is at most 6 (100 of 160), on every run; the same
+/// checks, without the minimums (which the full corpus meets).
+#[test]
+fn corpus_nd_up_to_lifted_dimension_6() {
+    corpus_nd(|i| (3 + i % 4) + (i / 4) % 4 <= 6, false);
+}
+
+fn corpus_nd(select: fn(usize) -> bool, minimums: bool) {
     let t0 = std::time::Instant::now();
     let mut outcomes: BTreeMap<String, usize> = BTreeMap::new();
     let mut total = Tally::default();
     let mut failing: Vec<(usize, String)> = Vec::new();
-    for i in 0..SYSTEMS {
+    let trace = std::env::var_os("CORPUS_TRACE").is_some();
+    for i in (0..SYSTEMS).filter(|&i| select(i)) {
         let g = gen_nd(i);
+        let ts = std::time::Instant::now();
+        // Per-system timing on stderr when CORPUS_TRACE is set (to find slow systems).
+        let _guard = Trace(trace, ts, g.name.clone());
         let mut fails: Vec<String> = Vec::new();
         let prog = match pwac::lower::compile_str(&g.name, &g.src) {
             Ok(p) => p,
@@ -150,9 +183,10 @@ fn corpus_nd_builds_and_matches_the_independent_check() {
         eprintln!("  {k}: {v}");
     }
     eprintln!(
-        "n-D corpus: {SYSTEMS} systems; {} sampled pairs; {} pairs checked independently \
+        "n-D corpus: {} systems; {} sampled pairs; {} pairs checked independently \
          ({} borderline), {} label inputs ({} borderline), {} conic programs ({} unanswered); \
          {} failing systems; {:.1} s",
+        (0..SYSTEMS).filter(|&i| select(i)).count(),
         total.samples,
         total.pairs,
         total.borderline,
@@ -171,6 +205,9 @@ fn corpus_nd_builds_and_matches_the_independent_check() {
         );
     }
     assert!(failing.is_empty(), "{} failing systems", failing.len());
+    if !minimums {
+        return;
+    }
     assert!(
         total.samples >= MIN_SAMPLES,
         "only {} sampled pairs",
