@@ -30,14 +30,16 @@ pub fn render(args: &super::LtlArgs) -> Result<String, String> {
             .map(|e| render_plain(e, SOURCE_NAME, &args.formula))
             .collect::<String>()
     })?;
-    let t = crate::ltl::translate(&f).map_err(|e| render_plain(&e, SOURCE_NAME, &args.formula))?;
+    // Only the automaton printed is built: on large formulas each costs as much as the other.
+    let props = crate::ltl::propositions(&f);
     let a = match args.automaton {
-        AutomatonArg::Nfa => &t.nfa,
-        AutomatonArg::Dfa => &t.dfa,
-    };
+        AutomatonArg::Nfa => crate::ltl::formula_nfa(&f, &props),
+        AutomatonArg::Dfa => crate::ltl::formula_dfa(&f, &props),
+    }
+    .map_err(|e| render_plain(&e, SOURCE_NAME, &args.formula))?;
     Ok(match args.emit {
-        LtlEmit::Json => crate::emit::to_string(&automaton_json(a)),
-        LtlEmit::Dot => automaton_dot(a),
-        LtlEmit::Hoa => automaton_hoa(a),
+        LtlEmit::Json => crate::emit::to_string(&automaton_json(&a)),
+        LtlEmit::Dot => automaton_dot(&a),
+        LtlEmit::Hoa => automaton_hoa(&a),
     })
 }

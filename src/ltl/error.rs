@@ -1,5 +1,5 @@
 //! The diagnostics of the `ltl` phase: formulas that are not syntactically co-safe, and
-//! formulas or region automata the explicit-letter constructions cannot handle.
+//! formulas or region automata whose automata the constructions cannot hold.
 
 use miette::{Diagnostic, SourceSpan};
 
@@ -21,17 +21,30 @@ pub enum LtlError {
         #[related]
         others: Vec<LtlError>,
     },
-    /// More distinct propositions than letters can be enumerated for.
+    /// More distinct propositions than a letter holds.
     #[error("formula uses {count} propositions, more than the {max} supported")]
     #[diagnostic(
         code(pwac::ltl::too_many_propositions),
-        help("automata are built over explicit letters (2^n of them); split the specification or merge regions into fewer propositions")
+        help("a letter is the set of propositions that hold, stored in {max} bits; split the specification or merge regions into fewer propositions")
     )]
     TooManyPropositions {
         /// Distinct propositions used.
         count: usize,
         /// [`crate::ltl::MAX_PROPOSITIONS`].
         max: usize,
+    },
+    /// An automaton outgrew a size limit of the construction.
+    #[error("the automaton of this specification needs more than {limit} {what}")]
+    #[diagnostic(
+        code(pwac::ltl::automaton_too_large),
+        help("some formulas have automata exponential in their size (`F a1 & … & F an` needs 2^n states and 3^n transitions); split the specification into smaller ones, or use fewer propositions")
+    )]
+    AutomatonTooLarge {
+        /// What outgrew its limit, e.g. "DFA states".
+        what: String,
+        /// The limit ([`crate::ltl::MAX_STATES`], [`crate::ltl::MAX_TRANSITIONS`] or
+        /// [`crate::ltl::MAX_DIAGRAM_NODES`]).
+        limit: usize,
     },
     /// A proposition sits beyond the bits of a [`crate::ltl::Letter`].
     #[error("proposition `{name}` is number {index} of the proposition list, beyond the 64 a letter holds")]

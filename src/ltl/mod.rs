@@ -3,11 +3,20 @@
 //! the lowering of region automata (`runs { … }`).
 //!
 //! The pipeline of [`translate`]: [`nnf::to_nnf`] (with the co-safety diagnostic) →
-//! [`nnf::simplify`] → the informative-prefix NFA by progression over explicit letters
-//! (`nfa`) → subset construction, good-prefix closure and Moore minimisation (`dfa`) →
-//! guards as small DNFs (`guard`). Letters are enumerated, so a formula may use at most
-//! [`MAX_PROPOSITIONS`] distinct propositions; the proposition list it is translated over may
-//! be longer (the other propositions are don't-cares of every guard).
+//! [`nnf::simplify`] → the informative-prefix NFA by progression → subset construction,
+//! good-prefix closure and Moore minimisation → guards as small DNFs. Letters are symbolic
+//! (`symbolic`, over the decision diagrams of `dd`): each state's transitions are one diagram
+//! from letters to successors, so the cost follows the distinct successors and the size of
+//! their guards, never the `2^n` letters. A formula may use up to [`MAX_PROPOSITIONS`]
+//! distinct propositions (the bits of a [`Letter`]); the proposition list it is translated
+//! over may be longer (the other propositions are don't-cares of every guard). Automata are
+//! bounded by [`MAX_STATES`], [`MAX_TRANSITIONS`] and [`MAX_DIAGRAM_NODES`], each reported
+//! as `pwac::ltl::automaton_too_large`.
+//!
+//! The explicit constructions of `nfa`, `dfa` and `guard` (a transition table over all
+//! letters) are kept as the reference of the symbolic ones: [`reference`] builds the same
+//! automata, byte for byte, for up to [`reference::MAX_PROPOSITIONS`] propositions, and the
+//! tests compare the two.
 //!
 //! Decisions worth knowing:
 //! - The NFA is the informative-prefix automaton of the *simplified* NNF ([`Translation::nnf`]);
@@ -24,6 +33,7 @@
 //!   of length `k` in turn ([`from_runs`] is the trie of the runs, [`runs_dfa`] its minimal DFA).
 
 pub mod automaton;
+mod dd;
 mod dfa;
 pub mod error;
 pub mod formula;
@@ -31,6 +41,7 @@ mod guard;
 mod nfa;
 pub mod nnf;
 mod runs;
+mod symbolic;
 
 pub use automaton::{Automaton, Edge, Guard, Kind, Letter, Literal, State};
 pub use error::LtlError;
@@ -39,9 +50,29 @@ pub use formula::{BinOp, Ltl, LtlKind, UnOp};
 use crate::diagnostics::Span;
 use std::collections::HashMap;
 
-/// The most distinct propositions a formula or region automaton may use: the constructions
-/// enumerate the `2^n` letters.
-pub const MAX_PROPOSITIONS: usize = 12;
+/// The most distinct propositions a formula or region automaton may use: the bits of a
+/// [`Letter`].
+pub const MAX_PROPOSITIONS: usize = Letter::BITS as usize;
+
+/// The most states an automaton of one translation may have (the NFA, the subset
+/// construction and the DFA each): the abstraction's default state budget.
+pub const MAX_STATES: usize = 200_000;
+
+/// The most edges an output automaton may have: the abstraction's default transition
+/// budget. An edge holds a guard of up to one literal per proposition, so this bounds the
+/// automaton's memory to a few hundred megabytes.
+pub const MAX_TRANSITIONS: usize = 2_000_000;
+
+/// The most decision-diagram nodes of one translation (12 bytes each, plus their table):
+/// about 150 MB.
+pub const MAX_DIAGRAM_NODES: usize = 1 << 22;
+
+/// The limits of the symbolic constructions.
+const LIMITS: symbolic::Limits = symbolic::Limits {
+    states: MAX_STATES,
+    transitions: MAX_TRANSITIONS,
+    nodes: MAX_DIAGRAM_NODES,
+};
 
 /// The automata of one formula.
 #[derive(Debug, Clone)]
@@ -101,12 +132,13 @@ fn first_use(f: &Ltl, name: &str) -> Span {
 fn map_props(
     own: &[String],
     props: &[String],
+    max: usize,
     span_of: impl Fn(&str) -> Span,
 ) -> Result<Vec<usize>, LtlError> {
-    if own.len() > MAX_PROPOSITIONS {
+    if own.len() > max {
         return Err(LtlError::TooManyPropositions {
             count: own.len(),
-            max: MAX_PROPOSITIONS,
+            max,
         });
     }
     own.iter()
@@ -136,10 +168,47 @@ fn map_props(
 /// declaration order): bit `i` of a letter is `props[i]`. Every proposition of `f` must be in
 /// `props`; the others do not occur in the guards.
 pub fn translate_with_props(f: &Ltl, props: &[String]) -> Result<Translation, LtlError> {
+    let (nnf, arena, root, prop_map) = prepare(f, props, MAX_PROPOSITIONS)?;
+    let mut dd = dd::Dd::new(LIMITS.nodes);
+    let mut sets = symbolic::Sets::new();
+    let snfa = symbolic::ltl_nfa(&arena, root, &mut dd, &mut sets, &LIMITS)?;
+    let nfa = symbolic::nfa_automaton(&snfa, &mut dd, &sets, props.to_vec(), &prop_map, &LIMITS)?;
+    let sdfa = symbolic::good_prefix_dfa(&snfa, &mut dd, &mut sets, &LIMITS)?;
+    let dfa = symbolic::dfa_automaton(&sdfa, &mut dd, props.to_vec(), &prop_map, &LIMITS)?;
+    Ok(Translation { nnf, nfa, dfa })
+}
+
+/// The minimal good-prefix DFA of a formula over a given proposition list, without building
+/// the NFA's [`Automaton`] (see [`translate_with_props`]).
+pub fn formula_dfa(f: &Ltl, props: &[String]) -> Result<Automaton, LtlError> {
+    let (_, arena, root, prop_map) = prepare(f, props, MAX_PROPOSITIONS)?;
+    let mut dd = dd::Dd::new(LIMITS.nodes);
+    let mut sets = symbolic::Sets::new();
+    let snfa = symbolic::ltl_nfa(&arena, root, &mut dd, &mut sets, &LIMITS)?;
+    let sdfa = symbolic::good_prefix_dfa(&snfa, &mut dd, &mut sets, &LIMITS)?;
+    symbolic::dfa_automaton(&sdfa, &mut dd, props.to_vec(), &prop_map, &LIMITS)
+}
+
+/// The informative-prefix NFA of a formula over a given proposition list, without building
+/// the DFA (see [`translate_with_props`]).
+pub fn formula_nfa(f: &Ltl, props: &[String]) -> Result<Automaton, LtlError> {
+    let (_, arena, root, prop_map) = prepare(f, props, MAX_PROPOSITIONS)?;
+    let mut dd = dd::Dd::new(LIMITS.nodes);
+    let mut sets = symbolic::Sets::new();
+    let snfa = symbolic::ltl_nfa(&arena, root, &mut dd, &mut sets, &LIMITS)?;
+    symbolic::nfa_automaton(&snfa, &mut dd, &sets, props.to_vec(), &prop_map, &LIMITS)
+}
+
+/// The simplified NNF of `f`, its formulas interned over variables `0..k` (its own
+/// propositions), the root, and the index in `props` of each variable.
+fn prepare(
+    f: &Ltl,
+    props: &[String],
+    max: usize,
+) -> Result<(Ltl, nfa::Arena, nfa::Fid, Vec<usize>), LtlError> {
     let nnf = nnf::simplify(&nnf::to_nnf(f)?);
     let own = propositions(f);
-    let prop_map = map_props(&own, props, |p| first_use(f, p))?;
-    let k = own.len();
+    let prop_map = map_props(&own, props, max, |p| first_use(f, p))?;
     let var: HashMap<&str, usize> = own
         .iter()
         .enumerate()
@@ -147,22 +216,7 @@ pub fn translate_with_props(f: &Ltl, props: &[String]) -> Result<Translation, Lt
         .collect();
     let mut arena = nfa::Arena::default();
     let root = arena.intern_ltl(&nnf, &var);
-    let enfa = nfa::build(&mut arena, root, k);
-    let nfa = dfa::nfa_automaton(&enfa, k, props.to_vec(), &prop_map);
-    let dfa = good_prefix_dfa(&enfa, k, props.to_vec(), &prop_map);
-    Ok(Translation { nnf, nfa, dfa })
-}
-
-fn good_prefix_dfa(
-    enfa: &nfa::ExplicitNfa,
-    k: usize,
-    props: Vec<String>,
-    prop_map: &[usize],
-) -> Automaton {
-    let mut d = dfa::determinise(enfa);
-    dfa::close_good(&mut d);
-    let m = dfa::minimise(&d);
-    dfa::dfa_automaton(&m, k, props, prop_map)
+    Ok((nnf, arena, root, prop_map))
 }
 
 /// The region automaton of `runs { … }` as an NFA over the region names in order of first
@@ -224,21 +278,78 @@ pub fn runs_dfa(runs: &[Vec<String>]) -> Result<Automaton, LtlError> {
 /// [`runs_dfa`] over a given proposition list (see [`translate_with_props`]).
 pub fn runs_dfa_with_props(runs: &[Vec<String>], props: &[String]) -> Result<Automaton, LtlError> {
     let own = runs::propositions(runs);
-    let prop_map = map_props(&own, props, |_| Span::default())?;
+    let prop_map = map_props(&own, props, MAX_PROPOSITIONS, |_| Span::default())?;
     let trie = runs::trie(runs, |r| {
         own.iter()
             .position(|p| p == r)
             .expect("own lists every region of the runs")
     });
-    let enfa = trie.explicit(own.len());
-    Ok(good_prefix_dfa(&enfa, own.len(), props.to_vec(), &prop_map))
+    let mut dd = dd::Dd::new(LIMITS.nodes);
+    let mut sets = symbolic::Sets::new();
+    let snfa = symbolic::trie_nfa(&trie, &mut dd, &mut sets);
+    let sdfa = symbolic::good_prefix_dfa(&snfa, &mut dd, &mut sets, &LIMITS)?;
+    symbolic::dfa_automaton(&sdfa, &mut dd, props.to_vec(), &prop_map, &LIMITS)
 }
 
 /// The DFA of a spec over a given proposition list (for a system, its region names in
 /// declaration order): the good-prefix DFA of the formula, or of the region automaton.
 pub fn spec_dfa(body: &crate::model::SpecBody, props: &[String]) -> Result<Automaton, LtlError> {
     match body {
-        crate::model::SpecBody::Ltl(f) => Ok(translate_with_props(f, props)?.dfa),
+        crate::model::SpecBody::Ltl(f) => formula_dfa(f, props),
         crate::model::SpecBody::Runs(runs) => runs_dfa_with_props(runs, props),
+    }
+}
+
+/// The explicit-letter constructions (a transition table over all `2^n` letters), kept as the
+/// independent reference of the symbolic ones: same automata, byte for byte, for formulas of
+/// up to [`reference::MAX_PROPOSITIONS`] propositions. Not meant for use beyond tests.
+#[doc(hidden)]
+pub mod reference {
+    use super::*;
+
+    /// The explicit tables have `2^n` entries per state, so `n` stays small.
+    pub const MAX_PROPOSITIONS: usize = 12;
+
+    /// [`super::translate_with_props`] over explicit letters.
+    pub fn translate_with_props(f: &Ltl, props: &[String]) -> Result<Translation, LtlError> {
+        let (nnf, mut arena, root, prop_map) = prepare(f, props, MAX_PROPOSITIONS)?;
+        let k = propositions(f).len();
+        let enfa = nfa::build(&mut arena, root, k);
+        let nfa = dfa::nfa_automaton(&enfa, k, props.to_vec(), &prop_map);
+        let dfa = good_prefix_dfa(&enfa, k, props.to_vec(), &prop_map);
+        Ok(Translation { nnf, nfa, dfa })
+    }
+
+    /// [`super::translate`] over explicit letters.
+    pub fn translate(f: &Ltl) -> Result<Translation, LtlError> {
+        translate_with_props(f, &propositions(f))
+    }
+
+    /// [`super::runs_dfa_with_props`] over explicit letters.
+    pub fn runs_dfa_with_props(
+        runs: &[Vec<String>],
+        props: &[String],
+    ) -> Result<Automaton, LtlError> {
+        let own = runs::propositions(runs);
+        let prop_map = map_props(&own, props, MAX_PROPOSITIONS, |_| Span::default())?;
+        let trie = runs::trie(runs, |r| {
+            own.iter()
+                .position(|p| p == r)
+                .expect("own lists every region of the runs")
+        });
+        let enfa = trie.explicit(own.len());
+        Ok(good_prefix_dfa(&enfa, own.len(), props.to_vec(), &prop_map))
+    }
+
+    fn good_prefix_dfa(
+        enfa: &nfa::ExplicitNfa,
+        k: usize,
+        props: Vec<String>,
+        prop_map: &[usize],
+    ) -> Automaton {
+        let mut d = dfa::determinise(enfa);
+        dfa::close_good(&mut d);
+        let m = dfa::minimise(&d);
+        dfa::dfa_automaton(&m, k, props, prop_map)
     }
 }

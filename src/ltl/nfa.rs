@@ -37,7 +37,7 @@ pub(crate) enum Node {
 /// A DNF over obligations: a list of clauses, each a sorted set of formulas that must hold at
 /// the next position; `[[]]` is true, `[]` false. Kept as an antichain (no clause contains
 /// another, which would only add a smaller language).
-type Dnf = Vec<Vec<Fid>>;
+pub(crate) type Dnf = Vec<Vec<Fid>>;
 
 /// The formulas of one translation.
 #[derive(Debug, Default)]
@@ -127,6 +127,16 @@ impl Arena {
             }
             _ => unreachable!("a co-safe NNF has no G, R, W, -> or <->"),
         }
+    }
+
+    /// The node of formula `f`.
+    pub(crate) fn node(&self, f: Fid) -> &Node {
+        &self.nodes[f as usize]
+    }
+
+    /// The number of formulas.
+    pub(crate) fn len(&self) -> usize {
+        self.nodes.len()
     }
 
     /// The obligations of the initial state for formula `root`.
@@ -239,11 +249,11 @@ fn antichain(mut d: Dnf) -> Dnf {
     out
 }
 
-fn dnf_or(a: &Dnf, b: &Dnf) -> Dnf {
+pub(crate) fn dnf_or(a: &Dnf, b: &Dnf) -> Dnf {
     antichain(a.iter().chain(b).cloned().collect())
 }
 
-fn dnf_and(a: &Dnf, b: &Dnf) -> Dnf {
+pub(crate) fn dnf_and(a: &Dnf, b: &Dnf) -> Dnf {
     let mut out = Vec::with_capacity(a.len() * b.len());
     for x in a {
         for y in b {

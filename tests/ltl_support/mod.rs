@@ -4,7 +4,8 @@
 
 #![allow(dead_code)]
 
-use pwac::ltl::{BinOp, Letter, Ltl, LtlKind, UnOp};
+use pwac::ltl::{Automaton, BinOp, Letter, Ltl, LtlKind, UnOp};
+use std::collections::VecDeque;
 
 /// Reads `(U p (& q (X r)))`-style prefix formulas; atoms `true`, `false` or a proposition.
 pub fn sx(src: &str) -> Ltl {
@@ -159,4 +160,167 @@ pub fn words(letters: u64, len: usize) -> Vec<Vec<Letter>> {
             .collect();
     }
     out
+}
+
+/// A small deterministic generator (xorshift64*).
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    }
+    pub fn below(&mut self, n: u64) -> u64 {
+        self.next() % n
+    }
+}
+
+pub fn random_formula(rng: &mut Rng, depth: u32, props: &[&str]) -> String {
+    if depth == 0 || rng.below(5) == 0 {
+        let p = props[rng.below(props.len() as u64) as usize];
+        return match rng.below(6) {
+            0 => format!("(! {p})"),
+            1 if depth > 0 => "true".to_string(),
+            _ => p.to_string(),
+        };
+    }
+    let d = depth - 1;
+    let un = ["X", "F", "!", "G"];
+    let bin = ["&", "|", "U", "M", "->", "R", "W", "<->"];
+    // Mostly co-safe operators; the others exercise the NNF (and are often rejected).
+    let k = rng.below(20);
+    if k < 7 {
+        let op = un[if k < 3 {
+            0
+        } else if k < 6 {
+            1
+        } else {
+            2 + rng.below(2) as usize
+        }];
+        format!("({op} {})", random_formula(rng, d, props))
+    } else {
+        let op = bin[if k < 17 {
+            (k - 7) as usize % 4
+        } else {
+            4 + rng.below(4) as usize
+        }];
+        format!(
+            "({op} {} {})",
+            random_formula(rng, d, props),
+            random_formula(rng, d, props)
+        )
+    }
+}
+
+/// Does the DFA accept some prefix of `u v^ω`? (Accepting states are absorbing, and after
+/// `|u| + |v| (n + 1)` letters the run has cycled.)
+pub fn dfa_accepts_lasso(dfa: &Automaton, u: &[Letter], v: &[Letter]) -> bool {
+    let mut q = dfa.initial[0];
+    if dfa.states[q].accepting {
+        return true;
+    }
+    let steps = u.len() + v.len() * (dfa.states.len() + 1);
+    for t in 0..steps {
+        let l = if t < u.len() {
+            u[t]
+        } else {
+            v[(t - u.len()) % v.len()]
+        };
+        q = dfa.dfa_step(q, l);
+        if dfa.states[q].accepting {
+            return true;
+        }
+    }
+    false
+}
+
+/// Checks, without the minimiser, that a DFA is deterministic, complete, has every state
+/// reachable, and every pair of states distinguished by some word; and that `sink` marks
+/// exactly the states that cannot reach acceptance. Returns the problems found.
+pub fn check_minimal(dfa: &Automaton) -> Vec<String> {
+    let mut errs = Vec::new();
+    let n = dfa.states.len();
+    let letters: u64 = 1 << dfa.propositions.len();
+    let mut delta = vec![vec![0usize; letters as usize]; n];
+    for (q, row) in delta.iter_mut().enumerate() {
+        for l in 0..letters {
+            let s = dfa.successors(q, l);
+            if s.len() != 1 {
+                errs.push(format!("state {q} letter {l}: {} successors", s.len()));
+                return errs;
+            }
+            row[l as usize] = s[0];
+        }
+    }
+    let mut reach = vec![false; n];
+    reach[dfa.initial[0]] = true;
+    let mut queue = VecDeque::from([dfa.initial[0]]);
+    while let Some(q) = queue.pop_front() {
+        for &t in &delta[q] {
+            if !reach[t] {
+                reach[t] = true;
+                queue.push_back(t);
+            }
+        }
+    }
+    if let Some(q) = reach.iter().position(|r| !r) {
+        errs.push(format!("state {q} unreachable"));
+    }
+    // Distinguishable pairs: backward BFS on the pair graph from pairs that differ in
+    // acceptance.
+    let mut pred: Vec<Vec<(usize, usize)>> = vec![Vec::new(); n * n];
+    for p in 0..n {
+        for q in 0..n {
+            for l in 0..letters as usize {
+                pred[delta[p][l] * n + delta[q][l]].push((p, q));
+            }
+        }
+    }
+    let mut dist = vec![false; n * n];
+    let mut queue = VecDeque::new();
+    for p in 0..n {
+        for q in 0..n {
+            if dfa.states[p].accepting != dfa.states[q].accepting {
+                dist[p * n + q] = true;
+                queue.push_back((p, q));
+            }
+        }
+    }
+    while let Some((p, q)) = queue.pop_front() {
+        for &(a, b) in &pred[p * n + q] {
+            if !dist[a * n + b] {
+                dist[a * n + b] = true;
+                queue.push_back((a, b));
+            }
+        }
+    }
+    for p in 0..n {
+        for q in p + 1..n {
+            if !dist[p * n + q] {
+                errs.push(format!("states {p} and {q} are equivalent"));
+            }
+        }
+    }
+    // Sinks: no accepting state reachable.
+    for q in 0..n {
+        let mut seen = vec![false; n];
+        seen[q] = true;
+        let mut st = vec![q];
+        let mut found = false;
+        while let Some(r) = st.pop() {
+            found |= dfa.states[r].accepting;
+            for &t in &delta[r] {
+                if !seen[t] {
+                    seen[t] = true;
+                    st.push(t);
+                }
+            }
+        }
+        if dfa.states[q].sink == found {
+            errs.push(format!("state {q}: sink flag {} wrong", dfa.states[q].sink));
+        }
+    }
+    errs
 }
