@@ -12,9 +12,17 @@
 //! letter: informative prefixes are closed under extension). Because the simplified NNF has
 //! no `true` under an operator, a non-empty set of obligations never holds at `i = |w|`, so
 //! acceptance "after the word" is exactly "no obligations left".
+//!
+//! DNFs are kept small with a sound syntactic implication between obligations
+//! ([`Arena::implies`], the rules of Somenzi and Bloem that Spot also uses: `b ⇒ a U b`,
+//! `c U d ⇒ a U b` if `c ⇒ a` and `d ⇒ b`, …): an obligation implied by another of its clause
+//! is dropped (`f ∧ g = f` if `f ⇒ g`), and so is a clause that implies another clause of the
+//! DNF (`C ∨ D = D` if `C ⇒ D`). Without it `a0 U (a1 U (… U an))` reaches every set of
+//! `φ_i = a_i U (…)` after one letter, `2^n` subsets, although they collapse to `n` states.
 
 use super::formula::BinOp;
 use super::formula::{Ltl, LtlKind, UnOp};
+use std::cell::RefCell;
 use std::collections::HashMap;
 
 /// Index of a hash-consed formula in an [`Arena`].
@@ -48,6 +56,7 @@ pub(crate) struct Arena {
     masks: Vec<u64>,
     index: HashMap<Node, Fid>,
     prog_memo: HashMap<(Fid, u64), Dnf>,
+    implies_memo: RefCell<HashMap<(Fid, Fid), bool>>,
 }
 
 impl Arena {
@@ -168,7 +177,7 @@ impl Arena {
                 let mut acc = vec![Vec::new()];
                 for x in xs {
                     let d = self.prog(x, l);
-                    acc = dnf_and(&acc, &d);
+                    acc = self.dnf_and(&acc, &d);
                     if acc.is_empty() {
                         break;
                     }
@@ -179,22 +188,22 @@ impl Arena {
                 let mut acc = Vec::new();
                 for x in xs {
                     let d = self.prog(x, l);
-                    acc = dnf_or(&acc, &d);
+                    acc = self.dnf_or(&acc, &d);
                 }
                 acc
             }
             Node::Next(a) => next(a),
             Node::Finally(a) => {
                 let d = self.prog(a, l);
-                dnf_or(&d, &next(f))
+                self.dnf_or(&d, &next(f))
             }
             Node::Until(a, b) => {
                 let (da, db) = (self.prog(a, l), self.prog(b, l));
-                dnf_or(&db, &dnf_and(&da, &next(f)))
+                self.dnf_or(&db, &self.dnf_and(&da, &next(f)))
             }
             Node::StrongRelease(a, b) => {
                 let (da, db) = (self.prog(a, l), self.prog(b, l));
-                dnf_and(&db, &dnf_or(&da, &next(f)))
+                self.dnf_and(&db, &self.dnf_or(&da, &next(f)))
             }
         };
         self.prog_memo.insert((f, l), d.clone());
@@ -211,7 +220,7 @@ impl Arena {
         let mut acc = vec![Vec::new()];
         for &x in s {
             let d = self.prog(x, l);
-            acc = dnf_and(&acc, &d);
+            acc = self.dnf_and(&acc, &d);
             if acc.is_empty() {
                 break;
             }
@@ -231,36 +240,114 @@ fn union(a: &[Fid], b: &[Fid]) -> Vec<Fid> {
     out
 }
 
-fn subset(a: &[Fid], b: &[Fid]) -> bool {
-    a.iter().all(|x| b.binary_search(x).is_ok())
-}
+impl Arena {
+    /// Does `f` imply `g` on every word (a sound, incomplete syntactic check)? Exact for the
+    /// boolean structure of `f`'s disjunctions and `g`'s conjunctions; for the temporal
+    /// operators, `b ⇒ a U b`, `b ⇒ F b`, `c U d ⇒ a U b` if `c ⇒ a` and `d ⇒ b`,
+    /// `c U d ⇒ F b` and `F d ⇒ F b` if `d ⇒ b`, `f ⇒ a M b` if `f ⇒ a` and `f ⇒ b`,
+    /// `c M d ⇒ a M b` if `c ⇒ a` and `d ⇒ b`, and `X d ⇒ X b` if `d ⇒ b`. Every rule holds
+    /// in the finite-word semantics of informative prefixes as well as on infinite words.
+    pub(crate) fn implies(&self, f: Fid, g: Fid) -> bool {
+        if f == g {
+            return true;
+        }
+        if let Some(&r) = self.implies_memo.borrow().get(&(f, g)) {
+            return r;
+        }
+        let r = self.implies_rules(f, g);
+        self.implies_memo.borrow_mut().insert((f, g), r);
+        r
+    }
 
-/// Keeps the minimal clauses only, sorted.
-fn antichain(mut d: Dnf) -> Dnf {
-    d.sort_by(|a, b| a.len().cmp(&b.len()).then_with(|| a.cmp(b)));
-    d.dedup();
-    let mut out: Dnf = Vec::new();
-    for c in d {
-        if !out.iter().any(|o| subset(o, &c)) {
-            out.push(c);
+    fn implies_rules(&self, f: Fid, g: Fid) -> bool {
+        let (nf, ng) = (&self.nodes[f as usize], &self.nodes[g as usize]);
+        match (nf, ng) {
+            (_, Node::True) | (Node::False, _) => return true,
+            (Node::Or(ys), _) => return ys.iter().all(|&y| self.implies(y, g)),
+            (_, Node::And(xs)) => return xs.iter().all(|&x| self.implies(f, x)),
+            _ => {}
+        }
+        if let Node::And(ys) = nf {
+            if ys.iter().any(|&y| self.implies(y, g)) {
+                return true;
+            }
+        }
+        if let Node::Or(xs) = ng {
+            if xs.iter().any(|&x| self.implies(f, x)) {
+                return true;
+            }
+        }
+        match (nf, ng) {
+            (_, &Node::Until(_, b)) | (_, &Node::Finally(b)) if self.implies(f, b) => true,
+            (&Node::Until(c, d), &Node::Until(a, b)) => self.implies(c, a) && self.implies(d, b),
+            (&Node::Until(_, d), &Node::Finally(b)) | (&Node::Finally(d), &Node::Finally(b)) => {
+                self.implies(d, b)
+            }
+            (_, &Node::StrongRelease(a, b)) if self.implies(f, a) && self.implies(f, b) => true,
+            (&Node::StrongRelease(c, d), &Node::StrongRelease(a, b)) => {
+                self.implies(c, a) && self.implies(d, b)
+            }
+            (&Node::Next(d), &Node::Next(b)) => self.implies(d, b),
+            _ => false,
         }
     }
-    out.sort();
-    out
-}
 
-pub(crate) fn dnf_or(a: &Dnf, b: &Dnf) -> Dnf {
-    antichain(a.iter().chain(b).cloned().collect())
-}
-
-pub(crate) fn dnf_and(a: &Dnf, b: &Dnf) -> Dnf {
-    let mut out = Vec::with_capacity(a.len() * b.len());
-    for x in a {
-        for y in b {
-            out.push(union(x, y));
-        }
+    /// Does the conjunction `c` imply the conjunction `d`?
+    fn clause_implies(&self, c: &[Fid], d: &[Fid]) -> bool {
+        d.iter().all(|&y| c.iter().any(|&x| self.implies(x, y)))
     }
-    antichain(out)
+
+    /// `c` without the obligations implied by another of its obligations, sorted.
+    fn reduce_clause(&self, mut c: Vec<Fid>) -> Vec<Fid> {
+        c.sort_unstable();
+        c.dedup();
+        // Removing one at a time, in order, keeps a chain f ⇒ g ⇒ … ending in a kept one.
+        let mut i = 0;
+        while i < c.len() {
+            let f = c[i];
+            if c.iter().any(|&g| g != f && self.implies(g, f)) {
+                c.remove(i);
+            } else {
+                i += 1;
+            }
+        }
+        c
+    }
+
+    /// Reduces the clauses, then drops every clause that implies another remaining one
+    /// (which contains the old rule: a clause with a subset in the DNF), sorted.
+    fn antichain(&self, d: Dnf) -> Dnf {
+        let mut d: Dnf = d.into_iter().map(|c| self.reduce_clause(c)).collect();
+        d.sort_by(|a, b| a.len().cmp(&b.len()).then_with(|| a.cmp(b)));
+        d.dedup();
+        let mut i = 0;
+        while i < d.len() {
+            let implied = (0..d.len()).any(|j| j != i && self.clause_implies(&d[i], &d[j]));
+            if implied {
+                d.remove(i);
+            } else {
+                i += 1;
+            }
+        }
+        d.sort();
+        d
+    }
+
+    /// `a | b` of two DNFs.
+    pub(crate) fn dnf_or(&self, a: &Dnf, b: &Dnf) -> Dnf {
+        self.antichain(a.iter().chain(b).cloned().collect())
+    }
+
+    /// `a & b` of two DNFs.
+    pub(crate) fn dnf_and(&self, a: &Dnf, b: &Dnf) -> Dnf {
+        let mut out = Vec::with_capacity(a.len() * b.len());
+        for x in a {
+            for y in b {
+                out.push(union(x, y));
+            }
+        }
+        self.antichain(out)
+    }
 }
 
 /// An NFA with an explicit transition table over all `2^k` letters.

@@ -20,7 +20,7 @@
 use super::automaton::{Automaton, Edge, Kind, State};
 use super::dd::{guard_of_cubes, op, Cube, Dd, IntMap, Node, Short, FALSE};
 use super::error::LtlError;
-use super::nfa::{dnf_and, dnf_or, Arena, Dnf, Fid, Node as F};
+use super::nfa::{Arena, Dnf, Fid, Node as F};
 use super::runs::Trie;
 use std::collections::{BTreeMap, HashMap, VecDeque};
 
@@ -165,6 +165,7 @@ impl Prog<'_> {
     /// `a & b` (`and`) or `a | b` pointwise, with the explicit construction's DNF operations.
     fn combine(&mut self, and: bool, a: Node, b: Node) -> Node {
         let dnfs = &mut self.dnfs;
+        let arena = self.arena;
         let (code, absorbing, unit) = if and {
             (op::DNF_AND, DNF_FALSE, DNF_TRUE)
         } else {
@@ -178,7 +179,11 @@ impl Prog<'_> {
                 (_, Some(y)) if y == unit => Some(Short::Node(a)),
                 (Some(x), Some(y)) => {
                     let (p, q) = (&dnfs.list[x as usize], &dnfs.list[y as usize]);
-                    let d = if and { dnf_and(p, q) } else { dnf_or(p, q) };
+                    let d = if and {
+                        arena.dnf_and(p, q)
+                    } else {
+                        arena.dnf_or(p, q)
+                    };
                     Some(Short::Value(dnfs.intern(d)))
                 }
                 _ => None,
