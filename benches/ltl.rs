@@ -1,8 +1,12 @@
 //! Translation + minimisation times of `pwac::ltl::translate` (NNF, informative-prefix NFA,
 //! subset construction, good-prefix closure, Moore minimisation, DNF guards) on the
 //! sequencing `F(p1 & F(p2 & … F pn))`, coverage `F p1 & … & F pn` and until
-//! `p1 U (p2 U (… U pn))` families, n = 1..8. Formulas are built in code so that parsing is
-//! not measured.
+//! `p1 U (p2 U (… U pn))` families, n = 1..8; and, in `ltl/large`, the formulas with many
+//! propositions: `F p1 & … & F p12` (4,096 states, 531,441 edges; the whole translation and
+//! the DFA alone, which is what `pwac ltl` builds), and the sequencing and until families
+//! over 16, 32 and 64 propositions. (Coverage over 16 propositions has 3^16 ≈ 43 million
+//! edges, beyond `ltl::MAX_TRANSITIONS`.) Formulas are built in code so that parsing is not
+//! measured.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use pwac::ltl::{self, BinOp, Ltl, LtlKind, UnOp};
@@ -71,5 +75,32 @@ fn families(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, families);
+fn large(c: &mut Criterion) {
+    let mut g = c.benchmark_group("ltl/large");
+    g.sample_size(10)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(4));
+    let f = coverage(12);
+    let props = ltl::propositions(&f);
+    g.bench_function("coverage12/translate", |b| {
+        b.iter(|| ltl::translate(&f).expect("co-safe"))
+    });
+    g.bench_function("coverage12/dfa", |b| {
+        b.iter(|| ltl::formula_dfa(&f, &props).expect("co-safe"))
+    });
+    let fams: [(&str, Family); 2] = [("sequencing", sequencing), ("until", until)];
+    for (name, make) in fams {
+        for n in [16, 32, 64] {
+            let f = make(n);
+            g.bench_with_input(
+                BenchmarkId::new(format!("{name}/translate"), n),
+                &f,
+                |b, f| b.iter(|| ltl::translate(f).expect("co-safe")),
+            );
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, families, large);
 criterion_main!(benches);

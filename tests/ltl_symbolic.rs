@@ -91,7 +91,7 @@ fn sampled_semantics(
 
 #[test]
 fn same_automata_as_the_explicit_construction() {
-    let mut rng = Rng(0x5EED_0F_5EED_0F01);
+    let mut rng = Rng(0x5EED_0F5E_ED0F_0F01);
     let (mut formulas, mut states, mut edges, mut samples) = (0, 0, 0, 0);
     let mut bad = Vec::new();
     for k in 6..=10 {
@@ -127,7 +127,7 @@ fn same_automata_as_the_explicit_construction() {
 
 #[test]
 fn same_region_automata_as_the_explicit_construction() {
-    let mut rng = Rng(0xA11_5EED);
+    let mut rng = Rng(0x0A11_5EED);
     let props = names(10);
     let mut checked = 0;
     for _ in 0..60 {
@@ -242,7 +242,7 @@ fn sizes_with_many_propositions() {
 /// against the evaluators on random words and lassos.
 #[test]
 fn many_propositions_against_the_semantics() {
-    let mut rng = Rng(0xB16_5EED);
+    let mut rng = Rng(0x0B16_5EED);
     let mut bad = Vec::new();
     let mut total = 0;
     for k in [16, 32, 64] {

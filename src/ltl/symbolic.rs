@@ -508,8 +508,8 @@ pub(crate) fn determinise(
             );
         }
         for s in dd.values_by_first_letter(acc) {
-            if !ids.contains_key(&s) {
-                ids.insert(s, subsets.len() as u32);
+            if let std::collections::hash_map::Entry::Vacant(e) = ids.entry(s) {
+                e.insert(subsets.len() as u32);
                 subsets.push(s);
             }
         }
