@@ -307,6 +307,17 @@ impl Dd {
     /// The terminal values below `n`, each once, in increasing order of the smallest letter
     /// that reaches them (the letter of a lo-first walk: untested variables are 0).
     pub(crate) fn values_by_first_letter(&mut self, n: Node) -> Vec<u32> {
+        self.walk_from(n, true)
+    }
+
+    /// The number of nodes below `n` (itself included).
+    pub(crate) fn size(&mut self, n: Node) -> usize {
+        self.walk_from(n, false).len()
+    }
+
+    /// The terminal values below `n` in lo-first order (`terminals_only`), or one entry per
+    /// node.
+    fn walk_from(&mut self, n: Node, terminals_only: bool) -> Vec<u32> {
         if self.mark.len() < self.nodes.len() {
             self.mark.resize(self.nodes.len(), 0);
         }
@@ -327,6 +338,9 @@ impl Dd {
             if var == TERMINAL {
                 out.push(lo);
             } else {
+                if !terminals_only {
+                    out.push(m);
+                }
                 // A node seen before was reached by a smaller letter, and so were all the
                 // terminals below it; the stack pops `lo` first.
                 stack.push(hi);

@@ -676,10 +676,10 @@ pub(crate) fn good_prefix_dfa(
     Ok(minimise(&d, dd))
 }
 
-/// Above this many paths, a state's diagram is split into per-target letter sets by
-/// [`Dd::value_sets`] rather than by its paths (which a diagram with much sharing has
-/// exponentially many of).
-const PATH_BUDGET: usize = 1 << 16;
+/// A state's diagram is split into per-target letter sets by its paths when it has at most
+/// this many per node (a tree-like diagram, where each path is a guard's cube), and by
+/// [`Dd::value_sets`] otherwise (a diagram with much sharing has exponentially many paths).
+const PATHS_PER_NODE: usize = 2;
 
 /// The targets of a terminal value: the value itself (a DFA), or the members of the set it
 /// names (an NFA).
@@ -699,7 +699,8 @@ enum Letters {
 /// The edges of one state as (target, letters), sorted by target.
 fn state_edges(dd: &mut Dd, delta: Node, sets: Option<&Sets>) -> Vec<(usize, Letters)> {
     let mut targets = Vec::new();
-    let Some(paths) = dd.paths(delta, PATH_BUDGET) else {
+    let budget = PATHS_PER_NODE * dd.size(delta) + 2;
+    let Some(paths) = dd.paths(delta, budget) else {
         let mut by_target: BTreeMap<usize, Node> = BTreeMap::new();
         for (v, letters) in dd.value_sets(delta) {
             targets.clear();
