@@ -170,13 +170,19 @@ pub fn automaton_hoa(a: &Automaton) -> String {
     let _ = writeln!(s, "properties: {props}");
     let _ = writeln!(s, "--BODY--");
     let edges = sorted_edges(a);
+    // Edges are sorted by source: each state's are the next run (not a scan of all edges per
+    // state, quadratic on automata with many states).
+    let mut rest = &edges[..];
     for (id, st) in a.states.iter().enumerate() {
         if st.accepting {
             let _ = writeln!(s, "State: {id} {{0}}");
         } else {
             let _ = writeln!(s, "State: {id}");
         }
-        for e in edges.iter().filter(|e| e.from == id) {
+        let run = rest.partition_point(|e| e.from <= id);
+        let (own, later) = rest.split_at(run);
+        rest = later;
+        for e in own.iter().filter(|e| e.from == id) {
             if e.guard.0.is_empty() {
                 continue;
             }
