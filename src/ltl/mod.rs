@@ -63,9 +63,10 @@ pub const MAX_STATES: usize = 200_000;
 /// automaton's memory to a few hundred megabytes.
 pub const MAX_TRANSITIONS: usize = 2_000_000;
 
-/// The most decision-diagram nodes of one translation (12 bytes each, plus their table):
-/// about 150 MB.
-pub const MAX_DIAGRAM_NODES: usize = 1 << 22;
+/// The most decision-diagram nodes of one translation. A node takes 12 bytes plus its table
+/// entry, and a terminal may carry a DNF of obligations, so this bounds the diagrams to a
+/// few hundred megabytes.
+pub const MAX_DIAGRAM_NODES: usize = 1 << 21;
 
 /// The limits of the symbolic constructions.
 const LIMITS: symbolic::Limits = symbolic::Limits {

@@ -23,6 +23,7 @@ use super::error::LtlError;
 use super::nfa::{Arena, Dnf, Fid, Node as F};
 use super::runs::Trie;
 use std::collections::{BTreeMap, HashMap, VecDeque};
+use std::rc::Rc;
 
 /// The size limits of one translation.
 #[derive(Debug, Clone, Copy)]
@@ -46,10 +47,11 @@ fn too_large(what: &str, limit: usize) -> LtlError {
     }
 }
 
-/// Interned sorted sets of state ids; id 0 is the empty set.
+/// Interned sorted sets of state ids; id 0 is the empty set. Each set is stored once,
+/// shared by the list and the table.
 pub(crate) struct Sets {
-    list: Vec<Vec<u32>>,
-    ids: HashMap<Vec<u32>, u32>,
+    list: Vec<Rc<Vec<u32>>>,
+    ids: HashMap<Rc<Vec<u32>>, u32>,
 }
 
 impl Sets {
@@ -67,7 +69,8 @@ impl Sets {
             return id;
         }
         let id = self.list.len() as u32;
-        self.list.push(v.clone());
+        let v = Rc::new(v);
+        self.list.push(Rc::clone(&v));
         self.ids.insert(v, id);
         id
     }
@@ -126,10 +129,10 @@ pub(crate) struct SymDfa {
     pub initial: usize,
 }
 
-/// Interned obligation DNFs (the terminals of the progressions).
+/// Interned obligation DNFs (the terminals of the progressions), each stored once.
 struct Dnfs {
-    list: Vec<Dnf>,
-    ids: HashMap<Dnf, u32>,
+    list: Vec<Rc<Dnf>>,
+    ids: HashMap<Rc<Dnf>, u32>,
 }
 
 impl Dnfs {
@@ -138,7 +141,8 @@ impl Dnfs {
             return id;
         }
         let id = self.list.len() as u32;
-        self.list.push(d.clone());
+        let d = Rc::new(d);
+        self.list.push(Rc::clone(&d));
         self.ids.insert(d, id);
         id
     }
@@ -285,7 +289,7 @@ pub(crate) fn ltl_nfa(
             acc = p.combine(true, acc, d);
         }
         for d in p.dd.values_by_first_letter(acc) {
-            for c in &p.dnfs.list[d as usize] {
+            for c in p.dnfs.list[d as usize].iter() {
                 if !ids.contains_key(c) {
                     ids.insert(c.clone(), states.len() as u32);
                     states.push(c.clone());
@@ -772,6 +776,15 @@ fn edges_of(
     Ok(out)
 }
 
+/// One edge per pair of a state and a distinct successor: checks their number against the
+/// limit before any guard is built.
+fn check_edges(succ: &[Vec<usize>], lim: &Limits) -> Result<(), LtlError> {
+    if succ.iter().map(Vec::len).sum::<usize>() > lim.transitions {
+        return Err(too_large("transitions", lim.transitions));
+    }
+    Ok(())
+}
+
 /// The [`Automaton`] of a symbolic DFA over variables printed as propositions
 /// `prop_map[i]` of `propositions`.
 pub(crate) fn dfa_automaton(
@@ -782,7 +795,9 @@ pub(crate) fn dfa_automaton(
     lim: &Limits,
 ) -> Result<Automaton, LtlError> {
     let n = d.accepting.len();
-    let live = live(n, &d.accepting, &dfa_targets(d, dd));
+    let succ = dfa_targets(d, dd);
+    check_edges(&succ, lim)?;
+    let live = live(n, &d.accepting, &succ);
     let transitions = edges_of(dd, &d.delta, None, prop_map, lim)?;
     Ok(Automaton {
         kind: Kind::Dfa,
@@ -808,7 +823,9 @@ pub(crate) fn nfa_automaton(
     lim: &Limits,
 ) -> Result<Automaton, LtlError> {
     let n = a.accepting.len();
-    let live = live(n, &a.accepting, &nfa_targets(a, dd, sets));
+    let succ = nfa_targets(a, dd, sets);
+    check_edges(&succ, lim)?;
+    let live = live(n, &a.accepting, &succ);
     let transitions = edges_of(dd, &a.delta, Some(sets), prop_map, lim)?;
     Ok(Automaton {
         kind: Kind::Nfa,
