@@ -13,7 +13,13 @@ const SOURCE_NAME: &str = "<formula>";
 pub fn run(args: &super::LtlArgs) -> i32 {
     match render(args) {
         Ok(out) => {
-            print!("{out}");
+            // A closed pipe (`pwac ltl … | head`) is not an error of ours, and `print!` would
+            // panic on it.
+            use std::io::Write as _;
+            let mut stdout = std::io::stdout().lock();
+            let _ = stdout
+                .write_all(out.as_bytes())
+                .and_then(|()| stdout.flush());
             EXIT_OK
         }
         Err(report) => {
