@@ -11,6 +11,21 @@ const SOURCE_NAME: &str = "<formula>";
 
 /// Runs `pwac ltl`; returns the exit code.
 pub fn run(args: &super::LtlArgs) -> i32 {
+    if args.emit == LtlEmit::Json {
+        // Streamed: the JSON of a large automaton is ten times its size as a value tree.
+        return match build(args) {
+            Ok(a) => {
+                let mut stdout = std::io::stdout().lock();
+                // A closed pipe is not an error of ours.
+                let _ = crate::emit::automaton::write_automaton_json_pretty(&mut stdout, &a);
+                EXIT_OK
+            }
+            Err(report) => {
+                eprint!("{report}");
+                EXIT_INPUT
+            }
+        };
+    }
     match render(args) {
         Ok(out) => {
             // A closed pipe (`pwac ltl … | head`) is not an error of ours, and `print!` would
@@ -31,6 +46,16 @@ pub fn run(args: &super::LtlArgs) -> i32 {
 
 /// The output of `pwac ltl`, or the rendered diagnostics.
 pub fn render(args: &super::LtlArgs) -> Result<String, String> {
+    let a = build(args)?;
+    Ok(match args.emit {
+        LtlEmit::Json => crate::emit::to_string(&automaton_json(&a)),
+        LtlEmit::Dot => automaton_dot(&a),
+        LtlEmit::Hoa => automaton_hoa(&a),
+    })
+}
+
+/// The automaton `pwac ltl` prints, or the rendered diagnostics.
+fn build(args: &super::LtlArgs) -> Result<crate::ltl::Automaton, String> {
     let f = crate::syntax::parse_ltl(&args.formula).map_err(|errs| {
         errs.iter()
             .map(|e| render_plain(e, SOURCE_NAME, &args.formula))
@@ -43,9 +68,5 @@ pub fn render(args: &super::LtlArgs) -> Result<String, String> {
         AutomatonArg::Dfa => crate::ltl::formula_dfa(&f, &props),
     }
     .map_err(|e| render_plain(&e, SOURCE_NAME, &args.formula))?;
-    Ok(match args.emit {
-        LtlEmit::Json => crate::emit::to_string(&automaton_json(&a)),
-        LtlEmit::Dot => automaton_dot(&a),
-        LtlEmit::Hoa => automaton_hoa(&a),
-    })
+    Ok(a)
 }

@@ -199,3 +199,69 @@ pub fn automaton_hoa(a: &Automaton) -> String {
     s.push_str("--END--\n");
     s
 }
+
+/// [`automaton_json`] pretty-printed straight into `w`, byte for byte what
+/// `emit::to_string(&automaton_json(a))` gives, without building the value tree: a DFA of half
+/// a million edges costs about 1.5 GB as a tree and a tenth of that streamed. Keys come in
+/// the tree's (sorted) order.
+pub fn write_automaton_json_pretty(
+    w: &mut dyn std::io::Write,
+    a: &Automaton,
+) -> std::io::Result<()> {
+    use serde::ser::{SerializeSeq, SerializeStruct, Serializer};
+    use std::io::Write as _;
+    struct States<'a>(&'a Automaton);
+    impl serde::Serialize for States<'_> {
+        fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+            let mut seq = s.serialize_seq(Some(self.0.states.len()))?;
+            for (id, st) in self.0.states.iter().enumerate() {
+                seq.serialize_element(&StateRec {
+                    accepting: st.accepting,
+                    id,
+                    sink: st.sink,
+                })?;
+            }
+            seq.end()
+        }
+    }
+    #[derive(serde::Serialize)]
+    struct StateRec {
+        accepting: bool,
+        id: usize,
+        sink: bool,
+    }
+    struct Edges<'a>(&'a Automaton);
+    impl serde::Serialize for Edges<'_> {
+        fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+            let edges = sorted_edges(self.0);
+            let mut seq = s.serialize_seq(Some(edges.len()))?;
+            for e in edges {
+                let mut rec = serde_json::Map::new();
+                rec.insert("from".into(), e.from.into());
+                rec.insert("guard".into(), guard_json(self.0, &e.guard));
+                rec.insert("to".into(), e.to.into());
+                seq.serialize_element(&rec)?;
+            }
+            seq.end()
+        }
+    }
+    struct Doc<'a>(&'a Automaton);
+    impl serde::Serialize for Doc<'_> {
+        fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+            let a = self.0;
+            let mut st = s.serialize_struct("Automaton", 7)?;
+            st.serialize_field("format", "pwac-automaton")?;
+            st.serialize_field("initial", &a.initial)?;
+            st.serialize_field("kind", kind_name(a))?;
+            st.serialize_field("propositions", &a.propositions)?;
+            st.serialize_field("states", &States(a))?;
+            st.serialize_field("transitions", &Edges(a))?;
+            st.serialize_field("version", &1)?;
+            st.end()
+        }
+    }
+    let mut buf = std::io::BufWriter::new(w);
+    serde_json::to_writer_pretty(&mut buf, &Doc(a)).map_err(std::io::Error::other)?;
+    buf.write_all(b"\n")?;
+    buf.flush()
+}
