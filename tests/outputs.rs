@@ -461,3 +461,37 @@ fn two_systems_with_one_spec_name_do_not_overwrite_each_other() {
     }
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// Above three state dimensions the coverage is sampled, and the controller says so in
+/// fields the schema knows (`tests/nd/four_dim.pwa` is a 4-D system; it is not among the
+/// `tests/ok` files because its orders 2 and 3 are too slow for the sampling test).
+#[test]
+fn a_sampled_coverage_is_said_and_validates() {
+    let out = tmp("sampled_coverage");
+    let f = root().join("tests/nd/four_dim.pwa");
+    let o = pwac(&[
+        "compile",
+        f.to_str().expect("path"),
+        "--order",
+        "1",
+        "--out-dir",
+        out.to_str().expect("path"),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stdout(&o));
+    let text = std::fs::read_to_string(out.join("chain4.reach.controller.json")).expect("written");
+    let c: Value = serde_json::from_str(&text).expect("JSON");
+    assert_eq!(c["coverage_method"], "sampled");
+    assert_eq!(c["coverage_samples"], 20_000);
+    let (share, half) = (
+        c["coverage"].as_f64().expect("number"),
+        c["coverage_half_width"].as_f64().expect("number"),
+    );
+    // the goal box is 4 % of X and wins: the estimate is at least that, within its width
+    assert!(share + half >= 0.04, "{share} ± {half}");
+    assert!(half > 0.0 && half < 0.01, "{half}");
+    let errors = validate(&schema("controller"), &c);
+    assert!(
+        errors.is_empty(),
+        "the controller does not validate: {errors:?}"
+    );
+}
