@@ -79,6 +79,19 @@ pub enum PolytopeError {
         /// The largest supported dimension.
         max: usize,
     },
+    /// A vertex-and-facet operation would exceed its work bound (too many rows, vertex pairs
+    /// or facets for the dimension).
+    #[error("`{op}` in dimension {dim} needs more than {} steps", MAX_VREP_SUBSETS)]
+    #[diagnostic(
+        code(pwac::polytope::too_complex),
+        help("the lifted sets (state and input dimensions together) are too large for this order: ask for a lower `--order`, or fewer inputs")
+    )]
+    TooComplex {
+        /// The operation.
+        op: &'static str,
+        /// The dimension of the set.
+        dim: usize,
+    },
     /// The operation needs a non-empty set and this one is empty.
     #[error("the set is empty")]
     #[diagnostic(code(pwac::polytope::empty))]

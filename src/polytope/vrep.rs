@@ -55,7 +55,7 @@ pub struct VPoly {
 }
 
 fn too_complex(op: &'static str, dim: usize) -> PolytopeError {
-    PolytopeError::UnsupportedDimension { op, dim, max: 10 }
+    PolytopeError::TooComplex { op, dim }
 }
 
 /// Lexicographic order by value (`-0.0 == 0.0`).
@@ -168,7 +168,7 @@ impl VPoly {
             return Ok(None);
         }
         if binom(m, n) > MAX_VREP_SUBSETS {
-            return Err(too_complex("vertex enumeration (too many rows)", n));
+            return Err(too_complex("vertex enumeration", n));
         }
         let feas = VERTEX_FEAS_TOL * scale;
         let mut cand = Vec::new();
@@ -415,7 +415,7 @@ impl VPoly {
             let inside: Vec<usize> = (0..sl.len()).filter(|&k| sl[k] < -tight).collect();
             let outside: Vec<usize> = (0..sl.len()).filter(|&k| sl[k] > tight).collect();
             if inside.len() * outside.len() > MAX_VREP_SUBSETS {
-                return Err(too_complex("polytope clip (too many vertices)", n));
+                return Err(too_complex("polytope clip", n));
             }
             let mut flat = Vec::with_capacity(m * n);
             for &p in &inside {
@@ -562,7 +562,7 @@ impl VPoly {
             let keep = facet_rows(&unit, &pts, s);
             cur = unit.select(&keep);
             if keep.len() > 4096 {
-                return Err(too_complex("projection (too many facets)", n));
+                return Err(too_complex("projection", n));
             }
         }
         VPoly::finish(cur, pts, s)
