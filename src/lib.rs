@@ -6,8 +6,9 @@
 //! (names and checks that need no LP), `lower` (the core [`model`] on nalgebra, with the
 //! geometric checks), [`abstraction`] (X_0, Bisim, Split, A_M on the [`polytope`] engine),
 //! [`ltl`] (NNF, co-safety, NFA, minimal DFA), [`synthesis`] (the paper's K_M and the game
-//! controller) and [`emit`] (JSON, DOT, SVG); [`diff`] compares outputs. The `pwac` binary is
-//! a thin [`cli`] over it.
+//! controller) and [`emit`] (JSON, DOT, SVG); [`pipeline`] decides the settings and the
+//! synthesis of each spec from the flags and the file, [`simulate`] runs the closed loop and
+//! [`diff`] compares outputs. The `pwac` binary is a thin [`cli`] over it.
 
 pub mod abstraction;
 pub mod cli;
@@ -18,9 +19,11 @@ pub mod formula;
 pub mod lower;
 pub mod ltl;
 pub mod model;
+pub mod pipeline;
 pub mod polytope;
 pub mod refine;
 pub mod resources;
 pub mod sema;
+pub mod simulate;
 pub mod syntax;
 pub mod synthesis;

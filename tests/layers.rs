@@ -19,7 +19,8 @@ use std::path::{Path, PathBuf};
 /// `syntax`, a controller at `synthesis`, files at `emit`); imports point down it.
 const LAYERS: &[&[&str]] = &[
     &["cli"],
-    &["diff"],
+    &["diff", "simulate"],
+    &["pipeline"],
     &["emit", "refine"],
     &["synthesis"],
     &["abstraction", "ltl"],

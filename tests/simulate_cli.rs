@@ -247,3 +247,35 @@ fn one_dimensional_systems_get_a_strip_and_three_dimensional_ones_a_note() {
     assert!(err(&o).contains("note: no SVG for `cube`"), "{}", err(&o));
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// Without `--controller`, `simulate` builds the abstraction with the file's settings, its
+/// bounds included, as `compile` does: a `max_states` the order passes stops it.
+#[test]
+fn the_built_abstraction_honours_the_files_max_states() {
+    let d = tmp("max_states");
+    std::fs::create_dir_all(&d).unwrap();
+    let text = std::fs::read_to_string(pola()).unwrap().replace(
+        "abstraction for pola2013 { order 4;",
+        "abstraction for pola2013 { order 4; max_states 20;",
+    );
+    assert!(
+        text.contains("max_states 20;"),
+        "the example's settings moved"
+    );
+    let file = d.join("bounded.pwa");
+    std::fs::write(&file, text).unwrap();
+    let f = file.to_str().unwrap();
+    for args in [
+        vec!["simulate", f, "--from", "-2.9, 0.2"],
+        vec!["compile", f, "--emit", "none"],
+    ] {
+        let o = pwac(&args);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", err(&o));
+        assert!(
+            err(&o).contains("pwac::abstraction::too_many_states"),
+            "{args:?}: {}",
+            err(&o)
+        );
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}

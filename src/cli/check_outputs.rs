@@ -10,6 +10,7 @@
 
 use super::{CompileArgs, EXIT_OK, EXIT_USAGE};
 use crate::diagnostics::render_plain;
+use crate::emit::files::Format;
 use crate::model::Program;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
@@ -27,13 +28,15 @@ pub fn usage(args: &CompileArgs) -> Option<i32> {
     None
 }
 
-/// The suffixes of the per-spec outputs.
-const SPEC_SUFFIXES: &[&str] = &[
-    "automaton.json",
-    "automaton.dot",
-    "controller.json",
-    "controller.dot",
-];
+/// Is `suffix` (after `<system>.<spec>.`) a per-spec output whose staleness is checked? Every
+/// format's files are ([`Format::spec_suffixes`]) but the pictures: a `<system>.<gone>.svg`
+/// has never been reported stale.
+fn is_spec_file(suffix: &str) -> bool {
+    Format::ALL
+        .into_iter()
+        .filter(|f| *f != Format::Svg)
+        .any(|f| f.spec_suffixes().contains(&suffix))
+}
 
 /// Files of the output directory that belong to this program but that this compile does not
 /// write (see the module documentation).
@@ -46,7 +49,6 @@ pub fn stale_files(
     for f in present.difference(built) {
         let parts: Vec<&str> = f.splitn(2, '.').collect();
         let [stem, rest] = parts[..] else { continue };
-        let is_spec_file = |r: &str| SPEC_SUFFIXES.contains(&r);
         // `<system>.<spec>.<kind>.<ext>` of a spec the system no longer has.
         if let Some(sys) = program.systems.iter().find(|s| s.name == stem) {
             if let Some((spec, kind)) = rest.split_once('.') {

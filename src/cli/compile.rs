@@ -2,12 +2,10 @@
 //! `<system>.abstraction.{json,dot}`), then the automata and controllers of its specs.
 //!
 //! Each stage is a function of its own, so that later stages slot in after the abstraction
-//! (see the marked place in [`run`]). Order precedence: `--order` / `--precision` on the
-//! command line, then the file's `abstraction` block, then
-//! [`DEFAULT_ORDER`](crate::abstraction::DEFAULT_ORDER). The state bound: `--max-states`,
-//! then the file's `max_states`, then [`DEFAULT_MAX_STATES`]; the transition bound likewise
-//! (`--max-transitions`, `max_transitions`, [`DEFAULT_MAX_TRANSITIONS`]); the memory budget
-//! is `--max-memory`, then [`default_max_memory`].
+//! (see the marked place in [`run`]). The settings (order, bounds, semantics, input classes)
+//! are resolved by [`crate::pipeline`] from the flags and the file, and each spec is
+//! synthesised there; the files of each `--emit` format come from [`crate::emit::files`].
+//! This module prints the summary and writes the files.
 //!
 //! Everything that needs no geometry is checked before anything is built: the flags' ranges
 //! (by the argument parser), `--emit none` alone, the input grid's class count, `--semantics
@@ -18,65 +16,19 @@
 use super::error::RunError;
 use super::outputs::Sink;
 use super::{
-    CompileArgs, EmitFormat, SemanticsArg, EXIT_INPUT, EXIT_OK, EXIT_UNREALIZABLE, EXIT_USAGE,
-    MAX_GRID_CLASSES,
+    CompileArgs, EmitFormat, EXIT_INPUT, EXIT_OK, EXIT_UNREALIZABLE, EXIT_USAGE, MAX_GRID_CLASSES,
 };
-use crate::abstraction::{
-    self, Abstraction, BuildOptions, OrderStats, OrderTarget, DEFAULT_MAX_STATES,
-    DEFAULT_MAX_TRANSITIONS, DEFAULT_ORDER,
-};
+use crate::abstraction::{self, Abstraction, OrderStats, OrderTarget};
 use crate::diagnostics::render_plain;
-use crate::emit::abstraction::{abstraction_dot, write_abstraction_json, AbstractionEmitOptions};
+use crate::emit::abstraction::AbstractionEmitOptions;
+use crate::emit::files::{Contents, Format, Subject};
 use crate::model::{Program, Semantics, Spec, SpecBody, System};
+use crate::pipeline::{self, grid_classes, AbstractionPlan, ClassCache, SolveError};
 use crate::polytope::SplitPolicy;
-use crate::resources::{
-    default_max_memory, human_bytes, BYTES_PER_CLASS_ENTRY, BYTES_PER_PRODUCT_STATE,
-};
-use crate::synthesis::{
-    self, classes::ClassChoice, Controller, InputClass, Overlap, SynthesisError,
-};
+use crate::resources::human_bytes;
+use crate::synthesis::{Controller, SynthesisError};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-
-/// The resolved abstraction settings of one system.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AbstractionPlan {
-    /// Which order to build.
-    pub target: OrderTarget,
-    /// The split policy.
-    pub split: SplitPolicy,
-    /// The state bound.
-    pub max_states: usize,
-    /// The transition bound (per order).
-    pub max_transitions: usize,
-    /// The memory budget in bytes.
-    pub max_memory: usize,
-}
-
-/// Resolves the order, precision and state and transition bounds of a system from the flags and the file.
-pub fn plan(args: &CompileArgs, sys: &System) -> AbstractionPlan {
-    let file = &sys.abstraction;
-    let target = match (args.order, args.precision, file.order, file.precision) {
-        (Some(m), _, _, _) => OrderTarget::Order(m),
-        (None, Some(e), _, _) => OrderTarget::Precision(e),
-        (None, None, Some(m), _) => OrderTarget::Order(m),
-        (None, None, None, Some(e)) => OrderTarget::Precision(e),
-        (None, None, None, None) => OrderTarget::Order(DEFAULT_ORDER),
-    };
-    AbstractionPlan {
-        target,
-        split: file.split,
-        max_states: args
-            .max_states
-            .or(file.max_states)
-            .unwrap_or(DEFAULT_MAX_STATES),
-        max_transitions: args
-            .max_transitions
-            .or(file.max_transitions)
-            .unwrap_or(DEFAULT_MAX_TRANSITIONS),
-        max_memory: args.max_memory.unwrap_or_else(default_max_memory),
-    }
-}
 
 /// Runs `pwac compile`; returns the exit code.
 pub fn run(args: &CompileArgs) -> i32 {
@@ -126,7 +78,7 @@ pub fn run(args: &CompileArgs) -> i32 {
     let mut written = Written::default();
     let mut unrealizable = Vec::new();
     for sys in &program.systems {
-        let plan = plan(args, sys);
+        let plan = pipeline::plan(&args.overrides(), sys);
         let specs: Vec<&Spec> = program
             .specs
             .iter()
@@ -134,7 +86,7 @@ pub fn run(args: &CompileArgs) -> i32 {
             .filter(|s| args.spec.as_ref().is_none_or(|n| *n == s.name))
             .collect();
         // Spec-guided refinement builds the cover and the controllers together.
-        let refined = super::refine::wanted(args, sys);
+        let refined = pipeline::refine_wanted(&args.overrides(), sys);
         let built = if refined {
             let r = match &pool {
                 Some(p) => p.install(|| super::refine::run(args, sys, &plan, &specs)),
@@ -165,8 +117,11 @@ pub fn run(args: &CompileArgs) -> i32 {
             }
         };
         print_remainder(&abs);
-        if let Err(reason) = write_abstraction(args, sys, &plan, &abs, &sink, &mut written) {
-            RunError::Write { reason }.report();
+        if let Err(e) = write_abstraction(args, sys, &plan, &abs, &sink, &mut written) {
+            match e {
+                StageError::Io(reason) => RunError::Write { reason }.report(),
+                e => eprint!("{}", e.render(&name, &source)),
+            }
             code = EXIT_INPUT;
             continue;
         }
@@ -289,47 +244,6 @@ pub enum UsageError {
         /// The system's error.
         reason: String,
     },
-    /// The synthesis would pass the memory budget.
-    #[error("the input classes of `{system}` would need about {need} of memory, more than the budget of {budget}")]
-    #[diagnostic(
-        code(pwac::synthesis::too_much_memory),
-        help("use a coarser `--inputs-grid`, a lower `--order`, or raise `--max-memory`")
-    )]
-    TooMuchMemory {
-        /// The system.
-        system: String,
-        /// The estimate.
-        need: String,
-        /// The budget.
-        budget: String,
-    },
-    /// The game's product (cells × automaton states) would pass the memory budget.
-    #[error("the game of `{spec}` on `{system}` has {product} product states ({cells} cells, {automaton} automaton states) and would need about {need} of memory, more than the budget of {budget}")]
-    #[diagnostic(
-        code(pwac::synthesis::too_much_memory),
-        help("split the spec into smaller ones, use a lower `--order`, or raise `--max-memory`")
-    )]
-    ProductTooLarge {
-        /// The system.
-        system: String,
-        /// The spec.
-        spec: String,
-        /// Cells × automaton states.
-        product: usize,
-        /// Cells of A_M.
-        cells: usize,
-        /// States of the spec's automaton over the cells' letters.
-        automaton: usize,
-        /// The estimate.
-        need: String,
-        /// The budget.
-        budget: String,
-    },
-}
-
-/// The number of classes of a K-per-axis grid over `m` inputs, saturated.
-fn grid_classes(k: usize, m: usize) -> usize {
-    (0..m).fold(1usize, |n, _| n.saturating_mul(k))
 }
 
 /// Checks everything that needs no geometry, before anything is built; prints the
@@ -350,8 +264,8 @@ fn validate(args: &CompileArgs, program: &Program, name: &str, source: &str) -> 
             .collect();
         let m = sys.input_vars.len();
         for spec in &specs {
-            let semantics = semantics_of(args.semantics, sys, spec);
-            if let (Semantics::Paper, SpecBody::Ltl(_)) = (semantics, &spec.body) {
+            let choice = pipeline::choose(&args.overrides(), sys, spec);
+            if let (Semantics::Paper, SpecBody::Ltl(_)) = (choice.semantics, &spec.body) {
                 let e = SynthesisError::PaperNeedsRuns {
                     spec: spec.name.clone(),
                 };
@@ -362,8 +276,7 @@ fn validate(args: &CompileArgs, program: &Program, name: &str, source: &str) -> 
                 };
                 fail(&mut errors, render_plain(&e, name, source), c);
             }
-            let grid = args.inputs_grid.or(sys.controller.inputs_grid);
-            if let (Semantics::Game, Some(k)) = (semantics, grid) {
+            if let (Semantics::Game, Some(k)) = (choice.semantics, choice.grid) {
                 let classes = grid_classes(k, m);
                 if classes > MAX_GRID_CLASSES {
                     let best = (1..=k)
@@ -421,124 +334,18 @@ pub struct SpecReport {
 /// A failure of the synthesis stage, rendered against the source when it has a span.
 #[derive(Debug)]
 pub enum StageError {
-    /// The spec could not be translated.
-    Ltl(crate::ltl::LtlError),
-    /// Synthesis failed.
-    Synthesis(SynthesisError),
+    /// The automaton or the controller of a spec.
+    Solve(SolveError),
     /// An output file could not be written.
     Io(String),
-    /// A bound checked before the work would be passed.
-    Usage(UsageError),
 }
 
 impl StageError {
     /// The error as text, against the source when it has a span.
     pub fn render(&self, name: &str, source: &str) -> String {
         match self {
-            StageError::Ltl(e) => render_plain(e, name, source),
-            StageError::Synthesis(e) => render_plain(e, name, source),
+            StageError::Solve(e) => e.render(name, source),
             StageError::Io(m) => render_plain(&RunError::Write { reason: m.clone() }, name, source),
-            StageError::Usage(e) => render_plain(e, name, source),
-        }
-    }
-}
-
-/// The semantics of a spec: `--semantics`, then the file's `controller` block, then `paper`
-/// for region automata and `game` for formulas.
-pub fn semantics_of(args_sem: Option<SemanticsArg>, sys: &System, spec: &Spec) -> Semantics {
-    match (args_sem, sys.controller.semantics) {
-        (Some(SemanticsArg::Paper), _) => Semantics::Paper,
-        (Some(SemanticsArg::Game), _) => Semantics::Game,
-        (None, Some(s)) => s,
-        (None, None) => match spec.body {
-            SpecBody::Runs(_) => Semantics::Paper,
-            SpecBody::Ltl(_) => Semantics::Game,
-        },
-    }
-}
-
-/// Synthesises one spec on `abs` (for `game`, the DFA over the letters of its cells), under
-/// the default memory budget.
-pub fn synthesize_spec(
-    sys: &System,
-    abs: &Abstraction,
-    spec: &Spec,
-    semantics: Semantics,
-    grid: Option<usize>,
-) -> Result<(Controller, crate::ltl::Automaton), StageError> {
-    synthesize_spec_cached(
-        sys,
-        abs,
-        spec,
-        semantics,
-        grid,
-        &mut ClassCache::new(),
-        default_max_memory(),
-    )
-}
-
-/// Input classes per grid choice (`None`: label components), shared by the specs of a system.
-pub type ClassCache = std::collections::BTreeMap<Option<usize>, Vec<Vec<InputClass>>>;
-
-/// [`synthesize_spec`] with a cache of input classes and a memory budget for the game's
-/// product (checked before it is allocated).
-pub fn synthesize_spec_cached(
-    sys: &System,
-    abs: &Abstraction,
-    spec: &Spec,
-    semantics: Semantics,
-    grid: Option<usize>,
-    cache: &mut ClassCache,
-    max_memory: usize,
-) -> Result<(Controller, crate::ltl::Automaton), StageError> {
-    let props: Vec<String> = sys.regions.iter().map(|r| r.name.clone()).collect();
-    match (semantics, &spec.body) {
-        (Semantics::Paper, SpecBody::Runs(runs)) => {
-            let dfa = crate::synthesis::spec_dfa(&spec.body, &props).map_err(StageError::Ltl)?;
-            let c = synthesis::paper::synthesize(sys, abs, runs, &spec.name, Overlap::FullDim)
-                .map_err(StageError::Synthesis)?;
-            Ok((c, dfa))
-        }
-        (Semantics::Paper, SpecBody::Ltl(_)) => {
-            Err(StageError::Synthesis(SynthesisError::PaperNeedsRuns {
-                spec: spec.name.clone(),
-            }))
-        }
-        (Semantics::Game, _) => {
-            // The automaton over the letters that occur: the cells' labels, and the
-            // remainder's empty one.
-            let mut labels: Vec<Vec<usize>> = abs.cells.iter().map(|c| c.labels.clone()).collect();
-            if abs.remainder.is_some() {
-                labels.push(Vec::new());
-            }
-            let table =
-                crate::ltl::spec_dfa_over(&spec.body, &props, &labels).map_err(StageError::Ltl)?;
-            let states = synthesis::game::product_states(abs, &table);
-            let need = states.saturating_mul(BYTES_PER_PRODUCT_STATE);
-            if need > max_memory {
-                return Err(StageError::Usage(UsageError::ProductTooLarge {
-                    system: sys.name.clone(),
-                    spec: spec.name.clone(),
-                    product: states,
-                    cells: abs.cells.len(),
-                    automaton: table.len(),
-                    need: human_bytes(need),
-                    budget: human_bytes(max_memory),
-                }));
-            }
-            let choice = match grid {
-                Some(k) => ClassChoice::Grid(k),
-                None => ClassChoice::Components(Overlap::FullDim),
-            };
-            let classes = match cache.entry(grid) {
-                std::collections::btree_map::Entry::Occupied(e) => e.into_mut(),
-                std::collections::btree_map::Entry::Vacant(e) => e.insert(
-                    synthesis::classes::classes(sys, abs, choice).map_err(StageError::Synthesis)?,
-                ),
-            };
-            let c = synthesis::game::solve(sys, abs, &table, &spec.name, choice, classes)
-                .map_err(StageError::Synthesis)?;
-            Ok((c, table.automaton))
         }
     }
 }
@@ -557,51 +364,28 @@ fn synthesis_stage(
     sink: &Sink,
     written: &mut Written,
 ) -> Result<Vec<SpecReport>, StageError> {
-    let wants = |f: EmitFormat| args.emit.contains(&f);
     let progress = Progress::new();
     if !specs.is_empty() && !args.emit.is_empty() && !args.emit.contains(&EmitFormat::None) {
         sink.create_dir(&args.out_dir).map_err(StageError::Io)?;
     }
-    let mut write = |path: PathBuf, text: String| {
-        progress.line(&format!("writing `{}`", path.display()));
-        sink.put(path.clone(), text).map_err(StageError::Io)?;
-        if !args.check {
-            written.add(&path);
-        }
-        Ok::<(), StageError>(())
-    };
+    let overrides = args.overrides();
     let mut reports = Vec::new();
     let mut cache = ClassCache::new();
-    let mut svg_skipped = false;
+    let mut svg_noted = false;
     for (i, spec) in specs.iter().enumerate() {
-        let semantics = semantics_of(args.semantics, sys, spec);
-        let mut grid = args.inputs_grid.or(sys.controller.inputs_grid);
-        if semantics == Semantics::Paper && grid.is_some() {
+        let choice = pipeline::choose(&overrides, sys, spec);
+        if choice.grid_ignored {
             RunError::GridIgnored {
                 spec: spec.name.clone(),
             }
             .report();
-            grid = None;
         }
-        if let (Semantics::Game, Some(k)) = (semantics, grid) {
-            // Each (cell, class) pair holds a successor set and its class polytope.
-            let need = abs
-                .cells
-                .len()
-                .saturating_mul(grid_classes(k, sys.input_vars.len()))
-                .saturating_mul(BYTES_PER_CLASS_ENTRY);
-            if need > plan.max_memory {
-                return Err(StageError::Usage(UsageError::TooMuchMemory {
-                    system: sys.name.clone(),
-                    need: human_bytes(need),
-                    budget: human_bytes(plan.max_memory),
-                }));
-            }
-        }
+        pipeline::check_grid_memory(sys, abs, &choice, plan.max_memory)
+            .map_err(StageError::Solve)?;
         progress.line(&format!(
             "synthesising `{}` ({}) on {} cells",
             spec.name,
-            match (semantics, grid) {
+            match (choice.semantics, choice.grid) {
                 (Semantics::Paper, _) => "paper".to_string(),
                 (Semantics::Game, Some(k)) => format!("game, grid {k}"),
                 (Semantics::Game, None) => "game, label components".to_string(),
@@ -609,68 +393,22 @@ fn synthesis_stage(
             abs.cells.len()
         ));
         let start = std::time::Instant::now();
-        let (c, dfa) = match solved.and_then(|cs| cs.get(i)) {
-            // Solved by the refinement rounds on this very cover (over the full DFA).
-            Some(c) => {
-                let props: Vec<String> = sys.regions.iter().map(|r| r.name.clone()).collect();
-                let dfa =
-                    crate::synthesis::spec_dfa(&spec.body, &props).map_err(StageError::Ltl)?;
-                (c.clone(), dfa)
-            }
-            None => synthesize_spec_cached(
-                sys,
-                abs,
-                spec,
-                semantics,
-                grid,
-                &mut cache,
-                plan.max_memory,
-            )?,
-        };
+        // A controller of the refinement rounds was solved on this very cover.
+        let pre = solved.and_then(|cs| cs.get(i));
+        let (c, dfa) =
+            pipeline::solve_spec(sys, abs, spec, &choice, pre, &mut cache, plan.max_memory)
+                .map_err(StageError::Solve)?;
         let seconds = start.elapsed().as_secs_f64();
-        // `<system>.<spec>`: two systems with a spec of the same name do not collide.
-        let stem = format!("{}.{}", sys.name, spec.name);
-        if wants(EmitFormat::Json) {
-            write(
-                out_path(&args.out_dir, &stem, "automaton.json"),
-                crate::emit::layout::to_string(&crate::emit::automaton::automaton_json(&dfa)),
-            )?;
-            write(
-                out_path(&args.out_dir, &stem, "controller.json"),
-                crate::emit::controller::controller_json(&c, &sys.name, abs),
-            )?;
-        }
-        if wants(EmitFormat::Dot) {
-            write(
-                out_path(&args.out_dir, &stem, "automaton.dot"),
-                crate::emit::automaton::automaton_dot(&dfa),
-            )?;
-            write(
-                out_path(&args.out_dir, &stem, "controller.dot"),
-                crate::emit::controller::controller_dot(&c, abs),
-            )?;
-        }
-        if wants(EmitFormat::Svg) {
-            let svg = crate::emit::svg::controller_svg(sys, abs, &c)
-                .map_err(|e| StageError::Synthesis(e.into()))?;
-            match svg {
-                Some(svg) => write(
-                    out_path(&args.out_dir, &format!("{}.{}", sys.name, spec.name), "svg"),
-                    svg,
-                )?,
-                None if !svg_skipped => {
-                    svg_skipped = true;
-                    eprintln!(
-                        "note: no SVG for `{}`: pictures are drawn for 1-D and 2-D systems only, it has {} state variables",
-                        sys.name,
-                        sys.state_vars.len()
-                    );
-                }
-                None => {}
-            }
-        }
+        let subject = Subject::Spec {
+            sys,
+            abs,
+            spec: &spec.name,
+            dfa: &dfa,
+            controller: &c,
+        };
+        put_files(args, &subject, sink, written, &progress, &mut svg_noted)?;
         reports.push(SpecReport {
-            classes: match (semantics, grid) {
+            classes: match (choice.semantics, choice.grid) {
                 (Semantics::Game, Some(k)) => format!("grid {k}"),
                 _ => "label components".into(),
             },
@@ -680,6 +418,52 @@ fn synthesis_stage(
     }
     progress.finish();
     Ok(reports)
+}
+
+/// Writes the files of every `--emit` format for `subject`, in the order of [`Format::ALL`]
+/// (creating the output directory before the first). A format that has no file for it says
+/// why once per system (`noted`).
+fn put_files(
+    args: &CompileArgs,
+    subject: &Subject,
+    sink: &Sink,
+    written: &mut Written,
+    progress: &Progress,
+    noted: &mut bool,
+) -> Result<(), StageError> {
+    let mut dir_made = false;
+    for format in Format::ALL {
+        if !args.emit.iter().any(|f| f.format() == Some(format)) {
+            continue;
+        }
+        let files = crate::emit::files::files(format, subject)
+            .map_err(|e| StageError::Solve(SolveError::Synthesis(SynthesisError::from(e))))?;
+        for file in files {
+            let path = args.out_dir.join(&file.name);
+            if let Contents::Skipped(note) = &file.contents {
+                if !*noted {
+                    *noted = true;
+                    eprintln!("note: {note}");
+                }
+                continue;
+            }
+            if !dir_made {
+                sink.create_dir(&args.out_dir).map_err(StageError::Io)?;
+                dir_made = true;
+            }
+            progress.line(&format!("writing `{}`", path.display()));
+            match file.contents {
+                Contents::Text(text) => sink.put(path.clone(), text),
+                Contents::Stream(write) => sink.put_with(path.clone(), write),
+                Contents::Skipped(_) => Ok(()),
+            }
+            .map_err(StageError::Io)?;
+            if !args.check {
+                written.add(&path);
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Progress of the synthesis and writing stage on stderr: a spinner on a terminal, plain
@@ -859,14 +643,10 @@ pub fn build_abstraction(
         Some(pb) => pb.suspend(|| println!("{}", order_row(o))),
         None => println!("{}", order_row(o)),
     };
-    let opts = BuildOptions {
-        target: plan.target,
-        split: plan.split,
-        max_states: plan.max_states,
-        max_transitions: plan.max_transitions,
-        max_memory: plan.max_memory,
+    let opts = abstraction::BuildOptions {
         progress: Some(&progress),
         order_done: Some(&row),
+        ..plan.build_options()
     };
     let out = abstraction::build(sys, &opts);
     if let Some(pb) = &bar {
@@ -929,10 +709,6 @@ fn print_remainder(abs: &Abstraction) {
     }
 }
 
-fn out_path(dir: &Path, stem: &str, ext: &str) -> PathBuf {
-    dir.join(format!("{stem}.{ext}"))
-}
-
 /// Stage 3: `<system>.abstraction.json` and `.dot`, as asked by `--emit`.
 fn write_abstraction(
     args: &CompileArgs,
@@ -941,35 +717,17 @@ fn write_abstraction(
     abs: &Abstraction,
     sink: &Sink,
     written: &mut Written,
-) -> Result<(), String> {
-    let wants = |f: EmitFormat| args.emit.contains(&f);
-    if !wants(EmitFormat::Json) && !wants(EmitFormat::Dot) {
-        return Ok(());
-    }
-    sink.create_dir(&args.out_dir)?;
-    let progress = Progress::new();
-    if wants(EmitFormat::Json) {
-        let opts = AbstractionEmitOptions {
+) -> Result<(), StageError> {
+    let subject = Subject::Abstraction {
+        sys,
+        split: &plan.split,
+        abs,
+        opts: AbstractionEmitOptions {
             timings: args.timings,
-        };
-        // Streamed: the in-memory JSON of a large order costs GBs.
-        let path = out_path(&args.out_dir, &sys.name, "abstraction.json");
-        progress.line(&format!("writing `{}`", path.display()));
-        sink.put_with(path.clone(), |w| {
-            write_abstraction_json(w, sys, &plan.split, abs, opts)
-        })?;
-        if !args.check {
-            written.add(&path);
-        }
-    }
-    if wants(EmitFormat::Dot) {
-        let path = out_path(&args.out_dir, &sys.name, "abstraction.dot");
-        progress.line(&format!("writing `{}`", path.display()));
-        sink.put(path.clone(), abstraction_dot(sys, abs))?;
-        if !args.check {
-            written.add(&path);
-        }
-    }
+        },
+    };
+    let progress = Progress::new();
+    put_files(args, &subject, sink, written, &progress, &mut false)?;
     progress.finish();
     Ok(())
 }

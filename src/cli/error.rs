@@ -133,7 +133,8 @@ impl RunError {
     }
 }
 
-/// A failure of `pwac simulate`: its flags, the files it replays, or the run itself.
+/// A failure of `pwac simulate` before the run: its flags and the files it replays (the
+/// run's own are [`crate::simulate::SimError`]).
 #[derive(Debug, Clone, PartialEq, thiserror::Error, miette::Diagnostic)]
 pub enum SimulateError {
     /// `--from` does not parse.
@@ -168,18 +169,6 @@ pub enum SimulateError {
         n: usize,
         /// Its state variables, comma-separated.
         vars: String,
-    },
-    /// x(0) lies outside X.
-    #[error("x(0) = {x} is outside the working region X of `{system}`")]
-    #[diagnostic(
-        code(pwac::simulate::outside_x),
-        help("start inside the `state` box and constraints of the system")
-    )]
-    OutsideX {
-        /// The point.
-        x: String,
-        /// The system.
-        system: String,
     },
     /// A file to replay cannot be read.
     #[error("cannot read `{path}`: {reason}")]
@@ -242,95 +231,6 @@ pub enum SimulateError {
         path: String,
         /// What does not fit.
         reason: String,
-    },
-    /// U has no interior point, so the open loop has no input to apply.
-    #[error("U of `{system}` has no interior point")]
-    #[diagnostic(
-        code(pwac::simulate::no_input),
-        help("give the inputs a full-dimensional set `U`")
-    )]
-    NoInput {
-        /// The system.
-        system: String,
-    },
-    /// A state of the open loop lies in no mode's domain.
-    #[error("x({t}) = {x} is in no mode's domain")]
-    #[diagnostic(
-        code(pwac::simulate::no_mode),
-        help("the modes' domains must cover X; the run stops where they do not")
-    )]
-    NoMode {
-        /// The step.
-        t: usize,
-        /// The state.
-        x: String,
-    },
-    /// x(0) lies in no winning cell.
-    #[error(
-        "x(0) = {x} is in no winning cell of `{spec}` (it lies in cell(s) {cells}, which lose)"
-    )]
-    #[diagnostic(
-        code(pwac::simulate::losing_start),
-        help(
-            "start in a winning cell (the controller's SVG shows them), raise `--order`, refine \
-             the inputs, or run the dynamics alone with `--open-loop`"
-        )
-    )]
-    LosingStart {
-        /// The point.
-        x: String,
-        /// The spec.
-        spec: String,
-        /// The cells that contain it.
-        cells: String,
-    },
-    /// The controller's entry of a cell offers no input with an interior point.
-    #[error("the entry of cell {cell} has no usable input")]
-    #[diagnostic(
-        code(pwac::simulate::no_usable_input),
-        help("a controller entry must list full-dimensional input sets; rewrite it with `pwac compile`")
-    )]
-    NoUsableInput {
-        /// The cell.
-        cell: usize,
-    },
-    /// The controlled run left X.
-    #[error("x({t}) = {x} left X")]
-    #[diagnostic(
-        code(pwac::simulate::left_x),
-        help("the controller promised to stay in X: the controller and the model do not match")
-    )]
-    LeftX {
-        /// The step.
-        t: usize,
-        /// The state.
-        x: String,
-    },
-    /// The controlled run left the regions K_M promised.
-    #[error("x({t}) = {x} is not in Post_q of cell {cell}")]
-    #[diagnostic(
-        code(pwac::simulate::not_in_post),
-        help("K_M promised a successor in Post_q: the controller and the model do not match")
-    )]
-    NotInPost {
-        /// The step.
-        t: usize,
-        /// The state.
-        x: String,
-        /// The cell it left.
-        cell: usize,
-    },
-    /// The game controller led to a state that is not winning.
-    #[error("x({t}) = {x} is in no winning cell (a bug: the controller promised one)")]
-    #[diagnostic(
-        code(pwac::simulate::no_winning_cell),
-        help("the game controller keeps its states winning; please report this with the file")
-    )]
-    NoWinningCell {
-        /// The step.
-        t: usize,
-        /// The state.
-        x: String,
     },
 }
 

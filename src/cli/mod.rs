@@ -220,6 +220,38 @@ pub enum SemanticsArg {
     Game,
 }
 
+impl SemanticsArg {
+    /// The library's semantics.
+    pub fn semantics(self) -> crate::model::Semantics {
+        match self {
+            SemanticsArg::Paper => crate::model::Semantics::Paper,
+            SemanticsArg::Game => crate::model::Semantics::Game,
+        }
+    }
+}
+
+impl CompileArgs {
+    /// The flags that override the file's settings.
+    pub fn overrides(&self) -> crate::pipeline::Overrides {
+        crate::pipeline::Overrides {
+            order: self.order,
+            precision: self.precision,
+            max_states: self.max_states,
+            max_transitions: self.max_transitions,
+            max_memory: self.max_memory,
+            semantics: self.semantics.map(SemanticsArg::semantics),
+            inputs_grid: self.inputs_grid,
+            refine: self.refine,
+            refine_with: self.refine_with.map(|r| match r {
+                RefineWith::Split => crate::model::RefineOperator::Split,
+                RefineWith::Bisim => crate::model::RefineOperator::BisimSplit,
+            }),
+            target_coverage: self.target_coverage,
+            max_seconds: self.max_seconds,
+        }
+    }
+}
+
 /// Output formats of `compile`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum EmitFormat {
@@ -231,6 +263,19 @@ pub enum EmitFormat {
     Dot,
     /// SVG picture (2-D systems).
     Svg,
+}
+
+impl EmitFormat {
+    /// The writer of the format (`None` writes nothing): one line per format.
+    pub fn format(self) -> Option<crate::emit::files::Format> {
+        use crate::emit::files::Format;
+        match self {
+            EmitFormat::None => None,
+            EmitFormat::Json => Some(Format::Json),
+            EmitFormat::Dot => Some(Format::Dot),
+            EmitFormat::Svg => Some(Format::Svg),
+        }
+    }
 }
 
 /// `pwac ltl FORMULA …`

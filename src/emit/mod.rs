@@ -3,6 +3,7 @@
 //! `pwac compile` are laid out one record per line by [`layout`].
 
 pub mod abstraction;
+pub mod files;
 pub mod layout;
 
 use crate::polytope::Polytope;

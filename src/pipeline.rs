@@ -1,0 +1,429 @@
+//! The decisions between the phases that `pwac compile` and `pwac simulate` share: which
+//! abstraction to build (the flags, then the file's `abstraction` block, then the defaults),
+//! which semantics and input classes each spec gets, and the synthesis of one spec (the
+//! paper's K_M or the game, with the memory checks that come before the game's product).
+//!
+//! The command line turns its flags into [`Overrides`] and calls these; nothing here prints.
+//! Precedence everywhere: a flag, then the file, then the default.
+
+use crate::abstraction::{
+    Abstraction, BuildOptions, OrderTarget, DEFAULT_MAX_STATES, DEFAULT_MAX_TRANSITIONS,
+    DEFAULT_ORDER,
+};
+use crate::diagnostics::render_plain;
+use crate::ltl::{Automaton, LtlError};
+use crate::model::{RefineOperator, Semantics, Spec, SpecBody, System};
+use crate::polytope::SplitPolicy;
+use crate::refine::{
+    RefineOptions, Task, DEFAULT_MAX_SECONDS, DEFAULT_REFINE_MAX_STATES, DEFAULT_TARGET_COVERAGE,
+};
+use crate::resources::{
+    default_max_memory, human_bytes, BYTES_PER_CLASS_ENTRY, BYTES_PER_PRODUCT_STATE,
+};
+use crate::synthesis::SynthesisError;
+use crate::synthesis::{self, classes::ClassChoice, Controller, InputClass, Overlap};
+
+/// What the command line sets over the file's settings (`None`: the file decides).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Overrides {
+    /// `--order M`.
+    pub order: Option<usize>,
+    /// `--precision EPS`.
+    pub precision: Option<f64>,
+    /// `--max-states N`.
+    pub max_states: Option<usize>,
+    /// `--max-transitions N`.
+    pub max_transitions: Option<usize>,
+    /// `--max-memory SIZE`, in bytes.
+    pub max_memory: Option<usize>,
+    /// `--semantics`.
+    pub semantics: Option<Semantics>,
+    /// `--inputs-grid K`.
+    pub inputs_grid: Option<usize>,
+    /// `--refine`.
+    pub refine: bool,
+    /// `--refine-with`.
+    pub refine_with: Option<RefineOperator>,
+    /// `--target-coverage P`, in percent.
+    pub target_coverage: Option<f64>,
+    /// `--max-seconds T`.
+    pub max_seconds: Option<f64>,
+}
+
+/// The resolved abstraction settings of one system.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AbstractionPlan {
+    /// Which order to build.
+    pub target: OrderTarget,
+    /// The split policy.
+    pub split: SplitPolicy,
+    /// The state bound.
+    pub max_states: usize,
+    /// The transition bound (per order).
+    pub max_transitions: usize,
+    /// The memory budget in bytes.
+    pub max_memory: usize,
+}
+
+impl AbstractionPlan {
+    /// The build options of the plan, without progress callbacks.
+    pub fn build_options<'a>(&self) -> BuildOptions<'a> {
+        BuildOptions {
+            target: self.target,
+            split: self.split,
+            max_states: self.max_states,
+            max_transitions: self.max_transitions,
+            max_memory: self.max_memory,
+            progress: None,
+            order_done: None,
+        }
+    }
+}
+
+/// Resolves the order (or precision), the split and the state, transition and memory bounds
+/// of a system: `--order` / `--precision`, then the file's `order` / `precision`, then
+/// [`DEFAULT_ORDER`]; `--max-states`, then `max_states`, then [`DEFAULT_MAX_STATES`]; the
+/// transitions likewise; `--max-memory`, then [`default_max_memory`].
+pub fn plan(o: &Overrides, sys: &System) -> AbstractionPlan {
+    let file = &sys.abstraction;
+    let target = match (o.order, o.precision, file.order, file.precision) {
+        (Some(m), _, _, _) => OrderTarget::Order(m),
+        (None, Some(e), _, _) => OrderTarget::Precision(e),
+        (None, None, Some(m), _) => OrderTarget::Order(m),
+        (None, None, None, Some(e)) => OrderTarget::Precision(e),
+        (None, None, None, None) => OrderTarget::Order(DEFAULT_ORDER),
+    };
+    AbstractionPlan {
+        target,
+        split: file.split,
+        max_states: o
+            .max_states
+            .or(file.max_states)
+            .unwrap_or(DEFAULT_MAX_STATES),
+        max_transitions: o
+            .max_transitions
+            .or(file.max_transitions)
+            .unwrap_or(DEFAULT_MAX_TRANSITIONS),
+        max_memory: o.max_memory.unwrap_or_else(default_max_memory),
+    }
+}
+
+/// Is spec-guided refinement asked for this system (flag or file)?
+pub fn refine_wanted(o: &Overrides, sys: &System) -> bool {
+    // `--order`/`--precision` on the command line override the file's `refine;`.
+    o.refine || (sys.abstraction.refine && o.order.is_none() && o.precision.is_none())
+}
+
+/// The resolved settings of refinement: flags, then the file, then the defaults.
+pub fn refine_options<'a>(
+    o: &Overrides,
+    sys: &System,
+    plan: &AbstractionPlan,
+) -> RefineOptions<'a> {
+    let file = &sys.abstraction;
+    RefineOptions {
+        operator: o
+            .refine_with
+            .or(file.refine_with)
+            .unwrap_or(RefineOperator::Split),
+        split: plan.split,
+        target_coverage: o
+            .target_coverage
+            .or(file.target_coverage)
+            .unwrap_or(DEFAULT_TARGET_COVERAGE)
+            / 100.0,
+        max_states: o
+            .max_states
+            .or(file.max_states)
+            .unwrap_or(DEFAULT_REFINE_MAX_STATES),
+        max_transitions: o
+            .max_transitions
+            .or(file.max_transitions)
+            .unwrap_or(DEFAULT_MAX_TRANSITIONS),
+        max_seconds: o
+            .max_seconds
+            .or(file.max_seconds)
+            .unwrap_or(DEFAULT_MAX_SECONDS),
+        ..RefineOptions::default()
+    }
+}
+
+/// The semantics of a spec: `--semantics`, then the file's `controller` block, then `paper`
+/// for region automata and `game` for formulas.
+pub fn semantics_of(flag: Option<Semantics>, sys: &System, spec: &Spec) -> Semantics {
+    match (flag, sys.controller.semantics) {
+        (Some(s), _) | (None, Some(s)) => s,
+        (None, None) => match spec.body {
+            SpecBody::Runs(_) => Semantics::Paper,
+            SpecBody::Ltl(_) => Semantics::Game,
+        },
+    }
+}
+
+/// How one spec is synthesised.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SpecChoice {
+    /// Its semantics ([`semantics_of`]).
+    pub semantics: Semantics,
+    /// `inputs grid K` (game only), or `None` for label components.
+    pub grid: Option<usize>,
+    /// A grid was asked for (flag or file) but the semantics is `paper`, which has no use
+    /// for it: it is dropped, and the caller may say so.
+    pub grid_ignored: bool,
+}
+
+/// The semantics and input classes of a spec: `--inputs-grid`, then the file's `inputs grid`;
+/// dropped under `paper`.
+pub fn choose(o: &Overrides, sys: &System, spec: &Spec) -> SpecChoice {
+    let semantics = semantics_of(o.semantics, sys, spec);
+    let asked = o.inputs_grid.or(sys.controller.inputs_grid);
+    match semantics {
+        Semantics::Game => SpecChoice {
+            semantics,
+            grid: asked,
+            grid_ignored: false,
+        },
+        Semantics::Paper => SpecChoice {
+            semantics,
+            grid: None,
+            grid_ignored: asked.is_some(),
+        },
+    }
+}
+
+/// The tasks of refinement: semantics, input classes and automaton per spec.
+pub fn refine_tasks<'a>(
+    o: &Overrides,
+    sys: &System,
+    specs: &[&'a Spec],
+) -> Result<Vec<Task<'a>>, SolveError> {
+    let props = propositions(sys);
+    specs
+        .iter()
+        .map(|spec| {
+            let choice = choose(o, sys, spec);
+            let dfa = synthesis::spec_dfa(&spec.body, &props).map_err(SolveError::Ltl)?;
+            Ok(Task {
+                spec,
+                semantics: choice.semantics,
+                grid: choice.grid,
+                dfa,
+            })
+        })
+        .collect()
+}
+
+/// The proposition list of a system's automata: its region names in declaration order.
+pub fn propositions(sys: &System) -> Vec<String> {
+    sys.regions.iter().map(|r| r.name.clone()).collect()
+}
+
+/// The number of classes of a K-per-axis grid over `m` inputs, saturated.
+pub fn grid_classes(k: usize, m: usize) -> usize {
+    (0..m).fold(1usize, |n, _| n.saturating_mul(k))
+}
+
+/// A bound of the synthesis that would be passed, found before the work.
+#[derive(Debug, Clone, PartialEq, thiserror::Error, miette::Diagnostic)]
+pub enum ResourceError {
+    /// The input classes would pass the memory budget.
+    #[error("the input classes of `{system}` would need about {need} of memory, more than the budget of {budget}")]
+    #[diagnostic(
+        code(pwac::synthesis::too_much_memory),
+        help("use a coarser `--inputs-grid`, a lower `--order`, or raise `--max-memory`")
+    )]
+    TooMuchMemory {
+        /// The system.
+        system: String,
+        /// The estimate.
+        need: String,
+        /// The budget.
+        budget: String,
+    },
+    /// The game's product (cells × automaton states) would pass the memory budget.
+    #[error("the game of `{spec}` on `{system}` has {product} product states ({cells} cells, {automaton} automaton states) and would need about {need} of memory, more than the budget of {budget}")]
+    #[diagnostic(
+        code(pwac::synthesis::too_much_memory),
+        help("split the spec into smaller ones, use a lower `--order`, or raise `--max-memory`")
+    )]
+    ProductTooLarge {
+        /// The system.
+        system: String,
+        /// The spec.
+        spec: String,
+        /// Cells × automaton states.
+        product: usize,
+        /// Cells of A_M.
+        cells: usize,
+        /// States of the spec's automaton over the cells' letters.
+        automaton: usize,
+        /// The estimate.
+        need: String,
+        /// The budget.
+        budget: String,
+    },
+}
+
+/// A failure of the synthesis of one spec.
+#[derive(Debug)]
+pub enum SolveError {
+    /// The spec could not be translated.
+    Ltl(LtlError),
+    /// Synthesis failed.
+    Synthesis(SynthesisError),
+    /// A bound checked before the work would be passed.
+    Resources(ResourceError),
+}
+
+impl SolveError {
+    /// The error as text, against the source when it has a span.
+    pub fn render(&self, name: &str, source: &str) -> String {
+        match self {
+            SolveError::Ltl(e) => render_plain(e, name, source),
+            SolveError::Synthesis(e) => render_plain(e, name, source),
+            SolveError::Resources(e) => render_plain(e, name, source),
+        }
+    }
+}
+
+/// Input classes per grid choice (`None`: label components), shared by the specs of a system.
+pub type ClassCache = std::collections::BTreeMap<Option<usize>, Vec<Vec<InputClass>>>;
+
+/// Checks, before the classes are computed, that a game over a K-per-axis input grid fits
+/// the memory budget: each (cell, class) pair holds a successor set and its class polytope.
+pub fn check_grid_memory(
+    sys: &System,
+    abs: &Abstraction,
+    choice: &SpecChoice,
+    max_memory: usize,
+) -> Result<(), SolveError> {
+    let (Semantics::Game, Some(k)) = (choice.semantics, choice.grid) else {
+        return Ok(());
+    };
+    let need = abs
+        .cells
+        .len()
+        .saturating_mul(grid_classes(k, sys.input_vars.len()))
+        .saturating_mul(BYTES_PER_CLASS_ENTRY);
+    if need > max_memory {
+        return Err(SolveError::Resources(ResourceError::TooMuchMemory {
+            system: sys.name.clone(),
+            need: human_bytes(need),
+            budget: human_bytes(max_memory),
+        }));
+    }
+    Ok(())
+}
+
+/// Synthesises one spec on `abs` (for `game`, the DFA over the letters of its cells), under
+/// the default memory budget.
+pub fn synthesize_spec(
+    sys: &System,
+    abs: &Abstraction,
+    spec: &Spec,
+    semantics: Semantics,
+    grid: Option<usize>,
+) -> Result<(Controller, Automaton), SolveError> {
+    synthesize_spec_cached(
+        sys,
+        abs,
+        spec,
+        semantics,
+        grid,
+        &mut ClassCache::new(),
+        default_max_memory(),
+    )
+}
+
+/// The controller and automaton of one spec: `solved` when refinement already built the
+/// controller on this very cover (its automaton is then the full DFA), else
+/// [`synthesize_spec_cached`].
+pub fn solve_spec(
+    sys: &System,
+    abs: &Abstraction,
+    spec: &Spec,
+    choice: &SpecChoice,
+    solved: Option<&Controller>,
+    cache: &mut ClassCache,
+    max_memory: usize,
+) -> Result<(Controller, Automaton), SolveError> {
+    match solved {
+        Some(c) => {
+            let dfa =
+                synthesis::spec_dfa(&spec.body, &propositions(sys)).map_err(SolveError::Ltl)?;
+            Ok((c.clone(), dfa))
+        }
+        None => synthesize_spec_cached(
+            sys,
+            abs,
+            spec,
+            choice.semantics,
+            choice.grid,
+            cache,
+            max_memory,
+        ),
+    }
+}
+
+/// [`synthesize_spec`] with a cache of input classes and a memory budget for the game's
+/// product (checked before it is allocated).
+pub fn synthesize_spec_cached(
+    sys: &System,
+    abs: &Abstraction,
+    spec: &Spec,
+    semantics: Semantics,
+    grid: Option<usize>,
+    cache: &mut ClassCache,
+    max_memory: usize,
+) -> Result<(Controller, Automaton), SolveError> {
+    let props = propositions(sys);
+    match (semantics, &spec.body) {
+        (Semantics::Paper, SpecBody::Runs(runs)) => {
+            let dfa = synthesis::spec_dfa(&spec.body, &props).map_err(SolveError::Ltl)?;
+            let c = synthesis::paper::synthesize(sys, abs, runs, &spec.name, Overlap::FullDim)
+                .map_err(SolveError::Synthesis)?;
+            Ok((c, dfa))
+        }
+        (Semantics::Paper, SpecBody::Ltl(_)) => {
+            Err(SolveError::Synthesis(SynthesisError::PaperNeedsRuns {
+                spec: spec.name.clone(),
+            }))
+        }
+        (Semantics::Game, _) => {
+            // The automaton over the letters that occur: the cells' labels, and the
+            // remainder's empty one.
+            let mut labels: Vec<Vec<usize>> = abs.cells.iter().map(|c| c.labels.clone()).collect();
+            if abs.remainder.is_some() {
+                labels.push(Vec::new());
+            }
+            let table =
+                crate::ltl::spec_dfa_over(&spec.body, &props, &labels).map_err(SolveError::Ltl)?;
+            let states = synthesis::game::product_states(abs, &table);
+            let need = states.saturating_mul(BYTES_PER_PRODUCT_STATE);
+            if need > max_memory {
+                return Err(SolveError::Resources(ResourceError::ProductTooLarge {
+                    system: sys.name.clone(),
+                    spec: spec.name.clone(),
+                    product: states,
+                    cells: abs.cells.len(),
+                    automaton: table.len(),
+                    need: human_bytes(need),
+                    budget: human_bytes(max_memory),
+                }));
+            }
+            let choice = match grid {
+                Some(k) => ClassChoice::Grid(k),
+                None => ClassChoice::Components(Overlap::FullDim),
+            };
+            let classes = match cache.entry(grid) {
+                std::collections::btree_map::Entry::Occupied(e) => e.into_mut(),
+                std::collections::btree_map::Entry::Vacant(e) => e.insert(
+                    synthesis::classes::classes(sys, abs, choice).map_err(SolveError::Synthesis)?,
+                ),
+            };
+            let c = synthesis::game::solve(sys, abs, &table, &spec.name, choice, classes)
+                .map_err(SolveError::Synthesis)?;
+            Ok((c, table.automaton))
+        }
+    }
+}
