@@ -24,6 +24,7 @@
     reason = "a test reports a failure by panicking"
 )]
 
+mod closed_loop_support;
 mod corpus_support;
 
 use corpus_support::{gen_2d, Rng};
@@ -550,7 +551,8 @@ fn enlarging_w_keeps_transitions_and_never_raises_coverage_at_order_0() {
     );
 }
 
-/// Closed-loop runs of a game controller under disturbances drawn from W.
+/// Closed-loop runs of a game controller under disturbances drawn from W (uniformly, or
+/// among W's vertices): the runs of `closed_loop_support`, with `E w` added at every step.
 fn game_runs(
     sys: &System,
     abs: &Abstraction,
@@ -558,82 +560,25 @@ fn game_runs(
     vertices: bool,
     seed: u64,
 ) -> (usize, usize, usize) {
-    use pwac::synthesis::closed_loop::{in_x, locate};
+    use pwac::synthesis::closed_loop::in_x;
     let d = sys.disturbance.as_ref().unwrap();
-    let mut rng = Rng::new(seed);
-    let (wl, wh) = bbox(&d.w);
     let w_vertices: Vec<Vec<f64>> =
         d.w.vertices()
             .unwrap()
             .iter()
             .map(|v| v.iter().copied().collect())
             .collect();
-    let winners: Vec<usize> = (0..abs.cells.len())
-        .filter(|&s| c.initial_rank[s].is_some())
-        .collect();
-    let dfa = &c.automaton;
-    let letter = |x: &[f64]| -> u64 {
-        dfa.propositions
-            .iter()
-            .enumerate()
-            .filter(|(_, p)| {
-                sys.regions
-                    .iter()
-                    .find(|r| &r.name == *p)
-                    .is_some_and(|r| r.pieces.iter().any(|q| inside(q, x, 0.0)))
-            })
-            .fold(0, |acc, (i, _)| acc | (1 << i))
-    };
-    let (mut steps, mut max_rank, mut positive) = (0, 0, 0);
-    for run in 0..RUNS {
-        let start = winners[rng.below(winners.len())];
-        let (lo, hi) = bbox(&abs.cells[start].poly);
-        let mut x = uniform_in(&mut rng, &abs.cells[start].poly, &lo, &hi);
-        let mut q = pwac::synthesis::dfa_step(dfa, dfa.initial[0], letter(&x)).unwrap();
-        let at = locate(sys, abs, c, &x, None).expect("a winning initial state has an entry");
-        let bound = at.entry.rank;
-        max_rank = max_rank.max(bound);
-        positive += usize::from(bound > 0);
-        let (mut prev_rank, mut prev_q, mut t) = (bound, at.entry.q, 0);
-        while !dfa.states[q].accepting {
-            assert!(
-                t < bound,
-                "run {run}: not accepted within the rank bound {bound}"
-            );
-            let at = locate(sys, abs, c, &x, if t == 0 { None } else { Some(prev_q) })
-                .unwrap_or_else(|| panic!("run {run} step {t}: {x:?} is in no winning cell"));
-            assert_eq!(at.entry.q, q, "run {run} step {t}: memory and DFA disagree");
-            assert!(
-                t == 0 || at.entry.rank < prev_rank,
-                "run {run}: rank did not fall"
-            );
-            let inputs = &at.entry.inputs;
-            let p = &inputs[rng.below(inputs.len())];
-            let u = if p.dim() == 0 {
-                vec![]
-            } else {
-                let (lo, hi) = bbox(p);
-                uniform_in(&mut rng, p, &lo, &hi)
-            };
-            let w = if vertices {
-                w_vertices[rng.below(w_vertices.len())].clone()
-            } else {
-                uniform_in(&mut rng, &d.w, &wl, &wh)
-            };
-            let next = successor(sys, abs.cells[at.cell].mode, &x, &u, &w);
-            assert!(
-                in_x(sys, &next),
-                "run {run} step {t}: left X at {next:?} (w {w:?})"
-            );
-            q = pwac::synthesis::dfa_step(dfa, q, letter(&next)).unwrap();
-            prev_rank = at.entry.rank;
-            prev_q = at.entry.q;
-            x = next;
-            t += 1;
-            steps += 1;
-        }
-    }
-    (steps, max_rank, positive)
+    let stats = closed_loop_support::game_runs_with(sys, abs, c, seed, RUNS, |rng, cell, x, u| {
+        let w = if vertices {
+            w_vertices[rng.below(w_vertices.len())].clone()
+        } else {
+            rng.point_in(&d.w)
+        };
+        let next = successor(sys, abs.cells[cell].mode, x, u, &w);
+        assert!(in_x(sys, &next), "left X at {next:?} (w {w:?})");
+        next
+    });
+    (stats.steps, stats.max_rank, stats.positive)
 }
 
 #[test]

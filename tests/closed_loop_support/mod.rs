@@ -127,6 +127,21 @@ pub fn paper_runs(
 /// Runs the `game` closed loop: every run must reach acceptance within the rank of its
 /// initial state, the rank decreasing at every step.
 pub fn game_runs(sys: &System, abs: &Abstraction, c: &Controller, seed: u64, runs: usize) -> Stats {
+    game_runs_with(sys, abs, c, seed, runs, |_, cell, x, u| {
+        step(sys, abs, cell, x, u)
+    })
+}
+
+/// [`game_runs`] with the step given: `next(rng, cell, x, u)` is the successor of `x` under
+/// `u` in `cell`'s mode (a disturbed model adds its `E w`, drawn with `rng`).
+pub fn game_runs_with(
+    sys: &System,
+    abs: &Abstraction,
+    c: &Controller,
+    seed: u64,
+    runs: usize,
+    mut next: impl FnMut(&mut Rng, usize, &[f64], &[f64]) -> Vec<f64>,
+) -> Stats {
     let mut rng = Rng(seed);
     let winners: Vec<usize> = (0..abs.cells.len())
         .filter(|&s| c.initial_rank[s].is_some())
@@ -181,7 +196,7 @@ pub fn game_runs(sys: &System, abs: &Abstraction, c: &Controller, seed: u64, run
             let inputs = &at.entry.inputs;
             let pick = rng.below(inputs.len());
             let u = rng.point_in(&inputs[pick]);
-            let next = step(sys, abs, at.cell, &x, &u);
+            let next = next(&mut rng, at.cell, &x, &u);
             assert!(in_x(sys, &next), "run {run} step {t}: left X at {next:?}");
             q = pwac::synthesis::dfa_step(dfa, q, letter(&next)).expect("DFA");
             prev_rank = at.entry.rank;
