@@ -78,76 +78,28 @@ pub fn run(args: &CompileArgs) -> i32 {
     let mut written = Written::default();
     let mut unrealizable = Vec::new();
     for sys in &program.systems {
-        let plan = pipeline::plan(&args.overrides(), sys);
         let specs: Vec<&Spec> = program
             .specs
             .iter()
             .filter(|s| s.system == sys.name)
             .filter(|s| args.spec.as_ref().is_none_or(|n| *n == s.name))
             .collect();
-        // Spec-guided refinement builds the cover and the controllers together.
-        let refined = pipeline::refine_wanted(&args.overrides(), sys);
-        let built = if refined {
-            let r = match &pool {
-                Some(p) => p.install(|| super::refine::run(args, sys, &plan, &specs)),
-                None => super::refine::run(args, sys, &plan, &specs),
-            };
-            match r {
-                Ok(r) => Ok((r.abstraction, Some(r.controllers))),
-                Err(super::refine::RefineStageError::Refine(e)) => {
-                    Err(render_plain(&e, &name, &source))
-                }
-                Err(super::refine::RefineStageError::Stage(e)) => Err(e.render(&name, &source)),
-            }
-        } else {
-            print_head(sys, &plan);
-            match &pool {
-                Some(p) => p.install(|| build_abstraction(sys, &plan)),
-                None => build_abstraction(sys, &plan),
-            }
-            .map(|a| (a, None))
-            .map_err(|e| render_plain(&e, &name, &source))
+        let ctx = Context {
+            args,
+            pool: pool.as_ref(),
+            sink: &sink,
+            name: &name,
+            source: &source,
         };
-        let (abs, controllers) = match built {
-            Ok(a) => a,
-            Err(text) => {
-                eprint!("{text}");
-                code = EXIT_INPUT;
-                continue;
-            }
-        };
-        print_remainder(&abs);
-        if let Err(e) = write_abstraction(args, sys, &plan, &abs, &sink, &mut written) {
-            match e {
-                StageError::Io(reason) => RunError::Write { reason }.report(),
-                e => eprint!("{}", e.render(&name, &source)),
-            }
-            code = EXIT_INPUT;
-            continue;
+        match compile_system(&ctx, sys, &specs, &mut written) {
+            Some(reports) => unrealizable.extend(
+                reports
+                    .iter()
+                    .filter(|r| !r.controller.realizable)
+                    .map(|r| r.controller.spec.clone()),
+            ),
+            None => code = EXIT_INPUT,
         }
-        // Stages 4-6: automata, controllers, pictures (see `synthesis_stage`).
-        let pre = controllers.as_deref();
-        let done = match &pool {
-            Some(p) => p.install(|| {
-                synthesis_stage(args, sys, &plan, &abs, &specs, pre, &sink, &mut written)
-            }),
-            None => synthesis_stage(args, sys, &plan, &abs, &specs, pre, &sink, &mut written),
-        };
-        let reports = match done {
-            Ok(r) => r,
-            Err(e) => {
-                eprint!("{}", e.render(&name, &source));
-                code = EXIT_INPUT;
-                continue;
-            }
-        };
-        print_controllers(sys, &abs, &reports);
-        unrealizable.extend(
-            reports
-                .iter()
-                .filter(|r| !r.controller.realizable)
-                .map(|r| r.controller.spec.clone()),
-        );
     }
     written.warn(args);
     if code == EXIT_OK && args.require_realizable && !unrealizable.is_empty() {
@@ -162,6 +114,82 @@ pub fn run(args: &CompileArgs) -> i32 {
         return super::check_outputs::run(args, &program, sink.into_files());
     }
     code
+}
+
+/// What the stages of every system share.
+struct Context<'a> {
+    args: &'a CompileArgs,
+    /// The worker pool of `--threads` (the global one otherwise).
+    pool: Option<&'a rayon::ThreadPool>,
+    sink: &'a Sink,
+    /// The file's name and text, for the diagnostics.
+    name: &'a str,
+    source: &'a str,
+}
+
+impl Context<'_> {
+    /// Runs `f` in the worker pool of `--threads`, if any.
+    fn install<T: Send>(&self, f: impl FnOnce() -> T + Send) -> T {
+        match self.pool {
+            Some(p) => p.install(f),
+            None => f(),
+        }
+    }
+}
+
+/// Stages 2-6 for one system: the abstraction (or the refined cover with its controllers),
+/// its files, then the specs' automata, controllers and files, and the summary lines. `None`
+/// when a diagnostic was printed.
+fn compile_system(
+    ctx: &Context,
+    sys: &System,
+    specs: &[&Spec],
+    written: &mut Written,
+) -> Option<Vec<SpecReport>> {
+    let (args, name, source) = (ctx.args, ctx.name, ctx.source);
+    let plan = pipeline::plan(&args.overrides(), sys);
+    // Spec-guided refinement builds the cover and the controllers together.
+    let built = if pipeline::refine_wanted(&args.overrides(), sys) {
+        match ctx.install(|| super::refine::run(args, sys, &plan, specs)) {
+            Ok(r) => Ok((r.abstraction, Some(r.controllers))),
+            Err(super::refine::RefineStageError::Refine(e)) => Err(render_plain(&e, name, source)),
+            Err(super::refine::RefineStageError::Stage(e)) => Err(e.render(name, source)),
+        }
+    } else {
+        print_head(sys, &plan);
+        ctx.install(|| build_abstraction(sys, &plan))
+            .map(|a| (a, None))
+            .map_err(|e| render_plain(&e, name, source))
+    };
+    let (abs, controllers) = match built {
+        Ok(a) => a,
+        Err(text) => {
+            eprint!("{text}");
+            return None;
+        }
+    };
+    print_remainder(&abs);
+    if let Err(e) = write_abstraction(args, sys, &plan, &abs, ctx.sink, written) {
+        match e {
+            StageError::Io(reason) => RunError::Write { reason }.report(),
+            e => eprint!("{}", e.render(name, source)),
+        }
+        return None;
+    }
+    // Stages 4-6: automata, controllers, pictures (see `synthesis_stage`).
+    let pre = controllers.as_deref();
+    let done =
+        ctx.install(|| synthesis_stage(args, sys, &plan, &abs, specs, pre, ctx.sink, written));
+    match done {
+        Ok(reports) => {
+            print_controllers(sys, &abs, &reports);
+            Some(reports)
+        }
+        Err(e) => {
+            eprint!("{}", e.render(name, source));
+            None
+        }
+    }
 }
 
 /// The files written so far, for the size warning.

@@ -22,7 +22,7 @@
 use super::error::{RunError, SimulateError};
 use super::{SimFormat, EXIT_INPUT, EXIT_OK, EXIT_USAGE};
 use crate::diagnostics::render_plain;
-use crate::model::{Semantics, Spec, SpecBody, System};
+use crate::model::{Program, Semantics, Spec, SpecBody, System};
 use crate::pipeline::{self, Overrides};
 use crate::simulate::{
     self, fmt_point, End, FromControllerError, Replay, SimError, SimOptions, Step, Trace,
@@ -187,25 +187,9 @@ pub fn run(args: &super::SimulateArgs) -> i32 {
             return EXIT_USAGE;
         }
     };
-    let spec = match &args.spec {
-        Some(n) => match program.specs.iter().find(|s| s.name == *n) {
-            Some(s) => Some(s),
-            None => {
-                let known: Vec<&str> = program.specs.iter().map(|s| s.name.as_str()).collect();
-                RunError::UnknownSpec {
-                    name: n.clone(),
-                    file: name.clone(),
-                    known: if known.is_empty() {
-                        "(none)".to_string()
-                    } else {
-                        known.join(", ")
-                    },
-                }
-                .report();
-                return EXIT_INPUT;
-            }
-        },
-        None => program.specs.first(),
+    let spec = match pick_spec(args, &program, &name) {
+        Ok(s) => s,
+        Err(code) => return code,
     };
     let sys = match spec {
         Some(s) => program.systems.iter().find(|x| x.name == s.system),
@@ -215,41 +199,12 @@ pub fn run(args: &super::SimulateArgs) -> i32 {
         SimulateError::NoSystem { file: name }.report();
         return EXIT_INPUT;
     };
-    let n = sys.state_vars.len();
-    if x0.len() != n {
-        SimulateError::PointDimension {
-            given: x0.len(),
-            system: sys.name.clone(),
-            n,
-            vars: sys.state_vars.join(", "),
-        }
-        .report();
-        return EXIT_USAGE;
+    if let Err(code) = check_point(sys, &x0) {
+        return code;
     }
-    if let Err(e) = simulate::check_start(sys, &x0) {
-        report(&e);
-        return EXIT_INPUT;
-    }
-    let disturbance = match &sys.disturbance {
-        None => None,
-        Some(d) => {
-            let kind = match args.disturbance {
-                super::DisturbanceArg::Random => DisturbanceKind::Random,
-                super::DisturbanceArg::Vertices => DisturbanceKind::Vertices,
-                super::DisturbanceArg::Zero => DisturbanceKind::Zero,
-            };
-            match DisturbanceSampler::new(&d.w, kind, args.seed) {
-                Ok(s) => Some(s),
-                Err(e) => {
-                    eprintln!("error: cannot draw from W of `{}`: {e}", sys.name);
-                    return EXIT_INPUT;
-                }
-            }
-        }
-    };
-    let opts = SimOptions {
-        steps: args.steps,
-        disturbance,
+    let opts = match options(args, sys) {
+        Ok(o) => o,
+        Err(code) => return code,
     };
     let printer = Printer {
         format: args.format,
@@ -269,34 +224,8 @@ pub fn run(args: &super::SimulateArgs) -> i32 {
         },
         _ => None,
     };
-    let (run, code) = match &replay {
-        Some((spec, r)) => {
-            let sem = match r.semantics {
-                Semantics::Paper => "paper",
-                Semantics::Game => "game",
-            };
-            printer.say(&format!(
-                "simulate `{}` ({sem}, order {}, coverage {:.2} %{}) from x(0) = {}",
-                r.spec,
-                r.order,
-                r.coverage * 100.0,
-                match &args.controller {
-                    Some(p) => format!(", replaying `{}`", p.display()),
-                    None => String::new(),
-                },
-                fmt_point(&x0)
-            ));
-            match simulate::closed_loop(sys, spec, r, &x0, &opts) {
-                Ok(t) => {
-                    let code = printer.trace(sys, &r.spec, args.steps, &t);
-                    (Some(t), code)
-                }
-                Err(e) => {
-                    report(&e);
-                    (None, EXIT_INPUT)
-                }
-            }
-        }
+    let (trace, code) = match &replay {
+        Some((spec, r)) => closed(&printer, args, sys, spec, r, &x0, &opts),
         None => {
             if spec.is_none() && !args.open_loop {
                 printer.say(&format!(
@@ -304,40 +233,160 @@ pub fn run(args: &super::SimulateArgs) -> i32 {
                     sys.name
                 ));
             }
-            match simulate::open_loop(sys, &x0, &opts) {
-                Ok(t) => {
-                    let u = t.input.clone().unwrap_or_default();
-                    printer.say(&format!(
-                        "open loop: `{}` from x(0) = {}{}; no controller, no guarantee",
-                        sys.name,
-                        fmt_point(&x0),
-                        if u.is_empty() {
-                            String::new()
-                        } else {
-                            format!(
-                                " with u = {} (the centre of U) at every step",
-                                fmt_point(&u)
-                            )
-                        }
-                    ));
-                    let code = printer.trace(sys, "", args.steps, &t);
-                    (Some(t), code)
-                }
-                Err(e) => {
-                    report(&e);
-                    (None, EXIT_INPUT)
-                }
-            }
+            open_loop(&printer, args, sys, &x0, &opts)
         }
     };
     if let Some(path) = &args.svg {
-        let points = run.map(|t| t.points()).unwrap_or_default();
+        let points = trace.map(|t| t.points()).unwrap_or_default();
         if let Err(reason) = draw(sys, replay.as_ref().map(|r| &r.1), &points, path) {
             RunError::Write { reason }.report();
             return EXIT_INPUT;
         }
     }
     code
+}
+
+/// The spec of `--spec`, else the file's first (`None` when the file has none).
+fn pick_spec<'a>(
+    args: &super::SimulateArgs,
+    program: &'a Program,
+    name: &str,
+) -> Result<Option<&'a Spec>, i32> {
+    let Some(n) = &args.spec else {
+        return Ok(program.specs.first());
+    };
+    match program.specs.iter().find(|s| s.name == *n) {
+        Some(s) => Ok(Some(s)),
+        None => {
+            let known: Vec<&str> = program.specs.iter().map(|s| s.name.as_str()).collect();
+            RunError::UnknownSpec {
+                name: n.clone(),
+                file: name.to_string(),
+                known: if known.is_empty() {
+                    "(none)".to_string()
+                } else {
+                    known.join(", ")
+                },
+            }
+            .report();
+            Err(EXIT_INPUT)
+        }
+    }
+}
+
+/// `x(0)` has one coordinate per state variable and lies in X.
+fn check_point(sys: &System, x0: &[f64]) -> Result<(), i32> {
+    let n = sys.state_vars.len();
+    if x0.len() != n {
+        SimulateError::PointDimension {
+            given: x0.len(),
+            system: sys.name.clone(),
+            n,
+            vars: sys.state_vars.join(", "),
+        }
+        .report();
+        return Err(EXIT_USAGE);
+    }
+    simulate::check_start(sys, x0).map_err(|e| {
+        report(&e);
+        EXIT_INPUT
+    })
+}
+
+/// `--steps` and, for a disturbed model, the draws of `--disturbance` from `--seed`.
+fn options(args: &super::SimulateArgs, sys: &System) -> Result<SimOptions, i32> {
+    let disturbance = match &sys.disturbance {
+        None => None,
+        Some(d) => {
+            let kind = match args.disturbance {
+                super::DisturbanceArg::Random => DisturbanceKind::Random,
+                super::DisturbanceArg::Vertices => DisturbanceKind::Vertices,
+                super::DisturbanceArg::Zero => DisturbanceKind::Zero,
+            };
+            match DisturbanceSampler::new(&d.w, kind, args.seed) {
+                Ok(s) => Some(s),
+                Err(e) => {
+                    eprintln!("error: cannot draw from W of `{}`: {e}", sys.name);
+                    return Err(EXIT_INPUT);
+                }
+            }
+        }
+    };
+    Ok(SimOptions {
+        steps: args.steps,
+        disturbance,
+    })
+}
+
+/// The controlled run, printed: its head line, then the trace (or the start's diagnostic).
+fn closed(
+    printer: &Printer,
+    args: &super::SimulateArgs,
+    sys: &System,
+    spec: &Spec,
+    r: &Replay,
+    x0: &[f64],
+    opts: &SimOptions,
+) -> (Option<Trace>, i32) {
+    let sem = match r.semantics {
+        Semantics::Paper => "paper",
+        Semantics::Game => "game",
+    };
+    printer.say(&format!(
+        "simulate `{}` ({sem}, order {}, coverage {:.2} %{}) from x(0) = {}",
+        r.spec,
+        r.order,
+        r.coverage * 100.0,
+        match &args.controller {
+            Some(p) => format!(", replaying `{}`", p.display()),
+            None => String::new(),
+        },
+        fmt_point(x0)
+    ));
+    match simulate::closed_loop(sys, spec, r, x0, opts) {
+        Ok(t) => {
+            let code = printer.trace(sys, &r.spec, args.steps, &t);
+            (Some(t), code)
+        }
+        Err(e) => {
+            report(&e);
+            (None, EXIT_INPUT)
+        }
+    }
+}
+
+/// The dynamics alone, printed: its head line, then the trace.
+fn open_loop(
+    printer: &Printer,
+    args: &super::SimulateArgs,
+    sys: &System,
+    x0: &[f64],
+    opts: &SimOptions,
+) -> (Option<Trace>, i32) {
+    match simulate::open_loop(sys, x0, opts) {
+        Ok(t) => {
+            let u = t.input.clone().unwrap_or_default();
+            printer.say(&format!(
+                "open loop: `{}` from x(0) = {}{}; no controller, no guarantee",
+                sys.name,
+                fmt_point(x0),
+                if u.is_empty() {
+                    String::new()
+                } else {
+                    format!(
+                        " with u = {} (the centre of U) at every step",
+                        fmt_point(&u)
+                    )
+                }
+            ));
+            let code = printer.trace(sys, "", args.steps, &t);
+            (Some(t), code)
+        }
+        Err(e) => {
+            report(&e);
+            (None, EXIT_INPUT)
+        }
+    }
 }
 
 /// The controller to replay: read from `--controller`, or built as `compile` would.
