@@ -15,19 +15,19 @@
 
 use super::error::RunError;
 use super::outputs::Sink;
+use super::progress::{build_abstraction, Progress};
+use super::summary::{print_controllers, print_head, print_remainder};
 use super::{
     CompileArgs, EmitFormat, EXIT_INPUT, EXIT_OK, EXIT_UNREALIZABLE, EXIT_USAGE, MAX_GRID_CLASSES,
 };
-use crate::abstraction::{self, Abstraction, OrderStats, OrderTarget};
+use crate::abstraction::Abstraction;
 use crate::diagnostics::render_plain;
 use crate::emit::abstraction::AbstractionEmitOptions;
 use crate::emit::files::{Contents, Format, Subject};
 use crate::model::{Program, Semantics, Spec, SpecBody, System};
 use crate::pipeline::{self, grid_classes, AbstractionPlan, ClassCache, SolveError};
-use crate::polytope::SplitPolicy;
 use crate::resources::human_bytes;
 use crate::synthesis::{Controller, SynthesisError};
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 /// Runs `pwac compile`; returns the exit code.
@@ -494,105 +494,6 @@ fn put_files(
     Ok(())
 }
 
-/// Progress of the synthesis and writing stage on stderr: a spinner on a terminal, plain
-/// lines otherwise.
-struct Progress {
-    bar: Option<indicatif::ProgressBar>,
-}
-
-impl Progress {
-    fn new() -> Progress {
-        let bar = std::io::stderr().is_terminal().then(|| {
-            let pb = indicatif::ProgressBar::new_spinner();
-            pb.enable_steady_tick(std::time::Duration::from_millis(200));
-            pb
-        });
-        Progress { bar }
-    }
-
-    fn line(&self, msg: &str) {
-        match &self.bar {
-            Some(pb) => pb.set_message(msg.to_string()),
-            None => eprintln!("progress: {msg}"),
-        }
-    }
-
-    fn finish(&self) {
-        if let Some(pb) = &self.bar {
-            pb.finish_and_clear();
-        }
-    }
-}
-
-/// One line per controller, and for unrealizable specs what to try.
-fn print_controllers(sys: &System, abs: &Abstraction, reports: &[SpecReport]) {
-    for r in reports {
-        let c = &r.controller;
-        let sem = match c.semantics {
-            Semantics::Paper => "paper",
-            Semantics::Game => "game",
-        };
-        println!(
-            "spec `{}` ({sem}, {}): coverage {:.2} %, {} winning initial cell(s), {} product entries, max rank {}, {:.4} s",
-            c.spec,
-            r.classes,
-            c.coverage * 100.0,
-            c.initial_rank.iter().flatten().count(),
-            c.entries.len(),
-            c.max_rank(),
-            r.seconds
-        );
-        if !c.realizable {
-            let shown: Vec<String> = c
-                .losing_initial
-                .iter()
-                .take(12)
-                .map(|s| s.to_string())
-                .collect();
-            let more = c.losing_initial.len().saturating_sub(12);
-            let at = if abs.rounds.is_empty() {
-                format!("at order {}", abs.order)
-            } else {
-                format!("after {} refinement round(s)", abs.rounds.len() - 1)
-            };
-            println!(
-                "  unrealizable {at}: no initial cell of `{}` wins ({} losing initial cell(s): {}{}); best coverage reached {:.2} %",
-                sys.name,
-                c.losing_initial.len(),
-                if shown.is_empty() { "none".to_string() } else { shown.join(", ") },
-                if more > 0 { format!(", … {more} more") } else { String::new() },
-                c.coverage * 100.0
-            );
-            let first = if !abs.rounds.is_empty() {
-                "raise the refinement budget (`--max-states`, `--max-seconds`)".to_string()
-            } else if c.inputs_grid.is_none() {
-                // With label components a finer cover can merge input classes, so a higher
-                // order is no sure gain (docs/controllers.md): refinement only keeps gains.
-                format!(
-                    "refine where the spec needs it (`--refine`), raise the order (`--order {}`)",
-                    abs.order + 1
-                )
-            } else {
-                format!(
-                    "raise the order (`--order {}`) or refine (`--refine`)",
-                    abs.order + 1
-                )
-            };
-            println!(
-                "  hint: {first}{}",
-                match c.semantics {
-                    Semantics::Game => format!(
-                        " or refine the inputs (`--inputs-grid {}`)",
-                        c.inputs_grid.map_or(2, |k| 2 * k)
-                    ),
-                    Semantics::Paper =>
-                        " or try `--semantics game` with `--inputs-grid 2`".to_string(),
-                }
-            );
-        }
-    }
-}
-
 /// Usage errors the argument parser cannot express (ranges are the parser's).
 fn check_usage(args: &CompileArgs) -> Option<i32> {
     if let Some(e) = args.precision {
@@ -626,114 +527,6 @@ fn load(args: &CompileArgs) -> Result<(Program, String), i32> {
             );
             Err(EXIT_INPUT)
         }
-    }
-}
-
-/// Stage 2: the abstraction, with progress on stderr (a bar on a terminal, a plain line per
-/// order and every few seconds otherwise) and each order's row on stdout as it is done.
-pub fn build_abstraction(
-    sys: &System,
-    plan: &AbstractionPlan,
-) -> Result<Abstraction, abstraction::AbstractionError> {
-    let tty = std::io::stderr().is_terminal();
-    let bar = if tty {
-        let pb = indicatif::ProgressBar::new(0);
-        if let Ok(style) = indicatif::ProgressStyle::with_template(
-            "{msg} [{bar:40}] {pos}/{len} cells ({elapsed})",
-        ) {
-            pb.set_style(style.progress_chars("=> "));
-        }
-        Some(pb)
-    } else {
-        None
-    };
-    let name = sys.name.clone();
-    // Plain progress: a line every PLAIN_EVERY while an order is being built (orders that
-    // take less show only their row).
-    let last_line = std::sync::Mutex::new((usize::MAX, std::time::Instant::now()));
-    let progress = |order: usize, done: usize, total: usize| {
-        if let Some(pb) = &bar {
-            if pb.length() != Some(total as u64) || done == 1 {
-                pb.set_length(total as u64);
-                pb.set_message(format!("{name}: order {order}"));
-            }
-            pb.set_position(done as u64);
-        } else if let Ok(mut last) = last_line.lock() {
-            if last.0 != order {
-                *last = (order, std::time::Instant::now());
-            } else if last.1.elapsed() >= PLAIN_EVERY {
-                eprintln!("progress: `{name}` order {order}: {done}/{total} source cells done");
-                last.1 = std::time::Instant::now();
-            }
-        }
-    };
-    let row = |o: &OrderStats| match &bar {
-        Some(pb) => pb.suspend(|| println!("{}", order_row(o))),
-        None => println!("{}", order_row(o)),
-    };
-    let opts = abstraction::BuildOptions {
-        progress: Some(&progress),
-        order_done: Some(&row),
-        ..plan.build_options()
-    };
-    let out = abstraction::build(sys, &opts);
-    if let Some(pb) = &bar {
-        pb.finish_and_clear();
-    }
-    out
-}
-
-/// How often plain progress lines are printed while an order is built.
-const PLAIN_EVERY: std::time::Duration = std::time::Duration::from_secs(5);
-
-/// The split policy as written in the language.
-fn split_text(p: &SplitPolicy) -> String {
-    match p {
-        SplitPolicy::Contract { lambda, norm } => format!(
-            "contract(lambda = {lambda}, norm = {})",
-            match norm {
-                crate::polytope::Norm::Euclid => "euclid",
-                crate::polytope::Norm::Inf => "inf",
-            }
-        ),
-        SplitPolicy::Bisect => "bisect".into(),
-    }
-}
-
-/// The head of the summary table (like the paper's Table) on stdout; the rows follow as the
-/// orders are built ([`order_row`]).
-fn print_head(sys: &System, plan: &AbstractionPlan) {
-    println!(
-        "system `{}`: {} with split {}",
-        sys.name,
-        match plan.target {
-            OrderTarget::Precision(e) => format!("the first A_M with Gran <= {e}"),
-            OrderTarget::Order(m) => format!("A_{m}"),
-        },
-        split_text(&plan.split),
-    );
-    println!(
-        "{:>5}  {:>8}  {:>11}  {:>9}  {:>12}  {:>9}  {:>8}",
-        "order", "states", "transitions", "Gran", "Gran(euclid)", "seconds", "LPs"
-    );
-}
-
-/// One row of the summary table.
-fn order_row(o: &OrderStats) -> String {
-    format!(
-        "{:>5}  {:>8}  {:>11}  {:>9.4}  {:>12.4}  {:>9.4}  {:>8}",
-        o.order, o.states, o.transitions, o.granularity, o.granularity_euclid, o.seconds, o.lps
-    )
-}
-
-/// The remainder line under the table.
-fn print_remainder(abs: &Abstraction) {
-    if let Some(r) = abs.remainder {
-        println!(
-            "state {r} is the remainder X \\ ∪X_{}: no mode's dynamics are known to keep it \
-             inside X, so no controller starts there (no geometry)",
-            abs.order
-        );
     }
 }
 

@@ -11,8 +11,10 @@ mod diff;
 pub mod error;
 mod ltl;
 mod outputs;
+mod progress;
 mod refine;
 pub mod simulate;
+mod summary;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;

@@ -1,0 +1,129 @@
+//! The summary of `pwac compile` on stdout: the head of the table of orders (like the paper's
+//! Table) and its rows as the orders are built, the remainder line, and one line per
+//! controller with, for unrealizable specs, what to try.
+
+use super::compile::SpecReport;
+use crate::abstraction::{Abstraction, OrderStats, OrderTarget};
+use crate::model::{Semantics, System};
+use crate::pipeline::AbstractionPlan;
+use crate::polytope::SplitPolicy;
+
+/// One line per controller, and for unrealizable specs what to try.
+pub fn print_controllers(sys: &System, abs: &Abstraction, reports: &[SpecReport]) {
+    for r in reports {
+        let c = &r.controller;
+        let sem = match c.semantics {
+            Semantics::Paper => "paper",
+            Semantics::Game => "game",
+        };
+        println!(
+            "spec `{}` ({sem}, {}): coverage {:.2} %, {} winning initial cell(s), {} product entries, max rank {}, {:.4} s",
+            c.spec,
+            r.classes,
+            c.coverage * 100.0,
+            c.initial_rank.iter().flatten().count(),
+            c.entries.len(),
+            c.max_rank(),
+            r.seconds
+        );
+        if !c.realizable {
+            let shown: Vec<String> = c
+                .losing_initial
+                .iter()
+                .take(12)
+                .map(|s| s.to_string())
+                .collect();
+            let more = c.losing_initial.len().saturating_sub(12);
+            let at = if abs.rounds.is_empty() {
+                format!("at order {}", abs.order)
+            } else {
+                format!("after {} refinement round(s)", abs.rounds.len() - 1)
+            };
+            println!(
+                "  unrealizable {at}: no initial cell of `{}` wins ({} losing initial cell(s): {}{}); best coverage reached {:.2} %",
+                sys.name,
+                c.losing_initial.len(),
+                if shown.is_empty() { "none".to_string() } else { shown.join(", ") },
+                if more > 0 { format!(", … {more} more") } else { String::new() },
+                c.coverage * 100.0
+            );
+            let first = if !abs.rounds.is_empty() {
+                "raise the refinement budget (`--max-states`, `--max-seconds`)".to_string()
+            } else if c.inputs_grid.is_none() {
+                // With label components a finer cover can merge input classes, so a higher
+                // order is no sure gain (docs/controllers.md): refinement only keeps gains.
+                format!(
+                    "refine where the spec needs it (`--refine`), raise the order (`--order {}`)",
+                    abs.order + 1
+                )
+            } else {
+                format!(
+                    "raise the order (`--order {}`) or refine (`--refine`)",
+                    abs.order + 1
+                )
+            };
+            println!(
+                "  hint: {first}{}",
+                match c.semantics {
+                    Semantics::Game => format!(
+                        " or refine the inputs (`--inputs-grid {}`)",
+                        c.inputs_grid.map_or(2, |k| 2 * k)
+                    ),
+                    Semantics::Paper =>
+                        " or try `--semantics game` with `--inputs-grid 2`".to_string(),
+                }
+            );
+        }
+    }
+}
+
+/// The split policy as written in the language.
+fn split_text(p: &SplitPolicy) -> String {
+    match p {
+        SplitPolicy::Contract { lambda, norm } => format!(
+            "contract(lambda = {lambda}, norm = {})",
+            match norm {
+                crate::polytope::Norm::Euclid => "euclid",
+                crate::polytope::Norm::Inf => "inf",
+            }
+        ),
+        SplitPolicy::Bisect => "bisect".into(),
+    }
+}
+
+/// The head of the summary table (like the paper's Table) on stdout; the rows follow as the
+/// orders are built ([`order_row`]).
+pub fn print_head(sys: &System, plan: &AbstractionPlan) {
+    println!(
+        "system `{}`: {} with split {}",
+        sys.name,
+        match plan.target {
+            OrderTarget::Precision(e) => format!("the first A_M with Gran <= {e}"),
+            OrderTarget::Order(m) => format!("A_{m}"),
+        },
+        split_text(&plan.split),
+    );
+    println!(
+        "{:>5}  {:>8}  {:>11}  {:>9}  {:>12}  {:>9}  {:>8}",
+        "order", "states", "transitions", "Gran", "Gran(euclid)", "seconds", "LPs"
+    );
+}
+
+/// One row of the summary table.
+pub fn order_row(o: &OrderStats) -> String {
+    format!(
+        "{:>5}  {:>8}  {:>11}  {:>9.4}  {:>12.4}  {:>9.4}  {:>8}",
+        o.order, o.states, o.transitions, o.granularity, o.granularity_euclid, o.seconds, o.lps
+    )
+}
+
+/// The remainder line under the table.
+pub fn print_remainder(abs: &Abstraction) {
+    if let Some(r) = abs.remainder {
+        println!(
+            "state {r} is the remainder X \\ ∪X_{}: no mode's dynamics are known to keep it \
+             inside X, so no controller starts there (no geometry)",
+            abs.order
+        );
+    }
+}
