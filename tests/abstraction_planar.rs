@@ -9,8 +9,7 @@
     reason = "a test reports a failure by panicking"
 )]
 
-use pwac::abstraction::planar::{minkowski, Polygon, PLANAR_EPS};
-use pwac::abstraction::polygon_polytope;
+use pwac::polytope::polygon::{minkowski, polygon_polytope, Polygon, PLANAR_EPS};
 use pwac::polytope::{Polytope, FULLDIM_TOL};
 
 struct XorShift(u64);
@@ -29,7 +28,7 @@ impl XorShift {
 fn random_polygon(rng: &mut XorShift) -> Polygon {
     let pts: Vec<[f64; 2]> = (0..8).map(|_| [rng.next(), rng.next()]).collect();
     Polygon {
-        v: pwac::abstraction::planar::hull(pts, PLANAR_EPS),
+        v: pwac::polytope::polygon::hull(pts, PLANAR_EPS),
     }
 }
 

@@ -11,9 +11,10 @@
 //! projection onto `u` of `(U × X^j) ∩ {A x + B u + f ∈ X^k}`: from the lifted set's vertices
 //! up to [`MAX_LIFTED_LABEL_DIM`], by support LPs beyond (for at most 2 inputs).
 
-use super::backend::{cut_axis, rows_of, scale_of, Backend, GResult, InputSet, Row};
-use super::backend::{KEY_GRID, MAX_SPLIT_DEPTH, SPLIT_TIE_TOL};
+use super::backend::{rows_of, scale_of, Backend, GResult, Row, KEY_GRID};
+use super::input::InputSet;
 use crate::model::System;
+use crate::polytope::split::{split_with, Halving};
 use crate::polytope::{self, AffineMap, Norm, Polytope, PolytopeError, SplitPolicy, VPoly};
 use crate::polytope::{FULLDIM_TOL, VERTEX_FEAS_TOL, VERTEX_TIGHT_TOL};
 
@@ -180,45 +181,6 @@ impl Engine {
 
     fn cell(&self, v: Option<VPoly>) -> Option<EngineCell> {
         v.map(EngineCell::new)
-    }
-
-    fn halves(&self, c: &EngineCell) -> GResult<Vec<EngineCell>> {
-        let axis = cut_axis(&c.lo, &c.hi);
-        let mid = 0.5 * (c.lo[axis] + c.hi[axis]);
-        let n = c.lo.len();
-        let mut a = vec![0.0; n];
-        a[axis] = 1.0;
-        let neg: Vec<f64> = a.iter().map(|v| -v).collect();
-        let mut out = Vec::new();
-        for row in [(a, mid), (neg, -mid)] {
-            if let Some(p) = self.cell(c.v.clip(&[row])?) {
-                out.push(p);
-            }
-        }
-        Ok(out)
-    }
-
-    fn contract(
-        &self,
-        c: &EngineCell,
-        bound: f64,
-        norm: Norm,
-        out: &mut Vec<EngineCell>,
-        depth: usize,
-    ) -> GResult<()> {
-        if self.diam(c, norm)? <= bound * (1.0 + SPLIT_TIE_TOL) {
-            out.push(c.clone());
-            return Ok(());
-        }
-        if depth >= MAX_SPLIT_DEPTH {
-            return Err(PolytopeError::Solver(
-                "the split policy does not converge on a degenerate cell".into(),
-            ));
-        }
-        for p in self.halves(c)? {
-            self.contract(&p, bound, norm, out, depth + 1)?;
-        }
-        Ok(())
     }
 }
 
@@ -417,15 +379,7 @@ impl Backend for Engine {
     }
 
     fn split(&self, c: &EngineCell, policy: &SplitPolicy) -> GResult<Vec<EngineCell>> {
-        match policy {
-            SplitPolicy::Bisect => self.halves(c),
-            SplitPolicy::Contract { lambda, norm } => {
-                let bound = lambda * self.diam(c, *norm)?;
-                let mut out = Vec::new();
-                self.contract(c, bound, *norm, &mut out, 0)?;
-                Ok(out)
-            }
-        }
+        split_with(self, c, policy)
     }
 
     fn key(&self, c: &EngineCell) -> Vec<i64> {
@@ -452,5 +406,29 @@ impl Backend for Engine {
 
     fn vertices(&self, c: &EngineCell) -> GResult<Vec<Vec<f64>>> {
         Ok(c.v.vertices().to_vec())
+    }
+}
+
+/// The split policy's view of engine cells: a cut clips the vertex-and-facet form.
+impl Halving for Engine {
+    type Cell = EngineCell;
+
+    fn extent(&self, c: &EngineCell) -> GResult<(Vec<f64>, Vec<f64>)> {
+        Ok((c.lo.clone(), c.hi.clone()))
+    }
+
+    fn diameter(&self, c: &EngineCell, norm: Norm) -> GResult<f64> {
+        self.diam(c, norm)
+    }
+
+    fn cut(&self, c: &EngineCell, axis: usize, at: f64) -> GResult<[Option<EngineCell>; 2]> {
+        let n = c.lo.len();
+        let mut a = vec![0.0; n];
+        a[axis] = 1.0;
+        let neg: Vec<f64> = a.iter().map(|v| -v).collect();
+        Ok([
+            self.cell(c.v.clip(&[(a, at)])?),
+            self.cell(c.v.clip(&[(neg, -at)])?),
+        ])
     }
 }

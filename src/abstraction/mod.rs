@@ -99,15 +99,18 @@ pub mod adaptive;
 mod backend;
 mod build;
 mod engine;
+mod input;
 pub mod names;
-pub mod planar;
+mod planar;
 
-pub use backend::{polygon_polytope, Backend, Planar, KEY_GRID, SPLIT_TIE_TOL};
+pub use backend::{Backend, KEY_GRID};
 pub use build::REMAINDER_VOLUME_TOL;
 pub use engine::{Engine, EngineCell};
 pub use names::REMAINDER_NAME;
+pub use planar::Planar;
 
 use crate::model::System;
+use crate::polytope::polygon::{Polygon, PLANAR_EPS};
 use crate::polytope::{PolytopeError, SplitPolicy};
 
 impl Abstraction {
@@ -445,8 +448,7 @@ pub fn vertices_of(p: &Polytope) -> Result<Vec<Vec<f64>>, PolytopeError> {
             .map(|r| ([p.a()[(r, 0)], p.a()[(r, 1)]], p.b()[r]))
             .collect();
         let scale = p.b().iter().fold(1.0f64, |m, v| m.max(v.abs()));
-        let poly = planar::Polygon::from_rows(&rows, planar::PLANAR_EPS * scale)
-            .ok_or(PolytopeError::Unbounded)?;
+        let poly = Polygon::from_rows(&rows, PLANAR_EPS * scale).ok_or(PolytopeError::Unbounded)?;
         return Ok(poly
             .canonical(KEY_GRID * scale)
             .v

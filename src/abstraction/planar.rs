@@ -1,542 +1,440 @@
-//! Exact convex-polygon kernel for planar (2-D) systems: the abstraction's fast path.
+//! The exact 2-D backend [`Planar`]: cells are convex polygons of the planar kernel
+//! (`polytope/polygon.rs`), and every operation of [`Backend`] is vertex arithmetic with no LP
+//! on the hot path.
 //!
-//! A [`Polygon`] is a bounded convex polygon kept as its vertices in counter-clockwise order,
-//! without repeated or collinear vertices. Everything the abstraction needs in 2-D is exact
-//! vertex arithmetic and needs no LP: intersection with half-planes (Sutherland–Hodgman on a
-//! convex polygon), Minkowski sums (the hull of pairwise vertex sums), affine images, the
-//! H-representation from the edges, and full-dimensionality decided by the inradius, which is
-//! sandwiched as `area / perimeter <= r <= 2 area / perimeter` for every convex set, with an
-//! exact Chebyshev-radius computation only when the sandwich cannot decide. The abstraction
-//! tests check this kernel against the polytope engine.
+//! A disturbance `E w, w ∈ W` is handled natively: every set the backend uses is a Minkowski
+//! sum with `−B U`, which becomes `−(B U ⊕ E W)`, and the label
+//! `{u ∈ U : ∃x ∈ from, ∃w ∈ W, A x + B u + E w + f ∈ to}` is `{u ∈ U : B u ∈ T ⊕ (−E W)}` for
+//! the same `T` as without it. The general backend ([`super::Engine`]) sees the disturbance as
+//! an extra input instead (`super::build_lifted`).
 
-/// Relative tolerance under which a vertex counts as lying on a clipping line, and two
-/// vertices as one (scaled by the problem's scale).
-pub const PLANAR_EPS: f64 = 1e-12;
+use super::backend::{rows2, scale_of, Backend, GResult, Row, KEY_GRID};
+use super::input::InputSet;
+use crate::model::System;
+use crate::polytope::polygon::{hull, minkowski, polygon_polytope, Polygon, P2};
+use crate::polytope::split::{split_with, Halving};
+use crate::polytope::{Norm, Polytope, PolytopeError, SplitPolicy, FULLDIM_TOL};
+use nalgebra::DMatrix;
 
-/// Two boundary lines are parallel (no vertex) when the determinant of their normals is at
-/// most this fraction of the product of the normals' lengths.
-pub const PARALLEL_REL: f64 = 1e-14;
+// The kernel's key grid and on-the-line tolerance, under the path the rest of the construction
+// (build.rs, adaptive.rs, engine.rs) names them by: the planar backend is where they are chosen.
+pub(crate) use crate::polytope::polygon::{quant, PLANAR_EPS};
 
-/// Relative slack with which a candidate inscribed disc must satisfy every row.
-pub const INRADIUS_SLACK: f64 = 1e-12;
-
-/// A pivot below this makes the 3×3 system of the inscribed disc singular.
-pub const PIVOT_TOL: f64 = 1e-12;
-
-/// A point of the plane.
-pub type P2 = [f64; 2];
-
-/// A bounded convex polygon, vertices counter-clockwise (possibly degenerate: fewer than three
-/// vertices, or zero area, after a clip; such polygons are not full-dimensional).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Polygon {
-    /// Vertices in counter-clockwise order.
-    pub v: Vec<P2>,
+/// A mode's data prepared for the planar backend.
+#[derive(Debug, Clone)]
+struct PlanarMode {
+    a: [[f64; 2]; 2],
+    f: P2,
+    b: DMatrix<f64>,
+    /// Vertices of `-B U`.
+    neg_bu: Vec<P2>,
+    /// Bounding box of `B U`.
+    bu_lo: P2,
+    bu_hi: P2,
+    /// `B = 0`: labels are U itself.
+    b_zero: bool,
+    /// Vertices of `−E W` (empty without a disturbance).
+    neg_ew: Vec<P2>,
+    /// Rows of `Pre_i(X)` (`None`: empty).
+    pre_x: Option<Vec<(P2, f64)>>,
 }
 
-fn sub(a: P2, b: P2) -> P2 {
-    [a[0] - b[0], a[1] - b[1]]
+/// The exact 2-D backend.
+#[derive(Debug, Clone)]
+pub struct Planar {
+    modes: Vec<PlanarMode>,
+    domains: Vec<Option<Polygon>>,
+    /// Irredundant rows of X (unit normals).
+    x_rows: Vec<(P2, f64)>,
+    x_area: f64,
+    input: InputSet,
+    eps: f64,
+    tol: f64,
+    grid: f64,
 }
 
-fn cross(o: P2, a: P2, b: P2) -> f64 {
-    (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-}
-
-fn norm(a: P2) -> f64 {
-    a[0].hypot(a[1])
-}
-
-/// The convex hull of points (Andrew's monotone chain), counter-clockwise, with repeated and
-/// collinear points (within the absolute tolerance `eps`) dropped. The chain itself uses the
-/// exact orientation sign, because a tolerance inside the chain can drop a true vertex when
-/// nearly vertical points arrive in an order decided by rounding noise; the tolerance is
-/// applied afterwards, on the finished convex polygon.
-pub fn hull(mut pts: Vec<P2>, eps: f64) -> Vec<P2> {
-    // The chain needs the points in lexicographic order *by value*; `total_cmp` alone puts
-    // `-0.0` before `0.0`, so `(-0, 10)` would sort before `(0, 5)` and the chain would start
-    // at the wrong point and lose a vertex (a mode whose domain repeats a bound of X, such as
-    // `x1 >= 0` read as `-x1 <= -0`, vanished that way). Adding `0.0` turns `-0.0` into `0.0`.
-    for p in &mut pts {
-        *p = [p[0] + 0.0, p[1] + 0.0];
-    }
-    pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
-    pts.dedup();
-    if pts.len() < 3 {
-        return Polygon { v: pts }.cleaned(eps).v;
-    }
-    let mut lower: Vec<P2> = Vec::with_capacity(pts.len());
-    for &p in &pts {
-        while lower.len() >= 2 && cross(lower[lower.len() - 2], lower[lower.len() - 1], p) <= 0.0 {
-            lower.pop();
+impl Planar {
+    /// Prepares a 2-D system; errors when the system is not 2-D or a set is unbounded.
+    pub fn new(sys: &System) -> GResult<Planar> {
+        if sys.x.dim() != 2 {
+            return Err(PolytopeError::UnsupportedDimension {
+                op: "planar abstraction",
+                dim: sys.x.dim(),
+                max: 2,
+            });
         }
-        lower.push(p);
-    }
-    let mut upper: Vec<P2> = Vec::with_capacity(pts.len());
-    for &p in pts.iter().rev() {
-        while upper.len() >= 2 && cross(upper[upper.len() - 2], upper[upper.len() - 1], p) <= 0.0 {
-            upper.pop();
-        }
-        upper.push(p);
-    }
-    lower.pop();
-    upper.pop();
-    lower.extend(upper);
-    Polygon { v: lower }.cleaned(eps).v
-}
-
-/// True when `a` lies (within `eps`) on the segment `o–b` between its neighbours, so that
-/// dropping it keeps the hull: its height over the chord is at most `eps` *and* it projects
-/// inside the chord. The second condition matters for flat point sets (the image of a cell
-/// under a rank-1 map): there every vertex has a tiny height over the chord of its neighbours,
-/// and dropping an end point of the segment shrank the image and made labels too small.
-fn turn(o: P2, a: P2, b: P2, eps: f64) -> bool {
-    let c = cross(o, a, b);
-    let ob = sub(b, o);
-    let base2 = ob[0] * ob[0] + ob[1] * ob[1];
-    let base = base2.sqrt().max(f64::MIN_POSITIVE);
-    if c / base > eps {
-        return false;
-    }
-    let oa = sub(a, o);
-    let t = (oa[0] * ob[0] + oa[1] * ob[1]) / base2.max(f64::MIN_POSITIVE);
-    let slack = eps / base;
-    (-slack..=1.0 + slack).contains(&t)
-}
-
-impl Polygon {
-    /// The box `[lo, hi]`.
-    pub fn from_box(lo: P2, hi: P2) -> Polygon {
-        Polygon {
-            v: vec![lo, [hi[0], lo[1]], hi, [lo[0], hi[1]]],
-        }
-    }
-
-    /// The polygon `{x : a_k · x <= b_k}` of bounded rows, by enumerating the intersections
-    /// of pairs of boundary lines (exact; no clipping of a large box). `None` when the set is
-    /// unbounded or has fewer than three vertices.
-    pub fn from_rows(rows: &[(P2, f64)], eps: f64) -> Option<Polygon> {
-        let mut pts = Vec::new();
-        for i in 0..rows.len() {
-            for j in i + 1..rows.len() {
-                let (a, b) = (rows[i].0, rows[j].0);
-                let det = a[0] * b[1] - a[1] * b[0];
-                if det.abs() <= PARALLEL_REL * (norm(a) * norm(b)).max(f64::MIN_POSITIVE) {
-                    continue;
-                }
-                let x = [
-                    (rows[i].1 * b[1] - a[1] * rows[j].1) / det,
-                    (a[0] * rows[j].1 - rows[i].1 * b[0]) / det,
-                ];
-                let ok = rows
+        let x0 =
+            Polygon::from_rows(&rows2(&sys.x), PLANAR_EPS * 1e3).ok_or(PolytopeError::Unbounded)?;
+        let (lo, hi) = x0.bbox();
+        let s = scale_of(&lo, &hi);
+        let eps = PLANAR_EPS * s;
+        let tol = FULLDIM_TOL * s;
+        let x = Polygon::from_rows(&rows2(&sys.x), eps).ok_or(PolytopeError::Unbounded)?;
+        let input = InputSet::new(&sys.u, eps, tol)?;
+        // The vertices of W, when the system is disturbed.
+        let w_verts = match &sys.disturbance {
+            Some(d) => InputSet::new(&d.w, eps, tol)?.verts,
+            None => Vec::new(),
+        };
+        let mut modes = Vec::new();
+        let mut domains = Vec::new();
+        for (i, m) in sys.modes.iter().enumerate() {
+            let a = [
+                [m.a()[(0, 0)], m.a()[(0, 1)]],
+                [m.a()[(1, 0)], m.a()[(1, 1)]],
+            ];
+            let f = [m.f()[0], m.f()[1]];
+            let b = m.b().clone();
+            let bu_pts: Vec<P2> = input
+                .verts
+                .iter()
+                .map(|u| {
+                    let mut p = [0.0; 2];
+                    for (j, uj) in u.iter().enumerate() {
+                        p[0] += b[(0, j)] * uj;
+                        p[1] += b[(1, j)] * uj;
+                    }
+                    p
+                })
+                .collect();
+            let mut bu = hull(bu_pts, eps);
+            let mut neg_ew = Vec::new();
+            if let Some(e) = sys.e(i) {
+                let ew: Vec<P2> = w_verts
                     .iter()
-                    .all(|(r, c)| r[0] * x[0] + r[1] * x[1] - c <= eps * norm(*r).max(1.0));
-                if ok {
-                    pts.push(x);
-                }
+                    .map(|w| {
+                        let mut p = [0.0; 2];
+                        for (j, wj) in w.iter().enumerate() {
+                            p[0] += e[(0, j)] * wj;
+                            p[1] += e[(1, j)] * wj;
+                        }
+                        p
+                    })
+                    .collect();
+                let ew = hull(ew, eps);
+                neg_ew = ew.iter().map(|p| [-p[0], -p[1]]).collect();
+                // Pre, exits' boxes and image boxes see `B U ⊕ E W`.
+                bu = minkowski(&bu, &ew, eps);
             }
+            let neg_bu: Vec<P2> = bu.iter().map(|p| [-p[0], -p[1]]).collect();
+            let bu_poly = Polygon { v: bu.clone() };
+            let (bu_lo, bu_hi) = if bu.is_empty() {
+                ([0.0; 2], [0.0; 2])
+            } else {
+                bu_poly.bbox()
+            };
+            let b_zero = b.iter().all(|v| *v == 0.0);
+            let mut pm = PlanarMode {
+                a,
+                f,
+                b,
+                neg_bu,
+                bu_lo,
+                bu_hi,
+                b_zero,
+                neg_ew,
+                pre_x: None,
+            };
+            pm.pre_x = pre_rows(&pm, &x, eps);
+            modes.push(pm);
+            // The lowered domain already carries X's rows; adding them again keeps the
+            // conversion bounded whatever the front end did.
+            let mut rows = rows2(&m.domain);
+            rows.extend(rows2(&sys.x));
+            domains.push(Polygon::from_rows(&rows, eps));
         }
-        let v = hull(pts, eps);
-        let poly = Polygon { v };
-        // A bounded set is the hull of its vertices; check the hull satisfies nothing more than
-        // the rows by testing that each row is attained or slack, and that the hull is closed
-        // (an unbounded set would show an edge whose line is not one of the rows).
-        if poly.v.len() < 3 || !poly.edges_on_rows(rows, eps) {
-            return None;
-        }
-        Some(poly)
-    }
-
-    /// Every edge of the polygon lies on one of the rows' boundary lines (true for the hull of
-    /// the vertices of a bounded polyhedron; false when the rows leave a direction open).
-    fn edges_on_rows(&self, rows: &[(P2, f64)], eps: f64) -> bool {
-        let n = self.v.len();
-        (0..n).all(|i| {
-            let p = self.v[i];
-            let q = self.v[(i + 1) % n];
-            rows.iter().any(|(r, c)| {
-                let s = norm(*r).max(f64::MIN_POSITIVE);
-                ((r[0] * p[0] + r[1] * p[1] - c) / s).abs() <= eps * 1e3
-                    && ((r[0] * q[0] + r[1] * q[1] - c) / s).abs() <= eps * 1e3
-            })
+        Ok(Planar {
+            modes,
+            domains,
+            x_rows: x.rows(),
+            x_area: x.area(),
+            input,
+            eps,
+            tol,
+            grid: KEY_GRID * s,
         })
     }
 
-    /// `self ∩ {x : a · x <= b}`; `eps` is the absolute on-the-line tolerance.
-    pub fn clip(&self, a: P2, b: f64, eps: f64) -> Polygon {
-        let n = self.v.len();
-        if n == 0 {
-            return self.clone();
-        }
-        let s = norm(a);
-        if s == 0.0 {
-            return if b >= -eps {
-                self.clone()
-            } else {
-                Polygon { v: vec![] }
-            };
-        }
-        let d: Vec<f64> = self
-            .v
-            .iter()
-            .map(|p| (a[0] * p[0] + a[1] * p[1] - b) / s)
-            .collect();
-        if d.iter().all(|&x| x <= eps) {
-            return self.clone();
-        }
-        if d.iter().all(|&x| x >= -eps) {
-            // At most an edge touches the line: nothing of volume remains.
-            let v = self
-                .v
-                .iter()
-                .zip(&d)
-                .filter(|(_, &x)| x <= eps)
-                .map(|(p, _)| *p)
-                .collect();
-            return Polygon { v };
-        }
-        let mut out = Vec::with_capacity(n + 2);
-        for i in 0..n {
-            let (p, q) = (self.v[i], self.v[(i + 1) % n]);
-            let (dp, dq) = (d[i], d[(i + 1) % n]);
-            if dp <= eps {
-                out.push(p);
+    fn full(&self, p: &Polygon) -> bool {
+        p.is_full_dim(self.tol)
+    }
+}
+
+/// Rows of `Pre(Y) = {x : A x + f ∈ Y ⊕ (-B U)}` (`None`: empty).
+fn pre_rows(m: &PlanarMode, y: &Polygon, eps: f64) -> Option<Vec<(P2, f64)>> {
+    let s = Polygon {
+        v: if m.neg_bu.is_empty() {
+            y.v.clone()
+        } else {
+            minkowski(&y.v, &m.neg_bu, eps)
+        },
+    };
+    let mut rows = Vec::new();
+    for (h, g) in s.rows() {
+        let a = [
+            h[0] * m.a[0][0] + h[1] * m.a[1][0],
+            h[0] * m.a[0][1] + h[1] * m.a[1][1],
+        ];
+        let b = g - (h[0] * m.f[0] + h[1] * m.f[1]);
+        if a[0].abs().max(a[1].abs()) <= eps {
+            if b < -eps {
+                return None;
             }
-            if (dp < -eps && dq > eps) || (dp > eps && dq < -eps) {
-                let t = dp / (dp - dq);
-                out.push([p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])]);
-            }
+            continue;
         }
-        Polygon { v: out }.cleaned(eps)
+        rows.push((a, b));
+    }
+    Some(rows)
+}
+
+impl Backend for Planar {
+    type C = Polygon;
+    type Pre = Vec<(P2, f64)>;
+
+    fn dim(&self) -> usize {
+        2
     }
 
-    /// The same polygon without repeated or collinear vertices.
-    pub fn cleaned(mut self, eps: f64) -> Polygon {
-        // Repeated vertices (cyclically).
-        let mut v: Vec<P2> = Vec::with_capacity(self.v.len());
-        for p in self.v.drain(..) {
-            if let Some(l) = v.last() {
-                if (l[0] - p[0]).abs() <= eps && (l[1] - p[1]).abs() <= eps {
-                    continue;
-                }
+    fn grid(&self) -> f64 {
+        self.grid
+    }
+
+    fn x_volume(&self) -> GResult<f64> {
+        Ok(self.x_area)
+    }
+
+    fn mode_cell(&self, mode: usize) -> GResult<Option<Polygon>> {
+        Ok(self.domains[mode].clone().filter(|d| self.full(d)))
+    }
+
+    fn clip(&self, c: &Polygon, rows: &[Row]) -> GResult<Option<Polygon>> {
+        let mut p = c.clone();
+        for (a, b) in rows {
+            if a.len() != 2 {
+                return Err(PolytopeError::DimensionMismatch {
+                    expected: 2,
+                    found: a.len(),
+                });
             }
-            v.push(p);
-        }
-        while v.len() > 1 {
-            let (f, l) = (v[0], v[v.len() - 1]);
-            if (l[0] - f[0]).abs() <= eps && (l[1] - f[1]).abs() <= eps {
-                v.pop();
-            } else {
-                break;
-            }
-        }
-        // Collinear vertices: drop a vertex whose height over its neighbours' chord is tiny.
-        let mut changed = true;
-        while changed && v.len() >= 3 {
-            changed = false;
-            let n = v.len();
-            for i in 0..n {
-                let (o, a, b) = (v[(i + n - 1) % n], v[i], v[(i + 1) % n]);
-                if turn(o, a, b, eps) {
-                    v.remove(i);
-                    changed = true;
-                    break;
-                }
+            p = p.clip([a[0], a[1]], *b, self.eps);
+            if p.v.len() < 3 {
+                return Ok(None);
             }
         }
-        Polygon { v }
+        Ok(if self.full(&p) {
+            Some(p.canonical(self.grid))
+        } else {
+            None
+        })
     }
 
-    /// Signed area (positive for counter-clockwise vertices).
-    pub fn area(&self) -> f64 {
-        let n = self.v.len();
-        if n < 3 {
-            return 0.0;
-        }
-        let mut s = 0.0;
-        for i in 0..n {
-            let (p, q) = (self.v[i], self.v[(i + 1) % n]);
-            s += p[0] * q[1] - p[1] * q[0];
-        }
-        0.5 * s
+    fn inside(&self, c: &Polygon, p: &Polytope) -> GResult<bool> {
+        Ok(rows2(p).iter().all(|(a, b)| {
+            let s = a[0].hypot(a[1]).max(f64::MIN_POSITIVE);
+            c.v.iter()
+                .all(|v| (a[0] * v[0] + a[1] * v[1] - b) / s <= self.eps * 1e3)
+        }))
     }
 
-    /// Perimeter.
-    pub fn perimeter(&self) -> f64 {
-        let n = self.v.len();
-        (0..n)
-            .map(|i| norm(sub(self.v[(i + 1) % n], self.v[i])))
-            .sum()
+    fn bbox(&self, c: &Polygon) -> (Vec<f64>, Vec<f64>) {
+        let (lo, hi) = c.bbox();
+        (lo.to_vec(), hi.to_vec())
     }
 
-    /// Does the polygon contain a disc of radius greater than `tol`? Decided by the
-    /// `A/P <= r <= 2A/P` sandwich, and exactly by [`Polygon::inradius`] in between.
-    pub fn is_full_dim(&self, tol: f64) -> bool {
-        if self.v.len() < 3 {
-            return false;
-        }
-        let a = self.area();
-        let p = self.perimeter();
-        if p <= 0.0 || a <= 0.0 {
-            return false;
-        }
-        if a / p > tol {
-            return true;
-        }
-        if 2.0 * a / p <= tol {
-            return false;
-        }
-        self.inradius() > tol
-    }
-
-    /// The exact inradius (Chebyshev radius): the best of the discs tangent to three edge
-    /// lines that lie inside every edge line (a 3-variable LP solved at its vertices).
-    pub fn inradius(&self) -> f64 {
-        let rows = self.rows();
-        let n = rows.len();
-        let mut best = 0.0f64;
-        for i in 0..n {
-            for j in i + 1..n {
-                for k in j + 1..n {
-                    // Solve a_t · c + r = b_t for t in {i, j, k} (unit normals).
-                    let m = [
-                        [rows[i].0[0], rows[i].0[1], 1.0, rows[i].1],
-                        [rows[j].0[0], rows[j].0[1], 1.0, rows[j].1],
-                        [rows[k].0[0], rows[k].0[1], 1.0, rows[k].1],
-                    ];
-                    if let Some([cx, cy, r]) = solve3(m) {
-                        let ok = rows.iter().all(|(a, b)| {
-                            a[0] * cx + a[1] * cy + r <= b + INRADIUS_SLACK * (1.0 + b.abs())
-                        });
-                        if ok && r > best {
-                            best = r;
-                        }
-                    }
-                }
-            }
-        }
-        best
-    }
-
-    /// The edges as rows `a · x <= b` with unit outward normals, in vertex order.
-    pub fn rows(&self) -> Vec<(P2, f64)> {
-        let n = self.v.len();
-        let mut out = Vec::with_capacity(n);
-        for i in 0..n {
-            let (p, q) = (self.v[i], self.v[(i + 1) % n]);
-            let d = sub(q, p);
-            let l = norm(d);
-            if l == 0.0 {
-                continue;
-            }
-            let a = [d[1] / l, -d[0] / l];
-            out.push((a, a[0] * p[0] + a[1] * p[1]));
-        }
-        out
-    }
-
-    /// The axis-aligned bounding box `(lo, hi)`.
-    pub fn bbox(&self) -> (P2, P2) {
+    fn image_box(&self, mode: usize, c: &Polygon) -> (Vec<f64>, Vec<f64>) {
+        let m = &self.modes[mode];
         let mut lo = [f64::INFINITY; 2];
         let mut hi = [f64::NEG_INFINITY; 2];
-        for p in &self.v {
-            for i in 0..2 {
-                lo[i] = lo[i].min(p[i]);
-                hi[i] = hi[i].max(p[i]);
+        for p in &c.v {
+            for r in 0..2 {
+                let y = m.a[r][0] * p[0] + m.a[r][1] * p[1] + m.f[r];
+                lo[r] = lo[r].min(y);
+                hi[r] = hi[r].max(y);
             }
         }
-        (lo, hi)
+        for r in 0..2 {
+            lo[r] += m.bu_lo[r];
+            hi[r] += m.bu_hi[r];
+        }
+        (lo.to_vec(), hi.to_vec())
     }
 
-    /// Diameter in the infinity norm (the longest side of the bounding box).
-    pub fn diam_inf(&self) -> f64 {
-        let (lo, hi) = self.bbox();
-        (hi[0] - lo[0]).max(hi[1] - lo[1]).max(0.0)
+    fn image_dependent_axes(&self, mode: usize) -> Vec<bool> {
+        let a = &self.modes[mode].a;
+        (0..2).map(|r| a[r][0] != 0.0 || a[r][1] != 0.0).collect()
     }
 
-    /// Diameter in the Euclidean norm (the largest distance between two vertices).
-    pub fn diam_euclid(&self) -> f64 {
-        let mut d = 0.0f64;
-        for (i, p) in self.v.iter().enumerate() {
-            for q in &self.v[i + 1..] {
-                d = d.max(norm(sub(*p, *q)));
+    fn pre(&self, mode: usize, c: &Polygon) -> GResult<Option<Self::Pre>> {
+        Ok(pre_rows(&self.modes[mode], c, self.eps))
+    }
+
+    fn meet(&self, c: &Polygon, pre: &Self::Pre) -> GResult<Option<Polygon>> {
+        let mut p = c.clone();
+        for (a, b) in pre {
+            p = p.clip(*a, *b, self.eps);
+            if p.v.len() < 3 {
+                return Ok(None);
             }
         }
-        d
+        Ok(if self.full(&p) {
+            Some(p.canonical(self.grid))
+        } else {
+            None
+        })
     }
 
-    /// `{M x + t : x ∈ self}` as a point set (hull; may be degenerate when `M` is singular).
-    pub fn image(&self, m: [[f64; 2]; 2], t: P2, eps: f64) -> Vec<P2> {
-        let pts = self
-            .v
-            .iter()
-            .map(|p| {
-                [
-                    m[0][0] * p[0] + m[0][1] * p[1] + t[0],
-                    m[1][0] * p[0] + m[1][1] * p[1] + t[1],
-                ]
+    fn label(&self, mode: usize, from: &Polygon, to: &Polygon) -> GResult<Polytope> {
+        let m = &self.modes[mode];
+        if m.b_zero {
+            return Ok(self.input.u.clone());
+        }
+        // V = {u ∈ U : B u ∈ T}, T = to ⊕ (-(A from + f)), exactly.
+        let img: Vec<P2> = from
+            .image(m.a, m.f, self.eps)
+            .into_iter()
+            .map(|p| [-p[0], -p[1]])
+            .collect();
+        let mut t = Polygon {
+            v: minkowski(&to.v, &img, self.eps),
+        };
+        if !m.neg_ew.is_empty() {
+            t.v = minkowski(&t.v, &m.neg_ew, self.eps);
+        }
+        let rows: Vec<Row> = t
+            .rows()
+            .into_iter()
+            .map(|(h, g)| {
+                let a = (0..m.b.ncols())
+                    .map(|j| h[0] * m.b[(0, j)] + h[1] * m.b[(1, j)])
+                    .collect();
+                (a, g)
             })
             .collect();
-        hull(pts, eps)
+        Ok(self.input.cut(&rows)?.0)
     }
 
-    /// The vertex list rotated to start at its smallest vertex on the grid `q` (lexicographic
-    /// in `(x1, x2)`), so that equal polygons give equal lists.
-    pub fn canonical(&self, q: f64) -> Polygon {
-        let n = self.v.len();
-        if n == 0 {
-            return self.clone();
-        }
-        let keyed: Vec<(i64, i64)> = self
-            .v
-            .iter()
-            .map(|p| (quant(p[0], q), quant(p[1], q)))
-            .collect();
-        let start = (0..n).min_by_key(|&i| keyed[i]).unwrap_or(0);
-        let mut v = Vec::with_capacity(n);
-        for i in 0..n {
-            v.push(self.v[(start + i) % n]);
-        }
-        Polygon { v }
-    }
-
-    /// A hashable key of the (canonical) polygon: its vertices on the grid `q`.
-    pub fn key(&self, q: f64) -> Vec<i64> {
-        let c = self.canonical(q);
-        c.v.iter()
-            .flat_map(|p| [quant(p[0], q), quant(p[1], q)])
-            .collect()
-    }
-}
-
-/// `x` on the grid of step `q`.
-pub fn quant(x: f64, q: f64) -> i64 {
-    (x / q).round() as i64
-}
-
-/// Solves a 3×3 linear system given as an augmented matrix (Gaussian elimination with partial
-/// pivoting); `None` when it is (nearly) singular.
-fn solve3(mut m: [[f64; 4]; 3]) -> Option<[f64; 3]> {
-    for c in 0..3 {
-        let p = (c..3).max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs()))?;
-        if m[p][c].abs() < PIVOT_TOL {
-            return None;
-        }
-        m.swap(c, p);
-        for r in 0..3 {
-            if r != c {
-                let f = m[r][c] / m[c][c];
-                let pivot = m[c];
-                for (x, y) in m[r].iter_mut().zip(pivot).skip(c) {
-                    *x -= f * y;
+    fn exits(&self, mode: usize, c: &Polygon) -> GResult<Vec<Polytope>> {
+        let m = &self.modes[mode];
+        let mut out = Vec::new();
+        for (g, h) in &self.x_rows {
+            let ga = [
+                g[0] * m.a[0][0] + g[1] * m.a[1][0],
+                g[0] * m.a[0][1] + g[1] * m.a[1][1],
+            ];
+            let max =
+                c.v.iter()
+                    .map(|v| ga[0] * v[0] + ga[1] * v[1])
+                    .fold(f64::NEG_INFINITY, f64::max);
+            // The disturbance pushes towards the row by at most `max_w g · E w`.
+            let push = m
+                .neg_ew
+                .iter()
+                .map(|p| -(g[0] * p[0] + g[1] * p[1]))
+                .fold(0.0f64, f64::max);
+            let cr = h - (g[0] * m.f[0] + g[1] * m.f[1]) - max - push;
+            let gb: Vec<f64> = (0..m.b.ncols())
+                .map(|j| g[0] * m.b[(0, j)] + g[1] * m.b[(1, j)])
+                .collect();
+            if gb.iter().all(|v| v.abs() <= self.eps) {
+                // The successor does not depend on u along this row: all of U exits when some
+                // points of the cell (an open set of them) cross the row.
+                if cr < -self.tol {
+                    out.push(self.input.u.clone());
                 }
+                continue;
+            }
+            let row: Row = (gb.iter().map(|v| -v).collect(), -cr);
+            let (p, full) = self.input.cut(&[row])?;
+            if full {
+                out.push(p);
             }
         }
+        Ok(out)
     }
-    Some([m[0][3] / m[0][0], m[1][3] / m[1][1], m[2][3] / m[2][2]])
-}
 
-/// Minkowski sum of two point sets' hulls: the hull of the pairwise sums.
-pub fn minkowski(a: &[P2], b: &[P2], eps: f64) -> Vec<P2> {
-    let mut pts = Vec::with_capacity(a.len() * b.len());
-    for p in a {
-        for q in b {
-            pts.push([p[0] + q[0], p[1] + q[1]]);
+    fn inside_pre_x(&self, mode: usize, c: &Polygon) -> GResult<bool> {
+        Ok(match &self.modes[mode].pre_x {
+            None => false,
+            Some(rows) => rows.iter().all(|(a, b)| {
+                let s = a[0].hypot(a[1]).max(f64::MIN_POSITIVE);
+                c.v.iter()
+                    .all(|v| (a[0] * v[0] + a[1] * v[1] - b) / s <= self.eps * 1e3)
+            }),
+        })
+    }
+
+    fn outside_pre_x(&self, mode: usize, c: &Polygon) -> GResult<Vec<Polygon>> {
+        let rows = match &self.modes[mode].pre_x {
+            None => return Ok(vec![c.clone()]),
+            Some(r) => r,
+        };
+        let mut out = Vec::new();
+        for (a, b) in rows {
+            let p = c.clip([-a[0], -a[1]], -b, self.eps);
+            if self.full(&p) {
+                out.push(p.canonical(self.grid));
+            }
         }
+        Ok(out)
     }
-    hull(pts, eps)
+
+    fn split(&self, c: &Polygon, policy: &SplitPolicy) -> GResult<Vec<Polygon>> {
+        split_with(self, c, policy)
+    }
+
+    fn key(&self, c: &Polygon) -> Vec<i64> {
+        c.key(self.grid)
+    }
+
+    fn diam(&self, c: &Polygon, norm: Norm) -> GResult<f64> {
+        Ok(match norm {
+            Norm::Inf => c.diam_inf(),
+            Norm::Euclid => c.diam_euclid(),
+        })
+    }
+
+    fn volume(&self, c: &Polygon) -> GResult<f64> {
+        Ok(c.area().abs())
+    }
+
+    fn polytope(&self, c: &Polygon) -> GResult<Polytope> {
+        polygon_polytope(c)
+    }
+
+    fn vertices(&self, c: &Polygon) -> GResult<Vec<Vec<f64>>> {
+        Ok(c.canonical(self.grid)
+            .v
+            .iter()
+            .map(|p| p.to_vec())
+            .collect())
+    }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
+/// The split policy's view of polygons: cuts clip with the backend's tolerance and keep the
+/// full-dimensional halves, canonically rotated.
+impl Halving for Planar {
+    type Cell = Polygon;
 
-    const E: f64 = 1e-12;
-
-    #[test]
-    fn clip_box_halves() {
-        let b = Polygon::from_box([0.0, 0.0], [2.0, 1.0]);
-        let l = b.clip([1.0, 0.0], 1.0, E);
-        assert!((l.area() - 1.0).abs() < 1e-12);
-        assert_eq!(l.v.len(), 4);
-        let none = b.clip([1.0, 0.0], 0.0, E);
-        assert!(!none.is_full_dim(1e-7));
-        let all = b.clip([1.0, 0.0], 5.0, E);
-        assert_eq!(all, b);
+    fn extent(&self, c: &Polygon) -> GResult<(Vec<f64>, Vec<f64>)> {
+        Ok(Backend::bbox(self, c))
     }
 
-    #[test]
-    fn inradius_sandwich_agrees_with_exact() {
-        // A right triangle with legs 3, 4: inradius (3 + 4 - 5) / 2 = 1.
-        let t = Polygon {
-            v: vec![[0.0, 0.0], [3.0, 0.0], [0.0, 4.0]],
+    fn diameter(&self, c: &Polygon, norm: Norm) -> GResult<f64> {
+        self.diam(c, norm)
+    }
+
+    fn cut(&self, c: &Polygon, axis: usize, at: f64) -> GResult<[Option<Polygon>; 2]> {
+        let mut a = [0.0; 2];
+        a[axis] = 1.0;
+        let l = c.clip(a, at, self.eps);
+        let u = c.clip([-a[0], -a[1]], -at, self.eps);
+        let keep = |p: Polygon| {
+            if self.full(&p) {
+                Some(p.canonical(self.grid))
+            } else {
+                None
+            }
         };
-        assert!((t.inradius() - 1.0).abs() < 1e-12);
-        let a = t.area();
-        let p = t.perimeter();
-        assert!(a / p <= 1.0 + 1e-12 && 1.0 <= 2.0 * a / p + 1e-12);
-        assert!(t.is_full_dim(0.99) && !t.is_full_dim(1.01));
-    }
-
-    #[test]
-    fn from_rows_matches_box_and_detects_unbounded() {
-        let rows = [
-            ([1.0, 0.0], 2.0),
-            ([-1.0, 0.0], 1.0),
-            ([0.0, 1.0], 3.0),
-            ([0.0, -1.0], 0.0),
-            ([1.0, 1.0], 10.0),
-        ];
-        let p = Polygon::from_rows(&rows, E).expect("bounded");
-        assert!((p.area() - 9.0).abs() < 1e-12);
-        assert_eq!(p.v.len(), 4);
-        assert!(Polygon::from_rows(&rows[..3], E).is_none());
-    }
-
-    #[test]
-    fn minkowski_of_boxes_is_a_box() {
-        let a = Polygon::from_box([0.0, 0.0], [1.0, 1.0]);
-        let b = Polygon::from_box([-0.5, -0.25], [0.5, 0.25]);
-        let s = Polygon {
-            v: minkowski(&a.v, &b.v, E),
-        };
-        assert_eq!(s.v.len(), 4);
-        assert!((s.area() - 2.0 * 1.5).abs() < 1e-12);
-    }
-
-    #[test]
-    fn signed_zeros_do_not_break_the_hull() {
-        // The corners of [0, 10] × [5, 10] as the pairwise line intersections of
-        // `-x1 <= 0`, `-x1 <= -0`, … produce them: with `-0.0` sorted before `0.0` the chain
-        // started at (-0, 10) and returned a triangle.
-        let pts = vec![
-            [0.0, 5.0],
-            [-0.0, 10.0],
-            [-0.0, 10.0],
-            [10.0, 5.0],
-            [0.0, 5.0],
-            [10.0, 10.0],
-            [0.0, 10.0],
-        ];
-        let h = hull(pts, E);
-        assert_eq!(h.len(), 4, "{h:?}");
-        assert!((Polygon { v: h }.area() - 50.0).abs() < 1e-12);
-        let rows = [
-            ([-1.0, 0.0], 0.0),
-            ([0.0, -1.0], -5.0),
-            ([1.0, 0.0], 10.0),
-            ([-1.0, 0.0], -0.0),
-            ([0.0, 1.0], 10.0),
-            ([0.0, -1.0], -0.0),
-        ];
-        let p = Polygon::from_rows(&rows, 10.0 * E).expect("a bounded rectangle");
-        assert!((p.area() - 50.0).abs() < 1e-12);
-    }
-
-    #[test]
-    fn key_is_rotation_invariant() {
-        let a = Polygon::from_box([0.0, 0.0], [1.0, 1.0]);
-        let mut b = a.clone();
-        b.v.rotate_left(2);
-        assert_eq!(a.key(1e-9), b.key(1e-9));
+        Ok([keep(l), keep(u)])
     }
 }

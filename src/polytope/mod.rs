@@ -14,6 +14,7 @@ mod enumerate;
 mod lp;
 mod ops;
 mod planar;
+pub mod polygon;
 mod prepared;
 mod project;
 mod rows;

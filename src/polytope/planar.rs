@@ -1,4 +1,5 @@
-//! Exact LP-free geometry in dimensions 1 and 2.
+//! Exact LP-free geometry of row sets in dimensions 1 and 2: the engine's view of the planar
+//! kernel (`polygon.rs`).
 //!
 //! In 1-D a row set is an interval. In 2-D a bounded row set is a convex polygon, computed by
 //! clipping a large square (side `2 · CLIP_BOX × scale`) with each halfplane in turn
@@ -13,7 +14,11 @@
 //! centroid (shoelace), irredundant rows (those that carry an edge of positive length), and the
 //! Chebyshev ball (the best of the balls tangent to three edge lines — an LP in `(x, y, r)` has
 //! an optimal vertex where three constraints are tight, and only edge rows can be tight).
+//! Areas, perimeters and bounding boxes are the kernel's vertex-list helpers; what stays here
+//! is what needs the rows: the edge labels, the clip of the large square that keeps them, and
+//! the Chebyshev ball on the original rows.
 
+use super::polygon::{bbox_of, fan_area, perimeter_of};
 use super::rows::{dot, inf_norm, Rows, FEAS_TOL, MERGE_TOL, SING_TOL};
 
 /// The clipping square has half-side `CLIP_BOX × scale`.
@@ -290,33 +295,15 @@ pub(crate) fn hull(mut pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
 }
 
 impl Polygon {
-    /// Shoelace area (non-negative for a counter-clockwise polygon).
+    /// Shoelace area by the fan from the first vertex (non-negative for a counter-clockwise
+    /// polygon).
     pub fn area(&self) -> f64 {
-        let n = self.v.len();
-        if n < 3 {
-            return 0.0;
-        }
-        let o = self.v[0];
-        let mut a = 0.0;
-        for i in 1..n - 1 {
-            let (p, q) = (self.v[i], self.v[i + 1]);
-            a += (p[0] - o[0]) * (q[1] - o[1]) - (p[1] - o[1]) * (q[0] - o[0]);
-        }
-        (0.5 * a).max(0.0)
+        fan_area(&self.v)
     }
 
     /// Perimeter.
     pub fn perimeter(&self) -> f64 {
-        let n = self.v.len();
-        if n < 2 {
-            return 0.0;
-        }
-        let mut l = 0.0;
-        for i in 0..n {
-            let (p, q) = (self.v[i], self.v[(i + 1) % n]);
-            l += (p[0] - q[0]).hypot(p[1] - q[1]);
-        }
-        l
+        perimeter_of(&self.v)
     }
 
     /// Area and centroid (fan triangulation from the first vertex); `None` for zero area.
@@ -342,15 +329,7 @@ impl Polygon {
 
     /// `(lo, hi)` corners of the bounding box.
     pub fn bbox(&self) -> ([f64; 2], [f64; 2]) {
-        let mut lo = [f64::INFINITY; 2];
-        let mut hi = [f64::NEG_INFINITY; 2];
-        for p in &self.v {
-            for k in 0..2 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
-            }
-        }
-        (lo, hi)
+        bbox_of(&self.v)
     }
 
     /// The rows that carry an edge longer than `EDGE_TOL × scale`, sorted, without repeats.

@@ -9,11 +9,13 @@
 //! the cone over `F_i` has centroid `c + n/(n+1) (g_i - c)` for `g_i` the facet's centroid.
 //!
 //! The volume of a union is the sum of the volumes of disjoint pieces: polytope `i` minus all
-//! earlier ones (in 2-D by clipping vertex lists, elsewhere on rows), where `P \ Q` for `Q = {q_1 <= d_1, …, q_r <= d_r}` is the union of the convex
+//! earlier ones (in 2-D by the planar kernel's exact cut `polygon::split_line`, elsewhere on
+//! rows), where `P \ Q` for `Q = {q_1 <= d_1, …, q_r <= d_r}` is the union of the convex
 //! pieces `P ∩ {q_1 <= d_1, …, q_{k-1} <= d_{k-1}, q_k >= d_k}`, which meet only on faces.
 
 use super::ops::{chebyshev, irredundant};
 use super::planar::{interval, planar, Planar};
+use super::polygon::{fan_area, split_line};
 use super::rows::{dot, norm, Rows, FEAS_TOL, PARALLEL_TOL};
 use super::{Polytope, PolytopeError, Result};
 
@@ -296,8 +298,8 @@ fn union_area(sets: &[(Rows, Vec<f64>, Vec<f64>)]) -> f64 {
                 let mut rest = piece;
                 for k in 0..q.m() {
                     let (a, b) = ([q.a[2 * k], q.a[2 * k + 1]], q.b[k]);
-                    let (inside, outside) = split_polygon(&rest, a, b);
-                    if shoelace(&outside) > 0.0 {
+                    let (inside, outside) = split_line(&rest, a, b);
+                    if fan_area(&outside) > 0.0 {
                         next.push(outside);
                     }
                     rest = inside;
@@ -312,50 +314,7 @@ fn union_area(sets: &[(Rows, Vec<f64>, Vec<f64>)]) -> f64 {
                 break;
             }
         }
-        total += pieces.iter().map(|p| shoelace(p)).sum::<f64>();
+        total += pieces.iter().map(|p| fan_area(p)).sum::<f64>();
     }
     total
-}
-
-/// The parts of a convex polygon with `a · x <= b` and with `a · x >= b`.
-fn split_polygon(v: &[[f64; 2]], a: [f64; 2], b: f64) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
-    let len = v.len();
-    let s: Vec<f64> = v.iter().map(|p| a[0] * p[0] + a[1] * p[1] - b).collect();
-    if s.iter().all(|x| *x <= 0.0) {
-        return (v.to_vec(), Vec::new());
-    }
-    if s.iter().all(|x| *x >= 0.0) {
-        return (Vec::new(), v.to_vec());
-    }
-    let (mut lo, mut hi) = (Vec::with_capacity(len + 1), Vec::with_capacity(len + 1));
-    for i in 0..len {
-        let j = (i + 1) % len;
-        let (p, q, sp, sq) = (v[i], v[j], s[i], s[j]);
-        if sp <= 0.0 {
-            lo.push(p);
-        }
-        if sp >= 0.0 {
-            hi.push(p);
-        }
-        if (sp < 0.0 && sq > 0.0) || (sp > 0.0 && sq < 0.0) {
-            let t = sp / (sp - sq);
-            let x = [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])];
-            lo.push(x);
-            hi.push(x);
-        }
-    }
-    (lo, hi)
-}
-
-/// Shoelace area of a counter-clockwise polygon (0 for fewer than three vertices).
-fn shoelace(v: &[[f64; 2]]) -> f64 {
-    if v.len() < 3 {
-        return 0.0;
-    }
-    let o = v[0];
-    let mut a = 0.0;
-    for w in v[1..].windows(2) {
-        a += (w[0][0] - o[0]) * (w[1][1] - o[1]) - (w[0][1] - o[1]) * (w[1][0] - o[0]);
-    }
-    (0.5 * a).max(0.0)
 }

@@ -15,9 +15,9 @@
 //!   lifted input set `G × W` and `[B E]`.
 
 use super::Result;
-use crate::abstraction::planar::{hull, minkowski, Polygon, P2, PLANAR_EPS};
 use crate::abstraction::{Abstraction, Cell};
 use crate::model::System;
+use crate::polytope::polygon::{hull, minkowski, Polygon, P2, PLANAR_EPS};
 use crate::polytope::{
     boxes_apart, lifted_transition_full_dim, pre_within, AffineMap, Polytope, Prepared,
 };

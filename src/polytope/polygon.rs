@@ -1,0 +1,637 @@
+//! The planar kernel: exact convex polygons as vertex lists, with no LP.
+//!
+//! This is the one polygon kernel of pwac. The abstraction's planar backend
+//! (`abstraction/planar.rs`), the input-set helper (`abstraction/input.rs`), the synthesis'
+//! grid classes and the engine's own 2-D row sets (`polytope/planar.rs`) all work on the
+//! polygons and the vertex-list helpers defined here.
+//!
+//! A [`Polygon`] is a bounded convex polygon kept as its vertices in counter-clockwise order,
+//! without repeated or collinear vertices. Everything the abstraction needs in 2-D is exact
+//! vertex arithmetic: intersection with half-planes (Sutherland–Hodgman on a convex polygon,
+//! [`Polygon::clip`], and the exact two-sided cut [`split_line`] of the union volume), Minkowski
+//! sums (the hull of pairwise vertex sums), affine images, the H-representation from the edges,
+//! areas ([`Polygon::area`] about the origin, [`fan_area`] about the first vertex), perimeters
+//! and bounding boxes.
+//!
+//! **Full-dimensionality** has one rule: a polygon counts iff it contains a disc of radius
+//! greater than `tol = FULLDIM_TOL × scale` ([`crate::polytope::FULLDIM_TOL`], docs/semantics.md),
+//! decided by the sandwich `area / perimeter <= r <= 2 area / perimeter` that holds for every
+//! convex set, and by the exact inradius only when the sandwich cannot decide
+//! ([`Polygon::is_full_dim`]). The caller passes the scale: the abstraction passes the
+//! system's (the largest coordinate of X's box); the engine's standalone row sets have no system
+//! and measure themselves (`polytope/ops.rs`: the extent `‖c‖∞ + r` of their Chebyshev ball).
+
+use super::{Polytope, Result};
+
+/// Relative tolerance under which a vertex counts as lying on a clipping line, and two
+/// vertices as one (scaled by the problem's scale).
+pub const PLANAR_EPS: f64 = 1e-12;
+
+/// Two boundary lines are parallel (no vertex) when the determinant of their normals is at
+/// most this fraction of the product of the normals' lengths.
+pub const PARALLEL_REL: f64 = 1e-14;
+
+/// Relative slack with which a candidate inscribed disc must satisfy every row.
+pub const INRADIUS_SLACK: f64 = 1e-12;
+
+/// A pivot below this makes the 3×3 system of the inscribed disc singular.
+pub const PIVOT_TOL: f64 = 1e-12;
+
+/// A point of the plane.
+pub type P2 = [f64; 2];
+
+/// A bounded convex polygon, vertices counter-clockwise (possibly degenerate: fewer than three
+/// vertices, or zero area, after a clip; such polygons are not full-dimensional).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Polygon {
+    /// Vertices in counter-clockwise order.
+    pub v: Vec<P2>,
+}
+
+fn sub(a: P2, b: P2) -> P2 {
+    [a[0] - b[0], a[1] - b[1]]
+}
+
+fn cross(o: P2, a: P2, b: P2) -> f64 {
+    (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+}
+
+fn norm(a: P2) -> f64 {
+    a[0].hypot(a[1])
+}
+
+/// The convex hull of points (Andrew's monotone chain), counter-clockwise, with repeated and
+/// collinear points (within the absolute tolerance `eps`) dropped. The chain itself uses the
+/// exact orientation sign, because a tolerance inside the chain can drop a true vertex when
+/// nearly vertical points arrive in an order decided by rounding noise; the tolerance is
+/// applied afterwards, on the finished convex polygon.
+pub fn hull(mut pts: Vec<P2>, eps: f64) -> Vec<P2> {
+    // The chain needs the points in lexicographic order *by value*; `total_cmp` alone puts
+    // `-0.0` before `0.0`, so `(-0, 10)` would sort before `(0, 5)` and the chain would start
+    // at the wrong point and lose a vertex (a mode whose domain repeats a bound of X, such as
+    // `x1 >= 0` read as `-x1 <= -0`, vanished that way). Adding `0.0` turns `-0.0` into `0.0`.
+    for p in &mut pts {
+        *p = [p[0] + 0.0, p[1] + 0.0];
+    }
+    pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    pts.dedup();
+    if pts.len() < 3 {
+        return Polygon { v: pts }.cleaned(eps).v;
+    }
+    let mut lower: Vec<P2> = Vec::with_capacity(pts.len());
+    for &p in &pts {
+        while lower.len() >= 2 && cross(lower[lower.len() - 2], lower[lower.len() - 1], p) <= 0.0 {
+            lower.pop();
+        }
+        lower.push(p);
+    }
+    let mut upper: Vec<P2> = Vec::with_capacity(pts.len());
+    for &p in pts.iter().rev() {
+        while upper.len() >= 2 && cross(upper[upper.len() - 2], upper[upper.len() - 1], p) <= 0.0 {
+            upper.pop();
+        }
+        upper.push(p);
+    }
+    lower.pop();
+    upper.pop();
+    lower.extend(upper);
+    Polygon { v: lower }.cleaned(eps).v
+}
+
+/// True when `a` lies (within `eps`) on the segment `o–b` between its neighbours, so that
+/// dropping it keeps the hull: its height over the chord is at most `eps` *and* it projects
+/// inside the chord. The second condition matters for flat point sets (the image of a cell
+/// under a rank-1 map): there every vertex has a tiny height over the chord of its neighbours,
+/// and dropping an end point of the segment shrank the image and made labels too small.
+fn turn(o: P2, a: P2, b: P2, eps: f64) -> bool {
+    let c = cross(o, a, b);
+    let ob = sub(b, o);
+    let base2 = ob[0] * ob[0] + ob[1] * ob[1];
+    let base = base2.sqrt().max(f64::MIN_POSITIVE);
+    if c / base > eps {
+        return false;
+    }
+    let oa = sub(a, o);
+    let t = (oa[0] * ob[0] + oa[1] * ob[1]) / base2.max(f64::MIN_POSITIVE);
+    let slack = eps / base;
+    (-slack..=1.0 + slack).contains(&t)
+}
+
+impl Polygon {
+    /// The box `[lo, hi]`.
+    pub fn from_box(lo: P2, hi: P2) -> Polygon {
+        Polygon {
+            v: vec![lo, [hi[0], lo[1]], hi, [lo[0], hi[1]]],
+        }
+    }
+
+    /// The polygon `{x : a_k · x <= b_k}` of bounded rows, by enumerating the intersections
+    /// of pairs of boundary lines (exact; no clipping of a large box). `None` when the set is
+    /// unbounded or has fewer than three vertices.
+    pub fn from_rows(rows: &[(P2, f64)], eps: f64) -> Option<Polygon> {
+        let mut pts = Vec::new();
+        for i in 0..rows.len() {
+            for j in i + 1..rows.len() {
+                let (a, b) = (rows[i].0, rows[j].0);
+                let det = a[0] * b[1] - a[1] * b[0];
+                if det.abs() <= PARALLEL_REL * (norm(a) * norm(b)).max(f64::MIN_POSITIVE) {
+                    continue;
+                }
+                let x = [
+                    (rows[i].1 * b[1] - a[1] * rows[j].1) / det,
+                    (a[0] * rows[j].1 - rows[i].1 * b[0]) / det,
+                ];
+                let ok = rows
+                    .iter()
+                    .all(|(r, c)| r[0] * x[0] + r[1] * x[1] - c <= eps * norm(*r).max(1.0));
+                if ok {
+                    pts.push(x);
+                }
+            }
+        }
+        let v = hull(pts, eps);
+        let poly = Polygon { v };
+        // A bounded set is the hull of its vertices; check the hull satisfies nothing more than
+        // the rows by testing that each row is attained or slack, and that the hull is closed
+        // (an unbounded set would show an edge whose line is not one of the rows).
+        if poly.v.len() < 3 || !poly.edges_on_rows(rows, eps) {
+            return None;
+        }
+        Some(poly)
+    }
+
+    /// Every edge of the polygon lies on one of the rows' boundary lines (true for the hull of
+    /// the vertices of a bounded polyhedron; false when the rows leave a direction open).
+    fn edges_on_rows(&self, rows: &[(P2, f64)], eps: f64) -> bool {
+        let n = self.v.len();
+        (0..n).all(|i| {
+            let p = self.v[i];
+            let q = self.v[(i + 1) % n];
+            rows.iter().any(|(r, c)| {
+                let s = norm(*r).max(f64::MIN_POSITIVE);
+                ((r[0] * p[0] + r[1] * p[1] - c) / s).abs() <= eps * 1e3
+                    && ((r[0] * q[0] + r[1] * q[1] - c) / s).abs() <= eps * 1e3
+            })
+        })
+    }
+
+    /// `self ∩ {x : a · x <= b}`; `eps` is the absolute on-the-line tolerance.
+    pub fn clip(&self, a: P2, b: f64, eps: f64) -> Polygon {
+        let n = self.v.len();
+        if n == 0 {
+            return self.clone();
+        }
+        let s = norm(a);
+        if s == 0.0 {
+            return if b >= -eps {
+                self.clone()
+            } else {
+                Polygon { v: vec![] }
+            };
+        }
+        let d: Vec<f64> = self
+            .v
+            .iter()
+            .map(|p| (a[0] * p[0] + a[1] * p[1] - b) / s)
+            .collect();
+        if d.iter().all(|&x| x <= eps) {
+            return self.clone();
+        }
+        if d.iter().all(|&x| x >= -eps) {
+            // At most an edge touches the line: nothing of volume remains.
+            let v = self
+                .v
+                .iter()
+                .zip(&d)
+                .filter(|(_, &x)| x <= eps)
+                .map(|(p, _)| *p)
+                .collect();
+            return Polygon { v };
+        }
+        let mut out = Vec::with_capacity(n + 2);
+        for i in 0..n {
+            let (p, q) = (self.v[i], self.v[(i + 1) % n]);
+            let (dp, dq) = (d[i], d[(i + 1) % n]);
+            if dp <= eps {
+                out.push(p);
+            }
+            if (dp < -eps && dq > eps) || (dp > eps && dq < -eps) {
+                let t = dp / (dp - dq);
+                out.push([p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])]);
+            }
+        }
+        Polygon { v: out }.cleaned(eps)
+    }
+
+    /// The same polygon without repeated or collinear vertices.
+    pub fn cleaned(mut self, eps: f64) -> Polygon {
+        // Repeated vertices (cyclically).
+        let mut v: Vec<P2> = Vec::with_capacity(self.v.len());
+        for p in self.v.drain(..) {
+            if let Some(l) = v.last() {
+                if (l[0] - p[0]).abs() <= eps && (l[1] - p[1]).abs() <= eps {
+                    continue;
+                }
+            }
+            v.push(p);
+        }
+        while v.len() > 1 {
+            let (f, l) = (v[0], v[v.len() - 1]);
+            if (l[0] - f[0]).abs() <= eps && (l[1] - f[1]).abs() <= eps {
+                v.pop();
+            } else {
+                break;
+            }
+        }
+        // Collinear vertices: drop a vertex whose height over its neighbours' chord is tiny.
+        let mut changed = true;
+        while changed && v.len() >= 3 {
+            changed = false;
+            let n = v.len();
+            for i in 0..n {
+                let (o, a, b) = (v[(i + n - 1) % n], v[i], v[(i + 1) % n]);
+                if turn(o, a, b, eps) {
+                    v.remove(i);
+                    changed = true;
+                    break;
+                }
+            }
+        }
+        Polygon { v }
+    }
+
+    /// Signed area (positive for counter-clockwise vertices).
+    pub fn area(&self) -> f64 {
+        let n = self.v.len();
+        if n < 3 {
+            return 0.0;
+        }
+        let mut s = 0.0;
+        for i in 0..n {
+            let (p, q) = (self.v[i], self.v[(i + 1) % n]);
+            s += p[0] * q[1] - p[1] * q[0];
+        }
+        0.5 * s
+    }
+
+    /// Perimeter.
+    pub fn perimeter(&self) -> f64 {
+        perimeter_of(&self.v)
+    }
+
+    /// Does the polygon contain a disc of radius greater than `tol`? Decided by the
+    /// `A/P <= r <= 2A/P` sandwich, and exactly by [`Polygon::inradius`] in between.
+    pub fn is_full_dim(&self, tol: f64) -> bool {
+        if self.v.len() < 3 {
+            return false;
+        }
+        let a = self.area();
+        let p = self.perimeter();
+        if p <= 0.0 || a <= 0.0 {
+            return false;
+        }
+        if a / p > tol {
+            return true;
+        }
+        if 2.0 * a / p <= tol {
+            return false;
+        }
+        self.inradius() > tol
+    }
+
+    /// The exact inradius (Chebyshev radius): the best of the discs tangent to three edge
+    /// lines that lie inside every edge line (a 3-variable LP solved at its vertices).
+    pub fn inradius(&self) -> f64 {
+        let rows = self.rows();
+        let n = rows.len();
+        let mut best = 0.0f64;
+        for i in 0..n {
+            for j in i + 1..n {
+                for k in j + 1..n {
+                    // Solve a_t · c + r = b_t for t in {i, j, k} (unit normals).
+                    let m = [
+                        [rows[i].0[0], rows[i].0[1], 1.0, rows[i].1],
+                        [rows[j].0[0], rows[j].0[1], 1.0, rows[j].1],
+                        [rows[k].0[0], rows[k].0[1], 1.0, rows[k].1],
+                    ];
+                    if let Some([cx, cy, r]) = solve3(m) {
+                        let ok = rows.iter().all(|(a, b)| {
+                            a[0] * cx + a[1] * cy + r <= b + INRADIUS_SLACK * (1.0 + b.abs())
+                        });
+                        if ok && r > best {
+                            best = r;
+                        }
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    /// The edges as rows `a · x <= b` with unit outward normals, in vertex order.
+    pub fn rows(&self) -> Vec<(P2, f64)> {
+        let n = self.v.len();
+        let mut out = Vec::with_capacity(n);
+        for i in 0..n {
+            let (p, q) = (self.v[i], self.v[(i + 1) % n]);
+            let d = sub(q, p);
+            let l = norm(d);
+            if l == 0.0 {
+                continue;
+            }
+            let a = [d[1] / l, -d[0] / l];
+            out.push((a, a[0] * p[0] + a[1] * p[1]));
+        }
+        out
+    }
+
+    /// The axis-aligned bounding box `(lo, hi)`.
+    pub fn bbox(&self) -> (P2, P2) {
+        bbox_of(&self.v)
+    }
+
+    /// Diameter in the infinity norm (the longest side of the bounding box).
+    pub fn diam_inf(&self) -> f64 {
+        let (lo, hi) = self.bbox();
+        (hi[0] - lo[0]).max(hi[1] - lo[1]).max(0.0)
+    }
+
+    /// Diameter in the Euclidean norm (the largest distance between two vertices).
+    pub fn diam_euclid(&self) -> f64 {
+        let mut d = 0.0f64;
+        for (i, p) in self.v.iter().enumerate() {
+            for q in &self.v[i + 1..] {
+                d = d.max(norm(sub(*p, *q)));
+            }
+        }
+        d
+    }
+
+    /// `{M x + t : x ∈ self}` as a point set (hull; may be degenerate when `M` is singular).
+    pub fn image(&self, m: [[f64; 2]; 2], t: P2, eps: f64) -> Vec<P2> {
+        let pts = self
+            .v
+            .iter()
+            .map(|p| {
+                [
+                    m[0][0] * p[0] + m[0][1] * p[1] + t[0],
+                    m[1][0] * p[0] + m[1][1] * p[1] + t[1],
+                ]
+            })
+            .collect();
+        hull(pts, eps)
+    }
+
+    /// The vertex list rotated to start at its smallest vertex on the grid `q` (lexicographic
+    /// in `(x1, x2)`), so that equal polygons give equal lists.
+    pub fn canonical(&self, q: f64) -> Polygon {
+        let n = self.v.len();
+        if n == 0 {
+            return self.clone();
+        }
+        let keyed: Vec<(i64, i64)> = self
+            .v
+            .iter()
+            .map(|p| (quant(p[0], q), quant(p[1], q)))
+            .collect();
+        let start = (0..n).min_by_key(|&i| keyed[i]).unwrap_or(0);
+        let mut v = Vec::with_capacity(n);
+        for i in 0..n {
+            v.push(self.v[(start + i) % n]);
+        }
+        Polygon { v }
+    }
+
+    /// A hashable key of the (canonical) polygon: its vertices on the grid `q`.
+    pub fn key(&self, q: f64) -> Vec<i64> {
+        let c = self.canonical(q);
+        c.v.iter()
+            .flat_map(|p| [quant(p[0], q), quant(p[1], q)])
+            .collect()
+    }
+}
+
+/// `x` on the grid of step `q`.
+pub fn quant(x: f64, q: f64) -> i64 {
+    (x / q).round() as i64
+}
+
+/// Solves a 3×3 linear system given as an augmented matrix (Gaussian elimination with partial
+/// pivoting); `None` when it is (nearly) singular.
+fn solve3(mut m: [[f64; 4]; 3]) -> Option<[f64; 3]> {
+    for c in 0..3 {
+        let p = (c..3).max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs()))?;
+        if m[p][c].abs() < PIVOT_TOL {
+            return None;
+        }
+        m.swap(c, p);
+        for r in 0..3 {
+            if r != c {
+                let f = m[r][c] / m[c][c];
+                let pivot = m[c];
+                for (x, y) in m[r].iter_mut().zip(pivot).skip(c) {
+                    *x -= f * y;
+                }
+            }
+        }
+    }
+    Some([m[0][3] / m[0][0], m[1][3] / m[1][1], m[2][3] / m[2][2]])
+}
+
+/// Minkowski sum of two point sets' hulls: the hull of the pairwise sums.
+pub fn minkowski(a: &[P2], b: &[P2], eps: f64) -> Vec<P2> {
+    let mut pts = Vec::with_capacity(a.len() * b.len());
+    for p in a {
+        for q in b {
+            pts.push([p[0] + q[0], p[1] + q[1]]);
+        }
+    }
+    hull(pts, eps)
+}
+
+/// Normal angles above `-ANGLE_WRAP_TOL` count as non-negative, so that a normal along `+x1`
+/// computed with a rounding error still sorts first in [`polygon_polytope`].
+pub const ANGLE_WRAP_TOL: f64 = 1e-12;
+
+/// The canonical H-representation of a full-dimensional polygon: one row per edge, scaled
+/// so that the largest coefficient has magnitude 1, sorted by the angle of the outward normal
+/// from the direction of `+x1` counter-clockwise (so a box reads `x1 <= hi`, `x2 <= hi`,
+/// `-x1 <= -lo`, `-x2 <= -lo`).
+pub fn polygon_polytope(p: &Polygon) -> Result<Polytope> {
+    let mut rows: Vec<(f64, (Vec<f64>, f64))> = p
+        .rows()
+        .into_iter()
+        .map(|(a, b)| {
+            let s = a[0].abs().max(a[1].abs());
+            let mut ang = a[1].atan2(a[0]);
+            if ang < -ANGLE_WRAP_TOL {
+                ang += std::f64::consts::TAU;
+            }
+            (ang, (vec![a[0] / s, a[1] / s], b / s))
+        })
+        .collect();
+    rows.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let rows: Vec<(Vec<f64>, f64)> = rows.into_iter().map(|(_, r)| r).collect();
+    Polytope::from_rows(2, &rows)
+}
+
+/// The axis-aligned bounding box `(lo, hi)` of a vertex list (`±∞` when it is empty).
+pub fn bbox_of(v: &[P2]) -> (P2, P2) {
+    let mut lo = [f64::INFINITY; 2];
+    let mut hi = [f64::NEG_INFINITY; 2];
+    for p in v {
+        for i in 0..2 {
+            lo[i] = lo[i].min(p[i]);
+            hi[i] = hi[i].max(p[i]);
+        }
+    }
+    (lo, hi)
+}
+
+/// The perimeter of a closed vertex list.
+pub fn perimeter_of(v: &[P2]) -> f64 {
+    let n = v.len();
+    (0..n).map(|i| norm(sub(v[(i + 1) % n], v[i]))).sum()
+}
+
+/// The area of a counter-clockwise vertex list by the fan from its first vertex, clamped at 0
+/// (0 for fewer than three vertices). Unlike [`Polygon::area`] (the shoelace about the
+/// origin) its round-off does not grow with the distance from the origin; the engine's
+/// volumes and the union volume use it.
+pub fn fan_area(v: &[P2]) -> f64 {
+    if v.len() < 3 {
+        return 0.0;
+    }
+    let o = v[0];
+    let mut a = 0.0;
+    for w in v[1..].windows(2) {
+        a += (w[0][0] - o[0]) * (w[1][1] - o[1]) - (w[0][1] - o[1]) * (w[1][0] - o[0]);
+    }
+    (0.5 * a).max(0.0)
+}
+
+/// The parts of a convex vertex list with `a · x <= b` and with `a · x >= b`, exactly (no
+/// tolerance, no cleaning: the union volume sums the pieces' areas and needs nothing lost).
+pub fn split_line(v: &[P2], a: P2, b: f64) -> (Vec<P2>, Vec<P2>) {
+    let len = v.len();
+    let s: Vec<f64> = v.iter().map(|p| a[0] * p[0] + a[1] * p[1] - b).collect();
+    if s.iter().all(|x| *x <= 0.0) {
+        return (v.to_vec(), Vec::new());
+    }
+    if s.iter().all(|x| *x >= 0.0) {
+        return (Vec::new(), v.to_vec());
+    }
+    let (mut lo, mut hi) = (Vec::with_capacity(len + 1), Vec::with_capacity(len + 1));
+    for i in 0..len {
+        let j = (i + 1) % len;
+        let (p, q, sp, sq) = (v[i], v[j], s[i], s[j]);
+        if sp <= 0.0 {
+            lo.push(p);
+        }
+        if sp >= 0.0 {
+            hi.push(p);
+        }
+        if (sp < 0.0 && sq > 0.0) || (sp > 0.0 && sq < 0.0) {
+            let t = sp / (sp - sq);
+            let x = [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])];
+            lo.push(x);
+            hi.push(x);
+        }
+    }
+    (lo, hi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const E: f64 = 1e-12;
+
+    #[test]
+    fn clip_box_halves() {
+        let b = Polygon::from_box([0.0, 0.0], [2.0, 1.0]);
+        let l = b.clip([1.0, 0.0], 1.0, E);
+        assert!((l.area() - 1.0).abs() < 1e-12);
+        assert_eq!(l.v.len(), 4);
+        let none = b.clip([1.0, 0.0], 0.0, E);
+        assert!(!none.is_full_dim(1e-7));
+        let all = b.clip([1.0, 0.0], 5.0, E);
+        assert_eq!(all, b);
+    }
+
+    #[test]
+    fn inradius_sandwich_agrees_with_exact() {
+        // A right triangle with legs 3, 4: inradius (3 + 4 - 5) / 2 = 1.
+        let t = Polygon {
+            v: vec![[0.0, 0.0], [3.0, 0.0], [0.0, 4.0]],
+        };
+        assert!((t.inradius() - 1.0).abs() < 1e-12);
+        let a = t.area();
+        let p = t.perimeter();
+        assert!(a / p <= 1.0 + 1e-12 && 1.0 <= 2.0 * a / p + 1e-12);
+        assert!(t.is_full_dim(0.99) && !t.is_full_dim(1.01));
+    }
+
+    #[test]
+    fn from_rows_matches_box_and_detects_unbounded() {
+        let rows = [
+            ([1.0, 0.0], 2.0),
+            ([-1.0, 0.0], 1.0),
+            ([0.0, 1.0], 3.0),
+            ([0.0, -1.0], 0.0),
+            ([1.0, 1.0], 10.0),
+        ];
+        let p = Polygon::from_rows(&rows, E).expect("bounded");
+        assert!((p.area() - 9.0).abs() < 1e-12);
+        assert_eq!(p.v.len(), 4);
+        assert!(Polygon::from_rows(&rows[..3], E).is_none());
+    }
+
+    #[test]
+    fn minkowski_of_boxes_is_a_box() {
+        let a = Polygon::from_box([0.0, 0.0], [1.0, 1.0]);
+        let b = Polygon::from_box([-0.5, -0.25], [0.5, 0.25]);
+        let s = Polygon {
+            v: minkowski(&a.v, &b.v, E),
+        };
+        assert_eq!(s.v.len(), 4);
+        assert!((s.area() - 2.0 * 1.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn signed_zeros_do_not_break_the_hull() {
+        // The corners of [0, 10] × [5, 10] as the pairwise line intersections of
+        // `-x1 <= 0`, `-x1 <= -0`, … produce them: with `-0.0` sorted before `0.0` the chain
+        // started at (-0, 10) and returned a triangle.
+        let pts = vec![
+            [0.0, 5.0],
+            [-0.0, 10.0],
+            [-0.0, 10.0],
+            [10.0, 5.0],
+            [0.0, 5.0],
+            [10.0, 10.0],
+            [0.0, 10.0],
+        ];
+        let h = hull(pts, E);
+        assert_eq!(h.len(), 4, "{h:?}");
+        assert!((Polygon { v: h }.area() - 50.0).abs() < 1e-12);
+        let rows = [
+            ([-1.0, 0.0], 0.0),
+            ([0.0, -1.0], -5.0),
+            ([1.0, 0.0], 10.0),
+            ([-1.0, 0.0], -0.0),
+            ([0.0, 1.0], 10.0),
+            ([0.0, -1.0], -0.0),
+        ];
+        let p = Polygon::from_rows(&rows, 10.0 * E).expect("a bounded rectangle");
+        assert!((p.area() - 50.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn key_is_rotation_invariant() {
+        let a = Polygon::from_box([0.0, 0.0], [1.0, 1.0]);
+        let mut b = a.clone();
+        b.v.rotate_left(2);
+        assert_eq!(a.key(1e-9), b.key(1e-9));
+    }
+}
