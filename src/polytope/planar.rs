@@ -18,7 +18,7 @@
 //! is what needs the rows: the edge labels, the clip of the large square that keeps them, and
 //! the Chebyshev ball on the original rows.
 
-use super::polygon::{bbox_of, fan_area, perimeter_of};
+use super::polygon::{self, bbox_of, fan_area, perimeter_of};
 use super::rows::{dot, inf_norm, Rows, FEAS_TOL, MERGE_TOL, SING_TOL};
 
 /// The clipping square has half-side `CLIP_BOX × scale`.
@@ -37,7 +37,7 @@ const BOX: usize = usize::MAX;
 /// A convex polygon, counter-clockwise; edge `i` runs from `v[i]` to `v[i+1]` on row `lab[i]`.
 /// May be degenerate (one or two vertices, zero area).
 #[derive(Debug, Clone)]
-pub(crate) struct Polygon {
+pub(crate) struct EdgePolygon {
     pub v: Vec<[f64; 2]>,
     pub lab: Vec<usize>,
 }
@@ -46,7 +46,7 @@ pub(crate) struct Polygon {
 #[derive(Debug, Clone)]
 pub(crate) enum Planar {
     Empty,
-    Poly(Polygon),
+    Poly(EdgePolygon),
     Unbounded,
 }
 
@@ -150,7 +150,7 @@ pub(crate) fn planar(r: &Rows) -> Planar {
         return from_points(r);
     }
     refine(r, &mut v, &lab);
-    let mut p = Polygon { v, lab };
+    let mut p = EdgePolygon { v, lab };
     merge(&mut p, MERGE_TOL * s);
     Planar::Poly(p)
 }
@@ -189,7 +189,7 @@ pub(crate) fn meet(r: &Rows, p: usize, q: usize) -> Option<[f64; 2]> {
 
 /// Merges consecutive vertices closer than `tol` (the merged vertex keeps the outgoing edge of
 /// the second one).
-fn merge(p: &mut Polygon, tol: f64) {
+fn merge(p: &mut EdgePolygon, tol: f64) {
     let mut i = 0;
     while p.v.len() > 1 && i < p.v.len() {
         let j = (i + 1) % p.v.len();
@@ -230,71 +230,19 @@ fn from_points(r: &Rows) -> Planar {
         }
         lab.push(best.1);
     }
-    Planar::Poly(Polygon { v, lab })
+    Planar::Poly(EdgePolygon { v, lab })
 }
 
-/// Counter-clockwise convex hull (Andrew's monotone chain with exact sign tests, so that
-/// nearly collinear input cannot knock out a true vertex), starting at the lexicographically
-/// smallest point; then vertices closer than [`HULL_TOL`] × scale to the chord of their
-/// neighbours (collinear points, near-duplicates) are dropped.
-pub(crate) fn hull(mut pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
-    // Lexicographic order by value: `total_cmp` alone puts `-0.0` before `0.0`, which breaks
-    // the chain's precondition and loses vertices; adding `0.0` turns `-0.0` into `0.0`.
-    for p in &mut pts {
-        *p = [p[0] + 0.0, p[1] + 0.0];
-    }
-    pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
-    pts.dedup();
-    if pts.len() < 3 {
-        return pts;
-    }
+/// Counter-clockwise convex hull, starting at the lexicographically smallest point: the
+/// kernel's [`polygon::hull`] (exact sign tests in the chain, then repeated, collinear and
+/// near-duplicate vertices dropped) at the tolerance [`HULL_TOL`] × scale, the scale being the
+/// largest coordinate of the points (at least 1).
+pub(crate) fn hull(pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
     let scale = pts.iter().fold(1.0f64, |s, p| s.max(inf_norm(p)));
-    let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
-        (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-    };
-    let mut h: Vec<[f64; 2]> = Vec::with_capacity(2 * pts.len());
-    for &p in pts.iter() {
-        while h.len() >= 2 && cross(h[h.len() - 2], h[h.len() - 1], p) <= 0.0 {
-            h.pop();
-        }
-        h.push(p);
-    }
-    let lower = h.len() + 1;
-    for &p in pts.iter().rev().skip(1) {
-        while h.len() >= lower && cross(h[h.len() - 2], h[h.len() - 1], p) <= 0.0 {
-            h.pop();
-        }
-        h.push(p);
-    }
-    h.pop();
-    // drop vertices that are (numerically) on the chord of their neighbours
-    let tol = HULL_TOL * scale;
-    let mut changed = true;
-    while changed && h.len() > 2 {
-        changed = false;
-        let len = h.len();
-        for i in 0..len {
-            let (p, v, q) = (h[(i + len - 1) % len], h[i], h[(i + 1) % len]);
-            let chord = (q[0] - p[0]).hypot(q[1] - p[1]);
-            let near = (v[0] - p[0])
-                .hypot(v[1] - p[1])
-                .min((v[0] - q[0]).hypot(v[1] - q[1]));
-            // drop a vertex on the chord of its neighbours, but never an end point of a
-            // flat set (it projects outside the chord)
-            let t = ((v[0] - p[0]) * (q[0] - p[0]) + (v[1] - p[1]) * (q[1] - p[1]))
-                / (chord * chord).max(f64::MIN_POSITIVE);
-            let between = chord > 0.0 && (-tol / chord..=1.0 + tol / chord).contains(&t);
-            if near <= tol || (between && cross(p, v, q).abs() / chord <= tol) {
-                h.remove(i);
-                changed = true;
-                break;
-            }
-        }
-    }
-    h
+    polygon::hull(pts, HULL_TOL * scale)
 }
 
-impl Polygon {
+impl EdgePolygon {
     /// Shoelace area by the fan from the first vertex (non-negative for a counter-clockwise
     /// polygon).
     pub fn area(&self) -> f64 {
