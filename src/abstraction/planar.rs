@@ -11,7 +11,7 @@
 use super::backend::{rows2, scale_of, Backend, GResult, Row, KEY_GRID};
 use super::input::InputSet;
 use crate::model::System;
-use crate::polytope::polygon::{hull, minkowski, polygon_polytope, Polygon, P2};
+use crate::polytope::polygon::{bbox_of, hull, minkowski, polygon_polytope, Polygon, P2};
 use crate::polytope::split::{split_with, Halving};
 use crate::polytope::{Norm, Polytope, PolytopeError, SplitPolicy, FULLDIM_TOL};
 use nalgebra::DMatrix;
@@ -37,6 +37,70 @@ struct PlanarMode {
     neg_ew: Vec<P2>,
     /// Rows of `Pre_i(X)` (`None`: empty).
     pre_x: Option<Vec<(P2, f64)>>,
+}
+
+/// The points `M p` of a matrix with two rows, for each point `p` (the vertices of `B U` and
+/// of `E W`).
+fn mapped(m: &DMatrix<f64>, pts: &[Vec<f64>]) -> Vec<P2> {
+    pts.iter()
+        .map(|u| {
+            let mut p = [0.0; 2];
+            for (j, uj) in u.iter().enumerate() {
+                p[0] += m[(0, j)] * uj;
+                p[1] += m[(1, j)] * uj;
+            }
+            p
+        })
+        .collect()
+}
+
+impl PlanarMode {
+    /// Prepares mode `i` of a 2-D system: its dynamics, the vertices of `−B U` (of
+    /// `−(B U ⊕ E W)` when disturbed) and of `−E W`, and the rows of `Pre_i(X)`.
+    fn new(
+        sys: &System,
+        i: usize,
+        input: &InputSet,
+        w_verts: &[Vec<f64>],
+        x: &Polygon,
+        eps: f64,
+    ) -> PlanarMode {
+        let m = &sys.modes[i];
+        let a = [
+            [m.a()[(0, 0)], m.a()[(0, 1)]],
+            [m.a()[(1, 0)], m.a()[(1, 1)]],
+        ];
+        let f = [m.f()[0], m.f()[1]];
+        let b = m.b().clone();
+        let mut bu = hull(mapped(&b, &input.verts), eps);
+        let mut neg_ew = Vec::new();
+        if let Some(e) = sys.e(i) {
+            let ew = hull(mapped(e, w_verts), eps);
+            neg_ew = ew.iter().map(|p| [-p[0], -p[1]]).collect();
+            // Pre, exits' boxes and image boxes see `B U ⊕ E W`.
+            bu = minkowski(&bu, &ew, eps);
+        }
+        let neg_bu: Vec<P2> = bu.iter().map(|p| [-p[0], -p[1]]).collect();
+        let (bu_lo, bu_hi) = if bu.is_empty() {
+            ([0.0; 2], [0.0; 2])
+        } else {
+            bbox_of(&bu)
+        };
+        let b_zero = b.iter().all(|v| *v == 0.0);
+        let mut pm = PlanarMode {
+            a,
+            f,
+            b,
+            neg_bu,
+            bu_lo,
+            bu_hi,
+            b_zero,
+            neg_ew,
+            pre_x: None,
+        };
+        pm.pre_x = pre_rows(&pm, x, eps);
+        pm
+    }
 }
 
 /// The exact 2-D backend.
@@ -79,64 +143,7 @@ impl Planar {
         let mut modes = Vec::new();
         let mut domains = Vec::new();
         for (i, m) in sys.modes.iter().enumerate() {
-            let a = [
-                [m.a()[(0, 0)], m.a()[(0, 1)]],
-                [m.a()[(1, 0)], m.a()[(1, 1)]],
-            ];
-            let f = [m.f()[0], m.f()[1]];
-            let b = m.b().clone();
-            let bu_pts: Vec<P2> = input
-                .verts
-                .iter()
-                .map(|u| {
-                    let mut p = [0.0; 2];
-                    for (j, uj) in u.iter().enumerate() {
-                        p[0] += b[(0, j)] * uj;
-                        p[1] += b[(1, j)] * uj;
-                    }
-                    p
-                })
-                .collect();
-            let mut bu = hull(bu_pts, eps);
-            let mut neg_ew = Vec::new();
-            if let Some(e) = sys.e(i) {
-                let ew: Vec<P2> = w_verts
-                    .iter()
-                    .map(|w| {
-                        let mut p = [0.0; 2];
-                        for (j, wj) in w.iter().enumerate() {
-                            p[0] += e[(0, j)] * wj;
-                            p[1] += e[(1, j)] * wj;
-                        }
-                        p
-                    })
-                    .collect();
-                let ew = hull(ew, eps);
-                neg_ew = ew.iter().map(|p| [-p[0], -p[1]]).collect();
-                // Pre, exits' boxes and image boxes see `B U ⊕ E W`.
-                bu = minkowski(&bu, &ew, eps);
-            }
-            let neg_bu: Vec<P2> = bu.iter().map(|p| [-p[0], -p[1]]).collect();
-            let bu_poly = Polygon { v: bu.clone() };
-            let (bu_lo, bu_hi) = if bu.is_empty() {
-                ([0.0; 2], [0.0; 2])
-            } else {
-                bu_poly.bbox()
-            };
-            let b_zero = b.iter().all(|v| *v == 0.0);
-            let mut pm = PlanarMode {
-                a,
-                f,
-                b,
-                neg_bu,
-                bu_lo,
-                bu_hi,
-                b_zero,
-                neg_ew,
-                pre_x: None,
-            };
-            pm.pre_x = pre_rows(&pm, &x, eps);
-            modes.push(pm);
+            modes.push(PlanarMode::new(sys, i, &input, &w_verts, &x, eps));
             // The lowered domain already carries X's rows; adding them again keeps the
             // conversion bounded whatever the front end did.
             let mut rows = rows2(&m.domain);
@@ -157,6 +164,16 @@ impl Planar {
 
     fn full(&self, p: &Polygon) -> bool {
         p.is_full_dim(self.tol)
+    }
+
+    /// Every vertex of `c` satisfies every row, within `1e3 × eps` of its line (containment
+    /// tests compare sets computed along different routes, so they allow more than a clip).
+    fn within(&self, c: &Polygon, rows: &[(P2, f64)]) -> bool {
+        rows.iter().all(|(a, b)| {
+            let s = a[0].hypot(a[1]).max(f64::MIN_POSITIVE);
+            c.v.iter()
+                .all(|v| (a[0] * v[0] + a[1] * v[1] - b) / s <= self.eps * 1e3)
+        })
     }
 }
 
@@ -229,11 +246,7 @@ impl Backend for Planar {
     }
 
     fn inside(&self, c: &Polygon, p: &Polytope) -> GResult<bool> {
-        Ok(rows2(p).iter().all(|(a, b)| {
-            let s = a[0].hypot(a[1]).max(f64::MIN_POSITIVE);
-            c.v.iter()
-                .all(|v| (a[0] * v[0] + a[1] * v[1] - b) / s <= self.eps * 1e3)
-        }))
+        Ok(self.within(c, &rows2(p)))
     }
 
     fn bbox(&self, c: &Polygon) -> (Vec<f64>, Vec<f64>) {
@@ -355,11 +368,7 @@ impl Backend for Planar {
     fn inside_pre_x(&self, mode: usize, c: &Polygon) -> GResult<bool> {
         Ok(match &self.modes[mode].pre_x {
             None => false,
-            Some(rows) => rows.iter().all(|(a, b)| {
-                let s = a[0].hypot(a[1]).max(f64::MIN_POSITIVE);
-                c.v.iter()
-                    .all(|v| (a[0] * v[0] + a[1] * v[1] - b) / s <= self.eps * 1e3)
-            }),
+            Some(rows) => self.within(c, rows),
         })
     }
 
