@@ -110,6 +110,19 @@ pub enum NameRef {
     Other(&'static str),
 }
 
+impl NameRef {
+    /// What the name is, in words, for diagnostics ("constant", "state variable", "region", …).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            NameRef::Const(_) => "constant",
+            NameRef::State(_) => "state variable",
+            NameRef::Input(_) => "input",
+            NameRef::Disturbance(_) => "disturbance",
+            NameRef::Other(k) => k,
+        }
+    }
+}
+
 /// The space a constraint is written over.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Space {

@@ -1,8 +1,10 @@
 //! The standard library: spec patterns written in `.pwa` (`stdlib/*.pwa`), embedded in the
-//! binary. `use std::reach;` brings a module's patterns into scope.
+//! binary. `use std::reach;` brings a module's patterns into scope (`Analyzer::use_decl`).
 
 use super::expand::PatternDef;
-use crate::syntax::ast::Item;
+use super::{did_you_mean, Analyzer, Global, SemaError};
+use crate::diagnostics::suggest;
+use crate::syntax::ast::{self, Item};
 use std::collections::BTreeMap;
 use std::sync::OnceLock;
 
@@ -45,4 +47,85 @@ fn table() -> &'static Table {
 /// The patterns of module `name`, if it exists.
 pub fn patterns(name: &str) -> Option<&'static BTreeMap<String, PatternDef>> {
     table().get(name)
+}
+
+impl Analyzer {
+    /// Brings the patterns named by `use std::…;` into scope.
+    pub(super) fn use_decl(&mut self, u: &ast::UseDecl) {
+        let path: Vec<&str> = u.path.iter().map(|i| i.name.as_str()).collect();
+        let span = u
+            .path
+            .first()
+            .map(|f| f.span.join(u.path[u.path.len() - 1].span))
+            .unwrap_or(u.span);
+        let modules: Vec<&str> = MODULES.iter().map(|m| m.0).collect();
+        let list = || {
+            format!(
+                "the standard library has {}",
+                modules
+                    .iter()
+                    .map(|m| format!("`std::{m}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        };
+        let wanted: Vec<(&str, Option<&str>)> = match path.as_slice() {
+            ["std"] => modules.iter().map(|m| (*m, None)).collect(),
+            ["std", m] => vec![(m, None)],
+            ["std", m, p] => vec![(m, Some(*p))],
+            _ => {
+                self.errors.push(SemaError::UnknownModule {
+                    path: path.join("::"),
+                    span,
+                    help: list(),
+                });
+                return;
+            }
+        };
+        for (m, only) in wanted {
+            let Some(defs) = patterns(m) else {
+                let help = match suggest(m, &modules) {
+                    Some(s) => format!("did you mean `std::{s}`?"),
+                    None => list(),
+                };
+                self.errors.push(SemaError::UnknownModule {
+                    path: path.join("::"),
+                    span,
+                    help,
+                });
+                continue;
+            };
+            if let Some(p) = only {
+                if !defs.contains_key(p) {
+                    let names: Vec<&str> = defs.keys().map(|s| s.as_str()).collect();
+                    self.errors.push(SemaError::UnknownModule {
+                        path: path.join("::"),
+                        span,
+                        help: did_you_mean(
+                            p,
+                            &names,
+                            &format!("`std::{m}` has {}", names.join(", ")),
+                        ),
+                    });
+                    continue;
+                }
+            }
+            for (name, def) in defs {
+                if only.is_some_and(|p| p != name) {
+                    continue;
+                }
+                // A module pattern may use its siblings, so they come along (shadowed names
+                // are the user's choice: the later `use` wins).
+                self.patterns.insert(name.clone(), def.clone());
+                self.globals.insert(name.clone(), (Global::Pattern, span));
+            }
+            if only.is_some() {
+                for (name, def) in defs {
+                    self.patterns
+                        .entry(name.clone())
+                        .or_insert_with(|| def.clone());
+                }
+            }
+        }
+    }
 }

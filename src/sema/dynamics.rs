@@ -1,0 +1,248 @@
+//! A mode: its domain (one convex piece, checked in `sets.rs`) and its affine dynamics
+//! `x' = A x + B u + f (+ E w)`, written either as one vector equation `x' = …` or as one
+//! equation per state variable, never both.
+//!
+//! A mode's domain must be convex: a union is rejected, not split. Every state variable needs
+//! exactly one equation; inputs and disturbances are never primed.
+
+use super::eval::{Ctx, NameRef, Val};
+use super::{did_you_mean, Analyzer, HMode, HRegion, Piece, SemaError, Vars};
+use crate::diagnostics::Span;
+use crate::syntax::ast;
+use nalgebra::{DMatrix, DVector};
+use std::collections::BTreeMap;
+
+/// `(A rows, B rows, f, E rows)` of one right-hand side.
+type RhsForm = (DMatrix<f64>, DMatrix<f64>, DVector<f64>, DMatrix<f64>);
+
+impl Analyzer {
+    /// Checks one mode; `None` when it has errors.
+    pub(super) fn mode(
+        &mut self,
+        m: &ast::ModeDecl,
+        names: &BTreeMap<String, NameRef>,
+        regions: &[HRegion],
+        all: Vars,
+    ) -> Option<HMode> {
+        let (state, input) = (all.state, all.input);
+        let before = self.errors.len();
+        let pieces = self.set_pieces(&m.domain, names, regions, all, "a mode domain");
+        if pieces.len() > 1 {
+            self.errors.push(SemaError::ModeDomainUnion {
+                mode: m.name.name.clone(),
+                pieces: pieces.len(),
+                span: m.domain.span,
+            });
+        }
+        let n = state.len();
+        let k = input.len();
+        let mut a = DMatrix::zeros(n, n);
+        let q = all.dist.len();
+        let mut b = DMatrix::zeros(n, k);
+        let mut e = DMatrix::zeros(n, q);
+        let mut f = DVector::zeros(n);
+        let mut defined: Vec<Option<Span>> = vec![None; n];
+        let mut vector_form: Option<Span> = None;
+        let mut per_var = false;
+        for st in &m.stmts {
+            let t = &st.target.name;
+            let mut ctx = Ctx {
+                names,
+                state,
+                input,
+                dist: all.dist,
+                allow_state: true,
+                allow_input: true,
+                allow_dist: true,
+                allow_vectors: true,
+                what: "dynamics",
+                errors: &mut self.errors,
+            };
+            match names.get(t) {
+                Some(NameRef::State(i)) => {
+                    per_var = true;
+                    if let Some(first) = defined[*i] {
+                        self.errors.push(SemaError::PrimedTwice {
+                            name: t.clone(),
+                            mode: m.name.name.clone(),
+                            span: st.target.span,
+                            first,
+                        });
+                        continue;
+                    }
+                    defined[*i] = Some(st.target.span);
+                    let Some(v) = ctx.eval(&st.value) else {
+                        continue;
+                    };
+                    let Some(form) = self.rhs_form(v, (n, k, q), st, 1) else {
+                        continue;
+                    };
+                    a.set_row(*i, &form.0.row(0));
+                    b.set_row(*i, &form.1.row(0));
+                    e.set_row(*i, &form.3.row(0));
+                    f[*i] = form.2[0];
+                }
+                Some(NameRef::Input(_)) | Some(NameRef::Disturbance(_)) => {
+                    self.errors.push(SemaError::PrimedInput {
+                        name: t.clone(),
+                        span: st.target.span,
+                    })
+                }
+                None if t == "w" && q > 0 => self.errors.push(SemaError::PrimedInput {
+                    name: t.clone(),
+                    span: st.target.span,
+                }),
+                None if t == "x" => {
+                    if let Some(first) = vector_form {
+                        self.errors.push(SemaError::PrimedTwice {
+                            name: t.clone(),
+                            mode: m.name.name.clone(),
+                            span: st.target.span,
+                            first,
+                        });
+                        continue;
+                    }
+                    vector_form = Some(st.target.span);
+                    let Some(v) = ctx.eval(&st.value) else {
+                        continue;
+                    };
+                    let Some(form) = self.rhs_form(v, (n, k, q), st, n) else {
+                        continue;
+                    };
+                    a = form.0;
+                    b = form.1;
+                    f = form.2;
+                    e = form.3;
+                }
+                None if t == "u" => self.errors.push(SemaError::PrimedInput {
+                    name: t.clone(),
+                    span: st.target.span,
+                }),
+                Some(NameRef::Const(_)) | Some(NameRef::Other(_)) | None => {
+                    let kind = match names.get(t) {
+                        Some(NameRef::Const(_)) => Some("constant"),
+                        Some(NameRef::Other(k)) => Some(*k),
+                        _ => None,
+                    };
+                    let cands: Vec<&str> = state.iter().map(|s| s.as_str()).collect();
+                    let help = match kind {
+                        Some(kind) => format!(
+                            "`{t}` is a {kind}; only state variables ({}) or the vector `x` can be primed",
+                            state.join(", ")
+                        ),
+                        None => did_you_mean(t, &cands, &format!("the state variables are {}", state.join(", "))),
+                    };
+                    self.errors.push(SemaError::UnknownName {
+                        what: "state variable",
+                        name: t.clone(),
+                        span: st.target.span,
+                        help,
+                    });
+                }
+            }
+        }
+        if let (Some(sp), true) = (vector_form, per_var) {
+            self.errors.push(SemaError::MixedDynamics {
+                mode: m.name.name.clone(),
+                span: sp,
+            });
+        }
+        if vector_form.is_none() {
+            let missing: Vec<String> = state
+                .iter()
+                .zip(&defined)
+                .filter(|(_, d)| d.is_none())
+                .map(|(s, _)| format!("`{s}'`"))
+                .collect();
+            if !missing.is_empty() {
+                let help = if per_var {
+                    let eqs: Vec<String> = state
+                        .iter()
+                        .zip(&defined)
+                        .filter(|(_, d)| d.is_none())
+                        .map(|(s, _)| format!("`{s}' = …;`"))
+                        .collect();
+                    format!("add {}", eqs.join(" and "))
+                } else {
+                    "write `x' = A x + B u + f;` or one equation per state variable".to_string()
+                };
+                self.errors.push(SemaError::MissingDynamics {
+                    mode: m.name.name.clone(),
+                    names: missing.join(", "),
+                    span: m.name.span,
+                    help,
+                });
+            }
+        }
+        if self.errors.len() > before {
+            return None;
+        }
+        Some(HMode {
+            name: m.name.name.clone(),
+            span: m.name.span,
+            domain: pieces.into_iter().next().unwrap_or(Piece {
+                rows: Vec::new(),
+                span: m.domain.span,
+            }),
+            a,
+            b,
+            f,
+            e,
+        })
+    }
+
+    /// Converts a right-hand side to `(A rows, B rows, f, E rows)` with `rows` rows.
+    fn rhs_form(
+        &mut self,
+        v: Val,
+        (n, k, q): (usize, usize, usize),
+        st: &ast::DynStmt,
+        rows: usize,
+    ) -> Option<RhsForm> {
+        let (cx, cu, c, cw) = match v {
+            Val::Num(x) => (
+                DMatrix::zeros(1, n),
+                DMatrix::zeros(1, k),
+                DVector::from_element(1, x),
+                DMatrix::zeros(1, q),
+            ),
+            Val::Mat(m) if m.ncols() == 1 => {
+                let r = m.nrows();
+                (
+                    DMatrix::zeros(r, n),
+                    DMatrix::zeros(r, k),
+                    m.column(0).into_owned(),
+                    DMatrix::zeros(r, q),
+                )
+            }
+            Val::Mat(m) => {
+                self.errors.push(SemaError::NotScalar {
+                    found: format!("a {}×{} matrix", m.nrows(), m.ncols()),
+                    span: st.value.span,
+                    help: "a matrix must multiply `x` or `u`: `[a b; c d] x`".into(),
+                });
+                return None;
+            }
+            Val::Aff(f) => (f.cx, f.cu, f.c, f.cw),
+        };
+        if c.len() != rows {
+            let help = if rows == 1 {
+                format!(
+                    "`{}'` is one component: its right-hand side must be a scalar",
+                    st.target.name
+                )
+            } else {
+                format!("the system has {rows} state variables: `x' = A x + B u + f` needs A {rows}×{rows}, B {rows}×{k} and f with {rows} rows")
+            };
+            self.errors.push(SemaError::DynamicsShape {
+                target: st.target.name.clone(),
+                found: c.len(),
+                expected: rows,
+                span: st.value.span,
+                help,
+            });
+            return None;
+        }
+        Some((cx, cu, c, cw))
+    }
+}

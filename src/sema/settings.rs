@@ -1,0 +1,445 @@
+//! The settings blocks, `abstraction for S { … }` and `controller for S { … }`: each setting's
+//! value checked against its form (whole numbers in a range, positive numbers, the split
+//! policy, the semantics, the input grid), duplicates and unknown settings reported, and the
+//! result stored in the system as [`AbstractionSettings`] and [`ControllerSettings`].
+//!
+//! A block for a system that failed analysis is still checked, so that its errors are not
+//! hidden behind the system's. The flags of `pwac compile` override these settings; that
+//! precedence is the CLI's (`cli/compile.rs`), not decided here.
+
+use super::eval::{Ctx, NameRef, Val};
+use super::{did_you_mean, Analyzer, HSystem, SemaError};
+use crate::diagnostics::Span;
+use crate::model::{AbstractionSettings, ControllerSettings, RefineOperator, Semantics};
+use crate::polytope::{Norm, SplitPolicy};
+use crate::syntax::ast::{self, Item, SettingArg};
+use std::collections::BTreeMap;
+
+impl Analyzer {
+    /// Checks the `abstraction for S { … }` and `controller for S { … }` blocks and stores
+    /// their settings in their systems (at most one block of each kind per system).
+    pub(super) fn settings_blocks(&mut self, file: &ast::File, systems: &mut [HSystem]) {
+        let mut abs_seen: BTreeMap<String, Span> = BTreeMap::new();
+        let mut ctl_seen: BTreeMap<String, Span> = BTreeMap::new();
+        for item in &file.items {
+            let (d, is_abs) = match item {
+                Item::Abstraction(d) => (d, true),
+                Item::Controller(d) => (d, false),
+                _ => continue,
+            };
+            let Some(idx) = self.find_system(&d.system, systems) else {
+                // Still check the settings themselves.
+                if is_abs {
+                    self.abstraction(d);
+                } else {
+                    self.controller(d);
+                }
+                continue;
+            };
+            let seen = if is_abs { &mut abs_seen } else { &mut ctl_seen };
+            if let Some(first) = seen.get(&d.system.name) {
+                self.errors.push(SemaError::DuplicateBlock {
+                    kw: if is_abs { "abstraction" } else { "controller" },
+                    system: d.system.name.clone(),
+                    span: d.kw_span,
+                    first: *first,
+                });
+                continue;
+            }
+            seen.insert(d.system.name.clone(), d.kw_span);
+            if is_abs {
+                let s = self.abstraction(d);
+                if let Some(i) = idx {
+                    systems[i].abstraction = s;
+                }
+            } else {
+                let s = self.controller(d);
+                if let Some(i) = idx {
+                    systems[i].controller = s;
+                }
+            }
+        }
+    }
+
+    fn setting_number(&mut self, arg: &SettingArg) -> Option<f64> {
+        match arg {
+            SettingArg::Num(v, sp) => {
+                if v.is_finite() {
+                    Some(*v)
+                } else {
+                    self.errors.push(SemaError::NonFinite {
+                        what: "the literal",
+                        span: *sp,
+                    });
+                    None
+                }
+            }
+            SettingArg::Expr(e) => {
+                let names = self.global_vals.clone();
+                let mut ctx = Ctx {
+                    names: &names,
+                    state: &[],
+                    input: &[],
+                    dist: &[],
+                    allow_state: false,
+                    allow_input: false,
+                    allow_dist: false,
+                    allow_vectors: false,
+                    what: "a setting",
+                    errors: &mut self.errors,
+                };
+                ctx.number(e)
+            }
+            SettingArg::Word(id) => {
+                if let Some(NameRef::Const(Val::Num(v))) = self.global_vals.get(&id.name) {
+                    return Some(*v);
+                }
+                None
+            }
+            SettingArg::Call(..) => None,
+        }
+    }
+
+    fn bad(&mut self, s: &ast::Setting, span: Span, note: &str, help: &str) {
+        self.errors.push(SemaError::BadSetting {
+            name: s.name.name.clone(),
+            span,
+            note: note.to_string(),
+            help: help.to_string(),
+        });
+    }
+
+    fn integer(&mut self, s: &ast::Setting, min: u64, max: u64, form: &str) -> Option<usize> {
+        let span = s.args.first().map(|a| a.span()).unwrap_or(s.name.span);
+        if s.args.len() != 1 {
+            self.bad(
+                s,
+                if s.args.is_empty() {
+                    s.name.span
+                } else {
+                    s.span
+                },
+                "expected one whole number",
+                form,
+            );
+            return None;
+        }
+        let v = self.setting_number(&s.args[0]);
+        match v {
+            Some(v) if v.fract() == 0.0 && v >= min as f64 && v <= max as f64 => Some(v as usize),
+            Some(_) => {
+                self.bad(
+                    s,
+                    span,
+                    &format!("expected a whole number from {min} to {max}"),
+                    form,
+                );
+                None
+            }
+            None => {
+                self.bad(s, span, "expected a whole number", form);
+                None
+            }
+        }
+    }
+
+    fn check_dups(&mut self, d: &ast::SettingsDecl) {
+        let mut seen: BTreeMap<&str, Span> = BTreeMap::new();
+        for s in &d.settings {
+            if let Some(first) = seen.get(s.name.name.as_str()) {
+                self.errors.push(SemaError::DuplicateSetting {
+                    name: s.name.name.clone(),
+                    span: s.name.span,
+                    first: *first,
+                });
+            } else {
+                seen.insert(&s.name.name, s.name.span);
+            }
+        }
+    }
+
+    fn unknown_setting(&mut self, s: &ast::Setting, block: &'static str, known: &[&str]) {
+        let list = known
+            .iter()
+            .map(|k| format!("`{k}`"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        self.errors.push(SemaError::UnknownSetting {
+            name: s.name.name.clone(),
+            block,
+            span: s.name.span,
+            help: did_you_mean(&s.name.name, known, &format!("the settings are {list}")),
+        });
+    }
+
+    fn abstraction(&mut self, d: &ast::SettingsDecl) -> AbstractionSettings {
+        self.check_dups(d);
+        let mut out = AbstractionSettings::default();
+        let mut order_span = None;
+        let mut precision_span = None;
+        let mut refine_span = None;
+        const KNOWN: [&str; 9] = [
+            "order",
+            "precision",
+            "split",
+            "max_states",
+            "max_transitions",
+            "refine",
+            "target_coverage",
+            "max_seconds",
+            "refine_with",
+        ];
+        for s in &d.settings {
+            match s.name.name.as_str() {
+                "order" => {
+                    out.order = self.integer(s, 0, 1000, "`order M;` with a whole number M >= 0");
+                    order_span = Some(s.name.span);
+                }
+                "max_states" => {
+                    out.max_states =
+                        self.integer(s, 1, 1 << 40, "`max_states N;` with a whole number N >= 1");
+                }
+                "max_transitions" => {
+                    out.max_transitions = self.integer(
+                        s,
+                        1,
+                        1 << 40,
+                        "`max_transitions N;` with a whole number N >= 1",
+                    );
+                }
+                "precision" => {
+                    precision_span = Some(s.name.span);
+                    let span = s.args.first().map(|a| a.span()).unwrap_or(s.name.span);
+                    let v = if s.args.len() == 1 {
+                        self.setting_number(&s.args[0])
+                    } else {
+                        None
+                    };
+                    match v {
+                        Some(v) if v > 0.0 => out.precision = Some(v),
+                        _ => self.bad(
+                            s,
+                            span,
+                            "expected a positive number",
+                            "`precision EPS;` with EPS > 0, e.g. `precision 0.5;`",
+                        ),
+                    }
+                }
+                "split" => {
+                    if let Some(p) = self.split(s) {
+                        out.split = p;
+                    }
+                }
+                "refine" => {
+                    if let Some(a) = s.args.first() {
+                        self.bad(s, a.span(), "`refine` takes no value", "`refine;`");
+                    }
+                    out.refine = true;
+                    refine_span = Some(s.name.span);
+                }
+                "target_coverage" => {
+                    out.target_coverage = self.bounded_number(
+                        s,
+                        100.0,
+                        "`target_coverage P;` with a percentage 0 < P <= 100, e.g. `target_coverage 90;`",
+                    );
+                }
+                "max_seconds" => {
+                    out.max_seconds = self.bounded_number(
+                        s,
+                        86_400.0,
+                        "`max_seconds T;` with 0 < T <= 86400, e.g. `max_seconds 30;`",
+                    );
+                }
+                "refine_with" => {
+                    const FORM: &str = "`refine_with split;` or `refine_with bisim;`";
+                    let span = s.args.first().map(|a| a.span()).unwrap_or(s.name.span);
+                    match s.args.as_slice() {
+                        [SettingArg::Word(w)] if w.name == "split" => {
+                            out.refine_with = Some(RefineOperator::Split)
+                        }
+                        [SettingArg::Word(w)] if w.name == "bisim" => {
+                            out.refine_with = Some(RefineOperator::BisimSplit)
+                        }
+                        _ => self.bad(s, span, "expected `split` or `bisim`", FORM),
+                    }
+                }
+                _ => self.unknown_setting(s, "abstraction", &KNOWN),
+            }
+        }
+        if let (Some(o), Some(p)) = (order_span, precision_span) {
+            self.errors
+                .push(SemaError::ConflictingSettings { span: o, other: p });
+        }
+        if let Some(r) = refine_span {
+            for (name, sp) in [("order", order_span), ("precision", precision_span)] {
+                if let Some(sp) = sp {
+                    self.errors.push(SemaError::RefineWithOrder {
+                        span: r,
+                        other_name: name.into(),
+                        other: sp,
+                    });
+                }
+            }
+        }
+        out
+    }
+
+    /// One number in `(0, max]`.
+    fn bounded_number(&mut self, s: &ast::Setting, max: f64, form: &str) -> Option<f64> {
+        let span = s.args.first().map(|a| a.span()).unwrap_or(s.name.span);
+        let v = if s.args.len() == 1 {
+            self.setting_number(&s.args[0])
+        } else {
+            None
+        };
+        match v {
+            Some(v) if v > 0.0 && v <= max => Some(v),
+            _ => {
+                self.bad(s, span, &format!("expected a number in (0, {max}]"), form);
+                None
+            }
+        }
+    }
+
+    fn split(&mut self, s: &ast::Setting) -> Option<SplitPolicy> {
+        const FORM: &str = "`split bisect;` or `split contract(lambda = 0.8, norm = euclid);` (norm: `euclid` or `inf`)";
+        let span = s.args.first().map(|a| a.span()).unwrap_or(s.name.span);
+        if s.args.len() != 1 {
+            self.bad(s, span, "expected one policy", FORM);
+            return None;
+        }
+        match &s.args[0] {
+            SettingArg::Word(w) if w.name == "bisect" => Some(SplitPolicy::Bisect),
+            SettingArg::Word(w) if w.name == "contract" => Some(SplitPolicy::default()),
+            SettingArg::Call(name, kvs, sp) if name.name == "contract" => {
+                let (mut lambda, mut norm) = (0.8, Norm::Euclid);
+                let mut ok = true;
+                for (k, v) in kvs {
+                    match k.name.as_str() {
+                        "lambda" => {
+                            let names = self.global_vals.clone();
+                            let mut ctx = Ctx {
+                                names: &names,
+                                state: &[],
+                                input: &[],
+                                dist: &[],
+                                allow_state: false,
+                                allow_input: false,
+                                allow_dist: false,
+                                allow_vectors: false,
+                                what: "`lambda`",
+                                errors: &mut self.errors,
+                            };
+                            match ctx.number(v) {
+                                Some(l) if l > 0.0 && l < 1.0 => lambda = l,
+                                Some(_) => {
+                                    self.bad(
+                                        s,
+                                        v.span,
+                                        "`lambda` must lie strictly between 0 and 1",
+                                        FORM,
+                                    );
+                                    ok = false;
+                                }
+                                None => ok = false,
+                            }
+                        }
+                        "norm" => {
+                            let word = match v.terms.as_slice() {
+                                [(false, t)]
+                                    if t.factors.len() == 1
+                                        && t.factors[0].1.negs == 0
+                                        && t.factors[0].1.exps.is_empty() =>
+                                {
+                                    match &t.factors[0].1.base.kind {
+                                        ast::AtomKind::Name(n) => Some(n.as_str()),
+                                        _ => None,
+                                    }
+                                }
+                                _ => None,
+                            };
+                            match word {
+                                Some("euclid") | Some("euclidean") | Some("l2") => {
+                                    norm = Norm::Euclid
+                                }
+                                Some("inf") | Some("infinity") | Some("max") => norm = Norm::Inf,
+                                _ => {
+                                    self.bad(s, v.span, "unknown norm", FORM);
+                                    ok = false;
+                                }
+                            }
+                        }
+                        _ => {
+                            self.bad(
+                                s,
+                                k.span,
+                                &format!("`contract` has no parameter `{}`", k.name),
+                                FORM,
+                            );
+                            ok = false;
+                        }
+                    }
+                }
+                let _ = sp;
+                ok.then_some(SplitPolicy::Contract { lambda, norm })
+            }
+            other => {
+                self.bad(s, other.span(), "unknown split policy", FORM);
+                None
+            }
+        }
+    }
+
+    fn controller(&mut self, d: &ast::SettingsDecl) -> ControllerSettings {
+        self.check_dups(d);
+        let mut out = ControllerSettings::default();
+        const KNOWN: [&str; 2] = ["semantics", "inputs"];
+        for s in &d.settings {
+            match s.name.name.as_str() {
+                "semantics" => {
+                    let span = s.args.first().map(|a| a.span()).unwrap_or(s.name.span);
+                    match s.args.as_slice() {
+                        [SettingArg::Word(w)] if w.name == "game" => {
+                            out.semantics = Some(Semantics::Game)
+                        }
+                        [SettingArg::Word(w)] if w.name == "paper" => {
+                            out.semantics = Some(Semantics::Paper)
+                        }
+                        _ => self.bad(
+                            s,
+                            span,
+                            "expected `game` or `paper`",
+                            "`semantics game;` or `semantics paper;`",
+                        ),
+                    }
+                }
+                "inputs" => {
+                    const FORM: &str = "`inputs grid K;` with a whole number K >= 1";
+                    match s.args.as_slice() {
+                        [SettingArg::Word(w), n] if w.name == "grid" => {
+                            let v = self.setting_number(n);
+                            match v {
+                                Some(v) if v.fract() == 0.0 && (1.0..=1000.0).contains(&v) => {
+                                    out.inputs_grid = Some(v as usize)
+                                }
+                                _ => self.bad(
+                                    s,
+                                    n.span(),
+                                    "expected a whole number from 1 to 1000",
+                                    FORM,
+                                ),
+                            }
+                        }
+                        _ => {
+                            let span = s.args.first().map(|a| a.span()).unwrap_or(s.name.span);
+                            self.bad(s, span, "expected `grid K`", FORM)
+                        }
+                    }
+                }
+                _ => self.unknown_setting(s, "controller", &KNOWN),
+            }
+        }
+        out
+    }
+}

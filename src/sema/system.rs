@@ -1,0 +1,282 @@
+//! One `system { … }` block: its variables (state, input, disturbance), their sets X, U and
+//! W as rows, its local constants, and the walk over its items in the order written.
+//!
+//! Variables are declared first, since they are visible in the whole system; every other
+//! name is visible only after its declaration. A box `x in [lo, hi]` yields the rows
+//! `x <= hi`, `-x <= -lo` (as `Polytope::from_box`), variable by variable, followed by the
+//! `where` rows. Constraint sets become rows in `sets.rs`, modes become matrices in
+//! `dynamics.rs`. The kinds of the system's names are kept (even for a system with errors) so
+//! that its specs are checked against them (`spec.rs`).
+
+use super::eval::{Ctx, NameRef, Space};
+use super::{Analyzer, Global, HRegion, HSystem, Row, SemaError, Vars};
+use crate::diagnostics::Span;
+use crate::model::{AbstractionSettings, ControllerSettings};
+use crate::syntax::ast::{self, SysItem};
+use std::collections::BTreeMap;
+
+impl Analyzer {
+    /// Checks one system; `None` when it has errors (they are pushed onto `self.errors`).
+    pub(super) fn system(&mut self, s: &ast::SystemDecl) -> Option<HSystem> {
+        let errors_before = self.errors.len();
+        let mut names: BTreeMap<String, NameRef> = self.global_vals.clone();
+        let mut decls: BTreeMap<String, Span> = BTreeMap::new();
+        for (k, (kind, sp)) in &self.globals {
+            if *kind == Global::Const {
+                decls.insert(k.clone(), *sp);
+            }
+        }
+        // Variables are visible in the whole system.
+        let mut state_decl: Option<&ast::VarsDecl> = None;
+        let mut input_decl: Option<&ast::VarsDecl> = None;
+        let mut dist_decl: Option<&ast::VarsDecl> = None;
+        for item in &s.items {
+            let (slot, kw, d) = match item {
+                SysItem::State(d) => (&mut state_decl, "state", d),
+                SysItem::Input(d) => (&mut input_decl, "input", d),
+                SysItem::Disturbance(d) => (&mut dist_decl, "disturbance", d),
+                _ => continue,
+            };
+            if let Some(first) = slot {
+                self.errors.push(SemaError::DuplicateDeclaration {
+                    kw,
+                    system: s.name.name.clone(),
+                    span: d.kw_span,
+                    first: first.kw_span,
+                });
+            } else {
+                *slot = Some(d);
+            }
+        }
+        let mut state_vars = Vec::new();
+        let mut input_vars = Vec::new();
+        let mut dist_vars = Vec::new();
+        for (d, space) in [
+            (state_decl, Space::State),
+            (input_decl, Space::Input),
+            (dist_decl, Space::Disturbance),
+        ] {
+            let Some(d) = d else { continue };
+            for v in &d.vars {
+                if !self.declare_local(&v.name, &mut decls) {
+                    continue;
+                }
+                let name = v.name.name.clone();
+                match space {
+                    Space::State => {
+                        names.insert(name.clone(), NameRef::State(state_vars.len()));
+                        state_vars.push(name);
+                    }
+                    Space::Input => {
+                        names.insert(name.clone(), NameRef::Input(input_vars.len()));
+                        input_vars.push(name);
+                    }
+                    Space::Disturbance => {
+                        names.insert(name.clone(), NameRef::Disturbance(dist_vars.len()));
+                        dist_vars.push(name);
+                    }
+                }
+            }
+        }
+        if state_decl.is_none() {
+            self.errors.push(SemaError::MissingState {
+                name: s.name.name.clone(),
+                span: s.name.span,
+            });
+        }
+        let mut x_rows = Vec::new();
+        let mut u_rows = Vec::new();
+        let mut w_rows = Vec::new();
+        let vars = Vars {
+            state: &state_vars,
+            input: &input_vars,
+            dist: &dist_vars,
+        };
+        let mut regions: Vec<HRegion> = Vec::new();
+        let mut modes = Vec::new();
+        for item in &s.items {
+            match item {
+                SysItem::Const(c) => {
+                    let v = self.eval_const(&c.value, &names);
+                    if self.declare_local(&c.name, &mut decls) {
+                        if let Some(v) = v {
+                            names.insert(c.name.name.clone(), NameRef::Const(v));
+                        }
+                    }
+                }
+                SysItem::State(d) | SysItem::Input(d) | SysItem::Disturbance(d) => {
+                    let (space, same) = match item {
+                        SysItem::State(_) => (Space::State, state_decl),
+                        SysItem::Input(_) => (Space::Input, input_decl),
+                        _ => (Space::Disturbance, dist_decl),
+                    };
+                    if same.map(|x| x.kw_span) != Some(d.kw_span) {
+                        continue; // a duplicate declaration, already reported
+                    }
+                    let rows = self.var_rows(d, space, &names, vars);
+                    match space {
+                        Space::State => x_rows = rows,
+                        Space::Input => u_rows = rows,
+                        Space::Disturbance => w_rows = rows,
+                    }
+                }
+                SysItem::Region(r) => {
+                    let pieces = self.set_pieces(&r.set, &names, &regions, vars, "a region");
+                    if self.declare_local(&r.name, &mut decls) {
+                        names.insert(r.name.name.clone(), NameRef::Other("region"));
+                        regions.push(HRegion {
+                            name: r.name.name.clone(),
+                            span: r.name.span,
+                            pieces,
+                        });
+                    }
+                }
+                SysItem::Mode(m) => {
+                    let h = self.mode(m, &names, &regions, vars);
+                    if self.declare_local(&m.name, &mut decls) {
+                        names.insert(m.name.name.clone(), NameRef::Other("mode"));
+                        if let Some(h) = h {
+                            modes.push(h);
+                        }
+                    }
+                }
+            }
+        }
+        let kinds = names.iter().map(|(k, v)| (k.clone(), v.kind())).collect();
+        self.sys_names.insert(s.name.name.clone(), kinds);
+        if self.errors.len() > errors_before {
+            return None;
+        }
+        Some(HSystem {
+            name: s.name.name.clone(),
+            span: s.name.span,
+            state_vars,
+            input_vars,
+            x_rows,
+            x_span: state_decl.map(|d| d.span).unwrap_or(s.name.span),
+            u_rows,
+            u_span: input_decl.map(|d| d.span).unwrap_or(s.name.span),
+            dist_vars,
+            w_rows,
+            w_span: dist_decl.map(|d| d.span).unwrap_or(s.name.span),
+            regions,
+            modes,
+            abstraction: AbstractionSettings::default(),
+            controller: ControllerSettings::default(),
+        })
+    }
+
+    fn var_rows(
+        &mut self,
+        d: &ast::VarsDecl,
+        space: Space,
+        names: &BTreeMap<String, NameRef>,
+        all: Vars,
+    ) -> Vec<Row> {
+        let (state, input, dist) = (all.state, all.input, all.dist);
+        let is_state = space == Space::State;
+        let vars = match space {
+            Space::State => state,
+            Space::Input => input,
+            Space::Disturbance => dist,
+        };
+        let dim = vars.len();
+        let mut rows = Vec::new();
+        let what = match space {
+            Space::State => "state variable",
+            Space::Input => "input",
+            Space::Disturbance => "disturbance",
+        };
+        // X and W must have volume: a zero-width interval is rejected for both.
+        let needs_volume = space != Space::Input;
+        for v in &d.vars {
+            let Some(i) = vars.iter().position(|n| *n == v.name.name) else {
+                continue;
+            };
+            let Some(iv) = &v.bounds else {
+                if d.where_clause.is_none() {
+                    self.errors.push(SemaError::UnboundedVariable {
+                        what,
+                        name: v.name.name.clone(),
+                        span: v.name.span,
+                        help: format!(
+                            "give it bounds: `{} in [lo, hi]`, or constrain it in a `where {{ … }}` clause",
+                            v.name.name
+                        ),
+                    });
+                }
+                continue;
+            };
+            let mut ctx = Ctx {
+                names,
+                state,
+                input,
+                dist,
+                allow_state: false,
+                allow_input: false,
+                allow_dist: false,
+                allow_vectors: false,
+                what: "a bound",
+                errors: &mut self.errors,
+            };
+            let lo = ctx.number(&iv.lo);
+            let hi = ctx.number(&iv.hi);
+            let (Some(lo), Some(hi)) = (lo, hi) else {
+                continue;
+            };
+            if lo > hi || (needs_volume && lo == hi) {
+                let (note, help) = if lo > hi {
+                    (
+                        "the lower bound exceeds the upper bound".to_string(),
+                        format!("write the smaller bound first: `[{hi}, {lo}]`"),
+                    )
+                } else if is_state {
+                    (
+                        "this interval has no interior".to_string(),
+                        "the state set X must have volume: give each state variable `lo < hi`"
+                            .to_string(),
+                    )
+                } else {
+                    (
+                        "this interval has no interior".to_string(),
+                        "the disturbance set W must have volume: give each disturbance variable \
+                         `lo < hi`, or remove a disturbance that does not vary"
+                            .to_string(),
+                    )
+                };
+                self.errors.push(SemaError::EmptyBounds {
+                    name: v.name.name.clone(),
+                    lo,
+                    hi,
+                    span: iv.span,
+                    note,
+                    help,
+                });
+                continue;
+            }
+            let mut up = vec![0.0; dim];
+            up[i] = 1.0;
+            rows.push(Row {
+                coeffs: up,
+                rhs: hi,
+                span: iv.span,
+            });
+            let mut down = vec![0.0; dim];
+            down[i] = -1.0;
+            rows.push(Row {
+                coeffs: down,
+                rhs: -lo,
+                span: iv.span,
+            });
+        }
+        if let Some(w) = &d.where_clause {
+            let what = match space {
+                Space::State => "the state set",
+                Space::Input => "the input set",
+                Space::Disturbance => "the disturbance set",
+            };
+            rows.extend(self.constraint_rows(w, names, all, space, what));
+        }
+        rows
+    }
+}
