@@ -25,6 +25,21 @@ impl Aff {
     fn rows(&self) -> usize {
         self.c.len()
     }
+    /// The coefficients of the variables of `space`.
+    fn coeffs(&self, space: Space) -> &DMatrix<f64> {
+        match space {
+            Space::State => &self.cx,
+            Space::Input => &self.cu,
+            Space::Disturbance => &self.cw,
+        }
+    }
+    fn coeffs_mut(&mut self, space: Space) -> &mut DMatrix<f64> {
+        match space {
+            Space::State => &mut self.cx,
+            Space::Input => &mut self.cu,
+            Space::Disturbance => &mut self.cw,
+        }
+    }
     fn constant(c: DVector<f64>, n: usize, m: usize, q: usize) -> Aff {
         Aff {
             cx: DMatrix::zeros(c.len(), n),
@@ -624,33 +639,9 @@ impl Ctx<'_> {
     fn name(&mut self, n: &str, span: Span) -> Option<Val> {
         match self.names.get(n) {
             Some(NameRef::Const(v)) => Some(v.clone()),
-            Some(NameRef::State(i)) => {
-                if !self.allow_state {
-                    self.var_not_allowed(n, span, true);
-                    return None;
-                }
-                let mut f = Aff::constant(DVector::zeros(1), self.n(), self.m(), self.q());
-                f.cx[(0, *i)] = 1.0;
-                Some(Val::Aff(f))
-            }
-            Some(NameRef::Input(i)) => {
-                if !self.allow_input {
-                    self.var_not_allowed(n, span, false);
-                    return None;
-                }
-                let mut f = Aff::constant(DVector::zeros(1), self.n(), self.m(), self.q());
-                f.cu[(0, *i)] = 1.0;
-                Some(Val::Aff(f))
-            }
-            Some(NameRef::Disturbance(i)) => {
-                if !self.allow_dist {
-                    self.dist_not_allowed(n, span);
-                    return None;
-                }
-                let mut f = Aff::constant(DVector::zeros(1), self.n(), self.m(), self.q());
-                f.cw[(0, *i)] = 1.0;
-                Some(Val::Aff(f))
-            }
+            Some(NameRef::State(i)) => self.variable(n, span, Space::State, *i),
+            Some(NameRef::Input(i)) => self.variable(n, span, Space::Input, *i),
+            Some(NameRef::Disturbance(i)) => self.variable(n, span, Space::Disturbance, *i),
             Some(NameRef::Other(kind)) => {
                 self.errors.push(SemaError::NotAValue {
                     name: n.to_string(),
@@ -716,46 +707,38 @@ impl Ctx<'_> {
         }
     }
 
-    fn dist_not_allowed(&mut self, n: &str, span: Span) {
-        let e = if self.allow_state {
-            SemaError::DisturbanceInRegion {
-                name: n.to_string(),
-                what: self.what,
-                span,
-            }
-        } else {
-            SemaError::NotConstant {
-                what: self.what,
-                name: n.to_string(),
-                span,
-            }
+    /// Variable `i` of `space` as the affine form `1 · v_i`, if this context may mention it.
+    fn variable(&mut self, n: &str, span: Span, space: Space, i: usize) -> Option<Val> {
+        let allowed = match space {
+            Space::State => self.allow_state,
+            Space::Input => self.allow_input,
+            Space::Disturbance => self.allow_dist,
         };
-        self.errors.push(e);
+        if !allowed {
+            self.not_allowed(n, span, space);
+            return None;
+        }
+        let mut f = Aff::constant(DVector::zeros(1), self.n(), self.m(), self.q());
+        f.coeffs_mut(space)[(0, i)] = 1.0;
+        Some(Val::Aff(f))
     }
 
-    fn var_not_allowed(&mut self, n: &str, span: Span, is_state: bool) {
-        let e = if self.allow_dist && !self.allow_state && !self.allow_input {
-            SemaError::VariableInDisturbanceSet {
-                name: n.to_string(),
-                span,
+    /// Reports variable `n` of `space` where this context may not mention it, with the most
+    /// specific diagnostic: the set it was written in tells the user what went wrong.
+    fn not_allowed(&mut self, n: &str, span: Span, space: Space) {
+        let name = n.to_string();
+        let what = self.what;
+        let only_dist = self.allow_dist && !self.allow_state && !self.allow_input;
+        let e = match space {
+            Space::Disturbance if self.allow_state => {
+                SemaError::DisturbanceInRegion { name, what, span }
             }
-        } else if is_state && self.allow_input {
-            SemaError::StateInInputSet {
-                name: n.to_string(),
-                span,
+            Space::State | Space::Input if only_dist => {
+                SemaError::VariableInDisturbanceSet { name, span }
             }
-        } else if !is_state && self.allow_state {
-            SemaError::InputInRegion {
-                name: n.to_string(),
-                what: self.what,
-                span,
-            }
-        } else {
-            SemaError::NotConstant {
-                what: self.what,
-                name: n.to_string(),
-                span,
-            }
+            Space::State if self.allow_input => SemaError::StateInInputSet { name, span },
+            Space::Input if self.allow_state => SemaError::InputInRegion { name, what, span },
+            _ => SemaError::NotConstant { what, name, span },
         };
         self.errors.push(e);
     }
@@ -788,11 +771,7 @@ impl Ctx<'_> {
             });
             return None;
         };
-        let row = match over {
-            Space::State => f.cx.row(0),
-            Space::Input => f.cu.row(0),
-            Space::Disturbance => f.cw.row(0),
-        };
+        let row = f.coeffs(over).row(0);
         Some((row.iter().copied().collect(), f.c[0]))
     }
 
