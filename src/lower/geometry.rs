@@ -26,6 +26,28 @@ fn geo(e: PolytopeError, span: Span) -> LowerError {
     }
 }
 
+/// Checks that `set` is bounded and full-dimensional, as X and W must be: `unbounded` when it
+/// is not bounded, `flat` when it is empty or has no volume.
+pub(super) fn solid(
+    set: &Polytope,
+    span: Span,
+    unbounded: LowerError,
+    flat: LowerError,
+) -> Result<(), LowerError> {
+    if let Err(e) = set.bounding_box() {
+        return Err(match e {
+            PolytopeError::Unbounded => unbounded,
+            PolytopeError::Empty => flat,
+            e => geo(e, span),
+        });
+    }
+    match set.is_full_dim() {
+        Ok(true) => Ok(()),
+        Ok(false) => Err(flat),
+        Err(e) => Err(geo(e, span)),
+    }
+}
+
 fn point(p: &Polytope, vars: &[String]) -> String {
     match p.chebyshev() {
         Ok(Some(b)) => {
@@ -49,31 +71,13 @@ pub fn check(
     modes: &[Mode],
     errors: &mut Vec<LowerError>,
 ) {
-    match x.bounding_box() {
-        Err(PolytopeError::Unbounded) => {
-            errors.push(LowerError::UnboundedStateSpace { span: s.x_span });
-            return;
-        }
-        Err(PolytopeError::Empty) => {
-            errors.push(LowerError::EmptyStateSpace { span: s.x_span });
-            return;
-        }
-        Err(e) => {
-            errors.push(geo(e, s.x_span));
-            return;
-        }
-        Ok(_) => {}
-    }
-    match x.is_full_dim() {
-        Ok(true) => {}
-        Ok(false) => {
-            errors.push(LowerError::EmptyStateSpace { span: s.x_span });
-            return;
-        }
-        Err(e) => {
-            errors.push(geo(e, s.x_span));
-            return;
-        }
+    let (unbounded, empty) = (
+        LowerError::UnboundedStateSpace { span: s.x_span },
+        LowerError::EmptyStateSpace { span: s.x_span },
+    );
+    if let Err(e) = solid(x, s.x_span, unbounded, empty) {
+        errors.push(e);
+        return;
     }
     if u.dim() > 0 {
         match u.bounding_box() {

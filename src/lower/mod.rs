@@ -456,37 +456,13 @@ fn disturbance(s: &HSystem, errors: &mut Vec<LowerError>) -> Option<Disturbance>
             return None;
         }
     };
-    match w.bounding_box() {
-        Err(crate::polytope::PolytopeError::Unbounded) => {
-            errors.push(LowerError::UnboundedDisturbanceSet { span: s.w_span });
-            return None;
-        }
-        Err(crate::polytope::PolytopeError::Empty) => {
-            errors.push(LowerError::FlatDisturbanceSet { span: s.w_span });
-            return None;
-        }
-        Err(e) => {
-            errors.push(LowerError::Geometry {
-                reason: e.to_string(),
-                span: s.w_span,
-            });
-            return None;
-        }
-        Ok(_) => {}
-    }
-    match w.is_full_dim() {
-        Ok(true) => {}
-        Ok(false) => {
-            errors.push(LowerError::FlatDisturbanceSet { span: s.w_span });
-            return None;
-        }
-        Err(e) => {
-            errors.push(LowerError::Geometry {
-                reason: e.to_string(),
-                span: s.w_span,
-            });
-            return None;
-        }
+    let (unbounded, flat) = (
+        LowerError::UnboundedDisturbanceSet { span: s.w_span },
+        LowerError::FlatDisturbanceSet { span: s.w_span },
+    );
+    if let Err(e) = geometry::solid(&w, s.w_span, unbounded, flat) {
+        errors.push(e);
+        return None;
     }
     let e: Vec<_> = s.modes.iter().map(|m| m.e.clone()).collect();
     if e.iter().all(|e| e.iter().all(|v| *v == 0.0)) {
