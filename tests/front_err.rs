@@ -1,8 +1,9 @@
-//! The error corpus: every `tests/err/*.pwa` file starts with `// code: pwac::…`; compiling
-//! it must fail with diagnostics that all carry exactly that code, whose labels lie inside
-//! the file, and whose rendered report (plain text, width 100) is snapshotted. A file that
-//! shows that errors of several items are collected lists its codes separated by commas: the
-//! set of codes reported must be exactly that set.
+//! The error corpus: every `tests/err/*.pwa` file starts with `// code: pwac::…`; the checks
+//! of `pwac check` (the front end, then the spec checks of `synthesis::validate`, which need
+//! no abstraction) must fail on it with diagnostics that all carry exactly that code, whose
+//! labels lie inside the file, and whose rendered report (plain text, width 100) is
+//! snapshotted. A file that shows that errors of several items are collected lists its codes
+//! separated by commas: the set of codes reported must be exactly that set.
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,
@@ -10,7 +11,24 @@
     reason = "a test reports a failure by panicking"
 )]
 
-use pwac::lower::{compile_str, render_diagnostics};
+use pwac::lower::{compile_str, render_diagnostics, Diagnostics};
+
+/// What `pwac check` reports on a source: the front end's diagnostics, or, when it compiles,
+/// those of the spec checks; `None` when the file passes both.
+fn check(name: &str, src: &str) -> Option<Diagnostics> {
+    match compile_str(name, src) {
+        Err(d) => Some(d),
+        Ok(program) => {
+            let errors = pwac::synthesis::validate(&program, None, None);
+            (!errors.is_empty()).then(|| {
+                errors
+                    .into_iter()
+                    .map(|e| Box::new(e) as Box<dyn miette::Diagnostic + Send + Sync>)
+                    .collect()
+            })
+        }
+    }
+}
 
 #[test]
 fn error_corpus() {
@@ -25,9 +43,8 @@ fn error_corpus() {
             .split(',')
             .map(|c| c.trim().to_string())
             .collect();
-        let diags = match compile_str(&name, &src) {
-            Ok(_) => panic!("{name}: compiled, expected {want:?}"),
-            Err(d) => d,
+        let Some(diags) = check(&name, &src) else {
+            panic!("{name}: passed the checks, expected {want:?}");
         };
         assert!(!diags.is_empty(), "{name}: no diagnostic");
         let got: std::collections::BTreeSet<String> = diags

@@ -1,10 +1,16 @@
 //! `pwac check FILE`: run the front end and every check of the specs that needs no
-//! abstraction (co-safety, propositions), print the diagnostics to stderr, and exit 0 (no
-//! error) or 1 (diagnosed errors, or an unreadable file).
+//! abstraction ([`crate::synthesis::validate`]: co-safety, propositions, `paper` semantics on
+//! a formula), print the diagnostics to stderr, and exit 0 (no error) or 1 (diagnosed errors,
+//! or an unreadable file).
+//!
+//! `pwac compile` runs the same spec checks through [`spec_errors`] before it builds or
+//! writes anything, so that a file `check` accepts is not rejected by `compile` for a reason
+//! `check` could have seen.
 
-use super::{EXIT_INPUT, EXIT_OK};
+use super::{SemanticsArg, EXIT_INPUT, EXIT_OK, EXIT_USAGE};
 use crate::diagnostics::render_plain;
-use crate::model::{Program, SpecBody};
+use crate::model::Semantics;
+use crate::synthesis::{SpecError, SynthesisError};
 
 /// Runs `pwac check`; returns the exit code.
 pub fn run(args: &super::CheckArgs) -> i32 {
@@ -12,12 +18,12 @@ pub fn run(args: &super::CheckArgs) -> i32 {
         Ok((program, source)) => {
             let name = args.file.display().to_string();
             eprint!("{}", crate::sema::lint::render_warnings(&name, &source));
-            let errors = spec_errors(&program);
+            let errors = spec_errors(&program, None, None, &name, &source);
             if errors.is_empty() {
                 return EXIT_OK;
             }
-            for e in &errors {
-                eprint!("{}", render_plain(e, &name, &source));
+            for (e, _) in &errors {
+                eprint!("{e}");
             }
             summary(args, errors.len());
             EXIT_INPUT
@@ -30,23 +36,33 @@ pub fn run(args: &super::CheckArgs) -> i32 {
     }
 }
 
-/// The diagnostics `compile` would give each formula spec before building its automaton,
-/// checked against the regions of its system (the proposition list of its DFA).
-fn spec_errors(program: &Program) -> Vec<crate::ltl::LtlError> {
-    let mut errors = Vec::new();
-    for spec in &program.specs {
-        let SpecBody::Ltl(f) = &spec.body else {
-            continue;
-        };
-        let Some(sys) = program.systems.iter().find(|s| s.name == spec.system) else {
-            continue;
-        };
-        let props: Vec<String> = sys.regions.iter().map(|r| r.name.clone()).collect();
-        if let Err(e) = crate::ltl::check_formula(f, &props) {
-            errors.push(e);
-        }
-    }
-    errors
+/// The spec checks of [`crate::synthesis::validate`] on the specs named `only` (all when
+/// `None`) under `--semantics` `forced`, rendered against the source, each with its exit code:
+/// a `paper` forced on the command line onto a formula is a usage error (2), everything else
+/// is an error of the input (1).
+pub fn spec_errors(
+    program: &crate::model::Program,
+    only: Option<&str>,
+    forced: Option<SemanticsArg>,
+    name: &str,
+    source: &str,
+) -> Vec<(String, i32)> {
+    let forced_semantics = forced.map(|s| match s {
+        SemanticsArg::Paper => Semantics::Paper,
+        SemanticsArg::Game => Semantics::Game,
+    });
+    crate::synthesis::validate(program, only, forced_semantics)
+        .iter()
+        .map(|e| {
+            let code = match e {
+                SpecError::Synthesis(SynthesisError::PaperNeedsRuns { .. }) if forced.is_some() => {
+                    EXIT_USAGE
+                }
+                _ => EXIT_INPUT,
+            };
+            (render_plain(e, name, source), code)
+        })
+        .collect()
 }
 
 /// The last line: how many errors the file has.

@@ -341,6 +341,10 @@ fn validate(args: &CompileArgs, program: &Program, name: &str, source: &str) -> 
             errors.push((text, c));
         }
     };
+    let only = args.spec.as_deref();
+    for (text, c) in super::check::spec_errors(program, only, args.semantics, name, source) {
+        fail(&mut errors, text, c);
+    }
     for sys in &program.systems {
         let specs: Vec<&Spec> = program
             .specs
@@ -351,17 +355,6 @@ fn validate(args: &CompileArgs, program: &Program, name: &str, source: &str) -> 
         let m = sys.input_vars.len();
         for spec in &specs {
             let semantics = semantics_of(args.semantics, sys, spec);
-            if let (Semantics::Paper, SpecBody::Ltl(_)) = (semantics, &spec.body) {
-                let e = SynthesisError::PaperNeedsRuns {
-                    spec: spec.name.clone(),
-                };
-                let c = if args.semantics.is_some() {
-                    EXIT_USAGE
-                } else {
-                    EXIT_INPUT
-                };
-                fail(&mut errors, render_plain(&e, name, source), c);
-            }
             let grid = args.inputs_grid.or(sys.controller.inputs_grid);
             if let (Semantics::Game, Some(k)) = (semantics, grid) {
                 let classes = grid_classes(k, m);

@@ -20,6 +20,7 @@ pub mod classes;
 pub mod closed_loop;
 pub mod game;
 pub mod paper;
+pub mod validate;
 
 use crate::abstraction::Abstraction;
 use crate::ltl::{Automaton, Letter};
@@ -27,6 +28,7 @@ use crate::model::{Semantics, System};
 use crate::polytope::{Polytope, PolytopeError, VPoly};
 
 pub use classes::{InputClass, Overlap};
+pub use validate::{semantics_of, validate, SpecError};
 
 /// The DFA of a spec over a given proposition list (for a system, its region names in
 /// declaration order): the good-prefix DFA of the formula, or of the region automaton.
