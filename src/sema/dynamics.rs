@@ -119,25 +119,7 @@ impl Analyzer {
                     span: st.target.span,
                 }),
                 Some(NameRef::Const(_)) | Some(NameRef::Other(_)) | None => {
-                    let kind = match names.get(t) {
-                        Some(NameRef::Const(_)) => Some("constant"),
-                        Some(NameRef::Other(k)) => Some(*k),
-                        _ => None,
-                    };
-                    let cands: Vec<&str> = state.iter().map(|s| s.as_str()).collect();
-                    let help = match kind {
-                        Some(kind) => format!(
-                            "`{t}` is a {kind}; only state variables ({}) or the vector `x` can be primed",
-                            state.join(", ")
-                        ),
-                        None => did_you_mean(t, &cands, &format!("the state variables are {}", state.join(", "))),
-                    };
-                    self.errors.push(SemaError::UnknownName {
-                        what: "state variable",
-                        name: t.clone(),
-                        span: st.target.span,
-                        help,
-                    });
+                    self.not_a_state_variable(t, names, state, st.target.span)
                 }
             }
         }
@@ -148,31 +130,7 @@ impl Analyzer {
             });
         }
         if vector_form.is_none() {
-            let missing: Vec<String> = state
-                .iter()
-                .zip(&defined)
-                .filter(|(_, d)| d.is_none())
-                .map(|(s, _)| format!("`{s}'`"))
-                .collect();
-            if !missing.is_empty() {
-                let help = if per_var {
-                    let eqs: Vec<String> = state
-                        .iter()
-                        .zip(&defined)
-                        .filter(|(_, d)| d.is_none())
-                        .map(|(s, _)| format!("`{s}' = …;`"))
-                        .collect();
-                    format!("add {}", eqs.join(" and "))
-                } else {
-                    "write `x' = A x + B u + f;` or one equation per state variable".to_string()
-                };
-                self.errors.push(SemaError::MissingDynamics {
-                    mode: m.name.name.clone(),
-                    names: missing.join(", "),
-                    span: m.name.span,
-                    help,
-                });
-            }
+            self.missing_dynamics(m, state, &defined, per_var);
         }
         if self.errors.len() > before {
             return None;
@@ -189,6 +147,76 @@ impl Analyzer {
             f,
             e,
         })
+    }
+
+    /// Reports a primed target `t` that is not a state variable (a constant, a region, a
+    /// mode, or no name at all).
+    fn not_a_state_variable(
+        &mut self,
+        t: &str,
+        names: &BTreeMap<String, NameRef>,
+        state: &[String],
+        span: Span,
+    ) {
+        let kind = match names.get(t) {
+            Some(NameRef::Const(_)) => Some("constant"),
+            Some(NameRef::Other(k)) => Some(*k),
+            _ => None,
+        };
+        let cands: Vec<&str> = state.iter().map(|s| s.as_str()).collect();
+        let help = match kind {
+            Some(kind) => format!(
+                "`{t}` is a {kind}; only state variables ({}) or the vector `x` can be primed",
+                state.join(", ")
+            ),
+            None => did_you_mean(
+                t,
+                &cands,
+                &format!("the state variables are {}", state.join(", ")),
+            ),
+        };
+        self.errors.push(SemaError::UnknownName {
+            what: "state variable",
+            name: t.to_string(),
+            span,
+            help,
+        });
+    }
+
+    /// Reports the state variables without an equation, in a mode with no vector equation
+    /// `x' = …`.
+    fn missing_dynamics(
+        &mut self,
+        m: &ast::ModeDecl,
+        state: &[String],
+        defined: &[Option<Span>],
+        per_var: bool,
+    ) {
+        let missing: Vec<String> = state
+            .iter()
+            .zip(defined)
+            .filter(|(_, d)| d.is_none())
+            .map(|(s, _)| format!("`{s}'`"))
+            .collect();
+        if !missing.is_empty() {
+            let help = if per_var {
+                let eqs: Vec<String> = state
+                    .iter()
+                    .zip(defined)
+                    .filter(|(_, d)| d.is_none())
+                    .map(|(s, _)| format!("`{s}' = …;`"))
+                    .collect();
+                format!("add {}", eqs.join(" and "))
+            } else {
+                "write `x' = A x + B u + f;` or one equation per state variable".to_string()
+            };
+            self.errors.push(SemaError::MissingDynamics {
+                mode: m.name.name.clone(),
+                names: missing.join(", "),
+                span: m.name.span,
+                help,
+            });
+        }
     }
 
     /// Converts a right-hand side to `(A rows, B rows, f, E rows)` with `rows` rows.

@@ -15,6 +15,17 @@ use crate::model::{AbstractionSettings, ControllerSettings};
 use crate::syntax::ast::{self, SysItem};
 use std::collections::BTreeMap;
 
+/// The variable declarations of one system: the first of each kind, and the variables in
+/// the order declared.
+struct VarDecls<'a> {
+    state: Option<&'a ast::VarsDecl>,
+    input: Option<&'a ast::VarsDecl>,
+    dist: Option<&'a ast::VarsDecl>,
+    state_vars: Vec<String>,
+    input_vars: Vec<String>,
+    dist_vars: Vec<String>,
+}
+
 impl Analyzer {
     /// Checks one system; `None` when it has errors (they are pushed onto `self.errors`).
     pub(super) fn system(&mut self, s: &ast::SystemDecl) -> Option<HSystem> {
@@ -27,63 +38,14 @@ impl Analyzer {
             }
         }
         // Variables are visible in the whole system.
-        let mut state_decl: Option<&ast::VarsDecl> = None;
-        let mut input_decl: Option<&ast::VarsDecl> = None;
-        let mut dist_decl: Option<&ast::VarsDecl> = None;
-        for item in &s.items {
-            let (slot, kw, d) = match item {
-                SysItem::State(d) => (&mut state_decl, "state", d),
-                SysItem::Input(d) => (&mut input_decl, "input", d),
-                SysItem::Disturbance(d) => (&mut dist_decl, "disturbance", d),
-                _ => continue,
-            };
-            if let Some(first) = slot {
-                self.errors.push(SemaError::DuplicateDeclaration {
-                    kw,
-                    system: s.name.name.clone(),
-                    span: d.kw_span,
-                    first: first.kw_span,
-                });
-            } else {
-                *slot = Some(d);
-            }
-        }
-        let mut state_vars = Vec::new();
-        let mut input_vars = Vec::new();
-        let mut dist_vars = Vec::new();
-        for (d, space) in [
-            (state_decl, Space::State),
-            (input_decl, Space::Input),
-            (dist_decl, Space::Disturbance),
-        ] {
-            let Some(d) = d else { continue };
-            for v in &d.vars {
-                if !self.declare_local(&v.name, &mut decls) {
-                    continue;
-                }
-                let name = v.name.name.clone();
-                match space {
-                    Space::State => {
-                        names.insert(name.clone(), NameRef::State(state_vars.len()));
-                        state_vars.push(name);
-                    }
-                    Space::Input => {
-                        names.insert(name.clone(), NameRef::Input(input_vars.len()));
-                        input_vars.push(name);
-                    }
-                    Space::Disturbance => {
-                        names.insert(name.clone(), NameRef::Disturbance(dist_vars.len()));
-                        dist_vars.push(name);
-                    }
-                }
-            }
-        }
-        if state_decl.is_none() {
-            self.errors.push(SemaError::MissingState {
-                name: s.name.name.clone(),
-                span: s.name.span,
-            });
-        }
+        let VarDecls {
+            state: state_decl,
+            input: input_decl,
+            dist: dist_decl,
+            state_vars,
+            input_vars,
+            dist_vars,
+        } = self.declare_vars(s, &mut names, &mut decls);
         let mut x_rows = Vec::new();
         let mut u_rows = Vec::new();
         let mut w_rows = Vec::new();
@@ -164,6 +126,81 @@ impl Analyzer {
             abstraction: AbstractionSettings::default(),
             controller: ControllerSettings::default(),
         })
+    }
+
+    /// Declares the system's variables (the first `state`, `input` and `disturbance`
+    /// declaration each; later ones are reported), in the order written.
+    fn declare_vars<'a>(
+        &mut self,
+        s: &'a ast::SystemDecl,
+        names: &mut BTreeMap<String, NameRef>,
+        decls: &mut BTreeMap<String, Span>,
+    ) -> VarDecls<'a> {
+        let mut state_decl: Option<&ast::VarsDecl> = None;
+        let mut input_decl: Option<&ast::VarsDecl> = None;
+        let mut dist_decl: Option<&ast::VarsDecl> = None;
+        for item in &s.items {
+            let (slot, kw, d) = match item {
+                SysItem::State(d) => (&mut state_decl, "state", d),
+                SysItem::Input(d) => (&mut input_decl, "input", d),
+                SysItem::Disturbance(d) => (&mut dist_decl, "disturbance", d),
+                _ => continue,
+            };
+            if let Some(first) = slot {
+                self.errors.push(SemaError::DuplicateDeclaration {
+                    kw,
+                    system: s.name.name.clone(),
+                    span: d.kw_span,
+                    first: first.kw_span,
+                });
+            } else {
+                *slot = Some(d);
+            }
+        }
+        let mut state_vars = Vec::new();
+        let mut input_vars = Vec::new();
+        let mut dist_vars = Vec::new();
+        for (d, space) in [
+            (state_decl, Space::State),
+            (input_decl, Space::Input),
+            (dist_decl, Space::Disturbance),
+        ] {
+            let Some(d) = d else { continue };
+            for v in &d.vars {
+                if !self.declare_local(&v.name, decls) {
+                    continue;
+                }
+                let name = v.name.name.clone();
+                match space {
+                    Space::State => {
+                        names.insert(name.clone(), NameRef::State(state_vars.len()));
+                        state_vars.push(name);
+                    }
+                    Space::Input => {
+                        names.insert(name.clone(), NameRef::Input(input_vars.len()));
+                        input_vars.push(name);
+                    }
+                    Space::Disturbance => {
+                        names.insert(name.clone(), NameRef::Disturbance(dist_vars.len()));
+                        dist_vars.push(name);
+                    }
+                }
+            }
+        }
+        if state_decl.is_none() {
+            self.errors.push(SemaError::MissingState {
+                name: s.name.name.clone(),
+                span: s.name.span,
+            });
+        }
+        VarDecls {
+            state: state_decl,
+            input: input_decl,
+            dist: dist_decl,
+            state_vars,
+            input_vars,
+            dist_vars,
+        }
     }
 
     fn var_rows(
