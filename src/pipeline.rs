@@ -148,17 +148,8 @@ pub fn refine_options<'a>(
     }
 }
 
-/// The semantics of a spec: `--semantics`, then the file's `controller` block, then `paper`
-/// for region automata and `game` for formulas.
-pub fn semantics_of(flag: Option<Semantics>, sys: &System, spec: &Spec) -> Semantics {
-    match (flag, sys.controller.semantics) {
-        (Some(s), _) | (None, Some(s)) => s,
-        (None, None) => match spec.body {
-            SpecBody::Runs(_) => Semantics::Paper,
-            SpecBody::Ltl(_) => Semantics::Game,
-        },
-    }
-}
+/// The semantics of a spec (one rule for `check`, `compile` and `simulate`).
+pub use crate::synthesis::semantics_of;
 
 /// How one spec is synthesised.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -24,7 +24,7 @@ use crate::abstraction::Abstraction;
 use crate::diagnostics::render_plain;
 use crate::emit::abstraction::AbstractionEmitOptions;
 use crate::emit::files::{Contents, Format, Subject};
-use crate::model::{Program, Semantics, Spec, SpecBody, System};
+use crate::model::{Program, Semantics, Spec, System};
 use crate::pipeline::{self, grid_classes, AbstractionPlan, ClassCache, SolveError};
 use crate::resources::human_bytes;
 use crate::synthesis::{Controller, SynthesisError};
@@ -283,6 +283,10 @@ fn validate(args: &CompileArgs, program: &Program, name: &str, source: &str) -> 
             errors.push((text, c));
         }
     };
+    let only = args.spec.as_deref();
+    for (text, c) in super::check::spec_errors(program, only, args.semantics, name, source) {
+        fail(&mut errors, text, c);
+    }
     for sys in &program.systems {
         let specs: Vec<&Spec> = program
             .specs
@@ -293,17 +297,6 @@ fn validate(args: &CompileArgs, program: &Program, name: &str, source: &str) -> 
         let m = sys.input_vars.len();
         for spec in &specs {
             let choice = pipeline::choose(&args.overrides(), sys, spec);
-            if let (Semantics::Paper, SpecBody::Ltl(_)) = (choice.semantics, &spec.body) {
-                let e = SynthesisError::PaperNeedsRuns {
-                    spec: spec.name.clone(),
-                };
-                let c = if args.semantics.is_some() {
-                    EXIT_USAGE
-                } else {
-                    EXIT_INPUT
-                };
-                fail(&mut errors, render_plain(&e, name, source), c);
-            }
             if let (Semantics::Game, Some(k)) = (choice.semantics, choice.grid) {
                 let classes = grid_classes(k, m);
                 if classes > MAX_GRID_CLASSES {
