@@ -59,9 +59,13 @@ fn run(p: &Program, specs: &[&str], max_states: usize, op: RefineOperator) -> Re
         split: sys.abstraction.split,
         max_states,
         max_seconds: 60.0,
+        verify_game: true,
         ..RefineOptions::default()
     };
-    refine(sys, &tasks, &opts).expect("refinement")
+    let r = refine(sys, &tasks, &opts).expect("refinement");
+    // Each round, the incremental winning region equals a full solve of the game.
+    assert_eq!(r.game_mismatches, 0, "{specs:?}: incremental game differs");
+    r
 }
 
 /// Coverage per spec never falls from one round to the next.
@@ -205,6 +209,41 @@ fn coverage_never_falls_on_the_random_corpus() {
         checked += 1;
     }
     assert!(checked >= 10, "only {checked} corpus systems had a region");
+}
+
+/// The incremental game of the rounds equals a full solve in every round (checked inside
+/// `run`) where it must re-check and drop states too: label components, several specs with
+/// different automata, and overlapping covers (Bisim∘Split) whose coverage is a union.
+#[test]
+fn incremental_game_equals_full_solve() {
+    let mut checked = 0;
+    for i in 0..40 {
+        let g = corpus_support::gen_2d(i);
+        if !g.src.contains("region r0") {
+            continue;
+        }
+        let avoid = if g.src.contains("region r1") {
+            format!("spec stay for {n} = !r1 U r0;\n", n = g.name)
+        } else {
+            String::new()
+        };
+        let src = format!("{}\nspec go for {n} = F r0;\n{avoid}", g.src, n = g.name);
+        let Ok(p) = pwac::lower::compile_str("corpus.pwa", &src) else {
+            continue;
+        };
+        let specs: Vec<&str> = p.specs.iter().map(|s| s.name.as_str()).collect();
+        let op = if i % 3 == 0 {
+            RefineOperator::BisimSplit
+        } else {
+            RefineOperator::Split
+        };
+        let r = run(&p, &specs, 150, op);
+        assert_eq!(r.controllers.len(), specs.len());
+        checked += 1;
+    }
+    assert!(checked >= 10, "only {checked} corpus systems had a region");
+    let p = program("examples/pola2013.pwa");
+    run(&p, &["tour"], 200, RefineOperator::BisimSplit);
 }
 
 #[test]

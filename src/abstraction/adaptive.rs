@@ -35,6 +35,8 @@ struct Node<B: Backend> {
     item: Item<B::C>,
     poly: Polytope,
     volume: f64,
+    /// Diameter in the infinity norm (the rounds report the largest and smallest).
+    diam_inf: f64,
     exits: Vec<Polytope>,
     /// Successor slot → label.
     succ: BTreeMap<usize, Polytope>,
@@ -56,6 +58,11 @@ pub struct RefineStep {
     pub added: usize,
     /// Transitions computed (candidate pairs tested exactly).
     pub pairs_tested: usize,
+    /// The slots that were replaced (no longer live).
+    pub removed: Vec<usize>,
+    /// Per replaced slot, the slots of its new pieces (pieces that duplicated a live cell are
+    /// not listed).
+    pub children: BTreeMap<usize, Vec<usize>>,
 }
 
 /// An abstraction with a refinable cover (see the module docs).
@@ -158,7 +165,7 @@ impl<'a, B: Backend> Adaptive<'a, B> {
     /// Adds cells (already named) as live slots, with their output geometry; returns the slots.
     fn insert_cells(&mut self, items: Vec<Item<B::C>>) -> GResult<Vec<usize>> {
         let b = self.b;
-        let geo: Vec<(Polytope, f64, Vec<Polytope>)> = items
+        let geo: Vec<(Polytope, f64, f64, Vec<Polytope>)> = items
             .par_iter()
             .map(|it| {
                 let exits = b.exits(it.mode, &it.c)?;
@@ -169,11 +176,16 @@ impl<'a, B: Backend> Adaptive<'a, B> {
                         .collect::<GResult<_>>()?,
                     None => exits,
                 };
-                Ok((b.polytope(&it.c)?, b.volume(&it.c)?, exits))
+                Ok((
+                    b.polytope(&it.c)?,
+                    b.volume(&it.c)?,
+                    b.diam(&it.c, Norm::Inf)?,
+                    exits,
+                ))
             })
             .collect::<GResult<_>>()?;
         let mut out = Vec::with_capacity(items.len());
-        for (it, (poly, volume, exits)) in items.into_iter().zip(geo) {
+        for (it, (poly, volume, diam_inf, exits)) in items.into_iter().zip(geo) {
             let slot = self.slots.len();
             self.keys.insert(it.key.clone(), slot);
             self.names.insert(it.name.clone());
@@ -181,6 +193,7 @@ impl<'a, B: Backend> Adaptive<'a, B> {
                 item: it,
                 poly,
                 volume,
+                diam_inf,
                 exits,
                 succ: BTreeMap::new(),
                 pred: BTreeSet::new(),
@@ -448,6 +461,8 @@ impl<'a, B: Backend> Adaptive<'a, B> {
             refined: refined.len(),
             added: slots.len(),
             pairs_tested,
+            removed: refined,
+            children,
         })
     }
 
@@ -545,30 +560,114 @@ impl<'a, B: Backend> Adaptive<'a, B> {
 
     /// The largest and smallest cell diameter in a norm.
     pub fn diameters(&self, norm: Norm) -> GResult<(f64, f64)> {
-        let ds: Vec<f64> = self
-            .slots
-            .par_iter()
-            .flatten()
-            .map(|n| self.b.diam(&n.item.c, norm))
-            .collect::<GResult<_>>()?;
+        let ds: Vec<f64> = if norm == Norm::Inf {
+            self.slots.iter().flatten().map(|n| n.diam_inf).collect()
+        } else {
+            self.slots
+                .par_iter()
+                .flatten()
+                .map(|n| self.b.diam(&n.item.c, norm))
+                .collect::<GResult<_>>()?
+        };
         let max = ds.iter().cloned().fold(0.0f64, f64::max);
         let min = ds.iter().cloned().fold(f64::INFINITY, f64::min);
         Ok((max, if min.is_finite() { min } else { 0.0 }))
     }
 
-    /// The current cover as an [`Abstraction`] (order 0, no figures: the caller adds its
-    /// rounds), with the slot of every state id.
-    pub fn abstraction(&self) -> (Abstraction, Vec<usize>) {
-        let live = self.live();
-        let mut id_of = vec![usize::MAX; self.slots.len()];
-        for (id, &s) in live.iter().enumerate() {
-            id_of[s] = id;
+    /// Is `slot` a live cell?
+    pub fn is_live(&self, slot: usize) -> bool {
+        self.slots.get(slot).is_some_and(Option::is_some)
+    }
+
+    /// One more than the largest slot ever used (slots are never reused).
+    pub fn slot_bound(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// The live slots in slot order (cheaper than [`Adaptive::live`] when the order does not
+    /// matter).
+    pub fn live_slots(&self) -> impl Iterator<Item = usize> + '_ {
+        self.slots
+            .iter()
+            .enumerate()
+            .filter_map(|(s, n)| n.as_ref().map(|_| s))
+    }
+
+    /// The volume of a live cell.
+    pub fn volume(&self, slot: usize) -> f64 {
+        self.node(slot).volume
+    }
+
+    /// The polytope of a live cell.
+    pub fn poly(&self, slot: usize) -> &Polytope {
+        &self.node(slot).poly
+    }
+
+    /// The name of a live cell.
+    pub fn name(&self, slot: usize) -> &str {
+        &self.node(slot).item.name
+    }
+
+    /// The regions (indices into `System::regions`) a live cell lies in.
+    pub fn labels(&self, slot: usize) -> &[usize] {
+        &self.node(slot).item.labels
+    }
+
+    /// The successor cells of a live cell (not the remainder), ascending.
+    pub fn successors(&self, slot: usize) -> impl Iterator<Item = usize> + '_ {
+        self.node(slot).succ.keys().copied()
+    }
+
+    /// The cells with a transition into a live cell, ascending.
+    pub fn predecessors(&self, slot: usize) -> impl Iterator<Item = usize> + '_ {
+        self.node(slot).pred.iter().copied()
+    }
+
+    /// X_0 leaves a gap: every cell has a transition to the remainder state.
+    pub fn has_gap(&self) -> bool {
+        self.gap
+    }
+
+    /// The part of the cover that the input classes of `sources` (live slots) need: those
+    /// cells with their transitions, and their successors without theirs, as an
+    /// [`Abstraction`] whose state ids keep the canonical order of [`Adaptive::abstraction`]
+    /// (so classes computed on it equal those computed on the whole cover), with the slot of
+    /// every state id. Its cost is proportional to the sources and their neighbours.
+    pub fn sub_abstraction(&self, sources: &[usize]) -> (Abstraction, Vec<usize>) {
+        let grid = self.b.grid();
+        let mut set: BTreeSet<usize> = sources.iter().copied().collect();
+        for &s in sources {
+            set.extend(self.node(s).succ.keys().copied());
         }
-        let n = live.len();
+        let mut keyed: Vec<(Vec<i64>, usize)> = set
+            .into_iter()
+            .map(|s| (sort_key(&self.node(s).item, grid), s))
+            .collect();
+        keyed.sort();
+        let slots: Vec<usize> = keyed.into_iter().map(|(_, s)| s).collect();
+        let id_of: HashMap<usize, usize> =
+            slots.iter().enumerate().map(|(id, &s)| (s, id)).collect();
+        let is_source: HashSet<usize> = sources.iter().copied().collect();
+        self.assemble(
+            &slots,
+            |s| is_source.contains(&s),
+            |s| id_of.get(&s).copied(),
+        )
+    }
+
+    /// The cells of `slots` (in that order, as state ids) with the transitions of those for
+    /// which `with_transitions` holds; `id_of` maps a slot to its state id.
+    fn assemble(
+        &self,
+        slots: &[usize],
+        with_transitions: impl Fn(usize) -> bool,
+        id_of: impl Fn(usize) -> Option<usize>,
+    ) -> (Abstraction, Vec<usize>) {
+        let n = slots.len();
         let rem = self.gap.then_some(n);
         let mut cells = Vec::with_capacity(n);
         let mut transitions = Vec::new();
-        for (id, &s) in live.iter().enumerate() {
+        for (id, &s) in slots.iter().enumerate() {
             let node = self.node(s);
             cells.push(Cell {
                 id,
@@ -579,8 +678,14 @@ impl<'a, B: Backend> Adaptive<'a, B> {
                 volume: node.volume,
                 exits: node.exits.clone(),
             });
-            let mut out: Vec<(usize, &Polytope)> =
-                node.succ.iter().map(|(t, l)| (id_of[*t], l)).collect();
+            if !with_transitions(s) {
+                continue;
+            }
+            let mut out: Vec<(usize, &Polytope)> = node
+                .succ
+                .iter()
+                .filter_map(|(t, l)| id_of(*t).map(|t| (t, l)))
+                .collect();
             out.sort_by_key(|(t, _)| *t);
             for (t, l) in out {
                 transitions.push(Transition {
@@ -606,7 +711,18 @@ impl<'a, B: Backend> Adaptive<'a, B> {
                 orders: Vec::new(),
                 rounds: Vec::new(),
             },
-            live,
+            slots.to_vec(),
         )
+    }
+
+    /// The current cover as an [`Abstraction`] (order 0, no figures: the caller adds its
+    /// rounds), with the slot of every state id.
+    pub fn abstraction(&self) -> (Abstraction, Vec<usize>) {
+        let live = self.live();
+        let mut id_of = vec![usize::MAX; self.slots.len()];
+        for (id, &s) in live.iter().enumerate() {
+            id_of[s] = id;
+        }
+        self.assemble(&live, |_| true, |s| Some(id_of[s]))
     }
 }

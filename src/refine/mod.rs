@@ -8,10 +8,17 @@
 //! exact for any cover, so every controller found is sound; the last round's controllers are
 //! the result.
 //!
+//! A round costs in proportion to what it touches: the classes of touched cells are computed
+//! on the part of the cover they need ([`Adaptive::sub_abstraction`]), and a game task's
+//! winning region is kept on the slots and updated from the touched cells (`slot_game`).
+//! Only the last round assembles the whole cover and solves every game in full, for the
+//! controllers written out.
+//!
 //! Rounds are deterministic: the picks are sorted by a key of the cells' volumes and names,
 //! and the abstraction collects its parallel work in slot order.
 
 mod select;
+mod slot_game;
 
 pub use select::{select, Selection};
 
@@ -24,6 +31,7 @@ use crate::model::{Semantics, Spec, SpecBody, System};
 use crate::polytope::{Norm, PolytopeError, SplitPolicy};
 use crate::synthesis::classes::{classes_of, grid_classes_on, ClassChoice, InputClass};
 use crate::synthesis::{self, Controller, Overlap, SynthesisError};
+use slot_game::SlotGame;
 use std::collections::{BTreeSet, HashMap};
 use std::time::Instant;
 
@@ -71,6 +79,10 @@ pub struct RefineOptions<'a> {
     pub backend: BackendChoice,
     /// Called with each round's figures as it is done.
     pub round_done: Option<&'a (dyn Fn(&RoundStats) + Sync)>,
+    /// Also solve every game task on the whole cover in each round and count where the
+    /// incremental winning region differs ([`Refined::game_mismatches`]): a check for tests.
+    #[doc(hidden)]
+    pub verify_game: bool,
 }
 
 impl std::fmt::Debug for RefineOptions<'_> {
@@ -97,6 +109,7 @@ impl Default for RefineOptions<'_> {
             patience: DEFAULT_PATIENCE,
             backend: BackendChoice::Auto,
             round_done: None,
+            verify_game: false,
         }
     }
 }
@@ -154,6 +167,10 @@ pub struct Refined {
     pub controllers: Vec<Controller>,
     /// Why the rounds stopped.
     pub stop: StopReason,
+    /// With [`RefineOptions::verify_game`]: product states, summed over rounds and game
+    /// tasks, where the incremental winning region differed from a full solve (0 otherwise).
+    #[doc(hidden)]
+    pub game_mismatches: usize,
 }
 
 /// Errors of refinement.
@@ -220,46 +237,128 @@ fn run<B: Backend>(
         })?;
     // Input classes per grid choice, by slot; kept across rounds for cells that did not change.
     let mut cache: HashMap<Option<usize>, HashMap<usize, SlotClasses>> = HashMap::new();
+    // Per game task, its winning region on the slots and the bits of its propositions.
+    let mut games: Vec<Option<(SlotGame, Vec<Option<usize>>)>> = Vec::with_capacity(tasks.len());
+    for task in tasks {
+        games.push(match task.semantics {
+            Semantics::Game => {
+                let not_a_dfa = || SynthesisError::NotADfa {
+                    spec: task.spec.name.clone(),
+                };
+                let g = SlotGame::new(&task.dfa).map_err(|_| not_a_dfa())?;
+                let bits = synthesis::region_bits(sys, &task.dfa, &task.spec.name)?;
+                Some((g, bits))
+            }
+            Semantics::Paper => None,
+        });
+    }
+    let grids: BTreeSet<Option<usize>> = tasks
+        .iter()
+        .filter(|t| t.semantics == Semantics::Game)
+        .map(|t| t.grid)
+        .collect();
+    let any_paper = tasks.iter().any(|t| t.semantics == Semantics::Paper);
+    let x_volume = b.x_volume().map_err(geo)?;
+    let partition = is_partition(sys, &ad, opts.operator, x_volume)?;
     let mut rounds: Vec<RoundStats> = Vec::new();
     let mut best: Vec<(f64, f64)> = vec![(f64::NEG_INFINITY, f64::NEG_INFINITY); tasks.len()];
     let mut stale = 0usize;
     let mut round = 0usize;
+    let mut removed: Vec<usize> = Vec::new();
+    let mut mismatches = 0usize;
     loop {
         let t_round = Instant::now();
         let changes = ad.take_dirty();
-        let (abs, slots) = ad.abstraction();
-        let t_abs = t_round.elapsed().as_secs_f64();
-        let mut controllers = Vec::with_capacity(tasks.len());
-        for task in tasks {
-            controllers.push(solve(sys, &abs, &slots, &changes, task, &mut cache)?);
+        for &p in &removed {
+            for by_slot in cache.values_mut() {
+                by_slot.remove(&p);
+            }
+            for (g, _) in games.iter_mut().flatten() {
+                g.remove(p);
+            }
         }
-        let t_solve = t_round.elapsed().as_secs_f64();
-        let (max_d, min_d) = ad.diameters(Norm::Inf).map_err(geo)?;
-        let t_diam = t_round.elapsed().as_secs_f64();
-        let coverage: Vec<(String, f64)> = tasks
-            .iter()
-            .zip(&controllers)
-            .map(|(t, c)| (t.spec.name.clone(), c.coverage))
-            .collect();
-        // Progress is coverage, or the volume of winning product states beyond the
-        // initial ones: a spec that needs several steps wins deep states first.
-        let x_vol: f64 = abs
-            .cells
-            .iter()
-            .map(|c| c.volume)
+        for (task, g) in tasks.iter().zip(games.iter_mut()) {
+            if let Some((g, bits)) = g {
+                for &s in &changes.created {
+                    g.add(&task.dfa, s, synthesis::letter_of(bits, ad.labels(s)))
+                        .map_err(|_| SynthesisError::NotADfa {
+                            spec: task.spec.name.clone(),
+                        })?;
+                }
+            }
+        }
+        // The classes of the touched cells, on the part of the cover they need.
+        let touched: Vec<usize> = changes.dirty.iter().copied().collect();
+        if !touched.is_empty() && !grids.is_empty() {
+            let gone: BTreeSet<usize> = removed.iter().copied().collect();
+            let (sub, sub_slots) = ad.sub_abstraction(&touched);
+            for &grid in &grids {
+                update_classes(
+                    sys,
+                    &sub,
+                    &sub_slots,
+                    &changes,
+                    grid,
+                    &gone,
+                    cache.entry(grid).or_default(),
+                )?;
+            }
+        }
+        let t_classes = t_round.elapsed().as_secs_f64();
+        let mut work = slot_game::Work::default();
+        for (task, g) in tasks.iter().zip(games.iter_mut()) {
+            if let Some((g, _)) = g {
+                let empty = HashMap::new();
+                let classes = cache.get(&task.grid).unwrap_or(&empty);
+                let w = g.update(classes, &touched, |s| ad.predecessors(s));
+                work.checked += w.checked;
+                work.lost += w.lost;
+                work.won += w.won;
+            }
+        }
+        let t_game = t_round.elapsed().as_secs_f64();
+        // Paper tasks (K_M looks one step ahead) are solved on the whole cover.
+        let full = (any_paper || opts.verify_game).then(|| ad.abstraction());
+        let mut paper: Vec<Option<Controller>> = vec![None; tasks.len()];
+        if let Some((abs, _)) = &full {
+            for (i, task) in tasks.iter().enumerate() {
+                if task.semantics == Semantics::Paper {
+                    paper[i] = Some(solve_paper(sys, abs, task)?);
+                }
+            }
+        }
+        if opts.verify_game {
+            if let Some((abs, slots)) = &full {
+                for (task, g) in tasks.iter().zip(&games) {
+                    if let Some((g, _)) = g {
+                        let c = solve_game(sys, abs, slots, task, &cache)?;
+                        mismatches += game_mismatches(g, &c, slots);
+                    }
+                }
+            }
+        }
+        let cover_volume: f64 = ad
+            .live_slots()
+            .map(|s| ad.volume(s))
             .sum::<f64>()
             .max(f64::MIN_POSITIVE);
-        let progress: Vec<(f64, f64)> = controllers
+        // Per task: coverage, and the volume of winning product states beyond the initial
+        // ones (progress: a spec that needs several steps wins deep states first).
+        let mut progress: Vec<(f64, f64)> = Vec::with_capacity(tasks.len());
+        for (i, g) in games.iter().enumerate() {
+            progress.push(match (g, &paper[i]) {
+                (Some((g, _)), _) => (
+                    game_coverage(sys, &ad, g, partition, x_volume)?,
+                    game_depth(&ad, g) / cover_volume,
+                ),
+                (None, Some(c)) => (c.coverage, paper_depth(&ad, c, &full) / cover_volume),
+                (None, None) => (0.0, 0.0),
+            });
+        }
+        let coverage: Vec<(String, f64)> = tasks
             .iter()
-            .map(|c| {
-                let deep: f64 = c
-                    .entries
-                    .iter()
-                    .filter(|e| e.rank > 0)
-                    .map(|e| abs.cells[e.state].volume)
-                    .sum();
-                (c.coverage, deep / x_vol)
-            })
+            .zip(&progress)
+            .map(|(t, p)| (t.spec.name.clone(), p.0))
             .collect();
         let gained = progress
             .iter()
@@ -270,19 +369,20 @@ fn run<B: Backend>(
             b.1 = b.1.max(p.1);
         }
         stale = if gained { 0 } else { stale + 1 };
+        let (max_d, min_d) = ad.diameters(Norm::Inf).map_err(geo)?;
         let mut stats = RoundStats {
             round,
-            states: abs.cells.len() + usize::from(abs.remainder.is_some()),
-            transitions: abs.transitions.len(),
+            states: ad.len() + usize::from(ad.has_gap()),
+            transitions: ad.n_transitions(),
             coverage,
             max_diameter: max_d,
             min_diameter: min_d,
             refined: 0,
             seconds: 0.0,
         };
-        let stop = if controllers
+        let stop = if progress
             .iter()
-            .all(|c| c.coverage >= opts.target_coverage - GAIN_TOL)
+            .all(|p| p.0 >= opts.target_coverage - GAIN_TOL)
         {
             Some(StopReason::Target)
         } else if stats.states >= opts.max_states {
@@ -300,12 +400,20 @@ fn run<B: Backend>(
             Some(_) => Vec::new(),
             None => {
                 let mut picked = BTreeSet::new();
-                for (task, c) in tasks.iter().zip(&controllers) {
-                    let sel = select(sys, &abs, c, task);
-                    picked.extend(sel.cells);
+                for (i, task) in tasks.iter().enumerate() {
+                    match (&games[i], &paper[i], &full) {
+                        (Some((g, _)), _, _) => picked.extend(select::frontier(&ad, g).cells),
+                        (None, Some(c), Some((abs, slots))) => picked.extend(
+                            select(sys, abs, c, task)
+                                .cells
+                                .into_iter()
+                                .map(|id| slots[id]),
+                        ),
+                        _ => {}
+                    }
                 }
                 let mut picked: Vec<usize> = picked.into_iter().collect();
-                select::prioritise(&abs, &mut picked);
+                select::prioritise(&ad, &mut picked);
                 // A pick adds at least one state: stay within the budget.
                 picked.truncate(opts.max_states.saturating_sub(stats.states));
                 // And transitions, estimated per pick: the first picks (largest first) go.
@@ -313,11 +421,9 @@ fn run<B: Backend>(
                 let mut spent = 0usize;
                 let keep = picked
                     .iter()
-                    .take_while(|&&id| {
-                        spent = spent.saturating_add(estimated_transitions(
-                            ad.degree(slots[id]),
-                            opts.operator,
-                        ));
+                    .take_while(|&&s| {
+                        spent = spent
+                            .saturating_add(estimated_transitions(ad.degree(s), opts.operator));
                         spent <= room
                     })
                     .count()
@@ -332,33 +438,54 @@ fn run<B: Backend>(
             None
         });
         if let Some(reason) = stop {
+            // The controllers written out come from the full solve on the last cover (least
+            // ranks, every entry's inputs).
+            let (mut abs, slots) = match full {
+                Some(f) => f,
+                None => ad.abstraction(),
+            };
+            let mut controllers = Vec::with_capacity(tasks.len());
+            for (task, c) in tasks.iter().zip(paper) {
+                controllers.push(match c {
+                    Some(c) => c,
+                    None => solve_game(sys, &abs, &slots, task, &cache)?,
+                });
+            }
+            stats.coverage = tasks
+                .iter()
+                .zip(&controllers)
+                .map(|(t, c)| (t.spec.name.clone(), c.coverage))
+                .collect();
             stats.seconds = t_round.elapsed().as_secs_f64();
             if let Some(f) = opts.round_done {
                 f(&stats);
             }
             rounds.push(stats);
-            let mut abs = abs;
             abs.rounds = rounds;
             return Ok(Refined {
                 abstraction: abs,
                 controllers,
                 stop: reason,
+                game_mismatches: mismatches,
             });
         }
-        let picked_slots: Vec<usize> = picks.iter().map(|&id| slots[id]).collect();
         let t_sel = t_round.elapsed().as_secs_f64();
-        let step = ad.refine(&picked_slots, opts.operator).map_err(geo)?;
+        let step = ad.refine(&picks, opts.operator).map_err(geo)?;
         if std::env::var_os(TRACE_VAR).is_some() {
             eprintln!(
-                "trace: round {round}: assemble {t_abs:.4} solve {:.4} diam {:.4} select {:.4} refine {:.4} (dirty {}, pairs {})",
-                t_solve - t_abs,
-                t_diam - t_solve,
-                t_sel - t_diam,
+                "trace: round {round}: classes {t_classes:.4} game {:.4} select {:.4} refine {:.4} (cells {}, touched {}, game states checked {}, won {}, lost {}, pairs {})",
+                t_game - t_classes,
+                t_sel - t_game,
                 t_round.elapsed().as_secs_f64() - t_sel,
-                changes.dirty.len(),
+                ad.len(),
+                touched.len(),
+                work.checked,
+                work.won,
+                work.lost,
                 step.pairs_tested
             );
         }
+        removed = step.removed;
         stats.refined = step.refined;
         stats.seconds = t_round.elapsed().as_secs_f64();
         if let Some(f) = opts.round_done {
@@ -367,6 +494,90 @@ fn run<B: Backend>(
         rounds.push(stats);
         round += 1;
     }
+}
+
+/// Is the cover a partition (cells never overlap), so that a coverage is a sum of volumes?
+/// Split keeps X_0's cells apart; X_0 is checked once (exactly up to 3-D; beyond, the union
+/// is sampled and cannot tell, so it counts as overlapping).
+fn is_partition<B: Backend>(
+    sys: &System,
+    ad: &Adaptive<B>,
+    op: RefineOperator,
+    x_volume: f64,
+) -> Result<bool, RefineError> {
+    if op != RefineOperator::Split || sys.x.dim() > synthesis::MAX_EXACT_COVERAGE_DIM {
+        return Ok(false);
+    }
+    let polys: Vec<crate::polytope::Polytope> =
+        ad.live_slots().map(|s| ad.poly(s).clone()).collect();
+    let (union, _) = synthesis::coverage(sys, &polys)?;
+    let sum: f64 = ad.live_slots().map(|s| ad.volume(s)).sum::<f64>() / x_volume;
+    Ok((sum - union).abs() <= PARTITION_TOL * sum.max(1.0))
+}
+
+/// How close the sum of X_0's cell volumes must be to their union's volume (as fractions of
+/// X) for the cover to count as a partition.
+const PARTITION_TOL: f64 = 1e-9;
+
+/// The coverage of a game task from its slot game: the winning initial cells' share of X
+/// (a sum of volumes on a partition, the exact or sampled union otherwise).
+fn game_coverage<B: Backend>(
+    sys: &System,
+    ad: &Adaptive<B>,
+    g: &SlotGame,
+    partition: bool,
+    x_volume: f64,
+) -> Result<f64, RefineError> {
+    let won = ad.live_slots().filter(|&s| g.wins(s, g.initial(s)));
+    if partition {
+        let v: f64 = won.map(|s| ad.volume(s)).sum();
+        return Ok((v / x_volume.max(f64::MIN_POSITIVE)).clamp(0.0, 1.0));
+    }
+    let polys: Vec<crate::polytope::Polytope> = won.map(|s| ad.poly(s).clone()).collect();
+    Ok(synthesis::coverage(sys, &polys)?.0)
+}
+
+/// The volume of a game task's winning product states of positive rank.
+fn game_depth<B: Backend>(ad: &Adaptive<B>, g: &SlotGame) -> f64 {
+    ad.live_slots()
+        .map(|s| {
+            let n = (0..g.nq())
+                .filter(|&q| g.rank(s, q).is_some_and(|r| r > 0))
+                .count();
+            n as f64 * ad.volume(s)
+        })
+        .sum()
+}
+
+/// The volume of a paper controller's entries of positive rank.
+fn paper_depth<B: Backend>(
+    ad: &Adaptive<B>,
+    c: &Controller,
+    full: &Option<(Abstraction, Vec<usize>)>,
+) -> f64 {
+    let Some((_, slots)) = full else { return 0.0 };
+    c.entries
+        .iter()
+        .filter(|e| e.rank > 0)
+        .map(|e| ad.volume(slots[e.state]))
+        .sum()
+}
+
+/// Product states (non-accepting) on which the slot game and a full solve disagree.
+fn game_mismatches(g: &SlotGame, c: &Controller, slots: &[usize]) -> usize {
+    let dfa = &c.automaton;
+    let mut bad = 0;
+    for (id, &s) in slots.iter().enumerate() {
+        for q in 0..g.nq() {
+            if dfa.states[q].accepting {
+                continue;
+            }
+            if g.wins(s, q) != c.entry(id, q).is_some() {
+                bad += 1;
+            }
+        }
+    }
+    bad
 }
 
 /// An estimate of the transitions that refining a cell with `(outgoing, incoming)`
@@ -380,51 +591,44 @@ pub fn estimated_transitions((out, inc): (usize, usize), op: RefineOperator) -> 
     pieces.saturating_mul(out + inc)
 }
 
-/// Solves one task on the current cover, reusing the classes of cells that did not change.
-fn solve(
-    sys: &System,
-    abs: &Abstraction,
-    slots: &[usize],
-    changes: &Changes,
-    task: &Task,
-    cache: &mut HashMap<Option<usize>, HashMap<usize, SlotClasses>>,
-) -> Result<Controller, RefineError> {
-    match (task.semantics, &task.spec.body) {
-        (Semantics::Paper, SpecBody::Runs(runs)) => Ok(synthesis::paper::synthesize(
+/// Solves a paper task on the whole cover.
+fn solve_paper(sys: &System, abs: &Abstraction, task: &Task) -> Result<Controller, RefineError> {
+    match &task.spec.body {
+        SpecBody::Runs(runs) => Ok(synthesis::paper::synthesize(
             sys,
             abs,
             runs,
             &task.spec.name,
             Overlap::FullDim,
         )?),
-        (Semantics::Paper, SpecBody::Ltl(_)) => Err(SynthesisError::PaperNeedsRuns {
+        SpecBody::Ltl(_) => Err(SynthesisError::PaperNeedsRuns {
             spec: task.spec.name.clone(),
         }
         .into()),
-        (Semantics::Game, _) => {
-            let choice = match task.grid {
-                Some(k) => ClassChoice::Grid(k),
-                None => ClassChoice::Components(Overlap::FullDim),
-            };
-            update_classes(
-                sys,
-                abs,
-                slots,
-                changes,
-                task.grid,
-                cache.entry(task.grid).or_default(),
-            )?;
-            let classes = class_view(abs, slots, task, cache).unwrap_or_default();
-            Ok(synthesis::game::synthesize_with(
-                sys,
-                abs,
-                &task.dfa,
-                &task.spec.name,
-                choice,
-                &classes,
-            )?)
-        }
     }
+}
+
+/// Solves a game task on the whole cover with the cached classes: the controller written out.
+fn solve_game(
+    sys: &System,
+    abs: &Abstraction,
+    slots: &[usize],
+    task: &Task,
+    cache: &HashMap<Option<usize>, HashMap<usize, SlotClasses>>,
+) -> Result<Controller, RefineError> {
+    let choice = match task.grid {
+        Some(k) => ClassChoice::Grid(k),
+        None => ClassChoice::Components(Overlap::FullDim),
+    };
+    let classes = class_view(abs, slots, task, cache).unwrap_or_default();
+    Ok(synthesis::game::synthesize_with(
+        sys,
+        abs,
+        &task.dfa,
+        &task.spec.name,
+        choice,
+        &classes,
+    )?)
 }
 
 /// Brings the cached classes up to date. Label components depend on all of a cell's labels,
@@ -437,10 +641,9 @@ fn update_classes(
     slots: &[usize],
     changes: &Changes,
     grid: Option<usize>,
+    removed: &BTreeSet<usize>,
     by_slot: &mut HashMap<usize, SlotClasses>,
 ) -> Result<(), RefineError> {
-    let live: BTreeSet<usize> = slots.iter().copied().collect();
-    by_slot.retain(|s, _| live.contains(s));
     let n = abs.cells.len();
     let to_slot = |k: usize| if k < n { slots[k] } else { REMAINDER_SLOT };
     let mut full = Vec::new();
@@ -449,6 +652,10 @@ fn update_classes(
     for (id, s) in slots.iter().enumerate() {
         let cached = by_slot.contains_key(s);
         let changed = changes.dirty.contains(s);
+        if !changed {
+            // A neighbour, there for its geometry only.
+            continue;
+        }
         match (cached, changed, grid) {
             (true, false, _) => {}
             (true, true, Some(_)) if !changes.created.contains(s) => {
@@ -488,7 +695,7 @@ fn update_classes(
             };
             for (o, c) in old.iter_mut().zip(cls) {
                 o.successors
-                    .retain(|k| *k == REMAINDER_SLOT || live.contains(k));
+                    .retain(|k| *k == REMAINDER_SLOT || !removed.contains(k));
                 o.successors
                     .extend(c.successors.iter().map(|&k| to_slot(k)));
                 o.successors.sort_unstable();

@@ -16,8 +16,10 @@
 //!
 //! Picks are ordered largest first (volume, then name), so a budget cuts the small ones.
 
+use super::slot_game::SlotGame;
 use super::Task;
-use crate::abstraction::Abstraction;
+use crate::abstraction::adaptive::Adaptive;
+use crate::abstraction::{Abstraction, Backend};
 use crate::model::{Semantics, System};
 use crate::synthesis::{cell_letters, dfa_step, Controller};
 use std::collections::BTreeSet;
@@ -121,12 +123,56 @@ pub fn select(sys: &System, abs: &Abstraction, c: &Controller, task: &Task) -> S
     }
 }
 
-/// Orders picks largest first (volume, then name: deterministic).
-pub fn prioritise(abs: &Abstraction, picks: &mut [usize]) {
+/// The game selection of [`select`] on the slots of a refinable cover, read from the task's
+/// incremental winning region: the same cells, as slots.
+pub(super) fn frontier<B: Backend>(ad: &Adaptive<B>, g: &SlotGame) -> Selection {
+    let floor = MIN_PICK_SHARE * ad.live_slots().map(|s| ad.volume(s)).fold(0.0f64, f64::max);
+    let mut frontier = Vec::new();
+    let mut losing = Vec::new();
+    let mut qs: Vec<usize> = Vec::new();
+    for s in ad.live_slots() {
+        if ad.volume(s) <= floor {
+            continue;
+        }
+        // The relevant DFA states at s: δ(q', L(s)) for q' a run can be in before.
+        qs.clear();
+        qs.extend(
+            (0..g.nq())
+                .filter(|&q| g.before(q))
+                .map(|q| g.step(s, q))
+                .filter(|&q| !g.is_sink(q) && !g.wins(s, q)),
+        );
+        qs.sort_unstable();
+        qs.dedup();
+        if qs.is_empty() {
+            continue;
+        }
+        losing.push(s);
+        let on_frontier = qs
+            .iter()
+            .any(|&q| ad.successors(s).any(|k| g.wins(k, g.step(k, q))));
+        if on_frontier {
+            frontier.push(s);
+        }
+    }
+    if frontier.is_empty() {
+        Selection {
+            cells: losing,
+            frontier: false,
+        }
+    } else {
+        Selection {
+            cells: frontier,
+            frontier: true,
+        }
+    }
+}
+
+/// Orders picks (slots) largest first (volume, then name: deterministic).
+pub(super) fn prioritise<B: Backend>(ad: &Adaptive<B>, picks: &mut [usize]) {
     picks.sort_by(|&a, &b| {
-        let (ca, cb) = (&abs.cells[a], &abs.cells[b]);
-        cb.volume
-            .total_cmp(&ca.volume)
-            .then_with(|| ca.name.cmp(&cb.name))
+        ad.volume(b)
+            .total_cmp(&ad.volume(a))
+            .then_with(|| ad.name(a).cmp(ad.name(b)))
     });
 }

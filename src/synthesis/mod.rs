@@ -161,6 +161,25 @@ pub fn cell_letters(
     automaton: &Automaton,
     spec: &str,
 ) -> Result<Vec<Letter>> {
+    let bits = region_bits(system, automaton, spec)?;
+    let mut letters: Vec<Letter> = abs
+        .cells
+        .iter()
+        .map(|c| letter_of(&bits, &c.labels))
+        .collect();
+    if abs.remainder.is_some() {
+        letters.push(0);
+    }
+    Ok(letters)
+}
+
+/// Per region of the system, the bit of its proposition in the automaton's letters (`None`:
+/// the automaton does not read it); an error names a proposition that is no region.
+pub fn region_bits(
+    system: &System,
+    automaton: &Automaton,
+    spec: &str,
+) -> Result<Vec<Option<usize>>> {
     let mut bit_of_region: Vec<Option<usize>> = vec![None; system.regions.len()];
     for (i, p) in automaton.propositions.iter().enumerate() {
         match system.regions.iter().position(|r| &r.name == p) {
@@ -173,20 +192,15 @@ pub fn cell_letters(
             }
         }
     }
-    let mut letters: Vec<Letter> = abs
-        .cells
+    Ok(bit_of_region)
+}
+
+/// The letter of a cell lying in the regions `labels`, with [`region_bits`]'s `bits`.
+pub fn letter_of(bits: &[Option<usize>], labels: &[usize]) -> Letter {
+    labels
         .iter()
-        .map(|c| {
-            c.labels
-                .iter()
-                .filter_map(|&r| bit_of_region.get(r).copied().flatten())
-                .fold(0, |acc, b| acc | (1u64 << b))
-        })
-        .collect();
-    if abs.remainder.is_some() {
-        letters.push(0);
-    }
-    Ok(letters)
+        .filter_map(|&r| bits.get(r).copied().flatten())
+        .fold(0, |acc, b| acc | (1u64 << b))
 }
 
 /// One step of a complete DFA: the unique successor of `q` on `letter`.

@@ -1,0 +1,284 @@
+//! The game of a game task between rounds, kept on the cover's slots (docs/refinement.md,
+//! "Incremental rounds").
+//!
+//! The winning region of the product game (see `synthesis::game`) is the least fixed point
+//! of "some allowed class has all its successors winning". A round changes the classes of the
+//! cells it touched only: new pieces, and old cells with transitions into them. So instead of
+//! solving the whole product again, [`SlotGame::update`]
+//!
+//! 1. re-checks the winning states of the touched cells against their own rank (a winning
+//!    `(s, q)` of rank `r` stays when some class has all its successors winning with rank
+//!    `< r`); a state that fails is dropped and its winning predecessors are re-checked in
+//!    turn, so what stays winning has a well-founded strategy: it is a subset of the new
+//!    fixed point;
+//! 2. grows the region from the touched cells: a losing state wins when some class has all
+//!    its successors winning (rank one more than their largest), and its predecessors are
+//!    tried again.
+//!
+//! What results is winning (1) and closed (no losing state has a class whose successors all
+//! win: every state whose classes or successors changed was tried in 2), so it *is* the least
+//! fixed point, whatever the order of the work lists. The ranks are upper bounds only; the
+//! controller written out comes from the full solve of `synthesis::game` on the last cover,
+//! which gives the least ranks. The work is proportional to the touched cells, the states
+//! that lose or gain, and their predecessors, not to the cover.
+
+use super::{SlotClasses, REMAINDER_SLOT};
+use crate::ltl::{Automaton, Letter};
+use crate::synthesis::dfa_step;
+use std::collections::{HashMap, VecDeque};
+
+/// No rank: the state loses (or the slot is not live).
+const LOSES: u32 = u32::MAX;
+
+/// The winning region of one game task on the live slots.
+pub(super) struct SlotGame {
+    nq: usize,
+    q0: usize,
+    accepting: Vec<bool>,
+    sink: Vec<bool>,
+    /// The distinct letters of the cover's cells.
+    letters: Vec<Letter>,
+    /// `next[l * nq + q]`: the DFA state after reading `letters[l]` in `q`.
+    next: Vec<usize>,
+    /// DFA states a run can be in before reading a cell's letter (q0 and what the cover's
+    /// letters reach from it).
+    before: Vec<bool>,
+    /// Per slot, its letter's index (`usize::MAX`: not live).
+    letter: Vec<usize>,
+    /// Per `slot * nq + q`, the rank of the product state (an upper bound on the least).
+    rank: Vec<u32>,
+}
+
+/// Why a [`SlotGame`] cannot be set up: the automaton is not a complete DFA.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct NotADfa;
+
+impl SlotGame {
+    /// An empty game (no live slot yet) for a complete DFA.
+    pub(super) fn new(dfa: &Automaton) -> Result<SlotGame, NotADfa> {
+        if dfa.initial.len() != 1 {
+            return Err(NotADfa);
+        }
+        let nq = dfa.states.len();
+        Ok(SlotGame {
+            nq,
+            q0: dfa.initial[0],
+            accepting: dfa.states.iter().map(|s| s.accepting).collect(),
+            sink: dfa.states.iter().map(|s| s.sink).collect(),
+            letters: Vec::new(),
+            next: Vec::new(),
+            before: vec![false; nq],
+            letter: Vec::new(),
+            rank: Vec::new(),
+        })
+    }
+
+    /// The index of a letter, adding its row of the table (and the DFA states it makes
+    /// reachable) when it is new.
+    fn letter_index(&mut self, dfa: &Automaton, l: Letter) -> Result<usize, NotADfa> {
+        if let Some(i) = self.letters.iter().position(|&x| x == l) {
+            return Ok(i);
+        }
+        for q in 0..self.nq {
+            self.next.push(dfa_step(dfa, q, l).ok_or(NotADfa)?);
+        }
+        self.letters.push(l);
+        // Reachability before a letter: q0 and its closure under every known letter.
+        let mut before = vec![false; self.nq];
+        before[self.q0] = true;
+        let mut stack = vec![self.q0];
+        while let Some(q) = stack.pop() {
+            for li in 0..self.letters.len() {
+                let p = self.next[li * self.nq + q];
+                if !before[p] {
+                    before[p] = true;
+                    stack.push(p);
+                }
+            }
+        }
+        self.before = before;
+        Ok(self.letters.len() - 1)
+    }
+
+    /// Makes `slot` live with the letter `l`: it wins (rank 0) at the accepting DFA states
+    /// only, until [`SlotGame::update`] grows it.
+    pub(super) fn add(&mut self, dfa: &Automaton, slot: usize, l: Letter) -> Result<(), NotADfa> {
+        let li = self.letter_index(dfa, l)?;
+        if self.letter.len() <= slot {
+            self.letter.resize(slot + 1, usize::MAX);
+            self.rank.resize((slot + 1) * self.nq, LOSES);
+        }
+        self.letter[slot] = li;
+        for q in 0..self.nq {
+            self.rank[slot * self.nq + q] = if self.accepting[q] { 0 } else { LOSES };
+        }
+        Ok(())
+    }
+
+    /// Forgets a slot (its cell was replaced).
+    pub(super) fn remove(&mut self, slot: usize) {
+        if let Some(l) = self.letter.get_mut(slot) {
+            *l = usize::MAX;
+            for q in 0..self.nq {
+                self.rank[slot * self.nq + q] = LOSES;
+            }
+        }
+    }
+
+    fn live(&self, s: usize) -> bool {
+        self.letter.get(s).is_some_and(|&l| l != usize::MAX)
+    }
+
+    /// The DFA state after `q` reads the letter of live slot `k`.
+    pub(super) fn step(&self, k: usize, q: usize) -> usize {
+        self.next[self.letter[k] * self.nq + q]
+    }
+
+    /// Does the product state `(s, q)` win?
+    pub(super) fn wins(&self, s: usize, q: usize) -> bool {
+        self.live(s) && self.rank[s * self.nq + q] != LOSES
+    }
+
+    /// Its rank, when it wins.
+    pub(super) fn rank(&self, s: usize, q: usize) -> Option<u32> {
+        self.wins(s, q).then(|| self.rank[s * self.nq + q])
+    }
+
+    /// Number of DFA states.
+    pub(super) fn nq(&self) -> usize {
+        self.nq
+    }
+
+    /// Is `q` the DFA's rejecting sink?
+    pub(super) fn is_sink(&self, q: usize) -> bool {
+        self.sink[q]
+    }
+
+    /// Can a run be in `q` before reading a cell's letter?
+    pub(super) fn before(&self, q: usize) -> bool {
+        self.before[q]
+    }
+
+    /// The product state a run starting in slot `s` starts in.
+    pub(super) fn initial(&self, s: usize) -> usize {
+        self.step(s, self.q0)
+    }
+
+    /// The least rank `(s, q)` can get from its classes now: one more than the largest rank
+    /// among the successors of its best allowed class (`None`: no class has all its
+    /// successors winning).
+    fn best(&self, classes: &HashMap<usize, SlotClasses>, s: usize, q: usize) -> Option<u32> {
+        let cls = classes.get(&s)?;
+        let mut best: Option<u32> = None;
+        'class: for c in cls {
+            if c.leaves || c.successors.is_empty() {
+                continue;
+            }
+            let mut worst = 0u32;
+            for &k in &c.successors {
+                if k == REMAINDER_SLOT || !self.live(k) {
+                    continue 'class;
+                }
+                match self.rank(k, self.step(k, q)) {
+                    Some(r) => worst = worst.max(r),
+                    None => continue 'class,
+                }
+            }
+            let r = worst.saturating_add(1);
+            best = Some(best.map_or(r, |b| b.min(r)));
+        }
+        best
+    }
+
+    /// Brings the winning region up to date after the classes of `touched` (live slots)
+    /// changed; `preds` gives the live predecessors of a live slot. See the module docs.
+    pub(super) fn update<P, I>(
+        &mut self,
+        classes: &HashMap<usize, SlotClasses>,
+        touched: &[usize],
+        preds: P,
+    ) -> Work
+    where
+        P: Fn(usize) -> I,
+        I: Iterator<Item = usize>,
+    {
+        let nq = self.nq;
+        let mut work = Work::default();
+        // 1. Re-check what wins at the touched cells; drop what fails, and re-check its
+        //    winning predecessors.
+        let mut queue: VecDeque<(usize, usize)> = VecDeque::new();
+        for &s in touched {
+            for q in 0..nq {
+                if self.rank(s, q).is_some_and(|r| r > 0) {
+                    queue.push_back((s, q));
+                }
+            }
+        }
+        let mut dropped: Vec<usize> = Vec::new();
+        while let Some((s, q)) = queue.pop_front() {
+            work.checked += 1;
+            let Some(r) = self.rank(s, q).filter(|&r| r > 0) else {
+                continue;
+            };
+            match self.best(classes, s, q) {
+                Some(b) if b <= r => self.rank[s * nq + q] = b,
+                _ => {
+                    self.rank[s * nq + q] = LOSES;
+                    work.lost += 1;
+                    dropped.push(s);
+                    for p in preds(s) {
+                        for qp in 0..nq {
+                            if self.rank(p, qp).is_some_and(|r| r > 0) && self.step(s, qp) == q {
+                                queue.push_back((p, qp));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        // 2. Grow from the touched cells and from the states just dropped.
+        let mut queued = vec![false; self.rank.len()];
+        let mut grow: VecDeque<(usize, usize)> = VecDeque::new();
+        for &s in touched.iter().chain(&dropped) {
+            for q in 0..nq {
+                if self.live(s) && !self.wins(s, q) && !self.sink[q] && !queued[s * nq + q] {
+                    queued[s * nq + q] = true;
+                    grow.push_back((s, q));
+                }
+            }
+        }
+        while let Some((s, q)) = grow.pop_front() {
+            queued[s * nq + q] = false;
+            work.checked += 1;
+            if self.wins(s, q) {
+                continue;
+            }
+            let Some(b) = self.best(classes, s, q) else {
+                continue;
+            };
+            self.rank[s * nq + q] = b;
+            work.won += 1;
+            for p in preds(s) {
+                for qp in 0..nq {
+                    let i = p * nq + qp;
+                    if !self.sink[qp] && !self.wins(p, qp) && !queued[i] && self.step(s, qp) == q {
+                        queued[i] = true;
+                        grow.push_back((p, qp));
+                    }
+                }
+            }
+        }
+        work
+    }
+}
+
+/// What one [`SlotGame::update`] did (for the trace).
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct Work {
+    /// Product states examined.
+    pub checked: usize,
+    /// States that stopped winning.
+    pub lost: usize,
+    /// States that started winning.
+    pub won: usize,
+}
