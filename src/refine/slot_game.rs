@@ -282,3 +282,139 @@ pub(super) struct Work {
     /// States that started winning.
     pub won: usize,
 }
+
+#[cfg(test)]
+#[allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    reason = "a test fails by panicking"
+)]
+mod tests {
+    use super::*;
+    use crate::synthesis::InputClass;
+
+    /// The DFA of `F goal` over the one proposition `goal`.
+    fn f_goal() -> Automaton {
+        let f = crate::sema::parse_ltl("F goal").expect("parses");
+        crate::ltl::formula_dfa(&f, &["goal".to_string()]).expect("DFA")
+    }
+
+    fn class(successors: Vec<usize>) -> InputClass {
+        InputClass {
+            inputs: Vec::new(),
+            transitions: Vec::new(),
+            successors,
+            leaves: false,
+        }
+    }
+
+    /// The least fixed point by plain iteration over every state (the reference).
+    fn reference(g: &SlotGame, n: usize, classes: &HashMap<usize, SlotClasses>) -> Vec<Vec<bool>> {
+        let nq = g.nq;
+        let mut win: Vec<Vec<bool>> = (0..n).map(|_| g.accepting.clone()).collect();
+        loop {
+            let mut changed = false;
+            for s in 0..n {
+                for q in 0..nq {
+                    if win[s][q] || g.sink[q] {
+                        continue;
+                    }
+                    let ok = classes.get(&s).into_iter().flatten().any(|c| {
+                        !c.leaves
+                            && !c.successors.is_empty()
+                            && c.successors
+                                .iter()
+                                .all(|&k| k != REMAINDER_SLOT && win[k][g.step(k, q)])
+                    });
+                    if ok {
+                        win[s][q] = true;
+                        changed = true;
+                    }
+                }
+            }
+            if !changed {
+                return win;
+            }
+        }
+    }
+
+    /// Random class graphs, changed at random cells between updates (successors added and
+    /// removed, so states must be dropped as well as won): the incremental region equals
+    /// the reference after every update.
+    #[test]
+    fn updates_equal_the_least_fixed_point() {
+        let dfa = f_goal();
+        let mut seed: u64 = 0x5107_6A3E;
+        let mut rnd = |m: usize| {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            ((seed >> 33) as usize) % m
+        };
+        let mut drops = 0;
+        for _case in 0..200 {
+            let n = 3 + rnd(10);
+            let mut g = SlotGame::new(&dfa).unwrap();
+            for s in 0..n {
+                g.add(&dfa, s, u64::from(rnd(4) == 0)).unwrap();
+            }
+            let random_classes = |rnd: &mut dyn FnMut(usize) -> usize| -> SlotClasses {
+                (0..1 + rnd(3))
+                    .map(|_| {
+                        let mut succ: Vec<usize> = (0..1 + rnd(3)).map(|_| rnd(n)).collect();
+                        if rnd(8) == 0 {
+                            succ.push(REMAINDER_SLOT);
+                        }
+                        succ.sort_unstable();
+                        succ.dedup();
+                        class(succ)
+                    })
+                    .collect()
+            };
+            let mut classes: HashMap<usize, SlotClasses> = HashMap::new();
+            for s in 0..n {
+                classes.insert(s, random_classes(&mut rnd));
+            }
+            let preds_of = |classes: &HashMap<usize, SlotClasses>| {
+                let mut p: Vec<Vec<usize>> = vec![Vec::new(); n];
+                for (&s, cls) in classes {
+                    for c in cls {
+                        for &k in &c.successors {
+                            if k < n && !p[k].contains(&s) {
+                                p[k].push(s);
+                            }
+                        }
+                    }
+                }
+                p
+            };
+            let all: Vec<usize> = (0..n).collect();
+            let p = preds_of(&classes);
+            g.update(&classes, &all, |s| p[s].clone().into_iter());
+            for _step in 0..5 {
+                // A predecessor set must cover the old and the new classes' edges.
+                let old = preds_of(&classes);
+                let touched: Vec<usize> = (0..1 + rnd(3)).map(|_| rnd(n)).collect();
+                for &s in &touched {
+                    classes.insert(s, random_classes(&mut rnd));
+                }
+                let new = preds_of(&classes);
+                let w = g.update(&classes, &touched, |s| {
+                    let mut v = old[s].clone();
+                    v.extend(&new[s]);
+                    v.sort_unstable();
+                    v.dedup();
+                    v.into_iter()
+                });
+                drops += w.lost;
+                let want = reference(&g, n, &classes);
+                for s in 0..n {
+                    for q in 0..g.nq {
+                        assert_eq!(g.wins(s, q), want[s][q], "state ({s}, {q})");
+                    }
+                }
+            }
+        }
+        assert!(drops > 0, "the corpus never dropped a state");
+    }
+}
