@@ -40,12 +40,24 @@ fn tasks<'a>(p: &'a Program, spec: &str) -> Vec<Task<'a>> {
 }
 
 fn refined(p: &Program, spec: &str, max_states: usize, op: RefineOperator) -> Refined {
+    refined_with(p, spec, max_states, op, true)
+}
+
+/// [`refined`], with the input-grid refinement on or off.
+fn refined_with(
+    p: &Program,
+    spec: &str,
+    max_states: usize,
+    op: RefineOperator,
+    refine_inputs: bool,
+) -> Refined {
     let sys = &p.systems[0];
     let opts = RefineOptions {
         operator: op,
         split: sys.abstraction.split,
         max_states,
         max_seconds: 120.0,
+        refine_inputs,
         ..RefineOptions::default()
     };
     refine(sys, &tasks(p, spec), &opts).expect("refinement")
@@ -143,10 +155,12 @@ fn print_rounds(what: &str, r: &Refined) {
             .map(|(n, c)| format!("{n} {:.2} %", 100.0 * c))
             .collect();
         eprintln!(
-            "  round {:>3}: {:>6} states {:>8} transitions, {:.4} s, {}",
+            "  round {:>3}: {:>6} states {:>8} transitions, {:>4} cut {:>3} inputs, {:.4} s, {}",
             round.round,
             round.states,
             round.transitions,
+            round.refined,
+            round.refined_inputs,
             round.seconds,
             cov.join(", ")
         );
@@ -174,6 +188,10 @@ fn bench(c: &mut Criterion) {
             &refined(&rover, "park", 6400, op),
         );
     }
+    print_rounds(
+        "rover park, split, cells only (no input refinement), 6400 states",
+        &refined_with(&rover, "park", 6400, RefineOperator::Split, false),
+    );
     for m in [4, 5] {
         let (n, cov) = uniform(&pola, "tour", m);
         eprintln!(
@@ -207,6 +225,9 @@ fn bench(c: &mut Criterion) {
     });
     g.bench_function("rover_park_refined", |b| {
         b.iter(|| refined(&rover, "park", 6400, RefineOperator::Split))
+    });
+    g.bench_function("rover_park_refined_cells_only", |b| {
+        b.iter(|| refined_with(&rover, "park", 6400, RefineOperator::Split, false))
     });
     g.bench_function("rover_park_uniform_A2", |b| {
         b.iter(|| uniform(&rover, "park", 2))

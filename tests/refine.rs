@@ -17,7 +17,7 @@ mod sampling_support;
 use closed_loop_support::{game_runs, paper_runs};
 use pwac::model::{Program, RefineOperator, Semantics, SpecBody, System};
 use pwac::refine::{refine, RefineOptions, Refined, Task};
-use pwac::synthesis::classes::{classes, ClassChoice};
+use pwac::synthesis::classes::{classes, classes_of, ClassChoice};
 use pwac::synthesis::paper::RegionAutomaton;
 use pwac::synthesis::{game, Overlap};
 use sampling_support::check_relation;
@@ -85,7 +85,7 @@ fn assert_monotone(r: &Refined, what: &str) {
 /// (classes recomputed for every cell), so the classes kept across rounds are right.
 fn assert_same_as_scratch(sys: &System, p: &Program, r: &Refined) {
     let props: Vec<String> = sys.regions.iter().map(|r| r.name.clone()).collect();
-    for c in &r.controllers {
+    for (i, c) in r.controllers.iter().enumerate() {
         if c.semantics != Semantics::Game {
             continue;
         }
@@ -94,7 +94,25 @@ fn assert_same_as_scratch(sys: &System, p: &Program, r: &Refined) {
             Some(k) => ClassChoice::Grid(k),
             None => ClassChoice::Components(Overlap::FullDim),
         };
-        let cls = classes(sys, &r.abstraction, choice).expect("classes");
+        // Each cell's classes from scratch, on the grid refinement gave it.
+        let cls = match &r.input_grids[i] {
+            Some(ks) => {
+                let mut cls = vec![Vec::new(); r.abstraction.cells.len()];
+                let mut by_k: std::collections::BTreeMap<usize, Vec<usize>> = Default::default();
+                for (id, &k) in ks.iter().enumerate() {
+                    by_k.entry(k).or_default().push(id);
+                }
+                for (k, ids) in by_k {
+                    let fresh = classes_of(sys, &r.abstraction, ClassChoice::Grid(k), &ids)
+                        .expect("classes");
+                    for (id, c) in ids.into_iter().zip(fresh) {
+                        cls[id] = c;
+                    }
+                }
+                cls
+            }
+            None => classes(sys, &r.abstraction, choice).expect("classes"),
+        };
         let dfa = pwac::synthesis::spec_dfa(&spec.body, &props).expect("DFA");
         let fresh =
             game::synthesize_with(sys, &r.abstraction, &dfa, &c.spec, choice, &cls).expect("game");
@@ -155,6 +173,13 @@ fn rover_refined_is_sound_holds_and_is_monotone() {
     let p = program("examples/rover_dock.pwa");
     let sys = &p.systems[0];
     let r = run(&p, &["park"], 1200, RefineOperator::Split);
+    let finer = r.input_grids[0]
+        .as_ref()
+        .expect("a grid task")
+        .iter()
+        .filter(|&&k| k > 4)
+        .count();
+    assert!(finer > 0, "no cell of the rover got a finer input grid");
     assert_monotone(&r, "rover");
     assert_same_as_scratch(sys, &p, &r);
     check(sys, &p, &r, 0x5EED_0002);

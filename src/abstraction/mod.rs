@@ -91,6 +91,8 @@ pub struct RoundStats {
     pub min_diameter: f64,
     /// Cells refined to get the next round's cover (0 in the last round).
     pub refined: usize,
+    /// Cells whose input grid was refined instead (docs/refinement.md, "Input classes").
+    pub refined_inputs: usize,
     /// Wall-clock seconds of this round: its share of the abstraction and its games.
     pub seconds: f64,
 }

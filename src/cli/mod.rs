@@ -63,10 +63,10 @@ pub const MAX_ORDER: usize = 1000;
 /// overhead, and each costs a stack.
 pub const MAX_THREADS: usize = 256;
 /// The largest `--inputs-grid K` (the same bound as the file's `inputs grid K;`).
-pub const MAX_GRID: usize = 1000;
+pub const MAX_GRID: usize = crate::refine::MAX_GRID;
 /// The most input classes a grid may have in all (`K^m` for m inputs): each class gets its
 /// successor set computed exactly in every cell.
-pub const MAX_GRID_CLASSES: usize = 1024;
+pub const MAX_GRID_CLASSES: usize = crate::refine::MAX_GRID_CLASSES;
 /// The most steps of `pwac simulate`.
 pub const MAX_STEPS: usize = 1_000_000;
 
@@ -114,6 +114,10 @@ pub struct CompileArgs {
     /// With refinement: how a picked cell is replaced (default split).
     #[arg(long, value_enum, value_name = "OP")]
     pub refine_with: Option<RefineWith>,
+    /// With refinement and an input grid: never refine a cell's input grid, only the cell
+    /// (docs/refinement.md, "Input classes").
+    #[arg(long)]
+    pub no_refine_inputs: bool,
     /// Controller semantics (default: game for LTL specs, paper for region automata).
     #[arg(long, value_enum)]
     pub semantics: Option<SemanticsArg>,

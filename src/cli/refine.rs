@@ -43,6 +43,7 @@ pub fn options<'a>(args: &CompileArgs, sys: &System, plan: &AbstractionPlan) -> 
             .max_seconds
             .or(file.max_seconds)
             .unwrap_or(DEFAULT_MAX_SECONDS),
+        refine_inputs: !args.no_refine_inputs,
         ..RefineOptions::default()
     }
 }
@@ -100,8 +101,8 @@ pub fn run(
         opts.max_seconds
     );
     println!(
-        "{:>5}  {:>8}  {:>11}  {:>9}  {:>9}  {:>8}  {:>9}  coverage",
-        "round", "states", "transitions", "Gran", "min diam", "refined", "seconds"
+        "{:>5}  {:>8}  {:>11}  {:>9}  {:>9}  {:>8}  {:>6}  {:>9}  coverage",
+        "round", "states", "transitions", "Gran", "min diam", "refined", "inputs", "seconds"
     );
     let row = |r: &crate::abstraction::RoundStats| {
         let cov: Vec<String> = r
@@ -110,13 +111,14 @@ pub fn run(
             .map(|(n, c)| format!("{n} {:.2} %", c * 100.0))
             .collect();
         println!(
-            "{:>5}  {:>8}  {:>11}  {:>9.4}  {:>9.4}  {:>8}  {:>9.4}  {}",
+            "{:>5}  {:>8}  {:>11}  {:>9.4}  {:>9.4}  {:>8}  {:>6}  {:>9.4}  {}",
             r.round,
             r.states,
             r.transitions,
             r.max_diameter,
             r.min_diameter,
             r.refined,
+            r.refined_inputs,
             r.seconds,
             cov.join(", ")
         );

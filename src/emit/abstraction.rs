@@ -221,6 +221,7 @@ fn rounds_json(abs: &Abstraction, opts: AbstractionEmitOptions) -> Value {
                     "max_diameter": num(r.max_diameter),
                     "min_diameter": num(r.min_diameter),
                     "refined": r.refined,
+                    "refined_inputs": r.refined_inputs,
                     "seconds": if opts.timings { num(r.seconds) } else { Value::Null },
                 })
             })

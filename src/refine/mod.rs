@@ -32,8 +32,15 @@ use crate::polytope::{Norm, PolytopeError, SplitPolicy};
 use crate::synthesis::classes::{classes_of, grid_classes_on, ClassChoice, InputClass};
 use crate::synthesis::{self, Controller, Overlap, SynthesisError};
 use slot_game::SlotGame;
-use std::collections::{BTreeSet, HashMap};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::time::Instant;
+
+/// At most this many grid cells per axis of U (the bound of `--inputs-grid`).
+pub const MAX_GRID: usize = 1000;
+
+/// At most this many grid classes per cell (the bound of `--inputs-grid`, and of a cell's
+/// refined input grid).
+pub const MAX_GRID_CLASSES: usize = 1024;
 
 /// Default `--target-coverage` (percent of X): refine until every controller covers X, or a
 /// budget or the lack of progress stops the rounds.
@@ -83,6 +90,9 @@ pub struct RefineOptions<'a> {
     /// incremental winning region differs ([`Refined::game_mismatches`]): a check for tests.
     #[doc(hidden)]
     pub verify_game: bool,
+    /// With an input grid: where a finer grid of a picked cell's own inputs (twice as many
+    /// cells per axis) wins it at once, refine its inputs instead of cutting the cell.
+    pub refine_inputs: bool,
 }
 
 impl std::fmt::Debug for RefineOptions<'_> {
@@ -110,6 +120,7 @@ impl Default for RefineOptions<'_> {
             backend: BackendChoice::Auto,
             round_done: None,
             verify_game: false,
+            refine_inputs: true,
         }
     }
 }
@@ -167,6 +178,9 @@ pub struct Refined {
     pub controllers: Vec<Controller>,
     /// Why the rounds stopped.
     pub stop: StopReason,
+    /// Per task with an input grid: per state id of the final cover, the grid cells per axis
+    /// of its classes (the task's `K`, or `K · 2^l` where the inputs were refined).
+    pub input_grids: Vec<Option<Vec<usize>>>,
     /// With [`RefineOptions::verify_game`]: product states, summed over rounds and game
     /// tasks, where the incremental winning region differed from a full solve (0 otherwise).
     #[doc(hidden)]
@@ -266,6 +280,10 @@ fn run<B: Backend>(
     let mut round = 0usize;
     let mut removed: Vec<usize> = Vec::new();
     let mut mismatches = 0usize;
+    // Per grid choice, the cells whose input grid is finer than the task's (slot → level:
+    // `K · 2^level` per axis), and the cells whose classes were refined in the last round.
+    let mut levels: HashMap<Option<usize>, HashMap<usize, u32>> = HashMap::new();
+    let mut refined_inputs: Vec<usize> = Vec::new();
     loop {
         let t_round = Instant::now();
         let changes = ad.take_dirty();
@@ -288,7 +306,7 @@ fn run<B: Backend>(
             }
         }
         // The classes of the touched cells, on the part of the cover they need.
-        let touched: Vec<usize> = changes.dirty.iter().copied().collect();
+        let mut touched: Vec<usize> = changes.dirty.iter().copied().collect();
         if !touched.is_empty() && !grids.is_empty() {
             let gone: BTreeSet<usize> = removed.iter().copied().collect();
             let (sub, sub_slots) = ad.sub_abstraction(&touched);
@@ -300,10 +318,15 @@ fn run<B: Backend>(
                     &changes,
                     grid,
                     &gone,
+                    levels.get(&grid),
                     cache.entry(grid).or_default(),
                 )?;
             }
         }
+        // Cells whose classes were replaced by finer ones are touched too.
+        touched.extend(std::mem::take(&mut refined_inputs));
+        touched.sort_unstable();
+        touched.dedup();
         let t_classes = t_round.elapsed().as_secs_f64();
         let mut work = slot_game::Work::default();
         for (task, g) in tasks.iter().zip(games.iter_mut()) {
@@ -378,6 +401,7 @@ fn run<B: Backend>(
             max_diameter: max_d,
             min_diameter: min_d,
             refined: 0,
+            refined_inputs: 0,
             seconds: 0.0,
         };
         let stop = if progress
@@ -462,18 +486,51 @@ fn run<B: Backend>(
             }
             rounds.push(stats);
             abs.rounds = rounds;
+            let input_grids = tasks
+                .iter()
+                .map(|t| {
+                    let k = t.grid.filter(|_| t.semantics == Semantics::Game)?;
+                    let lv = levels.get(&t.grid);
+                    Some(
+                        slots
+                            .iter()
+                            .map(|s| k << lv.and_then(|l| l.get(s)).copied().unwrap_or(0))
+                            .collect(),
+                    )
+                })
+                .collect();
             return Ok(Refined {
                 abstraction: abs,
                 controllers,
                 stop: reason,
+                input_grids,
                 game_mismatches: mismatches,
             });
         }
+        // Where a finer input grid alone wins a picked cell, refine its inputs, not the cell.
+        let picks = if opts.refine_inputs {
+            let (geometric, inputs) =
+                refine_inputs(sys, &ad, tasks, &games, &picks, &mut levels, &mut cache)?;
+            refined_inputs = inputs;
+            geometric
+        } else {
+            picks
+        };
         let t_sel = t_round.elapsed().as_secs_f64();
         let step = ad.refine(&picks, opts.operator).map_err(geo)?;
+        // Pieces keep their parent's input grid.
+        for by_slot in levels.values_mut() {
+            for (p, cs) in &step.children {
+                if let Some(l) = by_slot.remove(p) {
+                    for &c in cs {
+                        by_slot.insert(c, l);
+                    }
+                }
+            }
+        }
         if std::env::var_os(TRACE_VAR).is_some() {
             eprintln!(
-                "trace: round {round}: classes {t_classes:.4} game {:.4} select {:.4} refine {:.4} (cells {}, touched {}, game states checked {}, won {}, lost {}, pairs {})",
+                "trace: round {round}: classes {t_classes:.4} game {:.4} select {:.4} refine {:.4} (cells {}, touched {}, game states checked {}, won {}, lost {}, pairs {}, inputs refined {})",
                 t_game - t_classes,
                 t_sel - t_game,
                 t_round.elapsed().as_secs_f64() - t_sel,
@@ -482,11 +539,13 @@ fn run<B: Backend>(
                 work.checked,
                 work.won,
                 work.lost,
-                step.pairs_tested
+                step.pairs_tested,
+                refined_inputs.len()
             );
         }
         removed = step.removed;
         stats.refined = step.refined;
+        stats.refined_inputs = refined_inputs.len();
         stats.seconds = t_round.elapsed().as_secs_f64();
         if let Some(f) = opts.round_done {
             f(&stats);
@@ -580,6 +639,74 @@ fn game_mismatches(g: &SlotGame, c: &Controller, slots: &[usize]) -> usize {
     bad
 }
 
+/// Splits the picks into cells to cut and cells whose inputs to refine: a picked cell of a
+/// grid task whose classes on the twice-finer grid (at most [`MAX_GRID_CLASSES`] of them)
+/// include one whose successors all win, at a DFA state where the cell is relevant and
+/// loses, gets that grid: it wins next round without a new cell. The finer classes go
+/// straight into the cache; returns `(cells to cut, cells whose inputs were refined)`.
+fn refine_inputs<B: Backend>(
+    sys: &System,
+    ad: &Adaptive<B>,
+    tasks: &[Task],
+    games: &[Option<(SlotGame, Vec<Option<usize>>)>],
+    picks: &[usize],
+    levels: &mut HashMap<Option<usize>, HashMap<usize, u32>>,
+    cache: &mut HashMap<Option<usize>, HashMap<usize, SlotClasses>>,
+) -> Result<(Vec<usize>, Vec<usize>), RefineError> {
+    let m = sys.u.dim();
+    let mut won: BTreeSet<usize> = BTreeSet::new();
+    if m == 0 || picks.is_empty() {
+        return Ok((picks.to_vec(), Vec::new()));
+    }
+    let (sub, sub_slots) = ad.sub_abstraction(picks);
+    let id_of: HashMap<usize, usize> = sub_slots.iter().enumerate().map(|(i, &s)| (s, i)).collect();
+    let n = sub.cells.len();
+    let to_slot = |k: usize| if k < n { sub_slots[k] } else { REMAINDER_SLOT };
+    for (task, g) in tasks.iter().zip(games) {
+        let (Some((g, _)), Some(k)) = (g, task.grid) else {
+            continue;
+        };
+        let lv = levels.entry(task.grid).or_default();
+        // Candidates by their next level, within the class budget.
+        let mut by_level: BTreeMap<u32, Vec<usize>> = BTreeMap::new();
+        for &s in picks {
+            if won.contains(&s) {
+                continue;
+            }
+            let next = lv.get(&s).copied().unwrap_or(0) + 1;
+            let per_axis = k.checked_shl(next).unwrap_or(usize::MAX);
+            let fits = per_axis <= MAX_GRID
+                && per_axis
+                    .checked_pow(m as u32)
+                    .is_some_and(|c| c <= MAX_GRID_CLASSES);
+            if fits {
+                by_level.entry(next).or_default().push(id_of[&s]);
+            }
+        }
+        for (level, ids) in by_level {
+            let fresh = classes_of(sys, &sub, ClassChoice::Grid(k << level), &ids)?;
+            for (id, mut cls) in ids.into_iter().zip(fresh) {
+                let s = sub_slots[id];
+                for c in &mut cls {
+                    for t in &mut c.successors {
+                        *t = to_slot(*t);
+                    }
+                    c.successors.sort_unstable();
+                    c.transitions.clear();
+                }
+                let qs = select::relevant_losing(g, s);
+                if qs.iter().any(|&q| cls.iter().any(|c| g.class_wins(c, q))) {
+                    lv.insert(s, level);
+                    cache.entry(task.grid).or_default().insert(s, cls);
+                    won.insert(s);
+                }
+            }
+        }
+    }
+    let geometric = picks.iter().copied().filter(|s| !won.contains(s)).collect();
+    Ok((geometric, won.into_iter().collect()))
+}
+
 /// An estimate of the transitions that refining a cell with `(outgoing, incoming)`
 /// transitions adds: with Split, each of its two pieces inherits about all of them; with
 /// Bisim∘Split, each of about `outgoing + 1` pieces (split in two) does.
@@ -642,6 +769,7 @@ fn update_classes(
     changes: &Changes,
     grid: Option<usize>,
     removed: &BTreeSet<usize>,
+    levels: Option<&HashMap<usize, u32>>,
     by_slot: &mut HashMap<usize, SlotClasses>,
 ) -> Result<(), RefineError> {
     let n = abs.cells.len();
@@ -672,12 +800,21 @@ fn update_classes(
             _ => full.push(id),
         }
     }
-    let choice = match grid {
-        Some(k) => ClassChoice::Grid(k),
-        None => ClassChoice::Components(Overlap::FullDim),
-    };
-    let fresh = classes_of(sys, abs, choice, &full)?;
-    for (id, mut cls) in full.into_iter().zip(fresh) {
+    let level_of = |id: usize| levels.and_then(|l| l.get(&slots[id])).copied().unwrap_or(0);
+    let mut fresh_full: Vec<(usize, Vec<InputClass>)> = Vec::with_capacity(full.len());
+    let mut by_level: BTreeMap<u32, Vec<usize>> = BTreeMap::new();
+    for id in full {
+        by_level.entry(level_of(id)).or_default().push(id);
+    }
+    for (level, ids) in by_level {
+        let choice = match grid {
+            Some(k) => ClassChoice::Grid(k << level),
+            None => ClassChoice::Components(Overlap::FullDim),
+        };
+        let fresh = classes_of(sys, abs, choice, &ids)?;
+        fresh_full.extend(ids.into_iter().zip(fresh));
+    }
+    for (id, mut cls) in fresh_full {
         for c in &mut cls {
             for k in &mut c.successors {
                 *k = to_slot(*k);
@@ -688,8 +825,16 @@ fn update_classes(
         by_slot.insert(slots[id], cls);
     }
     if let Some(k) = grid {
-        let fresh = grid_classes_on(sys, abs, k, &partial)?;
-        for ((id, _), cls) in partial.into_iter().zip(fresh) {
+        let mut by_level: BTreeMap<u32, Vec<(usize, Vec<usize>)>> = BTreeMap::new();
+        for job in partial {
+            by_level.entry(level_of(job.0)).or_default().push(job);
+        }
+        let mut fresh_partial = Vec::new();
+        for (level, jobs) in by_level {
+            let fresh = grid_classes_on(sys, abs, k << level, &jobs)?;
+            fresh_partial.extend(jobs.into_iter().zip(fresh));
+        }
+        for ((id, _), cls) in fresh_partial {
             let Some(old) = by_slot.get_mut(&slots[id]) else {
                 continue;
             };

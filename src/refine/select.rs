@@ -129,21 +129,11 @@ pub(super) fn frontier<B: Backend>(ad: &Adaptive<B>, g: &SlotGame) -> Selection 
     let floor = MIN_PICK_SHARE * ad.live_slots().map(|s| ad.volume(s)).fold(0.0f64, f64::max);
     let mut frontier = Vec::new();
     let mut losing = Vec::new();
-    let mut qs: Vec<usize> = Vec::new();
     for s in ad.live_slots() {
         if ad.volume(s) <= floor {
             continue;
         }
-        // The relevant DFA states at s: δ(q', L(s)) for q' a run can be in before.
-        qs.clear();
-        qs.extend(
-            (0..g.nq())
-                .filter(|&q| g.before(q))
-                .map(|q| g.step(s, q))
-                .filter(|&q| !g.is_sink(q) && !g.wins(s, q)),
-        );
-        qs.sort_unstable();
-        qs.dedup();
+        let qs = relevant_losing(g, s);
         if qs.is_empty() {
             continue;
         }
@@ -166,6 +156,19 @@ pub(super) fn frontier<B: Backend>(ad: &Adaptive<B>, g: &SlotGame) -> Selection 
             frontier: true,
         }
     }
+}
+
+/// The DFA states at which slot `s` is relevant and loses: `δ(q', L(s))` for `q'` a run can
+/// be in before reading it, neither the sink nor winning (ascending).
+pub(super) fn relevant_losing(g: &SlotGame, s: usize) -> Vec<usize> {
+    let mut qs: Vec<usize> = (0..g.nq())
+        .filter(|&q| g.before(q))
+        .map(|q| g.step(s, q))
+        .filter(|&q| !g.is_sink(q) && !g.wins(s, q))
+        .collect();
+    qs.sort_unstable();
+    qs.dedup();
+    qs
 }
 
 /// Orders picks (slots) largest first (volume, then name: deterministic).

@@ -164,6 +164,16 @@ impl SlotGame {
         self.step(s, self.q0)
     }
 
+    /// Does the class have all its successors winning from DFA state `q` (the state at the
+    /// class's cell)?
+    pub(super) fn class_wins(&self, c: &crate::synthesis::InputClass, q: usize) -> bool {
+        !c.leaves
+            && !c.successors.is_empty()
+            && c.successors
+                .iter()
+                .all(|&k| k != REMAINDER_SLOT && self.live(k) && self.wins(k, self.step(k, q)))
+    }
+
     /// The least rank `(s, q)` can get from its classes now: one more than the largest rank
     /// among the successors of its best allowed class (`None`: no class has all its
     /// successors winning).
