@@ -229,6 +229,18 @@ pub fn refine(sys: &System, tasks: &[Task], opts: &RefineOptions) -> Result<Refi
 /// remainder is [`REMAINDER_SLOT`].
 type SlotClasses = Vec<InputClass>;
 
+/// A game task's incremental winning region and the bits of its propositions (`None` for a
+/// paper task).
+type TaskGame = Option<(SlotGame, Vec<Option<usize>>)>;
+
+/// What changed in the cover since the classes were last brought up to date.
+struct Delta<'a> {
+    /// The touched and created slots.
+    changes: &'a Changes,
+    /// The slots that were replaced.
+    removed: &'a BTreeSet<usize>,
+}
+
 /// The remainder state in [`SlotClasses`].
 const REMAINDER_SLOT: usize = usize::MAX;
 
@@ -252,7 +264,7 @@ fn run<B: Backend>(
     // Input classes per grid choice, by slot; kept across rounds for cells that did not change.
     let mut cache: HashMap<Option<usize>, HashMap<usize, SlotClasses>> = HashMap::new();
     // Per game task, its winning region on the slots and the bits of its propositions.
-    let mut games: Vec<Option<(SlotGame, Vec<Option<usize>>)>> = Vec::with_capacity(tasks.len());
+    let mut games: Vec<TaskGame> = Vec::with_capacity(tasks.len());
     for task in tasks {
         games.push(match task.semantics {
             Semantics::Game => {
@@ -315,9 +327,11 @@ fn run<B: Backend>(
                     sys,
                     &sub,
                     &sub_slots,
-                    &changes,
+                    &Delta {
+                        changes: &changes,
+                        removed: &gone,
+                    },
                     grid,
-                    &gone,
                     levels.get(&grid),
                     cache.entry(grid).or_default(),
                 )?;
@@ -648,7 +662,7 @@ fn refine_inputs<B: Backend>(
     sys: &System,
     ad: &Adaptive<B>,
     tasks: &[Task],
-    games: &[Option<(SlotGame, Vec<Option<usize>>)>],
+    games: &[TaskGame],
     picks: &[usize],
     levels: &mut HashMap<Option<usize>, HashMap<usize, u32>>,
     cache: &mut HashMap<Option<usize>, HashMap<usize, SlotClasses>>,
@@ -766,9 +780,8 @@ fn update_classes(
     sys: &System,
     abs: &Abstraction,
     slots: &[usize],
-    changes: &Changes,
+    delta: &Delta,
     grid: Option<usize>,
-    removed: &BTreeSet<usize>,
     levels: Option<&HashMap<usize, u32>>,
     by_slot: &mut HashMap<usize, SlotClasses>,
 ) -> Result<(), RefineError> {
@@ -779,20 +792,20 @@ fn update_classes(
     let outgoing = synthesis::classes::outgoing(abs);
     for (id, s) in slots.iter().enumerate() {
         let cached = by_slot.contains_key(s);
-        let changed = changes.dirty.contains(s);
+        let changed = delta.changes.dirty.contains(s);
         if !changed {
             // A neighbour, there for its geometry only.
             continue;
         }
         match (cached, changed, grid) {
             (true, false, _) => {}
-            (true, true, Some(_)) if !changes.created.contains(s) => {
+            (true, true, Some(_)) if !delta.changes.created.contains(s) => {
                 let ts: Vec<usize> = outgoing[id]
                     .iter()
                     .copied()
                     .filter(|&t| {
                         let to = abs.transitions[t].to;
-                        to < n && changes.created.contains(&slots[to])
+                        to < n && delta.changes.created.contains(&slots[to])
                     })
                     .collect();
                 partial.push((id, ts));
@@ -840,7 +853,7 @@ fn update_classes(
             };
             for (o, c) in old.iter_mut().zip(cls) {
                 o.successors
-                    .retain(|k| *k == REMAINDER_SLOT || !removed.contains(k));
+                    .retain(|k| *k == REMAINDER_SLOT || !delta.removed.contains(k));
                 o.successors
                     .extend(c.successors.iter().map(|&k| to_slot(k)));
                 o.successors.sort_unstable();

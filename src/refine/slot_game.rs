@@ -418,9 +418,9 @@ mod tests {
                 });
                 drops += w.lost;
                 let want = reference(&g, n, &classes);
-                for s in 0..n {
-                    for q in 0..g.nq {
-                        assert_eq!(g.wins(s, q), want[s][q], "state ({s}, {q})");
+                for (s, want) in want.iter().enumerate() {
+                    for (q, &w) in want.iter().enumerate() {
+                        assert_eq!(g.wins(s, q), w, "state ({s}, {q})");
                     }
                 }
             }
