@@ -65,19 +65,24 @@ fn refined_with(
 
 /// Coverage of the uniform A_M for the task.
 fn uniform(p: &Program, spec: &str, order: usize) -> (usize, f64) {
+    try_uniform(p, spec, order).expect("A_M")
+}
+
+/// [`uniform`], or why A_M could not be built (a resource limit).
+fn try_uniform(p: &Program, spec: &str, order: usize) -> Result<(usize, f64), String> {
     let sys = &p.systems[0];
     let opts = BuildOptions {
         split: sys.abstraction.split,
         ..BuildOptions::order(order)
     };
-    let abs = build(sys, &opts).expect("A_M");
+    let abs = build(sys, &opts).map_err(|e| e.to_string())?;
     let t = &tasks(p, spec)[0];
     let choice = match t.grid {
         Some(k) => ClassChoice::Grid(k),
         None => ClassChoice::Components(Overlap::FullDim),
     };
     let c = game::synthesize(sys, &abs, &t.dfa, spec, choice).expect("game");
-    (abs.cells.len(), c.coverage)
+    Ok((abs.cells.len(), c.coverage))
 }
 
 /// A uniform `n × n` grid abstraction of the rover (`x' = x + u` on [0, 8]², walls and dock
@@ -147,7 +152,11 @@ fn scots_like(n: usize) -> f64 {
 }
 
 fn print_rounds(what: &str, r: &Refined) {
-    eprintln!("{what}: stopped because {}", r.stop.text());
+    let total: f64 = r.abstraction.rounds.iter().map(|x| x.seconds).sum();
+    eprintln!(
+        "{what}: stopped because {}; {total:.3} s in all",
+        r.stop.text()
+    );
     for round in &r.abstraction.rounds {
         let cov: Vec<String> = round
             .coverage
@@ -192,16 +201,25 @@ fn bench(c: &mut Criterion) {
         "rover park, split, cells only (no input refinement), 6400 states",
         &refined_with(&rover, "park", 6400, RefineOperator::Split, false),
     );
-    for m in [4, 5] {
+    for m in [4, 5, 6] {
+        let t = std::time::Instant::now();
         let (n, cov) = uniform(&pola, "tour", m);
         eprintln!(
-            "pola2013 tour uniform A_{m}: {n} cells, {:.2} %",
-            100.0 * cov
+            "pola2013 tour uniform A_{m}: {n} cells, {:.2} %, {:.2} s",
+            100.0 * cov,
+            t.elapsed().as_secs_f64()
         );
     }
-    for m in [1, 2] {
-        let (n, cov) = uniform(&rover, "park", m);
-        eprintln!("rover park uniform A_{m}: {n} cells, {:.2} %", 100.0 * cov);
+    for m in [1, 2, 3] {
+        let t = std::time::Instant::now();
+        match try_uniform(&rover, "park", m) {
+            Ok((n, cov)) => eprintln!(
+                "rover park uniform A_{m}: {n} cells, {:.2} %, {:.2} s",
+                100.0 * cov,
+                t.elapsed().as_secs_f64()
+            ),
+            Err(e) => eprintln!("rover park uniform A_{m}: stopped: {e}"),
+        }
     }
     for n in [40, 80, 160] {
         let w = scots_like(n);
