@@ -603,7 +603,8 @@ fn game_coverage<B: Backend>(
 ) -> Result<f64, RefineError> {
     let won = ad.live_slots().filter(|&s| g.wins(s, g.initial(s)));
     if partition {
-        let v: f64 = won.map(|s| ad.volume(s)).sum();
+        // `0.0 +`: an empty sum of floats is -0.0, which would print as "-0.00 %".
+        let v: f64 = 0.0 + won.map(|s| ad.volume(s)).sum::<f64>();
         return Ok((v / x_volume.max(f64::MIN_POSITIVE)).clamp(0.0, 1.0));
     }
     let polys: Vec<crate::polytope::Polytope> = won.map(|s| ad.poly(s).clone()).collect();
