@@ -48,6 +48,8 @@ pub struct Overrides {
     pub target_coverage: Option<f64>,
     /// `--max-seconds T`.
     pub max_seconds: Option<f64>,
+    /// `--no-refine-inputs`.
+    pub no_refine_inputs: bool,
 }
 
 /// The resolved abstraction settings of one system.
@@ -144,6 +146,7 @@ pub fn refine_options<'a>(
             .max_seconds
             .or(file.max_seconds)
             .unwrap_or(DEFAULT_MAX_SECONDS),
+        refine_inputs: !o.no_refine_inputs,
         ..RefineOptions::default()
     }
 }

@@ -36,8 +36,8 @@ pub fn run(
         opts.max_seconds
     );
     println!(
-        "{:>5}  {:>8}  {:>11}  {:>9}  {:>9}  {:>8}  {:>9}  coverage",
-        "round", "states", "transitions", "Gran", "min diam", "refined", "seconds"
+        "{:>5}  {:>8}  {:>11}  {:>9}  {:>9}  {:>8}  {:>6}  {:>9}  coverage",
+        "round", "states", "transitions", "Gran", "min diam", "refined", "inputs", "seconds"
     );
     let row = |r: &crate::abstraction::RoundStats| {
         let cov: Vec<String> = r
@@ -46,13 +46,14 @@ pub fn run(
             .map(|(n, c)| format!("{n} {:.2} %", c * 100.0))
             .collect();
         println!(
-            "{:>5}  {:>8}  {:>11}  {:>9.4}  {:>9.4}  {:>8}  {:>9.4}  {}",
+            "{:>5}  {:>8}  {:>11}  {:>9.4}  {:>9.4}  {:>8}  {:>6}  {:>9.4}  {}",
             r.round,
             r.states,
             r.transitions,
             r.max_diameter,
             r.min_diameter,
             r.refined,
+            r.refined_inputs,
             r.seconds,
             cov.join(", ")
         );
