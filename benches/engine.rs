@@ -1,6 +1,17 @@
-//! The general engine: the paper's example at orders 1..4 with the planar kernel and with the
-//! general engine (same run), and two small n-D systems per order (a 3-D two-mode system to
-//! order 2, a 4-D one to order 1), with the LPs of each build printed once.
+//! The general engine against the planar kernel, and the engine on n-D systems (issue 14,
+//! "speed").
+//!
+//! Printed first, once, before criterion's timings (load-independent figures first):
+//!
+//! - per order of every build: states, transitions, seconds, LPs and vertex-enumeration steps
+//!   (dense solves and rank tests of `polytope/vrep.rs`), for the paper's example with both
+//!   backends to order 4, the two MPT examples (`examples/mpt_pwa3d.pwa` to order 2,
+//!   `examples/mpt_pwa4d.pwa` to order 1) and two small synthetic systems;
+//! - the paper's example at M = 1..4, planar kernel against general engine: the minimum over
+//!   a few alternating builds of each (the minimum is robust to the other processes of a
+//!   shared machine), and their ratio.
+//!
+//! `BENCH_ENGINE_FIGURES_ONLY=1` stops after the figures.
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,
@@ -13,9 +24,11 @@
 mod paper_support;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use pwac::abstraction::{build_with, BackendChoice, BuildOptions};
+use pwac::abstraction::{build_with, BackendChoice, BuildOptions, OrderStats};
 use pwac::model::System;
-use std::time::Duration;
+use pwac::polytope::{lp_count, vrep_step_count};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
 
 /// The 3-D system of the geometry issue: two modes cut at `x3 = 0`, `B` with a zero row in
 /// the lower mode.
@@ -46,28 +59,95 @@ fn system(src: &str) -> System {
     p.systems.into_iter().next().expect("a system")
 }
 
+fn example(name: &str) -> System {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples")
+        .join(name);
+    let (p, _) = pwac::lower::compile_file(&path).expect("compiles");
+    p.systems.into_iter().next().expect("a system")
+}
+
+/// The vertex-enumeration steps counted when each order finished.
+static STEPS_AT: Mutex<Vec<u64>> = Mutex::new(Vec::new());
+
+fn mark(_: &OrderStats) {
+    STEPS_AT.lock().unwrap().push(vrep_step_count());
+}
+
+/// One build with its per-order figures printed.
+fn figures(name: &str, sys: &System, m: usize, choice: BackendChoice) {
+    STEPS_AT.lock().unwrap().clear();
+    let steps0 = vrep_step_count();
+    let lps0 = lp_count();
+    let mut opts = BuildOptions::order(m);
+    opts.order_done = Some(&mark);
+    let t = Instant::now();
+    match build_with(sys, &opts, choice) {
+        Ok(a) => {
+            let secs = t.elapsed().as_secs_f64();
+            let at = STEPS_AT.lock().unwrap().clone();
+            let mut prev = steps0;
+            for (o, s) in a.orders.iter().zip(at) {
+                eprintln!(
+                    "{name}: order {} states {} transitions {} seconds {:.4} LPs {} steps {}",
+                    o.order,
+                    o.states,
+                    o.transitions,
+                    o.seconds,
+                    o.lps,
+                    s - prev
+                );
+                prev = s;
+            }
+            eprintln!(
+                "{name}: total to order {m}: seconds {secs:.4} LPs {} steps {}",
+                lp_count() - lps0,
+                vrep_step_count() - steps0
+            );
+        }
+        Err(e) => eprintln!("{name}: {e}"),
+    }
+}
+
+/// The wall time of one build.
+fn secs(sys: &System, m: usize, choice: BackendChoice) -> f64 {
+    let t = Instant::now();
+    build_with(sys, &BuildOptions::order(m), choice).expect("builds");
+    t.elapsed().as_secs_f64()
+}
+
 fn engine(c: &mut Criterion) {
     let pola = paper_support::pola2013();
     let cube = system(CUBE);
     let chain = system(CHAIN4);
-    // The figures, once: states, transitions, LPs and seconds per order.
+    let mpt3 = example("mpt_pwa3d.pwa");
+    let mpt4 = example("mpt_pwa4d.pwa");
     for (name, sys, m, choice) in [
         ("pola2013 planar", &pola, 4, BackendChoice::Auto),
         ("pola2013 engine", &pola, 4, BackendChoice::Engine),
+        ("mpt_pwa3d", &mpt3, 2, BackendChoice::Auto),
+        ("mpt_pwa4d", &mpt4, 1, BackendChoice::Auto),
         ("cube (3-D)", &cube, 2, BackendChoice::Auto),
         ("chain4 (4-D)", &chain, 1, BackendChoice::Auto),
     ] {
-        match build_with(sys, &BuildOptions::order(m), choice) {
-            Ok(a) => {
-                for o in &a.orders {
-                    eprintln!(
-                        "{name}: order {} states {} transitions {} seconds {:.4} LPs {}",
-                        o.order, o.states, o.transitions, o.seconds, o.lps
-                    );
-                }
-            }
-            Err(e) => eprintln!("{name}: {e}"),
+        figures(name, sys, m, choice);
+    }
+    // Planar against engine, alternating so that both see the same load.
+    for m in 1..=4 {
+        let (mut p, mut e) = (f64::INFINITY, f64::INFINITY);
+        for _ in 0..5 {
+            p = p.min(secs(&pola, m, BackendChoice::Auto));
+            e = e.min(secs(&pola, m, BackendChoice::Engine));
         }
+        eprintln!(
+            "pola2013 M = {m}: planar {:.2} ms, engine {:.2} ms, engine / planar {:.1}",
+            p * 1e3,
+            e * 1e3,
+            e / p
+        );
+    }
+    if std::env::var_os("BENCH_ENGINE_FIGURES_ONLY").is_some() {
+        return;
     }
     let mut g = c.benchmark_group("engine");
     g.sample_size(10);
@@ -83,6 +163,16 @@ fn engine(c: &mut Criterion) {
             });
         }
     }
+    for m in 1..=2 {
+        g.bench_function(format!("mpt_pwa3d_order_{m}"), |b| {
+            b.iter(|| {
+                build_with(&mpt3, &BuildOptions::order(m), BackendChoice::Auto).expect("builds")
+            })
+        });
+    }
+    g.bench_function("mpt_pwa4d_order_1", |b| {
+        b.iter(|| build_with(&mpt4, &BuildOptions::order(1), BackendChoice::Auto).expect("builds"))
+    });
     for m in 1..=2 {
         g.bench_function(format!("cube_3d_order_{m}"), |b| {
             b.iter(|| {

@@ -23,8 +23,45 @@
 //! when they straddle `tol`. All tolerances below are relative to the same `scale`.
 
 use super::lp::{minimize, Lp};
-use super::rows::{binom, dot, for_each_subset, inf_dist, inf_norm, rank_and_null, solve, Rows};
+use super::rows::{binom, dot, for_each_subset, inf_dist, inf_norm, Rows};
 use super::{Polytope, PolytopeError, Result};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Dense solves and rank tests of this module, all threads (flushed from [`STEPS_LOCAL`] at
+/// the end of every public operation, so that the hot loops do not share a counter).
+static STEPS: AtomicU64 = AtomicU64::new(0);
+
+thread_local! {
+    static STEPS_LOCAL: Cell<u64> = const { Cell::new(0) };
+}
+
+/// The number of vertex-enumeration steps (dense `n × n` solves and rank tests) this module
+/// has done so far, all threads; take differences to count the steps of one operation. Like
+/// [`super::lp_count`], a measure of work that does not depend on the machine's load.
+pub fn vrep_step_count() -> u64 {
+    flush_steps();
+    STEPS.load(Ordering::Relaxed)
+}
+
+fn flush_steps() {
+    let k = STEPS_LOCAL.with(|c| c.replace(0));
+    if k > 0 {
+        STEPS.fetch_add(k, Ordering::Relaxed);
+    }
+}
+
+/// [`super::rows::solve`], counted.
+fn solve(n: usize, m: &mut [f64], r: &mut [f64]) -> Option<()> {
+    STEPS_LOCAL.with(|c| c.set(c.get() + 1));
+    super::rows::solve(n, m, r)
+}
+
+/// [`super::rows::rank_and_null`], counted.
+fn rank_and_null(m: usize, n: usize, src: &[f64], tol: f64) -> (usize, Option<Vec<f64>>) {
+    STEPS_LOCAL.with(|c| c.set(c.get() + 1));
+    super::rows::rank_and_null(m, n, src, tol)
+}
 
 /// A candidate vertex is feasible when no row is violated by more than this × scale.
 pub const VERTEX_FEAS_TOL: f64 = 1e-9;
@@ -197,7 +234,9 @@ impl VPoly {
             }
             true
         });
-        VPoly::finish(r, cand, scale)
+        let out = VPoly::finish(r, cand, scale);
+        flush_steps();
+        out
     }
 
     /// The product `self × other` (facets and vertices of both, lifted).
@@ -375,6 +414,7 @@ impl VPoly {
                 Clip::New(p) => cur = std::borrow::Cow::Owned(p),
             }
         }
+        flush_steps();
         Ok(Some(cur.into_owned()))
     }
 
@@ -557,7 +597,9 @@ impl VPoly {
             .collect();
         let all: Vec<usize> = (0..self.verts.len()).collect();
         let mut memo = std::collections::HashMap::new();
-        face_volume(&self.verts, &sets, &all, n, &mut memo)
+        let v = face_volume(&self.verts, &sets, &all, n, &mut memo);
+        flush_steps();
+        v
     }
 
     /// Projection onto the first `k` coordinates (bounded, so exact by Fourier–Motzkin with
@@ -592,7 +634,9 @@ impl VPoly {
                 return Err(too_complex("projection", n));
             }
         }
-        VPoly::finish(cur, pts, s)
+        let out = VPoly::finish(cur, pts, s);
+        flush_steps();
+        out
     }
 
     /// The image `{M x + t}` under an invertible map, given by its inverse `Minv` (rows
