@@ -11,7 +11,8 @@
 //!   a few alternating builds of each (the minimum is robust to the other processes of a
 //!   shared machine), and their ratio.
 //!
-//! `BENCH_ENGINE_FIGURES_ONLY=1` stops after the figures.
+//! `BENCH_ENGINE_FIGURES_ONLY=1` stops after the figures; `BENCH_ENGINE_ONLY=NAME` prints the
+//! figures of the builds whose name contains NAME and stops (for a profiler).
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,
@@ -130,7 +131,17 @@ fn engine(c: &mut Criterion) {
         ("cube (3-D)", &cube, 2, BackendChoice::Auto),
         ("chain4 (4-D)", &chain, 1, BackendChoice::Auto),
     ] {
+        // `BENCH_ENGINE_ONLY=NAME`: the figures of the builds whose name contains NAME (for a
+        // profiler).
+        if let Ok(only) = std::env::var("BENCH_ENGINE_ONLY") {
+            if !name.contains(only.as_str()) {
+                continue;
+            }
+        }
         figures(name, sys, m, choice);
+    }
+    if std::env::var_os("BENCH_ENGINE_ONLY").is_some() {
+        return;
     }
     // Planar against engine, alternating so that both see the same load.
     for m in 1..=4 {

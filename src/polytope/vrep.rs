@@ -8,9 +8,10 @@
 //! invertible linear image of one) and is only ever *clipped* by half-spaces, and a clip of a
 //! bounded polytope is bounded. Clipping needs no LP: the vertices of `P ∩ {a·x <= b}` are the
 //! vertices of `P` that satisfy the row plus the points where the hyperplane meets the edges of
-//! `P`, and every such point is the unique solution of `n - 1` facet rows of `P` and the new row
-//! — so trying the `(n-1)`-subsets of `P`'s facets finds them all. The facets of the result are
-//! the rows whose tight vertices span an `(n-1)`-dimensional affine set.
+//! `P`, and every such point is the unique solution of `n - 1` facet rows of `P` and the new row:
+//! the facets of an edge from a kept to a cut-off vertex, which are the facets tight at both
+//! ends (a double-description step). The facets of the result are the rows whose tight
+//! vertices span an `(n-1)`-dimensional affine set.
 //!
 //! Projections (pre-sets, labels) use Fourier–Motzkin elimination whose candidate rows are
 //! filtered by the same vertex test against the projected vertices (the projection of a polytope
@@ -63,6 +64,52 @@ fn rank_and_null(m: usize, n: usize, src: &[f64], tol: f64) -> (usize, Option<Ve
     super::rows::rank_and_null(m, n, src, tol)
 }
 
+/// The rank of [`super::rows::rank_and_null`] (the same pivots, in the same order, with the
+/// same tolerance), eliminating the row-major `m × n` matrix in place: the hot facet and
+/// vertex tests call it on buffers they own, without its copy and null vector. Counted.
+fn rank_in_place(m: usize, n: usize, a: &mut [f64], tol: f64) -> usize {
+    STEPS_LOCAL.with(|c| c.set(c.get() + 1));
+    let mut row = 0;
+    for col in 0..n {
+        if row == m {
+            break;
+        }
+        let mut piv = row;
+        let mut best = a[row * n + col].abs();
+        for r in row + 1..m {
+            let v = a[r * n + col].abs();
+            if v > best {
+                best = v;
+                piv = r;
+            }
+        }
+        if best < tol {
+            continue;
+        }
+        if piv != row {
+            for j in 0..n {
+                a.swap(row * n + j, piv * n + j);
+            }
+        }
+        // Only the rows below the pivot and the columns from `col` on are read again, so the
+        // updates of rank_and_null's Gauss-Jordan elsewhere are left out.
+        let d = a[row * n + col];
+        for j in col..n {
+            a[row * n + j] /= d;
+        }
+        for r in row + 1..m {
+            let f = a[r * n + col];
+            if f != 0.0 {
+                for j in col..n {
+                    a[r * n + j] -= f * a[row * n + j];
+                }
+            }
+        }
+        row += 1;
+    }
+    row
+}
+
 /// A candidate vertex is feasible when no row is violated by more than this × scale.
 pub const VERTEX_FEAS_TOL: f64 = 1e-9;
 /// Two vertices within this × scale (∞-norm) are one.
@@ -76,9 +123,6 @@ pub const CONST_ROW_TOL: f64 = 1e-12;
 /// Most subsets (or vertex pairs) one enumeration tries before it stops with an error that
 /// names it.
 pub const MAX_VREP_SUBSETS: usize = 2_000_000;
-/// A clip tries every `(n-1)`-subset of facets up to this many subsets, and walks the edges
-/// between kept and cut-off vertices beyond (where lifted sets have many facets).
-pub const MAX_CLIP_SUBSETS: usize = 5_000;
 
 /// A bounded polytope with its facets and vertices (see the module docs).
 #[derive(Debug, Clone)]
@@ -135,20 +179,38 @@ pub(crate) fn affine_dim(pts: &[&[f64]], n: usize) -> usize {
 
 /// [`affine_dim`] with a rank tolerance.
 fn affine_dim_tol(pts: &[&[f64]], n: usize, tol: f64) -> usize {
-    if pts.len() <= 1 {
+    let mut buf = Vec::new();
+    affine_dim_buf(pts.len(), |i| pts[i], n, tol, &mut buf)
+}
+
+/// [`affine_dim_tol`] of `count` points given by `pt`, with the difference vectors in `buf`.
+fn affine_dim_buf<'a>(
+    count: usize,
+    pt: impl Fn(usize) -> &'a [f64],
+    n: usize,
+    tol: f64,
+    buf: &mut Vec<f64>,
+) -> usize {
+    if count <= 1 {
         return 0;
     }
-    let mut m = Vec::with_capacity((pts.len() - 1) * n);
+    buf.clear();
+    let o = pt(0);
     let mut rows = 0;
-    for p in &pts[1..] {
-        let d: Vec<f64> = p.iter().zip(pts[0]).map(|(a, b)| a - b).collect();
-        let nd = dot(&d, &d).sqrt();
+    for i in 1..count {
+        let p = pt(i);
+        let nd = p
+            .iter()
+            .zip(o)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum::<f64>()
+            .sqrt();
         if nd > 0.0 {
-            m.extend(d.iter().map(|x| x / nd));
+            buf.extend(p.iter().zip(o).map(|(a, b)| (a - b) / nd));
             rows += 1;
         }
     }
-    rank_and_null(rows, n, &m, tol).0
+    rank_in_place(rows, n, buf, tol)
 }
 
 /// Unit-normal copy of rows; `Err(())` when a constant row is violated (the set is empty).
@@ -176,26 +238,41 @@ fn unit_rows(r: &Rows, s: f64) -> std::result::Result<Rows, ()> {
 /// vertices tight on the row span `n - 1` dimensions. Rows with the same tight set (parallel
 /// duplicates) count once, the first.
 ///
-/// `kept` (after a clip): the points strictly inside the clipping row, which are vertices of
-/// the clipped polytope. A row of the clipped polytope whose tight points all are such is a
-/// facet that the clip left whole, a facet still, without the rank test.
+/// `kept` (after a clip, the clipping row last): the points strictly inside the clipping row,
+/// which are vertices of the parent polytope. A facet of the parent (any row but the last)
+/// tight at one of them keeps a neighbourhood of that vertex in its plane, so it is a facet
+/// of the clipped polytope without the rank test.
 fn facet_rows(r: &Rows, verts: &[Vec<f64>], s: f64, kept: Option<&[bool]>) -> Vec<usize> {
     let n = r.n;
     let tol = VERTEX_TIGHT_TOL * s;
     let mut keep: Vec<usize> = Vec::new();
     let mut seen: Vec<Vec<usize>> = Vec::new();
+    let last = r.m().saturating_sub(1);
+    let mut tight: Vec<usize> = Vec::with_capacity(verts.len());
+    let mut buf = Vec::new();
     for i in 0..r.m() {
-        let tight: Vec<usize> = (0..verts.len())
-            .filter(|&k| (r.b[i] - dot(r.row(i), &verts[k])).abs() <= tol)
-            .collect();
+        tight.clear();
+        tight
+            .extend((0..verts.len()).filter(|&k| (r.b[i] - dot(r.row(i), &verts[k])).abs() <= tol));
         if tight.len() < n.max(1) || seen.contains(&tight) {
             continue;
         }
-        let whole = kept.is_some_and(|kept| tight.iter().all(|&k| kept[k]));
-        let pts: Vec<&[f64]> = tight.iter().map(|&k| verts[k].as_slice()).collect();
-        if whole || affine_dim(&pts, n) + 1 == n {
+        // A facet of the clipped polytope's parent with a vertex strictly inside the clipping
+        // row keeps an (n-1)-dimensional part: a facet still.
+        let whole = kept.is_some_and(|kept| i < last && tight.iter().any(|&k| kept[k]));
+        let mut spans = || {
+            let t = &tight;
+            affine_dim_buf(
+                t.len(),
+                |j| verts[t[j]].as_slice(),
+                n,
+                AFFINE_RANK_TOL,
+                &mut buf,
+            )
+        };
+        if whole || spans() + 1 == n {
             keep.push(i);
-            seen.push(tight);
+            seen.push(tight.clone());
         }
     }
     keep
@@ -301,6 +378,7 @@ impl VPoly {
         // Points that are not extreme (projections of interior points of a lifted set, or
         // candidates inside a facet) are dropped: a vertex has `n` independent tight facets.
         // A vertex of the clipped polytope strictly inside the row keeps its facets.
+        let mut flat = Vec::new();
         let verts: Vec<Vec<f64>> = verts
             .into_iter()
             .enumerate()
@@ -308,7 +386,7 @@ impl VPoly {
                 if kept.as_ref().is_some_and(|k| k[*j]) {
                     return true;
                 }
-                let mut flat = Vec::new();
+                flat.clear();
                 let mut k = 0;
                 for i in 0..rows.m() {
                     if (rows.b[i] - dot(rows.row(i), v)).abs() <= tol {
@@ -316,7 +394,7 @@ impl VPoly {
                         k += 1;
                     }
                 }
-                k >= n && rank_and_null(k, n, &flat, AFFINE_RANK_TOL).0 == n
+                k >= n && rank_in_place(k, n, &mut flat, AFFINE_RANK_TOL) == n
             })
             .map(|(_, v)| v)
             .collect();
@@ -418,7 +496,13 @@ impl VPoly {
         Ok(Some(cur.into_owned()))
     }
 
-    /// One clip by a unit-normal row.
+    /// One clip by a unit-normal row: a double-description step. The vertices of
+    /// `P ∩ {a·x <= b}` are the vertices of `P` that satisfy the row and the points where the
+    /// hyperplane crosses an edge of `P` from a kept vertex `p` to a cut-off one `q`; `p` and `q`
+    /// span an edge iff the facets tight at both have rank `n - 1`. Why not every
+    /// `(n-1)`-subset of facets: that costs `C(m, n-1)` solves per clip (a lifted label set of
+    /// the 2-D example has ten facets: 120 solves, against the dozen edges that cross), and it
+    /// was most of the engine's time.
     fn clip_one(&self, a: &[f64], b: f64) -> Result<Clip> {
         let n = self.dim();
         let s = self.scale;
@@ -442,69 +526,68 @@ impl VPoly {
             .collect();
         let mut all = self.rows.clone();
         all.push(a, b);
-        if binom(m, n.saturating_sub(1)) <= MAX_CLIP_SUBSETS {
-            // Few facets: every (n-1)-subset of facets with the new row, solved.
-            let mut mat = vec![0.0; n * n];
-            let mut rhs = vec![0.0; n];
-            for_each_subset(m, n - 1, |idx| {
-                for (k, &i) in idx.iter().enumerate() {
-                    mat[k * n..(k + 1) * n].copy_from_slice(self.rows.row(i));
-                    rhs[k] = self.rows.b[i];
+        // The facets tight at each vertex, as bit sets.
+        let words = m.div_ceil(64).max(1);
+        let mut bits = vec![0u64; self.verts.len() * words];
+        for (k, v) in self.verts.iter().enumerate() {
+            for i in 0..m {
+                if (self.rows.b[i] - dot(self.rows.row(i), v)).abs() <= tight {
+                    bits[k * words + i / 64] |= 1 << (i % 64);
                 }
-                mat[(n - 1) * n..].copy_from_slice(a);
-                rhs[n - 1] = b;
-                if solve(n, &mut mat, &mut rhs).is_some()
-                    && rhs.iter().all(|v| v.is_finite())
-                    && (0..all.m()).all(|k| all.slack(k, &rhs) <= feas)
-                {
-                    cand.push(rhs.clone());
-                }
-                true
-            });
-        } else {
-            // Many facets (lifted sets): the new vertices lie on the edges from a kept
-            // vertex to a cut-off one, and two vertices span an edge iff the facets tight at
-            // both have rank n - 1 (a double-description step).
-            let words = m.div_ceil(64);
-            let tight_sets: Vec<Vec<u64>> = self
-                .verts
-                .iter()
-                .map(|v| {
-                    let mut bits = vec![0u64; words];
-                    for i in 0..m {
-                        if (self.rows.b[i] - dot(self.rows.row(i), v)).abs() <= tight {
-                            bits[i / 64] |= 1 << (i % 64);
-                        }
-                    }
-                    bits
-                })
-                .collect();
-            let inside: Vec<usize> = (0..sl.len()).filter(|&k| sl[k] < -tight).collect();
-            let outside: Vec<usize> = (0..sl.len()).filter(|&k| sl[k] > tight).collect();
-            if inside.len() * outside.len() > MAX_VREP_SUBSETS {
-                return Err(too_complex("polytope clip", n));
             }
-            let mut flat = Vec::with_capacity(m * n);
-            for &p in &inside {
-                for &q in &outside {
-                    let common: Vec<u64> = tight_sets[p]
-                        .iter()
-                        .zip(&tight_sets[q])
-                        .map(|(x, y)| x & y)
-                        .collect();
-                    let count: u32 = common.iter().map(|w| w.count_ones()).sum();
-                    if (count as usize) + 1 < n {
-                        continue;
+        }
+        // Kept vertices strictly inside, cut-off ones strictly outside: a vertex within the
+        // feasibility tolerance of the hyperplane is kept and is itself the crossing point.
+        let inside: Vec<usize> = (0..sl.len()).filter(|&k| sl[k] < -feas).collect();
+        let outside: Vec<usize> = (0..sl.len()).filter(|&k| sl[k] > feas).collect();
+        if inside.len() * outside.len() > MAX_VREP_SUBSETS {
+            return Err(too_complex("polytope clip", n));
+        }
+        let mut common = vec![0u64; words];
+        let mut idx: Vec<usize> = Vec::with_capacity(m);
+        let mut flat = Vec::with_capacity(m * n);
+        let mut mat = vec![0.0; n * n];
+        let mut rhs = vec![0.0; n];
+        for &p in &inside {
+            for &q in &outside {
+                let mut count = 0u32;
+                for w in 0..words {
+                    common[w] = bits[p * words + w] & bits[q * words + w];
+                    count += common[w].count_ones();
+                }
+                if (count as usize) + 1 < n {
+                    continue;
+                }
+                idx.clear();
+                idx.extend((0..m).filter(|&i| common[i / 64] >> (i % 64) & 1 == 1));
+                flat.clear();
+                for &i in &idx {
+                    flat.extend_from_slice(self.rows.row(i));
+                }
+                if rank_in_place(idx.len(), n, &mut flat, AFFINE_RANK_TOL) + 1 != n {
+                    continue;
+                }
+                // The crossing point solves the edge's facets and the new row, as the first
+                // `n - 1` of them (in index order) that are independent with the row give it;
+                // the interpolation along the edge only where no such subset is regular.
+                let mut found = false;
+                for_each_subset(idx.len(), n - 1, |sub| {
+                    for (r, &k) in sub.iter().enumerate() {
+                        let i = idx[k];
+                        mat[r * n..(r + 1) * n].copy_from_slice(self.rows.row(i));
+                        rhs[r] = self.rows.b[i];
                     }
-                    flat.clear();
-                    for i in 0..m {
-                        if common[i / 64] >> (i % 64) & 1 == 1 {
-                            flat.extend_from_slice(self.rows.row(i));
-                        }
+                    mat[(n - 1) * n..].copy_from_slice(a);
+                    rhs[n - 1] = b;
+                    found =
+                        solve(n, &mut mat, &mut rhs).is_some() && rhs.iter().all(|v| v.is_finite());
+                    !found
+                });
+                if found {
+                    if (0..all.m()).all(|k| all.slack(k, &rhs) <= feas) {
+                        cand.push(rhs.clone());
                     }
-                    if rank_and_null(count as usize, n, &flat, AFFINE_RANK_TOL).0 + 1 != n {
-                        continue;
-                    }
+                } else {
                     let t = sl[p] / (sl[p] - sl[q]);
                     let (v, w) = (&self.verts[p], &self.verts[q]);
                     cand.push(v.iter().zip(w).map(|(x, y)| x + t * (y - x)).collect());
@@ -603,12 +686,27 @@ impl VPoly {
     }
 
     /// Projection onto the first `k` coordinates (bounded, so exact by Fourier–Motzkin with
-    /// vertex-filtered rows); `None` when not full-dimensional in `R^k`.
+    /// vertex-filtered rows; onto 1 or 2 coordinates — the labels of systems with one or two
+    /// inputs, the pre-sets of planar ones — the hull of the projected vertices, which needs
+    /// no elimination at all); `None` when not full-dimensional in `R^k`.
     pub fn project(&self, k: usize) -> Result<Option<VPoly>> {
         let n = self.dim();
         if k == n {
             return Ok(Some(self.clone()));
         }
+        let s = self.scale;
+        if k <= 2 {
+            let pts = dedup_points(self.verts.iter().map(|v| v[..k].to_vec()).collect(), s);
+            let out = low_dim_hull(pts, k, s);
+            flush_steps();
+            return out;
+        }
+        self.project_fm(k)
+    }
+
+    /// [`VPoly::project`] by Fourier–Motzkin elimination (any `k < n`).
+    fn project_fm(&self, k: usize) -> Result<Option<VPoly>> {
+        let n = self.dim();
         let s = self.scale;
         let mut cur = self.rows.clone();
         let mut pts: Vec<Vec<f64>> = self.verts.clone();
@@ -797,6 +895,113 @@ impl VPoly {
             }
         }
     }
+}
+
+/// A normal component below this (after normalisation) is rounding and is set to zero, so that
+/// a hull edge along an axis has the exact axis normal that elimination would give it (the
+/// edge's offset is then taken at its farther end, so the set does not shrink).
+pub const HULL_SNAP_TOL: f64 = 1e-12;
+
+/// The polytope `conv(pts)` in `R^k`, `k` = 1 or 2 (`pts` distinct, sorted lexicographically):
+/// the interval of the extreme values, or the convex hull by Andrew's monotone chain, in which
+/// a point within the tight tolerance of the line through its neighbours is not a vertex.
+/// `None` when the hull is not full-dimensional.
+fn low_dim_hull(pts: Vec<Vec<f64>>, k: usize, s: f64) -> Result<Option<VPoly>> {
+    let tight = VERTEX_TIGHT_TOL * s;
+    let mut rows = Rows::new(k);
+    let verts = if k == 1 {
+        let (Some(lo), Some(hi)) = (pts.first().map(|p| p[0]), pts.last().map(|p| p[0])) else {
+            return Ok(None);
+        };
+        rows.push(&[-1.0], -lo);
+        rows.push(&[1.0], hi);
+        vec![vec![lo], vec![hi]]
+    } else {
+        if pts.len() < 3 {
+            return Ok(None);
+        }
+        // Andrew's monotone chain with the exact orientation test (`b` is dropped unless
+        // `a, b, c` turn counter-clockwise): a tolerance here would misjudge a point beyond
+        // `c` on a nearly vertical line (the lexicographic order of points whose first
+        // coordinates differ by a rounding error) and drop a vertex of the hull.
+        let turn = |a: &[f64], b: &[f64], c: &[f64]| {
+            (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+        };
+        let mut hull: Vec<usize> = Vec::with_capacity(pts.len() + 1);
+        for pass in 0..2 {
+            let start = hull.len();
+            let order: Box<dyn Iterator<Item = usize>> = if pass == 0 {
+                Box::new(0..pts.len())
+            } else {
+                Box::new((0..pts.len()).rev())
+            };
+            for i in order {
+                while hull.len() >= start + 2
+                    && turn(
+                        &pts[hull[hull.len() - 2]],
+                        &pts[hull[hull.len() - 1]],
+                        &pts[i],
+                    ) <= 0.0
+                {
+                    hull.pop();
+                }
+                hull.push(i);
+            }
+            // the last point of a chain starts the other one
+            hull.pop();
+        }
+        // Then a vertex within the tight tolerance of the line through its neighbours on the
+        // hull is none (on a convex polygon it lies between them, so the set moves by less
+        // than the tolerance).
+        if hull.len() < 3 {
+            return Ok(None);
+        }
+        let mut changed = true;
+        while changed && hull.len() >= 3 {
+            changed = false;
+            for e in 0..hull.len() {
+                let h = hull.len();
+                let (a, b, c) = (
+                    &pts[hull[(e + h - 1) % h]],
+                    &pts[hull[e]],
+                    &pts[hull[(e + 1) % h]],
+                );
+                let l = (c[0] - a[0]).hypot(c[1] - a[1]);
+                if turn(a, b, c) <= tight * l {
+                    hull.remove(e);
+                    changed = true;
+                    break;
+                }
+            }
+        }
+        for (e, &i) in hull.iter().enumerate() {
+            let j = hull[(e + 1) % hull.len()];
+            let (p, q) = (&pts[i], &pts[j]);
+            let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+            let l = dx.hypot(dy);
+            // outward normal of a counter-clockwise edge
+            let mut c = [dy / l, -dx / l];
+            if c.iter().any(|v| v.abs() <= HULL_SNAP_TOL) {
+                c = c.map(|v| {
+                    if v.abs() <= HULL_SNAP_TOL {
+                        0.0
+                    } else {
+                        v.signum()
+                    }
+                });
+            }
+            rows.push(&c, dot(&c, p).max(dot(&c, q)));
+        }
+        let mut verts: Vec<Vec<f64>> = hull.iter().map(|&i| pts[i].clone()).collect();
+        verts.sort_by(|a, b| lex(a, b));
+        verts
+    };
+    let p = VPoly {
+        rows,
+        verts,
+        scale: s,
+    };
+    Ok(if p.full_dim()? { Some(p) } else { None })
 }
 
 /// A unit vector orthogonal to the affine hull of some points of `R^k` (of dimension < k).
@@ -1177,10 +1382,9 @@ mod tests {
     }
 
     #[test]
-    fn the_edge_walk_and_the_subsets_agree() {
-        // A 7-D cube has 14 facets: C(14, 6) = 3003 subsets (subset path); the same clips on
-        // its product with a 3-D cube (20 facets, C(20, 9) > MAX_CLIP_SUBSETS) take the edge
-        // walk, and projecting back must give the same polytope.
+    fn a_clip_in_a_product_projects_back() {
+        // The same clips on a 7-D cube and on its product with a 3-D cube: projecting the
+        // product back must give the same polytope.
         let rows = [
             (vec![1.0, 1.0, 1.0, 0.5, 0.0, 0.0, 0.0], 1.0),
             (vec![-1.0, 0.3, 0.0, 0.0, 0.2, 0.0, 1.0], 0.5),
@@ -1203,5 +1407,143 @@ mod tests {
         let back = big.project(7).expect("projects").expect("full");
         assert_eq!(back.vertices().len(), small.vertices().len());
         assert!((back.volume() - small.volume()).abs() < 1e-9 * small.volume());
+    }
+
+    /// A fixed LCG in `[0, 1)`.
+    fn lcg(seed: u64) -> impl FnMut() -> f64 {
+        let mut s = seed;
+        move || {
+            s = s
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    #[test]
+    fn hulls_of_projected_vertices_agree_with_elimination() {
+        // Projections onto 1 and 2 coordinates (the hull of the projected vertices) against
+        // Fourier–Motzkin elimination, on random clips of 3- to 5-D cubes.
+        let mut r = lcg(5);
+        let mut checked = 0;
+        for n in 3..=5usize {
+            for _ in 0..40 {
+                let rows: Vec<(Vec<f64>, f64)> = (0..1 + (r() * 4.0) as usize)
+                    .map(|_| ((0..n).map(|_| r() * 2.0 - 1.0).collect(), r() * 1.5 - 0.3))
+                    .collect();
+                let Some(p) = cube(n).clip(&rows).expect("clips") else {
+                    continue;
+                };
+                for k in 1..=2 {
+                    let by_hull = p.project(k).expect("projects").expect("full");
+                    let by_fm = p.project_fm(k).expect("projects").expect("full");
+                    assert_eq!(
+                        by_hull.vertices().len(),
+                        by_fm.vertices().len(),
+                        "k = {k} {rows:?}: {:?} vs {:?}",
+                        by_hull.vertices(),
+                        by_fm.vertices()
+                    );
+                    for x in by_hull.vertices() {
+                        let near = by_fm.vertices().iter().any(|y| inf_dist(x, y) < 1e-9);
+                        assert!(near, "{x:?} is no vertex of {:?}", by_fm.vertices());
+                    }
+                    assert_eq!(by_hull.facets().len(), by_fm.facets().len(), "{rows:?}");
+                    let (vh, vf) = (by_hull.volume(), by_fm.volume());
+                    assert!((vh - vf).abs() < 1e-9, "{rows:?}: {vh} vs {vf}");
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 100, "only {checked} projections");
+        // x' = [0.8 0; 0.2 0.2] x + [0.1 0; 0 0.2] u + [-2.5; 0] from a cell of the paper's
+        // example into `x1' <= -1, x2' <= 0.7`: every input of U = [-0.25, 0.25]^2 works, but
+        // the lifted vertices at u1 = 0.25 come out as 0.25 and 0.2499999999999993.
+        let u = Polytope::from_box(&[-0.25, -0.25], &[0.25, 0.25]).expect("box");
+        let x = Polytope::from_box(&[1.84375, 1.0], &[1.9062499999999996, 1.5]).expect("box");
+        let u = VPoly::from_bounded_rows(&u, 3.0)
+            .expect("enumerates")
+            .expect("full");
+        let x = VPoly::from_bounded_rows(&x, 3.0)
+            .expect("enumerates")
+            .expect("full");
+        let lifted = u
+            .product(&x)
+            .clip(&[
+                (vec![0.1, 0.0, 0.8, 0.0], 1.5),
+                (vec![0.0, 0.2, 0.2, 0.2], 0.7),
+                (vec![-0.1, 0.0, -0.8, 0.0], -0.5),
+                (vec![0.0, -0.2, -0.2, -0.2], 0.0),
+            ])
+            .expect("clips")
+            .expect("full");
+        let label = lifted.project(2).expect("projects").expect("full");
+        assert!(
+            (label.volume() - 0.25).abs() < 1e-12,
+            "{:?}",
+            label.vertices()
+        );
+        assert_eq!(label.vertices().len(), 4);
+    }
+
+    #[test]
+    fn clips_agree_with_enumerating_every_subset_of_rows() {
+        // The edge walk of `clip` against an independent vertex enumeration: every n-subset
+        // of the clipped set's rows solved (`from_bounded_rows`), on random clips of cubes in
+        // 2..=5 dimensions, with rows through vertices and duplicated facets among them.
+        let mut r = lcg(11);
+        let mut checked = 0;
+        for n in 2..=5usize {
+            for _ in 0..60 {
+                let mut rows: Vec<(Vec<f64>, f64)> = Vec::new();
+                for _ in 0..1 + (r() * 5.0) as usize {
+                    let a: Vec<f64> = (0..n).map(|_| r() * 2.0 - 1.0).collect();
+                    let b = match (r() * 4.0) as usize {
+                        // through a vertex of the cube
+                        0 => a.iter().map(|v| v.abs()).sum::<f64>() * (2.0 * r() - 1.0).signum(),
+                        _ => r() * 1.5 - 0.5,
+                    };
+                    rows.push((a, b));
+                }
+                if r() < 0.3 {
+                    // a facet of the cube again
+                    let mut a = vec![0.0; n];
+                    a[0] = 1.0;
+                    rows.push((a, 1.0));
+                }
+                let walked = cube(n).clip(&rows).expect("clips");
+                let mut all = rows.clone();
+                for k in 0..n {
+                    for sgn in [1.0, -1.0] {
+                        let mut a = vec![0.0; n];
+                        a[k] = sgn;
+                        all.push((a, 1.0));
+                    }
+                }
+                let p = Polytope::from_rows(n, &all).expect("rows");
+                let brute = VPoly::from_bounded_rows(&p, 1.0).expect("enumerates");
+                match (walked, brute) {
+                    (None, None) => {}
+                    (Some(w), Some(e)) => {
+                        assert_eq!(w.vertices().len(), e.vertices().len(), "n = {n}: {rows:?}");
+                        // (matched by distance: a last-bit difference can swap the
+                        // lexicographic order of two vertices)
+                        for x in w.vertices() {
+                            let near = e.vertices().iter().any(|y| inf_dist(x, y) < 1e-9);
+                            assert!(near, "n = {n}: {x:?} is no vertex of {:?}", e.vertices());
+                        }
+                        assert_eq!(w.facets().len(), e.facets().len(), "n = {n}: {rows:?}");
+                        let (vw, ve) = (w.volume(), e.volume());
+                        assert!(
+                            (vw - ve).abs() <= 1e-9 * ve.max(1.0),
+                            "n = {n}: {vw} vs {ve}"
+                        );
+                        checked += 1;
+                    }
+                    (w, e) => panic!("n = {n}: {rows:?}: clip {w:?} vs enumeration {e:?}"),
+                }
+            }
+        }
+        assert!(checked > 100, "only {checked} full-dimensional clips");
     }
 }
