@@ -658,6 +658,19 @@ fn remainder_edges<B: Backend>(
     labels: bool,
 ) -> GResult<Vec<Option<Option<Polytope>>>> {
     let targets = &rem.cover;
+    // Each remainder piece's pre-set, once per mode in use (not once per cell).
+    let modes: std::collections::BTreeSet<usize> = cur.iter().map(|it| it.mode).collect();
+    let jobs: Vec<(usize, usize)> = modes
+        .iter()
+        .flat_map(|&m| (0..targets.len()).map(move |p| (m, p)))
+        .collect();
+    let found: Vec<Option<B::Pre>> = jobs
+        .par_iter()
+        .map(|&(m, p)| b.pre(m, &targets[p]))
+        .collect::<GResult<_>>()?;
+    let pres: std::collections::HashMap<(usize, usize), Option<B::Pre>> =
+        jobs.into_iter().zip(found).collect();
+    let pre_of = |m: usize, p: usize| pres.get(&(m, p)).and_then(Option::as_ref);
     cur.par_iter()
         .map(|it| {
             let mut hit: Vec<Polytope> = Vec::new();
@@ -668,9 +681,9 @@ fn remainder_edges<B: Backend>(
                     hit.push(sys.u.clone());
                 }
             }
-            for p in targets {
-                if let Some(pre) = b.pre(it.mode, p)? {
-                    if b.meet(&it.c, &pre)?.is_some() {
+            for (pi, p) in targets.iter().enumerate() {
+                if let Some(pre) = pre_of(it.mode, pi) {
+                    if b.meet(&it.c, pre)?.is_some() {
                         any = true;
                         if labels {
                             hit.push(b.label(it.mode, &it.c, p)?);
