@@ -4,7 +4,7 @@
 //! Start from X_0 ([`Adaptive::new`]); repeat: solve every task (spec, semantics, input
 //! classes) on the current cover; stop at the target coverage, the state budget, the time
 //! budget, after [`RefineOptions::patience`] rounds without gain, or when no cell qualifies;
-//! otherwise pick cells ([`select`]) and replace them ([`Adaptive::refine`]). Transitions are
+//! otherwise pick cells (`select`) and replace them ([`Adaptive::refine`]). Transitions are
 //! exact for any cover, so every controller found is sound; the last round's controllers are
 //! the result.
 //!
@@ -20,7 +20,7 @@
 mod select;
 mod slot_game;
 
-pub use select::{select, Selection};
+pub use select::{paper_losing, Selection};
 
 use crate::abstraction::adaptive::{Adaptive, Changes, RefineOperator};
 use crate::abstraction::{
@@ -438,15 +438,11 @@ fn run<B: Backend>(
             Some(_) => Vec::new(),
             None => {
                 let mut picked = BTreeSet::new();
-                for (i, task) in tasks.iter().enumerate() {
-                    match (&games[i], &paper[i], &full) {
+                for (g, c) in games.iter().zip(&paper) {
+                    match (g, c, &full) {
                         (Some((g, _)), _, _) => picked.extend(select::frontier(&ad, g).cells),
-                        (None, Some(c), Some((abs, slots))) => picked.extend(
-                            select(sys, abs, c, task)
-                                .cells
-                                .into_iter()
-                                .map(|id| slots[id]),
-                        ),
+                        (None, Some(c), Some((abs, slots))) => picked
+                            .extend(paper_losing(abs, c).cells.into_iter().map(|id| slots[id])),
                         _ => {}
                     }
                 }

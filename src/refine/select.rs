@@ -17,12 +17,9 @@
 //! Picks are ordered largest first (volume, then name), so a budget cuts the small ones.
 
 use super::slot_game::SlotGame;
-use super::Task;
 use crate::abstraction::adaptive::Adaptive;
 use crate::abstraction::{Abstraction, Backend};
-use crate::model::{Semantics, System};
-use crate::synthesis::{cell_letters, dfa_step, Controller};
-use std::collections::BTreeSet;
+use crate::synthesis::Controller;
 
 /// Cells below this share of the largest cell's volume are never picked: a sliver cannot
 /// gain enough to pay for its transitions.
@@ -37,94 +34,23 @@ pub struct Selection {
     pub frontier: bool,
 }
 
-/// The cells whose refinement can enlarge the task's winning region (see the module docs).
-pub fn select(sys: &System, abs: &Abstraction, c: &Controller, task: &Task) -> Selection {
+/// The paper selection (see the module docs): the cells where K_M is empty although the
+/// spec constrains them, as state ids of `abs`.
+pub fn paper_losing(abs: &Abstraction, c: &Controller) -> Selection {
     let floor = MIN_PICK_SHARE * abs.cells.iter().map(|c| c.volume).fold(0.0f64, f64::max);
-    let big = |s: usize| abs.cells[s].volume > floor;
-    if task.semantics == Semantics::Paper {
-        return Selection {
-            cells: c.losing.iter().copied().filter(|&s| big(s)).collect(),
-            frontier: false,
-        };
-    }
-    let dfa = &task.dfa;
-    let Ok(letters) = cell_letters(sys, abs, dfa, &task.spec.name) else {
-        return Selection::default();
-    };
-    let nq = dfa.states.len();
-    let n = abs.cells.len();
-    let mut next = vec![usize::MAX; letters.len() * nq];
-    for (k, &l) in letters.iter().enumerate() {
-        for q in 0..nq {
-            next[k * nq + q] = dfa_step(dfa, q, l).unwrap_or(usize::MAX);
-        }
-    }
-    // DFA states a run can be in before reading a cell's letter: q0 and what the letters of
-    // the cover reach from it.
-    let distinct: BTreeSet<u64> = letters.iter().copied().collect();
-    let mut before = vec![false; nq];
-    let mut stack = dfa.initial.clone();
-    for &q in &stack {
-        before[q] = true;
-    }
-    while let Some(q) = stack.pop() {
-        for &l in &distinct {
-            if let Some(p) = dfa_step(dfa, q, l) {
-                if !before[p] {
-                    before[p] = true;
-                    stack.push(p);
-                }
-            }
-        }
-    }
-    let wins = |s: usize, q: usize| dfa.states[q].accepting || c.entry(s, q).is_some();
-    let mut succ: Vec<Vec<usize>> = vec![Vec::new(); n];
-    for t in &abs.transitions {
-        if t.from < n && t.to < n {
-            succ[t.from].push(t.to);
-        }
-    }
-    let mut frontier = Vec::new();
-    let mut losing = Vec::new();
-    for s in 0..n {
-        if !big(s) {
-            continue;
-        }
-        // The relevant DFA states at s: δ(q', L(s)) for q' before.
-        let qs: BTreeSet<usize> = (0..nq)
-            .filter(|&q| before[q])
-            .map(|q| next[s * nq + q])
-            .filter(|&q| q != usize::MAX && !dfa.states[q].sink && !wins(s, q))
-            .collect();
-        if qs.is_empty() {
-            continue;
-        }
-        losing.push(s);
-        let on_frontier = qs.iter().any(|&q| {
-            succ[s].iter().any(|&k| {
-                let qk = next[k * nq + q];
-                qk != usize::MAX && wins(k, qk)
-            })
-        });
-        if on_frontier {
-            frontier.push(s);
-        }
-    }
-    if frontier.is_empty() {
-        Selection {
-            cells: losing,
-            frontier: false,
-        }
-    } else {
-        Selection {
-            cells: frontier,
-            frontier: true,
-        }
+    Selection {
+        cells: c
+            .losing
+            .iter()
+            .copied()
+            .filter(|&s| abs.cells[s].volume > floor)
+            .collect(),
+        frontier: false,
     }
 }
 
-/// The game selection of [`select`] on the slots of a refinable cover, read from the task's
-/// incremental winning region: the same cells, as slots.
+/// The game selection (see the module docs) on the slots of a refinable cover, read from the
+/// task's incremental winning region.
 pub(super) fn frontier<B: Backend>(ad: &Adaptive<B>, g: &SlotGame) -> Selection {
     let floor = MIN_PICK_SHARE * ad.live_slots().map(|s| ad.volume(s)).fold(0.0f64, f64::max);
     let mut frontier = Vec::new();
