@@ -90,6 +90,15 @@ fn corpus_nd_builds_and_matches_the_independent_check() {
     corpus_nd(|_| true, true);
 }
 
+/// `cnd_123` (n = 6, m = 2): a label by support LPs lost a facet (two nearly equal LP points
+/// gave an edge an arbitrary normal) and grew far outside U; the full corpus found it. The
+/// projection now rejects a vertex outside its support points' box and the exact H-form
+/// projection takes over.
+#[test]
+fn corpus_nd_support_label_regression() {
+    corpus_nd(|i| i == 123, false);
+}
+
 /// The systems whose lifted dimension n + m is at most 6 (100 of 160), on every run; the same
 /// checks, without the minimums (which the full corpus meets).
 #[test]

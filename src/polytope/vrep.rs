@@ -772,6 +772,11 @@ impl VPoly {
 /// A support value beyond the current hull by more than this × scale adds a point to it
 /// ([`VPoly::project_by_support`]); below it the hull's facet is the projection's.
 pub const SUPPORT_TOL: f64 = 1e-7;
+
+/// How far (× the scale) a vertex of a projection by support LPs may lie outside the box of
+/// its support points before the projection is rejected (`VPoly::project_by_support`): a
+/// few times [`SUPPORT_TOL`], the round-off a confirmed facet may carry.
+pub const SUPPORT_BOX_SLACK: f64 = 1e-6;
 /// Most LPs one [`VPoly::project_by_support`] solves before it stops with an error that names
 /// it.
 pub const MAX_SUPPORT_LPS: usize = 400;
@@ -891,7 +896,27 @@ impl VPoly {
                 for (c, b) in &hull {
                     out.push(c, *b);
                 }
-                return VPoly::from_bounded_rows(&out.to_poly(), scale);
+                let Some(v) = VPoly::from_bounded_rows(&out.to_poly(), scale)? else {
+                    return Ok(None);
+                };
+                // The first 2k support points are the projection's exact extremes per axis,
+                // so every vertex lies in their box. One outside it means the hull's rows
+                // lost a facet (an edge between two nearly equal LP points has an arbitrary
+                // normal): give up, and let the caller project the H-form exactly.
+                let mut lo = vec![f64::INFINITY; k];
+                let mut hi = vec![f64::NEG_INFINITY; k];
+                for p in &pts {
+                    for j in 0..k {
+                        lo[j] = lo[j].min(p[j]);
+                        hi[j] = hi[j].max(p[j]);
+                    }
+                }
+                let slack = SUPPORT_BOX_SLACK * scale;
+                let inside = v
+                    .vertices()
+                    .iter()
+                    .all(|x| (0..k).all(|j| x[j] >= lo[j] - slack && x[j] <= hi[j] + slack));
+                return Ok(inside.then_some(v));
             }
         }
     }
