@@ -184,6 +184,28 @@ const FUNCTIONS: [(&str, usize, &str); 7] = [
     ("max", 2, "a, b"),
 ];
 
+impl<'a> Ctx<'a> {
+    /// A context for a constant: names only, no variable and no vector may appear.
+    pub fn constant(
+        names: &'a BTreeMap<String, NameRef>,
+        what: &'static str,
+        errors: &'a mut Vec<SemaError>,
+    ) -> Ctx<'a> {
+        Ctx {
+            names,
+            state: &[],
+            input: &[],
+            dist: &[],
+            allow_state: false,
+            allow_input: false,
+            allow_dist: false,
+            allow_vectors: false,
+            what,
+            errors,
+        }
+    }
+}
+
 impl Ctx<'_> {
     fn n(&self) -> usize {
         self.state.len()

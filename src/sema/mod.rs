@@ -361,18 +361,7 @@ impl Analyzer {
     }
 
     fn eval_const(&mut self, e: &ast::Expr, names: &BTreeMap<String, NameRef>) -> Option<Val> {
-        let mut ctx = Ctx {
-            names,
-            state: &[],
-            input: &[],
-            dist: &[],
-            allow_state: false,
-            allow_input: false,
-            allow_dist: false,
-            allow_vectors: false,
-            what: "a constant",
-            errors: &mut self.errors,
-        };
+        let mut ctx = Ctx::constant(names, "a constant", &mut self.errors);
         ctx.eval(e)
     }
 

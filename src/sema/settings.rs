@@ -76,18 +76,7 @@ impl Analyzer {
             }
             SettingArg::Expr(e) => {
                 let names = self.global_vals.clone();
-                let mut ctx = Ctx {
-                    names: &names,
-                    state: &[],
-                    input: &[],
-                    dist: &[],
-                    allow_state: false,
-                    allow_input: false,
-                    allow_dist: false,
-                    allow_vectors: false,
-                    what: "a setting",
-                    errors: &mut self.errors,
-                };
+                let mut ctx = Ctx::constant(&names, "a setting", &mut self.errors);
                 ctx.number(e)
             }
             SettingArg::Word(id) => {
@@ -319,18 +308,7 @@ impl Analyzer {
                     match k.name.as_str() {
                         "lambda" => {
                             let names = self.global_vals.clone();
-                            let mut ctx = Ctx {
-                                names: &names,
-                                state: &[],
-                                input: &[],
-                                dist: &[],
-                                allow_state: false,
-                                allow_input: false,
-                                allow_dist: false,
-                                allow_vectors: false,
-                                what: "`lambda`",
-                                errors: &mut self.errors,
-                            };
+                            let mut ctx = Ctx::constant(&names, "`lambda`", &mut self.errors);
                             match ctx.number(v) {
                                 Some(l) if l > 0.0 && l < 1.0 => lambda = l,
                                 Some(_) => {
