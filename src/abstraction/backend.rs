@@ -71,10 +71,9 @@ pub trait Backend: Sync {
     fn vertices(&self, c: &Self::C) -> GResult<Vec<Vec<f64>>>;
 }
 
-/// The scale of a system: the largest absolute coordinate of X's bounding box (at least 1).
-pub fn scale_of(lo: &[f64], hi: &[f64]) -> f64 {
-    lo.iter().chain(hi).fold(1.0f64, |m, v| m.max(v.abs()))
-}
+/// The scale of a system: [`crate::polytope::system_scale`], the one scale of every
+/// tolerance (both backends).
+pub use crate::polytope::system_scale as scale_of;
 
 /// Rows of a polytope as `(a, b)` pairs.
 pub fn rows_of(p: &Polytope) -> Vec<Row> {

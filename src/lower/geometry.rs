@@ -2,7 +2,9 @@
 //! bounded and non-empty, every region piece full-dimensional and meeting X in volume, every
 //! mode domain full-dimensional, no two domains overlapping in volume, and the domains
 //! covering X. "Volume" is the engine's full-dimensionality test, so sets that touch along a
-//! face neither overlap nor leave a gap.
+//! face neither overlap nor leave a gap. Every one of these decisions is made at the system's
+//! scale (`polytope::system_scale` of X's box), the scale at which both backends of the
+//! abstraction judge cells: a domain the checks accept therefore never vanishes from A_M.
 //!
 //! Coverage is decided exactly: starting from `[X]`, each mode domain `{d_k · x <= e_k}`
 //! removes itself from every remaining piece P by the successive cuts
@@ -12,7 +14,7 @@
 use super::LowerError;
 use crate::diagnostics::Span;
 use crate::model::{Mode, Region};
-use crate::polytope::{Polytope, PolytopeError};
+use crate::polytope::{system_scale, Polytope, PolytopeError};
 use crate::sema::HSystem;
 
 /// Most pieces the coverage test keeps before giving up (a bound on work, never reached by
@@ -27,22 +29,29 @@ fn geo(e: PolytopeError, span: Span) -> LowerError {
 }
 
 /// Checks that `set` is bounded and full-dimensional, as X and W must be: `unbounded` when it
-/// is not bounded, `flat` when it is empty or has no volume.
+/// is not bounded, `flat` when it is empty or has no volume. Volume is judged at `scale` (the
+/// system's), or, for X itself (`None`), at the scale of X's own box, which is the system's
+/// scale by definition. Returns the scale used.
 pub(super) fn solid(
     set: &Polytope,
     span: Span,
+    scale: Option<f64>,
     unbounded: LowerError,
     flat: LowerError,
-) -> Result<(), LowerError> {
-    if let Err(e) = set.bounding_box() {
-        return Err(match e {
-            PolytopeError::Unbounded => unbounded,
-            PolytopeError::Empty => flat,
-            e => geo(e, span),
-        });
-    }
-    match set.is_full_dim() {
-        Ok(true) => Ok(()),
+) -> Result<f64, LowerError> {
+    let bb = match set.bounding_box() {
+        Ok(bb) => bb,
+        Err(e) => {
+            return Err(match e {
+                PolytopeError::Unbounded => unbounded,
+                PolytopeError::Empty => flat,
+                e => geo(e, span),
+            })
+        }
+    };
+    let scale = scale.unwrap_or_else(|| system_scale(bb.lo.as_slice(), bb.hi.as_slice()));
+    match set.is_full_dim_at(scale) {
+        Ok(true) => Ok(scale),
         Ok(false) => Err(flat),
         Err(e) => Err(geo(e, span)),
     }
@@ -62,7 +71,7 @@ fn point(p: &Polytope, vars: &[String]) -> String {
     }
 }
 
-/// Runs every check, pushing the failures onto `errors`.
+/// Runs every check, pushing the failures onto `errors`; the system's scale when X is sound.
 pub fn check(
     s: &HSystem,
     x: &Polytope,
@@ -70,15 +79,18 @@ pub fn check(
     regions: &[Region],
     modes: &[Mode],
     errors: &mut Vec<LowerError>,
-) {
+) -> Option<f64> {
     let (unbounded, empty) = (
         LowerError::UnboundedStateSpace { span: s.x_span },
         LowerError::EmptyStateSpace { span: s.x_span },
     );
-    if let Err(e) = solid(x, s.x_span, unbounded, empty) {
-        errors.push(e);
-        return;
-    }
+    let scale = match solid(x, s.x_span, None, unbounded, empty) {
+        Ok(scale) => scale,
+        Err(e) => {
+            errors.push(e);
+            return None;
+        }
+    };
     if u.dim() > 0 {
         match u.bounding_box() {
             Err(PolytopeError::Unbounded) => {
@@ -92,7 +104,7 @@ pub fn check(
     for (r, hr) in regions.iter().zip(&s.regions) {
         for (piece, hp) in r.pieces.iter().zip(&hr.pieces) {
             let span = hp.span;
-            match piece.is_full_dim() {
+            match piece.is_full_dim_at(scale) {
                 Ok(false) => {
                     errors.push(LowerError::EmptyRegion {
                         name: r.name.clone(),
@@ -106,7 +118,7 @@ pub fn check(
                 }
                 Ok(true) => {}
             }
-            match piece.intersect(x).and_then(|p| p.is_full_dim()) {
+            match piece.intersect(x).and_then(|p| p.is_full_dim_at(scale)) {
                 Ok(true) => {}
                 Ok(false) => errors.push(LowerError::RegionOutside {
                     name: r.name.clone(),
@@ -119,7 +131,7 @@ pub fn check(
     }
     let mut live = Vec::new();
     for (m, hm) in modes.iter().zip(&s.modes) {
-        match m.domain.is_full_dim() {
+        match m.domain.is_full_dim_at(scale) {
             Ok(true) => live.push((m, hm)),
             Ok(false) => errors.push(LowerError::EmptyModeDomain {
                 name: m.name.clone(),
@@ -131,7 +143,7 @@ pub fn check(
     for (j, (mj, hj)) in live.iter().enumerate() {
         for (mi, hi) in &live[..j] {
             match mi.domain.intersect(&mj.domain) {
-                Ok(both) => match both.is_full_dim() {
+                Ok(both) => match both.is_full_dim_at(scale) {
                     Ok(true) => errors.push(LowerError::ModeOverlap {
                         first: mi.name.clone(),
                         second: mj.name.clone(),
@@ -150,12 +162,13 @@ pub fn check(
         }
     }
     if !errors.is_empty() || live.is_empty() {
-        return;
+        return Some(scale);
     }
     match uncovered(
         x,
         &live.iter().map(|(_, h)| h).collect::<Vec<_>>(),
         s.state_vars.len(),
+        scale,
     ) {
         Ok(None) => {}
         Ok(Some(p)) => errors.push(LowerError::Uncovered {
@@ -167,13 +180,16 @@ pub fn check(
         }),
         Err(e) => errors.push(geo(e, s.x_span)),
     }
+    Some(scale)
 }
 
-/// A full-dimensional piece of X outside every domain, if there is one.
+/// A full-dimensional piece of X (at the system's `scale`) outside every domain, if there is
+/// one.
 fn uncovered(
     x: &Polytope,
     modes: &[&&crate::sema::HMode],
     n: usize,
+    scale: f64,
 ) -> Result<Option<Polytope>, PolytopeError> {
     let mut pieces = vec![x.clone()];
     for m in modes {
@@ -185,12 +201,12 @@ fn uncovered(
             for r in rows {
                 let neg: Vec<f64> = r.coeffs.iter().map(|v| -v).collect();
                 let outside = prefix.intersect(&Polytope::from_rows(n, &[(neg, -r.rhs)])?)?;
-                if outside.is_full_dim()? {
+                if outside.is_full_dim_at(scale)? {
                     next.push(outside);
                 }
                 prefix =
                     prefix.intersect(&Polytope::from_rows(n, &[(r.coeffs.clone(), r.rhs)])?)?;
-                if !prefix.is_full_dim()? {
+                if !prefix.is_full_dim_at(scale)? {
                     break;
                 }
             }

@@ -421,8 +421,8 @@ fn lower_system(s: &HSystem) -> Result<System, Vec<LowerError>> {
     if !errors.is_empty() {
         return Err(errors);
     }
-    geometry::check(s, &x, &u, &regions, &modes, &mut errors);
-    let disturbance = disturbance(s, &mut errors);
+    let scale = geometry::check(s, &x, &u, &regions, &modes, &mut errors);
+    let disturbance = disturbance(s, scale, &mut errors);
     if !errors.is_empty() {
         return Err(errors);
     }
@@ -442,8 +442,14 @@ fn lower_system(s: &HSystem) -> Result<System, Vec<LowerError>> {
 
 /// The disturbance of a system: W checked bounded and full-dimensional; `None` without a
 /// declaration, or when `E` is zero in every mode (the disturbance changes nothing, and the
-/// model stays exactly the undisturbed one; the front end warns about it).
-fn disturbance(s: &HSystem, errors: &mut Vec<LowerError>) -> Option<Disturbance> {
+/// model stays exactly the undisturbed one; the front end warns about it). W's volume is
+/// judged at the system's `scale`, as the abstraction judges it (at its own box's when X
+/// itself failed its checks and the system has no scale).
+fn disturbance(
+    s: &HSystem,
+    scale: Option<f64>,
+    errors: &mut Vec<LowerError>,
+) -> Option<Disturbance> {
     let q = s.dist_vars.len();
     if q == 0 {
         return None;
@@ -460,7 +466,7 @@ fn disturbance(s: &HSystem, errors: &mut Vec<LowerError>) -> Option<Disturbance>
         LowerError::UnboundedDisturbanceSet { span: s.w_span },
         LowerError::FlatDisturbanceSet { span: s.w_span },
     );
-    if let Err(e) = geometry::solid(&w, s.w_span, unbounded, flat) {
+    if let Err(e) = geometry::solid(&w, s.w_span, scale, unbounded, flat) {
         errors.push(e);
         return None;
     }

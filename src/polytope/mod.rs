@@ -49,6 +49,16 @@ use nalgebra::{DMatrix, DVector};
 /// problem, see the engine's docs).
 pub const FULLDIM_TOL: f64 = 1e-7;
 
+/// The scale of a system (docs/semantics.md): the largest absolute coordinate of X's bounding
+/// box `[lo, hi]`, at least 1. Every full-dimensionality decision about one system's sets (X,
+/// W, its mode domains and regions in the checks, its cells and pre-sets in both backends of
+/// the abstraction, its input sets) is made at this one scale, with
+/// [`Polytope::is_full_dim_at`] or the backends' equivalents, so the checks and the
+/// abstraction never disagree about which sets have volume.
+pub fn system_scale(lo: &[f64], hi: &[f64]) -> f64 {
+    lo.iter().chain(hi).fold(1.0f64, |m, v| m.max(v.abs()))
+}
+
 /// Errors of the polytope engine; values, never panics.
 #[derive(Debug, Clone, PartialEq, thiserror::Error, miette::Diagnostic)]
 pub enum PolytopeError {
@@ -291,13 +301,30 @@ impl Polytope {
 
     /// Full-dimensionality: Chebyshev radius > [`FULLDIM_TOL`] (scaled).
     ///
-    /// The scale is `max(1, ‖c‖∞ + r)` for the Chebyshev ball `(c, r)`; in 2-D the decision is
-    /// LP-free (exact polygon), elsewhere it costs one LP.
+    /// The scale is `max(1, ‖c‖∞ + r)` for the Chebyshev ball `(c, r)`: a standalone set, with
+    /// no system around it, is measured by itself. The sets of a system are judged at the
+    /// system's scale instead ([`Polytope::is_full_dim_at`]). In 2-D the decision is LP-free
+    /// (exact polygon), elsewhere it costs one LP.
     pub fn is_full_dim(&self) -> Result<bool> {
         match self.norm_rows() {
             None => Ok(false),
             Some(r) => ops::full_dim(&r),
         }
+    }
+
+    /// Full-dimensionality at a given scale (a [`system_scale`]): the Chebyshev radius is
+    /// greater than [`FULLDIM_TOL`] × `scale`. Exact in 1-D and for 2-D polygons of up to
+    /// [`MAX_EXACT_CHEB_EDGES`] edges, one LP otherwise. Unlike [`Polytope::is_full_dim`] the
+    /// threshold does not depend on where the set lies, so a set of a system is judged as the
+    /// abstraction judges it.
+    pub fn is_full_dim_at(&self, scale: f64) -> Result<bool> {
+        let Some(r) = self.norm_rows() else {
+            return Ok(false);
+        };
+        Ok(match ops::chebyshev(&r)? {
+            None => false,
+            Some((_, rad)) => r.n == 0 || rad > FULLDIM_TOL * scale,
+        })
     }
 
     /// Emptiness (no point at all, with the engine's feasibility tolerance).

@@ -291,7 +291,7 @@ fn system_scale(system: &System) -> Result<f64> {
     let x =
         VPoly::from_bounded_rows(&system.x, 1.0)?.ok_or(crate::polytope::PolytopeError::Empty)?;
     let (lo, hi) = x.bbox();
-    Ok(lo.iter().chain(&hi).fold(1.0f64, |m, v| m.max(v.abs())))
+    Ok(crate::polytope::system_scale(&lo, &hi))
 }
 
 /// [`COVERAGE_SAMPLES`] uniform points of X (rejection from X's box, xorshift with
