@@ -162,6 +162,32 @@ fn game_runs_follow_the_dynamics_and_reach_acceptance() {
     eprintln!("pola2013 `tour`: {n} runs accepted");
 }
 
+/// Systems whose A_M has a remainder state (`X \ ∪X_M` of positive volume, no geometry, a
+/// `null` mode in the JSON the replay reads): 3-D, 4-D and 2-D. The replay once stopped on it
+/// ("state 78 of the abstraction has mode ``").
+#[test]
+fn runs_on_abstractions_with_a_remainder() {
+    let opts = SimOptions {
+        steps: 50,
+        disturbance: None,
+    };
+    for (file, spec) in [
+        ("mpt_pwa3d.pwa", "home"),
+        ("mpt_pwa4d.pwa", "home"),
+        ("double_integrator.pwa", "settle"),
+    ] {
+        let p = program(file);
+        let (sys, _, abs, _) = solved(&p, spec);
+        assert!(
+            abs.remainder.is_some(),
+            "{file}: the fixture lost its remainder ({} cells)",
+            sys.modes.len()
+        );
+        let n = check_game_runs(file, spec, &opts, 10);
+        eprintln!("{file} `{spec}`: {n} runs accepted");
+    }
+}
+
 #[test]
 fn disturbed_runs_add_e_w_with_w_in_w() {
     let p = program("river_boat.pwa");

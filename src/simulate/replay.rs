@@ -170,11 +170,21 @@ impl Replay {
             }
         }
         let mut cells = Vec::new();
+        // The cell each state of the JSON became (`None` for the remainder), for files that
+        // number their states.
+        let mut cell_of: Vec<Option<usize>> = Vec::new();
         for (i, c) in as_array(key(abs, "states", "the abstraction")?, "`states`")?
             .iter()
             .enumerate()
         {
             let w = format!("state {i} of the abstraction");
+            // The remainder (`X \ ∪X_M`, docs/formats.md) has no mode and no geometry: no
+            // state lies in it as a cell, and no entry of a controller is on it.
+            if key(c, "mode", &w)?.is_null() && c.get("A").is_some_and(Value::is_null) {
+                cell_of.push(None);
+                continue;
+            }
+            cell_of.push(Some(cells.len()));
             let mode_name = key(c, "mode", &w)?.as_str().unwrap_or_default();
             let mode = sys
                 .modes
@@ -212,7 +222,12 @@ impl Replay {
                     .ok_or_else(|| {
                         format!("{w} names the state `{name}`, which the abstraction does not have")
                     })?,
-                v => as_usize(v, w)?,
+                v => {
+                    let i = as_usize(v, w)?;
+                    cell_of.get(i).copied().flatten().ok_or_else(|| {
+                        format!("{w} names the state {i}, which is not a cell of the abstraction")
+                    })?
+                }
             };
             let q = as_usize(key(e, "q", w)?, w)?;
             let rank = as_usize(key(e, "rank", w)?, w)?;
