@@ -17,6 +17,7 @@
 //! Rounds are deterministic: the picks are sorted by a key of the cells' volumes and names,
 //! and the abstraction collects its parallel work in slot order.
 
+mod rounds;
 mod select;
 mod slot_game;
 
@@ -28,12 +29,12 @@ use crate::abstraction::{
 };
 use crate::ltl::Automaton;
 use crate::model::{Semantics, Spec, SpecBody, System};
-use crate::polytope::{Norm, PolytopeError, SplitPolicy};
+use crate::polytope::{PolytopeError, SplitPolicy};
 use crate::synthesis::classes::{classes_of, grid_classes_on, ClassChoice, InputClass};
 use crate::synthesis::{self, Controller, Overlap, SynthesisError};
+use rounds::Rounds;
 use slot_game::SlotGame;
 use std::collections::{BTreeMap, BTreeSet, HashMap};
-use std::time::Instant;
 
 /// At most this many grid cells per axis of U (the bound of `--inputs-grid`).
 pub const MAX_GRID: usize = 1000;
@@ -209,7 +210,7 @@ pub fn refine(sys: &System, tasks: &[Task], opts: &RefineOptions) -> Result<Refi
     if opts.backend == BackendChoice::Auto && sys.x.dim() == 2 {
         // The planar backend handles a disturbance itself.
         let b = Planar::new(sys).map_err(geo)?;
-        run(&b, sys, tasks, opts, None)
+        Rounds::new(&b, sys, tasks, opts, None)?.run()
     } else if sys.disturbance.is_some() {
         // The engine sees the disturbance as an input: `(u, w) ∈ U × W`, projected onto u.
         let lifted = sys.lifted().ok_or_else(|| {
@@ -218,10 +219,10 @@ pub fn refine(sys: &System, tasks: &[Task], opts: &RefineOptions) -> Result<Refi
             ))
         })?;
         let b = Engine::new(&lifted).map_err(geo)?;
-        run(&b, sys, tasks, opts, Some((sys.u.dim(), sys.u.clone())))
+        Rounds::new(&b, sys, tasks, opts, Some((sys.u.dim(), sys.u.clone())))?.run()
     } else {
         let b = Engine::new(sys).map_err(geo)?;
-        run(&b, sys, tasks, opts, None)
+        Rounds::new(&b, sys, tasks, opts, None)?.run()
     }
 }
 
@@ -243,412 +244,6 @@ struct Delta<'a> {
 
 /// The remainder state in [`SlotClasses`].
 const REMAINDER_SLOT: usize = usize::MAX;
-
-fn run<B: Backend>(
-    b: &B,
-    sys: &System,
-    tasks: &[Task],
-    opts: &RefineOptions,
-    project: Option<(usize, crate::polytope::Polytope)>,
-) -> Result<Refined, RefineError> {
-    let geo = |e: PolytopeError| AbstractionError::Geometry {
-        system: sys.name.clone(),
-        source: e,
-    };
-    let t0 = Instant::now();
-    let mut ad = Adaptive::with_projection(b, sys, opts.split, project)
-        .map_err(geo)?
-        .ok_or_else(|| AbstractionError::Empty {
-            system: sys.name.clone(),
-        })?;
-    // Input classes per grid choice, by slot; kept across rounds for cells that did not change.
-    let mut cache: HashMap<Option<usize>, HashMap<usize, SlotClasses>> = HashMap::new();
-    // Per game task, its winning region on the slots and the bits of its propositions.
-    let mut games: Vec<TaskGame> = Vec::with_capacity(tasks.len());
-    for task in tasks {
-        games.push(match task.semantics {
-            Semantics::Game => {
-                let not_a_dfa = || SynthesisError::NotADfa {
-                    spec: task.spec.name.clone(),
-                };
-                let g = SlotGame::new(&task.dfa).map_err(|_| not_a_dfa())?;
-                let bits = synthesis::region_bits(sys, &task.dfa, &task.spec.name)?;
-                Some((g, bits))
-            }
-            Semantics::Paper => None,
-        });
-    }
-    let grids: BTreeSet<Option<usize>> = tasks
-        .iter()
-        .filter(|t| t.semantics == Semantics::Game)
-        .map(|t| t.grid)
-        .collect();
-    let any_paper = tasks.iter().any(|t| t.semantics == Semantics::Paper);
-    let x_volume = b.x_volume().map_err(geo)?;
-    let partition = is_partition(sys, &ad, opts.operator, x_volume)?;
-    let mut rounds: Vec<RoundStats> = Vec::new();
-    let mut best: Vec<(f64, f64)> = vec![(f64::NEG_INFINITY, f64::NEG_INFINITY); tasks.len()];
-    let mut stale = 0usize;
-    let mut round = 0usize;
-    let mut removed: Vec<usize> = Vec::new();
-    let mut mismatches = 0usize;
-    // Per grid choice, the cells whose input grid is finer than the task's (slot → level:
-    // `K · 2^level` per axis), and the cells whose classes were refined in the last round.
-    let mut levels: HashMap<Option<usize>, HashMap<usize, u32>> = HashMap::new();
-    let mut refined_inputs: Vec<usize> = Vec::new();
-    loop {
-        let t_round = Instant::now();
-        let changes = ad.take_dirty();
-        for &p in &removed {
-            for by_slot in cache.values_mut() {
-                by_slot.remove(&p);
-            }
-            for (g, _) in games.iter_mut().flatten() {
-                g.remove(p);
-            }
-        }
-        for (task, g) in tasks.iter().zip(games.iter_mut()) {
-            if let Some((g, bits)) = g {
-                for &s in &changes.created {
-                    g.add(&task.dfa, s, synthesis::letter_of(bits, ad.labels(s)))
-                        .map_err(|_| SynthesisError::NotADfa {
-                            spec: task.spec.name.clone(),
-                        })?;
-                }
-            }
-        }
-        // The classes of the touched cells, on the part of the cover they need.
-        let mut touched: Vec<usize> = changes.dirty.iter().copied().collect();
-        if !touched.is_empty() && !grids.is_empty() {
-            let gone: BTreeSet<usize> = removed.iter().copied().collect();
-            let (sub, sub_slots) = ad.sub_abstraction(&touched);
-            for &grid in &grids {
-                update_classes(
-                    sys,
-                    &sub,
-                    &sub_slots,
-                    &Delta {
-                        changes: &changes,
-                        removed: &gone,
-                    },
-                    grid,
-                    levels.get(&grid),
-                    cache.entry(grid).or_default(),
-                )?;
-            }
-        }
-        // Cells whose classes were replaced by finer ones are touched too.
-        touched.extend(std::mem::take(&mut refined_inputs));
-        touched.sort_unstable();
-        touched.dedup();
-        let t_classes = t_round.elapsed().as_secs_f64();
-        let mut work = slot_game::Work::default();
-        for (task, g) in tasks.iter().zip(games.iter_mut()) {
-            if let Some((g, _)) = g {
-                let empty = HashMap::new();
-                let classes = cache.get(&task.grid).unwrap_or(&empty);
-                let w = g.update(classes, &touched, |s| ad.predecessors(s));
-                work.checked += w.checked;
-                work.lost += w.lost;
-                work.won += w.won;
-            }
-        }
-        let t_game = t_round.elapsed().as_secs_f64();
-        // Paper tasks (K_M looks one step ahead) are solved on the whole cover.
-        let full = (any_paper || opts.verify_game).then(|| ad.abstraction());
-        let mut paper: Vec<Option<Controller>> = vec![None; tasks.len()];
-        if let Some((abs, _)) = &full {
-            for (i, task) in tasks.iter().enumerate() {
-                if task.semantics == Semantics::Paper {
-                    paper[i] = Some(solve_paper(sys, abs, task)?);
-                }
-            }
-        }
-        if opts.verify_game {
-            if let Some((abs, slots)) = &full {
-                for (task, g) in tasks.iter().zip(&games) {
-                    if let Some((g, _)) = g {
-                        let c = solve_game(sys, abs, slots, task, &cache)?;
-                        mismatches += game_mismatches(g, &c, slots);
-                    }
-                }
-            }
-        }
-        let cover_volume: f64 = ad
-            .live_slots()
-            .map(|s| ad.volume(s))
-            .sum::<f64>()
-            .max(f64::MIN_POSITIVE);
-        // Per task: coverage, and the volume of winning product states beyond the initial
-        // ones (progress: a spec that needs several steps wins deep states first).
-        let mut progress: Vec<(f64, f64)> = Vec::with_capacity(tasks.len());
-        for (i, g) in games.iter().enumerate() {
-            progress.push(match (g, &paper[i]) {
-                (Some((g, _)), _) => (
-                    game_coverage(sys, &ad, g, partition, x_volume)?,
-                    game_depth(&ad, g) / cover_volume,
-                ),
-                (None, Some(c)) => (c.coverage, paper_depth(&ad, c, &full) / cover_volume),
-                (None, None) => (0.0, 0.0),
-            });
-        }
-        let coverage: Vec<(String, f64)> = tasks
-            .iter()
-            .zip(&progress)
-            .map(|(t, p)| (t.spec.name.clone(), p.0))
-            .collect();
-        let gained = progress
-            .iter()
-            .zip(&best)
-            .any(|(p, b)| p.0 > b.0 + GAIN_TOL || p.1 > b.1 + GAIN_TOL);
-        for (b, p) in best.iter_mut().zip(&progress) {
-            b.0 = b.0.max(p.0);
-            b.1 = b.1.max(p.1);
-        }
-        stale = if gained { 0 } else { stale + 1 };
-        let (max_d, min_d) = ad.diameters(Norm::Inf).map_err(geo)?;
-        let mut stats = RoundStats {
-            round,
-            states: ad.len() + usize::from(ad.has_gap()),
-            transitions: ad.n_transitions(),
-            coverage,
-            max_diameter: max_d,
-            min_diameter: min_d,
-            refined: 0,
-            refined_inputs: 0,
-            seconds: 0.0,
-        };
-        let stop = if progress
-            .iter()
-            .all(|p| p.0 >= opts.target_coverage - GAIN_TOL)
-        {
-            Some(StopReason::Target)
-        } else if stats.states >= opts.max_states {
-            Some(StopReason::States)
-        } else if stats.transitions >= opts.max_transitions {
-            Some(StopReason::Transitions)
-        } else if t0.elapsed().as_secs_f64() >= opts.max_seconds {
-            Some(StopReason::Time)
-        } else if stale >= opts.patience.max(1) {
-            Some(StopReason::NoGain)
-        } else {
-            None
-        };
-        let picks = match stop {
-            Some(_) => Vec::new(),
-            None => {
-                let mut picked = BTreeSet::new();
-                for (g, c) in games.iter().zip(&paper) {
-                    match (g, c, &full) {
-                        (Some((g, _)), _, _) => picked.extend(select::frontier(&ad, g).cells),
-                        (None, Some(c), Some((abs, slots))) => picked
-                            .extend(paper_losing(abs, c).cells.into_iter().map(|id| slots[id])),
-                        _ => {}
-                    }
-                }
-                let mut picked: Vec<usize> = picked.into_iter().collect();
-                select::prioritise(&ad, &mut picked);
-                // A pick adds at least one state: stay within the budget.
-                picked.truncate(opts.max_states.saturating_sub(stats.states));
-                // And transitions, estimated per pick: the first picks (largest first) go.
-                let room = opts.max_transitions.saturating_sub(stats.transitions);
-                let mut spent = 0usize;
-                let keep = picked
-                    .iter()
-                    .take_while(|&&s| {
-                        spent = spent
-                            .saturating_add(estimated_transitions(ad.degree(s), opts.operator));
-                        spent <= room
-                    })
-                    .count()
-                    .max(1);
-                picked.truncate(keep);
-                picked
-            }
-        };
-        let stop = stop.or(if picks.is_empty() {
-            Some(StopReason::Nothing)
-        } else {
-            None
-        });
-        if let Some(reason) = stop {
-            // The controllers written out come from the full solve on the last cover (least
-            // ranks, every entry's inputs).
-            let (mut abs, slots) = match full {
-                Some(f) => f,
-                None => ad.abstraction(),
-            };
-            let mut controllers = Vec::with_capacity(tasks.len());
-            for (task, c) in tasks.iter().zip(paper) {
-                controllers.push(match c {
-                    Some(c) => c,
-                    None => solve_game(sys, &abs, &slots, task, &cache)?,
-                });
-            }
-            stats.coverage = tasks
-                .iter()
-                .zip(&controllers)
-                .map(|(t, c)| (t.spec.name.clone(), c.coverage))
-                .collect();
-            stats.seconds = t_round.elapsed().as_secs_f64();
-            if let Some(f) = opts.round_done {
-                f(&stats);
-            }
-            rounds.push(stats);
-            abs.rounds = rounds;
-            let input_grids = tasks
-                .iter()
-                .map(|t| {
-                    let k = t.grid.filter(|_| t.semantics == Semantics::Game)?;
-                    let lv = levels.get(&t.grid);
-                    Some(
-                        slots
-                            .iter()
-                            .map(|s| k << lv.and_then(|l| l.get(s)).copied().unwrap_or(0))
-                            .collect(),
-                    )
-                })
-                .collect();
-            return Ok(Refined {
-                abstraction: abs,
-                controllers,
-                stop: reason,
-                input_grids,
-                game_mismatches: mismatches,
-            });
-        }
-        // Where a finer input grid alone wins a picked cell, refine its inputs, not the cell.
-        let picks = if opts.refine_inputs {
-            let (geometric, inputs) =
-                refine_inputs(sys, &ad, tasks, &games, &picks, &mut levels, &mut cache)?;
-            refined_inputs = inputs;
-            geometric
-        } else {
-            picks
-        };
-        let t_sel = t_round.elapsed().as_secs_f64();
-        let step = ad.refine(&picks, opts.operator).map_err(geo)?;
-        // Pieces keep their parent's input grid.
-        for by_slot in levels.values_mut() {
-            for (p, cs) in &step.children {
-                if let Some(l) = by_slot.remove(p) {
-                    for &c in cs {
-                        by_slot.insert(c, l);
-                    }
-                }
-            }
-        }
-        if std::env::var_os(TRACE_VAR).is_some() {
-            eprintln!(
-                "trace: round {round}: classes {t_classes:.4} game {:.4} select {:.4} refine {:.4} (cells {}, touched {}, game states checked {}, won {}, lost {}, pairs {}, inputs refined {})",
-                t_game - t_classes,
-                t_sel - t_game,
-                t_round.elapsed().as_secs_f64() - t_sel,
-                ad.len(),
-                touched.len(),
-                work.checked,
-                work.won,
-                work.lost,
-                step.pairs_tested,
-                refined_inputs.len()
-            );
-        }
-        removed = step.removed;
-        stats.refined = step.refined;
-        stats.refined_inputs = refined_inputs.len();
-        stats.seconds = t_round.elapsed().as_secs_f64();
-        if let Some(f) = opts.round_done {
-            f(&stats);
-        }
-        rounds.push(stats);
-        round += 1;
-    }
-}
-
-/// Is the cover a partition (cells never overlap), so that a coverage is a sum of volumes?
-/// Split keeps X_0's cells apart; X_0 is checked once (exactly up to 3-D; beyond, the union
-/// is sampled and cannot tell, so it counts as overlapping).
-fn is_partition<B: Backend>(
-    sys: &System,
-    ad: &Adaptive<B>,
-    op: RefineOperator,
-    x_volume: f64,
-) -> Result<bool, RefineError> {
-    if op != RefineOperator::Split || sys.x.dim() > synthesis::MAX_EXACT_COVERAGE_DIM {
-        return Ok(false);
-    }
-    let polys: Vec<crate::polytope::Polytope> =
-        ad.live_slots().map(|s| ad.poly(s).clone()).collect();
-    let (union, _) = synthesis::coverage(sys, &polys)?;
-    let sum: f64 = ad.live_slots().map(|s| ad.volume(s)).sum::<f64>() / x_volume;
-    Ok((sum - union).abs() <= PARTITION_TOL * sum.max(1.0))
-}
-
-/// How close the sum of X_0's cell volumes must be to their union's volume (as fractions of
-/// X) for the cover to count as a partition.
-const PARTITION_TOL: f64 = 1e-9;
-
-/// The coverage of a game task from its slot game: the winning initial cells' share of X
-/// (a sum of volumes on a partition, the exact or sampled union otherwise).
-fn game_coverage<B: Backend>(
-    sys: &System,
-    ad: &Adaptive<B>,
-    g: &SlotGame,
-    partition: bool,
-    x_volume: f64,
-) -> Result<f64, RefineError> {
-    let won = ad.live_slots().filter(|&s| g.wins(s, g.initial(s)));
-    if partition {
-        // `0.0 +`: an empty sum of floats is -0.0, which would print as "-0.00 %".
-        let v: f64 = 0.0 + won.map(|s| ad.volume(s)).sum::<f64>();
-        return Ok((v / x_volume.max(f64::MIN_POSITIVE)).clamp(0.0, 1.0));
-    }
-    let polys: Vec<crate::polytope::Polytope> = won.map(|s| ad.poly(s).clone()).collect();
-    Ok(synthesis::coverage(sys, &polys)?.0)
-}
-
-/// The volume of a game task's winning product states of positive rank.
-fn game_depth<B: Backend>(ad: &Adaptive<B>, g: &SlotGame) -> f64 {
-    ad.live_slots()
-        .map(|s| {
-            let n = (0..g.nq())
-                .filter(|&q| g.rank(s, q).is_some_and(|r| r > 0))
-                .count();
-            n as f64 * ad.volume(s)
-        })
-        .sum()
-}
-
-/// The volume of a paper controller's entries of positive rank.
-fn paper_depth<B: Backend>(
-    ad: &Adaptive<B>,
-    c: &Controller,
-    full: &Option<(Abstraction, Vec<usize>)>,
-) -> f64 {
-    let Some((_, slots)) = full else { return 0.0 };
-    c.entries
-        .iter()
-        .filter(|e| e.rank > 0)
-        .map(|e| ad.volume(slots[e.state]))
-        .sum()
-}
-
-/// Product states (non-accepting) on which the slot game and a full solve disagree.
-fn game_mismatches(g: &SlotGame, c: &Controller, slots: &[usize]) -> usize {
-    let dfa = &c.automaton;
-    let mut bad = 0;
-    for (id, &s) in slots.iter().enumerate() {
-        for q in 0..g.nq() {
-            if dfa.states[q].accepting {
-                continue;
-            }
-            if g.wins(s, q) != c.entry(id, q).is_some() {
-                bad += 1;
-            }
-        }
-    }
-    bad
-}
 
 /// Splits the picks into cells to cut and cells whose inputs to refine: a picked cell of a
 /// grid task whose classes on the twice-finer grid (at most [`MAX_GRID_CLASSES`] of them)
