@@ -211,17 +211,72 @@ pub fn spec_dfa_over(
     build(stepper, props, &prop_map, labels)
 }
 
-#[allow(
-    clippy::expect_used,
-    reason = "the letters are built from the same labels they are looked up by"
-)]
+/// The DFA over the letters of `labels`, from the spec's NFA stepper: the letters, the
+/// subset construction, the good-prefix acceptance, minimisation, the sinks and the guards.
 fn build(
     mut nfa: Stepper,
     props: &[String],
     prop_map: &[usize],
     labels: &[Vec<usize>],
 ) -> Result<LetterDfa, LtlError> {
-    // Letters over the formula's variables: variable `i` is `props[prop_map[i]]`.
+    let (letters, letter_of) = own_letters(prop_map, labels);
+    let nl = letters.len();
+    let (subsets, mut delta) = subset_construction(&mut nfa, &letters)?;
+    let accepting = good_prefix_accepting(&mut nfa, &subsets, &mut delta, nl)?;
+    let m = minimise(&ExplicitDfa {
+        letters: nl,
+        delta,
+        accepting,
+        initial: 0,
+    });
+    let nq = m.len();
+    let live = live_states(&m, nl);
+    let transitions = guards(&m, &letters, prop_map)?;
+    // Letters over the propositions, as the automaton reads them.
+    let letters = letters
+        .iter()
+        .map(|&l| {
+            prop_map
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| l >> i & 1 == 1)
+                .fold(0 as Letter, |acc, (_, &p)| acc | (1 as Letter) << p)
+        })
+        .collect();
+    // The table by letter, then state.
+    let mut next = vec![0usize; nl * nq];
+    for q in 0..nq {
+        for i in 0..nl {
+            next[i * nq + q] = m.delta[q * nl + i];
+        }
+    }
+    Ok(LetterDfa {
+        automaton: Automaton {
+            kind: Kind::Dfa,
+            propositions: props.to_vec(),
+            states: (0..nq)
+                .map(|q| State {
+                    accepting: m.accepting[q],
+                    sink: !live[q],
+                })
+                .collect(),
+            initial: vec![0],
+            transitions,
+        },
+        letters,
+        letter_of,
+        next,
+    })
+}
+
+/// The distinct letters of the labels over the formula's variables (variable `i` is
+/// `props[prop_map[i]]`), sorted, at least one (the empty letter when there are no labels);
+/// and the index of each label's letter.
+#[allow(
+    clippy::expect_used,
+    reason = "the letters are built from the same labels they are looked up by"
+)]
+fn own_letters(prop_map: &[usize], labels: &[Vec<usize>]) -> (Vec<u64>, Vec<usize>) {
     let own_letter = |label: &[usize]| -> u64 {
         prop_map
             .iter()
@@ -240,12 +295,18 @@ fn build(
                 .expect("every label's letter is listed")
         })
         .collect();
-    let nl = letters.len().max(1);
     if letters.is_empty() {
         letters.push(0);
     }
+    (letters, letter_of)
+}
 
-    // The subset construction over the letters.
+/// The subset construction over the letters: the subsets (an accepting one merged into
+/// `[ACCEPT]`) and the successor table `delta[q * letters + i]`.
+fn subset_construction(
+    nfa: &mut Stepper,
+    letters: &[u64],
+) -> Result<(Vec<Vec<u32>>, Vec<usize>), LtlError> {
     let init = nfa.initial();
     let canon = |nfa: &Stepper, mut s: Vec<u32>| -> Vec<u32> {
         if s.iter().any(|&m| nfa.accepting(m)) {
@@ -255,7 +316,7 @@ fn build(
         s.dedup();
         s
     };
-    let first = canon(&nfa, vec![init]);
+    let first = canon(nfa, vec![init]);
     let mut subsets: Vec<Vec<u32>> = vec![first.clone()];
     let mut ids: HashMap<Vec<u32>, usize> = HashMap::from([(first, 0)]);
     let mut delta: Vec<usize> = Vec::new();
@@ -272,7 +333,7 @@ fn build(
             members.iter().fold(0u64, |acc, &m| acc | nfa.mask(m))
         };
         by_mask.clear();
-        for &l in &letters {
+        for &l in letters {
             let key = l & mask;
             let t = if accept {
                 q
@@ -283,7 +344,7 @@ fn build(
                 for &m in &members {
                     nfa.step(m, key, &mut succ);
                 }
-                let key_set = canon(&nfa, std::mem::take(&mut succ));
+                let key_set = canon(nfa, std::mem::take(&mut succ));
                 let next = subsets.len();
                 let t = *ids.entry(key_set.clone()).or_insert_with(|| {
                     subsets.push(key_set);
@@ -299,10 +360,20 @@ fn build(
         }
         q += 1;
     }
+    Ok((subsets, delta))
+}
+
+/// The accepting subsets: those that hold the accepting NFA state, and those from which every
+/// letter leads to acceptance (the least fixed point over the letters) whose residual is a
+/// good prefix. Accepting states are made absorbing in `delta` (their residual is `true`).
+fn good_prefix_accepting(
+    nfa: &mut Stepper,
+    subsets: &[Vec<u32>],
+    delta: &mut [usize],
+    nl: usize,
+) -> Result<Vec<bool>, LtlError> {
     let n = subsets.len();
     let mut accepting: Vec<bool> = subsets.iter().map(|s| s == &[ACCEPT]).collect();
-
-    // Candidates: every letter leads to acceptance (the least fixed point over the letters).
     let mut pred: Vec<Vec<usize>> = vec![Vec::new(); n];
     let mut missing = vec![0usize; n];
     for q in 0..n {
@@ -332,21 +403,18 @@ fn build(
             accepting[q] = true;
         }
     }
-    // Accepting states absorb (their residual is `true`).
     for q in 0..n {
         if accepting[q] {
             delta[q * nl..(q + 1) * nl].fill(q);
         }
     }
-    let m = minimise(&ExplicitDfa {
-        letters: nl,
-        delta,
-        accepting,
-        initial: 0,
-    });
-    let nq = m.len();
+    Ok(accepting)
+}
 
-    // Sinks: no accepting state reachable over the letters.
+/// The states from which an accepting state is reachable over the letters (the others are
+/// sinks).
+fn live_states(m: &ExplicitDfa, nl: usize) -> Vec<bool> {
+    let nq = m.len();
     let mut back: Vec<Vec<usize>> = vec![Vec::new(); nq];
     for q in 0..nq {
         for i in 0..nl {
@@ -363,10 +431,14 @@ fn build(
             }
         }
     }
-    drop(back);
+    live
+}
 
-    // Guards: per state, the letters of each target, the other letters excluded, every
-    // letter outside the list a don't-care.
+/// The transitions of the minimal DFA `m` with their guards: per state, the letters of each
+/// target, the other letters excluded, every letter outside the list a don't-care (an
+/// irredundant sum of products from the decision diagrams).
+fn guards(m: &ExplicitDfa, letters: &[u64], prop_map: &[usize]) -> Result<Vec<Edge>, LtlError> {
+    let (nq, nl) = (m.len(), letters.len());
     let mut transitions: Vec<Edge> = Vec::new();
     let all_vars: u64 = if prop_map.len() >= 64 {
         u64::MAX
@@ -380,7 +452,7 @@ fn build(
         *dd = Dd::new(LIMITS.nodes);
         letter_sets.clear();
         *all = FALSE;
-        for &l in &letters {
+        for &l in letters {
             let s = dd.cubes_set(&[(all_vars, l)]);
             letter_sets.push(s);
             *all = dd.or(*all, s);
@@ -434,39 +506,5 @@ fn build(
             fresh(&mut dd, &mut letter_sets, &mut all);
         }
     }
-    // Letters over the propositions, as the automaton reads them.
-    let letters = letters
-        .iter()
-        .map(|&l| {
-            prop_map
-                .iter()
-                .enumerate()
-                .filter(|(i, _)| l >> i & 1 == 1)
-                .fold(0 as Letter, |acc, (_, &p)| acc | (1 as Letter) << p)
-        })
-        .collect();
-    // The table by letter, then state.
-    let mut next = vec![0usize; nl * nq];
-    for q in 0..nq {
-        for i in 0..nl {
-            next[i * nq + q] = m.delta[q * nl + i];
-        }
-    }
-    Ok(LetterDfa {
-        automaton: Automaton {
-            kind: Kind::Dfa,
-            propositions: props.to_vec(),
-            states: (0..nq)
-                .map(|q| State {
-                    accepting: m.accepting[q],
-                    sink: !live[q],
-                })
-                .collect(),
-            initial: vec![0],
-            transitions,
-        },
-        letters,
-        letter_of,
-        next,
-    })
+    Ok(transitions)
 }
