@@ -15,6 +15,7 @@
 use super::enumerate::{enumerable, walk, Walk, MAX_WALK_DIM};
 use super::lp::{minimize, Lp};
 use super::planar::{interval, planar, Planar};
+use super::polygon::inradius_bracket;
 use super::rows::{
     inf_norm, rank_and_null, Rows, CONTAIN_TOL, EMPTY_TOL, MERGE_TOL, REDUND_TOL, TIGHT_TOL,
 };
@@ -112,17 +113,11 @@ pub(crate) fn full_dim(r: &Rows) -> Result<bool> {
         match planar(r) {
             Planar::Empty => return Ok(false),
             Planar::Poly(p) => {
-                let (area, per) = (p.area(), p.perimeter());
-                if p.v.len() < 3 || area <= 0.0 || per <= 0.0 {
-                    return Ok(false);
-                }
                 let (lo, hi) = p.bbox();
                 let box_scale = inf_norm(&lo).max(inf_norm(&hi)).max(1.0);
-                if 2.0 * area / per <= 0.5 * FULLDIM_TOL {
-                    return Ok(false);
-                }
-                if area / per > 2.0 * FULLDIM_TOL * box_scale {
-                    return Ok(true);
+                let (below, above) = (0.5 * FULLDIM_TOL, 2.0 * FULLDIM_TOL * box_scale);
+                if let Some(d) = inradius_bracket(2, p.area(), p.perimeter(), below, above) {
+                    return Ok(d);
                 }
                 if p.v.len() > MAX_EXACT_CHEB_EDGES {
                     return Ok(chebyshev_lp(r)?.is_some_and(|(c, rad)| ball_counts(&c, rad)));
@@ -139,15 +134,10 @@ pub(crate) fn full_dim(r: &Rows) -> Result<bool> {
             Walk::Empty => return Ok(false),
             Walk::Vertices(v) => {
                 let (vol, _, surf) = super::volume::facets_surface(r)?;
-                if vol <= 0.0 || surf <= 0.0 {
-                    return Ok(false);
-                }
                 let box_scale = v.iter().fold(1.0f64, |m, p| m.max(inf_norm(p)));
-                if 3.0 * vol / surf <= 0.5 * FULLDIM_TOL {
-                    return Ok(false);
-                }
-                if vol / surf > 2.0 * FULLDIM_TOL * box_scale {
-                    return Ok(true);
+                let (below, above) = (0.5 * FULLDIM_TOL, 2.0 * FULLDIM_TOL * box_scale);
+                if let Some(d) = inradius_bracket(3, vol, surf, below, above) {
+                    return Ok(d);
                 }
             }
             Walk::Unbounded | Walk::Lineality => {}

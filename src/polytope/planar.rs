@@ -9,17 +9,18 @@
 //! positively span the plane iff no angular gap between consecutive normals reaches π). If the
 //! polygon still touches the square (a very long thin wedge) the polygon is rebuilt as the hull
 //! of the vertices found by the edge walk of `enumerate.rs` (in 2-D: each line's feasible
-//! interval). From the polygon every
-//! question the engine asks is answered exactly: emptiness, bounding box, diameters, area and
-//! centroid (shoelace), irredundant rows (those that carry an edge of positive length), and the
-//! Chebyshev ball (the best of the balls tangent to three edge lines — an LP in `(x, y, r)` has
-//! an optimal vertex where three constraints are tight, and only edge rows can be tight).
-//! Areas, perimeters and bounding boxes are the kernel's vertex-list helpers; what stays here
-//! is what needs the rows: the edge labels, the clip of the large square that keeps them, and
-//! the Chebyshev ball on the original rows.
+//! interval). From the polygon every question the engine asks is answered exactly: emptiness,
+//! bounding box, diameters, area and centroid (the kernel's fan from the first vertex),
+//! irredundant rows (those that carry an edge of positive length), and the Chebyshev ball (the
+//! kernel's search over the balls tangent to three edge lines — an LP in `(x, y, r)` has an
+//! optimal vertex where three constraints are tight, and only edge rows can be tight). Areas,
+//! perimeters, bounding boxes, line meets and the Chebyshev-ball search are the kernel's; what
+//! stays here is what needs the rows: the edge labels, the clip of the large square that keeps
+//! them, and which rows (the original ones carrying an edge) and tolerance the Chebyshev search
+//! gets.
 
-use super::polygon::{self, bbox_of, fan_area, perimeter_of};
-use super::rows::{dot, inf_norm, Rows, FEAS_TOL, MERGE_TOL, SING_TOL};
+use super::polygon::{self, area_centroid_of, area_of, bbox_of, perimeter_of};
+use super::rows::{inf_norm, Rows, FEAS_TOL, MERGE_TOL, SING_TOL};
 
 /// The clipping square has half-side `CLIP_BOX × scale`.
 pub const CLIP_BOX: f64 = 1e4;
@@ -176,15 +177,12 @@ fn refine(r: &Rows, v: &mut [[f64; 2]], lab: &[usize]) {
     }
 }
 
-/// The intersection of the lines of rows `p` and `q`.
+/// The intersection of the lines of rows `p` and `q` (the kernel's [`polygon::line_meet`]);
+/// `None` when the determinant is below [`SING_TOL`].
 pub(crate) fn meet(r: &Rows, p: usize, q: usize) -> Option<[f64; 2]> {
-    let (a, b, c, d) = (r.a[2 * p], r.a[2 * p + 1], r.a[2 * q], r.a[2 * q + 1]);
-    let det = a * d - b * c;
-    if det.abs() < SING_TOL {
-        return None;
-    }
-    let (e, f) = (r.b[p], r.b[q]);
-    Some([(e * d - b * f) / det, (a * f - e * c) / det])
+    let row = |k: usize| ([r.a[2 * k], r.a[2 * k + 1]], r.b[k]);
+    // `line_meet` rejects `|det| <= parallel`; the largest float below SING_TOL keeps `< SING_TOL`.
+    polygon::line_meet(row(p), row(q), SING_TOL.next_down())
 }
 
 /// Merges consecutive vertices closer than `tol` (the merged vertex keeps the outgoing edge of
@@ -243,10 +241,9 @@ pub(crate) fn hull(pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
 }
 
 impl EdgePolygon {
-    /// Shoelace area by the fan from the first vertex (non-negative for a counter-clockwise
-    /// polygon).
+    /// Area (the kernel's [`polygon::area_of`]: the fan from the first vertex, clamped at 0).
     pub fn area(&self) -> f64 {
-        fan_area(&self.v)
+        area_of(&self.v)
     }
 
     /// Perimeter.
@@ -254,25 +251,9 @@ impl EdgePolygon {
         perimeter_of(&self.v)
     }
 
-    /// Area and centroid (fan triangulation from the first vertex); `None` for zero area.
+    /// Area and centroid (the kernel's [`polygon::area_centroid_of`]); `None` for zero area.
     pub fn area_centroid(&self) -> (f64, Option<[f64; 2]>) {
-        let n = self.v.len();
-        if n < 3 {
-            return (0.0, None);
-        }
-        let o = self.v[0];
-        let (mut a, mut cx, mut cy) = (0.0, 0.0, 0.0);
-        for i in 1..n - 1 {
-            let (p, q) = (self.v[i], self.v[i + 1]);
-            let t = (p[0] - o[0]) * (q[1] - o[1]) - (p[1] - o[1]) * (q[0] - o[0]);
-            a += t;
-            cx += t * (o[0] + p[0] + q[0]);
-            cy += t * (o[1] + p[1] + q[1]);
-        }
-        if a <= 0.0 {
-            return (0.0, None);
-        }
-        (0.5 * a, Some([cx / (3.0 * a), cy / (3.0 * a)]))
+        area_centroid_of(&self.v)
     }
 
     /// `(lo, hi)` corners of the bounding box.
@@ -307,8 +288,9 @@ impl EdgePolygon {
         (0..n).map(|k| self.v[(start + k) % n]).collect()
     }
 
-    /// The exact Chebyshev ball `(centre, radius)`: the best ball tangent to three edge lines
-    /// that satisfies all edge rows; radius 0 at the vertex mean for degenerate polygons.
+    /// The exact Chebyshev ball `(centre, radius)`: the kernel's [`polygon::chebyshev_ball`] on
+    /// the original rows that carry an edge, each allowed `FEAS_TOL` × scale; radius 0 at the
+    /// vertex mean for degenerate polygons.
     pub fn chebyshev(&self, r: &Rows) -> ([f64; 2], f64) {
         let mut rows: Vec<usize> = self.lab.clone();
         rows.sort_unstable();
@@ -325,42 +307,11 @@ impl EdgePolygon {
         if n < 3 || self.area() <= 0.0 {
             return (mean, 0.0);
         }
-        let s = r.scale();
-        let tol = FEAS_TOL * s;
-        let mut best: ([f64; 2], f64) = (mean, 0.0);
-        let k = rows.len();
-        for i in 0..k {
-            for j in i + 1..k {
-                for l in j + 1..k {
-                    let (p, q, t) = (rows[i], rows[j], rows[l]);
-                    let mut m = [
-                        r.a[2 * p],
-                        r.a[2 * p + 1],
-                        1.0,
-                        r.a[2 * q],
-                        r.a[2 * q + 1],
-                        1.0,
-                        r.a[2 * t],
-                        r.a[2 * t + 1],
-                        1.0,
-                    ];
-                    let mut rhs = [r.b[p], r.b[q], r.b[t]];
-                    if super::rows::solve(3, &mut m, &mut rhs).is_none() {
-                        continue;
-                    }
-                    let (c, rad) = ([rhs[0], rhs[1]], rhs[2]);
-                    if rad <= best.1 {
-                        continue;
-                    }
-                    if rows
-                        .iter()
-                        .all(|&e| dot(&r.a[2 * e..2 * e + 2], &c) + rad <= r.b[e] + tol)
-                    {
-                        best = (c, rad);
-                    }
-                }
-            }
-        }
-        best
+        let tol = FEAS_TOL * r.scale();
+        let rows: Vec<([f64; 2], f64)> = rows
+            .iter()
+            .map(|&e| ([r.a[2 * e], r.a[2 * e + 1]], r.b[e]))
+            .collect();
+        polygon::chebyshev_ball(&rows, |_| tol).unwrap_or((mean, 0.0))
     }
 }

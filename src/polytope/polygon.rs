@@ -7,20 +7,25 @@
 //!
 //! A [`Polygon`] is a bounded convex polygon kept as its vertices in counter-clockwise order,
 //! without repeated or collinear vertices. Everything the abstraction needs in 2-D is exact
-//! vertex arithmetic: intersection with half-planes (Sutherland–Hodgman on a convex polygon,
-//! [`Polygon::clip`], and the exact two-sided cut [`split_line`] of the union volume), Minkowski
-//! sums (the hull of pairwise vertex sums), affine images, the H-representation from the edges,
-//! areas ([`Polygon::area`] about the origin, [`fan_area`] about the first vertex), perimeters
-//! and bounding boxes.
+//! vertex arithmetic: intersection with half-planes (one clip core, Sutherland–Hodgman on a
+//! convex polygon, behind the tolerant [`Polygon::clip`] and the exact two-sided cut
+//! [`split_line`] of the union volume), Minkowski sums (the hull of pairwise vertex sums),
+//! affine images, the H-representation from the edges, one area formula ([`shoelace`] about a
+//! reference point: the origin for [`Polygon::area`], the first vertex for [`area_of`];
+//! [`area_centroid_of`] with the centroid), perimeters, bounding boxes,
+//! and one exact Chebyshev-ball search ([`chebyshev_ball`]) for the planar backend's inradius
+//! and the engine's 2-D Chebyshev ball.
 //!
 //! **Full-dimensionality** has one rule: a polygon counts iff it contains a disc of radius
 //! greater than `tol = FULLDIM_TOL × scale` ([`crate::polytope::FULLDIM_TOL`], docs/semantics.md),
 //! decided by the sandwich `area / perimeter <= r <= 2 area / perimeter` that holds for every
-//! convex set, and by the exact inradius only when the sandwich cannot decide
-//! ([`Polygon::is_full_dim`]). The caller passes the scale: the abstraction passes the
-//! system's (the largest coordinate of X's box); the engine's standalone row sets have no system
-//! and measure themselves (`polytope/ops.rs`: the extent `‖c‖∞ + r` of their Chebyshev ball).
+//! convex set ([`inradius_bracket`], shared with the engine's `ops::full_dim`), and by the
+//! exact inradius only when the sandwich cannot decide ([`Polygon::is_full_dim`]). The caller
+//! passes the scale: the abstraction passes the system's (the largest coordinate of X's box);
+//! the engine's standalone row sets have no system and measure themselves (`polytope/ops.rs`:
+//! the extent `‖c‖∞ + r` of their Chebyshev ball).
 
+use super::rows::solve;
 use super::{Polytope, Result};
 
 /// Relative tolerance under which a vertex counts as lying on a clipping line, and two
@@ -33,9 +38,6 @@ pub const PARALLEL_REL: f64 = 1e-14;
 
 /// Relative slack with which a candidate inscribed disc must satisfy every row.
 pub const INRADIUS_SLACK: f64 = 1e-12;
-
-/// A pivot below this makes the 3×3 system of the inscribed disc singular.
-pub const PIVOT_TOL: f64 = 1e-12;
 
 /// A point of the plane.
 pub type P2 = [f64; 2];
@@ -128,19 +130,24 @@ impl Polygon {
     /// The polygon `{x : a_k · x <= b_k}` of bounded rows, by enumerating the intersections
     /// of pairs of boundary lines (exact; no clipping of a large box). `None` when the set is
     /// unbounded or has fewer than three vertices.
+    ///
+    /// Why the engine's `planar::planar` (clip a large square, edges labelled with their rows)
+    /// does not serve the callers of this one (the planar backend's X and mode domains, the
+    /// input set U, `abstraction::vertices_of`): those callers want the vertices of the rows as
+    /// given, at *their* tolerance `eps` (the system's scale), and no labels; `planar` works on
+    /// rows normalised to unit normals at the row set's own scale (its square, its merge and
+    /// refinement tolerances), so its vertices differ in the last bits and every cell of the
+    /// planar backend, hence its outputs, would move. What both need is shared: the vertex as
+    /// the meet of two lines ([`line_meet`]) and the hull ([`hull`]).
     pub fn from_rows(rows: &[(P2, f64)], eps: f64) -> Option<Polygon> {
         let mut pts = Vec::new();
         for i in 0..rows.len() {
             for j in i + 1..rows.len() {
                 let (a, b) = (rows[i].0, rows[j].0);
-                let det = a[0] * b[1] - a[1] * b[0];
-                if det.abs() <= PARALLEL_REL * (norm(a) * norm(b)).max(f64::MIN_POSITIVE) {
+                let parallel = PARALLEL_REL * (norm(a) * norm(b)).max(f64::MIN_POSITIVE);
+                let Some(x) = line_meet(rows[i], rows[j], parallel) else {
                     continue;
-                }
-                let x = [
-                    (rows[i].1 * b[1] - a[1] * rows[j].1) / det,
-                    (a[0] * rows[j].1 - rows[i].1 * b[0]) / det,
-                ];
+                };
                 let ok = rows
                     .iter()
                     .all(|(r, c)| r[0] * x[0] + r[1] * x[1] - c <= eps * norm(*r).max(1.0));
@@ -175,10 +182,10 @@ impl Polygon {
         })
     }
 
-    /// `self ∩ {x : a · x <= b}`; `eps` is the absolute on-the-line tolerance.
+    /// `self ∩ {x : a · x <= b}`; `eps` is the absolute on-the-line tolerance (on the signed
+    /// distances, `a` need not be a unit normal).
     pub fn clip(&self, a: P2, b: f64, eps: f64) -> Polygon {
-        let n = self.v.len();
-        if n == 0 {
+        if self.v.is_empty() {
             return self.clone();
         }
         let s = norm(a);
@@ -189,11 +196,7 @@ impl Polygon {
                 Polygon { v: vec![] }
             };
         }
-        let d: Vec<f64> = self
-            .v
-            .iter()
-            .map(|p| (a[0] * p[0] + a[1] * p[1] - b) / s)
-            .collect();
+        let d = distances(&self.v, a, b, s);
         if d.iter().all(|&x| x <= eps) {
             return self.clone();
         }
@@ -208,18 +211,8 @@ impl Polygon {
                 .collect();
             return Polygon { v };
         }
-        let mut out = Vec::with_capacity(n + 2);
-        for i in 0..n {
-            let (p, q) = (self.v[i], self.v[(i + 1) % n]);
-            let (dp, dq) = (d[i], d[(i + 1) % n]);
-            if dp <= eps {
-                out.push(p);
-            }
-            if (dp < -eps && dq > eps) || (dp > eps && dq < -eps) {
-                let t = dp / (dp - dq);
-                out.push([p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])]);
-            }
-        }
+        let mut out = Vec::with_capacity(self.v.len() + 2);
+        cut(&self.v, &d, eps, &mut out, None);
         Polygon { v: out }.cleaned(eps)
     }
 
@@ -260,18 +253,11 @@ impl Polygon {
         Polygon { v }
     }
 
-    /// Signed area (positive for counter-clockwise vertices).
+    /// Signed area (positive for counter-clockwise vertices): [`shoelace`] about the origin.
+    /// The planar backend's volumes are these numbers (about the origin, not [`area_of`]'s
+    /// first vertex: the two round differently, and the emitted cell volumes keep theirs).
     pub fn area(&self) -> f64 {
-        let n = self.v.len();
-        if n < 3 {
-            return 0.0;
-        }
-        let mut s = 0.0;
-        for i in 0..n {
-            let (p, q) = (self.v[i], self.v[(i + 1) % n]);
-            s += p[0] * q[1] - p[1] * q[0];
-        }
-        0.5 * s
+        shoelace(&self.v, [0.0, 0.0])
     }
 
     /// Perimeter.
@@ -279,53 +265,17 @@ impl Polygon {
         perimeter_of(&self.v)
     }
 
-    /// Does the polygon contain a disc of radius greater than `tol`? Decided by the
-    /// `A/P <= r <= 2A/P` sandwich, and exactly by [`Polygon::inradius`] in between.
+    /// Does the polygon contain a disc of radius greater than `tol`? Decided by the sandwich
+    /// [`inradius_bracket`], and exactly by [`Polygon::inradius`] in between.
     pub fn is_full_dim(&self, tol: f64) -> bool {
-        if self.v.len() < 3 {
-            return false;
-        }
-        let a = self.area();
-        let p = self.perimeter();
-        if p <= 0.0 || a <= 0.0 {
-            return false;
-        }
-        if a / p > tol {
-            return true;
-        }
-        if 2.0 * a / p <= tol {
-            return false;
-        }
-        self.inradius() > tol
+        inradius_bracket(2, self.area(), self.perimeter(), tol, tol)
+            .unwrap_or_else(|| self.inradius() > tol)
     }
 
-    /// The exact inradius (Chebyshev radius): the best of the discs tangent to three edge
-    /// lines that lie inside every edge line (a 3-variable LP solved at its vertices).
+    /// The exact inradius (Chebyshev radius): [`chebyshev_ball`] on the polygon's own edge rows,
+    /// each allowed the relative slack [`INRADIUS_SLACK`]; 0 when no disc fits.
     pub fn inradius(&self) -> f64 {
-        let rows = self.rows();
-        let n = rows.len();
-        let mut best = 0.0f64;
-        for i in 0..n {
-            for j in i + 1..n {
-                for k in j + 1..n {
-                    // Solve a_t · c + r = b_t for t in {i, j, k} (unit normals).
-                    let m = [
-                        [rows[i].0[0], rows[i].0[1], 1.0, rows[i].1],
-                        [rows[j].0[0], rows[j].0[1], 1.0, rows[j].1],
-                        [rows[k].0[0], rows[k].0[1], 1.0, rows[k].1],
-                    ];
-                    if let Some([cx, cy, r]) = solve3(m) {
-                        let ok = rows.iter().all(|(a, b)| {
-                            a[0] * cx + a[1] * cy + r <= b + INRADIUS_SLACK * (1.0 + b.abs())
-                        });
-                        if ok && r > best {
-                            best = r;
-                        }
-                    }
-                }
-            }
-        }
-        best
+        chebyshev_ball(&self.rows(), |b| INRADIUS_SLACK * (1.0 + b.abs())).map_or(0.0, |(_, r)| r)
     }
 
     /// The edges as rows `a · x <= b` with unit outward normals, in vertex order.
@@ -411,31 +361,82 @@ impl Polygon {
     }
 }
 
+/// The intersection of the lines `a · x = e` and `c · x = f` of two rows `(a, e)`, `(c, f)`
+/// (Cramer's rule); `None` when `|det [a; c]| <= parallel` (the caller's parallelism
+/// threshold). The vertices of [`Polygon::from_rows`] and the engine's refined vertices
+/// (`planar::meet`) both come from here.
+pub fn line_meet(p: (P2, f64), q: (P2, f64), parallel: f64) -> Option<P2> {
+    let ((a, e), (c, f)) = (p, q);
+    let det = a[0] * c[1] - a[1] * c[0];
+    if det.abs() <= parallel {
+        return None;
+    }
+    Some([(e * c[1] - a[1] * f) / det, (a[0] * f - e * c[0]) / det])
+}
+
 /// `x` on the grid of step `q`.
 pub fn quant(x: f64, q: f64) -> i64 {
     (x / q).round() as i64
 }
 
-/// Solves a 3×3 linear system given as an augmented matrix (Gaussian elimination with partial
-/// pivoting); `None` when it is (nearly) singular.
-fn solve3(mut m: [[f64; 4]; 3]) -> Option<[f64; 3]> {
-    for c in 0..3 {
-        let p = (c..3).max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs()))?;
-        if m[p][c].abs() < PIVOT_TOL {
-            return None;
-        }
-        m.swap(c, p);
-        for r in 0..3 {
-            if r != c {
-                let f = m[r][c] / m[c][c];
-                let pivot = m[c];
-                for (x, y) in m[r].iter_mut().zip(pivot).skip(c) {
-                    *x -= f * y;
+/// The inradius sandwich of a bounded convex set of dimension `n` with volume `content` and
+/// boundary measure `boundary` (area and perimeter in 2-D, volume and surface area in 3-D):
+/// `content / boundary <= r <= n · content / boundary` (the upper bound because the cones from
+/// an inscribed centre over the facets have heights at least `r`, the lower one because the
+/// inner parallel sets have boundary at most `boundary`). For a threshold known to lie in
+/// `[lo, hi]` it decides `r > threshold`: `Some(false)` without content or when
+/// `n · content / boundary <= lo`, `Some(true)` when `content / boundary > hi`, `None` when only
+/// the exact radius can tell. The one full-dimensionality bracket: [`Polygon::is_full_dim`]
+/// (threshold known, `lo = hi`) and the engine's `ops::full_dim` in 2-D and 3-D (threshold
+/// scaled by the unknown Chebyshev centre, bracketed by the set's box) use it.
+pub fn inradius_bracket(n: usize, content: f64, boundary: f64, lo: f64, hi: f64) -> Option<bool> {
+    if content <= 0.0 || boundary <= 0.0 || n as f64 * content / boundary <= lo {
+        return Some(false);
+    }
+    if content / boundary > hi {
+        return Some(true);
+    }
+    None
+}
+
+/// The exact Chebyshev ball `(centre, radius)` of the rows `a_k · x <= b_k` (unit normals
+/// `a_k`): the largest of the discs tangent to three of the rows' lines that satisfies every
+/// row within `slack(b_k)` (the LP in `(x, y, r)` has an optimal vertex where three rows are
+/// tight, so trying the `C(m, 3)` triples is exact). `None` when no such disc has a positive
+/// radius. What the callers differ in is what they pass: [`Polygon::inradius`] its own edge
+/// rows with a relative slack, the engine's `EdgePolygon::chebyshev` the original rows
+/// carrying an edge with `FEAS_TOL` × scale.
+pub fn chebyshev_ball(rows: &[(P2, f64)], slack: impl Fn(f64) -> f64) -> Option<(P2, f64)> {
+    let m = rows.len();
+    let mut best: Option<(P2, f64)> = None;
+    let mut best_r = 0.0;
+    for i in 0..m {
+        for j in i + 1..m {
+            for k in j + 1..m {
+                let (p, q, t) = (rows[i], rows[j], rows[k]);
+                // a_t · c + r = b_t for the three rows
+                let mut a = [
+                    p.0[0], p.0[1], 1.0, q.0[0], q.0[1], 1.0, t.0[0], t.0[1], 1.0,
+                ];
+                let mut rhs = [p.1, q.1, t.1];
+                if solve(3, &mut a, &mut rhs).is_none() {
+                    continue;
+                }
+                let (c, r) = ([rhs[0], rhs[1]], rhs[2]);
+                if r <= best_r {
+                    continue;
+                }
+                if rows
+                    .iter()
+                    .all(|(a, b)| a[0] * c[0] + a[1] * c[1] + r <= b + slack(*b))
+                {
+                    best = Some((c, r));
+                    best_r = r;
                 }
             }
         }
     }
-    Some([m[0][3] / m[0][0], m[1][3] / m[1][1], m[2][3] / m[2][2]])
+    best
 }
 
 /// Minkowski sum of two point sets' hulls: the hull of the pairwise sums.
@@ -494,50 +495,109 @@ pub fn perimeter_of(v: &[P2]) -> f64 {
     (0..n).map(|i| norm(sub(v[(i + 1) % n], v[i]))).sum()
 }
 
-/// The area of a counter-clockwise vertex list by the fan from its first vertex, clamped at 0
-/// (0 for fewer than three vertices). Unlike [`Polygon::area`] (the shoelace about the
-/// origin) its round-off does not grow with the distance from the origin; the engine's
-/// volumes and the union volume use it.
-pub fn fan_area(v: &[P2]) -> f64 {
-    if v.len() < 3 {
+/// The one area formula in 2-D: the signed area (positive for counter-clockwise vertices) of a
+/// closed vertex list by the shoelace about the reference point `o`, `½ Σ (p_i − o) × (p_{i+1} − o)`
+/// (0 for fewer than three vertices). The reference only changes the round-off, which grows with
+/// the vertices' distance from it: [`Polygon::area`] takes the origin (`p − 0` is exact, so this
+/// is the plain shoelace), [`area_of`] the first vertex (whose two edge terms are exact zeros, so
+/// this is the fan from it).
+pub fn shoelace(v: &[P2], o: P2) -> f64 {
+    let n = v.len();
+    if n < 3 {
         return 0.0;
     }
-    let o = v[0];
-    let mut a = 0.0;
-    for w in v[1..].windows(2) {
-        a += (w[0][0] - o[0]) * (w[1][1] - o[1]) - (w[0][1] - o[1]) * (w[1][0] - o[0]);
+    let mut s = 0.0;
+    for i in 0..n {
+        let (p, q) = (v[i], v[(i + 1) % n]);
+        s += (p[0] - o[0]) * (q[1] - o[1]) - (p[1] - o[1]) * (q[0] - o[0]);
     }
-    (0.5 * a).max(0.0)
+    0.5 * s
+}
+
+/// The area of a counter-clockwise vertex list by the fan from its first vertex ([`shoelace`]
+/// about `v[0]`), clamped at 0. Its round-off does not grow with the distance from the origin;
+/// the engine's volumes, its 2-D full-dimensionality bracket and the union volume use it.
+pub fn area_of(v: &[P2]) -> f64 {
+    match v.first() {
+        Some(&o) => shoelace(v, o).max(0.0),
+        None => 0.0,
+    }
+}
+
+/// Area and centroid of a counter-clockwise vertex list by the same fan as [`area_of`] (each
+/// triangle's centroid weighted by its area); `(0, None)` without positive area.
+pub fn area_centroid_of(v: &[P2]) -> (f64, Option<P2>) {
+    let n = v.len();
+    if n < 3 {
+        return (0.0, None);
+    }
+    let o = v[0];
+    let (mut a, mut cx, mut cy) = (0.0, 0.0, 0.0);
+    for w in v[1..].windows(2) {
+        let (p, q) = (w[0], w[1]);
+        let t = (p[0] - o[0]) * (q[1] - o[1]) - (p[1] - o[1]) * (q[0] - o[0]);
+        a += t;
+        cx += t * (o[0] + p[0] + q[0]);
+        cy += t * (o[1] + p[1] + q[1]);
+    }
+    if a <= 0.0 {
+        return (0.0, None);
+    }
+    (0.5 * a, Some([cx / (3.0 * a), cy / (3.0 * a)]))
+}
+
+/// The signed distances `(a · p - b) / s` of the vertices from the line `a · x = b` (`s = |a|`
+/// for Euclidean distances, `1` for the plain slacks: dividing by `1.0` is exact).
+fn distances(v: &[P2], a: P2, b: f64, s: f64) -> Vec<f64> {
+    v.iter()
+        .map(|p| (a[0] * p[0] + a[1] * p[1] - b) / s)
+        .collect()
+}
+
+/// The halfplane-clip core (Sutherland–Hodgman on a convex vertex list), given the vertices'
+/// signed distances `d` from the cutting line: the vertices with `d <= eps` go to `lo` and, when
+/// `hi` is asked for, those with `d >= -eps` go there; the crossing point of every edge whose
+/// ends lie more than `eps` on opposite sides goes to both. [`Polygon::clip`] uses it with its
+/// on-the-line tolerance and one side, [`split_line`] exactly (`eps = 0`) with both.
+fn cut(v: &[P2], d: &[f64], eps: f64, lo: &mut Vec<P2>, mut hi: Option<&mut Vec<P2>>) {
+    let n = v.len();
+    for i in 0..n {
+        let j = (i + 1) % n;
+        let (p, q, dp, dq) = (v[i], v[j], d[i], d[j]);
+        if dp <= eps {
+            lo.push(p);
+        }
+        if let Some(h) = hi.as_deref_mut() {
+            if dp >= -eps {
+                h.push(p);
+            }
+        }
+        if (dp < -eps && dq > eps) || (dp > eps && dq < -eps) {
+            let t = dp / (dp - dq);
+            let x = [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])];
+            lo.push(x);
+            if let Some(h) = hi.as_deref_mut() {
+                h.push(x);
+            }
+        }
+    }
 }
 
 /// The parts of a convex vertex list with `a · x <= b` and with `a · x >= b`, exactly (no
 /// tolerance, no cleaning: the union volume sums the pieces' areas and needs nothing lost).
 pub fn split_line(v: &[P2], a: P2, b: f64) -> (Vec<P2>, Vec<P2>) {
-    let len = v.len();
-    let s: Vec<f64> = v.iter().map(|p| a[0] * p[0] + a[1] * p[1] - b).collect();
+    let s = distances(v, a, b, 1.0);
     if s.iter().all(|x| *x <= 0.0) {
         return (v.to_vec(), Vec::new());
     }
     if s.iter().all(|x| *x >= 0.0) {
         return (Vec::new(), v.to_vec());
     }
-    let (mut lo, mut hi) = (Vec::with_capacity(len + 1), Vec::with_capacity(len + 1));
-    for i in 0..len {
-        let j = (i + 1) % len;
-        let (p, q, sp, sq) = (v[i], v[j], s[i], s[j]);
-        if sp <= 0.0 {
-            lo.push(p);
-        }
-        if sp >= 0.0 {
-            hi.push(p);
-        }
-        if (sp < 0.0 && sq > 0.0) || (sp > 0.0 && sq < 0.0) {
-            let t = sp / (sp - sq);
-            let x = [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])];
-            lo.push(x);
-            hi.push(x);
-        }
-    }
+    let (mut lo, mut hi) = (
+        Vec::with_capacity(v.len() + 1),
+        Vec::with_capacity(v.len() + 1),
+    );
+    cut(v, &s, 0.0, &mut lo, Some(&mut hi));
     (lo, hi)
 }
 
@@ -625,6 +685,65 @@ mod tests {
         ];
         let p = Polygon::from_rows(&rows, 10.0 * E).expect("a bounded rectangle");
         assert!((p.area() - 50.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn split_line_and_clip_share_the_cut() {
+        // The box [0, 2] × [0, 1] cut by x1 + x2 <= 1: a triangle of area 1/2 below, the rest
+        // (area 3/2) above; the tolerant clip keeps the same triangle.
+        let b = Polygon::from_box([0.0, 0.0], [2.0, 1.0]);
+        let (lo, hi) = split_line(&b.v, [1.0, 1.0], 1.0);
+        assert!((area_of(&lo) - 0.5).abs() < 1e-15, "{lo:?}");
+        assert!((area_of(&hi) - 1.5).abs() < 1e-15, "{hi:?}");
+        let c = b.clip([1.0, 1.0], 1.0, E);
+        assert_eq!(c.v.len(), 3);
+        assert!((c.area() - 0.5).abs() < 1e-15);
+        // A polygon on one side is returned whole by both.
+        assert_eq!(split_line(&b.v, [1.0, 0.0], 3.0), (b.v.clone(), Vec::new()));
+        assert_eq!(b.clip([1.0, 0.0], 3.0, E), b);
+    }
+
+    #[test]
+    fn area_and_centroid_far_from_the_origin() {
+        // The fan from the first vertex keeps a unit square at 1e8 exact; the shoelace about
+        // the origin is within its round-off of the products (~1e16, ulp 2).
+        let s = Polygon::from_box([1e8, 1e8], [1e8 + 1.0, 1e8 + 1.0]);
+        assert_eq!(area_of(&s.v), 1.0);
+        assert!((s.area() - 1.0).abs() <= 4.0);
+        let (a, c) = area_centroid_of(&s.v);
+        assert_eq!(a, 1.0);
+        assert_eq!(c, Some([1e8 + 0.5, 1e8 + 0.5]));
+        // A triangle's centroid is the mean of its vertices.
+        let t = [[0.0, 0.0], [3.0, 0.0], [0.0, 6.0]];
+        let (a, c) = area_centroid_of(&t);
+        assert!((a - 9.0).abs() < 1e-12);
+        let c = c.expect("positive area");
+        assert!((c[0] - 1.0).abs() < 1e-12 && (c[1] - 2.0).abs() < 1e-12);
+        assert_eq!(area_centroid_of(&t[..2]), (0.0, None));
+    }
+
+    #[test]
+    fn chebyshev_ball_and_bracket_of_known_sets() {
+        // The box [0, 4] × [0, 2]: radius 1, centre on the line x2 = 1 with 1 <= x1 <= 3.
+        let b = Polygon::from_box([0.0, 0.0], [4.0, 2.0]);
+        let (c, r) = chebyshev_ball(&b.rows(), |_| 0.0).expect("a disc fits");
+        assert!((r - 1.0).abs() < 1e-12 && (c[1] - 1.0).abs() < 1e-12);
+        assert!((1.0 - 1e-12..=3.0 + 1e-12).contains(&c[0]), "{c:?}");
+        // The 3-4-5 triangle: incentre (1, 1), inradius 1.
+        let t = Polygon {
+            v: vec![[0.0, 0.0], [3.0, 0.0], [0.0, 4.0]],
+        };
+        let (c, r) = chebyshev_ball(&t.rows(), |_| 1e-12).expect("a disc fits");
+        assert!((r - 1.0).abs() < 1e-12);
+        assert!((c[0] - 1.0).abs() < 1e-12 && (c[1] - 1.0).abs() < 1e-12);
+        // Two parallel strips bound no disc of positive radius by three tangent lines.
+        let strip = [([1.0, 0.0], 1.0), ([-1.0, 0.0], 1.0)];
+        assert_eq!(chebyshev_ball(&strip, |_| 0.0), None);
+        // The unit square: A/P = 1/4 <= r = 1/2 <= 2A/P = 1/2.
+        assert_eq!(inradius_bracket(2, 1.0, 4.0, 0.2, 0.2), Some(true));
+        assert_eq!(inradius_bracket(2, 1.0, 4.0, 0.5, 0.5), Some(false));
+        assert_eq!(inradius_bracket(2, 1.0, 4.0, 0.3, 0.3), None);
+        assert_eq!(inradius_bracket(2, 0.0, 4.0, 0.0, 0.0), Some(false));
     }
 
     #[test]

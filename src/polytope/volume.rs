@@ -15,7 +15,7 @@
 
 use super::ops::{chebyshev, irredundant};
 use super::planar::{interval, planar, Planar};
-use super::polygon::{fan_area, split_line};
+use super::polygon::{area_of, split_line};
 use super::rows::{dot, norm, Rows, FEAS_TOL, PARALLEL_TOL};
 use super::{Polytope, PolytopeError, Result};
 
@@ -299,7 +299,7 @@ fn union_area(sets: &[(Rows, Vec<f64>, Vec<f64>)]) -> f64 {
                 for k in 0..q.m() {
                     let (a, b) = ([q.a[2 * k], q.a[2 * k + 1]], q.b[k]);
                     let (inside, outside) = split_line(&rest, a, b);
-                    if fan_area(&outside) > 0.0 {
+                    if area_of(&outside) > 0.0 {
                         next.push(outside);
                     }
                     rest = inside;
@@ -314,7 +314,7 @@ fn union_area(sets: &[(Rows, Vec<f64>, Vec<f64>)]) -> f64 {
                 break;
             }
         }
-        total += pieces.iter().map(|p| fan_area(p)).sum::<f64>();
+        total += pieces.iter().map(|p| area_of(p)).sum::<f64>();
     }
     total
 }
