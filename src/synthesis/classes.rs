@@ -17,7 +17,7 @@
 use super::Result;
 use crate::abstraction::{Abstraction, Cell};
 use crate::model::System;
-use crate::polytope::polygon::{hull, minkowski, Polygon, P2, PLANAR_EPS};
+use crate::polytope::polygon::{bbox_of, hull, minkowski, Polygon, P2, PLANAR_EPS};
 use crate::polytope::{
     boxes_apart, lifted_transition_full_dim, pre_within, AffineMap, Polytope, Prepared,
 };
@@ -552,7 +552,7 @@ impl Planar {
             })
             .collect();
         let img = Polygon { v: hull(pts, eps) };
-        let (lo, hi) = box2(&img.v);
+        let (lo, hi) = bbox_of(&img.v);
         Ok(Some(Planar {
             image: rows_polytope(&img)?,
             lo,
@@ -577,8 +577,8 @@ impl Planar {
         // The sum lies in the box of the target's box plus the shift's (the hull keeps a
         // subset of the pairwise sums): a box that misses the image's settles the test, as in
         // `Prepared::meets_full_dim`. The rows' scale is at most √2 × the largest coordinate.
-        let (tl, th) = box2(t);
-        let (sl, sh) = box2(shift);
+        let (tl, th) = bbox_of(t);
+        let (sl, sh) = bbox_of(shift);
         let (lo, hi) = (
             [tl[0] + sl[0], tl[1] + sl[1]],
             [th[0] + sh[0], th[1] + sh[1]],
@@ -598,19 +598,6 @@ impl Planar {
         }
         Ok(self.image.intersect(&rows_polytope(&sum)?)?.is_full_dim()?)
     }
-}
-
-/// The bounding box of a list of points (`+∞, −∞` for none).
-fn box2(v: &[P2]) -> (P2, P2) {
-    v.iter().fold(
-        ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
-        |(lo, hi), p| {
-            (
-                [lo[0].min(p[0]), lo[1].min(p[1])],
-                [hi[0].max(p[0]), hi[1].max(p[1])],
-            )
-        },
-    )
 }
 
 /// Relative size of `det A` (against `max |a_ij|^2`) under which the 2-D path is not used.
