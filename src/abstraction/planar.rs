@@ -166,6 +166,29 @@ impl Planar {
         p.is_full_dim(self.tol)
     }
 
+    /// `p`, canonically rotated, when it is full-dimensional.
+    fn kept(&self, p: Polygon) -> Option<Polygon> {
+        self.full(&p).then(|| p.canonical(self.grid))
+    }
+
+    /// `c` clipped by each row in turn (nothing once fewer than three vertices remain), kept
+    /// when full-dimensional: the clip and the meet with a `Pre` of [`Backend`].
+    fn clip_rows(
+        &self,
+        c: &Polygon,
+        rows: impl IntoIterator<Item = GResult<(P2, f64)>>,
+    ) -> GResult<Option<Polygon>> {
+        let mut p = c.clone();
+        for row in rows {
+            let (a, b) = row?;
+            p = p.clip(a, b, self.eps);
+            if p.v.len() < 3 {
+                return Ok(None);
+            }
+        }
+        Ok(self.kept(p))
+    }
+
     /// Every vertex of `c` satisfies every row, within `1e3 × eps` of its line (containment
     /// tests compare sets computed along different routes, so they allow more than a clip).
     fn within(&self, c: &Polygon, rows: &[(P2, f64)]) -> bool {
@@ -225,24 +248,19 @@ impl Backend for Planar {
     }
 
     fn clip(&self, c: &Polygon, rows: &[Row]) -> GResult<Option<Polygon>> {
-        let mut p = c.clone();
-        for (a, b) in rows {
-            if a.len() != 2 {
-                return Err(PolytopeError::DimensionMismatch {
-                    expected: 2,
-                    found: a.len(),
-                });
-            }
-            p = p.clip([a[0], a[1]], *b, self.eps);
-            if p.v.len() < 3 {
-                return Ok(None);
-            }
-        }
-        Ok(if self.full(&p) {
-            Some(p.canonical(self.grid))
-        } else {
-            None
-        })
+        // Lazily, so that a malformed row after the polygon has vanished is not looked at.
+        self.clip_rows(
+            c,
+            rows.iter().map(|(a, b)| {
+                if a.len() != 2 {
+                    return Err(PolytopeError::DimensionMismatch {
+                        expected: 2,
+                        found: a.len(),
+                    });
+                }
+                Ok(([a[0], a[1]], *b))
+            }),
+        )
     }
 
     fn inside(&self, c: &Polygon, p: &Polytope) -> GResult<bool> {
@@ -282,18 +300,7 @@ impl Backend for Planar {
     }
 
     fn meet(&self, c: &Polygon, pre: &Self::Pre) -> GResult<Option<Polygon>> {
-        let mut p = c.clone();
-        for (a, b) in pre {
-            p = p.clip(*a, *b, self.eps);
-            if p.v.len() < 3 {
-                return Ok(None);
-            }
-        }
-        Ok(if self.full(&p) {
-            Some(p.canonical(self.grid))
-        } else {
-            None
-        })
+        self.clip_rows(c, pre.iter().map(|r| Ok(*r)))
     }
 
     fn label(&self, mode: usize, from: &Polygon, to: &Polygon) -> GResult<Polytope> {
@@ -379,10 +386,7 @@ impl Backend for Planar {
         };
         let mut out = Vec::new();
         for (a, b) in rows {
-            let p = c.clip([-a[0], -a[1]], -b, self.eps);
-            if self.full(&p) {
-                out.push(p.canonical(self.grid));
-            }
+            out.extend(self.kept(c.clip([-a[0], -a[1]], -b, self.eps)));
         }
         Ok(out)
     }
@@ -437,13 +441,6 @@ impl Halving for Planar {
         a[axis] = 1.0;
         let l = c.clip(a, at, self.eps);
         let u = c.clip([-a[0], -a[1]], -at, self.eps);
-        let keep = |p: Polygon| {
-            if self.full(&p) {
-                Some(p.canonical(self.grid))
-            } else {
-                None
-            }
-        };
-        Ok([keep(l), keep(u)])
+        Ok([self.kept(l), self.kept(u)])
     }
 }
