@@ -559,6 +559,9 @@ fn distances(v: &[P2], a: P2, b: f64, s: f64) -> Vec<f64> {
 /// `hi` is asked for, those with `d >= -eps` go there; the crossing point of every edge whose
 /// ends lie more than `eps` on opposite sides goes to both. [`Polygon::clip`] uses it with its
 /// on-the-line tolerance and one side, [`split_line`] exactly (`eps = 0`) with both.
+// Always inlined: the clip's `hi = None` then drops the second side's tests from its hot loop
+// (out of line, the shared core cost the planar backend 0.3 % more instructions).
+#[inline(always)]
 fn cut(v: &[P2], d: &[f64], eps: f64, lo: &mut Vec<P2>, mut hi: Option<&mut Vec<P2>>) {
     let n = v.len();
     for i in 0..n {
