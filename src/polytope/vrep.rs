@@ -234,27 +234,54 @@ fn unit_rows(r: &Rows, s: f64) -> std::result::Result<Rows, ()> {
     Ok(out)
 }
 
+/// The slacks `b_i - a_i · v_k` of every row at every point, row-major (`i * verts.len() + k`):
+/// computed once and read by the facet, vertex and full-dimensionality tests of a result.
+fn slack_matrix(r: &Rows, verts: &[Vec<f64>]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(r.m() * verts.len());
+    for i in 0..r.m() {
+        let (a, b) = (r.row(i), r.b[i]);
+        out.extend(verts.iter().map(|v| b - dot(a, v)));
+    }
+    out
+}
+
 /// Indices of the rows that carry facets of the hull of `verts` (rows valid for it): the
 /// vertices tight on the row span `n - 1` dimensions. Rows with the same tight set (parallel
-/// duplicates) count once, the first.
+/// duplicates) count once, the first. `slack`: [`slack_matrix`] of `r` and `verts`.
 ///
 /// `kept` (after a clip, the clipping row last): the points strictly inside the clipping row,
 /// which are vertices of the parent polytope. A facet of the parent (any row but the last)
 /// tight at one of them keeps a neighbourhood of that vertex in its plane, so it is a facet
 /// of the clipped polytope without the rank test.
-fn facet_rows(r: &Rows, verts: &[Vec<f64>], s: f64, kept: Option<&[bool]>) -> Vec<usize> {
+fn facet_rows(
+    r: &Rows,
+    verts: &[Vec<f64>],
+    slack: &[f64],
+    s: f64,
+    kept: Option<&[bool]>,
+) -> Vec<usize> {
     let n = r.n;
+    let nv = verts.len();
     let tol = VERTEX_TIGHT_TOL * s;
     let mut keep: Vec<usize> = Vec::new();
-    let mut seen: Vec<Vec<usize>> = Vec::new();
+    // the tight sets of the rows kept so far, as bit sets of `words` words each
+    let words = nv.div_ceil(64).max(1);
+    let mut seen: Vec<u64> = Vec::new();
+    let mut bits = vec![0u64; words];
     let last = r.m().saturating_sub(1);
-    let mut tight: Vec<usize> = Vec::with_capacity(verts.len());
+    let mut tight: Vec<usize> = Vec::with_capacity(nv);
     let mut buf = Vec::new();
     for i in 0..r.m() {
         tight.clear();
-        tight
-            .extend((0..verts.len()).filter(|&k| (r.b[i] - dot(r.row(i), &verts[k])).abs() <= tol));
-        if tight.len() < n.max(1) || seen.contains(&tight) {
+        tight.extend((0..nv).filter(|&k| slack[i * nv + k].abs() <= tol));
+        if tight.len() < n.max(1) {
+            continue;
+        }
+        bits.iter_mut().for_each(|w| *w = 0);
+        for &k in &tight {
+            bits[k / 64] |= 1 << (k % 64);
+        }
+        if seen.chunks_exact(words).any(|w| w == bits.as_slice()) {
             continue;
         }
         // A facet of the clipped polytope's parent with a vertex strictly inside the clipping
@@ -272,7 +299,7 @@ fn facet_rows(r: &Rows, verts: &[Vec<f64>], s: f64, kept: Option<&[bool]>) -> Ve
         };
         if whole || spans() + 1 == n {
             keep.push(i);
-            seen.push(tight.clone());
+            seen.extend_from_slice(&bits);
         }
     }
     keep
@@ -370,44 +397,63 @@ impl VPoly {
             let last = r.m() - 1;
             verts.iter().map(|v| r.slack(last, v) < -tol).collect()
         });
-        let keep = facet_rows(&r, &verts, scale, kept.as_deref());
+        let nv = verts.len();
+        let slack = slack_matrix(&r, &verts);
+        let keep = facet_rows(&r, &verts, &slack, scale, kept.as_deref());
         let rows = r.select(&keep);
         if rows.m() < n + 1 {
             return Ok(None);
         }
         // Points that are not extreme (projections of interior points of a lifted set, or
         // candidates inside a facet) are dropped: a vertex has `n` independent tight facets.
-        // A vertex of the clipped polytope strictly inside the row keeps its facets.
+        // After a clip every candidate is a vertex (a vertex of the parent that satisfies the
+        // row, or the crossing of one of the parent's edges with the row's hyperplane, which
+        // meets the edge in that one point), so the test is left out.
         let mut flat = Vec::new();
-        let verts: Vec<Vec<f64>> = verts
-            .into_iter()
-            .enumerate()
-            .filter(|(j, v)| {
-                if kept.as_ref().is_some_and(|k| k[*j]) {
+        let extreme: Vec<bool> = (0..nv)
+            .map(|j| {
+                if clip {
                     return true;
                 }
                 flat.clear();
                 let mut k = 0;
-                for i in 0..rows.m() {
-                    if (rows.b[i] - dot(rows.row(i), v)).abs() <= tol {
+                for (i, &row) in keep.iter().enumerate() {
+                    if slack[row * nv + j].abs() <= tol {
                         flat.extend_from_slice(rows.row(i));
                         k += 1;
                     }
                 }
                 k >= n && rank_in_place(k, n, &mut flat, AFFINE_RANK_TOL) == n
             })
-            .map(|(_, v)| v)
+            .collect();
+        // The upper bound of the Chebyshev radius of `full_dim`, from the slacks: the width
+        // across a facet is its largest slack at a vertex.
+        let min_width = keep
+            .iter()
+            .map(|&row| {
+                (0..nv)
+                    .filter(|&j| extreme[j])
+                    .map(|j| slack[row * nv + j])
+                    .fold(f64::NEG_INFINITY, f64::max)
+            })
+            .fold(f64::INFINITY, f64::min);
+        let verts: Vec<Vec<f64>> = verts
+            .into_iter()
+            .zip(&extreme)
+            .filter_map(|(v, &e)| e.then_some(v))
             .collect();
         let p = VPoly { rows, verts, scale };
-        Ok(if p.full_dim()? { Some(p) } else { None })
+        Ok(if p.full_dim_within(min_width)? {
+            Some(p)
+        } else {
+            None
+        })
     }
 
     /// Chebyshev radius `> FULLDIM_TOL × scale`, by the vertex bounds or one LP.
     fn full_dim(&self) -> Result<bool> {
-        let tol = super::FULLDIM_TOL * self.scale;
-        let n = self.dim();
         let r = &self.rows;
-        // Upper bound: a ball of radius ρ inside needs width >= 2ρ across every facet.
+        // the width across every facet
         let mut min_width = f64::INFINITY;
         for i in 0..r.m() {
             let lo = self
@@ -417,6 +463,15 @@ impl VPoly {
                 .fold(f64::INFINITY, f64::min);
             min_width = min_width.min(r.b[i] - lo);
         }
+        self.full_dim_within(min_width)
+    }
+
+    /// [`VPoly::full_dim`] given the smallest width of the set across one of its facets.
+    fn full_dim_within(&self, min_width: f64) -> Result<bool> {
+        let tol = super::FULLDIM_TOL * self.scale;
+        let n = self.dim();
+        let r = &self.rows;
+        // Upper bound: a ball of radius ρ inside needs width >= 2ρ across every facet.
         if min_width <= 2.0 * tol {
             return Ok(false);
         }
@@ -726,7 +781,7 @@ impl VPoly {
                 return Ok(None);
             };
             // keep the rows that are facets of the projection (the hull of `pts`)
-            let keep = facet_rows(&unit, &pts, s, None);
+            let keep = facet_rows(&unit, &pts, &slack_matrix(&unit, &pts), s, None);
             cur = unit.select(&keep);
             if keep.len() > 4096 {
                 return Err(too_complex("projection", n));
