@@ -58,51 +58,55 @@ fn solve(n: usize, m: &mut [f64], r: &mut [f64]) -> Option<()> {
     super::rows::solve(n, m, r)
 }
 
-/// [`super::rows::rank_and_null`], counted.
-fn rank_and_null(m: usize, n: usize, src: &[f64], tol: f64) -> (usize, Option<Vec<f64>>) {
-    STEPS_LOCAL.with(|c| c.set(c.get() + 1));
-    super::rows::rank_and_null(m, n, src, tol)
-}
-
-/// The rank of [`super::rows::rank_and_null`] (the same pivots, in the same order, with the
-/// same tolerance), eliminating the row-major `m × n` matrix in place: the hot facet and
-/// vertex tests call it on buffers they own, without its copy and null vector. Counted.
+/// The rank of the row-major `m × n` matrix `a`, eliminated in place by Gaussian elimination
+/// with complete pivoting (the largest remaining entry of the whole remaining block is the
+/// next pivot; the rank is the number of pivots of magnitude at least `tol`). Counted.
+///
+/// Why complete pivoting: with pivots chosen column by column, a column whose remaining
+/// entries are all round-off (the in-plane directions of a facet whose normal is nearly
+/// orthogonal to a coordinate, such as a label row with tiny state coefficients) gives a tiny
+/// pivot above `tol`, whose division amplifies the round-off of the other columns past `tol`:
+/// eight vertices of one facet of a 4-D lifted set came out of rank 4, and the facet was lost.
 fn rank_in_place(m: usize, n: usize, a: &mut [f64], tol: f64) -> usize {
     STEPS_LOCAL.with(|c| c.set(c.get() + 1));
+    // The columns not yet pivoted on, as a bit set: a `VPoly` has at most 64 coordinates (a
+    // 64-cube has 2^64 vertices), and a wider matrix is reduced to its first 64 columns,
+    // which bounds its rank from below.
+    let mut free: u64 = if n >= 64 { u64::MAX } else { (1u64 << n) - 1 };
     let mut row = 0;
-    for col in 0..n {
-        if row == m {
-            break;
-        }
-        let mut piv = row;
-        let mut best = a[row * n + col].abs();
-        for r in row + 1..m {
-            let v = a[r * n + col].abs();
-            if v > best {
-                best = v;
-                piv = r;
+    while row < m && free != 0 {
+        let (mut best, mut pr, mut pc) = (0.0f64, row, 0);
+        for r in row..m {
+            let mut f = free;
+            while f != 0 {
+                let c = f.trailing_zeros() as usize;
+                f &= f - 1;
+                let v = a[r * n + c].abs();
+                if v > best {
+                    (best, pr, pc) = (v, r, c);
+                }
             }
         }
         if best < tol {
-            continue;
+            break;
         }
-        if piv != row {
+        if pr != row {
             for j in 0..n {
-                a.swap(row * n + j, piv * n + j);
+                a.swap(row * n + j, pr * n + j);
             }
         }
-        // Only the rows below the pivot and the columns from `col` on are read again, so the
-        // updates of rank_and_null's Gauss-Jordan elsewhere are left out.
-        let d = a[row * n + col];
-        for j in col..n {
-            a[row * n + j] /= d;
-        }
+        free &= !(1u64 << pc);
+        let d = a[row * n + pc];
         for r in row + 1..m {
-            let f = a[r * n + col];
+            let f = a[r * n + pc] / d;
             if f != 0.0 {
-                for j in col..n {
-                    a[r * n + j] -= f * a[row * n + j];
+                let mut cols = free;
+                while cols != 0 {
+                    let c = cols.trailing_zeros() as usize;
+                    cols &= cols - 1;
+                    a[r * n + c] -= f * a[row * n + c];
                 }
+                a[r * n + pc] = 0.0;
             }
         }
         row += 1;
@@ -828,10 +832,9 @@ impl VPoly {
 /// ([`VPoly::project_by_support`]); below it the hull's facet is the projection's.
 pub const SUPPORT_TOL: f64 = 1e-7;
 
-/// How far (× the scale) a vertex of a projection by support LPs may lie outside the box of
-/// its support points before the projection is rejected (`VPoly::project_by_support`): a
-/// few times [`SUPPORT_TOL`], the round-off a confirmed facet may carry.
-pub const SUPPORT_BOX_SLACK: f64 = 1e-6;
+/// Two support directions (unit vectors) within this (∞-norm) are one: the support value of
+/// one confirms a hull facet with the other normal ([`VPoly::project_by_support`]).
+pub const SUPPORT_DIR_TOL: f64 = 1e-9;
 /// Most LPs one [`VPoly::project_by_support`] solves before it stops with an error that names
 /// it.
 pub const MAX_SUPPORT_LPS: usize = 400;
@@ -840,9 +843,11 @@ impl VPoly {
     /// The projection onto the first `k` (1 or 2) coordinates of the bounded set
     /// `{z : a · z <= b}` (`rows`), from support LPs: an inner hull of points of the
     /// projection grows until the support value of every facet of the hull meets the facet
-    /// (within [`SUPPORT_TOL`] × `scale`). It costs one LP per facet and per point added, and
-    /// no enumeration in the lifted space, whose vertices can be many (the product of a
-    /// cell's and U's). `None` when the set is empty or its projection is not
+    /// (within [`SUPPORT_TOL`] × `scale`), and that hull is the result: its vertices are
+    /// support points and each of its facets is confirmed by an LP, so it is exact by
+    /// construction (within the tolerance, both ways). It costs one LP per facet and per
+    /// point added, and no enumeration in the lifted space, whose vertices can be many (the
+    /// product of a cell's and U's). `None` when the set is empty or its projection is not
     /// full-dimensional (the caller projects the H-form then).
     pub fn project_by_support(
         rows: &[(Vec<f64>, f64)],
@@ -922,56 +927,48 @@ impl VPoly {
                 return Ok(None);
             }
         }
-        // Confirmed facets are kept across rounds (by their normal and offset).
-        let mut confirmed: Vec<(Vec<f64>, f64)> = Vec::new();
+        // Every support value found, by its direction: a hull row with the direction of one
+        // and an offset at least that value (within the tolerance) is confirmed without an LP.
+        let mut known: Vec<(Vec<f64>, f64)> = Vec::new();
+        for j in 0..k {
+            for sgn in [1.0, -1.0] {
+                let mut c = vec![0.0; k];
+                c[j] = sgn;
+                let h = pts[2 * j + usize::from(sgn < 0.0)][j] * sgn;
+                known.push((c, h));
+            }
+        }
         loop {
-            let hull = hull_rows(&pts, k, scale);
+            // The result is this hull: its vertices are support points (points of the
+            // projection), and it is returned only once every one of its facets is confirmed
+            // by a support LP, so it lies within the tolerance of the projection both ways.
+            // Its vertices are never re-intersected from its rows: two nearly equal support
+            // points give an edge with an arbitrary normal, and the rows' vertices then lose a
+            // facet.
+            let Some(hull) = low_dim_hull(dedup_points(pts.clone(), scale), k, scale)? else {
+                return Ok(None);
+            };
             let mut added = false;
-            for (c, b) in &hull {
-                if confirmed
+            for i in 0..hull.rows.m() {
+                let (c, b) = (hull.rows.row(i), hull.rows.b[i]);
+                if known
                     .iter()
-                    .any(|(c2, b2)| inf_dist(c, c2) <= 1e-9 && (b - b2).abs() <= tol)
+                    .any(|(c2, h2)| inf_dist(c, c2) <= SUPPORT_DIR_TOL && *h2 <= b + tol)
                 {
                     continue;
                 }
                 let Some(p) = support(c)? else {
                     return Ok(None);
                 };
-                if dot(c, &p) - b > tol {
+                let h = dot(c, &p);
+                known.push((c.to_vec(), h));
+                if h - b > tol {
                     pts.push(p);
                     added = true;
-                } else {
-                    confirmed.push((c.clone(), *b));
                 }
             }
             if !added {
-                // the vertices anew from the rows (the LP points carry the solver's round-off,
-                // which the facet tests would see as curvature)
-                let mut out = Rows::new(k);
-                for (c, b) in &hull {
-                    out.push(c, *b);
-                }
-                let Some(v) = VPoly::from_bounded_rows(&out.to_poly(), scale)? else {
-                    return Ok(None);
-                };
-                // The first 2k support points are the projection's exact extremes per axis,
-                // so every vertex lies in their box. One outside it means the hull's rows
-                // lost a facet (an edge between two nearly equal LP points has an arbitrary
-                // normal): give up, and let the caller project the H-form exactly.
-                let mut lo = vec![f64::INFINITY; k];
-                let mut hi = vec![f64::NEG_INFINITY; k];
-                for p in &pts {
-                    for j in 0..k {
-                        lo[j] = lo[j].min(p[j]);
-                        hi[j] = hi[j].max(p[j]);
-                    }
-                }
-                let slack = SUPPORT_BOX_SLACK * scale;
-                let inside = v
-                    .vertices()
-                    .iter()
-                    .all(|x| (0..k).all(|j| x[j] >= lo[j] - slack && x[j] <= hi[j] + slack));
-                return Ok(inside.then_some(v));
+                return Ok(Some(hull));
             }
         }
     }
@@ -1121,58 +1118,6 @@ fn complement_direction(pts: &[Vec<f64>], k: usize) -> Vec<f64> {
     let mut e = vec![0.0; k];
     e[0] = 1.0;
     e
-}
-
-/// The rows `(c, b)` (unit normals) of the hull of some points of `R^k` (k = 1 or 2, at least
-/// `k + 1` affinely independent points): every hyperplane through `k` of the points that has
-/// all of them on one side (within the tight tolerance) and whose points span `k - 1`
-/// dimensions, once per set of points on it.
-fn hull_rows(pts: &[Vec<f64>], k: usize, scale: f64) -> Vec<(Vec<f64>, f64)> {
-    let tol = VERTEX_TIGHT_TOL * scale;
-    let mut out: Vec<(Vec<f64>, f64)> = Vec::new();
-    let mut seen: Vec<Vec<usize>> = Vec::new();
-    let mut flat = vec![0.0; (k - 1) * k];
-    for_each_subset(pts.len(), k, |idx| {
-        for (r, &i) in idx[1..].iter().enumerate() {
-            for c in 0..k {
-                flat[r * k + c] = pts[i][c] - pts[idx[0]][c];
-            }
-        }
-        let c = if k == 1 {
-            Some(vec![1.0])
-        } else {
-            rank_and_null(k - 1, k, &flat, AFFINE_RANK_TOL).1
-        };
-        let Some(c) = c else {
-            return true;
-        };
-        let b = dot(&c, &pts[idx[0]]);
-        let (mut above, mut below) = (false, false);
-        for p in pts {
-            let s = dot(&c, p) - b;
-            above |= s > tol;
-            below |= s < -tol;
-        }
-        let row = match (above, below) {
-            (false, _) => Some((c, b)),
-            (true, false) => Some((c.iter().map(|v| -v).collect(), -b)),
-            _ => None,
-        };
-        if let Some((c, b)) = row {
-            let tight: Vec<usize> = (0..pts.len())
-                .filter(|&i| (dot(&c, &pts[i]) - b).abs() <= tol)
-                .collect();
-            if !seen.contains(&tight) {
-                let on: Vec<&[f64]> = tight.iter().map(|&i| pts[i].as_slice()).collect();
-                if affine_dim_tol(&on, k, SUPPORT_TOL) + 1 == k {
-                    out.push((c, b));
-                }
-                seen.push(tight);
-            }
-        }
-        true
-    });
-    out
 }
 
 /// `vol(∪ polys)`, exactly: each polytope minus the earlier ones that its box meets, the
@@ -1459,6 +1404,100 @@ mod tests {
         // x3 = 0 and x1 = x2: the projection onto (x1, x2) is a segment
         let r = VPoly::project_by_support(&flat, 2, 1.0).expect("projects");
         assert!(r.is_none());
+    }
+
+    /// The largest violation of `q`'s facets by a vertex of `p`: zero (up to round-off) when
+    /// `p ⊆ q`.
+    fn excess(p: &VPoly, q: &VPoly) -> f64 {
+        p.vertices()
+            .iter()
+            .flat_map(|v| q.facets().into_iter().map(move |(a, b)| dot(&a, v) - b))
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn projections_by_support_lps_agree_with_the_lifted_vertices() {
+        // `project_by_support` against an independent projection: every vertex of the lifted
+        // set (every d-subset of its rows solved, `from_bounded_rows`) projected, and their
+        // hull. Each result's vertices must satisfy the other's facets within TOL (both
+        // ways: a facet lost by one shows as its vertex outside the other). On random label
+        // sets (a box of inputs times a box of states, cut by coupling rows) and on nasty
+        // ones: near-duplicate support points (coupling rows with tiny state coefficients,
+        // so that LPs in different directions stop at nearly the same projected point),
+        // thin slanted projections, and facets nearly parallel to an axis.
+        const TOL: f64 = 1e-6;
+        let mut r = lcg(17);
+        let (mut checked, mut nasty) = (0, 0);
+        for case in 0..240 {
+            let k = 1 + case % 2;
+            let d = k + 1 + (case / 2) % 4;
+            let mut rows: Vec<(Vec<f64>, f64)> = Vec::new();
+            for j in 0..d {
+                let half = 0.2 + r();
+                for sgn in [1.0, -1.0] {
+                    let mut a = vec![0.0; d];
+                    a[j] = sgn;
+                    rows.push((a, half));
+                }
+            }
+            let kind = case % 6;
+            for _ in 0..1 + (r() * 4.0) as usize {
+                let mut a: Vec<f64> = (0..d).map(|_| r() * 2.0 - 1.0).collect();
+                match kind {
+                    // near-duplicate support points, 1e-7 to 1e-5 apart (closer ones merge
+                    // in the vertex enumeration)
+                    3 => {
+                        let eps = 10f64.powi(-5 - (r() * 3.0) as i32);
+                        a[k..].iter_mut().for_each(|v| *v *= eps);
+                    }
+                    // a facet nearly parallel to an axis
+                    4 => {
+                        a[..k].iter_mut().for_each(|v| *v = 0.0);
+                        a[k - 1] = 1.0;
+                        a[0] += 1e-8 * r();
+                    }
+                    _ => {}
+                }
+                rows.push((a, r() * 0.5));
+            }
+            if kind == 5 {
+                // thin and slanted: |u_1 - 0.7 u_k - c · x| <= 1e-4
+                let mut a: Vec<f64> = (0..d).map(|_| r() * 0.2 - 0.1).collect();
+                a[0] = 1.0;
+                if k == 2 {
+                    a[1] = -0.7;
+                }
+                let neg: Vec<f64> = a.iter().map(|v| -v).collect();
+                rows.push((a, 1e-4));
+                rows.push((neg, 1e-4));
+            }
+            let by_lps = VPoly::project_by_support(&rows, k, 1.0).expect("projects");
+            let p = Polytope::from_rows(d, &rows).expect("rows");
+            let by_verts = match VPoly::from_bounded_rows(&p, 1.0).expect("enumerates") {
+                Some(l) => l.project(k).expect("projects"),
+                None => None,
+            };
+            match (&by_lps, &by_verts) {
+                (None, None) => {}
+                (Some(a), Some(b)) => {
+                    let (out, inn) = (excess(a, b), excess(b, a));
+                    assert!(
+                        out <= TOL && inn <= TOL,
+                        "case {case}, k = {k}, d = {d}: support {:?} vs vertices {:?} \
+                         (excess {out:e} and {inn:e}), rows {rows:?}",
+                        a.vertices(),
+                        b.vertices()
+                    );
+                    checked += 1;
+                    nasty += usize::from(kind >= 3);
+                }
+                (a, b) => panic!("case {case}: support {a:?} vs vertices {b:?}, rows {rows:?}"),
+            }
+        }
+        assert!(
+            checked > 150 && nasty > 60,
+            "only {checked} ({nasty} nasty)"
+        );
     }
 
     #[test]
