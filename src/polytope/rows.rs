@@ -58,10 +58,17 @@ pub(crate) struct Rows {
 impl Rows {
     /// No rows in dimension `n`.
     pub fn new(n: usize) -> Rows {
+        Rows::with_capacity(n, 0)
+    }
+
+    /// No rows in dimension `n`, with room for `m` (the hot paths of the engine build row
+    /// sets of a known size, and growing them one row at a time was a fair share of their
+    /// allocations).
+    pub fn with_capacity(n: usize, m: usize) -> Rows {
         Rows {
             n,
-            a: Vec::new(),
-            b: Vec::new(),
+            a: Vec::with_capacity(n * m),
+            b: Vec::with_capacity(m),
         }
     }
 
@@ -171,7 +178,7 @@ impl Rows {
 
     /// The rows with the given indices, in that order.
     pub fn select(&self, idx: &[usize]) -> Rows {
-        let mut out = Rows::new(self.n);
+        let mut out = Rows::with_capacity(self.n, idx.len());
         for &i in idx {
             out.push(self.row(i), self.b[i]);
         }

@@ -219,7 +219,7 @@ fn affine_dim_buf<'a>(
 
 /// Unit-normal copy of rows; `Err(())` when a constant row is violated (the set is empty).
 fn unit_rows(r: &Rows, s: f64) -> std::result::Result<Rows, ()> {
-    let mut out = Rows::new(r.n);
+    let mut out = Rows::with_capacity(r.n, r.m());
     let mut buf = vec![0.0; r.n];
     for i in 0..r.m() {
         let a = r.row(i);
@@ -267,10 +267,10 @@ fn facet_rows(
     let n = r.n;
     let nv = verts.len();
     let tol = VERTEX_TIGHT_TOL * s;
-    let mut keep: Vec<usize> = Vec::new();
+    let mut keep: Vec<usize> = Vec::with_capacity(r.m());
     // the tight sets of the rows kept so far, as bit sets of `words` words each
     let words = nv.div_ceil(64).max(1);
-    let mut seen: Vec<u64> = Vec::new();
+    let mut seen: Vec<u64> = Vec::with_capacity(r.m() * words);
     let mut bits = vec![0u64; words];
     let last = r.m().saturating_sub(1);
     let mut tight: Vec<usize> = Vec::with_capacity(nv);
@@ -350,7 +350,7 @@ impl VPoly {
     /// The product `self × other` (facets and vertices of both, lifted).
     pub fn product(&self, other: &VPoly) -> VPoly {
         let (n1, n2) = (self.dim(), other.dim());
-        let mut rows = Rows::new(n1 + n2);
+        let mut rows = Rows::with_capacity(n1 + n2, self.rows.m() + other.rows.m());
         let mut buf = vec![0.0; n1 + n2];
         for i in 0..self.rows.m() {
             buf.iter_mut().for_each(|v| *v = 0.0);
@@ -535,7 +535,7 @@ impl VPoly {
     /// `self ∩ {rows}` (rows in any scaling), `None` when not full-dimensional. Rows that no
     /// vertex violates are skipped without work; the others clip one at a time.
     pub fn clip(&self, rows: &[(Vec<f64>, f64)]) -> Result<Option<VPoly>> {
-        let mut raw = Rows::new(self.dim());
+        let mut raw = Rows::with_capacity(self.dim(), rows.len());
         for (a, b) in rows {
             super::rows::same_dim(self.dim(), a.len())?;
             raw.push(a, *b);
@@ -576,14 +576,18 @@ impl VPoly {
             return Ok(Clip::Empty);
         }
         let m = self.rows.m();
-        let mut cand: Vec<Vec<f64>> = self
-            .verts
-            .iter()
-            .zip(&sl)
-            .filter(|(_, &x)| x <= feas)
-            .map(|(v, _)| v.clone())
-            .collect();
-        let mut all = self.rows.clone();
+        // (room for as many crossing points as there are vertices, a common count)
+        let mut cand: Vec<Vec<f64>> = Vec::with_capacity(2 * self.verts.len());
+        cand.extend(
+            self.verts
+                .iter()
+                .zip(&sl)
+                .filter(|(_, &x)| x <= feas)
+                .map(|(v, _)| v.clone()),
+        );
+        let mut all = Rows::with_capacity(n, m + 1);
+        all.a.extend_from_slice(&self.rows.a);
+        all.b.extend_from_slice(&self.rows.b);
         all.push(a, b);
         // The facets tight at each vertex, as bit sets.
         let words = m.div_ceil(64).max(1);
