@@ -9,10 +9,14 @@
 //!   `examples/mpt_pwa4d.pwa` to order 1) and two small synthetic systems;
 //! - the paper's example at M = 1..4, planar kernel against general engine: the minimum over
 //!   a few alternating builds of each (the minimum is robust to the other processes of a
-//!   shared machine), and their ratio.
+//!   shared machine), and their ratio;
+//! - the same for the other 2-D examples ([`EXAMPLES_2D`], each with its file's split policy)
+//!   at one order each, the order at which the planar kernel takes 0.05–1 s.
 //!
 //! `BENCH_ENGINE_FIGURES_ONLY=1` stops after the figures; `BENCH_ENGINE_ONLY=NAME` prints the
-//! figures of the builds whose name contains NAME and stops (for a profiler).
+//! figures of the builds whose name contains NAME and stops (for a profiler);
+//! `BENCH_ENGINE_CALIBRATE=1` prints the planar kernel's seconds per order of the 2-D examples
+//! (up to the first order beyond 1 s) and stops.
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,
@@ -55,6 +59,17 @@ system chain4 {
     }
 }";
 
+/// The 2-D examples besides the paper's, each at the order where the planar kernel takes
+/// 0.05–1 s (`BENCH_ENGINE_CALIBRATE=1`; on the development machine order 1 for all five:
+/// 0.06, 0.5–0.7, 0.13, 0.5 and 0.4 s; order 2 takes seconds or exceeds the transition bound).
+const EXAMPLES_2D: [(&str, usize); 5] = [
+    ("double_integrator.pwa", 1),
+    ("river_boat.pwa", 1),
+    ("rover_dock.pwa", 1),
+    ("tulip_pwa_robot.pwa", 1),
+    ("dionysos_pwa3.pwa", 1),
+];
+
 fn system(src: &str) -> System {
     let p = pwac::lower::compile_str("bench.pwa", src).expect("compiles");
     p.systems.into_iter().next().expect("a system")
@@ -75,12 +90,19 @@ fn mark(_: &OrderStats) {
     STEPS_AT.lock().unwrap().push(vrep_step_count());
 }
 
+/// Build options to order `m` with the system's split policy.
+fn options(sys: &System, m: usize) -> BuildOptions<'static> {
+    let mut opts = BuildOptions::order(m);
+    opts.split = sys.abstraction.split;
+    opts
+}
+
 /// One build with its per-order figures printed.
 fn figures(name: &str, sys: &System, m: usize, choice: BackendChoice) {
     STEPS_AT.lock().unwrap().clear();
     let steps0 = vrep_step_count();
     let lps0 = lp_count();
-    let mut opts = BuildOptions::order(m);
+    let mut opts = options(sys, m);
     opts.order_done = Some(&mark);
     let t = Instant::now();
     match build_with(sys, &opts, choice) {
@@ -113,8 +135,24 @@ fn figures(name: &str, sys: &System, m: usize, choice: BackendChoice) {
 /// The wall time of one build.
 fn secs(sys: &System, m: usize, choice: BackendChoice) -> f64 {
     let t = Instant::now();
-    build_with(sys, &BuildOptions::order(m), choice).expect("builds");
+    build_with(sys, &options(sys, m), choice).expect("builds");
     t.elapsed().as_secs_f64()
+}
+
+/// Planar kernel against general engine on one system at order `m`: the minimum of `runs`
+/// alternating builds of each (so that both see the same load), and their ratio.
+fn versus(name: &str, sys: &System, m: usize, runs: usize) {
+    let (mut p, mut e) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..runs {
+        p = p.min(secs(sys, m, BackendChoice::Auto));
+        e = e.min(secs(sys, m, BackendChoice::Engine));
+    }
+    eprintln!(
+        "{name} M = {m}: planar {:.2} ms, engine {:.2} ms, engine / planar {:.1}",
+        p * 1e3,
+        e * 1e3,
+        e / p
+    );
 }
 
 fn engine(c: &mut Criterion) {
@@ -123,6 +161,37 @@ fn engine(c: &mut Criterion) {
     let chain = system(CHAIN4);
     let mpt3 = example("mpt_pwa3d.pwa");
     let mpt4 = example("mpt_pwa4d.pwa");
+    let others: Vec<(&str, System, usize)> = EXAMPLES_2D
+        .iter()
+        .map(|&(file, m)| (file.trim_end_matches(".pwa"), example(file), m))
+        .collect();
+    if std::env::var_os("BENCH_ENGINE_CALIBRATE").is_some() {
+        // the planar kernel's seconds per order, to pick the orders of EXAMPLES_2D
+        for (name, sys, _) in &others {
+            for m in 1..=12 {
+                let t = Instant::now();
+                let built = build_with(sys, &options(sys, m), BackendChoice::Auto);
+                let t = t.elapsed().as_secs_f64();
+                match built {
+                    Ok(_) => eprintln!("{name}: planar order {m}: {t:.4} s"),
+                    Err(e) => eprintln!("{name}: planar order {m}: {e}"),
+                }
+                if t > 1.0 {
+                    break;
+                }
+            }
+        }
+        return;
+    }
+    for (name, sys, m) in &others {
+        if let Ok(only) = std::env::var("BENCH_ENGINE_ONLY") {
+            if !name.contains(only.as_str()) {
+                continue;
+            }
+        }
+        figures(&format!("{name} planar"), sys, *m, BackendChoice::Auto);
+        figures(&format!("{name} engine"), sys, *m, BackendChoice::Engine);
+    }
     for (name, sys, m, choice) in [
         ("pola2013 planar", &pola, 4, BackendChoice::Auto),
         ("pola2013 engine", &pola, 4, BackendChoice::Engine),
@@ -143,19 +212,11 @@ fn engine(c: &mut Criterion) {
     if std::env::var_os("BENCH_ENGINE_ONLY").is_some() {
         return;
     }
-    // Planar against engine, alternating so that both see the same load.
     for m in 1..=4 {
-        let (mut p, mut e) = (f64::INFINITY, f64::INFINITY);
-        for _ in 0..5 {
-            p = p.min(secs(&pola, m, BackendChoice::Auto));
-            e = e.min(secs(&pola, m, BackendChoice::Engine));
-        }
-        eprintln!(
-            "pola2013 M = {m}: planar {:.2} ms, engine {:.2} ms, engine / planar {:.1}",
-            p * 1e3,
-            e * 1e3,
-            e / p
-        );
+        versus("pola2013", &pola, m, 5);
+    }
+    for (name, sys, m) in &others {
+        versus(name, sys, *m, 3);
     }
     if std::env::var_os("BENCH_ENGINE_FIGURES_ONLY").is_some() {
         return;
