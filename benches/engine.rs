@@ -4,7 +4,7 @@
 //! Printed first, once, before criterion's timings (load-independent figures first):
 //!
 //! - per order of every build: states, transitions, seconds, LPs and vertex-enumeration steps
-//!   (dense solves and rank tests of `polytope/vrep.rs`), for the paper's example with both
+//!   (dense solves and rank tests of `polytope/vrep/`), for the paper's example with both
 //!   backends to order 4, the two MPT examples (`examples/mpt_pwa3d.pwa` to order 2,
 //!   `examples/mpt_pwa4d.pwa` to order 1) and two small synthetic systems;
 //! - the paper's example at M = 1..4, planar kernel against general engine: the minimum over

@@ -7,7 +7,7 @@
 //! Pre-sets are computed once per (mode, cell): `Pre_i(Y) = {x : A_i x + f_i ∈ Y ⊕ (-B_i U)}`,
 //! where the Minkowski sum is the projection of the invertible linear image
 //! `(y, u) ↦ (y - B_i u, u)` of `Y × U` (projection by Fourier–Motzkin with vertex-filtered
-//! rows, see `polytope/vrep.rs`). Labels `V = {u ∈ U : ∃x ∈ X^j, A x + B u + f ∈ X^k}` are the
+//! rows, see `polytope/vrep/`). Labels `V = {u ∈ U : ∃x ∈ X^j, A x + B u + f ∈ X^k}` are the
 //! projection onto `u` of `(U × X^j) ∩ {A x + B u + f ∈ X^k}`: from the lifted set's vertices
 //! up to [`MAX_LIFTED_LABEL_DIM`], by support LPs beyond (for at most 2 inputs).
 
