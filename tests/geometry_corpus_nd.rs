@@ -92,8 +92,8 @@ fn corpus_nd_builds_and_matches_the_independent_check() {
 
 /// `cnd_123` (n = 6, m = 2): a label by support LPs lost a facet (two nearly equal LP points
 /// gave an edge an arbitrary normal) and grew far outside U; the full corpus found it. The
-/// projection now rejects a vertex outside its support points' box and the exact H-form
-/// projection takes over.
+/// projection now returns the hull of its support points once every facet of that hull is
+/// confirmed by a support LP, so no facet is re-derived from rows.
 #[test]
 fn corpus_nd_support_label_regression() {
     corpus_nd(|i| i == 123, false);
