@@ -71,10 +71,6 @@ pub trait Backend: Sync {
     fn vertices(&self, c: &Self::C) -> GResult<Vec<Vec<f64>>>;
 }
 
-/// The scale of a system: [`crate::polytope::system_scale`], the one scale of every
-/// tolerance (both backends).
-pub use crate::polytope::system_scale as scale_of;
-
 /// Rows of a polytope as `(a, b)` pairs.
 pub fn rows_of(p: &Polytope) -> Vec<Row> {
     (0..p.n_rows())

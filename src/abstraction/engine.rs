@@ -11,7 +11,7 @@
 //! projection onto `u` of `(U × X^j) ∩ {A x + B u + f ∈ X^k}`: from the lifted set's vertices
 //! up to [`MAX_LIFTED_LABEL_DIM`], by support LPs beyond (for at most 2 inputs).
 
-use super::backend::{rows_of, scale_of, Backend, GResult, Row, KEY_GRID};
+use super::backend::{rows_of, Backend, GResult, Row, KEY_GRID};
 use super::input::InputSet;
 use crate::model::System;
 use crate::polytope::split::{split_with, Halving};
@@ -83,7 +83,7 @@ impl Engine {
         // The scale of every tolerance: X's box, from X's rows alone (X is bounded).
         let x0 = VPoly::from_bounded_rows(&sys.x, 1.0)?.ok_or(PolytopeError::Empty)?;
         let (lo, hi) = x0.bbox();
-        let scale = scale_of(&lo, &hi);
+        let scale = crate::polytope::system_scale(&lo, &hi);
         let x = VPoly::from_bounded_rows(&sys.x, scale)?.ok_or(PolytopeError::Empty)?;
         let m = sys.u.dim();
         let u_v = if m == 0 {

@@ -8,7 +8,7 @@
 //! the same `T` as without it. The general backend ([`super::Engine`]) sees the disturbance as
 //! an extra input instead (`super::build_lifted`).
 
-use super::backend::{rows2, scale_of, Backend, GResult, Row, KEY_GRID};
+use super::backend::{rows2, Backend, GResult, Row, KEY_GRID};
 use super::input::InputSet;
 use crate::model::System;
 use crate::polytope::polygon::{bbox_of, hull, minkowski, polygon_polytope, Polygon, P2};
@@ -130,7 +130,7 @@ impl Planar {
         let x0 =
             Polygon::from_rows(&rows2(&sys.x), PLANAR_EPS * 1e3).ok_or(PolytopeError::Unbounded)?;
         let (lo, hi) = x0.bbox();
-        let s = scale_of(&lo, &hi);
+        let s = crate::polytope::system_scale(&lo, &hi);
         let eps = PLANAR_EPS * s;
         let tol = FULLDIM_TOL * s;
         let x = Polygon::from_rows(&rows2(&sys.x), eps).ok_or(PolytopeError::Unbounded)?;
