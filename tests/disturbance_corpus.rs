@@ -6,9 +6,12 @@
 //!   `A x + B u + E w + f` is computed here, by hand, and must be covered by a transition whose
 //!   label holds `u` (or by an exit set when it leaves X). The abstraction only supplies the
 //!   cells, labels and exits being checked.
-//! * **Two implementations agree.** The planar backend handles the disturbance with Minkowski
-//!   sums; the engine lifts it to an input `(u, w) ∈ U × W` and projects its labels. On the
-//!   corpus variants both must give the same transitions and equal labels (as sets).
+//! * **Three implementations agree.** The planar backend handles the disturbance with
+//!   Minkowski sums; the engine with `U × W` in its pre-sets and labels towards the dilated
+//!   targets `X^k ⊕ (−E W)`; `build_lifted` lifts it to an input `(u, w) ∈ U × W` and projects
+//!   its labels and exits. On the 2-D corpus variants the planar backend and the engine must
+//!   give the same transitions and equal labels (as sets); on 2-D to 4-D variants the engine
+//!   and the lifted construction the same cells, transitions, labels and exit sets.
 //! * **Monotonicity.** A disturbance whose `E` is zero changes no byte of the output (also
 //!   through the lifted path, up to the representation of the labels); enlarging W never
 //!   removes a transition at order 0 (where the cells do not depend on W), never shrinks a
@@ -27,7 +30,7 @@
 mod closed_loop_support;
 mod corpus_support;
 
-use corpus_support::{gen_2d, Rng};
+use corpus_support::{gen_2d, gen_nd, GenSystem, Rng};
 use pwac::abstraction::{
     build, build_lifted, build_with, Abstraction, BackendChoice, BuildOptions, OrderTarget,
 };
@@ -222,21 +225,31 @@ fn sample(sys: &System, abs: &Abstraction, n: usize, vertices: bool, seed: u64) 
 /// A disturbed variant of the `i`-th 2-D corpus system: W a box of half-width 2 % of X's
 /// widest side, in 1 or 2 coordinates; per mode, `E` zero, diagonal, or dense.
 fn variant(i: usize) -> Option<System> {
-    let g = gen_2d(i);
+    disturbed(&gen_2d(i), 0xD157_0000 + i as u64, 1 + i % 2)
+}
+
+/// A disturbed variant of the `i`-th n-D corpus system (n = 3..6), as [`variant`]; `q` is 1
+/// to 3, so that `E W` is flat in X for `q < n`.
+fn variant_nd(i: usize) -> Option<System> {
+    disturbed(&gen_nd(i), 0xD157_4D00 + i as u64, 1 + i % 3)
+}
+
+/// `g` with a disturbance of `q` coordinates (see [`variant`]), drawn from `seed`.
+fn disturbed(g: &GenSystem, seed: u64, q: usize) -> Option<System> {
     let prog = pwac::lower::compile_str(&g.name, &g.src).ok()?;
     let mut sys = prog.systems.into_iter().next()?;
-    let mut rng = Rng::new(0xD157_0000 + i as u64);
-    let q = 1 + i % 2;
-    let width = (0..2).map(|k| g.x_hi[k] - g.x_lo[k]).fold(0.0f64, f64::max);
+    let mut rng = Rng::new(seed);
+    let n = g.x_lo.len();
+    let width = (0..n).map(|k| g.x_hi[k] - g.x_lo[k]).fold(0.0f64, f64::max);
     let h = 0.02 * width;
     let w = Polytope::from_box(&vec![-h; q], &vec![h; q]).ok()?;
     let e: Vec<nalgebra::DMatrix<f64>> = sys
         .modes
         .iter()
         .map(|_| match rng.below(4) {
-            0 => nalgebra::DMatrix::zeros(2, q),
-            1 => nalgebra::DMatrix::from_fn(2, q, |r, c| if r == c { 1.0 } else { 0.0 }),
-            _ => nalgebra::DMatrix::from_fn(2, q, |_, _| rng.range(-1.0, 1.0)),
+            0 => nalgebra::DMatrix::zeros(n, q),
+            1 => nalgebra::DMatrix::from_fn(n, q, |r, c| if r == c { 1.0 } else { 0.0 }),
+            _ => nalgebra::DMatrix::from_fn(n, q, |_, _| rng.range(-1.0, 1.0)),
         })
         .collect();
     if e.iter().all(|e| e.iter().all(|v| *v == 0.0)) {
@@ -313,7 +326,7 @@ fn sampling_is_sound_on_disturbed_corpus_variants_and_backends_agree() {
             assert_eq!(s.misses, 0, "{}: {:?}", sys.name, s.report);
             triples += s.triples;
         }
-        // The engine's lifting against the planar Minkowski sums: same transitions, equal
+        // The engine against the planar Minkowski sums: same transitions, equal
         // labels (the two representations of a label differ, the sets must not).
         if let Some(eng) = build_variant(&sys, order, BackendChoice::Engine) {
             // Cell names hash the representation, which differs between backends: match the
@@ -368,7 +381,7 @@ fn sampling_is_sound_on_disturbed_corpus_variants_and_backends_agree() {
     }
     eprintln!(
         "{built} disturbed corpus variants at order 1: {triples} triples (x, u, w), 0 misses; \
-         {compared} compared with the engine's lifting"
+         {compared} compared with the engine"
     );
     assert!(built >= VARIANTS / 2, "only {built} variants were built");
     assert!(triples >= 100_000, "{triples} triples");
@@ -643,7 +656,7 @@ fn closed_loops_hold_for_every_disturbance() {
     assert!(realizable >= 2, "{realizable} realizable disturbed specs");
 }
 
-/// The engine's lifted path (every dimension but 2): a 1-D and a 3-D disturbed system.
+/// The engine's path (every dimension but 2): a 1-D and a 3-D disturbed system.
 #[test]
 fn sampling_is_sound_on_the_engine_path() {
     let line = "system line { state x in [0, 4]; input u in [-0.5, 0.5]; \
@@ -670,4 +683,107 @@ fn sampling_is_sound_on_the_engine_path() {
             );
         }
     }
+}
+
+/// The engine's own handling of a disturbance (pre-sets with `U × W` and `[B E]`, labels
+/// towards the dilated targets `X^k ⊕ (−E W)`, exit rows shifted by `max_w g · E w`) against
+/// the lifted construction (`build_lifted`: `(u, w)` as one input, its labels and exit sets
+/// projected onto u): the same cells and transitions, equal labels and exit sets, on disturbed
+/// variants of the 2-D and n-D corpora (`E W` flat in X when `q < n`); and the engine's build
+/// is sound by sampling.
+#[test]
+fn the_engine_disturbance_equals_the_lifted_construction() {
+    let mut systems: Vec<System> = (0..8).filter_map(variant).collect();
+    systems.extend(
+        (0..24)
+            .filter_map(variant_nd)
+            .filter(|s| s.x.dim() <= 4 && s.u.dim() + s.disturbance.as_ref().unwrap().w.dim() <= 4),
+    );
+    let (mut compared, mut stopped, mut labels, mut exits, mut triples) = (0, 0, 0, 0, 0);
+    for (i, sys) in systems.iter().enumerate() {
+        let order = 1;
+        let mut o = opts_of(sys, order);
+        o.max_states = sys.abstraction.max_states.unwrap_or(o.max_states);
+        o.max_transitions = 4 * sys.abstraction.max_transitions.unwrap_or(o.max_transitions);
+        let native = build_with(sys, &o, BackendChoice::Engine);
+        let lifted = build_lifted(sys, &o, BackendChoice::Engine);
+        let (native, lifted) = match (native, lifted) {
+            (Ok(a), Ok(b)) => (a, b),
+            (Err(a), Err(b)) => {
+                // a resource bound stops both (the cells and pre-sets are the same)
+                assert_eq!(a.to_string(), b.to_string(), "{}", sys.name);
+                stopped += 1;
+                continue;
+            }
+            (a, b) => panic!(
+                "{}: native {:?}, lifted {:?}",
+                sys.name,
+                a.err().map(|e| e.to_string()),
+                b.err().map(|e| e.to_string())
+            ),
+        };
+        assert_eq!(native.cells.len(), lifted.cells.len(), "{}", sys.name);
+        for (c, d) in native.cells.iter().zip(&lifted.cells) {
+            assert_eq!(c.name, d.name, "{}", sys.name);
+            assert!(
+                c.poly.set_eq(&d.poly).expect("set_eq"),
+                "{}: {}",
+                sys.name,
+                c.name
+            );
+            assert_eq!(
+                c.exits.len(),
+                d.exits.len(),
+                "{}: exits of {}",
+                sys.name,
+                c.name
+            );
+            for (e, f) in c.exits.iter().zip(&d.exits) {
+                if e.dim() > 0 {
+                    assert!(
+                        e.set_eq(f).expect("set_eq"),
+                        "{}: exit of {}",
+                        sys.name,
+                        c.name
+                    );
+                }
+                exits += 1;
+            }
+        }
+        let pairs = |a: &Abstraction| -> BTreeSet<(usize, usize)> {
+            a.transitions.iter().map(|t| (t.from, t.to)).collect()
+        };
+        assert_eq!(pairs(&native), pairs(&lifted), "{}: transitions", sys.name);
+        for (t, s) in native.transitions.iter().zip(&lifted.transitions) {
+            assert_eq!((t.from, t.to), (s.from, s.to), "{}", sys.name);
+            if t.inputs.dim() > 0 {
+                assert!(
+                    t.inputs.set_eq(&s.inputs).expect("set_eq"),
+                    "{}: label of {} -> {}",
+                    sys.name,
+                    native.state_name(t.from),
+                    native.state_name(t.to)
+                );
+            }
+            labels += 1;
+        }
+        for vertices in [false, true] {
+            let s = sample(
+                sys,
+                &native,
+                2_000,
+                vertices,
+                0x1F7 + 2 * i as u64 + u64::from(vertices),
+            );
+            assert_eq!(s.misses, 0, "{}: {:?}", sys.name, s.report);
+            triples += s.triples;
+        }
+        compared += 1;
+    }
+    eprintln!(
+        "{compared} disturbed systems (2-D to 4-D) at order 1: native engine = lifted \
+         construction on {labels} labels and {exits} exit sets; {triples} triples, 0 misses; \
+         {stopped} stopped by a bound in both"
+    );
+    assert!(compared >= 12, "only {compared} compared");
 }

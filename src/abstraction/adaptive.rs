@@ -79,9 +79,6 @@ pub struct Adaptive<'a, B: Backend> {
     strict: Vec<Vec<bool>>,
     eps: f64,
     u: Polytope,
-    /// For a disturbed system built by lifting (`(u, w)` as the input): labels and exits are
-    /// projected onto the first `m` coordinates, `u`.
-    project: Option<usize>,
     split: SplitPolicy,
     /// Slots whose cell or outgoing transitions changed since [`Adaptive::take_dirty`].
     dirty: BTreeSet<usize>,
@@ -102,18 +99,6 @@ impl<'a, B: Backend> Adaptive<'a, B> {
     /// The cover X_0 with all its transitions. `split` is the policy of
     /// [`RefineOperator::BisimSplit`].
     pub fn new(b: &'a B, sys: &System, split: SplitPolicy) -> GResult<Option<Adaptive<'a, B>>> {
-        Self::with_projection(b, sys, split, None)
-    }
-
-    /// [`Adaptive::new`] for a backend built on the lifted system of a disturbed one
-    /// (`System::lifted`): `project` is `(m, U)`, the input dimension and input set of the
-    /// original system; labels and exits are projected onto `u` as they are computed.
-    pub fn with_projection(
-        b: &'a B,
-        sys: &System,
-        split: SplitPolicy,
-        project: Option<(usize, Polytope)>,
-    ) -> GResult<Option<Adaptive<'a, B>>> {
         let mut cells = initial_cover(b, sys)?;
         if cells.is_empty() {
             return Ok(None);
@@ -145,10 +130,7 @@ impl<'a, B: Backend> Adaptive<'a, B> {
             n_modes,
             strict,
             eps,
-            u: project
-                .as_ref()
-                .map_or_else(|| sys.u.clone(), |(_, u)| u.clone()),
-            project: project.map(|(m, _)| m),
+            u: sys.u.clone(),
             split,
             dirty: BTreeSet::new(),
             created: BTreeSet::new(),
@@ -169,13 +151,6 @@ impl<'a, B: Backend> Adaptive<'a, B> {
             .par_iter()
             .map(|it| {
                 let exits = b.exits(it.mode, &it.c)?;
-                let exits = match self.project {
-                    Some(m) => exits
-                        .iter()
-                        .map(|e| self.onto_u(e, m))
-                        .collect::<GResult<_>>()?,
-                    None => exits,
-                };
                 Ok((
                     b.polytope(&it.c)?,
                     b.volume(&it.c)?,
@@ -204,15 +179,6 @@ impl<'a, B: Backend> Adaptive<'a, B> {
             out.push(slot);
         }
         Ok(out)
-    }
-
-    /// A set of lifted inputs `(u, w)` projected onto `u` (U itself without inputs).
-    fn onto_u(&self, p: &Polytope, m: usize) -> GResult<Polytope> {
-        if m == 0 {
-            Ok(self.u.clone())
-        } else {
-            p.project(m)
-        }
     }
 
     #[allow(
@@ -267,10 +233,6 @@ impl<'a, B: Backend> Adaptive<'a, B> {
                     };
                     if self.b.meet(&src.c, pre)?.is_some() {
                         let label = self.b.label(src.mode, &src.c, &self.node(t).item.c)?;
-                        let label = match self.project {
-                            Some(m) => self.onto_u(&label, m)?,
-                            None => label,
-                        };
                         out.push((t, label));
                     }
                 }

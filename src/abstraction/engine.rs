@@ -10,6 +10,14 @@
 //! rows, see `polytope/vrep/`). Labels `V = {u ∈ U : ∃x ∈ X^j, A x + B u + f ∈ X^k}` are the
 //! projection onto `u` of `(U × X^j) ∩ {A x + B u + f ∈ X^k}`: from the lifted set's vertices
 //! up to [`MAX_LIFTED_LABEL_DIM`], by support LPs beyond (for at most 2 inputs).
+//!
+//! A disturbance `E w, w ∈ W` is handled natively, as the planar backend does: pre-sets, the
+//! box of the successors and `Pre_i(X)` see `(u, w) ∈ U × W` as one input with `[B E]` (the
+//! same sets as the lifted system's, `System::lifted`), exits subtract the largest push of
+//! `E W` towards each row of X, and a label is the undisturbed label towards the dilated
+//! target `X^k ⊕ (−E W)`, computed once per (mode, target cell) and kept with the cell. So the
+//! lifted label set stays `U × X^j` whatever the number of disturbance variables, instead of
+//! `U × W × X^j` followed by a projection onto u.
 
 use super::backend::{rows_of, Backend, GResult, Row, KEY_GRID};
 use super::input::InputSet;
@@ -17,6 +25,8 @@ use crate::model::System;
 use crate::polytope::split::{split_with, Halving};
 use crate::polytope::{self, AffineMap, Norm, Polytope, PolytopeError, SplitPolicy, VPoly};
 use crate::polytope::{FULLDIM_TOL, VERTEX_FEAS_TOL, VERTEX_TIGHT_TOL};
+use nalgebra::DMatrix;
+use std::sync::OnceLock;
 
 /// Labels of systems whose lifted dimension `n + m` exceeds this (and with at most 2 inputs)
 /// are projected by support LPs ([`VPoly::project_by_support`]) instead of from the lifted
@@ -35,16 +45,21 @@ pub struct EngineCell {
     pub hi: Vec<f64>,
     /// Facets and vertices.
     pub v: VPoly,
+    /// Per mode of a disturbed system, the dilated target `self ⊕ (−E_i W)` of the labels
+    /// towards this cell, computed on first use (empty for an undisturbed system; a slot
+    /// stays empty for a mode whose `E_i` is zero).
+    dilated: Vec<OnceLock<VPoly>>,
 }
 
 impl EngineCell {
-    fn new(v: VPoly) -> EngineCell {
+    fn new(v: VPoly, modes: usize) -> EngineCell {
         let (lo, hi) = v.bbox();
         EngineCell {
             poly: v.polytope(),
             lo,
             hi,
             v,
+            dilated: (0..modes).map(|_| OnceLock::new()).collect(),
         }
     }
 }
@@ -53,9 +68,15 @@ impl EngineCell {
 #[derive(Debug, Clone)]
 struct EngineMode {
     map: AffineMap,
-    /// `B = 0` (or no inputs): labels are U itself and pre-sets need no projection.
+    /// `B = 0` (or no inputs): labels are U itself.
     b_zero: bool,
-    /// Box of `B U`.
+    /// The matrix of the pre-sets' input: `B`, or `[B E]` when the system is disturbed.
+    pre_b: DMatrix<f64>,
+    /// `pre_b = 0` (or no such input): pre-sets need no projection.
+    pre_zero: bool,
+    /// `E` when the system is disturbed and `E` is not zero.
+    e: Option<DMatrix<f64>>,
+    /// Box of `B U` (of `B U ⊕ E W` when disturbed).
     bu_lo: Vec<f64>,
     bu_hi: Vec<f64>,
     /// Rows of `Pre_i(X)` (`None`: empty).
@@ -71,6 +92,13 @@ pub struct Engine {
     x_facets: Vec<Row>,
     /// U as a vertex-and-facet polytope (`None` when there are no inputs).
     u_v: Option<VPoly>,
+    /// The input of the pre-sets: U, or `U × W` when the system is disturbed (`None` when
+    /// that has no coordinates).
+    pre_in: Option<VPoly>,
+    /// W, when the system is disturbed.
+    w_v: Option<VPoly>,
+    /// The number of dilated targets a cell keeps: the modes, when a mode has `E ≠ 0`.
+    dilated_slots: usize,
     input: InputSet,
     scale: f64,
     grid: f64,
@@ -85,24 +113,50 @@ impl Engine {
         let (lo, hi) = x0.bbox();
         let scale = crate::polytope::system_scale(&lo, &hi);
         let x = VPoly::from_bounded_rows(&sys.x, scale)?.ok_or(PolytopeError::Empty)?;
-        let m = sys.u.dim();
-        let u_v = if m == 0 {
-            None
-        } else {
-            Some(VPoly::from_bounded_rows(&sys.u, scale)?.ok_or(PolytopeError::Empty)?)
+        let bounded = |p: &Polytope| -> GResult<Option<VPoly>> {
+            if p.dim() == 0 {
+                return Ok(None);
+            }
+            Ok(Some(
+                VPoly::from_bounded_rows(p, scale)?.ok_or(PolytopeError::Empty)?,
+            ))
         };
-        let input = InputSet::new(&sys.u, polytope_eps(scale), FULLDIM_TOL * scale)?;
+        let m = sys.u.dim();
+        let u_v = bounded(&sys.u)?;
+        let (eps, tol) = (polytope_eps(scale), FULLDIM_TOL * scale);
+        let input = InputSet::new(&sys.u, eps, tol)?;
+        // Pre-sets see the disturbance as an input: the lifted system's `U × W` and `[B E]`.
+        let lifted = match (&sys.disturbance, sys.lifted()) {
+            (Some(_), None) => {
+                return Err(PolytopeError::Solver(
+                    "the lifted input set U × W could not be formed".into(),
+                ))
+            }
+            (_, l) => l,
+        };
+        let pre_sys = lifted.as_ref().unwrap_or(sys);
+        let pre_in = bounded(&pre_sys.u)?;
+        let pre_verts = match &lifted {
+            Some(l) => InputSet::new(&l.u, eps, tol)?.verts,
+            None => input.verts.clone(),
+        };
+        let w_v = match &sys.disturbance {
+            Some(d) => bounded(&d.w)?,
+            None => None,
+        };
         let mut modes = Vec::with_capacity(sys.modes.len());
-        for md in &sys.modes {
+        for (i, md) in sys.modes.iter().enumerate() {
             let map = md.map.clone();
             let b_zero = m == 0 || map.b.iter().all(|v| *v == 0.0);
+            let pre_b = pre_sys.modes[i].map.b.clone();
+            let pre_zero = pre_b.ncols() == 0 || pre_b.iter().all(|v| *v == 0.0);
+            let e = sys.e(i).filter(|e| e.iter().any(|v| *v != 0.0)).cloned();
             let (mut bu_lo, mut bu_hi) = (vec![0.0; n], vec![0.0; n]);
-            if !b_zero {
+            if !pre_zero {
                 for r in 0..n {
-                    let vals = input
-                        .verts
+                    let vals = pre_verts
                         .iter()
-                        .map(|u| (0..m).map(|j| map.b[(r, j)] * u[j]).sum::<f64>());
+                        .map(|u| (0..u.len()).map(|j| pre_b[(r, j)] * u[j]).sum::<f64>());
                     bu_lo[r] = vals.clone().fold(f64::INFINITY, f64::min);
                     bu_hi[r] = vals.fold(f64::NEG_INFINITY, f64::max);
                 }
@@ -110,17 +164,28 @@ impl Engine {
             modes.push(EngineMode {
                 map,
                 b_zero,
+                pre_b,
+                pre_zero,
+                e,
                 bu_lo,
                 bu_hi,
                 pre_x: None,
             });
         }
+        let dilated_slots = if modes.iter().any(|md| md.e.is_some()) {
+            modes.len()
+        } else {
+            0
+        };
         let mut e = Engine {
             modes,
             domains: sys.modes.iter().map(|m| m.domain.clone()).collect(),
             x_facets: x.facets(),
             x,
             u_v,
+            pre_in,
+            w_v,
+            dilated_slots,
             input,
             scale,
             grid: KEY_GRID * scale,
@@ -137,28 +202,9 @@ impl Engine {
     fn pre_rows(&self, mode: usize, y: &VPoly) -> GResult<Option<Vec<Row>>> {
         let md = &self.modes[mode];
         let n = y.dim();
-        // Z = Y ⊕ (-B U): the projection of {(y - B u, u)}.
-        let z = match (&self.u_v, md.b_zero) {
-            (Some(u), false) => {
-                let m = u.dim();
-                let d = n + m;
-                let (mut fwd, mut inv) = (vec![0.0; d * d], vec![0.0; d * d]);
-                for k in 0..d {
-                    fwd[k * d + k] = 1.0;
-                    inv[k * d + k] = 1.0;
-                }
-                for r in 0..n {
-                    for j in 0..m {
-                        fwd[r * d + n + j] = -md.map.b[(r, j)];
-                        inv[r * d + n + j] = md.map.b[(r, j)];
-                    }
-                }
-                let lifted = y.product(u).affine_image(&fwd, &inv, &vec![0.0; d]);
-                match lifted.project(n)? {
-                    Some(z) => z,
-                    None => return Err(PolytopeError::Empty),
-                }
-            }
+        // Z = Y ⊕ (−B U), or Y ⊕ (−[B E] (U × W)) when disturbed.
+        let z = match (&self.pre_in, md.pre_zero) {
+            (Some(s), false) => minkowski_neg(y, s, &md.pre_b)?,
             _ => y.clone(),
         };
         let feas = VERTEX_FEAS_TOL * self.scale;
@@ -180,8 +226,44 @@ impl Engine {
     }
 
     fn cell(&self, v: Option<VPoly>) -> Option<EngineCell> {
-        v.map(EngineCell::new)
+        v.map(|v| EngineCell::new(v, self.dilated_slots))
     }
+
+    /// The dilated target `to ⊕ (−E_i W)` of the labels of mode `mode` towards `to`
+    /// (`None`: the mode is undisturbed, the target is `to` itself), computed once per cell.
+    fn dilated<'c>(&self, mode: usize, to: &'c EngineCell) -> GResult<Option<&'c VPoly>> {
+        let (Some(e), Some(w)) = (&self.modes[mode].e, &self.w_v) else {
+            return Ok(None);
+        };
+        let Some(slot) = to.dilated.get(mode) else {
+            return Ok(None);
+        };
+        if slot.get().is_none() {
+            // Two threads may both compute it; the result is the same, the first one is kept.
+            let _ = slot.set(minkowski_neg(&to.v, w, e)?);
+        }
+        Ok(slot.get())
+    }
+}
+
+/// `Y ⊕ (−M S)`: the projection onto y of the invertible linear image `(y, s) ↦ (y − M s, s)`
+/// of `Y × S`.
+fn minkowski_neg(y: &VPoly, s: &VPoly, mat: &DMatrix<f64>) -> GResult<VPoly> {
+    let (n, m) = (y.dim(), s.dim());
+    let d = n + m;
+    let (mut fwd, mut inv) = (vec![0.0; d * d], vec![0.0; d * d]);
+    for k in 0..d {
+        fwd[k * d + k] = 1.0;
+        inv[k * d + k] = 1.0;
+    }
+    for r in 0..n {
+        for j in 0..m {
+            fwd[r * d + n + j] = -mat[(r, j)];
+            inv[r * d + n + j] = mat[(r, j)];
+        }
+    }
+    let lifted = y.product(s).affine_image(&fwd, &inv, &vec![0.0; d]);
+    lifted.project(n)?.ok_or(PolytopeError::Empty)
 }
 
 /// The on-the-line tolerance of the input-set helper at this scale.
@@ -265,9 +347,13 @@ impl Backend for Engine {
             return Ok(self.input.u.clone());
         }
         let (n, m) = (from.v.dim(), u.dim());
+        // A disturbed mode reaches X^k for some w exactly when its undisturbed successor
+        // reaches X^k ⊕ (−E W).
+        let dilated = self.dilated(mode, to)?;
+        let target = dilated.unwrap_or(&to.v);
         // (U × X^j) ∩ {h · (A x + B u + f) <= g for the facets (h, g) of X^k}, in (u, x) order.
         let mut rows = Vec::new();
-        for (h, g) in to.v.facets() {
+        for (h, g) in target.facets() {
             let mut a = Vec::with_capacity(m + n);
             a.extend((0..m).map(|j| (0..n).map(|r| h[r] * md.map.b[(r, j)]).sum::<f64>()));
             a.extend((0..n).map(|c| (0..n).map(|r| h[r] * md.map.a[(r, c)]).sum::<f64>()));
@@ -313,7 +399,10 @@ impl Backend for Engine {
         }
         // A lower-dimensional label (the lifted set has no interior, e.g. an input pinned by
         // a row of B that the target's face fixes): the exact projection of the H-form.
-        polytope::label_set(&from.poly, &md.map, &self.input.u, &to.poly)
+        match dilated {
+            Some(t) => polytope::label_set(&from.poly, &md.map, &self.input.u, &t.polytope()),
+            None => polytope::label_set(&from.poly, &md.map, &self.input.u, &to.poly),
+        }
     }
 
     fn exits(&self, mode: usize, c: &EngineCell) -> GResult<Vec<Polytope>> {
@@ -329,7 +418,18 @@ impl Backend for Engine {
                     .iter()
                     .map(|v| ga.iter().zip(v).map(|(a, b)| a * b).sum::<f64>())
                     .fold(f64::NEG_INFINITY, f64::max);
-            let cr = h - (0..n).map(|r| g[r] * md.map.f[r]).sum::<f64>() - max;
+            let mut cr = h - (0..n).map(|r| g[r] * md.map.f[r]).sum::<f64>() - max;
+            if let (Some(e), Some(w)) = (&md.e, &self.w_v) {
+                // Some w pushes the successor towards the row by `max_w g · E w`.
+                let ge: Vec<f64> = (0..e.ncols())
+                    .map(|j| (0..n).map(|r| g[r] * e[(r, j)]).sum())
+                    .collect();
+                cr -= w
+                    .vertices()
+                    .iter()
+                    .map(|v| ge.iter().zip(v).map(|(a, b)| a * b).sum::<f64>())
+                    .fold(f64::NEG_INFINITY, f64::max);
+            }
             let gb: Vec<f64> = (0..md.map.b.ncols())
                 .map(|j| (0..n).map(|r| g[r] * md.map.b[(r, j)]).sum())
                 .collect();

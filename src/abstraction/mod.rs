@@ -347,10 +347,7 @@ pub fn build_with(
     choice: BackendChoice,
 ) -> Result<Abstraction, AbstractionError> {
     check_options(opts)?;
-    // The planar backend handles a disturbance itself; the engine sees it as an input.
-    if sys.disturbance.is_some() && !(choice == BackendChoice::Auto && sys.x.dim() == 2) {
-        return build_lifted(sys, opts, choice);
-    }
+    // Both backends handle a disturbance themselves (`build_lifted` is the cross-check).
     let geo = |e| AbstractionError::Geometry {
         system: sys.name.clone(),
         source: e,
@@ -367,10 +364,10 @@ pub fn build_with(
 /// The abstraction of a disturbed system (docs/semantics.md, "Disturbances") by lifting: the
 /// disturbance is an extra existential input, so A_M is built for the lifted system
 /// ([`System::lifted`]: input `(u, w) ∈ U × W`, `B' = [B E]`) and its labels and exit sets are
-/// projected onto `u`. This is how the engine builds every disturbed system; 2-D systems use
-/// the planar backend's own Minkowski sums instead ([`build_with`]), and this function lets
-/// the tests cross-check the two. A system without a disturbance is built as it is (the same
-/// code path as [`build_with`], so its output does not change).
+/// projected onto `u`. [`build_with`] does not lift: both backends handle the disturbance
+/// natively (Minkowski sums with `−E W`, dilated label targets), and this independent
+/// construction lets the tests cross-check them. A system without a disturbance is built as
+/// it is (the same code path as [`build_with`], so its output does not change).
 pub fn build_lifted(
     sys: &System,
     opts: &BuildOptions,

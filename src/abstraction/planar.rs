@@ -5,8 +5,9 @@
 //! A disturbance `E w, w ∈ W` is handled natively: every set the backend uses is a Minkowski
 //! sum with `−B U`, which becomes `−(B U ⊕ E W)`, and the label
 //! `{u ∈ U : ∃x ∈ from, ∃w ∈ W, A x + B u + E w + f ∈ to}` is `{u ∈ U : B u ∈ T ⊕ (−E W)}` for
-//! the same `T` as without it. The general backend ([`super::Engine`]) sees the disturbance as
-//! an extra input instead (`super::build_lifted`).
+//! the same `T` as without it. The general backend ([`super::Engine`]) does the same in every
+//! dimension; `super::build_lifted` (the disturbance as an extra input) is the tests'
+//! cross-check of both.
 
 use super::backend::{rows2, Backend, GResult, Row, KEY_GRID};
 use super::input::InputSet;

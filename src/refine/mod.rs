@@ -207,22 +207,13 @@ pub fn refine(sys: &System, tasks: &[Task], opts: &RefineOptions) -> Result<Refi
         system: sys.name.clone(),
         source: e,
     };
+    // Both backends handle a disturbance themselves.
     if opts.backend == BackendChoice::Auto && sys.x.dim() == 2 {
-        // The planar backend handles a disturbance itself.
         let b = Planar::new(sys).map_err(geo)?;
-        Rounds::new(&b, sys, tasks, opts, None)?.run()
-    } else if sys.disturbance.is_some() {
-        // The engine sees the disturbance as an input: `(u, w) ∈ U × W`, projected onto u.
-        let lifted = sys.lifted().ok_or_else(|| {
-            geo(PolytopeError::Solver(
-                "the lifted input set U × W could not be formed".into(),
-            ))
-        })?;
-        let b = Engine::new(&lifted).map_err(geo)?;
-        Rounds::new(&b, sys, tasks, opts, Some((sys.u.dim(), sys.u.clone())))?.run()
+        Rounds::new(&b, sys, tasks, opts)?.run()
     } else {
         let b = Engine::new(sys).map_err(geo)?;
-        Rounds::new(&b, sys, tasks, opts, None)?.run()
+        Rounds::new(&b, sys, tasks, opts)?.run()
     }
 }
 

@@ -71,17 +71,15 @@ pub(super) struct Rounds<'r, B: Backend> {
 }
 
 impl<'r, B: Backend> Rounds<'r, B> {
-    /// X_0 on backend `b`, and an empty game per game task. `project` projects the lifted
-    /// input `(u, w)` of a disturbed system onto its first `m` coordinates, U.
+    /// X_0 on backend `b`, and an empty game per game task.
     pub(super) fn new(
         b: &'r B,
         sys: &'r System,
         tasks: &'r [Task<'r>],
         opts: &'r RefineOptions<'r>,
-        project: Option<(usize, Polytope)>,
     ) -> Result<Self, RefineError> {
         let t0 = Instant::now();
-        let ad = Adaptive::with_projection(b, sys, opts.split, project)
+        let ad = Adaptive::new(b, sys, opts.split)
             .map_err(|e| geo(sys, e))?
             .ok_or_else(|| AbstractionError::Empty {
                 system: sys.name.clone(),
