@@ -34,6 +34,16 @@ use std::sync::OnceLock;
 /// a lifted set too complex to enumerate is projected from its H-form.
 const MAX_LIFTED_LABEL_DIM: usize = 7;
 
+/// Labels of systems of at most this state dimension are computed in state space, as
+/// `{u ∈ U : B u ∈ X^k ⊕ (−(A X^j + f))}`: the Minkowski sum is the projection of the
+/// `2n`-dimensional `X^k × X^j`, onto at most 2 coordinates the hull of its projected vertices,
+/// and U is cut by its facets with no lifted clip at all (river_boat at order 1: 2.7 s → 0.7 s).
+/// Onto 3 coordinates the projection needs Fourier–Motzkin steps, and the lifted clip of
+/// `U × X^j` is cheaper (mpt_pwa3d at order 2: 2.8 s that way, 10.9 s through the sum).
+/// 1-D systems keep the lifted path: it is as cheap there, and their labels keep the
+/// representation (row order) that committed outputs have.
+const MINKOWSKI_LABEL_DIMS: std::ops::RangeInclusive<usize> = 2..=2;
+
 /// The engine-backed cell: its vertex-and-facet form, the canonical polytope and its box.
 #[derive(Debug, Clone)]
 pub struct EngineCell {
@@ -351,6 +361,25 @@ impl Backend for Engine {
         // reaches X^k ⊕ (−E W).
         let dilated = self.dilated(mode, to)?;
         let target = dilated.unwrap_or(&to.v);
+        if MINKOWSKI_LABEL_DIMS.contains(&n) {
+            // V = {u ∈ U : B u ∈ S} with S = T ⊕ (−(A X^j + f)) in state space.
+            let s = minkowski_neg(target, &from.v, &md.map.a)?;
+            let rows: Vec<Row> = s
+                .facets()
+                .into_iter()
+                .map(|(h, g)| {
+                    let a = (0..m)
+                        .map(|j| (0..n).map(|r| h[r] * md.map.b[(r, j)]).sum::<f64>())
+                        .collect();
+                    let b = g - (0..n).map(|r| h[r] * md.map.f[r]).sum::<f64>();
+                    (a, b)
+                })
+                .collect();
+            let (p, full) = self.input.cut(&rows)?;
+            if full {
+                return Ok(p);
+            }
+        }
         // (U × X^j) ∩ {h · (A x + B u + f) <= g for the facets (h, g) of X^k}, in (u, x) order.
         let mut rows = Vec::new();
         for (h, g) in target.facets() {
