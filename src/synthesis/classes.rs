@@ -19,7 +19,7 @@ use crate::abstraction::{Abstraction, Cell};
 use crate::model::System;
 use crate::polytope::polygon::{bbox_of, hull, minkowski, Polygon, P2, PLANAR_EPS};
 use crate::polytope::{
-    boxes_apart, lifted_transition_full_dim, pre_within, AffineMap, Polytope, Prepared,
+    boxes_apart, lifted_transition_full_dim, pre_within, AffineMap, BoxBounds, Polytope, Prepared,
 };
 use rayon::prelude::*;
 
@@ -445,8 +445,28 @@ fn grid_classes_at(
         ),
         _ => None,
     };
+    // Outside the planar path, the boxes of the labels and grid cells, found once: a grid
+    // cell whose box is apart from a label's box is decided without an LP.
+    let boxes = |ps: &mut dyn Iterator<Item = &Polytope>| -> Vec<Option<BoxBounds>> {
+        ps.map(|p| {
+            if planar.is_some() || p.dim() == 0 {
+                None
+            } else {
+                p.bounding_box().ok()
+            }
+        })
+        .collect()
+    };
+    let label_boxes = boxes(&mut ts.iter().map(|&t| &abs.transitions[t].inputs));
+    let grid_boxes = boxes(&mut grid.iter());
+    let apart_tol = LABEL_APART_TOL
+        * grid_boxes
+            .iter()
+            .flatten()
+            .flat_map(|b| b.lo.iter().chain(b.hi.iter()))
+            .fold(1.0f64, |m, v| m.max(v.abs()));
     let mut classes = Vec::with_capacity(grid.len());
-    for g in grid {
+    for (g, g_box) in grid.iter().zip(&grid_boxes) {
         let mut class = InputClass {
             inputs: vec![g.clone()],
             transitions: Vec::new(),
@@ -479,8 +499,15 @@ fn grid_classes_at(
             (Some(p), None) => Some(p.input_shift(map, gl)?),
             (None, _) => None,
         };
-        for &t in ts {
+        for (&t, t_box) in ts.iter().zip(&label_boxes) {
             let tr = &abs.transitions[t];
+            if let (Some(a), Some(b)) = (g_box, t_box) {
+                // Closed boxes apart: G and the label share no point.
+                if (0..a.lo.len()).any(|k| a.hi[k].min(b.hi[k]) - a.lo[k].max(b.lo[k]) < -apart_tol)
+                {
+                    continue;
+                }
+            }
             let hit = match (abs.cells.get(tr.to), &planar, &shift) {
                 // The remainder has no geometry: its label is all we know.
                 (None, _, _) => meets(g, &tr.inputs, Overlap::FullDim)?,
@@ -600,6 +627,10 @@ impl Planar {
     }
 }
 
+/// Gap, relative to the input grid's scale, by which the boxes of a grid cell and of a label
+/// must be apart for the two to be taken as disjoint without an LP.
+const LABEL_APART_TOL: f64 = 1e-9;
+
 /// Relative size of `det A` (against `max |a_ij|^2`) under which the 2-D path is not used.
 const SINGULAR_TOL: f64 = 1e-9;
 
@@ -609,11 +640,16 @@ fn rows_polytope(p: &Polygon) -> Result<Polytope> {
     Ok(Polytope::from_rows(2, &rows)?)
 }
 
-/// Is `cell ∩ {x : ∃u ∈ g, A x + B u + f ∈ target}` full-dimensional? One LP in the usual
-/// case (the lifted set is full-dimensional, or g misses the label altogether); the exact
-/// projection only when g touches the label without the lifted set having volume. `g` is in
-/// u-space (against the label), `gl` the input set of `map` (`g × W` for a disturbed system,
-/// `g` otherwise).
+/// Is `cell ∩ {x : ∃u ∈ g, A x + B u + f ∈ target}` full-dimensional? Decided in u-space,
+/// on `g ∩ V` with V the transition's label, in the usual cases: empty means no, and
+/// full-dimensional means yes. (The label is the projection onto u of the lifted set
+/// `L = {(x, u) : x ∈ cell, u ∈ U, A x + B u + f ∈ target}`, whose projection onto x is
+/// full-dimensional since the transition exists. A point `u0` inside both `g` and V is the
+/// image of a point of L's relative interior; a small neighbourhood of it in L keeps u in
+/// `g`, and it projects onto an open set of x, because the projection onto x maps L's
+/// affine hull onto all of x-space.) The exact projection (LPs in x-space) only when `g`
+/// touches the label along a face. `g` is in u-space (against the label), `gl` the input set
+/// of `map` (`g × W` for a disturbed system, `g` otherwise).
 fn grid_successor(
     cell: &Cell,
     map: &AffineMap,
@@ -622,13 +658,48 @@ fn grid_successor(
     label: &Polytope,
     target: &Polytope,
 ) -> Result<bool> {
-    if g.dim() > 0 && g.intersect(label)?.is_empty()? {
-        return Ok(false);
-    }
-    if lifted_transition_full_dim(&cell.poly, map, gl, target)? {
+    if g.dim() > 0 {
+        let both = g.intersect(label)?;
+        if both.is_empty()? {
+            return Ok(false);
+        }
+        if both.is_full_dim()? {
+            return Ok(true);
+        }
+        if gl.dim() == 1 {
+            // One input and no disturbance: `g` touches V at one input u0, and the cell's
+            // points that reach the target are those that reach it under u0, an H-polytope.
+            if let Some(u0) = interval_mid(&both) {
+                let fixed = AffineMap {
+                    a: map.a.clone(),
+                    b: nalgebra::DMatrix::zeros(map.a.nrows(), 0),
+                    f: &map.f + &map.b * nalgebra::DVector::from_element(1, u0),
+                };
+                let pre = target.pre_with_input(&fixed, &Polytope::universe(0))?;
+                return Ok(cell.poly.intersect(&pre)?.is_full_dim()?);
+            }
+        }
+    } else if lifted_transition_full_dim(&cell.poly, map, gl, target)? {
         return Ok(true);
     }
     Ok(pre_within(&cell.poly, map, gl, target)?.is_full_dim()?)
+}
+
+/// The midpoint of a bounded nonempty 1-D polytope (`None` when it is not one).
+fn interval_mid(p: &Polytope) -> Option<f64> {
+    if p.dim() != 1 {
+        return None;
+    }
+    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    for r in 0..p.n_rows() {
+        let (a, b) = (p.a()[(r, 0)], p.b()[r]);
+        if a > 0.0 {
+            hi = hi.min(b / a);
+        } else if a < 0.0 {
+            lo = lo.max(b / a);
+        }
+    }
+    (lo.is_finite() && hi.is_finite()).then_some(0.5 * (lo + hi))
 }
 
 /// The map `x, (u, w) ↦ A x + [B E] (u, w) + f` of a disturbed mode.

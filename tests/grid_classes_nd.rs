@@ -1,0 +1,136 @@
+//! The input classes of an input grid outside the planar path (n ≥ 3, or a singular A) against
+//! their definition: grid cell G of cell X^j has the transition `j → k` exactly when
+//! `X^j ∩ {x : ∃u ∈ G, A x + B u + f ∈ X^k}` is full-dimensional. The classes decide most
+//! cases in u-space, from `G ∩ V` (V the label) and, for one input, at the single input where
+//! G touches V; here every (cell, grid cell, transition) is decided by the exact projection
+//! `pre_within` of the definition instead, and both must agree. Systems: the n-D corpus
+//! (`corpus_support::gen_nd`, n = 3 and 4, 1 to 3 inputs) at order 1, and the 3-D example.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    reason = "a test reports a failure by panicking"
+)]
+
+mod corpus_support;
+
+use corpus_support::gen_nd;
+use pwac::abstraction::{build, BuildOptions};
+use pwac::model::System;
+use pwac::polytope::pre_within;
+use pwac::synthesis::classes::{classes, outgoing, ClassChoice};
+
+/// Grid cells per input axis.
+const GRID: usize = 4;
+/// Triples checked per system at most (every k-th, k fixed per system), for the time of the
+/// exact projections.
+const PER_SYSTEM: usize = 600;
+
+/// (cell, grid cell, transition) triples compared, those the definition's exact projection
+/// could not decide (a solver failure), and the disagreements, on one system.
+fn compare(sys: &System, order: usize) -> Option<(usize, usize, Vec<String>)> {
+    let mut o = BuildOptions::order(order);
+    o.split = sys.abstraction.split;
+    o.max_states = 300;
+    o.max_transitions = 3_000;
+    let abs = build(sys, &o).ok()?;
+    let t = std::time::Instant::now();
+    let cls = classes(sys, &abs, ClassChoice::Grid(GRID)).expect("classes");
+    eprintln!(
+        "CLASSES {} {:?} cells {} transitions {}",
+        sys.name,
+        t.elapsed(),
+        abs.cells.len(),
+        abs.transitions.len()
+    );
+    let out = outgoing(&abs);
+    let all: usize = abs
+        .cells
+        .iter()
+        .zip(&cls)
+        .map(|(c, cs)| cs.len() * out[c.id].len())
+        .sum();
+    let step = all.div_ceil(PER_SYSTEM).max(1);
+    let (mut n, mut seen, mut failed, mut bad) = (0, 0, 0, Vec::new());
+    for (cell, cs) in abs.cells.iter().zip(&cls) {
+        let map = &sys.modes[cell.mode].map;
+        for c in cs {
+            let g = &c.inputs[0];
+            for &t in &out[cell.id] {
+                let tr = &abs.transitions[t];
+                seen += 1;
+                if seen % step != 0 {
+                    continue;
+                }
+                let Some(target) = abs.cells.get(tr.to) else {
+                    continue; // the remainder has no geometry
+                };
+                let Ok(want) =
+                    pre_within(&cell.poly, map, g, &target.poly).and_then(|p| p.is_full_dim())
+                else {
+                    failed += 1;
+                    continue;
+                };
+                let got = c.transitions.contains(&t);
+                n += 1;
+                if want != got {
+                    bad.push(format!(
+                        "{}: {} -> {} with u in {:?}: classes {got}, definition {want}",
+                        sys.name,
+                        abs.state_name(cell.id),
+                        abs.state_name(tr.to),
+                        g.bounding_box().ok()
+                    ));
+                }
+            }
+        }
+    }
+    Some((n, failed, bad))
+}
+
+#[test]
+fn nd_grid_classes_follow_their_definition() {
+    let (mut systems, mut triples, mut failed, mut bad) = (0, 0, 0, Vec::new());
+    for i in 0..48 {
+        let g = gen_nd(i);
+        if g.n > 4 || g.m == 0 {
+            continue;
+        }
+        let Ok(p) = pwac::lower::compile_str(&g.name, &g.src) else {
+            continue;
+        };
+        let sys = &p.systems[0];
+        let t = std::time::Instant::now();
+        let r = compare(sys, 1);
+        eprintln!(
+            "TIME {} n={} m={} {:?} {:?}",
+            g.name,
+            g.n,
+            g.m,
+            t.elapsed(),
+            r.as_ref().map(|x| x.0)
+        );
+        if let Some((n, f, b)) = r {
+            systems += 1;
+            triples += n;
+            failed += f;
+            bad.extend(b);
+        }
+    }
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/mpt_pwa3d.pwa");
+    let (p, _) = pwac::lower::compile_file(&path).expect("compiles");
+    let (n, f, b) = compare(&p.systems[0], 1).expect("mpt_pwa3d builds");
+    systems += 1;
+    triples += n;
+    failed += f;
+    bad.extend(b);
+    eprintln!(
+        "{systems} systems: {triples} (cell, grid cell, transition) triples, {failed} the exact \
+         projection could not decide, {} disagreements",
+        bad.len()
+    );
+    assert!(failed * 50 <= triples, "{failed} undecided");
+    assert!(bad.is_empty(), "{:#?}", &bad[..bad.len().min(5)]);
+    assert!(systems >= 12, "only {systems} systems");
+    assert!(triples >= 5_000, "only {triples} triples");
+}
