@@ -17,6 +17,12 @@
 //! figures of the builds whose name contains NAME and stops (for a profiler);
 //! `BENCH_ENGINE_CALIBRATE=1` prints the planar kernel's seconds per order of the 2-D examples
 //! (up to the first order beyond 1 s) and stops.
+//!
+//! `BENCH_ENGINE_BUILD=NAME,BACKEND,ORDER` does one build and stops, for an instruction count
+//! (`scripts/callgrind-builds`): NAME is `pola2013` (the paper's system), `cube`, `chain4` or
+//! the stem of a file of `examples/`; BACKEND is `planar` (the automatic choice) or `engine`.
+//! The build runs on the main thread, which is the one worker of rayon's pool, so that
+//! callgrind's `--toggle-collect` of `build_with` sees all of it.
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,
@@ -155,7 +161,43 @@ fn versus(name: &str, sys: &System, m: usize, runs: usize) {
     );
 }
 
+/// `BENCH_ENGINE_BUILD`: one build on the main thread (see the module docs).
+fn one_build(spec: &str) {
+    let parts: Vec<&str> = spec.split(',').collect();
+    let [name, backend, order] = parts[..] else {
+        panic!("BENCH_ENGINE_BUILD={spec}: expected NAME,BACKEND,ORDER");
+    };
+    let sys = match name {
+        "pola2013" => paper_support::pola2013(),
+        "cube" => system(CUBE),
+        "chain4" => system(CHAIN4),
+        file => example(&format!("{file}.pwa")),
+    };
+    let choice = match backend {
+        "planar" => BackendChoice::Auto,
+        "engine" => BackendChoice::Engine,
+        other => panic!("BENCH_ENGINE_BUILD: backend {other}: expected planar or engine"),
+    };
+    let m: usize = order.parse().expect("an order");
+    // One worker, the main thread itself: parallel loops run inline, under `build_with`.
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .use_current_thread()
+        .build_global()
+        .expect("the global pool is not built yet");
+    let a = build_with(&sys, &options(&sys, m), choice).expect("builds");
+    let last = a.orders.last().expect("an order");
+    eprintln!(
+        "{name} {backend} order {m}: states {} transitions {}",
+        last.states, last.transitions
+    );
+}
+
 fn engine(c: &mut Criterion) {
+    if let Ok(spec) = std::env::var("BENCH_ENGINE_BUILD") {
+        one_build(&spec);
+        return;
+    }
     let pola = paper_support::pola2013();
     let cube = system(CUBE);
     let chain = system(CHAIN4);
