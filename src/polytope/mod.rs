@@ -36,8 +36,8 @@ pub use split::{Norm, SplitPolicy};
 pub use volume::MAX_VOLUME_DIM;
 pub use vrep::vrep_step_count;
 pub use vrep::{
-    union_volume as union_volume_vrep, VPoly, AFFINE_RANK_TOL, CONST_ROW_TOL, MAX_VREP_SUBSETS,
-    VERTEX_FEAS_TOL, VERTEX_MERGE_TOL, VERTEX_TIGHT_TOL,
+    union_volume as union_volume_vrep, Points, VPoly, AFFINE_RANK_TOL, CONST_ROW_TOL,
+    MAX_VREP_SUBSETS, VERTEX_FEAS_TOL, VERTEX_MERGE_TOL, VERTEX_TIGHT_TOL,
 };
 
 use project::Order;

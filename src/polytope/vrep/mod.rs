@@ -29,9 +29,11 @@ use super::{Polytope, PolytopeError, Result};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
 
+mod points;
 mod support;
 mod union;
 
+pub use points::Points;
 use support::low_dim_hull;
 pub use union::union_volume;
 
@@ -140,7 +142,16 @@ pub struct VPoly {
     /// Facet rows with unit normals, in the order they were found.
     rows: Rows,
     /// Vertices, sorted lexicographically.
-    verts: Vec<Vec<f64>>,
+    verts: Points,
+    /// The facets tight at each vertex (slack within [`VERTEX_TIGHT_TOL`] × scale), as bit
+    /// sets of `rows.m().div_ceil(64).max(1)` words per vertex; empty when not known. A clip
+    /// reads them, and its result's come free from the slacks its facet test computed (so a
+    /// chain of clips, as in a label, computes them once).
+    tight: Vec<u64>,
+    /// The vertices are pairwise farther apart than this (∞-norm; 0 when not known): the
+    /// merge tolerance of the deduplication that made them. A clip's deduplication skips
+    /// the pairs of them (see [`dedup_into`]).
+    apart: f64,
     /// The scale of every tolerance.
     scale: f64,
 }
@@ -161,25 +172,109 @@ fn lex(a: &[f64], b: &[f64]) -> std::cmp::Ordering {
 }
 
 /// The distinct points of a list (within [`VERTEX_MERGE_TOL`] × scale), sorted.
-fn dedup_points(mut pts: Vec<Vec<f64>>, s: f64) -> Vec<Vec<f64>> {
-    for p in &mut pts {
-        p.iter_mut().for_each(|v| *v += 0.0);
-    }
-    pts.sort_by(|a, b| a[0].total_cmp(&b[0]));
-    let tol = VERTEX_MERGE_TOL * s;
-    let mut kept: Vec<Vec<f64>> = Vec::with_capacity(pts.len());
-    for p in pts {
-        let dup = kept
-            .iter()
-            .rev()
-            .take_while(|k| k[0] >= p[0] - tol)
-            .any(|k| inf_dist(k, &p) <= tol);
-        if !dup {
-            kept.push(p);
+fn dedup_points(mut pts: Points, s: f64) -> Points {
+    let mut out = Points::new(pts.dim());
+    dedup_into(&mut pts, s, 0, &mut Default::default(), &mut out);
+    out
+}
+
+/// `inf_dist(x, y) <= tol`, stopping at the first coordinate that differs by more (a NaN
+/// difference counts as none, as in [`inf_dist`]).
+fn within(x: &[f64], y: &[f64], tol: f64) -> bool {
+    // (from the last coordinate: the first ones of a lifted set, the inputs, repeat)
+    let over = |d: f64| d.partial_cmp(&tol) == Some(std::cmp::Ordering::Greater);
+    x.iter().zip(y).rev().all(|(a, b)| !over((a - b).abs()))
+}
+
+/// [`dedup_points`] of `pts` (whose `-0.0`s it makes `0.0`) into `out`, with `bufs` for the
+/// indices. The points are sorted by their first coordinate (stably), a point within the
+/// tolerance of one kept before it is dropped, and the kept ones are sorted lexicographically.
+///
+/// `old`: the first `old` points are sorted lexicographically and pairwise farther apart than
+/// the tolerance (the vertices a clip keeps), so one of them is only compared with the kept
+/// others, and both sorts only sort the others and merge: the result is the same (the kept
+/// points are distinct, so their lexicographic order is one), and a clip's few new points
+/// are most of the work.
+fn dedup_into(pts: &mut Points, s: f64, old: usize, bufs: &mut [Vec<usize>; 3], out: &mut Points) {
+    pts.coords_mut().iter_mut().for_each(|v| *v += 0.0);
+    let [order, fresh, tmp] = bufs;
+    let (len, old) = (pts.len(), old.min(pts.len()));
+    let first = |a: usize, b: usize| pts[a][0].total_cmp(&pts[b][0]);
+    debug_assert!((1..old).all(|i| lex(&pts[i - 1], &pts[i]).is_lt()));
+    order.clear();
+    if old == 0 {
+        order.extend(0..len);
+        order.sort_by(|&a, &b| first(a, b));
+    } else {
+        // the stable sort: the old points are in order, and come first among equal keys
+        tmp.clear();
+        tmp.extend(old..len);
+        tmp.sort_by(|&a, &b| first(a, b));
+        let (mut i, mut j) = (0, 0);
+        while i < old || j < tmp.len() {
+            if i < old && (j == tmp.len() || first(tmp[j], i).is_ge()) {
+                order.push(i);
+                i += 1;
+            } else {
+                order.push(tmp[j]);
+                j += 1;
+            }
         }
     }
-    kept.sort_by(|a, b| lex(a, b));
-    kept
+    let tol = VERTEX_MERGE_TOL * s;
+    // Whether `p` is within the tolerance of a kept point among `ks` (in the order above, so
+    // the ones whose first coordinates are close are the last ones).
+    let dup = |ks: &[usize], p: &[f64]| {
+        ks.iter()
+            .rev()
+            .take_while(|&&k| pts[k][0] >= p[0] - tol)
+            .any(|&k| within(&pts[k], p, tol))
+    };
+    // `order` becomes the kept indices, in place: `kept` of them come first; `fresh`, the kept
+    // ones from `old` on
+    fresh.clear();
+    let mut kept = 0;
+    for j in 0..order.len() {
+        let i = order[j];
+        let p = &pts[i];
+        let is_dup = if i < old {
+            dup(fresh, p)
+        } else {
+            dup(&order[..kept], p)
+        };
+        if !is_dup {
+            order[kept] = i;
+            kept += 1;
+            if i >= old {
+                fresh.push(i);
+            }
+        }
+    }
+    order.truncate(kept);
+    out.reset(pts.dim());
+    if old == 0 {
+        order.sort_by(|&a, &b| lex(&pts[a], &pts[b]));
+        for &i in order.iter() {
+            out.push(&pts[i]);
+        }
+        return;
+    }
+    // the kept old points in index order (which is their lexicographic order), merged with
+    // the kept new ones sorted
+    tmp.clear();
+    tmp.extend(order.iter().filter(|&&i| i < old));
+    tmp.sort_unstable();
+    fresh.sort_by(|&a, &b| lex(&pts[a], &pts[b]));
+    let (mut i, mut j) = (0, 0);
+    while i < tmp.len() || j < fresh.len() {
+        if i < tmp.len() && (j == fresh.len() || lex(&pts[tmp[i]], &pts[fresh[j]]).is_lt()) {
+            out.push(&pts[tmp[i]]);
+            i += 1;
+        } else {
+            out.push(&pts[fresh[j]]);
+            j += 1;
+        }
+    }
 }
 
 /// The dimension of the affine hull of some points of `R^n`.
@@ -244,15 +339,16 @@ fn unit_rows(r: &Rows, s: f64) -> std::result::Result<Rows, ()> {
     Ok(out)
 }
 
-/// The slacks `b_i - a_i · v_k` of every row at every point, row-major (`i * verts.len() + k`):
-/// computed once and read by the facet, vertex and full-dimensionality tests of a result.
-fn slack_matrix(r: &Rows, verts: &[Vec<f64>]) -> Vec<f64> {
-    let mut out = Vec::with_capacity(r.m() * verts.len());
+/// The slacks `b_i - a_i · v_k` of every row at every point, row-major (`i * verts.len() + k`),
+/// into `out`: computed once and read by the facet, vertex and full-dimensionality tests of a
+/// result.
+fn slack_matrix(r: &Rows, verts: &Points, out: &mut Vec<f64>) {
+    out.clear();
+    out.reserve(r.m() * verts.len());
     for i in 0..r.m() {
         let (a, b) = (r.row(i), r.b[i]);
         out.extend(verts.iter().map(|v| b - dot(a, v)));
     }
-    out
 }
 
 /// Indices of the rows that carry facets of the hull of `verts` (rows valid for it): the
@@ -265,22 +361,29 @@ fn slack_matrix(r: &Rows, verts: &[Vec<f64>]) -> Vec<f64> {
 /// of the clipped polytope without the rank test.
 fn facet_rows(
     r: &Rows,
-    verts: &[Vec<f64>],
+    verts: &Points,
     slack: &[f64],
     s: f64,
     kept: Option<&[bool]>,
-) -> Vec<usize> {
+    sc: &mut FacetScratch,
+) {
     let n = r.n;
     let nv = verts.len();
     let tol = VERTEX_TIGHT_TOL * s;
-    let mut keep: Vec<usize> = Vec::with_capacity(r.m());
+    let FacetScratch {
+        keep,
+        seen,
+        bits,
+        tight,
+        buf,
+    } = sc;
+    keep.clear();
     // the tight sets of the rows kept so far, as bit sets of `words` words each
     let words = nv.div_ceil(64).max(1);
-    let mut seen: Vec<u64> = Vec::with_capacity(r.m() * words);
-    let mut bits = vec![0u64; words];
+    seen.clear();
+    bits.clear();
+    bits.resize(words, 0);
     let last = r.m().saturating_sub(1);
-    let mut tight: Vec<usize> = Vec::with_capacity(nv);
-    let mut buf = Vec::new();
     for i in 0..r.m() {
         tight.clear();
         tight.extend((0..nv).filter(|&k| slack[i * nv + k].abs() <= tol));
@@ -288,7 +391,7 @@ fn facet_rows(
             continue;
         }
         bits.iter_mut().for_each(|w| *w = 0);
-        for &k in &tight {
+        for &k in tight.iter() {
             bits[k / 64] |= 1 << (k % 64);
         }
         if seen.chunks_exact(words).any(|w| w == bits.as_slice()) {
@@ -298,21 +401,68 @@ fn facet_rows(
         // row keeps an (n-1)-dimensional part: a facet still.
         let whole = kept.is_some_and(|kept| i < last && tight.iter().any(|&k| kept[k]));
         let mut spans = || {
-            let t = &tight;
-            affine_dim_buf(
-                t.len(),
-                |j| verts[t[j]].as_slice(),
-                n,
-                AFFINE_RANK_TOL,
-                &mut buf,
-            )
+            let t = &*tight;
+            affine_dim_buf(t.len(), |j| &verts[t[j]], n, AFFINE_RANK_TOL, buf)
         };
         if whole || spans() + 1 == n {
             keep.push(i);
-            seen.extend_from_slice(&bits);
+            seen.extend_from_slice(bits);
         }
     }
-    keep
+}
+
+/// The buffers of [`facet_rows`]; `keep` holds its result, the indices of the facet rows.
+#[derive(Default)]
+struct FacetScratch {
+    keep: Vec<usize>,
+    seen: Vec<u64>,
+    bits: Vec<u64>,
+    tight: Vec<usize>,
+    buf: Vec<f64>,
+}
+
+/// The buffers of [`VPoly::finish_clip`].
+#[derive(Default)]
+struct FinishScratch {
+    order: [Vec<usize>; 3],
+    verts: Points,
+    kept: Vec<bool>,
+    slack: Vec<f64>,
+    extreme: Vec<bool>,
+    flat: Vec<f64>,
+    facets: FacetScratch,
+}
+
+/// The buffers of [`VPoly::clip_one`] and of the result it finishes.
+#[derive(Default)]
+struct Scratch {
+    sl: Vec<f64>,
+    cand: Points,
+    all: Option<Rows>,
+    bits: Vec<u64>,
+    inside: Vec<usize>,
+    outside: Vec<usize>,
+    common: Vec<u64>,
+    idx: Vec<usize>,
+    flat: Vec<f64>,
+    mat: Vec<f64>,
+    rhs: Vec<f64>,
+    finish: FinishScratch,
+}
+
+thread_local! {
+    /// The scratch buffers of this thread, taken by one operation at a time ([`with_scratch`]).
+    static SCRATCH: Cell<Scratch> = Cell::new(Scratch::default());
+}
+
+/// Runs `f` with this thread's scratch buffers. They are taken out of [`SCRATCH`] for the
+/// call and put back after it, so a nested call (none today) would get empty ones rather than
+/// share them.
+fn with_scratch<R>(f: impl FnOnce(&mut Scratch) -> R) -> R {
+    let mut sc = SCRATCH.with(Cell::take);
+    let out = f(&mut sc);
+    SCRATCH.with(|c| c.set(sc));
+    out
 }
 
 impl VPoly {
@@ -332,7 +482,7 @@ impl VPoly {
             return Err(too_complex("vertex enumeration", n));
         }
         let feas = VERTEX_FEAS_TOL * scale;
-        let mut cand = Vec::new();
+        let mut cand = Points::new(n);
         let mut mat = vec![0.0; n * n];
         let mut rhs = vec![0.0; n];
         for_each_subset(m, n, |idx| {
@@ -344,7 +494,7 @@ impl VPoly {
                 && rhs.iter().all(|v| v.is_finite())
                 && (0..m).all(|k| r.slack(k, &rhs) <= feas)
             {
-                cand.push(rhs.clone());
+                cand.push(&rhs);
             }
             true
         });
@@ -368,49 +518,71 @@ impl VPoly {
             buf[n1..].copy_from_slice(other.rows.row(i));
             rows.push(&buf, other.rows.b[i]);
         }
-        let mut verts = Vec::with_capacity(self.verts.len() * other.verts.len());
+        // Both lists are sorted, so their products in this order are too.
+        let mut verts = Points::with_capacity(n1 + n2, self.verts.len() * other.verts.len());
         for p in &self.verts {
             for q in &other.verts {
-                let mut v = p.clone();
-                v.extend_from_slice(q);
-                verts.push(v);
+                verts.push_iter(p.iter().chain(q).copied());
             }
         }
-        verts.sort_by(|a, b| lex(a, b));
+        debug_assert!(verts.to_vec().windows(2).all(|w| lex(&w[0], &w[1]).is_lt()));
         VPoly {
             rows,
             verts,
+            tight: Vec::new(),
+            // a pair of products differs in a factor, by more than that factor's tolerance
+            apart: self.apart.min(other.apart),
             scale: self.scale.max(other.scale),
         }
     }
 
     /// Keeps the facets among `r` for the vertices `cand` and decides full-dimensionality.
-    fn finish(r: Rows, cand: Vec<Vec<f64>>, scale: f64) -> Result<Option<VPoly>> {
-        VPoly::finish_clip(r, cand, scale, false)
+    fn finish(r: Rows, mut cand: Points, scale: f64) -> Result<Option<VPoly>> {
+        with_scratch(|sc| VPoly::finish_clip(&r, &mut cand, 0, scale, false, &mut sc.finish))
     }
 
     /// [`VPoly::finish`]; `clip`: `r`'s last row is the row of a clip of a polytope whose
     /// facets are the other rows, so the points strictly inside it are vertices and the
     /// facets they alone span are facets (see [`facet_rows`]).
-    fn finish_clip(r: Rows, cand: Vec<Vec<f64>>, scale: f64, clip: bool) -> Result<Option<VPoly>> {
+    /// `cand` is the scratch list of candidates (its `-0.0`s become `0.0`), the first `old`
+    /// of them pairwise apart ([`dedup_into`]); `sc` the buffers.
+    fn finish_clip(
+        r: &Rows,
+        cand: &mut Points,
+        old: usize,
+        scale: f64,
+        clip: bool,
+        sc: &mut FinishScratch,
+    ) -> Result<Option<VPoly>> {
         let n = r.n;
-        let verts = dedup_points(cand, scale);
+        let FinishScratch {
+            order,
+            verts,
+            kept,
+            slack,
+            extreme,
+            flat,
+            facets,
+        } = sc;
+        dedup_into(cand, scale, old, order, verts);
+        let verts = &*verts;
         if verts.len() < n + 1 {
             return Ok(None);
         }
-        let pts: Vec<&[f64]> = verts.iter().map(|v| v.as_slice()).collect();
-        if affine_dim(&pts, n) < n {
+        if affine_dim_buf(verts.len(), |i| &verts[i], n, AFFINE_RANK_TOL, flat) < n {
             return Ok(None);
         }
         let tol = VERTEX_TIGHT_TOL * scale;
-        let kept: Option<Vec<bool>> = clip.then(|| {
+        kept.clear();
+        if clip {
             let last = r.m() - 1;
-            verts.iter().map(|v| r.slack(last, v) < -tol).collect()
-        });
+            kept.extend(verts.iter().map(|v| r.slack(last, v) < -tol));
+        }
         let nv = verts.len();
-        let slack = slack_matrix(&r, &verts);
-        let keep = facet_rows(&r, &verts, &slack, scale, kept.as_deref());
-        let rows = r.select(&keep);
+        slack_matrix(r, verts, slack);
+        facet_rows(r, verts, slack, scale, clip.then_some(&kept[..]), facets);
+        let keep = &facets.keep;
+        let rows = r.select(keep);
         if rows.m() < n + 1 {
             return Ok(None);
         }
@@ -419,23 +591,21 @@ impl VPoly {
         // After a clip every candidate is a vertex (a vertex of the parent that satisfies the
         // row, or the crossing of one of the parent's edges with the row's hyperplane, which
         // meets the edge in that one point), so the test is left out.
-        let mut flat = Vec::new();
-        let extreme: Vec<bool> = (0..nv)
-            .map(|j| {
-                if clip {
-                    return true;
+        extreme.clear();
+        extreme.extend((0..nv).map(|j| {
+            if clip {
+                return true;
+            }
+            flat.clear();
+            let mut k = 0;
+            for (i, &row) in keep.iter().enumerate() {
+                if slack[row * nv + j].abs() <= tol {
+                    flat.extend_from_slice(rows.row(i));
+                    k += 1;
                 }
-                flat.clear();
-                let mut k = 0;
-                for (i, &row) in keep.iter().enumerate() {
-                    if slack[row * nv + j].abs() <= tol {
-                        flat.extend_from_slice(rows.row(i));
-                        k += 1;
-                    }
-                }
-                k >= n && rank_in_place(k, n, &mut flat, AFFINE_RANK_TOL) == n
-            })
-            .collect();
+            }
+            k >= n && rank_in_place(k, n, flat, AFFINE_RANK_TOL) == n
+        }));
         // The upper bound of the Chebyshev radius of `full_dim`, from the slacks: the width
         // across a facet is its largest slack at a vertex.
         let min_width = keep
@@ -447,12 +617,34 @@ impl VPoly {
                     .fold(f64::NEG_INFINITY, f64::max)
             })
             .fold(f64::INFINITY, f64::min);
-        let verts: Vec<Vec<f64>> = verts
-            .into_iter()
-            .zip(&extreme)
-            .filter_map(|(v, &e)| e.then_some(v))
-            .collect();
-        let p = VPoly { rows, verts, scale };
+        let mut tight = Vec::new();
+        let verts = if clip {
+            // every candidate is a vertex: the tight sets of the result's facets are read off
+            // the slacks
+            let words = keep.len().div_ceil(64).max(1);
+            tight.resize(nv * words, 0u64);
+            for (i, &row) in keep.iter().enumerate() {
+                for k in 0..nv {
+                    if slack[row * nv + k].abs() <= tol {
+                        tight[k * words + i / 64] |= 1 << (i % 64);
+                    }
+                }
+            }
+            verts.clone()
+        } else {
+            let mut out = Points::with_capacity(n, nv);
+            for (v, _) in verts.iter().zip(extreme.iter()).filter(|(_, &e)| e) {
+                out.push(v);
+            }
+            out
+        };
+        let p = VPoly {
+            rows,
+            verts,
+            tight,
+            apart: VERTEX_MERGE_TOL * scale,
+            scale,
+        };
         Ok(if p.full_dim_within(min_width)? {
             Some(p)
         } else {
@@ -522,7 +714,7 @@ impl VPoly {
     }
 
     /// The vertices, sorted lexicographically.
-    pub fn vertices(&self) -> &[Vec<f64>] {
+    pub fn vertices(&self) -> &Points {
         &self.verts
     }
 
@@ -549,16 +741,19 @@ impl VPoly {
         let Ok(unit) = unit_rows(&raw, self.scale) else {
             return Ok(None);
         };
-        let mut cur = std::borrow::Cow::Borrowed(self);
-        for i in 0..unit.m() {
-            match cur.clip_one(unit.row(i), unit.b[i])? {
-                Clip::Unchanged => {}
-                Clip::Empty => return Ok(None),
-                Clip::New(p) => cur = std::borrow::Cow::Owned(p),
+        let out = with_scratch(|sc| {
+            let mut cur = std::borrow::Cow::Borrowed(self);
+            for i in 0..unit.m() {
+                match cur.clip_one(unit.row(i), unit.b[i], sc)? {
+                    Clip::Unchanged => {}
+                    Clip::Empty => return Ok(None),
+                    Clip::New(p) => cur = std::borrow::Cow::Owned(p),
+                }
             }
-        }
+            Ok(Some(cur.into_owned()))
+        });
         flush_steps();
-        Ok(Some(cur.into_owned()))
+        out
     }
 
     /// One clip by a unit-normal row: a double-description step. The vertices of
@@ -568,12 +763,27 @@ impl VPoly {
     /// `(n-1)`-subset of facets: that costs `C(m, n-1)` solves per clip (a lifted label set of
     /// the 2-D example has ten facets: 120 solves, against the dozen edges that cross), and it
     /// was most of the engine's time.
-    fn clip_one(&self, a: &[f64], b: f64) -> Result<Clip> {
+    fn clip_one(&self, a: &[f64], b: f64, sc: &mut Scratch) -> Result<Clip> {
         let n = self.dim();
         let s = self.scale;
         let feas = VERTEX_FEAS_TOL * s;
         let tight = VERTEX_TIGHT_TOL * s;
-        let sl: Vec<f64> = self.verts.iter().map(|v| dot(a, v) - b).collect();
+        let Scratch {
+            sl,
+            cand,
+            all,
+            bits,
+            inside,
+            outside,
+            common,
+            idx,
+            flat,
+            mat,
+            rhs,
+            finish,
+        } = sc;
+        sl.clear();
+        sl.extend(self.verts.iter().map(|v| dot(a, v) - b));
         if sl.iter().all(|&x| x <= feas) {
             return Ok(Clip::Unchanged);
         }
@@ -582,43 +792,56 @@ impl VPoly {
             return Ok(Clip::Empty);
         }
         let m = self.rows.m();
-        // (room for as many crossing points as there are vertices, a common count)
-        let mut cand: Vec<Vec<f64>> = Vec::with_capacity(2 * self.verts.len());
-        cand.extend(
-            self.verts
-                .iter()
-                .zip(&sl)
-                .filter(|(_, &x)| x <= feas)
-                .map(|(v, _)| v.clone()),
-        );
-        let mut all = Rows::with_capacity(n, m + 1);
+        cand.reset(n);
+        for (v, _) in self.verts.iter().zip(sl.iter()).filter(|(_, &x)| x <= feas) {
+            cand.push(v);
+        }
+        // the kept vertices are apart as this clip's deduplication counts it
+        let old = if self.apart >= VERTEX_MERGE_TOL * s {
+            cand.len()
+        } else {
+            0
+        };
+        let all = all.get_or_insert_with(|| Rows::new(n));
+        all.n = n;
+        all.a.clear();
+        all.b.clear();
         all.a.extend_from_slice(&self.rows.a);
         all.b.extend_from_slice(&self.rows.b);
         all.push(a, b);
-        // The facets tight at each vertex, as bit sets.
+        // The facets tight at each vertex, as bit sets (known after a clip).
         let words = m.div_ceil(64).max(1);
-        let mut bits = vec![0u64; self.verts.len() * words];
-        for (k, v) in self.verts.iter().enumerate() {
-            for i in 0..m {
-                if (self.rows.b[i] - dot(self.rows.row(i), v)).abs() <= tight {
-                    bits[k * words + i / 64] |= 1 << (i % 64);
+        let bits: &[u64] = if self.tight.is_empty() {
+            bits.clear();
+            bits.resize(self.verts.len() * words, 0);
+            for (k, v) in self.verts.iter().enumerate() {
+                for i in 0..m {
+                    if (self.rows.b[i] - dot(self.rows.row(i), v)).abs() <= tight {
+                        bits[k * words + i / 64] |= 1 << (i % 64);
+                    }
                 }
             }
-        }
+            bits
+        } else {
+            &self.tight
+        };
         // Kept vertices strictly inside, cut-off ones strictly outside: a vertex within the
         // feasibility tolerance of the hyperplane is kept and is itself the crossing point.
-        let inside: Vec<usize> = (0..sl.len()).filter(|&k| sl[k] < -feas).collect();
-        let outside: Vec<usize> = (0..sl.len()).filter(|&k| sl[k] > feas).collect();
+        inside.clear();
+        inside.extend((0..sl.len()).filter(|&k| sl[k] < -feas));
+        outside.clear();
+        outside.extend((0..sl.len()).filter(|&k| sl[k] > feas));
         if inside.len() * outside.len() > MAX_VREP_SUBSETS {
             return Err(too_complex("polytope clip", n));
         }
-        let mut common = vec![0u64; words];
-        let mut idx: Vec<usize> = Vec::with_capacity(m);
-        let mut flat = Vec::with_capacity(m * n);
-        let mut mat = vec![0.0; n * n];
-        let mut rhs = vec![0.0; n];
-        for &p in &inside {
-            for &q in &outside {
+        common.clear();
+        common.resize(words, 0);
+        mat.clear();
+        mat.resize(n * n, 0.0);
+        rhs.clear();
+        rhs.resize(n, 0.0);
+        for &p in inside.iter() {
+            for &q in outside.iter() {
                 let mut count = 0u32;
                 for w in 0..words {
                     common[w] = bits[p * words + w] & bits[q * words + w];
@@ -630,10 +853,10 @@ impl VPoly {
                 idx.clear();
                 idx.extend((0..m).filter(|&i| common[i / 64] >> (i % 64) & 1 == 1));
                 flat.clear();
-                for &i in &idx {
+                for &i in idx.iter() {
                     flat.extend_from_slice(self.rows.row(i));
                 }
-                if rank_in_place(idx.len(), n, &mut flat, AFFINE_RANK_TOL) + 1 != n {
+                if rank_in_place(idx.len(), n, flat, AFFINE_RANK_TOL) + 1 != n {
                     continue;
                 }
                 // The crossing point solves the edge's facets and the new row, as the first
@@ -648,22 +871,21 @@ impl VPoly {
                     }
                     mat[(n - 1) * n..].copy_from_slice(a);
                     rhs[n - 1] = b;
-                    found =
-                        solve(n, &mut mat, &mut rhs).is_some() && rhs.iter().all(|v| v.is_finite());
+                    found = solve(n, mat, rhs).is_some() && rhs.iter().all(|v| v.is_finite());
                     !found
                 });
                 if found {
-                    if (0..all.m()).all(|k| all.slack(k, &rhs) <= feas) {
-                        cand.push(rhs.clone());
+                    if (0..all.m()).all(|k| all.slack(k, rhs) <= feas) {
+                        cand.push(rhs);
                     }
                 } else {
                     let t = sl[p] / (sl[p] - sl[q]);
                     let (v, w) = (&self.verts[p], &self.verts[q]);
-                    cand.push(v.iter().zip(w).map(|(x, y)| x + t * (y - x)).collect());
+                    cand.push_iter(v.iter().zip(w).map(|(x, y)| x + t * (y - x)));
                 }
             }
         }
-        Ok(match VPoly::finish_clip(all, cand, s, true)? {
+        Ok(match VPoly::finish_clip(all, cand, old, s, true, finish)? {
             None => Clip::Empty,
             Some(p) => Clip::New(p),
         })
@@ -691,7 +913,7 @@ impl VPoly {
         }
         let mut d2 = 0.0f64;
         for (i, p) in self.verts.iter().enumerate() {
-            for q in &self.verts[i + 1..] {
+            for q in self.verts.iter().skip(i + 1) {
                 d2 = d2.max(p.iter().zip(q).map(|(x, y)| (x - y) * (x - y)).sum());
             }
         }
@@ -715,19 +937,29 @@ impl VPoly {
     /// small angle by far more than the rounding); equal sets are recognised by keys on a grid.
     pub fn polytope(&self) -> Polytope {
         let n = self.dim();
-        let q = |v: f64| v + 0.0;
-        let mut rows: Vec<Vec<f64>> = (0..self.rows.m())
-            .map(|i| {
-                let mut row: Vec<f64> = self.rows.row(i).iter().map(|v| q(*v)).collect();
-                row.push(q(self.rows.b[i]));
-                row
-            })
-            .collect();
-        rows.sort_by(|x, y| lex(x, y));
-        rows.dedup();
-        let mut out = Rows::new(n);
-        for row in &rows {
-            out.push(&row[..n], row[n]);
+        // coefficient `j` of row `i`, the right-hand side as coefficient `n` (`-0.0` is `0.0`)
+        let key = |i: usize, j: usize| {
+            if j < n {
+                self.rows.row(i)[j] + 0.0
+            } else {
+                self.rows.b[i] + 0.0
+            }
+        };
+        let mut idx: Vec<usize> = (0..self.rows.m()).collect();
+        idx.sort_by(|&x, &y| {
+            (0..=n)
+                .map(|j| key(x, j).total_cmp(&key(y, j)))
+                .find(|o| o.is_ne())
+                .unwrap_or(std::cmp::Ordering::Equal)
+        });
+        idx.dedup_by(|x, y| (0..=n).all(|j| key(*x, j) == key(*y, j)));
+        let mut out = Rows::with_capacity(n, idx.len());
+        let mut buf = vec![0.0; n];
+        for &i in &idx {
+            for (j, o) in buf.iter_mut().enumerate() {
+                *o = key(i, j);
+            }
+            out.push(&buf, key(i, n));
         }
         out.to_poly()
     }
@@ -765,8 +997,11 @@ impl VPoly {
         }
         let s = self.scale;
         if k <= 2 {
-            let pts = dedup_points(self.verts.iter().map(|v| v[..k].to_vec()).collect(), s);
-            let out = low_dim_hull(pts, k, s);
+            let mut pts = Points::with_capacity(k, self.verts.len());
+            for v in &self.verts {
+                pts.push(&v[..k]);
+            }
+            let out = low_dim_hull(&dedup_points(pts, s), k, s);
             flush_steps();
             return out;
         }
@@ -778,25 +1013,25 @@ impl VPoly {
         let n = self.dim();
         let s = self.scale;
         let mut cur = self.rows.clone();
-        let mut pts: Vec<Vec<f64>> = self.verts.clone();
+        let mut pts = self.verts.clone();
+        let mut sc = FacetScratch::default();
+        let mut slack = Vec::new();
         while cur.n > k {
             let j = cur.n - 1;
-            pts = dedup_points(
-                pts.into_iter()
-                    .map(|mut p| {
-                        p.truncate(j);
-                        p
-                    })
-                    .collect(),
-                s,
-            );
+            let mut cut = Points::with_capacity(j, pts.len());
+            for p in &pts {
+                cut.push(&p[..j]);
+            }
+            pts = dedup_points(cut, s);
             let raw = fm_step(&cur, j);
             let Ok(unit) = unit_rows(&raw, s) else {
                 return Ok(None);
             };
             // keep the rows that are facets of the projection (the hull of `pts`)
-            let keep = facet_rows(&unit, &pts, &slack_matrix(&unit, &pts), s, None);
-            cur = unit.select(&keep);
+            slack_matrix(&unit, &pts, &mut slack);
+            facet_rows(&unit, &pts, &slack, s, None, &mut sc);
+            let keep = &sc.keep;
+            cur = unit.select(keep);
             if keep.len() > 4096 {
                 return Err(too_complex("projection", n));
             }
@@ -821,18 +1056,16 @@ impl VPoly {
             rows.push(&buf, b);
         }
         let rows = unit_rows(&rows, self.scale).unwrap_or_else(|_| Rows::new(n));
-        let verts = self
-            .verts
-            .iter()
-            .map(|v| {
-                (0..n)
-                    .map(|r| (0..n).map(|c| m[r * n + c] * v[c]).sum::<f64>() + t[r])
-                    .collect()
-            })
-            .collect();
+        let mut verts = Points::with_capacity(n, self.verts.len());
+        for v in &self.verts {
+            verts
+                .push_iter((0..n).map(|r| (0..n).map(|c| m[r * n + c] * v[c]).sum::<f64>() + t[r]));
+        }
         VPoly {
             rows,
             verts: dedup_points(verts, self.scale),
+            tight: Vec::new(),
+            apart: VERTEX_MERGE_TOL * self.scale,
             scale: self.scale,
         }
     }
@@ -884,7 +1117,7 @@ fn fm_step(r: &Rows, j: usize) -> Rows {
 
 /// Volume of the face with vertex set `face` (indices) of dimension `d`.
 fn face_volume(
-    verts: &[Vec<f64>],
+    verts: &Points,
     facets: &[Vec<usize>],
     face: &[usize],
     d: usize,
@@ -896,7 +1129,7 @@ fn face_volume(
     if let Some(v) = memo.get(face) {
         return *v;
     }
-    let n = verts[0].len();
+    let n = verts.dim();
     let vol = if d == 1 {
         let mut best = 0.0f64;
         for (i, &p) in face.iter().enumerate() {
@@ -918,7 +1151,7 @@ fn face_volume(
             if s.len() < d || s.len() == face.len() || subs.contains(&s) {
                 continue;
             }
-            let pts: Vec<&[f64]> = s.iter().map(|&k| verts[k].as_slice()).collect();
+            let pts: Vec<&[f64]> = s.iter().map(|&k| &verts[k]).collect();
             if affine_dim(&pts, n) + 1 == d {
                 subs.push(s);
             }
@@ -929,7 +1162,7 @@ fn face_volume(
             if s.contains(&apex) {
                 continue;
             }
-            let h = dist_to_affine(&verts[apex], s.iter().map(|&k| verts[k].as_slice()));
+            let h = dist_to_affine(&verts[apex], s.iter().map(|&k| &verts[k]));
             total += h * face_volume(verts, facets, s, d - 1, memo);
         }
         total / d as f64

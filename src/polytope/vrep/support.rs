@@ -121,7 +121,8 @@ impl VPoly {
             // Its vertices are never re-intersected from its rows: two nearly equal support
             // points give an edge with an arbitrary normal, and the rows' vertices then lose a
             // facet.
-            let Some(hull) = low_dim_hull(dedup_points(pts.clone(), scale), k, scale)? else {
+            let hull = low_dim_hull(&dedup_points(Points::from_vecs(k, &pts), scale), k, scale)?;
+            let Some(hull) = hull else {
                 return Ok(None);
             };
             let mut added = false;
@@ -159,7 +160,7 @@ pub const HULL_SNAP_TOL: f64 = 1e-12;
 /// the interval of the extreme values, or the convex hull by Andrew's monotone chain, in which
 /// a point within the tight tolerance of the line through its neighbours is not a vertex.
 /// `None` when the hull is not full-dimensional.
-pub(super) fn low_dim_hull(pts: Vec<Vec<f64>>, k: usize, s: f64) -> Result<Option<VPoly>> {
+pub(super) fn low_dim_hull(pts: &Points, k: usize, s: f64) -> Result<Option<VPoly>> {
     let tight = VERTEX_TIGHT_TOL * s;
     let mut rows = Rows::new(k);
     let verts = if k == 1 {
@@ -168,7 +169,7 @@ pub(super) fn low_dim_hull(pts: Vec<Vec<f64>>, k: usize, s: f64) -> Result<Optio
         };
         rows.push(&[-1.0], -lo);
         rows.push(&[1.0], hi);
-        vec![vec![lo], vec![hi]]
+        Points::from_vecs(1, &[vec![lo], vec![hi]])
     } else {
         if pts.len() < 3 {
             return Ok(None);
@@ -245,13 +246,20 @@ pub(super) fn low_dim_hull(pts: Vec<Vec<f64>>, k: usize, s: f64) -> Result<Optio
             }
             rows.push(&c, dot(&c, p).max(dot(&c, q)));
         }
-        let mut verts: Vec<Vec<f64>> = hull.iter().map(|&i| pts[i].clone()).collect();
-        verts.sort_by(|a, b| lex(a, b));
+        hull.sort_by(|&a, &b| lex(&pts[a], &pts[b]));
+        let mut verts = Points::with_capacity(2, hull.len());
+        for &i in &hull {
+            verts.push(&pts[i]);
+        }
         verts
     };
     let p = VPoly {
         rows,
         verts,
+        tight: Vec::new(),
+        // the hull's vertices are among the deduplicated points (and the interval's ends
+        // are two when it is full-dimensional)
+        apart: if k == 1 { 0.0 } else { VERTEX_MERGE_TOL * s },
         scale: s,
     };
     Ok(if p.full_dim()? { Some(p) } else { None })
