@@ -33,6 +33,7 @@ mod corpus_support;
 use corpus_support::{gen_2d, gen_nd, GenSystem, Rng};
 use pwac::abstraction::{
     build, build_lifted, build_with, Abstraction, BackendChoice, BuildOptions, OrderTarget,
+    Transition,
 };
 use pwac::emit::polytope_json;
 use pwac::model::{Disturbance, Semantics, Spec, SpecBody, System};
@@ -366,15 +367,7 @@ fn sampling_is_sound_on_disturbed_corpus_variants_and_backends_agree() {
                     .iter()
                     .find(|e| (e.from, e.to) == (map(t.from), map(t.to)))
                     .expect("the same transition");
-                if t.inputs.dim() > 0 {
-                    assert!(
-                        t.inputs.set_eq(&e.inputs).expect("set_eq"),
-                        "{}: label of {} -> {} differs between backends",
-                        sys.name,
-                        abs.state_name(t.from),
-                        abs.state_name(t.to)
-                    );
-                }
+                same_label(&sys, &abs, t, e);
             }
             compared += 1;
         }
@@ -386,6 +379,20 @@ fn sampling_is_sound_on_disturbed_corpus_variants_and_backends_agree() {
     assert!(built >= VARIANTS / 2, "only {built} variants were built");
     assert!(triples >= 100_000, "{triples} triples");
     assert!(compared >= VARIANTS / 3, "only {compared} compared");
+}
+
+/// Transition `t` of `abs` and its counterpart `e` in another build have the same label (as
+/// sets; the representations may differ).
+fn same_label(sys: &System, abs: &Abstraction, t: &Transition, e: &Transition) {
+    if t.inputs.dim() > 0 {
+        assert!(
+            t.inputs.set_eq(&e.inputs).expect("set_eq"),
+            "{}: label of {} -> {} differs",
+            sys.name,
+            abs.state_name(t.from),
+            abs.state_name(t.to)
+        );
+    }
 }
 
 /// The JSON of the states and transitions (the `system` object aside).
@@ -756,15 +763,7 @@ fn the_engine_disturbance_equals_the_lifted_construction() {
         assert_eq!(pairs(&native), pairs(&lifted), "{}: transitions", sys.name);
         for (t, s) in native.transitions.iter().zip(&lifted.transitions) {
             assert_eq!((t.from, t.to), (s.from, s.to), "{}", sys.name);
-            if t.inputs.dim() > 0 {
-                assert!(
-                    t.inputs.set_eq(&s.inputs).expect("set_eq"),
-                    "{}: label of {} -> {}",
-                    sys.name,
-                    native.state_name(t.from),
-                    native.state_name(t.to)
-                );
-            }
+            same_label(sys, &native, t, s);
             labels += 1;
         }
         for vertices in [false, true] {
