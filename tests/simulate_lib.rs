@@ -208,7 +208,7 @@ fn the_readme_run() {
     let p = program("pola2013.pwa");
     let (sys, spec, abs, c) = solved(&p, "tour");
     let r = Replay::from_controller(sys, &abs, &c).unwrap();
-    assert_eq!(r.order, 4);
+    assert_eq!(r.order, Some(4));
     let opts = SimOptions {
         steps: 20,
         disturbance: None,

@@ -333,9 +333,10 @@ fn closed(
         Semantics::Game => "game",
     };
     printer.say(&format!(
-        "simulate `{}` ({sem}, order {}, coverage {:.2} %{}) from x(0) = {}",
+        "simulate `{}` ({sem}, {}, coverage {:.2} %{}) from x(0) = {}",
         r.spec,
-        r.order,
+        r.order
+            .map_or_else(|| "refined".to_string(), |m| format!("order {m}")),
         r.coverage * 100.0,
         match &args.controller {
             Some(p) => format!(", replaying `{}`", p.display()),

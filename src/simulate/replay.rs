@@ -56,8 +56,8 @@ pub struct Replay {
     pub semantics: Semantics,
     /// The spec's name.
     pub spec: String,
-    /// The order M.
-    pub order: usize,
+    /// The order M (`None` for a refined cover, which has rounds, not an order).
+    pub order: Option<usize>,
     /// Coverage as a fraction of vol X.
     pub coverage: f64,
     /// The cells, by id.
@@ -155,19 +155,27 @@ impl Replay {
             .as_str()
             .ok_or("the controller's `spec` is not a string")?
             .to_string();
-        let order = as_usize(key(controller, "order", what)?, "the controller's `order`")?;
+        // `null` for a refined cover (docs/formats.md).
+        let order = match key(controller, "order", what)? {
+            Value::Null => None,
+            v => Some(as_usize(v, "the controller's `order`")?),
+        };
         let coverage = as_f64(
             key(controller, "coverage", what)?,
             "the controller's coverage",
         )?;
         let n = sys.state_vars.len();
         let m = sys.input_vars.len();
-        if let Some(a_order) = abs.get("order").and_then(Value::as_u64) {
-            if a_order as usize != order {
-                return Err(format!(
-                    "the abstraction is of order {a_order}, the controller of order {order}: they are not from the same run"
-                ));
-            }
+        // Both of one order, or both refined (`null`): else they are of different runs.
+        let a_order = abs.get("order").and_then(Value::as_u64).map(|m| m as usize);
+        if abs.get("order").is_some() && a_order != order {
+            let say =
+                |m: Option<usize>| m.map_or("refined".to_string(), |m| format!("of order {m}"));
+            return Err(format!(
+                "the abstraction is {}, the controller {}: they are not from the same run",
+                say(a_order),
+                say(order)
+            ));
         }
         let mut cells = Vec::new();
         // The cell each state of the JSON became (`None` for the remainder), for files that
@@ -335,7 +343,11 @@ impl Replay {
     pub fn picture(&self) -> crate::emit::svg::Picture {
         use crate::emit::svg::{title, PicCell, Picture};
         Picture {
-            title: title(&self.spec, self.semantics, self.order, self.coverage),
+            title: match self.order {
+                Some(m) => title(&self.spec, self.semantics, m, self.coverage),
+                None => title(&self.spec, self.semantics, 0, self.coverage)
+                    .replace("M = 0", &format!("refined, {} cells", self.cells.len())),
+            },
             semantics: Some(self.semantics),
             cells: self
                 .cells

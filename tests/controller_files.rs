@@ -1,0 +1,316 @@
+//! The files `pwac compile` writes, used as a user uses them: every example compiled by the
+//! binary with its default settings (uniform and refined, disturbed and not, 2-D to 4-D), and
+//! each controller it wrote replayed from its JSON by `pwac::simulate` over 1,000 closed-loop
+//! runs from winning starts. The checks are recomputed here, not taken from the replay: each
+//! step follows the model's dynamics from a mode whose domain holds `x`, `u` lies in U and
+//! `w` in W; a `game` run ends accepted, and the spec's own DFA (built from the model, run on
+//! the regions of the visited points) accepts; a `paper` run ends in `Post_q`.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    reason = "a test reports a failure by panicking"
+)]
+
+use nalgebra::DVector;
+use pwac::model::{Program, Semantics, System};
+use pwac::simulate::{self, End, Replay, SimOptions, Trace};
+use pwac::synthesis::closed_loop::{DisturbanceKind, DisturbanceSampler};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// Closed-loop runs per controller.
+const RUNS: usize = 1_000;
+/// Slack of the membership tests (points on a shared face belong to both neighbours).
+const TOL: f64 = 1e-9;
+/// Slack of the recomputed dynamics.
+const STEP_TOL: f64 = 1e-12;
+
+fn pwac() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_pwac"))
+}
+
+fn example(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples")
+        .join(name)
+}
+
+/// A fresh directory under the target dir (removed first).
+fn scratch(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// `pwac compile FILE --emit json --out-dir DIR FLAGS…`, which must succeed.
+fn compile(file: &Path, dir: &Path, flags: &[&str]) {
+    let out = pwac()
+        .arg("compile")
+        .arg(file)
+        .args(["--emit", "json", "--out-dir"])
+        .arg(dir)
+        .args(flags)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "compile {} {flags:?}: {}",
+        file.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// SplitMix64.
+struct Rng(u64);
+
+impl Rng {
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// A random point of the polytope (rejection in its box; its Chebyshev centre for slivers).
+fn point_in(rng: &mut Rng, p: &pwac::polytope::Polytope) -> Vec<f64> {
+    let bb = p.bounding_box().unwrap();
+    for _ in 0..200 {
+        let x: Vec<f64> = (0..p.dim())
+            .map(|i| bb.lo[i] + (bb.hi[i] - bb.lo[i]) * rng.unit())
+            .collect();
+        if p.contains_point(&x, 0.0) {
+            return x;
+        }
+    }
+    p.chebyshev()
+        .unwrap()
+        .expect("a cell is full-dimensional")
+        .center
+        .iter()
+        .copied()
+        .collect()
+}
+
+/// Every step of the trace follows the model (see the module's doc).
+fn check_dynamics(sys: &System, trace: &Trace, what: &str) {
+    for pair in trace.steps.windows(2) {
+        let (s, next) = (&pair[0], &pair[1]);
+        let Some(m) = s.mode else { continue };
+        let Some(u) = s.u.as_ref() else { continue };
+        assert!(
+            sys.modes[m].domain.contains_point(&s.x, 1e-7),
+            "{what} t = {}: {:?} is not in the domain of `{}`",
+            s.t,
+            s.x,
+            sys.modes[m].name
+        );
+        assert!(
+            u.is_empty() || sys.u.contains_point(u, TOL),
+            "{what}: u ∉ U"
+        );
+        let map = &sys.modes[m].map;
+        let mut want = &map.a * DVector::from_column_slice(&s.x) + &map.f;
+        if !u.is_empty() {
+            want += &map.b * DVector::from_column_slice(u);
+        }
+        if let Some(w) = &s.w {
+            let d = sys.disturbance.as_ref().expect("w only when disturbed");
+            assert!(d.w.contains_point(w, TOL), "{what}: w = {w:?} ∉ W");
+            want += sys.e(m).expect("a disturbed mode") * DVector::from_column_slice(w);
+        }
+        let got = DVector::from_column_slice(&next.x);
+        assert!(
+            (&got - &want).amax() <= STEP_TOL * (1.0 + want.amax()),
+            "{what} t = {}: x' = {got:?}, the model gives {want:?}",
+            s.t
+        );
+    }
+}
+
+/// Does the spec's DFA, built from the model, accept the regions of the visited points?
+fn dfa_accepts(sys: &System, spec: &pwac::model::Spec, trace: &Trace) -> bool {
+    let props = pwac::pipeline::propositions(sys);
+    let dfa = pwac::synthesis::spec_dfa(&spec.body, &props).unwrap();
+    let letter = |x: &[f64]| -> u64 {
+        dfa.propositions
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| {
+                sys.regions
+                    .iter()
+                    .find(|r| &r.name == *p)
+                    .is_some_and(|r| r.pieces.iter().any(|q| q.contains_point(x, 1e-7)))
+            })
+            .fold(0, |acc, (i, _)| acc | (1 << i))
+    };
+    let mut q = dfa.initial[0];
+    for s in &trace.steps {
+        q = pwac::synthesis::dfa_step(&dfa, q, letter(&s.x)).unwrap();
+    }
+    dfa.states[q].accepting
+}
+
+fn read(p: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+}
+
+/// What the runs of one controller gave.
+#[derive(Debug, Default)]
+struct Tally {
+    runs: usize,
+    accepted: usize,
+    vertex_runs: usize,
+}
+
+/// 1,000 runs of the controller file `cpath` of `program`, from random points of its winning
+/// initial cells; half of a disturbed model's runs draw w at W's vertices.
+fn replay_runs(program: &Program, cpath: &Path) -> Tally {
+    let c = read(cpath);
+    let spec_name = c["spec"].as_str().unwrap();
+    let spec = program.specs.iter().find(|s| s.name == spec_name).unwrap();
+    let sys = program
+        .systems
+        .iter()
+        .find(|s| s.name == spec.system)
+        .unwrap();
+    let apath = cpath.with_file_name(format!("{}.abstraction.json", sys.name));
+    let r = Replay::from_json(sys, &c, &read(&apath))
+        .unwrap_or_else(|e| panic!("{}: {e}", cpath.display()));
+    let what = cpath.file_name().unwrap().to_string_lossy().to_string();
+    let winning: Vec<usize> = r
+        .initial_ranks()
+        .iter()
+        .enumerate()
+        .filter_map(|(i, k)| k.map(|_| i))
+        .collect();
+    let mut tally = Tally::default();
+    if winning.is_empty() {
+        return tally;
+    }
+    let max_rank = r.entries.values().map(|e| e.rank).max().unwrap_or(0);
+    let mut rng = Rng(0x5EED ^ what.len() as u64);
+    for run in 0..RUNS {
+        let cell = winning[run % winning.len()];
+        let x0 = point_in(&mut rng, &r.cells[cell].poly);
+        let disturbance = sys.disturbance.as_ref().map(|d| {
+            let kind = if run % 2 == 0 {
+                DisturbanceKind::Vertices
+            } else {
+                DisturbanceKind::Random
+            };
+            tally.vertex_runs += usize::from(kind == DisturbanceKind::Vertices);
+            DisturbanceSampler::new(&d.w, kind, run as u64).unwrap()
+        });
+        let opts = SimOptions {
+            steps: max_rank + 2,
+            disturbance,
+        };
+        let trace = simulate::closed_loop(sys, spec, &r, &x0, &opts)
+            .unwrap_or_else(|e| panic!("{what} from {x0:?}: {e}"));
+        check_dynamics(sys, &trace, &what);
+        match (r.semantics, &trace.end) {
+            (Semantics::Game, End::Accepted { .. }) => {
+                assert!(
+                    dfa_accepts(sys, spec, &trace),
+                    "{what} from {x0:?}: the spec's DFA rejects the visited regions"
+                );
+                tally.accepted += 1;
+            }
+            (Semantics::Paper, End::InPost | End::Stopped { .. }) => {}
+            (_, end) => panic!("{what} from {x0:?}: {end:?}"),
+        }
+        tally.runs += 1;
+    }
+    tally
+}
+
+/// Every controller of every example, as `compile` writes it by default, and refined ones of
+/// a disturbed model, replay from the files with no violation.
+#[test]
+fn every_written_controller_replays_from_winning_starts() {
+    let dir = scratch("controller_files_replay");
+    let mut files: Vec<(Program, PathBuf)> = Vec::new();
+    let mut compiled = |file: &str, sub: &str, flags: &[&str]| {
+        let out = dir.join(sub);
+        compile(&example(file), &out, flags);
+        let program = pwac::lower::compile_file(&example(file)).unwrap().0;
+        let mut cs: Vec<PathBuf> = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.to_string_lossy().ends_with(".controller.json"))
+            .collect();
+        cs.sort();
+        assert!(!cs.is_empty(), "{file}: no controller written");
+        for c in cs {
+            files.push((program.clone(), c));
+        }
+    };
+    let mut examples: Vec<String> = std::fs::read_dir(example(""))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .filter(|n| n.ends_with(".pwa"))
+        .collect();
+    examples.sort();
+    for e in &examples {
+        compiled(e, e.trim_end_matches(".pwa"), &[]);
+    }
+    // Refined and disturbed (rover_dock above is refined by its file, undisturbed).
+    compiled(
+        "river_boat.pwa",
+        "river_refined",
+        &["--refine", "--max-states", "250"],
+    );
+    let mut refined = 0;
+    for (program, cpath) in &files {
+        let c = read(cpath);
+        refined += usize::from(c["order"].is_null());
+        let t = replay_runs(program, cpath);
+        eprintln!(
+            "{}: {} runs, {} accepted, {} with w at W's vertices",
+            cpath.display(),
+            t.runs,
+            t.accepted,
+            t.vertex_runs
+        );
+        let coverage = c["coverage"].as_f64().unwrap();
+        if coverage > 0.0 {
+            assert_eq!(t.runs, RUNS, "{}", cpath.display());
+        }
+    }
+    assert!(refined >= 3, "refined controllers replayed: {refined}");
+}
+
+/// The reproduction: the refined controller `compile` writes for `rover_dock` (its
+/// file asks for `refine;`) is replayed by `pwac simulate --controller` from (0.5, 7.5).
+/// It once stopped with "the controller's `order` is not a whole number".
+#[test]
+fn simulate_replays_the_rovers_refined_controller() {
+    let dir = scratch("controller_files_rover");
+    compile(&example("rover_dock.pwa"), &dir, &[]);
+    let cpath = dir.join("rover.park.controller.json");
+    assert!(read(&cpath)["order"].is_null(), "the cover is refined");
+    let out = pwac()
+        .arg("simulate")
+        .arg(example("rover_dock.pwa"))
+        .arg("--controller")
+        .arg(&cpath)
+        .args(["--from", "0.5, 7.5"])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("(game, refined, coverage"), "{stdout}");
+    assert!(stdout.contains("spec `park` met at step"), "{stdout}");
+}
