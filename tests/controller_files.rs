@@ -314,3 +314,169 @@ fn simulate_replays_the_rovers_refined_controller() {
     assert!(stdout.contains("(game, refined, coverage"), "{stdout}");
     assert!(stdout.contains("spec `park` met at step"), "{stdout}");
 }
+
+/// The files of a directory by name (none of them a directory).
+fn files_of(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let p = e.unwrap().path();
+            (
+                p.file_name().unwrap().to_string_lossy().to_string(),
+                std::fs::read(&p).unwrap(),
+            )
+        })
+        .collect()
+}
+
+/// SIGINT at every `writing` line of `compile` (and a little after): each file left is the
+/// old run's or the complete new one, none is partial, no temporary file is left, and an
+/// interrupted run says "interrupted" and exits with 130.
+#[test]
+fn sigint_while_writing_leaves_old_or_complete_files() {
+    use std::io::{BufRead, BufReader};
+    let root = scratch("controller_files_sigint");
+    let file = example("pola2013.pwa");
+    // The old outputs (order 3) and the new ones (the file's order 4) differ in every file.
+    let old_dir = root.join("old");
+    compile(&file, &old_dir, &["--emit", "json,dot,svg", "--order", "3"]);
+    let new_dir = root.join("new");
+    compile(&file, &new_dir, &["--emit", "json,dot,svg"]);
+    let (old, new) = (files_of(&old_dir), files_of(&new_dir));
+    let lines = new.len();
+    let (mut interrupted, mut mixed) = (0, 0);
+    for k in 1..=lines {
+        for delay_us in [0u64, 300, 2_000] {
+            let dir = root.join(format!("run_{k}_{delay_us}"));
+            std::fs::create_dir_all(&dir).unwrap();
+            for (n, b) in &old {
+                std::fs::write(dir.join(n), b).unwrap();
+            }
+            let mut child = pwac()
+                .arg("compile")
+                .arg(&file)
+                .args(["--emit", "json,dot,svg", "--out-dir"])
+                .arg(&dir)
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap();
+            let mut err = String::new();
+            let mut seen = 0;
+            for line in BufReader::new(child.stderr.take().unwrap()).lines() {
+                let line = line.unwrap();
+                if line.contains("writing `") {
+                    seen += 1;
+                    if seen == k {
+                        std::thread::sleep(std::time::Duration::from_micros(delay_us));
+                        let pid = child.id().to_string();
+                        let killed = Command::new("kill").args(["-INT", &pid]).status();
+                        assert!(killed.unwrap().success());
+                    }
+                }
+                err.push_str(&line);
+                err.push('\n');
+            }
+            let status = child.wait().unwrap();
+            let got = files_of(&dir);
+            let mut from_new = 0;
+            for (n, b) in &got {
+                assert!(!n.contains("pwac-tmp"), "k {k}: temporary file `{n}` left");
+                let is_old = old.get(n) == Some(b);
+                let is_new = new.get(n) == Some(b);
+                assert!(
+                    is_old || is_new,
+                    "k {k} +{delay_us} µs: `{n}` is partial or foreign"
+                );
+                from_new += usize::from(is_new && !is_old);
+            }
+            match status.code() {
+                Some(130) => {
+                    assert!(err.contains("interrupted"), "{err}");
+                    interrupted += 1;
+                    mixed += usize::from(from_new > 0 && from_new < new.len());
+                }
+                Some(0) => assert_eq!(got, new, "a finished run wrote everything"),
+                c => panic!("k {k}: exit {c:?}: {err}"),
+            }
+        }
+    }
+    eprintln!(
+        "{} runs: {interrupted} interrupted, {mixed} of them between old and new files",
+        lines * 3
+    );
+    assert!(
+        interrupted >= lines,
+        "only {interrupted} runs were interrupted"
+    );
+    assert!(mixed > 0, "no run was interrupted between two files");
+}
+
+/// `simulate --svg` writes no picture of a failed run; `compile --check` writes nothing and
+/// does not say "writing"; a directory that takes no file is refused before the build; a
+/// failed run leaves no directory it made.
+#[test]
+fn outputs_only_of_runs_that_succeed() {
+    let root = scratch("controller_files_outputs");
+    let file = example("pola2013.pwa");
+    // (2.9, -1.9) is in no winning cell of `tour` (README).
+    let svg = root.join("fail.svg");
+    let o = pwac()
+        .arg("simulate")
+        .arg(&file)
+        .args(["--from", "2.9, -1.9", "--svg"])
+        .arg(&svg)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(!svg.exists(), "a picture of a failed run");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no picture written"));
+
+    let out = root.join("out");
+    compile(&file, &out, &["--emit", "json"]);
+    let o = pwac()
+        .arg("compile")
+        .arg(&file)
+        .args(["--emit", "json", "--check", "--out-dir"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(!err.contains("writing"), "{err}");
+
+    // A failed build (the state bound passed) leaves no `made/deeper`.
+    let made = root.join("made");
+    let o = pwac()
+        .arg("compile")
+        .arg(&file)
+        .args(["--max-states", "20", "--out-dir"])
+        .arg(made.join("deeper"))
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(!made.exists(), "a failed run left its directory");
+
+    // sysfs takes no new file, even from root: refused before any geometry.
+    if Path::new("/sys/kernel").is_dir() {
+        let o = pwac()
+            .arg("compile")
+            .arg(&file)
+            .args(["--out-dir", "/sys/kernel"])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains("pwac::cli::out_dir"), "{err}");
+        assert!(
+            o.stdout.is_empty(),
+            "{}",
+            String::from_utf8_lossy(&o.stdout)
+        );
+    }
+}

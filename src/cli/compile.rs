@@ -30,8 +30,32 @@ use crate::resources::human_bytes;
 use crate::synthesis::{Controller, SynthesisError};
 use std::path::{Path, PathBuf};
 
-/// Runs `pwac compile`; returns the exit code.
+/// Runs `pwac compile`; returns the exit code. A run that fails leaves no directory it made.
 pub fn run(args: &CompileArgs) -> i32 {
+    if !args.check {
+        super::outputs::on_interrupt();
+    }
+    // The directories `--out-dir` would create, deepest first.
+    let made: Vec<PathBuf> = args
+        .out_dir
+        .ancestors()
+        .take_while(|d| !d.as_os_str().is_empty() && !d.exists())
+        .map(Path::to_path_buf)
+        .collect();
+    let code = compile(args);
+    if code != EXIT_OK && code != EXIT_UNREALIZABLE {
+        // `remove_dir` removes empty directories only: files written stay.
+        for d in &made {
+            if std::fs::remove_dir(d).is_err() {
+                break;
+            }
+        }
+    }
+    code
+}
+
+/// The run of [`run`].
+fn compile(args: &CompileArgs) -> i32 {
     if let Some(code) = check_usage(args).or_else(|| super::check_outputs::usage(args)) {
         return code;
     }
@@ -324,10 +348,10 @@ fn validate(args: &CompileArgs, program: &Program, name: &str, source: &str) -> 
     if !args.emit.contains(&EmitFormat::None) && !args.check {
         // Created now, so that an impossible directory is reported before minutes of work
         // (`--check` writes nothing, not even the directory).
-        if let Err(e) = std::fs::create_dir_all(&args.out_dir) {
+        if let Err(reason) = writable_dir(&args.out_dir) {
             let e = UsageError::OutDir {
                 dir: args.out_dir.display().to_string(),
-                reason: e.to_string(),
+                reason,
             };
             fail(&mut errors, render_plain(&e, name, source), EXIT_USAGE);
         }
@@ -339,6 +363,15 @@ fn validate(args: &CompileArgs, program: &Program, name: &str, source: &str) -> 
         eprint!("{e}");
     }
     errors.iter().map(|(_, c)| *c).max()
+}
+
+/// Creates `dir` and checks that a file can be made in it (a read-only directory exists but
+/// takes no file), with a probe file removed at once.
+fn writable_dir(dir: &Path) -> Result<(), String> {
+    std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
+    let probe = dir.join(format!(".pwac-probe-{}", std::process::id()));
+    std::fs::File::create(&probe).map_err(|e| format!("cannot write in it: {e}"))?;
+    std::fs::remove_file(&probe).map_err(|e| e.to_string())
 }
 
 /// What the synthesis stage reports about one spec.
@@ -472,7 +505,9 @@ fn put_files(
                 sink.create_dir(&args.out_dir).map_err(StageError::Io)?;
                 dir_made = true;
             }
-            progress.line(&format!("writing `{}`", path.display()));
+            if !args.check {
+                progress.line(&format!("writing `{}`", path.display()));
+            }
             match file.contents {
                 Contents::Text(text) => sink.put(path.clone(), text),
                 Contents::Stream(write) => sink.put_with(path.clone(), write),

@@ -1,11 +1,87 @@
 //! Where `pwac compile` puts its files: on disk, or — for `pwac compile --check` — in memory,
 //! to be compared with what the output directory holds. `--check` writes nothing: it does
 //! not even create the output directory.
+//!
+//! Every file goes to disk atomically ([`write_atomic_with`]): it is written to a temporary
+//! file beside it (same directory, so the rename stays on one file system) and renamed over
+//! the final name only when complete. A failed write removes its temporary file. On SIGINT
+//! ([`on_interrupt`]) the handler removes the temporary files of the writes under way, says
+//! "interrupted" and exits with [`EXIT_INTERRUPTED`]; the rename and the handler take one
+//! lock, so each output file is either the old one or the complete new one, never a part.
 
 use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use std::sync::{Mutex, OnceLock};
+
+/// The exit code of a run stopped by SIGINT (128 + the signal's number, as shells report it).
+pub const EXIT_INTERRUPTED: i32 = 130;
+
+/// The temporary files being written, and the lock that a rename and the SIGINT handler share.
+static PENDING: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Installs the SIGINT handler once per process (later calls do nothing). Without one (it
+/// could not be installed), SIGINT ends the process at once; the renames still keep every
+/// output whole, and a temporary file may be left beside it.
+pub fn on_interrupt() {
+    static INSTALLED: OnceLock<bool> = OnceLock::new();
+    INSTALLED.get_or_init(|| {
+        ctrlc::set_handler(|| {
+            // Held until the process ends: no rename can follow.
+            let pending = PENDING.lock().unwrap_or_else(|e| e.into_inner());
+            for p in pending.iter() {
+                let _ = std::fs::remove_file(p);
+            }
+            eprintln!(
+                "interrupted: every output file is the old one or the complete new one ({} unfinished file(s) discarded)",
+                pending.len()
+            );
+            std::process::exit(EXIT_INTERRUPTED);
+        })
+        .is_ok()
+    });
+}
+
+/// The temporary file of `path`: a hidden name in the same directory, unique per process.
+fn temp_path(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default();
+    path.with_file_name(format!(".{name}.{}.pwac-tmp", std::process::id()))
+}
+
+/// Writes `path` atomically with `f` (see the module's doc); the error is the system's or
+/// `f`'s, as text.
+pub fn write_atomic_with(
+    path: &Path,
+    f: impl FnOnce(&mut dyn Write) -> Result<(), String>,
+) -> Result<(), String> {
+    let tmp = temp_path(path);
+    let file = {
+        // Registered and created under the lock, so the handler removes it if it runs.
+        let mut pending = PENDING.lock().map_err(|e| e.to_string())?;
+        pending.push(tmp.clone());
+        std::fs::File::create(&tmp).map_err(|e| e.to_string())
+    };
+    let written = file.and_then(|file| {
+        let mut w = std::io::BufWriter::new(file);
+        f(&mut w)?;
+        w.flush().map_err(|e| e.to_string())
+    });
+    let mut pending = PENDING.lock().map_err(|e| e.to_string())?;
+    pending.retain(|p| *p != tmp);
+    let done = written.and_then(|()| std::fs::rename(&tmp, path).map_err(|e| e.to_string()));
+    if done.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    done
+}
+
+/// Writes `bytes` to `path` atomically.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    write_atomic_with(path, |w| w.write_all(bytes).map_err(|e| e.to_string()))
+}
 
 /// The destination of the emitted files.
 #[derive(Debug)]
@@ -51,10 +127,7 @@ impl Sink {
     ) -> Result<(), String> {
         let fail = |e: String| format!("cannot write `{}`: {e}", path.display());
         match self {
-            Sink::Disk => {
-                let mut file = std::fs::File::create(&path).map_err(|e| fail(e.to_string()))?;
-                f(&mut file).map_err(fail)
-            }
+            Sink::Disk => write_atomic_with(&path, f).map_err(fail),
             Sink::Memory(files) => {
                 let mut buf = Vec::new();
                 f(&mut buf).map_err(fail)?;

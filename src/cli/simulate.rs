@@ -236,7 +236,13 @@ pub fn run(args: &super::SimulateArgs) -> i32 {
             open_loop(&printer, args, sys, &x0, &opts)
         }
     };
-    if let Some(path) = &args.svg {
+    if let (Some(path), false) = (&args.svg, code == EXIT_OK) {
+        // A picture of a failed run would pass for a good one.
+        eprintln!(
+            "note: no picture written to `{}`: the run did not succeed",
+            path.display()
+        );
+    } else if let Some(path) = &args.svg {
         let points = trace.map(|t| t.points()).unwrap_or_default();
         if let Err(reason) = draw(sys, replay.as_ref().map(|r| &r.1), &points, path) {
             RunError::Write { reason }.report();
@@ -530,7 +536,7 @@ fn draw(
     let svg = crate::emit::svg::picture_svg(sys, &pic, points)
         .map_err(|e| format!("cannot draw `{}`: {e}", path.display()))?;
     match svg {
-        Some(svg) => std::fs::write(path, svg)
+        Some(svg) => super::outputs::write_atomic(path, svg.as_bytes())
             .map_err(|e| format!("cannot write `{}`: {e}", path.display())),
         None => Err(format!(
             "no picture for `{}`: it has {} state variables, pictures are drawn for 1-D and 2-D systems",
