@@ -480,3 +480,43 @@ fn outputs_only_of_runs_that_succeed() {
         );
     }
 }
+
+/// `simulate` without `--controller` builds what `compile` builds: for `rover_dock` (whose
+/// file says `refine;`) the refined cover, with the coverage `compile` wrote, and it wins
+/// from (0.5, 7.5), where the uniform A_2 it built before refused the start. `--from auto`
+/// starts in a winning cell.
+#[test]
+fn simulate_builds_what_compile_builds() {
+    let dir = scratch("controller_files_driver");
+    compile(&example("rover_dock.pwa"), &dir, &[]);
+    let c = read(&dir.join("rover.park.controller.json"));
+    let want = format!("coverage {:.2} %", c["coverage_percent"].as_f64().unwrap());
+    for from in ["0.5, 7.5", "auto"] {
+        let o = pwac()
+            .arg("simulate")
+            .arg(example("rover_dock.pwa"))
+            .args(["--from", from, "--steps", "100"])
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            o.status.success(),
+            "{from}: {stdout}{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(
+            stdout.contains(&format!("(game, refined, {want}")),
+            "{stdout}"
+        );
+        assert!(stdout.contains("spec `park` met at step"), "{stdout}");
+    }
+    let o = pwac()
+        .arg("simulate")
+        .arg(example("pola2013.pwa"))
+        .args(["--from", "auto", "--spec", "tour"])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{stdout}");
+    assert!(stdout.contains("spec `tour` met at step"), "{stdout}");
+}

@@ -323,7 +323,8 @@ pub enum LtlEmit {
 pub struct SimulateArgs {
     /// The `.pwa` file.
     pub file: PathBuf,
-    /// The initial state: numbers separated by commas or spaces (`-2.5,0.5`, `'3.5, 0.5'`).
+    /// The initial state: numbers separated by commas or spaces (`-2.5,0.5`, `'3.5, 0.5'`),
+    /// or `auto`: the Chebyshev centre of a winning initial cell of greatest rank.
     #[arg(long, allow_hyphen_values = true, required = true, value_name = "X")]
     pub from: String,
     /// Steps at most (up to 1,000,000).
@@ -333,7 +334,7 @@ pub struct SimulateArgs {
     #[arg(long)]
     pub spec: Option<String>,
     /// Replay this controller JSON written by `compile` instead of building one.
-    #[arg(long, value_name = "FILE", conflicts_with_all = ["order", "precision", "inputs_grid", "semantics"])]
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["order", "precision", "inputs_grid", "semantics", "refine"])]
     pub controller: Option<PathBuf>,
     /// The abstraction JSON of `--controller` (default: `<system>.abstraction.json` beside it).
     #[arg(long, value_name = "FILE", requires = "controller")]
@@ -350,6 +351,10 @@ pub struct SimulateArgs {
     /// Input classes: the cells of a K-per-axis grid of U.
     #[arg(long, value_name = "K", value_parser = ranged(1, MAX_GRID))]
     pub inputs_grid: Option<usize>,
+    /// Build the controller on a spec-guided refined cover, as `compile --refine` does (the
+    /// file's `refine;` asks for it too), with the file's budgets.
+    #[arg(long, conflicts_with_all = ["order", "precision"])]
+    pub refine: bool,
     /// Run the dynamics alone, u at the centre of U (no controller, no guarantee).
     #[arg(long, conflicts_with = "controller")]
     pub open_loop: bool,

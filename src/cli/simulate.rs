@@ -7,8 +7,10 @@
 //! replayed from its JSON and the abstraction's JSON (`--abstraction FILE`, by default the
 //! `<system>.abstraction.json` beside it); nothing is rebuilt. Without it, the abstraction and
 //! the controller of one spec are built as `compile` would (`--order`/`--precision`, the
-//! file's `abstraction` block with its bounds, `--inputs-grid`, `--semantics`), and replayed
-//! through the same JSON ([`Replay::from_controller`]). `--open-loop` (and files without
+//! file's `abstraction` block with its bounds, `--inputs-grid`, `--semantics`; the file's
+//! `refine;` or `--refine` refines one cover for all the system's specs, as `compile` does),
+//! and replayed through the same JSON ([`Replay::from_controller`]). `--from auto` starts at
+//! the centre of a winning initial cell of greatest rank. `--open-loop` (and files without
 //! specs) runs the dynamics alone with u at the centre of U, and says so.
 //!
 //! A disturbed model draws `w` at every step (`--disturbance random|vertices|zero`, default
@@ -180,7 +182,9 @@ pub fn run(args: &super::SimulateArgs) -> i32 {
         }
     };
     eprint!("{}", crate::sema::lint::render_warnings(&name, &source));
+    let auto = args.from.trim() == "auto";
     let x0 = match parse_point(&args.from) {
+        _ if auto => Vec::new(),
         Ok(x) => x,
         Err(reason) => {
             SimulateError::BadPoint { reason }.report();
@@ -199,8 +203,18 @@ pub fn run(args: &super::SimulateArgs) -> i32 {
         SimulateError::NoSystem { file: name }.report();
         return EXIT_INPUT;
     };
-    if let Err(code) = check_point(sys, &x0) {
-        return code;
+    let open = args.open_loop || spec.is_none();
+    if auto && open {
+        SimulateError::BadPoint {
+            reason: "`--from auto` picks a winning start of a controller; an open-loop run needs the coordinates".into(),
+        }
+        .report();
+        return EXIT_USAGE;
+    }
+    if !auto {
+        if let Err(code) = check_point(sys, &x0) {
+            return code;
+        }
     }
     let opts = match options(args, sys) {
         Ok(o) => o,
@@ -216,13 +230,22 @@ pub fn run(args: &super::SimulateArgs) -> i32 {
             .map(|d| d.vars.clone())
             .unwrap_or_default(),
     };
-    let open = args.open_loop || spec.is_none();
     let replay = match spec {
-        Some(spec) if !open => match replay_for(args, sys, spec, &name, &source) {
+        Some(spec) if !open => match replay_for(args, &program, sys, spec, &name, &source) {
             Ok(r) => Some((spec, r)),
             Err(code) => return code,
         },
         _ => None,
+    };
+    let x0 = match (&replay, auto) {
+        (Some((_, r)), true) => match auto_start(r) {
+            Some(x) => x,
+            None => {
+                eprintln!("error: `--from auto`: no initial cell of `{}` wins", r.spec);
+                return EXIT_INPUT;
+            }
+        },
+        _ => x0,
     };
     let (trace, code) = match &replay {
         Some((spec, r)) => closed(&printer, args, sys, spec, r, &x0, &opts),
@@ -250,6 +273,16 @@ pub fn run(args: &super::SimulateArgs) -> i32 {
         }
     }
     code
+}
+
+/// `--from auto`: the Chebyshev centre of a winning initial cell of greatest rank (the
+/// longest run the controller promises; the first such cell by id).
+fn auto_start(r: &Replay) -> Option<Vec<f64>> {
+    let ranks = r.initial_ranks();
+    let best = ranks.iter().flatten().max()?;
+    let cell = ranks.iter().position(|k| k.as_ref() == Some(best))?;
+    let ball = r.cells[cell].poly.chebyshev().ok().flatten()?;
+    Some(ball.center.iter().copied().collect())
 }
 
 /// The spec of `--spec`, else the file's first (`None` when the file has none).
@@ -399,6 +432,7 @@ fn open_loop(
 /// The controller to replay: read from `--controller`, or built as `compile` would.
 fn replay_for(
     args: &super::SimulateArgs,
+    program: &Program,
     sys: &System,
     spec: &Spec,
     name: &str,
@@ -413,13 +447,19 @@ fn replay_for(
         precision: args.precision,
         semantics: args.semantics.map(super::SemanticsArg::semantics),
         inputs_grid: args.inputs_grid,
+        refine: args.refine,
         ..Overrides::default()
     };
     let plan = pipeline::plan(&overrides, sys);
-    let abs = crate::abstraction::build(sys, &plan.build_options()).map_err(|e| {
-        eprint!("{}", render_plain(&e, name, source));
-        EXIT_INPUT
-    })?;
+    let (abs, solved) = if pipeline::refine_wanted(&overrides, sys) {
+        refined(program, sys, spec, &overrides, &plan, name, source)?
+    } else {
+        let abs = crate::abstraction::build(sys, &plan.build_options()).map_err(|e| {
+            eprint!("{}", render_plain(&e, name, source));
+            EXIT_INPUT
+        })?;
+        (abs, None)
+    };
     let choice = pipeline::choose(&overrides, sys, spec);
     if let (Semantics::Paper, SpecBody::Ltl(_)) = (choice.semantics, &spec.body) {
         let e = crate::synthesis::SynthesisError::PaperNeedsRuns {
@@ -428,11 +468,20 @@ fn replay_for(
         eprint!("{}", render_plain(&e, name, source));
         return Err(EXIT_USAGE);
     }
-    let (c, _) = pipeline::synthesize_spec(sys, &abs, spec, choice.semantics, choice.grid)
-        .map_err(|e| {
-            eprint!("{}", e.render(name, source));
-            EXIT_INPUT
-        })?;
+    let mut cache = pipeline::ClassCache::new();
+    let (c, _) = pipeline::solve_spec(
+        sys,
+        &abs,
+        spec,
+        &choice,
+        solved.as_ref(),
+        &mut cache,
+        plan.max_memory,
+    )
+    .map_err(|e| {
+        eprint!("{}", e.render(name, source));
+        EXIT_INPUT
+    })?;
     Replay::from_controller(sys, &abs, &c).map_err(|e| {
         match e {
             FromControllerError::Emit(e) => eprint!("{}", render_plain(&e, name, source)),
@@ -444,6 +493,49 @@ fn replay_for(
         }
         EXIT_INPUT
     })
+}
+
+/// The refined cover `compile` builds for the system (one cover for all its specs, as
+/// `compile` refines it) and the controller of `spec` on it.
+fn refined(
+    program: &Program,
+    sys: &System,
+    spec: &Spec,
+    overrides: &Overrides,
+    plan: &pipeline::AbstractionPlan,
+    name: &str,
+    source: &str,
+) -> Result<
+    (
+        crate::abstraction::Abstraction,
+        Option<crate::synthesis::Controller>,
+    ),
+    i32,
+> {
+    let specs: Vec<&Spec> = program
+        .specs
+        .iter()
+        .filter(|s| s.system == sys.name)
+        .collect();
+    let tasks = pipeline::refine_tasks(overrides, sys, &specs).map_err(|e| {
+        eprint!("{}", e.render(name, source));
+        EXIT_INPUT
+    })?;
+    let opts = pipeline::refine_options(overrides, sys, plan);
+    eprintln!(
+        "progress: refining the cover of `{}` as `compile` does (target {} % of X, at most {} states and {} s)",
+        sys.name,
+        opts.target_coverage * 100.0,
+        opts.max_states,
+        opts.max_seconds
+    );
+    let out = crate::refine::refine(sys, &tasks, &opts).map_err(|e| {
+        eprint!("{}", render_plain(&e, name, source));
+        EXIT_INPUT
+    })?;
+    let i = specs.iter().position(|s| s.name == spec.name);
+    let c = i.and_then(|i| out.controllers.get(i).cloned());
+    Ok((out.abstraction, c))
 }
 
 /// The controller of `--controller` and its abstraction, read from their files.
