@@ -73,6 +73,10 @@ const NOT_TRIGGERABLE: &[(&str, &str)] = &[
         "the thread pool starts for every count the argument parser accepts",
     ),
     (
+        "pwac::io::stale_controller",
+        "needs the files of an earlier `pwac compile` of another version of the model; tests/controller_files.rs covers it",
+    ),
+    (
         "pwac::io::write",
         "needs an output directory that can be created but not written into",
     ),

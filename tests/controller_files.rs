@@ -520,3 +520,46 @@ fn simulate_builds_what_compile_builds() {
     assert!(o.status.success(), "{stdout}");
     assert!(stdout.contains("spec `tour` met at step"), "{stdout}");
 }
+
+/// After one gain of the model changed, `simulate --controller` refuses the old files with a
+/// code that names the mode and what changed; `--allow-stale` replays them with a warning.
+/// The files of the model itself replay without a word.
+#[test]
+fn a_stale_controller_is_refused() {
+    let dir = scratch("controller_files_stale");
+    let file = example("pola2013.pwa");
+    compile(&file, &dir, &["--emit", "json"]);
+    let text = std::fs::read_to_string(&file).unwrap();
+    let changed = text.replace("x1' = 0.5 x1 + 3;", "x1' = 0.6 x1 + 3;");
+    assert_ne!(changed, text);
+    let edited = dir.join("edited.pwa");
+    std::fs::write(&edited, changed).unwrap();
+    let run = |model: &Path, extra: &[&str]| {
+        pwac()
+            .arg("simulate")
+            .arg(model)
+            .arg("--controller")
+            .arg(dir.join("pola2013.tour.controller.json"))
+            .args(["--from", "-2.9, 0.2"])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let o = run(&file, &[]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success() && !err.contains("stale"), "{err}");
+    let o = run(&edited, &[]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("pwac::io::stale_controller"), "{err}");
+    assert!(err.contains("mode `m1`: A changed"), "{err}");
+    assert!(
+        o.stdout.is_empty(),
+        "no run: {}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    let o = run(&edited, &["--allow-stale"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("warning (--allow-stale)"), "{err}");
+    assert!(String::from_utf8_lossy(&o.stdout).contains("simulate `tour`"));
+}

@@ -232,6 +232,20 @@ pub enum SimulateError {
         /// What does not fit.
         reason: String,
     },
+    /// The controller's files were written for another version of the model.
+    #[error("`{path}` was built for another version of `{system}`: {changes}")]
+    #[diagnostic(
+        code(pwac::io::stale_controller),
+        help("rewrite the files with `pwac compile`, or pass `--allow-stale` to replay the old controller on the new dynamics anyway (no guarantee)")
+    )]
+    Stale {
+        /// The abstraction file.
+        path: String,
+        /// The system.
+        system: String,
+        /// What changed, `; `-separated.
+        changes: String,
+    },
 }
 
 impl SimulateError {

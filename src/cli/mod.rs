@@ -336,6 +336,10 @@ pub struct SimulateArgs {
     /// Replay this controller JSON written by `compile` instead of building one.
     #[arg(long, value_name = "FILE", conflicts_with_all = ["order", "precision", "inputs_grid", "semantics", "refine"])]
     pub controller: Option<PathBuf>,
+    /// Replay a `--controller` whose files were built for another version of the model (a
+    /// warning instead of `pwac::io::stale_controller`).
+    #[arg(long, requires = "controller")]
+    pub allow_stale: bool,
     /// The abstraction JSON of `--controller` (default: `<system>.abstraction.json` beside it).
     #[arg(long, value_name = "FILE", requires = "controller")]
     pub abstraction: Option<PathBuf>,

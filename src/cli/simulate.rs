@@ -589,6 +589,23 @@ fn read_replay(
         .report();
         return Err(EXIT_USAGE);
     }
+    // A file without a `system` object is no abstraction of pwac: the replay says why.
+    let changes = match a.get("system") {
+        Some(embedded) if embedded.is_object() => simulate::stale::changes(sys, embedded),
+        _ => Vec::new(),
+    };
+    if !changes.is_empty() {
+        let e = SimulateError::Stale {
+            path: apath.display().to_string(),
+            system: sys.name.clone(),
+            changes: changes.join("; "),
+        };
+        if !args.allow_stale {
+            e.report();
+            return Err(EXIT_INPUT);
+        }
+        eprintln!("warning (--allow-stale): {e}; replaying it anyway, with no guarantee");
+    }
     Replay::from_json(sys, &c, &a).map_err(|reason| {
         SimulateError::Replay {
             path: cpath.display().to_string(),

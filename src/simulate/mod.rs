@@ -13,6 +13,7 @@
 //! [`DisturbanceSampler`] of the options and adds `E w`.
 
 mod replay;
+pub mod stale;
 
 pub use replay::{FromControllerError, Replay, ReplayCell, ReplayEntry, REPLAY_TOL};
 
