@@ -12,6 +12,9 @@
     reason = "a test reports a failure by panicking"
 )]
 
+mod closed_loop_support;
+
+use closed_loop_support::{letter_of, Rng};
 use nalgebra::DVector;
 use pwac::model::{Program, Semantics, System};
 use pwac::simulate::{self, End, Replay, SimOptions, Trace};
@@ -63,42 +66,6 @@ fn compile(file: &Path, dir: &Path, flags: &[&str]) {
     );
 }
 
-/// SplitMix64.
-struct Rng(u64);
-
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
-/// A random point of the polytope (rejection in its box; its Chebyshev centre for slivers).
-fn point_in(rng: &mut Rng, p: &pwac::polytope::Polytope) -> Vec<f64> {
-    let bb = p.bounding_box().unwrap();
-    for _ in 0..200 {
-        let x: Vec<f64> = (0..p.dim())
-            .map(|i| bb.lo[i] + (bb.hi[i] - bb.lo[i]) * rng.unit())
-            .collect();
-        if p.contains_point(&x, 0.0) {
-            return x;
-        }
-    }
-    p.chebyshev()
-        .unwrap()
-        .expect("a cell is full-dimensional")
-        .center
-        .iter()
-        .copied()
-        .collect()
-}
-
 /// Every step of the trace follows the model (see the module's doc).
 fn check_dynamics(sys: &System, trace: &Trace, what: &str) {
     for pair in trace.steps.windows(2) {
@@ -139,18 +106,7 @@ fn check_dynamics(sys: &System, trace: &Trace, what: &str) {
 fn dfa_accepts(sys: &System, spec: &pwac::model::Spec, trace: &Trace) -> bool {
     let props = pwac::pipeline::propositions(sys);
     let dfa = pwac::synthesis::spec_dfa(&spec.body, &props).unwrap();
-    let letter = |x: &[f64]| -> u64 {
-        dfa.propositions
-            .iter()
-            .enumerate()
-            .filter(|(_, p)| {
-                sys.regions
-                    .iter()
-                    .find(|r| &r.name == *p)
-                    .is_some_and(|r| r.pieces.iter().any(|q| q.contains_point(x, 1e-7)))
-            })
-            .fold(0, |acc, (i, _)| acc | (1 << i))
-    };
+    let letter = |x: &[f64]| letter_of(sys, &dfa.propositions, x, 1e-7);
     let mut q = dfa.initial[0];
     for s in &trace.steps {
         q = pwac::synthesis::dfa_step(&dfa, q, letter(&s.x)).unwrap();
@@ -199,7 +155,7 @@ fn replay_runs(program: &Program, cpath: &Path) -> Tally {
     let mut rng = Rng(0x5EED ^ what.len() as u64);
     for run in 0..RUNS {
         let cell = winning[run % winning.len()];
-        let x0 = point_in(&mut rng, &r.cells[cell].poly);
+        let x0 = rng.point_in(&r.cells[cell].poly);
         let disturbance = sys.disturbance.as_ref().map(|d| {
             let kind = if run % 2 == 0 {
                 DisturbanceKind::Vertices

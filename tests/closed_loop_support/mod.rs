@@ -47,6 +47,21 @@ impl Rng {
     }
 }
 
+/// The letter of a point over the propositions `props`: the label of the point itself, from
+/// the regions (not from the cells), each piece with slack `tol`.
+pub fn letter_of(sys: &System, props: &[String], x: &[f64], tol: f64) -> u64 {
+    props
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| {
+            sys.regions
+                .iter()
+                .find(|r| &r.name == *p)
+                .is_some_and(|r| r.pieces.iter().any(|q| q.contains_point(x, tol)))
+        })
+        .fold(0, |acc, (i, _)| acc | (1 << i))
+}
+
 /// What the runs of one (spec, configuration) did.
 #[derive(Debug, Default, Clone, Copy)]
 pub struct Stats {
@@ -152,19 +167,7 @@ pub fn game_runs_with(
         c.spec
     );
     let dfa = &c.automaton;
-    let letter = |x: &[f64]| -> u64 {
-        // The label of the point itself, from the regions (not from the cells).
-        dfa.propositions
-            .iter()
-            .enumerate()
-            .filter(|(_, p)| {
-                sys.regions
-                    .iter()
-                    .find(|r| &r.name == *p)
-                    .is_some_and(|r| r.pieces.iter().any(|q| q.contains_point(x, 0.0)))
-            })
-            .fold(0, |acc, (i, _)| acc | (1 << i))
-    };
+    let letter = |x: &[f64]| -> u64 { letter_of(sys, &dfa.propositions, x, 0.0) };
     let mut stats = Stats {
         runs,
         ..Stats::default()
