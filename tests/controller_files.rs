@@ -519,3 +519,39 @@ fn a_stale_controller_is_refused() {
     assert!(err.contains("warning (--allow-stale)"), "{err}");
     assert!(String::from_utf8_lossy(&o.stdout).contains("simulate `tour`"));
 }
+
+/// `compile --check --require-realizable` on stale outputs says they are stale and exits 1,
+/// before (and instead of) the unrealizable spec's 3; on fresh outputs it exits 3.
+#[test]
+fn check_reports_stale_outputs_before_unrealizable_specs() {
+    let dir = scratch("controller_files_check");
+    let file = example("dionysos_pwa3.pwa");
+    compile(&file, &dir, &["--emit", "json"]);
+    let check = || {
+        pwac()
+            .arg("compile")
+            .arg(&file)
+            .args([
+                "--emit",
+                "json",
+                "--check",
+                "--require-realizable",
+                "--out-dir",
+            ])
+            .arg(&dir)
+            .output()
+            .unwrap()
+    };
+    // `reach_goal` wins from no initial cell (coverage 0 %).
+    let o = check();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    let path = dir.join("dionysos_pwa.reach_p1.controller.json");
+    let mut text = std::fs::read_to_string(&path).unwrap();
+    text.push('\n');
+    std::fs::write(&path, text).unwrap();
+    let o = check();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("pwac::io::stale_outputs"), "{err}");
+}

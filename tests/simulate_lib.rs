@@ -10,6 +10,8 @@
     reason = "a test reports a failure by panicking"
 )]
 
+mod closed_loop_support;
+
 use nalgebra::DVector;
 use pwac::abstraction::{self, Abstraction};
 use pwac::model::{Program, Semantics, Spec, System};
@@ -93,17 +95,7 @@ fn check_dynamics(sys: &System, trace: &Trace) {
 
 /// The letter of a point over the DFA's propositions, from the regions themselves.
 fn letter(sys: &System, c: &Controller, x: &[f64]) -> u64 {
-    c.automaton
-        .propositions
-        .iter()
-        .enumerate()
-        .filter(|(_, p)| {
-            sys.regions
-                .iter()
-                .find(|r| &r.name == *p)
-                .is_some_and(|r| r.pieces.iter().any(|q| q.contains_point(x, 0.0)))
-        })
-        .fold(0, |acc, (i, _)| acc | (1 << i))
+    closed_loop_support::letter_of(sys, &c.automaton.propositions, x, 0.0)
 }
 
 /// Runs the game controller from the centre of every winning initial cell (up to `most`) and

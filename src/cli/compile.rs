@@ -126,6 +126,10 @@ fn compile(args: &CompileArgs) -> i32 {
         }
     }
     written.warn(args);
+    // `--check` first: stale outputs are reported (and exit 1) before an unrealizable spec.
+    if args.check && code == EXIT_OK {
+        code = super::check_outputs::run(args, &program, sink.into_files());
+    }
     if code == EXIT_OK && args.require_realizable && !unrealizable.is_empty() {
         RunError::Unrealizable {
             count: unrealizable.len(),
@@ -133,9 +137,6 @@ fn compile(args: &CompileArgs) -> i32 {
         }
         .report();
         return EXIT_UNREALIZABLE;
-    }
-    if args.check && code == EXIT_OK {
-        return super::check_outputs::run(args, &program, sink.into_files());
     }
     code
 }
