@@ -14,7 +14,7 @@
 use super::LowerError;
 use crate::diagnostics::Span;
 use crate::model::{Mode, Region};
-use crate::polytope::{system_scale, Polytope, PolytopeError};
+use crate::polytope::{axis_ratio, system_scale, Polytope, PolytopeError, MAX_AXIS_RATIO};
 use crate::sema::HSystem;
 
 /// Most pieces the coverage test keeps before giving up (a bound on work, never reached by
@@ -71,6 +71,53 @@ fn point(p: &Polytope, vars: &[String]) -> String {
     }
 }
 
+/// X's box from the rows on one variable alone (its `x in [lo, hi]` bounds), when every axis
+/// has both: the ranges are compared before any geometry, since an X too wide for the
+/// tolerances may not even be measured.
+fn declared_ranges(s: &HSystem) -> Option<(Vec<f64>, Vec<f64>)> {
+    let n = s.state_vars.len();
+    let (mut lo, mut hi) = (vec![f64::NEG_INFINITY; n], vec![f64::INFINITY; n]);
+    for r in &s.x_rows {
+        let mut on = r.coeffs.iter().enumerate().filter(|(_, c)| **c != 0.0);
+        if let (Some((k, &c)), None) = (on.next(), on.next()) {
+            if c > 0.0 {
+                hi[k] = hi[k].min(r.rhs / c);
+            } else {
+                lo[k] = lo[k].max(r.rhs / c);
+            }
+        }
+    }
+    let finite = lo.iter().chain(&hi).all(|v| v.is_finite());
+    let solid = lo.iter().zip(&hi).all(|(l, h)| l < h);
+    (finite && solid).then_some((lo, hi))
+}
+
+/// `axis_ranges` when X's box `[lo, hi]` is beyond [`MAX_AXIS_RATIO`].
+fn too_wide(s: &HSystem, lo: &[f64], hi: &[f64]) -> Option<LowerError> {
+    if axis_ratio(lo, hi) <= MAX_AXIS_RATIO {
+        return None;
+    }
+    let big = |k: usize| lo[k].abs().max(hi[k].abs());
+    let wide = (0..lo.len()).max_by(|&a, &b| big(a).total_cmp(&big(b)))?;
+    let narrow = (0..lo.len()).min_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b])))?;
+    let name = |k: usize| s.state_vars.get(k).cloned().unwrap_or_default();
+    Some(LowerError::AxisRanges {
+        span: s.x_span,
+        wide: name(wide),
+        big: big(wide),
+        narrow: name(narrow),
+        width: hi[narrow] - lo[narrow],
+        help: format!(
+            "volume is judged to about 1e-7 of the largest coordinate, but never coarser than \
+             1e-4 of the narrowest half-width; that works while the largest coordinate is at \
+             most {MAX_AXIS_RATIO:e} times the narrowest half-width: rescale `{}` or `{}` \
+             (kPa instead of Pa, mm instead of m) so that their ranges come closer",
+            name(wide),
+            name(narrow)
+        ),
+    })
+}
+
 /// Runs every check, pushing the failures onto `errors`; the system's scale when X is sound.
 pub fn check(
     s: &HSystem,
@@ -84,6 +131,10 @@ pub fn check(
         LowerError::UnboundedStateSpace { span: s.x_span },
         LowerError::EmptyStateSpace { span: s.x_span },
     );
+    if let Some(e) = declared_ranges(s).and_then(|(lo, hi)| too_wide(s, &lo, &hi)) {
+        errors.push(e);
+        return None;
+    }
     let scale = match solid(x, s.x_span, None, unbounded, empty) {
         Ok(scale) => scale,
         Err(e) => {
@@ -91,6 +142,15 @@ pub fn check(
             return None;
         }
     };
+    // X bounded by `where` constraints: its box, now that it is known to exist.
+    if let Some(e) = x
+        .bounding_box()
+        .ok()
+        .and_then(|bb| too_wide(s, bb.lo.as_slice(), bb.hi.as_slice()))
+    {
+        errors.push(e);
+        return None;
+    }
     if u.dim() > 0 {
         match u.bounding_box() {
             Err(PolytopeError::Unbounded) => {

@@ -90,6 +90,26 @@ pub enum LowerError {
         #[label("unbounded")]
         span: Span,
     },
+    /// X's axes differ in range by more than the tolerances can serve
+    /// (`polytope::MAX_AXIS_RATIO`).
+    #[error("the ranges of the state variables differ by too many orders of magnitude")]
+    #[diagnostic(code(pwac::lower::axis_ranges))]
+    AxisRanges {
+        /// The `state` declaration.
+        #[label("{wide} reaches {big:e}, {narrow} is only {width:e} wide")]
+        span: Span,
+        /// The variable with the largest coordinate.
+        wide: String,
+        /// Its largest absolute coordinate.
+        big: f64,
+        /// The variable with the narrowest range.
+        narrow: String,
+        /// Its width.
+        width: f64,
+        /// What to do.
+        #[help]
+        help: String,
+    },
     /// U is empty.
     #[error("the input set U is empty")]
     #[diagnostic(
