@@ -191,10 +191,10 @@ pub fn refine_tasks<'a>(
     sys: &System,
     specs: &[&'a Spec],
 ) -> Result<Vec<Task<'a>>, SolveError> {
-    let props = propositions(sys);
     specs
         .iter()
         .map(|spec| {
+            let props = synthesis::spec_propositions(sys, &spec.body);
             let choice = choose(o, sys, spec);
             let dfa = synthesis::spec_dfa(&spec.body, &props).map_err(SolveError::Ltl)?;
             Ok(Task {
@@ -207,7 +207,9 @@ pub fn refine_tasks<'a>(
         .collect()
 }
 
-/// The proposition list of a system's automata: its region names in declaration order.
+/// A system's region names in declaration order (a spec's automaton is numbered over
+/// `synthesis::spec_propositions`, which is this list unless the spec uses a region past the
+/// 64th).
 pub fn propositions(sys: &System) -> Vec<String> {
     sys.regions.iter().map(|r| r.name.clone()).collect()
 }
@@ -344,7 +346,8 @@ pub fn solve_spec(
     match solved {
         Some(c) => {
             let dfa =
-                synthesis::spec_dfa(&spec.body, &propositions(sys)).map_err(SolveError::Ltl)?;
+                synthesis::spec_dfa(&spec.body, &synthesis::spec_propositions(sys, &spec.body))
+                    .map_err(SolveError::Ltl)?;
             Ok((c.clone(), dfa))
         }
         None => synthesize_spec_cached(
@@ -370,7 +373,7 @@ pub fn synthesize_spec_cached(
     cache: &mut ClassCache,
     max_memory: usize,
 ) -> Result<(Controller, Automaton), SolveError> {
-    let props = propositions(sys);
+    let props = synthesis::spec_propositions(sys, &spec.body);
     match (semantics, &spec.body) {
         (Semantics::Paper, SpecBody::Runs(runs)) => {
             let dfa = synthesis::spec_dfa(&spec.body, &props).map_err(SolveError::Ltl)?;
@@ -390,6 +393,7 @@ pub fn synthesize_spec_cached(
             if abs.remainder.is_some() {
                 labels.push(Vec::new());
             }
+            let labels = synthesis::labels_over(sys, &props, labels);
             let table =
                 crate::ltl::spec_dfa_over(&spec.body, &props, &labels).map_err(SolveError::Ltl)?;
             let states = synthesis::game::product_states(abs, &table);

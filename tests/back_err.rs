@@ -58,11 +58,11 @@ const NOT_TRIGGERABLE: &[(&str, &str)] = &[
     ),
     (
         "pwac::ltl::proposition_out_of_range",
-        "the proposition list of a spec is its system's regions, and a formula over more than 64 of them is `too_many_propositions` first",
+        "a spec is translated over the regions it uses when one of them is past the 64th, and a formula over more than 64 of them is `too_many_propositions` first",
     ),
     (
         "pwac::ltl::too_many_propositions",
-        "needs a system of more than 64 regions; tests/ltl_automata.rs covers it on `pwac ltl`",
+        "a spec over more than 64 regions is reported by `pwac check` (tests/second_day.rs); tests/ltl_automata.rs covers it on `pwac ltl`",
     ),
     (
         "pwac::ltl::automaton_too_large",

@@ -300,7 +300,17 @@ fn size_limits_are_diagnosed() {
     assert!(e.help().is_some());
     // 65 propositions: beyond a letter.
     let e = ltl::translate(&sequencing(ltl::MAX_PROPOSITIONS + 1)).expect_err("65");
-    assert_eq!(e, LtlError::TooManyPropositions { count: 65, max: 64 });
+    assert!(
+        matches!(
+            e,
+            LtlError::TooManyPropositions {
+                count: 65,
+                max: 64,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
     assert_eq!(
         e.code().map(|c| c.to_string()).as_deref(),
         Some("pwac::ltl::too_many_propositions")

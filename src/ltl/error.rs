@@ -32,6 +32,9 @@ pub enum LtlError {
         count: usize,
         /// [`crate::ltl::MAX_PROPOSITIONS`].
         max: usize,
+        /// The first use of the first proposition past the limit (empty for region automata).
+        #[label("proposition number {max}")]
+        span: SourceSpan,
     },
     /// An automaton outgrew a size limit of the construction.
     #[error("the automaton of this specification needs more than {limit} {what}")]
@@ -50,13 +53,16 @@ pub enum LtlError {
     #[error("proposition `{name}` is number {index} of the proposition list, beyond the 64 a letter holds")]
     #[diagnostic(
         code(pwac::ltl::proposition_out_of_range),
-        help("letters are 64-bit masks; declare the regions a spec uses among the first 64")
+        help("letters are 64-bit masks; a spec is translated over the regions it uses, so this list was given by a caller of the library: pass at most 64 propositions")
     )]
     PropositionOutOfRange {
         /// The name.
         name: String,
         /// Its index in the proposition list.
         index: usize,
+        /// Where it was used (empty for region automata).
+        #[label("number {index}")]
+        span: SourceSpan,
     },
     /// A proposition of the formula is not in the proposition list it is translated over.
     #[error("proposition `{name}` is not one of the given propositions")]

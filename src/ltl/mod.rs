@@ -90,6 +90,15 @@ pub struct Translation {
     pub dfa: Automaton,
 }
 
+/// The propositions a spec's body uses: those of its formula in order of first appearance,
+/// or the regions of its runs.
+pub fn body_propositions(body: &crate::model::SpecBody) -> Vec<String> {
+    match body {
+        crate::model::SpecBody::Ltl(f) => propositions(f),
+        crate::model::SpecBody::Runs(rs) => runs::propositions(rs),
+    }
+}
+
 /// The propositions of `f`, in order of first appearance (left to right).
 pub fn propositions(f: &Ltl) -> Vec<String> {
     fn walk(f: &Ltl, out: &mut Vec<String>) {
@@ -144,6 +153,7 @@ fn map_props(
         return Err(LtlError::TooManyPropositions {
             count: own.len(),
             max,
+            span: span_of(&own[max]).into(),
         });
     }
     own.iter()
@@ -162,6 +172,7 @@ fn map_props(
                         Err(LtlError::PropositionOutOfRange {
                             name: p.clone(),
                             index,
+                            span: span_of(p).into(),
                         })
                     }
                 })

@@ -30,6 +30,46 @@ use crate::polytope::{Polytope, PolytopeError, VPoly};
 pub use classes::{InputClass, Overlap};
 pub use validate::{semantics_of, validate, SpecError};
 
+/// The proposition list of a spec's automaton (bit `i` of a letter is entry `i`): its system's
+/// regions in declaration order, or, when the spec uses a region past the first
+/// [`crate::ltl::MAX_PROPOSITIONS`] (a letter's bits), only the regions it uses, still in
+/// declaration order. So any region of a system can appear in a spec, and a spec over the
+/// first 64 keeps the numbering (and the outputs) it always had.
+pub fn spec_propositions(system: &System, body: &crate::model::SpecBody) -> Vec<String> {
+    let all: Vec<String> = system.regions.iter().map(|r| r.name.clone()).collect();
+    let used = crate::ltl::body_propositions(body);
+    let max = crate::ltl::MAX_PROPOSITIONS;
+    if used
+        .iter()
+        .all(|p| all.iter().position(|q| q == p).is_some_and(|i| i < max))
+    {
+        return all;
+    }
+    all.into_iter().filter(|r| used.contains(r)).collect()
+}
+
+/// The cells' labels (indices into the system's regions) as indices into `props` (a
+/// [`spec_propositions`] list): the identity for the full list, the regions outside it
+/// dropped otherwise.
+pub fn labels_over(system: &System, props: &[String], labels: Vec<Vec<usize>>) -> Vec<Vec<usize>> {
+    if props.len() == system.regions.len() {
+        return labels;
+    }
+    let pos: Vec<Option<usize>> = system
+        .regions
+        .iter()
+        .map(|r| props.iter().position(|p| p == &r.name))
+        .collect();
+    labels
+        .into_iter()
+        .map(|l| {
+            l.iter()
+                .filter_map(|&r| pos.get(r).copied().flatten())
+                .collect()
+        })
+        .collect()
+}
+
 /// The DFA of a spec over a given proposition list (for a system, its region names in
 /// declaration order): the good-prefix DFA of the formula, or of the region automaton.
 pub fn spec_dfa(

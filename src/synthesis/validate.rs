@@ -61,8 +61,8 @@ pub fn validate(
             continue;
         };
         if let SpecBody::Ltl(f) = &spec.body {
-            // The proposition list of the spec's DFA: its system's regions, in order.
-            let props: Vec<String> = sys.regions.iter().map(|r| r.name.clone()).collect();
+            // The proposition list of the spec's DFA.
+            let props = super::spec_propositions(sys, &spec.body);
             if let Err(e) = crate::ltl::check_formula(f, &props) {
                 errors.push(e.into());
             }
