@@ -104,6 +104,11 @@ pub fn run<B: Backend>(
         cover_vol += b.volume(&it.c).map_err(&w)?;
     }
     let gap = x_vol.is_some_and(|v| v - cover_vol > REMAINDER_VOLUME_TOL * v);
+    // `max_states` bounds every order, X_0 included (the next orders check it as they grow).
+    let states0 = cur.len() + usize::from(gap);
+    if states0 > opts.max_states {
+        return Err(too_many_states(sys, opts, 0, states0, false, &[]));
+    }
     let mut rem = Remainder {
         exists: gap,
         cover: Vec::new(),

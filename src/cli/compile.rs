@@ -84,6 +84,11 @@ pub fn run(args: &CompileArgs) -> i32 {
             .filter(|s| s.system == sys.name)
             .filter(|s| args.spec.as_ref().is_none_or(|n| *n == s.name))
             .collect();
+        // `--spec X` builds only the system of X.
+        if args.spec.is_some() && specs.is_empty() {
+            continue;
+        }
+        super::refine::warn_unread_flags(args, sys);
         let ctx = Context {
             args,
             pool: pool.as_ref(),
@@ -169,6 +174,8 @@ fn compile_system(
         }
     };
     print_remainder(&abs);
+    let fitted = super::size::fit(args, sys, &abs);
+    let args = fitted.as_ref().unwrap_or(args);
     if let Err(e) = write_abstraction(args, sys, &plan, &abs, ctx.sink, written) {
         match e {
             StageError::Io(reason) => RunError::Write { reason }.report(),
@@ -386,7 +393,7 @@ fn synthesis_stage(
     written: &mut Written,
 ) -> Result<Vec<SpecReport>, StageError> {
     let progress = Progress::new();
-    if !specs.is_empty() && !args.emit.is_empty() && !args.emit.contains(&EmitFormat::None) {
+    if !specs.is_empty() && !args.emit.contains(&EmitFormat::None) {
         sink.create_dir(&args.out_dir).map_err(StageError::Io)?;
     }
     let overrides = args.overrides();
@@ -454,7 +461,7 @@ fn put_files(
 ) -> Result<(), StageError> {
     let mut dir_made = false;
     for format in Format::ALL {
-        if !args.emit.iter().any(|f| f.format() == Some(format)) {
+        if !args.formats().iter().any(|f| f.format() == Some(format)) {
             continue;
         }
         let files = crate::emit::files::files(format, subject)

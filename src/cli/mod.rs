@@ -14,6 +14,7 @@ mod outputs;
 mod progress;
 mod refine;
 pub mod simulate;
+mod size;
 mod summary;
 
 use clap::{Parser, Subcommand, ValueEnum};
@@ -43,6 +44,8 @@ pub enum Command {
     /// Parse and check a `.pwa` file; print diagnostics only.
     Check(CheckArgs),
     /// Build the abstraction, the automata and the controllers, and write them out.
+    // A negative number is a value (`--order -1` is then out of range), not a flag.
+    #[command(allow_negative_numbers = true)]
     Compile(CompileArgs),
     /// Show what changed between two outputs (files of one format, or output directories).
     Diff(DiffArgs),
@@ -89,7 +92,7 @@ fn parse_memory(s: &str) -> Result<usize, String> {
 }
 
 /// `pwac compile FILE …`
-#[derive(Debug, clap::Args)]
+#[derive(Debug, Clone, clap::Args)]
 pub struct CompileArgs {
     /// The `.pwa` file.
     pub file: PathBuf,
@@ -127,8 +130,9 @@ pub struct CompileArgs {
     #[arg(long, value_name = "K",
           value_parser = ranged(1, MAX_GRID))]
     pub inputs_grid: Option<usize>,
-    /// Formats to write, comma separated; `none` writes nothing (the summary only).
-    #[arg(long, value_delimiter = ',', default_value = "json,dot,svg")]
+    /// Formats to write, comma separated; `none` writes nothing (the summary only). Default
+    /// `json,dot,svg`, or JSON only when the abstraction's DOT would pass `--warn-size`.
+    #[arg(long, value_delimiter = ',')]
     pub emit: Vec<EmitFormat>,
     /// Output directory.
     #[arg(long, default_value = "out")]
@@ -237,6 +241,15 @@ impl SemanticsArg {
 }
 
 impl CompileArgs {
+    /// The formats to write: `--emit`, or `json,dot,svg` when it is not given.
+    pub fn formats(&self) -> Vec<EmitFormat> {
+        if self.emit.is_empty() {
+            vec![EmitFormat::Json, EmitFormat::Dot, EmitFormat::Svg]
+        } else {
+            self.emit.clone()
+        }
+    }
+
     /// The flags that override the file's settings.
     pub fn overrides(&self) -> crate::pipeline::Overrides {
         crate::pipeline::Overrides {

@@ -75,3 +75,35 @@ pub enum RefineStageError {
     /// The rounds failed.
     Refine(RefineError),
 }
+
+/// Warns, on stderr, about the flags that only refinement reads when `sys` is not refined
+/// (no `--refine`, no `refine;` in its `abstraction` block): they would be ignored silently.
+pub fn warn_unread_flags(args: &CompileArgs, sys: &System) {
+    if pipeline::refine_wanted(&args.overrides(), sys) {
+        return;
+    }
+    let given: Vec<&str> = [
+        (args.target_coverage.is_some(), "`--target-coverage`"),
+        (args.max_seconds.is_some(), "`--max-seconds`"),
+        (args.refine_with.is_some(), "`--refine-with`"),
+        (args.no_refine_inputs, "`--no-refine-inputs`"),
+    ]
+    .into_iter()
+    .filter_map(|(on, flag)| on.then_some(flag))
+    .collect();
+    if given.is_empty() {
+        return;
+    }
+    eprintln!(
+        "warning: {} {} read only by spec-guided refinement, and system `{}` is built uniformly: \
+         {} ignored; add `--refine` to refine",
+        given.join(", "),
+        if given.len() == 1 { "is" } else { "are" },
+        sys.name,
+        if given.len() == 1 {
+            "it is"
+        } else {
+            "they are"
+        },
+    );
+}
