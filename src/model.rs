@@ -235,3 +235,8 @@ pub struct ControllerSettings {
     /// `inputs grid K;`: input classes are the cells of a K-per-axis grid of U.
     pub inputs_grid: Option<usize>,
 }
+
+/// The most classes an input grid may have in all (`K^m` for m inputs): each class gets its
+/// successor set computed exactly in every cell. `inputs grid K;`, `--inputs-grid K` and
+/// refinement's input grids are all bounded by it.
+pub const MAX_GRID_CLASSES: usize = 1024;

@@ -41,7 +41,7 @@ pub const MAX_GRID: usize = 1000;
 
 /// At most this many grid classes per cell (the bound of `--inputs-grid`, and of a cell's
 /// refined input grid).
-pub const MAX_GRID_CLASSES: usize = 1024;
+pub const MAX_GRID_CLASSES: usize = crate::model::MAX_GRID_CLASSES;
 
 /// Default `--target-coverage` (percent of X): refine until every controller covers X, or a
 /// budget or the lack of progress stops the rounds.

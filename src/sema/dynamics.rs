@@ -118,7 +118,7 @@ impl Analyzer {
                     name: t.clone(),
                     span: st.target.span,
                 }),
-                Some(NameRef::Const(_)) | Some(NameRef::Other(_)) | None => {
+                Some(NameRef::Const(_) | NameRef::Failed | NameRef::Other(_)) | None => {
                     self.not_a_state_variable(t, names, state, st.target.span)
                 }
             }
@@ -159,7 +159,7 @@ impl Analyzer {
         span: Span,
     ) {
         let kind = match names.get(t) {
-            Some(NameRef::Const(_)) => Some("constant"),
+            Some(NameRef::Const(_) | NameRef::Failed) => Some("constant"),
             Some(NameRef::Other(k)) => Some(*k),
             _ => None,
         };

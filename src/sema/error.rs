@@ -268,16 +268,19 @@ pub enum SemaError {
     #[error("matrix rows have different lengths ({first} and {found})")]
     #[diagnostic(
         code(pwac::sema::ragged_matrix),
-        help("every row of a matrix needs the same number of elements; rows are separated by `;`")
+        help("every row of a matrix needs the same number of elements; rows are separated by `;`, elements by spaces or commas, and an element is a signed product: `[1 -k]` and `[1-k]` both have two elements, `[(1 - k) k]` has two, `[k (1 - k)]` has two as `[2 (1 - k)]` does")
     )]
     RaggedMatrix {
         /// Length of the first row.
         first: usize,
         /// Length of this row.
         found: usize,
-        /// The offending row's first element.
+        /// The offending row.
         #[label("this row has {found} elements")]
         span: Span,
+        /// The first row's and its elements as read, one label each.
+        #[label(collection)]
+        elements: Vec<miette::LabeledSpan>,
     },
     /// A number that overflows or an operation without a real result.
     #[error("{what} is not a finite number")]

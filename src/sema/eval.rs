@@ -123,6 +123,9 @@ pub enum NameRef {
     Disturbance(usize),
     /// Something that is not a value (region, mode, system, …).
     Other(&'static str),
+    /// A constant whose value could not be computed: that error is reported, and its uses
+    /// report nothing more (a false "unknown name" would follow otherwise).
+    Failed,
 }
 
 impl NameRef {
@@ -134,6 +137,7 @@ impl NameRef {
             NameRef::Input(_) => "input",
             NameRef::Disturbance(_) => "disturbance",
             NameRef::Other(k) => k,
+            NameRef::Failed => "constant",
         }
     }
 }
@@ -602,13 +606,32 @@ impl Ctx<'_> {
             self.errors.push(SemaError::EmptyMatrix { span });
             return None;
         }
+        let rows: Vec<Vec<Expr>> = rows.iter().map(|r| split_juxtaposed(r)).collect();
+        let rows = rows.as_slice();
         let width = rows[0].len();
-        for r in rows {
+        for (k, r) in rows.iter().enumerate() {
             if r.len() != width {
+                // Both rows' elements as read: a surprise (`[1-k k; 0 1]` reads `1`, `-k`, `k`)
+                // may sit in either.
+                let label = |row: usize| {
+                    move |(i, e): (usize, &Expr)| {
+                        miette::LabeledSpan::new_with_span(
+                            Some(format!("row {} element {}", row + 1, i + 1)),
+                            e.span,
+                        )
+                    }
+                };
+                let elements = rows[0]
+                    .iter()
+                    .enumerate()
+                    .map(label(0))
+                    .chain(r.iter().enumerate().map(label(k)))
+                    .collect();
                 self.errors.push(SemaError::RaggedMatrix {
                     first: width,
                     found: r.len(),
                     span: r[0].span.join(r[r.len() - 1].span),
+                    elements,
                 });
                 return None;
             }
@@ -664,6 +687,7 @@ impl Ctx<'_> {
             Some(NameRef::State(i)) => self.variable(n, span, Space::State, *i),
             Some(NameRef::Input(i)) => self.variable(n, span, Space::Input, *i),
             Some(NameRef::Disturbance(i)) => self.variable(n, span, Space::Disturbance, *i),
+            Some(NameRef::Failed) => None,
             Some(NameRef::Other(kind)) => {
                 self.errors.push(SemaError::NotAValue {
                     name: n.to_string(),
@@ -801,4 +825,59 @@ impl Ctx<'_> {
     pub fn is_constant(f: &Aff) -> bool {
         f.is_constant()
     }
+}
+
+/// A row of a matrix with every element `name (…)` of a name that is not a built-in function
+/// read as two elements, `name` and `(…)`, as `2 (…)` is: inside brackets names and numbers
+/// behave alike (docs/language.md). Outside brackets the same text is a product.
+fn split_juxtaposed(row: &[Expr]) -> Vec<Expr> {
+    let one = |kind: AtomKind, span: Span| Expr {
+        terms: vec![(
+            false,
+            Term {
+                factors: vec![(
+                    MulOp::Mul,
+                    Factor {
+                        negs: 0,
+                        base: Atom { kind, span },
+                        exps: Vec::new(),
+                        span,
+                    },
+                )],
+                span,
+            },
+        )],
+        span,
+    };
+    let mut out = Vec::with_capacity(row.len());
+    for e in row {
+        let call = match e.terms.as_slice() {
+            [(false, t)] => match t.factors.as_slice() {
+                [(_, f)] if f.exps.is_empty() => match &f.base.kind {
+                    AtomKind::Call(name, args)
+                        if args.len() == 1 && !FUNCTIONS.iter().any(|g| g.0 == name.name) =>
+                    {
+                        Some((f.negs, name, &args[0]))
+                    }
+                    _ => None,
+                },
+                _ => None,
+            },
+            _ => None,
+        };
+        let Some((negs, name, arg)) = call else {
+            out.push(e.clone());
+            continue;
+        };
+        let mut first = one(AtomKind::Name(name.name.clone()), name.span);
+        if let Some((_, t)) = first.terms.first_mut() {
+            if let Some((_, f)) = t.factors.first_mut() {
+                f.negs = negs;
+            }
+        }
+        let paren_span = Span::new(name.span.end, e.span.end);
+        out.push(first);
+        out.push(one(AtomKind::Paren(Box::new(arg.clone())), paren_span));
+    }
+    out
 }

@@ -306,10 +306,8 @@ impl Analyzer {
             if let Item::Const(c) = item {
                 let v = self.eval_const(&c.value, &self.global_vals.clone());
                 if self.declare_global(&c.name, Global::Const) {
-                    if let Some(v) = v {
-                        self.global_vals
-                            .insert(c.name.name.clone(), NameRef::Const(v));
-                    }
+                    let r = v.map_or(NameRef::Failed, NameRef::Const);
+                    self.global_vals.insert(c.name.name.clone(), r);
                 }
             }
         }

@@ -10,6 +10,7 @@
 use super::eval::{Ctx, NameRef, Val};
 use super::{did_you_mean, Analyzer, HSystem, SemaError};
 use crate::diagnostics::Span;
+use crate::model::MAX_GRID_CLASSES;
 use crate::model::{AbstractionSettings, ControllerSettings, RefineOperator, Semantics};
 use crate::polytope::{Norm, SplitPolicy};
 use crate::syntax::ast::{self, Item, SettingArg};
@@ -32,7 +33,7 @@ impl Analyzer {
                 if is_abs {
                     self.abstraction(d);
                 } else {
-                    self.controller(d);
+                    self.controller(d, None);
                 }
                 continue;
             };
@@ -53,7 +54,7 @@ impl Analyzer {
                     systems[i].abstraction = s;
                 }
             } else {
-                let s = self.controller(d);
+                let s = self.controller(d, idx.map(|i| systems[i].input_vars.len()));
                 if let Some(i) = idx {
                     systems[i].controller = s;
                 }
@@ -369,7 +370,8 @@ impl Analyzer {
         }
     }
 
-    fn controller(&mut self, d: &ast::SettingsDecl) -> ControllerSettings {
+    /// The `controller` block of a system with `inputs` input variables (`None`: unknown).
+    fn controller(&mut self, d: &ast::SettingsDecl, inputs: Option<usize>) -> ControllerSettings {
         self.check_dups(d);
         let mut out = ControllerSettings::default();
         const KNOWN: [&str; 2] = ["semantics", "inputs"];
@@ -399,7 +401,21 @@ impl Analyzer {
                             let v = self.setting_number(n);
                             match v {
                                 Some(v) if v.fract() == 0.0 && (1.0..=1000.0).contains(&v) => {
-                                    out.inputs_grid = Some(v as usize)
+                                    let k = v as usize;
+                                    match inputs.map(|m| grid_fits(k, m)) {
+                                        Some(Err(best)) => self.bad(
+                                            s,
+                                            n.span(),
+                                            &format!(
+                                                "{k} per axis over {} inputs is more than {MAX_GRID_CLASSES} classes",
+                                                inputs.unwrap_or(0)
+                                            ),
+                                            &format!(
+                                                "use at most `inputs grid {best};` (each class gets its successors computed exactly in every cell)"
+                                            ),
+                                        ),
+                                        _ => out.inputs_grid = Some(k),
+                                    }
                                 }
                                 _ => self.bad(
                                     s,
@@ -420,4 +436,17 @@ impl Analyzer {
         }
         out
     }
+}
+
+/// Does a grid of `k` per axis over `m` inputs stay within [`MAX_GRID_CLASSES`] classes? If
+/// not, the finest grid that does.
+fn grid_fits(k: usize, m: usize) -> Result<(), usize> {
+    let classes = |b: usize| b.checked_pow(m as u32).unwrap_or(usize::MAX);
+    if classes(k) <= MAX_GRID_CLASSES {
+        return Ok(());
+    }
+    Err((1..k)
+        .rev()
+        .find(|&b| classes(b) <= MAX_GRID_CLASSES)
+        .unwrap_or(1))
 }

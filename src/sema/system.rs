@@ -61,9 +61,8 @@ impl Analyzer {
                 SysItem::Const(c) => {
                     let v = self.eval_const(&c.value, &names);
                     if self.declare_local(&c.name, &mut decls) {
-                        if let Some(v) = v {
-                            names.insert(c.name.name.clone(), NameRef::Const(v));
-                        }
+                        let r = v.map_or(NameRef::Failed, NameRef::Const);
+                        names.insert(c.name.name.clone(), r);
                     }
                 }
                 SysItem::State(d) | SysItem::Input(d) | SysItem::Disturbance(d) => {

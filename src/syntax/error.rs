@@ -508,7 +508,15 @@ pub fn from_pest(err: &pest::error::Error<Rule>, src: &str) -> SyntaxError {
         let help = Some(if expects_semi {
             "add the missing `;`".to_string()
         } else {
-            "the file ends too early: finish the last item and close every `{`".to_string()
+            match brackets(src, pos).open.last() {
+                Some(&(open, at)) => format!(
+                    "the text ends inside the `{}` opened at {}: close it with `{}`",
+                    open as char,
+                    line_col(src, at),
+                    closer(open)
+                ),
+                None => "the text ends too early: finish the last item".to_string(),
+            }
         });
         return SyntaxError::UnexpectedEof {
             span: Span::new(prev_end, prev_end),
@@ -533,7 +541,23 @@ pub fn from_pest(err: &pest::error::Error<Rule>, src: &str) -> SyntaxError {
             help: Some("add `;` at the end of this line".to_string()),
         };
     }
-    let help = hint_for(&found, &list);
+    let top_level = [
+        "`spec`",
+        "`system`",
+        "`const`",
+        "`pattern`",
+        "`use`",
+        "`abstraction`",
+        "`controller`",
+    ];
+    let help = match brackets(src, pos).suspect {
+        Some(at) if list.contains(&"`}`") && top_level.contains(&found.as_str()) => Some(format!(
+            "the `{{` opened at {} looks unclosed: the `}}` that closes it now is indented as an \
+             outer block's; add its own `}}`",
+            line_col(src, at)
+        )),
+        _ => hint_for(&found, &list),
+    };
     SyntaxError::UnexpectedToken {
         found,
         span,
@@ -595,15 +619,65 @@ pub fn char_hint(c: char) -> String {
         .into()
 }
 
+/// The brackets of `src[..upto]`, comments aside: the ones still open (innermost last), and
+/// the last `{` whose `}` sits on a later line indented less than the line of the `{` (the
+/// `}` was meant for an outer block, so that `{` is the one left unclosed).
+struct Brackets {
+    open: Vec<(u8, usize)>,
+    suspect: Option<usize>,
+}
+
+fn brackets(src: &str, upto: usize) -> Brackets {
+    let bytes = &src.as_bytes()[..upto.min(src.len())];
+    let indent = |at: usize| {
+        let start = src[..at].rfind('\n').map_or(0, |i| i + 1);
+        src[start..].len() - src[start..].trim_start_matches([' ', '\t']).len()
+    };
+    let column = |at: usize| at - src[..at].rfind('\n').map_or(0, |i| i + 1);
+    let mut out = Brackets {
+        open: Vec::new(),
+        suspect: None,
+    };
+    let mut i = 0;
+    while i < bytes.len() {
+        match bytes[i] {
+            b'/' if bytes.get(i + 1) == Some(&b'/') => {
+                while i < bytes.len() && bytes[i] != b'\n' {
+                    i += 1;
+                }
+            }
+            b'/' if bytes.get(i + 1) == Some(&b'*') => {
+                i = src[i + 2..]
+                    .find("*/")
+                    .map_or(bytes.len(), |k| i + 2 + k + 1);
+            }
+            c @ (b'(' | b'[' | b'{') => out.open.push((c, i)),
+            b')' | b']' | b'}' => {
+                if let Some((open, at)) = out.open.pop() {
+                    let later_line = src[at..i].contains('\n');
+                    if open == b'{' && later_line && column(i) < indent(at) {
+                        out.suspect = Some(at);
+                    }
+                }
+            }
+            _ => {}
+        }
+        i += 1;
+    }
+    out
+}
+
 fn hint_for(found: &str, expected: &[&str]) -> Option<String> {
     let word = found.trim_matches('`');
-    let wants_keyword = expected.iter().any(|e| {
-        e.starts_with("a declaration")
-            || e.starts_with("a system item")
-            || (e.starts_with('`')
-                && e.len() > 3
-                && e[1..].chars().all(|c| c.is_ascii_lowercase() || c == '`'))
-    });
+    // Nothing expected in words: the start of a file, where every declaration may come.
+    let wants_keyword = expected.is_empty()
+        || expected.iter().any(|e| {
+            e.starts_with("a declaration")
+                || e.starts_with("a system item")
+                || (e.starts_with('`')
+                    && e.len() > 3
+                    && e[1..].chars().all(|c| c.is_ascii_lowercase() || c == '`'))
+        });
     if wants_keyword && word.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
         if let Some(k) = crate::diagnostics::suggest(word, &KEYWORDS) {
             return Some(format!("did you mean `{k}`?"));
