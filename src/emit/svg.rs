@@ -520,6 +520,12 @@ fn legend(s: &mut String, pic: &Picture, max_rank: usize, sem: Semantics, one_d:
     let lx = PLOT_WIDTH + 2.0 * MARGIN - 16.0;
     let mut ly = MARGIN;
     let _ = writeln!(s, "  <g font-size=\"12\">");
+    // Many ranks: one colour bar instead of a swatch per rank.
+    let bar =
+        pic.semantics.is_some() && sem == Semantics::Game && ranks_shown(pic) > MAX_RANK_SWATCHES;
+    if bar {
+        ly = rank_bar(s, lx, ly, max_rank);
+    }
     let mut swatch = |s: &mut String, fill: &str, text: &str| {
         let _ = writeln!(
             s,
@@ -533,6 +539,7 @@ fn legend(s: &mut String, pic: &Picture, max_rank: usize, sem: Semantics, one_d:
     if pic.semantics.is_some() {
         match sem {
             Semantics::Paper => swatch(s, &rank_colour(1, 1, sem), "K_M ≠ ∅"),
+            Semantics::Game if bar => {}
             Semantics::Game => {
                 for r in 0..=max_rank {
                     if pic.cells.iter().any(|c| c.rank == Some(r)) {
@@ -604,6 +611,53 @@ fn legend(s: &mut String, pic: &Picture, max_rank: usize, sem: Semantics, one_d:
         );
     }
     let _ = writeln!(s, "  </g>");
+}
+
+/// Most ranks the legend lists as swatches; beyond, it draws a colour bar (a long list is cut
+/// off at the bottom of the picture).
+const MAX_RANK_SWATCHES: usize = 8;
+/// Height of the legend's colour bar of ranks (pixels).
+const RANK_BAR_HEIGHT: f64 = 120.0;
+
+/// How many ranks the cells of `pic` show.
+fn ranks_shown(pic: &Picture) -> usize {
+    let ranks: std::collections::BTreeSet<usize> =
+        pic.cells.iter().filter_map(|c| c.rank).collect();
+    ranks.len()
+}
+
+/// The ranks `0..=max` as one vertical colour bar at `(lx, ly)`, rank 0 at the top, with the
+/// end ranks and the middle one written beside it; the `ly` below it.
+fn rank_bar(s: &mut String, lx: f64, ly: f64, max: usize) -> f64 {
+    let stops: String = (0..=4)
+        .map(|k| {
+            let r = (max * k + 2) / 4;
+            format!(
+                "<stop offset=\"{}%\" stop-color=\"{}\"/>",
+                k * 25,
+                rank_colour(r, max, Semantics::Game)
+            )
+        })
+        .collect();
+    let _ = writeln!(
+        s,
+        "    <defs><linearGradient id=\"ranks\" x1=\"0\" y1=\"0\" x2=\"0\" y2=\"1\">{stops}</linearGradient></defs>\n    <rect x=\"{lx:.0}\" y=\"{ly:.0}\" width=\"16\" height=\"{RANK_BAR_HEIGHT:.0}\" fill=\"url(#ranks)\" stroke=\"#555555\"/>"
+    );
+    for (r, at) in [(0, 0.0), (max / 2, 0.5), (max, 1.0)] {
+        let y = ly + 4.0 + at * (RANK_BAR_HEIGHT - 8.0);
+        let text = if r == 0 {
+            "wins, rank 0".to_string()
+        } else {
+            format!("rank {r}")
+        };
+        let _ = writeln!(
+            s,
+            "    <text x=\"{:.0}\" y=\"{:.0}\">{text}</text>",
+            lx + 22.0,
+            y + 4.0
+        );
+    }
+    ly + RANK_BAR_HEIGHT + 6.0
 }
 
 /// Rank 0 dark green to the highest rank light yellow-green (`game`); one blue (`paper`).
