@@ -46,6 +46,7 @@ impl Analyzer {
         let mut per_var = false;
         for st in &m.stmts {
             let t = &st.target.name;
+            let before = self.errors.len();
             let mut ctx = Ctx {
                 names,
                 state,
@@ -72,6 +73,9 @@ impl Analyzer {
                     }
                     defined[*i] = Some(st.target.span);
                     let Some(v) = ctx.eval(&st.value) else {
+                        if t == "x" && n > 1 {
+                            shadowed_vector(&mut self.errors[before..], state);
+                        }
                         continue;
                     };
                     let Some(form) = self.rhs_form(v, (n, k, q), st, 1) else {
@@ -272,5 +276,20 @@ impl Analyzer {
             return None;
         }
         Some((cx, cu, c, cw))
+    }
+}
+
+/// The shape errors of an equation `x' = …` of a system with a state variable named `x` (and
+/// more than one): there `x` is that variable, not the state vector, which is what a matrix
+/// times `x` meant. Their help says so.
+fn shadowed_vector(errors: &mut [SemaError], state: &[String]) {
+    for e in errors {
+        if let SemaError::MatrixShape { help, .. } | SemaError::ShapeMismatch { help, .. } = e {
+            *help = format!(
+                "the state variable `x` hides the state vector here: `x` is one of {}; rename it \
+                 (`x1`) to write `x' = A x + B u`, or write one equation per variable",
+                state.join(", ")
+            );
+        }
     }
 }
