@@ -8,19 +8,14 @@
     reason = "a test reports a failure by panicking"
 )]
 
-use pwac::lower::{compile_str, render_diagnostics};
+mod day_support;
+
+use day_support::model;
 use std::path::PathBuf;
 use std::process::Command;
 
-fn model(src: &str) -> pwac::model::Program {
-    match compile_str("t.pwa", src) {
-        Ok(p) => p,
-        Err(d) => panic!("{}", render_diagnostics(&d, "t.pwa", src)),
-    }
-}
-
 fn tmp(name: &str) -> PathBuf {
-    std::env::temp_dir().join(format!("pwac_first_day_{}_{name}", std::process::id()))
+    day_support::tmp("first_day", name)
 }
 
 fn check(path: &std::path::Path) -> (i32, String) {
