@@ -178,7 +178,7 @@ pub struct Ctx<'a> {
 }
 
 /// Built-in functions: name, arity, signature.
-const FUNCTIONS: [(&str, usize, &str); 7] = [
+pub(super) const FUNCTIONS: [(&str, usize, &str); 7] = [
     ("sqrt", 1, "x"),
     ("abs", 1, "x"),
     ("sin", 1, "x"),
@@ -606,7 +606,10 @@ impl Ctx<'_> {
             self.errors.push(SemaError::EmptyMatrix { span });
             return None;
         }
-        let rows: Vec<Vec<Expr>> = rows.iter().map(|r| split_juxtaposed(r)).collect();
+        let rows: Vec<Vec<Expr>> = rows
+            .iter()
+            .map(|r| super::elements::split_juxtaposed(r))
+            .collect();
         let rows = rows.as_slice();
         let width = rows[0].len();
         for (k, r) in rows.iter().enumerate() {
@@ -825,59 +828,4 @@ impl Ctx<'_> {
     pub fn is_constant(f: &Aff) -> bool {
         f.is_constant()
     }
-}
-
-/// A row of a matrix with every element `name (…)` of a name that is not a built-in function
-/// read as two elements, `name` and `(…)`, as `2 (…)` is: inside brackets names and numbers
-/// behave alike (docs/language.md). Outside brackets the same text is a product.
-fn split_juxtaposed(row: &[Expr]) -> Vec<Expr> {
-    let one = |kind: AtomKind, span: Span| Expr {
-        terms: vec![(
-            false,
-            Term {
-                factors: vec![(
-                    MulOp::Mul,
-                    Factor {
-                        negs: 0,
-                        base: Atom { kind, span },
-                        exps: Vec::new(),
-                        span,
-                    },
-                )],
-                span,
-            },
-        )],
-        span,
-    };
-    let mut out = Vec::with_capacity(row.len());
-    for e in row {
-        let call = match e.terms.as_slice() {
-            [(false, t)] => match t.factors.as_slice() {
-                [(_, f)] if f.exps.is_empty() => match &f.base.kind {
-                    AtomKind::Call(name, args)
-                        if args.len() == 1 && !FUNCTIONS.iter().any(|g| g.0 == name.name) =>
-                    {
-                        Some((f.negs, name, &args[0]))
-                    }
-                    _ => None,
-                },
-                _ => None,
-            },
-            _ => None,
-        };
-        let Some((negs, name, arg)) = call else {
-            out.push(e.clone());
-            continue;
-        };
-        let mut first = one(AtomKind::Name(name.name.clone()), name.span);
-        if let Some((_, t)) = first.terms.first_mut() {
-            if let Some((_, f)) = t.factors.first_mut() {
-                f.negs = negs;
-            }
-        }
-        let paren_span = Span::new(name.span.end, e.span.end);
-        out.push(first);
-        out.push(one(AtomKind::Paren(Box::new(arg.clone())), paren_span));
-    }
-    out
 }

@@ -33,6 +33,7 @@
 //!   are visible in the whole system.
 
 mod dynamics;
+mod elements;
 pub mod error;
 pub mod eval;
 pub mod expand;
