@@ -123,6 +123,9 @@ pub enum NameRef {
     Disturbance(usize),
     /// Something that is not a value (region, mode, system, …).
     Other(&'static str),
+    /// A constant whose value could not be computed: that error is reported, and its uses
+    /// report nothing more (a false "unknown name" would follow otherwise).
+    Failed,
 }
 
 impl NameRef {
@@ -134,6 +137,7 @@ impl NameRef {
             NameRef::Input(_) => "input",
             NameRef::Disturbance(_) => "disturbance",
             NameRef::Other(k) => k,
+            NameRef::Failed => "constant",
         }
     }
 }
@@ -174,7 +178,7 @@ pub struct Ctx<'a> {
 }
 
 /// Built-in functions: name, arity, signature.
-const FUNCTIONS: [(&str, usize, &str); 7] = [
+pub(super) const FUNCTIONS: [(&str, usize, &str); 7] = [
     ("sqrt", 1, "x"),
     ("abs", 1, "x"),
     ("sin", 1, "x"),
@@ -602,13 +606,35 @@ impl Ctx<'_> {
             self.errors.push(SemaError::EmptyMatrix { span });
             return None;
         }
+        let rows: Vec<Vec<Expr>> = rows
+            .iter()
+            .map(|r| super::elements::split_juxtaposed(r))
+            .collect();
+        let rows = rows.as_slice();
         let width = rows[0].len();
-        for r in rows {
+        for (k, r) in rows.iter().enumerate() {
             if r.len() != width {
+                // Both rows' elements as read: a surprise (`[1-k k; 0 1]` reads `1`, `-k`, `k`)
+                // may sit in either.
+                let label = |row: usize| {
+                    move |(i, e): (usize, &Expr)| {
+                        miette::LabeledSpan::new_with_span(
+                            Some(format!("row {} element {}", row + 1, i + 1)),
+                            e.span,
+                        )
+                    }
+                };
+                let elements = rows[0]
+                    .iter()
+                    .enumerate()
+                    .map(label(0))
+                    .chain(r.iter().enumerate().map(label(k)))
+                    .collect();
                 self.errors.push(SemaError::RaggedMatrix {
                     first: width,
                     found: r.len(),
                     span: r[0].span.join(r[r.len() - 1].span),
+                    elements,
                 });
                 return None;
             }
@@ -664,6 +690,7 @@ impl Ctx<'_> {
             Some(NameRef::State(i)) => self.variable(n, span, Space::State, *i),
             Some(NameRef::Input(i)) => self.variable(n, span, Space::Input, *i),
             Some(NameRef::Disturbance(i)) => self.variable(n, span, Space::Disturbance, *i),
+            Some(NameRef::Failed) => None,
             Some(NameRef::Other(kind)) => {
                 self.errors.push(SemaError::NotAValue {
                     name: n.to_string(),

@@ -33,6 +33,7 @@
 //!   are visible in the whole system.
 
 mod dynamics;
+mod elements;
 pub mod error;
 pub mod eval;
 pub mod expand;
@@ -306,10 +307,8 @@ impl Analyzer {
             if let Item::Const(c) = item {
                 let v = self.eval_const(&c.value, &self.global_vals.clone());
                 if self.declare_global(&c.name, Global::Const) {
-                    if let Some(v) = v {
-                        self.global_vals
-                            .insert(c.name.name.clone(), NameRef::Const(v));
-                    }
+                    let r = v.map_or(NameRef::Failed, NameRef::Const);
+                    self.global_vals.insert(c.name.name.clone(), r);
                 }
             }
         }
