@@ -197,10 +197,18 @@ pub fn refine_tasks<'a>(
         .map(|spec| {
             let choice = choose(o, sys, spec);
             let dfa = synthesis::spec_dfa(&spec.body, &props).map_err(SolveError::Ltl)?;
+            // Refinement needs classes it can refine: with no grid asked for, a game task
+            // gets the default grid rather than label components (docs/refinement.md).
+            let grid = match choice.semantics {
+                Semantics::Game => choice
+                    .grid
+                    .or_else(|| crate::refine::default_grid(sys.u.dim())),
+                Semantics::Paper => None,
+            };
             Ok(Task {
                 spec,
                 semantics: choice.semantics,
-                grid: choice.grid,
+                grid,
                 dfa,
             })
         })

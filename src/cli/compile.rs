@@ -394,7 +394,15 @@ fn synthesis_stage(
     let mut cache = ClassCache::new();
     let mut svg_noted = false;
     for (i, spec) in specs.iter().enumerate() {
-        let choice = pipeline::choose(&overrides, sys, spec);
+        // A controller of the refinement rounds was solved on this very cover.
+        let pre = solved.and_then(|cs| cs.get(i));
+        let mut choice = pipeline::choose(&overrides, sys, spec);
+        // Refinement may have chosen the classes (its default grid): report those.
+        if let Some(c) = pre {
+            if choice.semantics == Semantics::Game {
+                choice.grid = c.inputs_grid;
+            }
+        }
         if choice.grid_ignored {
             RunError::GridIgnored {
                 spec: spec.name.clone(),
@@ -414,8 +422,6 @@ fn synthesis_stage(
             abs.cells.len()
         ));
         let start = std::time::Instant::now();
-        // A controller of the refinement rounds was solved on this very cover.
-        let pre = solved.and_then(|cs| cs.get(i));
         let (c, dfa) =
             pipeline::solve_spec(sys, abs, spec, &choice, pre, &mut cache, plan.max_memory)
                 .map_err(StageError::Solve)?;

@@ -43,6 +43,26 @@ pub const MAX_GRID: usize = 1000;
 /// refined input grid).
 pub const MAX_GRID_CLASSES: usize = 1024;
 
+/// Grid cells per input axis of a game task refined with no input grid asked for (flag or
+/// file), when [`DEFAULT_GRID_CLASSES`] allows it (otherwise 2 per axis).
+pub const DEFAULT_GRID: usize = 4;
+
+/// At most this many classes in the default grid of [`default_grid`].
+pub const DEFAULT_GRID_CLASSES: usize = 64;
+
+/// The input grid of a game task refined with no grid asked for: label components cannot be
+/// refined (only a cut changes them, and a cut can merge them), while a grid's classes can be
+/// made finer where they block a win. `None` without inputs.
+pub fn default_grid(m: usize) -> Option<usize> {
+    if m == 0 {
+        return None;
+    }
+    let fits = DEFAULT_GRID
+        .checked_pow(m as u32)
+        .is_some_and(|c| c <= DEFAULT_GRID_CLASSES);
+    Some(if fits { DEFAULT_GRID } else { 2 })
+}
+
 /// Default `--target-coverage` (percent of X): refine until every controller covers X, or a
 /// budget or the lack of progress stops the rounds.
 pub const DEFAULT_TARGET_COVERAGE: f64 = 100.0;
@@ -258,50 +278,87 @@ fn refine_inputs<B: Backend>(
     let (sub, sub_slots) = ad.sub_abstraction(picks);
     let id_of: HashMap<usize, usize> = sub_slots.iter().enumerate().map(|(i, &s)| (s, i)).collect();
     let n = sub.cells.len();
-    let to_slot = |k: usize| if k < n { sub_slots[k] } else { REMAINDER_SLOT };
     for (task, g) in tasks.iter().zip(games) {
         let (Some((g, _)), Some(k)) = (g, task.grid) else {
             continue;
         };
         let lv = levels.entry(task.grid).or_default();
-        // Candidates by their next level, within the class budget.
-        let mut by_level: BTreeMap<u32, Vec<usize>> = BTreeMap::new();
-        for &s in picks {
-            if won.contains(&s) {
-                continue;
-            }
-            let next = lv.get(&s).copied().unwrap_or(0) + 1;
-            let per_axis = k.checked_shl(next).unwrap_or(usize::MAX);
-            let fits = per_axis <= MAX_GRID
+        let fits = |level: u32| {
+            let per_axis = k.checked_shl(level).unwrap_or(usize::MAX);
+            per_axis <= MAX_GRID
                 && per_axis
                     .checked_pow(m as u32)
-                    .is_some_and(|c| c <= MAX_GRID_CLASSES);
-            if fits {
-                by_level.entry(next).or_default().push(id_of[&s]);
+                    .is_some_and(|c| c <= MAX_GRID_CLASSES)
+        };
+        // Each candidate tries its next level, then the next after it, and so on within the
+        // class budget (2×, 4×, 8× … finer per axis), and takes the first that wins: a
+        // passage narrower than two classes needs a grid several times finer at once.
+        let mut tried: HashMap<usize, u32> = HashMap::new();
+        loop {
+            let mut by_level: BTreeMap<u32, Vec<usize>> = BTreeMap::new();
+            for &s in picks {
+                if won.contains(&s) {
+                    continue;
+                }
+                let last = tried
+                    .get(&s)
+                    .copied()
+                    .unwrap_or_else(|| lv.get(&s).copied().unwrap_or(0));
+                if fits(last + 1) {
+                    by_level.entry(last + 1).or_default().push(id_of[&s]);
+                }
             }
-        }
-        for (level, ids) in by_level {
-            let fresh = classes_of(sys, &sub, ClassChoice::Grid(k << level), &ids)?;
-            for (id, mut cls) in ids.into_iter().zip(fresh) {
-                let s = sub_slots[id];
-                for c in &mut cls {
-                    for t in &mut c.successors {
-                        *t = to_slot(*t);
-                    }
-                    c.successors.sort_unstable();
-                    c.transitions.clear();
+            if by_level.is_empty() {
+                break;
+            }
+            for (level, ids) in by_level {
+                for &id in &ids {
+                    tried.insert(sub_slots[id], level);
                 }
-                let qs = select::relevant_losing(g, s);
-                if qs.iter().any(|&q| cls.iter().any(|c| g.class_wins(c, q))) {
-                    lv.insert(s, level);
-                    cache.entry(task.grid).or_default().insert(s, cls);
-                    won.insert(s);
-                }
+                let fresh = classes_of(sys, &sub, ClassChoice::Grid(k << level), &ids)?;
+                won_at(
+                    task, g, lv, cache, &sub_slots, n, level, ids, fresh, &mut won,
+                );
             }
         }
     }
     let geometric = picks.iter().copied().filter(|s| !won.contains(s)).collect();
     Ok((geometric, won.into_iter().collect()))
+}
+
+/// Records the cells whose finer classes at `level` (`fresh`, per id of the sub-abstraction)
+/// include one that wins at a DFA state where the cell is relevant and loses: they take
+/// that grid, and their classes go into the cache.
+#[allow(clippy::too_many_arguments)]
+fn won_at(
+    task: &Task,
+    g: &SlotGame,
+    lv: &mut HashMap<usize, u32>,
+    cache: &mut HashMap<Option<usize>, HashMap<usize, SlotClasses>>,
+    sub_slots: &[usize],
+    n: usize,
+    level: u32,
+    ids: Vec<usize>,
+    fresh: Vec<Vec<InputClass>>,
+    won: &mut BTreeSet<usize>,
+) {
+    let to_slot = |k: usize| if k < n { sub_slots[k] } else { REMAINDER_SLOT };
+    for (id, mut cls) in ids.into_iter().zip(fresh) {
+        let s = sub_slots[id];
+        for c in &mut cls {
+            for t in &mut c.successors {
+                *t = to_slot(*t);
+            }
+            c.successors.sort_unstable();
+            c.transitions.clear();
+        }
+        let qs = select::relevant_losing(g, s);
+        if qs.iter().any(|&q| cls.iter().any(|c| g.class_wins(c, q))) {
+            lv.insert(s, level);
+            cache.entry(task.grid).or_default().insert(s, cls);
+            won.insert(s);
+        }
+    }
 }
 
 /// An estimate of the transitions that refining a cell with `(outgoing, incoming)`

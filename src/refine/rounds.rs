@@ -67,6 +67,14 @@ pub(super) struct Rounds<'r, B: Backend> {
     /// The slots the last refinement replaced, and the cells whose classes it refined.
     removed: Vec<usize>,
     refined_inputs: Vec<usize>,
+    /// Seconds per transition pair tested, measured on the last round (its whole time over
+    /// its pairs), to keep the next round within the time budget; `None` before one.
+    pair_secs: Option<f64>,
+    /// Seconds the last round spent before picking (classes and games): what the final solve
+    /// costs at most, kept in reserve.
+    reserve: f64,
+    /// The picks were cut to nothing by the time budget.
+    out_of_time: bool,
     t0: Instant,
 }
 
@@ -120,6 +128,9 @@ impl<'r, B: Backend> Rounds<'r, B> {
             rounds: Vec::new(),
             removed: Vec::new(),
             refined_inputs: Vec::new(),
+            pair_secs: None,
+            reserve: 0.0,
+            out_of_time: false,
             t0,
         })
     }
@@ -139,7 +150,11 @@ impl<'r, B: Backend> Rounds<'r, B> {
                 Some(_) => Vec::new(),
                 None => self.pick(&paper, &full, &stats),
             };
-            let stop = stop.or(picks.is_empty().then_some(StopReason::Nothing));
+            let stop = stop.or(picks.is_empty().then_some(if self.out_of_time {
+                StopReason::Time
+            } else {
+                StopReason::Nothing
+            }));
             if let Some(reason) = stop {
                 return self.finish(reason, full, paper, stats, t_round);
             }
@@ -165,6 +180,8 @@ impl<'r, B: Backend> Rounds<'r, B> {
             stats.refined = step.refined;
             stats.refined_inputs = self.refined_inputs.len();
             stats.seconds = t_round.elapsed().as_secs_f64();
+            self.pair_secs = Some(stats.seconds / step.pairs_tested.max(1) as f64);
+            self.reserve = t_game;
             if let Some(f) = self.opts.round_done {
                 f(&stats);
             }
@@ -337,16 +354,24 @@ impl<'r, B: Backend> Rounds<'r, B> {
     /// The cells to refine: every task's frontier (`select`), in priority order, within the
     /// state budget and the estimated transition budget (at least one).
     fn pick(
-        &self,
+        &mut self,
         paper: &[Option<Controller>],
         full: &Option<(Abstraction, Vec<usize>)>,
         stats: &RoundStats,
     ) -> Vec<usize> {
         let (ad, opts) = (&self.ad, self.opts);
         let mut picked = BTreeSet::new();
-        for (g, c) in self.games.iter().zip(paper) {
+        for ((g, c), task) in self.games.iter().zip(paper).zip(self.tasks) {
             match (g, c, full) {
-                (Some((g, _)), _, _) => picked.extend(select::frontier(ad, g).cells),
+                (Some((g, _)), _, _) => {
+                    let sel = select::frontier(ad, g);
+                    // With an input grid the game is monotone under refinement: when no
+                    // losing state can step into a winning one, no piece of any cell can ever
+                    // win (docs/refinement.md, "Selection"), so the task asks for nothing.
+                    if sel.frontier || task.grid.is_none() {
+                        picked.extend(sel.cells);
+                    }
+                }
                 (None, Some(c), Some((abs, slots))) => {
                     picked.extend(paper_losing(abs, c).cells.into_iter().map(|id| slots[id]))
                 }
@@ -370,6 +395,23 @@ impl<'r, B: Backend> Rounds<'r, B> {
             .count()
             .max(1);
         picked.truncate(keep);
+        // And time: the next round costs about its new pairs at the last round's rate, and
+        // the final solve about what this round's classes and games cost.
+        if let Some(rate) = self.pair_secs {
+            let left = opts.max_seconds - self.t0.elapsed().as_secs_f64() - 2.0 * self.reserve;
+            let mut spent = 0.0;
+            let fit = picked
+                .iter()
+                .take_while(|&&s| {
+                    let pairs = super::estimated_transitions(ad.degree(s), opts.operator);
+                    spent += rate * pairs as f64;
+                    spent <= left
+                })
+                .count();
+            let cut_all = fit == 0 && !picked.is_empty();
+            picked.truncate(fit);
+            self.out_of_time = cut_all;
+        }
         picked
     }
 

@@ -20,6 +20,7 @@ use crate::model::System;
 use crate::polytope::polygon::{bbox_of, hull, minkowski, Polygon, P2, PLANAR_EPS};
 use crate::polytope::{
     boxes_apart, lifted_transition_full_dim, pre_within, AffineMap, BoxBounds, Polytope, Prepared,
+    VPoly,
 };
 use rayon::prelude::*;
 
@@ -459,6 +460,11 @@ fn grid_classes_at(
     };
     let label_boxes = boxes(&mut ts.iter().map(|&t| &abs.transitions[t].inputs));
     let grid_boxes = boxes(&mut grid.iter());
+    // Outside the planar path, with at most `MAX_VERTEX_CLASS_INPUTS` inputs: the labels and
+    // exits with their vertices, found once per cell, so that `G ∩ V` is decided by clipping
+    // V's vertices with G's few rows instead of two LPs per pair (see `UClip`).
+    let uclip = (planar.is_none() && (1..=MAX_VERTEX_CLASS_INPUTS).contains(&system.u.dim()))
+        .then(|| UClip::new(ts.iter().map(|&t| &abs.transitions[t].inputs), &cell.exits));
     let apart_tol = LABEL_APART_TOL
         * grid_boxes
             .iter()
@@ -473,19 +479,33 @@ fn grid_classes_at(
             successors: Vec::new(),
             leaves: false,
         };
-        for e in &cell.exits {
-            if meets(g, e, Overlap::FullDim)? {
+        let g_rows = uclip.as_ref().map(|_| rows_of(g));
+        for (i, e) in cell.exits.iter().enumerate() {
+            let fast = match (&uclip, &g_rows) {
+                (Some(uc), Some(rows)) => uc.exit(i, rows)?,
+                _ => None,
+            };
+            let hit = match fast {
+                Some(h) => h,
+                None => meets(g, e, Overlap::FullDim)?,
+            };
+            if hit {
                 class.leaves = true;
                 break;
             }
         }
-        // The geometric tests see the disturbance as an input: `G × W` against `[B E]`.
-        let lifted_g;
-        let gl = match w {
-            None => g,
-            Some(w) => {
-                lifted_g = crate::model::product(g, w)?;
-                &lifted_g
+        // The geometric tests see the disturbance as an input: `G × W` against `[B E]`,
+        // built only when a pair needs x-space.
+        let lifted_g: std::cell::OnceCell<Polytope> = std::cell::OnceCell::new();
+        let gl = || -> Result<&Polytope> {
+            match w {
+                None => Ok(g),
+                Some(w) => {
+                    if lifted_g.get().is_none() {
+                        let _ = lifted_g.set(crate::model::product(g, w)?);
+                    }
+                    Ok(lifted_g.get().unwrap_or(g))
+                }
             }
         };
         // `−(B G ⊕ E W)`: the vertices of `−B G` summed with those of `−E W` (found once per
@@ -496,10 +516,10 @@ fn grid_classes_at(
                 ew,
                 p.eps,
             )),
-            (Some(p), None) => Some(p.input_shift(map, gl)?),
+            (Some(p), None) => Some(p.input_shift(map, gl()?)?),
             (None, _) => None,
         };
-        for (&t, t_box) in ts.iter().zip(&label_boxes) {
+        for (ti, (&t, t_box)) in ts.iter().zip(&label_boxes).enumerate() {
             let tr = &abs.transitions[t];
             if let (Some(a), Some(b)) = (g_box, t_box) {
                 // Closed boxes apart: G and the label share no point.
@@ -523,7 +543,16 @@ fn grid_classes_at(
                         p.reaches(&t, sh)?
                     }
                 },
-                (Some(target), _, _) => grid_successor(cell, map, g, gl, &tr.inputs, &target.poly)?,
+                (Some(target), _, _) => {
+                    let fast = match (&uclip, &g_rows) {
+                        (Some(uc), Some(rows)) => uc.label(ti, rows)?,
+                        _ => None,
+                    };
+                    match fast {
+                        Some(h) => h,
+                        None => grid_successor(cell, map, g, gl()?, &tr.inputs, &target.poly)?,
+                    }
+                }
             };
             if hit {
                 class.transitions.push(t);
@@ -625,6 +654,85 @@ impl Planar {
         }
         Ok(self.image.intersect(&rows_polytope(&sum)?)?.is_full_dim()?)
     }
+}
+
+/// Grid classes with at most this many inputs decide `G ∩ V` from V's vertices (`UClip`);
+/// beyond, a label's vertices may be many, and the LP path is kept.
+pub const MAX_VERTEX_CLASS_INPUTS: usize = 3;
+
+/// Margin, relative to the scale of U, by which a grid cell is widened to tell "apart" from
+/// "touching": when even the widened cell does not meet a label in volume, the two share no
+/// point (up to this margin), and the pair is no successor without an LP.
+const UCLIP_APART_REL: f64 = 1e-6;
+
+/// The labels and exit sets of one cell with their vertices (`None` where a set is flat or
+/// too complex to enumerate: the LP path decides it), for the u-space decision of
+/// [`grid_successor`] by vertex arithmetic: `G ∩ V` full-dimensional iff clipping V's
+/// vertex-and-facet form by G's rows leaves a full-dimensional set. When the clip is flat or
+/// empty, the same clip by G widened by [`UCLIP_APART_REL`] tells apart sets (no successor)
+/// from sets that touch along a face, which the exact x-space test decides as before.
+struct UClip {
+    labels: Vec<Option<VPoly>>,
+    exits: Vec<Option<VPoly>>,
+}
+
+impl UClip {
+    fn new<'p>(labels: impl Iterator<Item = &'p Polytope>, exits: &[Polytope]) -> UClip {
+        let v = |p: &Polytope| -> Option<VPoly> {
+            let bb = p.bounding_box().ok()?;
+            let scale = bb
+                .lo
+                .iter()
+                .chain(&bb.hi)
+                .fold(1.0f64, |m, x| m.max(x.abs()));
+            VPoly::from_bounded_rows(p, scale).ok().flatten()
+        };
+        UClip {
+            labels: labels.map(v).collect(),
+            exits: exits.iter().map(v).collect(),
+        }
+    }
+
+    /// Does grid cell `rows` meet label `i` in volume? `None`: they touch, or the label has
+    /// no vertex form; ask the exact test.
+    fn label(&self, i: usize, rows: &[(Vec<f64>, f64)]) -> Result<Option<bool>> {
+        decide(self.labels.get(i).and_then(Option::as_ref), rows)
+    }
+
+    /// [`UClip::label`] for exit set `i` (no x-space test: touching exits do not count).
+    fn exit(&self, i: usize, rows: &[(Vec<f64>, f64)]) -> Result<Option<bool>> {
+        decide(self.exits.get(i).and_then(Option::as_ref), rows)
+    }
+}
+
+/// `Some(true)`: `v ∩ {rows}` is full-dimensional; `Some(false)`: even the rows widened by
+/// [`UCLIP_APART_REL`] leave it flat or empty; `None` otherwise, or without `v`.
+fn decide(v: Option<&VPoly>, rows: &[(Vec<f64>, f64)]) -> Result<Option<bool>> {
+    let Some(v) = v else { return Ok(None) };
+    // V inside G (every vertex strictly inside every row): full-dimensional without a clip.
+    let inside = v.vertices().iter().all(|p| {
+        rows.iter()
+            .all(|(a, b)| a.iter().zip(p).map(|(x, y)| x * y).sum::<f64>() < *b)
+    });
+    if inside || v.clip(rows)?.is_some() {
+        return Ok(Some(true));
+    }
+    let margin = UCLIP_APART_REL * v.scale();
+    let wide: Vec<(Vec<f64>, f64)> = rows
+        .iter()
+        .map(|(a, b)| {
+            let norm = a.iter().map(|x| x * x).sum::<f64>().sqrt();
+            (a.clone(), b + margin * norm)
+        })
+        .collect();
+    Ok(v.clip(&wide)?.is_none().then_some(false))
+}
+
+/// The rows `(a, b)` of a polytope.
+fn rows_of(p: &Polytope) -> Vec<(Vec<f64>, f64)> {
+    (0..p.n_rows())
+        .map(|r| ((0..p.dim()).map(|c| p.a()[(r, c)]).collect(), p.b()[r]))
+        .collect()
 }
 
 /// Gap, relative to the input grid's scale, by which the boxes of a grid cell and of a label
