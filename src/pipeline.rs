@@ -147,6 +147,7 @@ pub fn refine_options<'a>(
             .or(file.max_seconds)
             .unwrap_or(DEFAULT_MAX_SECONDS),
         refine_inputs: !o.no_refine_inputs,
+        patience: crate::refine::patience_for(sys.x.dim()),
         ..RefineOptions::default()
     }
 }

@@ -3,8 +3,10 @@
 //! `X^j ∩ {x : ∃u ∈ G, A x + B u + f ∈ X^k}` is full-dimensional. The classes decide most
 //! cases in u-space, from `G ∩ V` (V the label) and, for one input, at the single input where
 //! G touches V; here every (cell, grid cell, transition) is decided by the exact projection
-//! `pre_within` of the definition instead, and both must agree. Systems: the n-D corpus
-//! (`corpus_support::gen_nd`, n = 3 and 4, 1 to 3 inputs) at order 1, and the 3-D example.
+//! `pre_within` of the definition instead, and both must agree; so must the projection-free
+//! `pre_within_full_dim` the classes fall back on. Systems: the n-D corpus
+//! (`corpus_support::gen_nd`, n = 3 and 4, 1 to 3 inputs) at order 1, the 3-D example, and
+//! the 3-D example with a disturbance (`benches/data/nd/mpt_pwa3d_w.pwa`).
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,
@@ -17,8 +19,8 @@ mod corpus_support;
 use corpus_support::gen_nd;
 use pwac::abstraction::{build, BuildOptions};
 use pwac::model::System;
-use pwac::polytope::pre_within;
-use pwac::synthesis::classes::{classes, outgoing, ClassChoice};
+use pwac::polytope::{pre_within, pre_within_full_dim};
+use pwac::synthesis::classes::{classes, lift_map, outgoing, ClassChoice};
 
 /// Grid cells per input axis.
 const GRID: usize = 4;
@@ -53,9 +55,17 @@ fn compare(sys: &System, order: usize) -> Option<(usize, usize, Vec<String>)> {
     let step = all.div_ceil(PER_SYSTEM).max(1);
     let (mut n, mut seen, mut failed, mut bad) = (0, 0, 0, Vec::new());
     for (cell, cs) in abs.cells.iter().zip(&cls) {
-        let map = &sys.modes[cell.mode].map;
+        // A disturbance is an extra input of the definition: `G × W` against `[B E]`.
+        let map = match sys.e(cell.mode) {
+            Some(e) => lift_map(&sys.modes[cell.mode].map, e),
+            None => sys.modes[cell.mode].map.clone(),
+        };
+        let map = &map;
         for c in cs {
-            let g = &c.inputs[0];
+            let g = &match &sys.disturbance {
+                Some(d) => pwac::model::product(&c.inputs[0], &d.w).expect("G × W"),
+                None => c.inputs[0].clone(),
+            };
             for &t in &out[cell.id] {
                 let tr = &abs.transitions[t];
                 seen += 1;
@@ -73,6 +83,17 @@ fn compare(sys: &System, order: usize) -> Option<(usize, usize, Vec<String>)> {
                 };
                 let got = c.transitions.contains(&t);
                 n += 1;
+                // The projection-free test of the x-space fallback, against the projection.
+                if let Ok(quick) = pre_within_full_dim(&cell.poly, map, g, &target.poly) {
+                    if quick != want {
+                        bad.push(format!(
+                            "{}: {} -> {}: pre_within_full_dim {quick}, projection {want}",
+                            sys.name,
+                            abs.state_name(cell.id),
+                            abs.state_name(tr.to)
+                        ));
+                    }
+                }
                 if want != got {
                     bad.push(format!(
                         "{}: {} -> {} with u in {:?}: classes {got}, definition {want}",
@@ -117,13 +138,16 @@ fn nd_grid_classes_follow_their_definition() {
             bad.extend(b);
         }
     }
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/mpt_pwa3d.pwa");
-    let (p, _) = pwac::lower::compile_file(&path).expect("compiles");
-    let (n, f, b) = compare(&p.systems[0], 1).expect("mpt_pwa3d builds");
-    systems += 1;
-    triples += n;
-    failed += f;
-    bad.extend(b);
+    // The 3-D example, and the same system with a disturbance on every state.
+    for file in ["examples/mpt_pwa3d.pwa", "benches/data/nd/mpt_pwa3d_w.pwa"] {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(file);
+        let (p, _) = pwac::lower::compile_file(&path).expect("compiles");
+        let (n, f, b) = compare(&p.systems[0], 1).expect("builds");
+        systems += 1;
+        triples += n;
+        failed += f;
+        bad.extend(b);
+    }
     eprintln!(
         "{systems} systems: {triples} (cell, grid cell, transition) triples, {failed} the exact \
          projection could not decide, {} disagreements",

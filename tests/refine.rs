@@ -296,3 +296,96 @@ fn rounds_do_not_depend_on_the_thread_count() {
     };
     assert_eq!(json(1), json(2));
 }
+
+/// The tasks of `compile --refine` on a file: its specs with the classes the command line
+/// would choose (the default grid when the file has none).
+fn cli_tasks(p: &Program) -> Vec<Task<'_>> {
+    let sys = &p.systems[0];
+    let specs: Vec<&pwac::model::Spec> = p.specs.iter().collect();
+    pwac::pipeline::refine_tasks(&pwac::pipeline::Overrides::default(), sys, &specs).expect("tasks")
+}
+
+/// Issue 23: a 1-D lift whose two specs reach their exact limits (55 % and 40 % of X) stops
+/// within 2 rounds of reaching them, in under 10 s, instead of cutting every cell for the
+/// spec that is done.
+#[test]
+fn lift_stops_at_its_limits() {
+    let src = "system lift {
+        state x in [0, 10];
+        input u in [-1, 1];
+        region broken = { 4 <= x <= 4.5 };
+        region top = { 9 <= x <= 10 };
+        region ground = { 0 <= x <= 1 };
+        mode move on { 0 <= x <= 10 } { x' = x + 0.5 u; }
+    }
+    spec up for lift = !broken U top;
+    spec down for lift = !broken U ground;
+    controller for lift { inputs grid 4; }";
+    let p = pwac::lower::compile_str("lift.pwa", src).expect("compiles");
+    let t = std::time::Instant::now();
+    let r = refine(&p.systems[0], &cli_tasks(&p), &RefineOptions::default()).expect("refine");
+    let secs = t.elapsed().as_secs_f64();
+    let cov: Vec<f64> = r.controllers.iter().map(|c| c.coverage).collect();
+    assert!(
+        (cov[0] - 0.55).abs() < 1e-9 && (cov[1] - 0.40).abs() < 1e-9,
+        "{cov:?}"
+    );
+    let rounds = &r.abstraction.rounds;
+    let reached = rounds
+        .iter()
+        .position(|s| {
+            (s.coverage[0].1 - 0.55).abs() < 1e-9 && (s.coverage[1].1 - 0.40).abs() < 1e-9
+        })
+        .expect("the limits are reached in some round");
+    assert!(
+        rounds.len() <= reached + 3,
+        "{} rounds after round {reached}",
+        rounds.len()
+    );
+    assert!(secs < 10.0, "{secs} s");
+}
+
+/// Issue 21: the door of benches/data/nd/door2d.pwa (0.15 wide, half a class of the file's
+/// grid) reaches its exact limit with the file's settings, and a plain integrator with no
+/// grid in the file (benches/data/nd/wall2d.pwa) reaches its limit under the default grid.
+#[test]
+fn narrow_door_and_default_grid_reach_the_limits() {
+    for (file, limit) in [
+        ("benches/data/nd/door2d.pwa", 0.759375),
+        ("benches/data/nd/wall2d.pwa", 32.0 / 36.0),
+    ] {
+        let p = program(file);
+        let sys = &p.systems[0];
+        let opts = RefineOptions {
+            target_coverage: limit,
+            max_seconds: 120.0,
+            ..RefineOptions::default()
+        };
+        let r = refine(sys, &cli_tasks(&p), &opts).expect("refine");
+        let cov = r.controllers[0].coverage;
+        assert!(cov >= limit - 1e-6, "{file}: {cov} < {limit}");
+        assert!(
+            cov <= limit + 1e-6,
+            "{file}: {cov} passes the exact limit {limit}"
+        );
+    }
+}
+
+/// `--max-seconds T` bounds the whole run, final solve included: within T + 10 %.
+#[test]
+fn time_budget_bounds_the_whole_run() {
+    let p = program("benches/data/nd/door2d.pwa");
+    let budget = 2.0;
+    let opts = RefineOptions {
+        max_seconds: budget,
+        ..RefineOptions::default()
+    };
+    let t = std::time::Instant::now();
+    let r = refine(&p.systems[0], &cli_tasks(&p), &opts).expect("refine");
+    let secs = t.elapsed().as_secs_f64();
+    assert!(
+        secs <= 1.1 * budget,
+        "{secs} s for a budget of {budget} s ({:?})",
+        r.stop
+    );
+}

@@ -77,6 +77,17 @@ pub const DEFAULT_REFINE_MAX_STATES: usize = 20_000;
 /// cut in two per round, so a gain may need two cuts (one per axis, in 2-D) before it shows.
 pub const DEFAULT_PATIENCE: usize = 8;
 
+/// Rounds without gain allowed per state axis ([`patience_for`]).
+pub const PATIENCE_PER_AXIS: usize = 4;
+
+/// The patience of refinement in `n` dimensions: [`DEFAULT_PATIENCE`], or
+/// [`PATIENCE_PER_AXIS`] rounds per axis when that is more. A piece wins only once it is
+/// small enough along every axis that matters, and each round halves a cell along one axis:
+/// in 3-D a cell may need three cuts before any piece of it shows a gain.
+pub fn patience_for(n: usize) -> usize {
+    DEFAULT_PATIENCE.max(PATIENCE_PER_AXIS * n)
+}
+
 /// Coverage gains below this (absolute, as a fraction of X) do not count as gain.
 pub const GAIN_TOL: f64 = 1e-9;
 

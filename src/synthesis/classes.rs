@@ -19,8 +19,8 @@ use crate::abstraction::{Abstraction, Cell};
 use crate::model::System;
 use crate::polytope::polygon::{bbox_of, hull, minkowski, Polygon, P2, PLANAR_EPS};
 use crate::polytope::{
-    boxes_apart, lifted_transition_full_dim, pre_within, AffineMap, BoxBounds, Polytope, Prepared,
-    VPoly,
+    boxes_apart, lifted_transition_full_dim, pre_within_full_dim, AffineMap, BoxBounds, Polytope,
+    Prepared, VPoly,
 };
 use rayon::prelude::*;
 
@@ -790,7 +790,7 @@ fn grid_successor(
     } else if lifted_transition_full_dim(&cell.poly, map, gl, target)? {
         return Ok(true);
     }
-    Ok(pre_within(&cell.poly, map, gl, target)?.is_full_dim()?)
+    Ok(pre_within_full_dim(&cell.poly, map, gl, target)?)
 }
 
 /// The midpoint of a bounded nonempty 1-D polytope (`None` when it is not one).
