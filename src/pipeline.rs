@@ -147,6 +147,7 @@ pub fn refine_options<'a>(
             .or(file.max_seconds)
             .unwrap_or(DEFAULT_MAX_SECONDS),
         refine_inputs: !o.no_refine_inputs,
+        patience: crate::refine::patience_for(sys.x.dim()),
         ..RefineOptions::default()
     }
 }
@@ -197,10 +198,18 @@ pub fn refine_tasks<'a>(
             let props = synthesis::spec_propositions(sys, &spec.body);
             let choice = choose(o, sys, spec);
             let dfa = synthesis::spec_dfa(&spec.body, &props).map_err(SolveError::Ltl)?;
+            // Refinement needs classes it can refine: with no grid asked for, a game task
+            // gets the default grid rather than label components (docs/refinement.md).
+            let grid = match choice.semantics {
+                Semantics::Game => choice
+                    .grid
+                    .or_else(|| crate::refine::default_grid(sys.u.dim())),
+                Semantics::Paper => None,
+            };
             Ok(Task {
                 spec,
                 semantics: choice.semantics,
-                grid: choice.grid,
+                grid,
                 dfa,
             })
         })
