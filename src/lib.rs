@@ -17,6 +17,7 @@ pub mod diff;
 pub mod emit;
 pub mod formula;
 pub mod lower;
+pub mod lsp;
 pub mod ltl;
 pub mod model;
 pub mod pipeline;

@@ -50,6 +50,8 @@ pub enum Command {
     Ltl(LtlArgs),
     /// Run the closed loop from a state.
     Simulate(SimulateArgs),
+    /// Serve the Language Server Protocol on stdin/stdout, for editors (docs/editor.md).
+    Lsp,
 }
 
 /// `pwac check FILE`
@@ -407,5 +409,12 @@ pub fn run(cli: Cli) -> i32 {
         Command::Diff(a) => diff::run(&a),
         Command::Ltl(a) => ltl::run(&a),
         Command::Simulate(a) => simulate::run(&a),
+        Command::Lsp => match crate::lsp::run() {
+            Ok(()) => EXIT_OK,
+            Err(e) => {
+                eprint!("{}", crate::diagnostics::render_plain(&e, "pwac lsp", ""));
+                EXIT_INPUT
+            }
+        },
     }
 }

@@ -268,9 +268,50 @@ fn boxed<E: Diagnostic + Send + Sync + 'static>(errs: Vec<E>) -> Diagnostics {
 /// [`render_diagnostics`], and is not otherwise used.
 pub fn compile_str(name: &str, src: &str) -> Result<Program, Diagnostics> {
     let _ = name;
-    let ast = crate::syntax::parse_file(src).map_err(boxed)?;
-    let hir = crate::sema::analyze(&ast).map_err(boxed)?;
-    lower(&hir).map_err(boxed)
+    let stages = stages(src);
+    match stages.program {
+        Some(p) => Ok(p),
+        None => Err(stages.diagnostics),
+    }
+}
+
+/// What each phase of the front end produced on one source text: the output of every phase
+/// that succeeded, and the diagnostics of the first that failed. An editor (`pwac lsp`) keeps
+/// the AST and the HIR for navigation and hovers even when a later phase fails.
+#[derive(Debug, Default)]
+pub struct Stages {
+    /// The AST, when the text parses.
+    pub ast: Option<crate::syntax::ast::File>,
+    /// The HIR, when sema accepts the AST.
+    pub hir: Option<Hir>,
+    /// The program, when lowering succeeds too.
+    pub program: Option<Program>,
+    /// The diagnostics of the phase that failed (empty when `program` is `Some`).
+    pub diagnostics: Diagnostics,
+}
+
+/// The front end of [`compile_str`], phase by phase (the one implementation both use).
+pub fn stages(src: &str) -> Stages {
+    let mut out = Stages::default();
+    let ast = match crate::syntax::parse_file(src) {
+        Ok(a) => out.ast.insert(a),
+        Err(e) => {
+            out.diagnostics = boxed(e);
+            return out;
+        }
+    };
+    let hir = match crate::sema::analyze(ast) {
+        Ok(h) => out.hir.insert(h),
+        Err(e) => {
+            out.diagnostics = boxed(e);
+            return out;
+        }
+    };
+    match lower(hir) {
+        Ok(p) => out.program = Some(p),
+        Err(e) => out.diagnostics = boxed(e),
+    }
+    out
 }
 
 /// [`compile_str`] on a file; returns the program and the source text.
