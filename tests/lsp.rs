@@ -159,15 +159,24 @@ fn check_report(text: &str, name: &str) -> Vec<(String, usize, usize)> {
     let lines: Vec<&str> = err.lines().collect();
     let mut found = Vec::new();
     for (i, l) in lines.iter().enumerate() {
-        let t = l.trim();
-        if !(t.starts_with("pwac::") && !t.contains(' ')) {
+        // A related diagnostic's code line reads `Error: pwac::…` (or `Warning: …`).
+        let code_of = |l: &str| {
+            let t = l.trim();
+            let t = t
+                .strip_prefix("Error: ")
+                .or(t.strip_prefix("Warning: "))
+                .unwrap_or(t);
+            (t.starts_with("pwac::") && !t.contains(' ')).then(|| t.to_string())
+        };
+        let Some(t) = code_of(l) else {
             continue;
-        }
+        };
         // The location header, if the diagnostic has a label, comes before the next code.
-        let mut pos = (0, 0);
+        // Without a label, the LSP range is the file's start.
+        let mut pos = (1, 1);
         for l2 in &lines[i + 1..] {
             let t2 = l2.trim();
-            if t2.starts_with("pwac::") && !t2.contains(' ') {
+            if code_of(l2).is_some() {
                 break;
             }
             if let Some(h) = t2.strip_prefix("╭─[") {
@@ -179,30 +188,30 @@ fn check_report(text: &str, name: &str) -> Vec<(String, usize, usize)> {
                 break;
             }
         }
-        found.push((t.to_string(), pos.0, pos.1));
+        found.push((t, pos.0, pos.1));
     }
     found.sort();
     found
 }
 
-/// (code, line, column) of LSP diagnostics, 1-based (0, 0 for a diagnostic at the file's start
-/// without a label, which `pwac check` prints without a location).
+/// (code, line, column) of LSP diagnostics, 1-based.
 fn lsp_report(diags: &[Value]) -> Vec<(String, usize, usize)> {
     let mut v: Vec<(String, usize, usize)> = diags
         .iter()
         .map(|d| {
-            let s = &d["range"]["start"];
-            let (l, c) = (
-                s["line"].as_u64().unwrap() as usize,
-                s["character"].as_u64().unwrap() as usize,
-            );
-            let e = &d["range"]["end"];
-            let empty_at_start = l == 0 && c == 0 && e["line"] == 0 && e["character"] == 0;
-            let (l, c) = if empty_at_start {
-                (0, 0)
-            } else {
-                (l + 1, c + 1)
+            // miette's header shows the earliest of the labels: compare with that.
+            let mut starts = vec![&d["range"]["start"]];
+            if let Some(rel) = d["relatedInformation"].as_array() {
+                starts.extend(rel.iter().map(|r| &r["location"]["range"]["start"]));
+            }
+            let key = |s: &Value| {
+                (
+                    s["line"].as_u64().unwrap() as usize,
+                    s["character"].as_u64().unwrap() as usize,
+                )
             };
+            let (l, c) = starts.into_iter().map(key).min().unwrap();
+            let (l, c) = (l + 1, c + 1);
             (d["code"].as_str().unwrap().to_string(), l, c)
         })
         .collect();
@@ -341,6 +350,204 @@ fn a_session_diagnoses_fixes_hovers_jumps_and_completes() {
     assert!(
         !labels.contains(&"m1".to_string()),
         "a mode is no proposition"
+    );
+    c.stop();
+}
+
+#[test]
+fn every_corpus_file_gets_the_codes_and_positions_of_pwac_check() {
+    let mut c = Client::start();
+    let mut files = corpus("tests/err");
+    files.extend(corpus("tests/ok"));
+    files.extend(corpus("examples"));
+    let mut compared = 0;
+    for f in &files {
+        let Ok(text) = std::fs::read_to_string(f) else {
+            continue; // not UTF-8: a file-level error no editor buffer can hold
+        };
+        let name = f.file_name().unwrap().to_string_lossy().to_string();
+        let uri = format!("file:///corpus/{name}");
+        let diags = c.open(&uri, &text);
+        let lsp = lsp_report(&diags);
+        // miette counts columns in characters, LSP in UTF-16 units: equal on these files,
+        // which keep non-ASCII text to comments (the UTF-16 test covers the difference).
+        assert_eq!(lsp, check_report(&text, &name), "{name}: {diags:#?}");
+        for d in &diags {
+            assert_eq!(d["source"], "pwac");
+            assert!(!d["message"].as_str().unwrap().is_empty());
+        }
+        compared += 1;
+    }
+    eprintln!("{compared} files: LSP diagnostics = pwac check's");
+    assert!(compared >= 100, "{compared}");
+    c.stop();
+}
+
+#[test]
+fn positions_after_non_ascii_comments_are_in_utf16_units() {
+    let mut c = Client::start();
+    // `é` is one UTF-16 unit and two bytes, `𝔛` two units and four bytes.
+    let text = "// é𝔛 comments: ünïcödé\nsystem s { state x in [0, 1]; /* 𝔛𝔛 é */ region r = { y <= 1 };\n  mode m on { 0 <= x <= 1 } { x' = x; } }\n";
+    let diags = c.open("file:///u.pwa", text);
+    assert_eq!(diags.len(), 1, "{diags:#?}");
+    let line = text.lines().nth(1).unwrap();
+    let y = line.find("y <=").unwrap();
+    let units = line[..y].encode_utf16().count();
+    assert_ne!(units, y, "the line has non-ASCII text before the error");
+    assert_eq!(
+        diags[0]["range"]["start"],
+        json!({"line": 1, "character": units})
+    );
+    assert_eq!(
+        diags[0]["range"]["end"],
+        json!({"line": 1, "character": units + 1})
+    );
+    // And back: a hover on `r` after the comment finds the region.
+    let r = line.find("r =").unwrap();
+    let fixed = text.replace("y <= 1", "x <= 0.5");
+    c.change("file:///u.pwa", 2, &fixed);
+    assert!(c.diagnostics("file:///u.pwa", 2).is_empty());
+    let h = c.at(
+        "textDocument/hover",
+        "file:///u.pwa",
+        1,
+        line[..r].encode_utf16().count(),
+    );
+    let md = h["contents"]["value"].as_str().unwrap();
+    assert!(
+        md.contains("region `r`") && md.contains("50.0000% of the volume of X"),
+        "{md}"
+    );
+    c.stop();
+}
+
+#[test]
+fn a_stdlib_pattern_jumps_into_a_copy_of_the_embedded_source() {
+    let mut c = Client::start();
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/ok/stdlib_all.pwa"),
+    )
+    .unwrap();
+    assert!(c.open("file:///s.pwa", &text).is_empty());
+    let line = text
+        .lines()
+        .position(|l| l.contains("= reach_avoid("))
+        .unwrap();
+    let col = text
+        .lines()
+        .nth(line)
+        .unwrap()
+        .find("= reach_avoid")
+        .unwrap()
+        + 2;
+    let d = c.at("textDocument/definition", "file:///s.pwa", line, col + 2);
+    let uri = d["uri"].as_str().unwrap_or_else(|| panic!("{d}"));
+    assert!(
+        uri.starts_with("file://") && uri.ends_with("/std/reach.pwa"),
+        "{uri}"
+    );
+    let path = uri.trim_start_matches("file://");
+    let copy = std::fs::read_to_string(path).unwrap();
+    assert_eq!(
+        copy,
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("stdlib/reach.pwa"))
+            .unwrap()
+    );
+    let l = d["range"]["start"]["line"].as_u64().unwrap() as usize;
+    let ch = d["range"]["start"]["character"].as_u64().unwrap() as usize;
+    assert!(copy.lines().nth(l).unwrap()[ch..].starts_with("reach_avoid("));
+    // Region references inside the pattern's arguments resolve to the file's regions.
+    let b = text.lines().nth(line).unwrap().find("b)").unwrap();
+    let d = c.at("textDocument/definition", "file:///s.pwa", line, b);
+    assert_eq!(d["uri"], "file:///s.pwa");
+    let syms = c.request(
+        "textDocument/documentSymbol",
+        json!({"textDocument": {"uri": "file:///s.pwa"}}),
+    );
+    let names: Vec<&str> = syms
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["name"].as_str().unwrap())
+        .collect();
+    assert!(
+        names.contains(&"line") && names.contains(&"s_visit3"),
+        "{names:?}"
+    );
+    c.stop();
+}
+
+/// The median and the largest of some durations, in milliseconds.
+fn median_max(mut v: Vec<Duration>) -> (f64, f64) {
+    v.sort();
+    let ms = |d: Duration| d.as_secs_f64() * 1e3;
+    (ms(v[v.len() / 2]), ms(v[v.len() - 1]))
+}
+
+/// A generated file of about `lines` lines: one system on a strip of `k` boxes, a region
+/// and a mode per box, and a spec.
+fn generated(lines: usize) -> String {
+    let k = lines / 2;
+    let mut s = format!(
+        "system big {{\n    state x1 in [0, {k}], x2 in [0, 1];\n    input u in [-1, 1];\n"
+    );
+    for i in 0..k {
+        s.push_str(&format!(
+            "    region r{i} = {{ {i} <= x1 <= {} }};\n",
+            i + 1
+        ));
+        s.push_str(&format!(
+            "    mode m{i} on r{i} {{ x1' = x1 + 0.5 u; x2' = 0.5 x2; }}\n"
+        ));
+    }
+    s.push_str("}\nspec s for big = F r0;\n");
+    s
+}
+
+/// Latency of the diagnostics after a one-character change (an edit inside a comment, so
+/// that the file stays valid), for every example and a generated 5,000-line file: from
+/// sending `didChange` to receiving `publishDiagnostics` (the debounce included).
+#[test]
+#[ignore = "a measurement: cargo test --release --test lsp -- --ignored --nocapture"]
+fn latency_of_diagnostics_after_a_one_character_change() {
+    let mut c = Client::start();
+    let mut files: Vec<(String, String)> = corpus("examples")
+        .iter()
+        .map(|f| {
+            (
+                f.file_name().unwrap().to_string_lossy().to_string(),
+                std::fs::read_to_string(f).unwrap(),
+            )
+        })
+        .collect();
+    files.push(("generated-5000.pwa".into(), generated(5000)));
+    const ROUNDS: i64 = 21;
+    let mut all_examples = Vec::new();
+    for (name, text) in &files {
+        let uri = format!("file:///bench/{name}");
+        let first = c.open(&uri, text);
+        let mut times = Vec::new();
+        for v in 2..=ROUNDS + 1 {
+            let edited = format!("{text}//{}\n", if v % 2 == 0 { "a" } else { "b" });
+            let t = Instant::now();
+            c.change(&uri, v, &edited);
+            let d = c.diagnostics(&uri, v);
+            times.push(t.elapsed());
+            assert_eq!(d.len(), first.len());
+        }
+        let (med, max) = median_max(times.clone());
+        eprintln!(
+            "{name:24} {:6} lines  median {med:7.1} ms  max {max:7.1} ms",
+            text.lines().count()
+        );
+        if !name.starts_with("generated") {
+            all_examples.extend(times);
+        }
+    }
+    let (med, max) = median_max(all_examples);
+    eprintln!(
+        "all examples: median {med:.1} ms, max {max:.1} ms (debounce {} ms included)",
+        pwac::lsp::DEBOUNCE.as_millis()
     );
     c.stop();
 }
