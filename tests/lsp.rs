@@ -484,23 +484,37 @@ fn median_max(mut v: Vec<Duration>) -> (f64, f64) {
     (ms(v[v.len() / 2]), ms(v[v.len() - 1]))
 }
 
-/// A generated file of about `lines` lines: one system on a strip of `k` boxes, a region
-/// and a mode per box, and a spec.
+/// A generated file of about `lines` lines: one system on a strip of 50 boxes, one mode per
+/// box, regions for half the lines (each a slice of the strip) and specs for the other half
+/// (each over two of the first 60 regions, which fit a letter).
 fn generated(lines: usize) -> String {
-    let k = lines / 2;
+    const MODES: usize = 50;
+    let regions = lines / 2 - MODES;
     let mut s = format!(
-        "system big {{\n    state x1 in [0, {k}], x2 in [0, 1];\n    input u in [-1, 1];\n"
+        "system big {{\n    state x1 in [0, {MODES}], x2 in [0, 1];\n    input u in [-1, 1];\n"
     );
-    for i in 0..k {
+    let w = MODES as f64 / regions as f64;
+    for i in 0..regions {
+        let a = i as f64 * w;
         s.push_str(&format!(
-            "    region r{i} = {{ {i} <= x1 <= {} }};\n",
-            i + 1
-        ));
-        s.push_str(&format!(
-            "    mode m{i} on r{i} {{ x1' = x1 + 0.5 u; x2' = 0.5 x2; }}\n"
+            "    region r{i} = {{ {a} <= x1 <= {} }};\n",
+            a + w
         ));
     }
-    s.push_str("}\nspec s for big = F r0;\n");
+    for i in 0..MODES {
+        s.push_str(&format!(
+            "    mode m{i} on {{ {i} <= x1 <= {} }} {{ x1' = x1 + 0.5 u; x2' = 0.5 x2; }}\n",
+            i + 1
+        ));
+    }
+    s.push_str("}\n");
+    for i in 0..lines / 2 {
+        s.push_str(&format!(
+            "spec s{i} for big = !r{} U r{};\n",
+            i % 60,
+            (i + 7) % 60
+        ));
+    }
     s
 }
 
@@ -521,7 +535,8 @@ fn latency_of_diagnostics_after_a_one_character_change() {
         })
         .collect();
     files.push(("generated-5000.pwa".into(), generated(5000)));
-    const ROUNDS: i64 = 21;
+    // Enough rounds for a median; the generated file takes about a second each.
+    const ROUNDS: i64 = 11;
     let mut all_examples = Vec::new();
     for (name, text) in &files {
         let uri = format!("file:///bench/{name}");
@@ -534,6 +549,7 @@ fn latency_of_diagnostics_after_a_one_character_change() {
             let d = c.diagnostics(&uri, v);
             times.push(t.elapsed());
             assert_eq!(d.len(), first.len());
+            assert!(first.is_empty(), "{name}: {first:?}");
         }
         let (med, max) = median_max(times.clone());
         eprintln!(
@@ -550,4 +566,155 @@ fn latency_of_diagnostics_after_a_one_character_change() {
         pwac::lsp::DEBOUNCE.as_millis()
     );
     c.stop();
+}
+
+/// A YAML double-quoted scalar (JSON's string escapes are YAML's).
+fn yq(s: &str) -> String {
+    serde_json::to_string(s).unwrap()
+}
+
+/// The scope of capture 0 and the other captures of a TextMate rule, as Sublime writes them.
+fn sublime_captures(rule: &Value, key: &str, name: Option<&str>, ind: &str, out: &mut String) {
+    let caps = rule[key].as_object();
+    let whole = caps
+        .and_then(|c| c.get("0"))
+        .and_then(|c| c["name"].as_str());
+    let scope: Vec<&str> = name.into_iter().chain(whole).collect();
+    if !scope.is_empty() {
+        out.push_str(&format!("{ind}  scope: {}\n", scope.join(" ")));
+    }
+    let rest: Vec<(&String, &Value)> = caps
+        .map(|c| c.iter().filter(|(k, _)| *k != "0").collect())
+        .unwrap_or_default();
+    if !rest.is_empty() {
+        out.push_str(&format!("{ind}  captures:\n"));
+        for (k, v) in rest {
+            out.push_str(&format!("{ind}    {k}: {}\n", v["name"].as_str().unwrap()));
+        }
+    }
+}
+
+/// One TextMate rule as Sublime context entries: `match` as `match`, `begin`/`end` as a
+/// `match` that pushes an anonymous context (its `name` as meta scope, `end` first, so that it
+/// wins ties as in TextMate, then its patterns), `include: #x` as `include: x`.
+fn sublime_rule(rule: &Value, ind: &str, out: &mut String) {
+    if let Some(inc) = rule["include"].as_str() {
+        let target = if inc == "$self" {
+            "main"
+        } else {
+            inc.trim_start_matches('#')
+        };
+        out.push_str(&format!("{ind}- include: {target}\n"));
+    } else if let Some(m) = rule["match"].as_str() {
+        out.push_str(&format!("{ind}- match: {}\n", yq(m)));
+        sublime_captures(rule, "captures", rule["name"].as_str(), ind, out);
+    } else if let Some(b) = rule["begin"].as_str() {
+        out.push_str(&format!("{ind}- match: {}\n", yq(b)));
+        sublime_captures(rule, "beginCaptures", None, ind, out);
+        out.push_str(&format!("{ind}  push:\n"));
+        let inner = format!("{ind}    ");
+        if let Some(n) = rule["name"].as_str() {
+            out.push_str(&format!("{inner}- meta_scope: {n}\n"));
+        }
+        let end = rule["end"].as_str().expect("a begin rule has an end");
+        out.push_str(&format!("{inner}- match: {}\n", yq(end)));
+        sublime_captures(rule, "endCaptures", None, &inner, out);
+        out.push_str(&format!("{inner}  pop: true\n"));
+        for r in rule["patterns"].as_array().into_iter().flatten() {
+            sublime_rule(r, &inner, out);
+        }
+    } else if let Some(ps) = rule["patterns"].as_array() {
+        for r in ps {
+            sublime_rule(r, ind, out);
+        }
+    } else {
+        panic!("a rule the conversion does not know: {rule}");
+    }
+}
+
+/// The grammar of editors/vscode as a `.sublime-syntax`, which syntect loads.
+fn grammar_as_sublime(tm: &Value) -> String {
+    let mut out = format!(
+        "%YAML 1.2\n---\nname: {}\nscope: {}\nfile_extensions: [pwa]\ncontexts:\n  main:\n",
+        tm["name"].as_str().unwrap(),
+        tm["scopeName"].as_str().unwrap()
+    );
+    for r in tm["patterns"].as_array().unwrap() {
+        sublime_rule(r, "    ", &mut out);
+    }
+    for (name, rule) in tm["repository"].as_object().unwrap() {
+        out.push_str(&format!("  {name}:\n"));
+        sublime_rule(rule, "    ", &mut out);
+    }
+    out
+}
+
+/// The scope stack after each line of `text`, and every token scoped `invalid.illegal`.
+fn tokenise(set: &syntect::parsing::SyntaxSet, text: &str) -> (Vec<String>, Vec<(usize, String)>) {
+    use syntect::parsing::{ParseState, ScopeStack};
+    let syntax = set.find_syntax_by_extension("pwa").unwrap();
+    let mut state = ParseState::new(syntax);
+    let mut stack = ScopeStack::new();
+    let illegal = syntect::parsing::Scope::new("invalid.illegal.pwa").unwrap();
+    let mut bad = Vec::new();
+    let mut open = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let ops = state.parse_line(line, set).unwrap();
+        let mut last = 0;
+        for (at, op) in &ops {
+            if stack.as_slice().contains(&illegal) {
+                bad.push((n + 1, line[last..*at].to_string()));
+            }
+            stack.apply(op).unwrap();
+            last = *at;
+        }
+        open = stack.as_slice().iter().map(|s| s.build_string()).collect();
+    }
+    (open, bad)
+}
+
+#[test]
+fn the_textmate_grammar_tokenises_every_example_without_an_unmatched_region() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let tm: Value = serde_json::from_str(
+        &std::fs::read_to_string(root.join("editors/vscode/syntaxes/pwa.tmLanguage.json")).unwrap(),
+    )
+    .unwrap();
+    let yaml = grammar_as_sublime(&tm);
+    let def = syntect::parsing::SyntaxDefinition::load_from_str(&yaml, false, None)
+        .unwrap_or_else(|e| panic!("{e}\n{yaml}"));
+    let mut b = syntect::parsing::SyntaxSetBuilder::new();
+    b.add(def);
+    let set = b.build();
+    // The check can fail: an unclosed region and a character no rule knows are both seen.
+    let (open, _) = tokenise(&set, "system s { region r = { x <= 1 };\n");
+    assert!(open.iter().any(|s| s == "meta.block.pwa"), "{open:?}");
+    let (_, bad) = tokenise(
+        &set,
+        "region r = { x ≤ 1 };\n/* ≤ in a comment is fine */\n",
+    );
+    assert_eq!(bad, vec![(1, "≤".to_string())]);
+
+    let mut files = corpus("examples");
+    files.extend(corpus("tests/ok"));
+    files.extend(corpus("stdlib"));
+    for f in &files {
+        let text = std::fs::read_to_string(f).unwrap();
+        let (open, bad) = tokenise(&set, &text);
+        assert_eq!(
+            open,
+            vec!["source.pwa".to_string()],
+            "{}: a region is still open at the end",
+            f.display()
+        );
+        assert!(
+            bad.is_empty(),
+            "{}: characters no rule matches: {bad:?}",
+            f.display()
+        );
+    }
+    eprintln!(
+        "{} files tokenised, every region closed, no illegal character",
+        files.len()
+    );
 }

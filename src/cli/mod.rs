@@ -1,5 +1,5 @@
 //! The command line (README.md, "A tour of the language"): `check`, `compile`, `diff`,
-//! `ltl`, `simulate`. Each subcommand
+//! `ltl`, `simulate`, `lsp` (the language server of [`crate::lsp`]). Each subcommand
 //! lives in its own module and returns the process exit code: 0 success, 1 a diagnosed error
 //! in the input (or a resource bound reached), 2 a usage error, 3 an unrealizable spec under
 //! `compile --require-realizable`.
