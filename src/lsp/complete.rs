@@ -343,47 +343,7 @@ pub fn outline(
                 Vec::new(),
             ),
             Item::System(s) => {
-                let mut ch = Vec::new();
-                for si in &s.items {
-                    match si {
-                        SysItem::State(v) | SysItem::Input(v) | SysItem::Disturbance(v) => {
-                            for d in &v.vars {
-                                ch.push(symbol(
-                                    &d.name.name,
-                                    "variable",
-                                    SymbolKind::VARIABLE,
-                                    range(v.span),
-                                    range(d.name.span),
-                                    Vec::new(),
-                                ));
-                            }
-                        }
-                        SysItem::Const(c) => ch.push(symbol(
-                            &c.name.name,
-                            "const",
-                            SymbolKind::CONSTANT,
-                            range(c.span),
-                            range(c.name.span),
-                            Vec::new(),
-                        )),
-                        SysItem::Region(r) => ch.push(symbol(
-                            &r.name.name,
-                            "region",
-                            SymbolKind::OBJECT,
-                            range(r.span),
-                            range(r.name.span),
-                            Vec::new(),
-                        )),
-                        SysItem::Mode(m) => ch.push(symbol(
-                            &m.name.name,
-                            "mode",
-                            SymbolKind::METHOD,
-                            range(m.span),
-                            range(m.name.span),
-                            Vec::new(),
-                        )),
-                    }
-                }
+                let ch = system_children(s, range);
                 (
                     s.name.name.clone(),
                     "system",
@@ -404,6 +364,55 @@ pub fn outline(
         ));
     }
     out
+}
+
+/// The declarations of a system, for the outline.
+fn system_children(
+    s: &ast::SystemDecl,
+    range: &dyn Fn(crate::diagnostics::Span) -> lsp_types::Range,
+) -> Vec<DocumentSymbol> {
+    let mut ch = Vec::new();
+    for si in &s.items {
+        match si {
+            SysItem::State(v) | SysItem::Input(v) | SysItem::Disturbance(v) => {
+                for d in &v.vars {
+                    ch.push(symbol(
+                        &d.name.name,
+                        "variable",
+                        SymbolKind::VARIABLE,
+                        range(v.span),
+                        range(d.name.span),
+                        Vec::new(),
+                    ));
+                }
+            }
+            SysItem::Const(c) => ch.push(symbol(
+                &c.name.name,
+                "const",
+                SymbolKind::CONSTANT,
+                range(c.span),
+                range(c.name.span),
+                Vec::new(),
+            )),
+            SysItem::Region(r) => ch.push(symbol(
+                &r.name.name,
+                "region",
+                SymbolKind::OBJECT,
+                range(r.span),
+                range(r.name.span),
+                Vec::new(),
+            )),
+            SysItem::Mode(m) => ch.push(symbol(
+                &m.name.name,
+                "mode",
+                SymbolKind::METHOD,
+                range(m.span),
+                range(m.name.span),
+                Vec::new(),
+            )),
+        }
+    }
+    ch
 }
 
 #[cfg(test)]
