@@ -1,5 +1,5 @@
 //! The command line (README.md, "A tour of the language"): `check`, `compile`, `diff`,
-//! `ltl`, `simulate`. Each subcommand
+//! `ltl`, `simulate`, `lsp` (the language server of [`crate::lsp`]). Each subcommand
 //! lives in its own module and returns the process exit code: 0 success, 1 a diagnosed error
 //! in the input (or a resource bound reached), 2 a usage error, 3 an unrealizable spec under
 //! `compile --require-realizable`.
@@ -53,6 +53,8 @@ pub enum Command {
     Ltl(LtlArgs),
     /// Run the closed loop from a state.
     Simulate(SimulateArgs),
+    /// Serve the Language Server Protocol on stdin/stdout, for editors (docs/editor.md).
+    Lsp,
 }
 
 /// `pwac check FILE`
@@ -429,5 +431,12 @@ pub fn run(cli: Cli) -> i32 {
         Command::Diff(a) => diff::run(&a),
         Command::Ltl(a) => ltl::run(&a),
         Command::Simulate(a) => simulate::run(&a),
+        Command::Lsp => match crate::lsp::run() {
+            Ok(()) => EXIT_OK,
+            Err(e) => {
+                eprint!("{}", crate::diagnostics::render_plain(&e, "pwac lsp", ""));
+                EXIT_INPUT
+            }
+        },
     }
 }
