@@ -234,3 +234,47 @@ fn corpus_nd(select: fn(usize) -> bool, minimums: bool) {
         total.pairs
     );
 }
+
+/// Issue 21's 4-D, 2-input system (`tests/nd/r21_missing_pairs.pwa`): at order 2 its
+/// abstraction lacked the five transitions into the cell named `…/a69kx`, from five
+/// overlapping cells (lifted radius 0.0143, far above any tolerance): a chain of clips of a
+/// pre-set met a degenerate vertex, crossing points closer than the tight tolerance hid
+/// edges, and the meet came out empty. Every pair into that cell and into the first
+/// [`R21_TARGETS`] cells is checked against the independent per-pair SOCP.
+#[test]
+fn issue_21_missing_pairs_regression() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/nd/r21_missing_pairs.pwa"
+    );
+    let src = std::fs::read_to_string(path).expect("the file exists");
+    let prog = pwac::lower::compile_str("r21", &src).expect("compiles");
+    let sys = &prog.systems[0];
+    let g = GenSystem::from_system(sys, &src).expect("a box system");
+    let a = build_with(sys, &options(sys, 2), BackendChoice::Auto).expect("builds");
+    let out = outgoing(&a);
+    let n = a.cells.len();
+    let hit = a
+        .cells
+        .iter()
+        .position(|c| c.name.ends_with("/a69kx"))
+        .expect("the target cell of the issue");
+    let mut t = Tally::default();
+    let mut rng = Rng::new(21);
+    for k in (0..R21_TARGETS).chain([hit]) {
+        for j in 0..n {
+            check_pair(&g, &a, &out, (j, k), 0, &mut rng, &mut t);
+        }
+    }
+    eprintln!(
+        "issue 21 system: {n} cells, {} transitions; {} pairs checked ({} borderline)",
+        a.transitions.len(),
+        t.pairs,
+        t.borderline
+    );
+    assert!(t.failures.is_empty(), "{}", t.failures.join("\n"));
+    assert!(t.pairs > n * R21_TARGETS / 2, "too few decided pairs");
+}
+
+/// Targets (besides the issue's) whose every incoming pair the regression test checks.
+const R21_TARGETS: usize = 6;

@@ -227,6 +227,13 @@ pub(crate) fn same_dim(expected: usize, found: usize) -> Result<()> {
 /// Solves the dense `n × n` system `M x = r` (row-major) by Gaussian elimination with partial
 /// pivoting; `None` when a pivot is below [`SING_TOL`] times the largest entry of its column.
 pub(crate) fn solve(n: usize, m: &mut [f64], r: &mut [f64]) -> Option<()> {
+    solve_pivot(n, m, r).map(|_| ())
+}
+
+/// [`solve`], returning the smallest pivot's magnitude: with unit rows, a measure of how well
+/// the system is conditioned (the solution's error grows as the pivots shrink).
+pub(crate) fn solve_pivot(n: usize, m: &mut [f64], r: &mut [f64]) -> Option<f64> {
+    let mut smallest = f64::INFINITY;
     for col in 0..n {
         let mut piv = col;
         let mut best = m[col * n + col].abs();
@@ -240,6 +247,7 @@ pub(crate) fn solve(n: usize, m: &mut [f64], r: &mut [f64]) -> Option<()> {
         if best < SING_TOL {
             return None;
         }
+        smallest = smallest.min(best);
         if piv != col {
             for j in 0..n {
                 m.swap(col * n + j, piv * n + j);
@@ -264,7 +272,7 @@ pub(crate) fn solve(n: usize, m: &mut [f64], r: &mut [f64]) -> Option<()> {
         }
         r[col] = v / m[col * n + col];
     }
-    Some(())
+    Some(smallest)
 }
 
 /// Numerical rank of a row-major `m × n` matrix (pivots below `tol` count as zero), and for

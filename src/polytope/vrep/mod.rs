@@ -66,6 +66,12 @@ fn solve(n: usize, m: &mut [f64], r: &mut [f64]) -> Option<()> {
     super::rows::solve(n, m, r)
 }
 
+/// [`super::rows::solve_pivot`], counted.
+fn solve_pivot(n: usize, m: &mut [f64], r: &mut [f64]) -> Option<f64> {
+    STEPS_LOCAL.with(|c| c.set(c.get() + 1));
+    super::rows::solve_pivot(n, m, r)
+}
+
 /// The rank of the row-major `m × n` matrix `a`, eliminated in place by Gaussian elimination
 /// with complete pivoting (the largest remaining entry of the whole remaining block is the
 /// next pivot; the rank is the number of pivots of magnitude at least `tol`). Counted.
@@ -130,6 +136,10 @@ pub const VERTEX_MERGE_TOL: f64 = 1e-9;
 pub const VERTEX_TIGHT_TOL: f64 = 1e-8;
 /// Rank tolerance of the affine-hull tests (on unit difference vectors).
 pub const AFFINE_RANK_TOL: f64 = 1e-9;
+/// The smallest pivot (a sine between unit normals) of the solve that places a clip's crossing
+/// point; below it the solve's error can pass [`VERTEX_TIGHT_TOL`], and the crossing is
+/// interpolated along its edge instead.
+pub const CROSSING_PIVOT_TOL: f64 = 1e-6;
 /// A row whose normal has norm below this (after the map that produced it) is constant.
 pub const CONST_ROW_TOL: f64 = 1e-12;
 /// Most subsets (or vertex pairs) one enumeration tries before it stops with an error that
@@ -470,8 +480,12 @@ impl VPoly {
     /// that the rows bound the set (X's rows, say). `None` when the set is not
     /// full-dimensional.
     pub fn from_bounded_rows(p: &Polytope, scale: f64) -> Result<Option<VPoly>> {
-        let r = Rows::raw(p);
-        let Ok(r) = unit_rows(&r, scale) else {
+        VPoly::enumerate_rows(&Rows::raw(p), scale)
+    }
+
+    /// [`VPoly::from_bounded_rows`] on rows in any scaling.
+    fn enumerate_rows(r: &Rows, scale: f64) -> Result<Option<VPoly>> {
+        let Ok(r) = unit_rows(r, scale) else {
             return Ok(None);
         };
         let (n, m) = (r.n, r.m());
@@ -746,14 +760,60 @@ impl VPoly {
             for i in 0..unit.m() {
                 match cur.clip_one(unit.row(i), unit.b[i], sc)? {
                     Clip::Unchanged => {}
-                    Clip::Empty => return Ok(None),
+                    Clip::Empty => return Ok(Some(None)),
                     Clip::New(p) => cur = std::borrow::Cow::Owned(p),
+                    Clip::Lost => return Ok(None),
                 }
             }
-            Ok(Some(cur.into_owned()))
+            Ok(Some(Some(cur.into_owned())))
         });
+        let out = match out {
+            Ok(Some(Some(p))) if self.dim() >= 3 && !p.vertices_are_vertices() => {
+                self.clip_by_enumeration(&unit)
+            }
+            Ok(Some(done)) => Ok(done),
+            Ok(None) => self.clip_by_enumeration(&unit),
+            Err(e) => Err(e),
+        };
         flush_steps();
         out
+    }
+
+    /// `self ∩ {rows}` (unit rows) from `self`'s facets and the rows that cut it, by
+    /// [`VPoly::from_bounded_rows`]'s enumeration of every `n`-subset: slower than the chain of
+    /// double-description steps, and independent of the tight sets of its intermediate
+    /// results, so [`VPoly::clip`] redoes a chain this way when a step was lost (`Clip::Lost`)
+    /// or its result has a vertex that its facets do not pin down.
+    fn clip_by_enumeration(&self, unit: &Rows) -> Result<Option<VPoly>> {
+        let feas = VERTEX_FEAS_TOL * self.scale;
+        let mut all = self.rows.clone();
+        for i in 0..unit.m() {
+            let (a, b) = (unit.row(i), unit.b[i]);
+            // a row that no vertex violates holds on all of `self`
+            if self.verts.iter().any(|v| dot(a, v) - b > feas) {
+                all.push(a, b);
+            }
+        }
+        VPoly::enumerate_rows(&all, self.scale)
+    }
+
+    /// Does every vertex have `n` independent facets tight at it? A vertex that does not is
+    /// not pinned down by the facets: facets were lost on the way (see `Clip::Lost`).
+    fn vertices_are_vertices(&self) -> bool {
+        let n = self.dim();
+        let tol = VERTEX_TIGHT_TOL * self.scale;
+        let mut flat = Vec::new();
+        self.verts.iter().all(|v| {
+            flat.clear();
+            let mut k = 0;
+            for i in 0..self.rows.m() {
+                if self.rows.slack(i, v).abs() <= tol {
+                    flat.extend_from_slice(self.rows.row(i));
+                    k += 1;
+                }
+            }
+            k >= n && rank_in_place(k, n, &mut flat, AFFINE_RANK_TOL) == n
+        })
     }
 
     /// One clip by a unit-normal row: a double-description step. The vertices of
@@ -860,8 +920,13 @@ impl VPoly {
                     continue;
                 }
                 // The crossing point solves the edge's facets and the new row, as the first
-                // `n - 1` of them (in index order) that are independent with the row give it;
-                // the interpolation along the edge only where no such subset is regular.
+                // `n - 1` of them (in index order) that are independent with the row, with
+                // every pivot at least CROSSING_PIVOT_TOL, give it. Where no subset is that
+                // well conditioned, or its solution is not feasible (an ill-conditioned solve
+                // lands off the edge), the crossing is interpolated along the edge instead:
+                // a point of the segment from a kept vertex to a cut one, on the row's
+                // hyperplane, is in the clipped set. Dropping it instead lost a vertex, and
+                // with it the volume around it (issue 21: a 4-D pre-set clip came out empty).
                 let mut found = false;
                 for_each_subset(idx.len(), n - 1, |sub| {
                     for (r, &k) in sub.iter().enumerate() {
@@ -871,13 +936,12 @@ impl VPoly {
                     }
                     mat[(n - 1) * n..].copy_from_slice(a);
                     rhs[n - 1] = b;
-                    found = solve(n, mat, rhs).is_some() && rhs.iter().all(|v| v.is_finite());
+                    found = solve_pivot(n, mat, rhs).is_some_and(|p| p >= CROSSING_PIVOT_TOL)
+                        && rhs.iter().all(|v| v.is_finite());
                     !found
                 });
-                if found {
-                    if (0..all.m()).all(|k| all.slack(k, rhs) <= feas) {
-                        cand.push(rhs);
-                    }
+                if found && (0..all.m()).all(|k| all.slack(k, rhs) <= feas) {
+                    cand.push(rhs);
                 } else {
                     let t = sl[p] / (sl[p] - sl[q]);
                     let (v, w) = (&self.verts[p], &self.verts[q]);
@@ -886,8 +950,12 @@ impl VPoly {
             }
         }
         Ok(match VPoly::finish_clip(all, cand, old, s, true, finish)? {
-            None => Clip::Empty,
             Some(p) => Clip::New(p),
+            // A vertex strictly inside the row keeps a full-dimensional piece of `self` around
+            // it, so an empty result means the double-description step lost vertices (see
+            // `Clip::Lost`).
+            None if sl.iter().any(|&x| x < -tight) => Clip::Lost,
+            None => Clip::Empty,
         })
     }
 
@@ -1084,6 +1152,12 @@ enum Clip {
     Unchanged,
     Empty,
     New(VPoly),
+    /// The step found no full-dimensional result although a vertex lies strictly inside the
+    /// row, which keeps a full-dimensional piece of the polytope around it: near a degenerate
+    /// vertex, crossing points closer together than the tight tolerance make the tight sets
+    /// disagree and hide edges, so vertices (and facets) were lost. Issue 21: a 4-D pre-set
+    /// clip came out empty this way, and five transitions were missing.
+    Lost,
 }
 
 /// One Fourier–Motzkin step eliminating the last coordinate `j` (rows unit normal).
