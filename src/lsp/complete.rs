@@ -12,16 +12,8 @@ use super::index::{Index, Sym};
 use crate::syntax::ast::{self, Item, SysItem};
 use lsp_types::{CompletionItem, CompletionItemKind, DocumentSymbol, SymbolKind};
 
-/// Item keywords of the top level.
-pub const TOP_KEYWORDS: [&str; 7] = [
-    "system",
-    "spec",
-    "const",
-    "pattern",
-    "use",
-    "abstraction",
-    "controller",
-];
+/// Item keywords of the top level (the ones the parser resumes at).
+pub use crate::syntax::error::TOP_KEYWORDS;
 /// Keywords inside a system.
 pub const SYSTEM_KEYWORDS: [&str; 9] = [
     "state",

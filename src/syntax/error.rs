@@ -141,18 +141,21 @@ impl SyntaxError {
     }
 }
 
+/// The keywords that start a top-level item.
+pub const TOP_KEYWORDS: [&str; 7] = [
+    "system",
+    "spec",
+    "const",
+    "pattern",
+    "use",
+    "abstraction",
+    "controller",
+];
+
 /// Byte offsets where top-level items start: a top-level keyword at the start of a line,
 /// outside brackets and comments. Used to resume parsing after a syntax error.
 pub fn item_starts(src: &str) -> Vec<usize> {
-    const TOP: [&str; 7] = [
-        "system",
-        "spec",
-        "const",
-        "pattern",
-        "use",
-        "abstraction",
-        "controller",
-    ];
+    const TOP: [&str; 7] = TOP_KEYWORDS;
     let bytes = src.as_bytes();
     let mut out = Vec::new();
     let mut depth: usize = 0;
