@@ -207,15 +207,7 @@ pub fn item_starts(src: &str) -> Vec<usize> {
 /// Byte offsets of the lines that start, at column 0, with a top-level keyword (outside
 /// block comments): where items most likely start when the brackets cannot be trusted.
 pub fn item_starts_at_column0(src: &str) -> Vec<usize> {
-    const TOP: [&str; 7] = [
-        "system",
-        "spec",
-        "const",
-        "pattern",
-        "use",
-        "abstraction",
-        "controller",
-    ];
+    const TOP: [&str; 7] = TOP_KEYWORDS;
     let mut out = Vec::new();
     let mut in_comment = false;
     let mut offset = 0;
