@@ -14,6 +14,7 @@ pub mod abstraction;
 pub mod cli;
 pub mod diagnostics;
 pub mod diff;
+pub mod document;
 pub mod emit;
 pub mod formula;
 pub mod lower;

@@ -11,6 +11,7 @@ use crate::abstraction::{
     DEFAULT_ORDER,
 };
 use crate::diagnostics::render_plain;
+use crate::document::{BuildDoc, Num, RefineDoc, SettingsDoc};
 use crate::ltl::{Automaton, LtlError};
 use crate::model::{RefineOperator, Semantics, Spec, SpecBody, System};
 use crate::polytope::SplitPolicy;
@@ -149,6 +150,56 @@ pub fn refine_options<'a>(
         refine_inputs: !o.no_refine_inputs,
         patience: crate::refine::patience_for(sys.x.dim()),
         ..RefineOptions::default()
+    }
+}
+
+/// How a system's abstraction is built, as the output files record it (`settings`): the
+/// resolved order or precision, or refinement with its budgets; the split.
+pub fn build_doc(o: &Overrides, sys: &System) -> BuildDoc {
+    let plan = plan(o, sys);
+    let split = crate::emit::abstraction::split_doc(&plan.split);
+    if refine_wanted(o, sys) {
+        let r = refine_options(o, sys, &plan);
+        return BuildDoc {
+            method: "refine".into(),
+            order: None,
+            precision: None,
+            split,
+            refine: Some(RefineDoc {
+                operator: match r.operator {
+                    RefineOperator::Split => "split",
+                    RefineOperator::BisimSplit => "bisim",
+                }
+                .into(),
+                target_coverage: Num(r.target_coverage),
+                max_states: r.max_states,
+                max_transitions: r.max_transitions,
+                max_seconds: Num(r.max_seconds),
+                refine_inputs: r.refine_inputs,
+            }),
+        };
+    }
+    let (method, order, precision) = match plan.target {
+        OrderTarget::Order(m) => ("order", Some(m), None),
+        OrderTarget::Precision(e) => ("precision", None, Some(Num(e))),
+    };
+    BuildDoc {
+        method: method.into(),
+        order,
+        precision,
+        split,
+        refine: None,
+    }
+}
+
+/// What a spec's controller file records of how it was built: [`build_doc`], the semantics
+/// and the input grid asked for.
+pub fn settings_doc(o: &Overrides, sys: &System, spec: &Spec) -> SettingsDoc {
+    let choice = choose(o, sys, spec);
+    SettingsDoc {
+        build: build_doc(o, sys),
+        semantics: crate::emit::controller::semantics_name(choice.semantics).into(),
+        inputs_grid: choice.grid,
     }
 }
 

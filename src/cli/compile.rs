@@ -23,6 +23,7 @@ use super::{
 use crate::abstraction::Abstraction;
 use crate::diagnostics::render_plain;
 use crate::emit::abstraction::AbstractionEmitOptions;
+use crate::emit::controller::{spec_formula, Provenance};
 use crate::emit::files::{Contents, Format, Subject};
 use crate::model::{Program, Semantics, Spec, System};
 use crate::pipeline::{self, grid_classes, AbstractionPlan, ClassCache, SolveError};
@@ -467,12 +468,17 @@ fn synthesis_stage(
             pipeline::solve_spec(sys, abs, spec, &choice, pre, &mut cache, plan.max_memory)
                 .map_err(StageError::Solve)?;
         let seconds = start.elapsed().as_secs_f64();
+        let provenance = Provenance {
+            formula: spec_formula(&spec.body),
+            settings: pipeline::settings_doc(&overrides, sys, spec),
+        };
         let subject = Subject::Spec {
             sys,
             abs,
             spec: &spec.name,
             dfa: &dfa,
             controller: &c,
+            provenance: Some(&provenance),
         };
         put_files(args, &subject, sink, written, &progress, &mut svg_noted)?;
         reports.push(SpecReport {
@@ -581,12 +587,14 @@ fn write_abstraction(
     sink: &Sink,
     written: &mut Written,
 ) -> Result<(), StageError> {
+    let build = pipeline::build_doc(&args.overrides(), sys);
     let subject = Subject::Abstraction {
         sys,
         split: &plan.split,
         abs,
         opts: AbstractionEmitOptions {
             timings: args.timings,
+            build: Some(&build),
         },
     };
     let progress = Progress::new();

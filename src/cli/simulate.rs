@@ -24,6 +24,7 @@
 use super::error::{RunError, SimulateError};
 use super::{SimFormat, EXIT_INPUT, EXIT_OK, EXIT_USAGE};
 use crate::diagnostics::render_plain;
+use crate::document::{AbstractionDoc, ControllerDoc};
 use crate::model::{Program, Semantics, Spec, SpecBody, System};
 use crate::pipeline::{self, Overrides};
 use crate::simulate::{
@@ -538,65 +539,57 @@ fn refined(
     Ok((out.abstraction, c))
 }
 
-/// The controller of `--controller` and its abstraction, read from their files.
+/// The controller of `--controller`, read from its file (and, for a file written before
+/// controllers held their cells, its abstraction's).
 fn read_replay(
     args: &super::SimulateArgs,
     sys: &System,
     spec: &Spec,
     cpath: &Path,
 ) -> Result<Replay, i32> {
-    let read = |p: &Path| -> Result<Value, i32> {
-        let text = std::fs::read_to_string(p).map_err(|e| {
-            SimulateError::Read {
-                path: p.display().to_string(),
-                reason: e.to_string(),
-            }
-            .report();
-            EXIT_INPUT
-        })?;
-        serde_json::from_str(&text).map_err(|e| {
-            SimulateError::NotJson {
-                path: p.display().to_string(),
-                reason: e.to_string(),
-            }
-            .report();
-            EXIT_INPUT
-        })
-    };
-    let c = read(cpath)?;
-    let apath = match &args.abstraction {
-        Some(p) => p.clone(),
-        None => default_abstraction_path(cpath, &c, sys),
-    };
-    if !apath.exists() {
-        SimulateError::NoAbstraction {
-            path: apath.display().to_string(),
-        }
-        .report();
-        return Err(EXIT_INPUT);
-    }
-    let a = read(&apath)?;
-    if c.get("spec").and_then(Value::as_str) != Some(spec.name.as_str()) && args.spec.is_some() {
+    let c: ControllerDoc = read_doc(cpath)?;
+    if c.spec != spec.name && args.spec.is_some() {
         SimulateError::WrongController {
             path: cpath.display().to_string(),
-            found: c
-                .get("spec")
-                .and_then(Value::as_str)
-                .unwrap_or("?")
-                .to_string(),
+            found: c.spec.clone(),
             spec: spec.name.clone(),
         }
         .report();
         return Err(EXIT_USAGE);
     }
-    // A file without a `system` object is no abstraction of pwac: the replay says why.
-    let changes = match a.get("system") {
-        Some(embedded) if embedded.is_object() => simulate::stale::changes(sys, embedded),
-        _ => Vec::new(),
+    // A self-contained controller is replayed alone, unless `--abstraction` asks otherwise.
+    let abs: Option<AbstractionDoc> = match (&c.cells, &args.abstraction) {
+        (Some(_), None) => None,
+        (_, given) => {
+            let apath = given
+                .clone()
+                .unwrap_or_else(|| default_abstraction_path(cpath, &c.system));
+            if !apath.exists() {
+                SimulateError::NoAbstraction {
+                    path: apath.display().to_string(),
+                }
+                .report();
+                return Err(EXIT_INPUT);
+            }
+            Some(read_doc(&apath)?)
+        }
+    };
+    let (stale_path, changes) = match (&c.model, &abs) {
+        (Some(model), _) => (
+            cpath.to_path_buf(),
+            simulate::stale::changes_of(sys, model, c.formula.as_deref(), spec),
+        ),
+        (None, Some(a)) => (
+            args.abstraction
+                .clone()
+                .unwrap_or_else(|| default_abstraction_path(cpath, &c.system)),
+            simulate::stale::changes_of(sys, &a.system, None, spec),
+        ),
+        (None, None) => (cpath.to_path_buf(), Vec::new()),
     };
     if !changes.is_empty() {
         let e = SimulateError::Stale {
-            path: apath.display().to_string(),
+            path: stale_path.display().to_string(),
             system: sys.name.clone(),
             changes: changes.join("; "),
         };
@@ -606,7 +599,7 @@ fn read_replay(
         }
         eprintln!("warning (--allow-stale): {e}; replaying it anyway, with no guarantee");
     }
-    Replay::from_json(sys, &c, &a).map_err(|reason| {
+    Replay::from_doc(sys, &c, abs.as_ref()).map_err(|reason| {
         SimulateError::Replay {
             path: cpath.display().to_string(),
             reason,
@@ -616,14 +609,37 @@ fn read_replay(
     })
 }
 
-/// `<system>.abstraction.json` in the controller's directory (the controller's `system` field
-/// names the system when it has one).
-fn default_abstraction_path(cpath: &Path, c: &Value, sys: &System) -> PathBuf {
-    let system = c
-        .get("system")
-        .and_then(Value::as_str)
-        .unwrap_or(&sys.name)
-        .to_string();
+/// A pwac document read from `path`: unreadable, not JSON, or not of the document's shape
+/// are each their own diagnostic.
+fn read_doc<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, i32> {
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        SimulateError::Read {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        }
+        .report();
+        EXIT_INPUT
+    })?;
+    let value: Value = serde_json::from_str(&text).map_err(|e| {
+        SimulateError::NotJson {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        }
+        .report();
+        EXIT_INPUT
+    })?;
+    serde_json::from_value(value).map_err(|e| {
+        SimulateError::Replay {
+            path: path.display().to_string(),
+            reason: format!("it is not a document of the shape `pwac compile` writes: {e}"),
+        }
+        .report();
+        EXIT_INPUT
+    })
+}
+
+/// `<system>.abstraction.json` in the controller's directory.
+fn default_abstraction_path(cpath: &Path, system: &str) -> PathBuf {
     cpath
         .parent()
         .unwrap_or(Path::new("."))

@@ -9,71 +9,67 @@
 //! `A`, `b` and `vertices` are `null`, its labels empty, its volume that of `X \ ∪X_M`; its
 //! name is [`crate::abstraction::REMAINDER_NAME`].
 
-use super::{num, polytope_json};
+use super::{matrix_doc, polytope_doc, to_value};
 use crate::abstraction::{vertices_of, Abstraction};
+use crate::document::abstraction::{ABSTRACTION_FORMAT, ABSTRACTION_VERSION};
+use crate::document::{
+    fingerprint_of, nums, AbstractionDoc, AbstractionFingerprintDoc, BuildDoc, ModeDoc, Num,
+    OrderRowDoc, RegionDoc, RoundRowDoc, SplitDoc, StateDoc, StateRef, SystemDoc, TransitionDoc,
+};
 use crate::model::System;
 use crate::polytope::{self, PolytopeError, SplitPolicy};
-use serde_json::{json, Value};
+use serde_json::Value;
 
 /// Options of the abstraction writers.
 #[derive(Debug, Clone, Copy, Default)]
-pub struct AbstractionEmitOptions {
+pub struct AbstractionEmitOptions<'a> {
     /// Write the measured seconds per order (makes the output differ between runs).
     pub timings: bool,
+    /// How the abstraction was built: written as `settings`, with the fingerprints of the
+    /// system and of the settings (`None`: neither is written).
+    pub build: Option<&'a BuildDoc>,
+}
+
+/// The lowered system as its document (the `system` object of docs/formats.md).
+pub fn system_doc(sys: &System) -> SystemDoc {
+    let modes = sys
+        .modes
+        .iter()
+        .enumerate()
+        .map(|(i, m)| ModeDoc {
+            name: m.name.clone(),
+            a: matrix_doc(m.a()),
+            b: matrix_doc(m.b()),
+            e: sys.e(i).map(matrix_doc),
+            f: nums(m.f().iter().copied()),
+            domain: polytope_doc(&m.domain),
+        })
+        .collect();
+    let regions = sys
+        .regions
+        .iter()
+        .map(|r| RegionDoc {
+            name: r.name.clone(),
+            pieces: r.pieces.iter().map(polytope_doc).collect(),
+        })
+        .collect();
+    SystemDoc {
+        name: sys.name.clone(),
+        state_variables: sys.state_vars.clone(),
+        input_variables: sys.input_vars.clone(),
+        // Only a disturbed system has these keys: an undisturbed model's file does not change.
+        disturbance_variables: sys.disturbance.as_ref().map(|d| d.vars.clone()),
+        x: polytope_doc(&sys.x),
+        u: polytope_doc(&sys.u),
+        w: sys.disturbance.as_ref().map(|d| polytope_doc(&d.w)),
+        modes,
+        regions,
+    }
 }
 
 /// The lowered system: the `system` object of docs/formats.md.
 pub fn system_json(sys: &System) -> Value {
-    let mat = |m: &nalgebra::DMatrix<f64>| -> Value {
-        Value::Array(
-            (0..m.nrows())
-                .map(|i| Value::Array((0..m.ncols()).map(|j| num(m[(i, j)])).collect()))
-                .collect(),
-        )
-    };
-    let modes: Vec<Value> = sys
-        .modes
-        .iter()
-        .enumerate()
-        .map(|(i, m)| {
-            let mut v = json!({
-                "name": m.name,
-                "A": mat(m.a()),
-                "B": mat(m.b()),
-                "f": Value::Array(m.f().iter().map(|v| num(*v)).collect()),
-                "domain": polytope_json(&m.domain),
-            });
-            if let Some(e) = sys.e(i) {
-                v["E"] = mat(e);
-            }
-            v
-        })
-        .collect();
-    let regions: Vec<Value> = sys
-        .regions
-        .iter()
-        .map(|r| {
-            json!({
-                "name": r.name,
-                "pieces": r.pieces.iter().map(polytope_json).collect::<Vec<_>>(),
-            })
-        })
-        .collect();
-    let mut out = json!({
-        "name": sys.name,
-        "state_variables": sys.state_vars,
-        "input_variables": sys.input_vars,
-        "X": polytope_json(&sys.x),
-        "U": polytope_json(&sys.u),
-        "modes": modes,
-        "regions": regions,
-    });
-    // Only a disturbed system has these keys: an undisturbed model's file does not change.
-    if let Some(d) = &sys.disturbance {
-        out["disturbance_variables"] = json!(d.vars);
-        out["W"] = polytope_json(&d.w);
-    }
-    out
+    to_value(&system_doc(sys))
 }
 
 /// `disturbed: w1, w2 ∈ W` for a disturbed system, `None` otherwise (for DOT and SVG).
@@ -84,13 +80,30 @@ pub fn disturbance_note(sys: &System) -> Option<String> {
 }
 
 /// The `split` object.
-pub fn split_json(p: &SplitPolicy) -> Value {
+pub fn split_doc(p: &SplitPolicy) -> SplitDoc {
     match p {
-        SplitPolicy::Contract { lambda, norm } => {
-            json!({"policy": "contract", "lambda": num(*lambda), "norm": norm})
-        }
-        SplitPolicy::Bisect => json!({"policy": "bisect", "lambda": null, "norm": null}),
+        SplitPolicy::Contract { lambda, norm } => SplitDoc {
+            policy: "contract".into(),
+            lambda: Some(Num(*lambda)),
+            norm: Some(
+                match norm {
+                    polytope::Norm::Euclid => "euclid",
+                    polytope::Norm::Inf => "inf",
+                }
+                .into(),
+            ),
+        },
+        SplitPolicy::Bisect => SplitDoc {
+            policy: "bisect".into(),
+            lambda: None,
+            norm: None,
+        },
     }
+}
+
+/// The `split` object as JSON.
+pub fn split_json(p: &SplitPolicy) -> Value {
+    to_value(&split_doc(p))
 }
 
 /// `vol(X \ ∪ cells)`, exactly (the engine's union volume).
@@ -138,106 +151,107 @@ fn abstraction_head(
     sys: &System,
     split: &SplitPolicy,
     abs: &Abstraction,
-    opts: AbstractionEmitOptions,
-) -> Result<serde_json::Map<String, Value>, PolytopeError> {
-    let orders: Vec<Value> = abs
+    opts: AbstractionEmitOptions<'_>,
+) -> Result<AbstractionDoc, PolytopeError> {
+    let seconds = |s: f64| opts.timings.then_some(Num(s));
+    let build = opts.build;
+    let orders = abs
         .orders
         .iter()
-        .map(|o| {
-            json!({
-                "order": o.order,
-                "states": o.states,
-                "transitions": o.transitions,
-                "granularity": num(o.granularity),
-                "granularity_euclid": num(o.granularity_euclid),
-                "seconds": if opts.timings { num(o.seconds) } else { Value::Null },
-            })
+        .map(|o| OrderRowDoc {
+            order: o.order,
+            states: o.states,
+            transitions: o.transitions,
+            granularity: Num(o.granularity),
+            granularity_euclid: Num(o.granularity_euclid),
+            seconds: seconds(o.seconds),
+        })
+        .collect();
+    let rounds = abs
+        .rounds
+        .iter()
+        .map(|r| RoundRowDoc {
+            round: r.round,
+            states: r.states,
+            transitions: r.transitions,
+            coverage: r
+                .coverage
+                .iter()
+                .map(|(n, c)| (n.clone(), Num(*c)))
+                .collect(),
+            max_diameter: Num(r.max_diameter),
+            min_diameter: Num(r.min_diameter),
+            refined: r.refined,
+            refined_inputs: r.refined_inputs,
+            seconds: seconds(r.seconds),
         })
         .collect();
     let mut states = Vec::with_capacity(abs.cells.len() + 1);
     for id in states_by_name(abs) {
         let Some(c) = abs.cells.get(id) else {
-            let vol = remainder_volume(sys, abs).map(num).unwrap_or(Value::Null);
-            states.push(json!({
-                "name": abs.state_name(id),
-                "mode": null,
-                "labels": [],
-                "A": null,
-                "b": null,
-                "vertices": null,
-                "volume": vol,
-                "exits": [],
-            }));
+            states.push(StateDoc {
+                name: Some(abs.state_name(id).to_string()),
+                id: None,
+                mode: None,
+                labels: Vec::new(),
+                a: None,
+                b: None,
+                vertices: None,
+                volume: remainder_volume(sys, abs).ok().map(Num),
+                exits: Vec::new(),
+            });
             continue;
         };
-        let verts = vertices_of(&c.poly)?;
-        let p = polytope_json(&c.poly);
-        states.push(json!({
-            "name": c.name,
-            "mode": sys.modes[c.mode].name,
-            "labels": c.labels.iter().map(|l| &sys.regions[*l].name).collect::<Vec<_>>(),
-            "A": p["A"],
-            "b": p["b"],
-            "vertices": verts
+        let p = polytope_doc(&c.poly);
+        states.push(StateDoc {
+            name: Some(c.name.clone()),
+            id: None,
+            mode: Some(sys.modes[c.mode].name.clone()),
+            labels: c
+                .labels
                 .iter()
-                .map(|v| Value::Array(v.iter().map(|x| num(*x)).collect()))
-                .collect::<Vec<_>>(),
-            "volume": num(c.volume),
-            "exits": c.exits.iter().map(polytope_json).collect::<Vec<_>>(),
-        }));
+                .map(|l| sys.regions[*l].name.clone())
+                .collect(),
+            a: Some(p.a),
+            b: Some(p.b),
+            vertices: Some(
+                vertices_of(&c.poly)?
+                    .into_iter()
+                    .map(|v| nums(v.into_iter()))
+                    .collect(),
+            ),
+            volume: Some(Num(c.volume)),
+            exits: c.exits.iter().map(polytope_doc).collect(),
+        });
     }
-    let mut head = serde_json::Map::new();
-    head.insert("format".into(), json!("pwac-abstraction"));
-    head.insert("version".into(), json!(FORMAT_VERSION));
-    head.insert("system".into(), system_json(sys));
-    head.insert("split".into(), split_json(split));
-    if abs.rounds.is_empty() {
-        head.insert("orders".into(), Value::Array(orders));
-        head.insert("order".into(), json!(abs.order));
-    } else {
-        head.insert("rounds".into(), rounds_json(abs, opts));
-        head.insert("order".into(), Value::Null);
-    }
-    head.insert("states".into(), Value::Array(states));
-    Ok(head)
-}
-
-/// The `rounds` table of a refined cover (docs/formats.md).
-fn rounds_json(abs: &Abstraction, opts: AbstractionEmitOptions) -> Value {
-    Value::Array(
-        abs.rounds
-            .iter()
-            .map(|r| {
-                let cov: serde_json::Map<String, Value> = r
-                    .coverage
-                    .iter()
-                    .map(|(n, c)| (n.clone(), num(*c)))
-                    .collect();
-                json!({
-                    "round": r.round,
-                    "states": r.states,
-                    "transitions": r.transitions,
-                    "coverage": cov,
-                    "max_diameter": num(r.max_diameter),
-                    "min_diameter": num(r.min_diameter),
-                    "refined": r.refined,
-                    "refined_inputs": r.refined_inputs,
-                    "seconds": if opts.timings { num(r.seconds) } else { Value::Null },
-                })
-            })
-            .collect(),
-    )
+    let refined = !abs.rounds.is_empty();
+    Ok(AbstractionDoc {
+        format: ABSTRACTION_FORMAT.into(),
+        version: ABSTRACTION_VERSION,
+        system: system_doc(sys),
+        split: split_doc(split),
+        order: (!refined).then_some(abs.order),
+        orders: (!refined).then_some(orders),
+        rounds: refined.then_some(rounds),
+        states,
+        transitions: Vec::new(),
+        settings: build.cloned(),
+        fingerprint: build.map(|b| AbstractionFingerprintDoc {
+            system: fingerprint_of(&system_doc(sys)),
+            settings: fingerprint_of(b),
+        }),
+    })
 }
 
 /// The version of `pwac-abstraction` written here (docs/formats.md, "Versions").
-pub const FORMAT_VERSION: u64 = 2;
+pub const FORMAT_VERSION: u64 = ABSTRACTION_VERSION;
 
-fn transition_json(abs: &Abstraction, t: &crate::abstraction::Transition) -> Value {
-    json!({
-        "from": abs.state_name(t.from),
-        "to": abs.state_name(t.to),
-        "inputs": polytope_json(&t.inputs),
-    })
+fn transition_doc(abs: &Abstraction, t: &crate::abstraction::Transition) -> TransitionDoc {
+    TransitionDoc {
+        from: StateRef::Name(abs.state_name(t.from).to_string()),
+        to: StateRef::Name(abs.state_name(t.to).to_string()),
+        inputs: polytope_doc(&t.inputs),
+    }
 }
 
 /// The whole `*.abstraction.json` document, in memory (for tests and small systems; the
@@ -246,15 +260,14 @@ pub fn abstraction_json(
     sys: &System,
     split: &SplitPolicy,
     abs: &Abstraction,
-    opts: AbstractionEmitOptions,
+    opts: AbstractionEmitOptions<'_>,
 ) -> Result<Value, PolytopeError> {
-    let mut m = abstraction_head(sys, split, abs, opts)?;
-    let ts = transitions_by_name(abs)
+    let mut doc = abstraction_head(sys, split, abs, opts)?;
+    doc.transitions = transitions_by_name(abs)
         .into_iter()
-        .map(|t| transition_json(abs, t))
+        .map(|t| transition_doc(abs, t))
         .collect();
-    m.insert("transitions".to_string(), Value::Array(ts));
-    Ok(Value::Object(m))
+    Ok(to_value(&doc))
 }
 
 /// Writes the whole `*.abstraction.json` document to `w`: byte for byte what
@@ -267,17 +280,21 @@ pub fn write_abstraction_json<W: std::io::Write>(
     sys: &System,
     split: &SplitPolicy,
     abs: &Abstraction,
-    opts: AbstractionEmitOptions,
+    opts: AbstractionEmitOptions<'_>,
 ) -> Result<(), String> {
     use std::io::Write;
-    let m = abstraction_head(sys, split, abs, opts).map_err(|e| e.to_string())?;
+    let head = abstraction_head(sys, split, abs, opts).map_err(|e| e.to_string())?;
+    let Value::Object(mut m) = to_value(&head) else {
+        return Err("the abstraction's head is not a JSON object".into());
+    };
+    m.remove("transitions");
     let entries: Vec<(&str, &Value)> = super::layout::ordered_keys(&m)
         .into_iter()
         .map(|k| (k.as_str(), &m[k]))
         .collect();
     let mut ts = transitions_by_name(abs)
         .into_iter()
-        .map(|t| super::layout::compact(&transition_json(abs, t)));
+        .map(|t| super::layout::compact(&to_value(&transition_doc(abs, t))));
     let mut w = std::io::BufWriter::new(w);
     super::layout::write_object(&mut w, &entries, 0, Some(("transitions", &mut ts)))
         .and_then(|_| w.write_all(b"\n"))

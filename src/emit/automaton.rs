@@ -5,8 +5,10 @@
 //! States and edges are written in id order and edges sorted by (source, target), so the
 //! output is byte-stable.
 
+use crate::document::automaton::{AUTOMATON_FORMAT, AUTOMATON_VERSION};
+use crate::document::{AutomatonDoc, AutomatonEdgeDoc, AutomatonStateDoc};
 use crate::ltl::{Automaton, Guard, Kind};
-use serde_json::{json, Value};
+use serde_json::Value;
 use std::fmt::Write;
 
 fn kind_name(a: &Automaton) -> &'static str {
@@ -22,49 +24,62 @@ fn sorted_edges(a: &Automaton) -> Vec<&crate::ltl::Edge> {
     es
 }
 
-/// The guard as JSON: a list of conjunctions of literals `"p"` / `"!p"` (`[[]]` is true).
+/// The guard as its document: a list of conjunctions of literals `"p"` / `"!p"` (`[[]]` is
+/// true).
+pub fn guard_doc(a: &Automaton, g: &Guard) -> Vec<Vec<String>> {
+    g.0.iter()
+        .map(|c| {
+            c.iter()
+                .map(|l| {
+                    let name = &a.propositions[l.prop];
+                    if l.positive {
+                        name.clone()
+                    } else {
+                        format!("!{name}")
+                    }
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The guard as JSON.
 pub fn guard_json(a: &Automaton, g: &Guard) -> Value {
-    Value::Array(
-        g.0.iter()
-            .map(|c| {
-                Value::Array(
-                    c.iter()
-                        .map(|l| {
-                            let name = &a.propositions[l.prop];
-                            Value::String(if l.positive {
-                                name.clone()
-                            } else {
-                                format!("!{name}")
-                            })
-                        })
-                        .collect(),
-                )
+    super::to_value(&guard_doc(a, g))
+}
+
+/// The `pwac-automaton` document (docs/formats.md).
+pub fn automaton_doc(a: &Automaton) -> AutomatonDoc {
+    AutomatonDoc {
+        format: AUTOMATON_FORMAT.into(),
+        version: AUTOMATON_VERSION,
+        kind: kind_name(a).into(),
+        propositions: a.propositions.clone(),
+        states: a
+            .states
+            .iter()
+            .enumerate()
+            .map(|(id, s)| AutomatonStateDoc {
+                id,
+                accepting: s.accepting,
+                sink: s.sink,
             })
             .collect(),
-    )
+        initial: a.initial.clone(),
+        transitions: sorted_edges(a)
+            .into_iter()
+            .map(|e| AutomatonEdgeDoc {
+                from: e.from,
+                to: e.to,
+                guard: guard_doc(a, &e.guard),
+            })
+            .collect(),
+    }
 }
 
 /// The `pwac-automaton` JSON document (docs/formats.md).
 pub fn automaton_json(a: &Automaton) -> Value {
-    let states: Vec<Value> = a
-        .states
-        .iter()
-        .enumerate()
-        .map(|(id, s)| json!({"id": id, "accepting": s.accepting, "sink": s.sink}))
-        .collect();
-    let transitions: Vec<Value> = sorted_edges(a)
-        .into_iter()
-        .map(|e| json!({"from": e.from, "to": e.to, "guard": guard_json(a, &e.guard)}))
-        .collect();
-    json!({
-        "format": "pwac-automaton",
-        "version": 1,
-        "kind": kind_name(a),
-        "propositions": a.propositions,
-        "states": states,
-        "initial": a.initial,
-        "transitions": transitions,
-    })
+    super::to_value(&automaton_doc(a))
 }
 
 /// The guard in Spot's syntax over proposition names (`p & !q | r`, `true`, `false`).

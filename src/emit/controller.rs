@@ -1,33 +1,95 @@
 //! Controller writers (docs/formats.md): `<system>.<spec>.controller.json` and `.dot`.
 //!
-//! The JSON is `{"format": "pwac-controller", "version": 2, "system", "spec", "semantics",
-//! "order", "coverage", "coverage_percent", "realizable", "inputs_grid", "automaton": {…},
-//! "entries": [{state, q, rank, inputs: [{A, b}], successors: [[state, q], …]}]}`, states
-//! named by their stable names, entries sorted by `(state, q)` and successors likewise, one
-//! entry per line, floats through [`super::num`]; the same controller always gives the same
-//! bytes.
+//! The JSON is the [`ControllerDoc`] of `crate::document`: the head (`system`, `spec`,
+//! `formula`, `semantics`, `order`, coverage, `realizable`, `inputs_grid`), the automaton, the
+//! winning `entries` (each with its allowed inputs, the input `u` it applies and its
+//! successors), the `cells` they are on, the `model` and `settings` it was built for and their
+//! `fingerprint`. States are named by their stable names, entries sorted by `(state, q)` and
+//! successors likewise, one record per line; the same controller always gives the same bytes.
 
-use super::automaton::automaton_json;
-use super::{num, polytope_json};
+use super::abstraction::system_doc;
+use super::automaton::automaton_doc;
+use super::{polytope_doc, to_value};
 use crate::abstraction::Abstraction;
-use crate::synthesis::{Controller, CoverageMethod};
-use serde_json::{json, Value};
+use crate::document::controller::{CONTROLLER_FORMAT, CONTROLLER_VERSION};
+use crate::document::{
+    fingerprint_of, nums, CellDoc, ControllerDoc, EntryDoc, FingerprintDoc, Num, SettingsDoc,
+    StateRef,
+};
+use crate::model::{Semantics, SpecBody, System};
+use crate::synthesis::{Controller, CoverageMethod, Entry};
+use serde_json::Value;
 use std::fmt::Write as _;
 
 /// The version of `pwac-controller` written here (docs/formats.md, "Versions").
-pub const FORMAT_VERSION: u64 = 2;
+pub const FORMAT_VERSION: u64 = CONTROLLER_VERSION;
 
 /// The entries of `c` in file order: by the name of their state, then by `q`.
-fn entries_by_name<'a>(c: &'a Controller, abs: &Abstraction) -> Vec<&'a crate::synthesis::Entry> {
+fn entries_by_name<'a>(c: &'a Controller, abs: &Abstraction) -> Vec<&'a Entry> {
     let mut es: Vec<_> = c.entries.iter().collect();
     es.sort_by(|a, b| (abs.state_name(a.state), a.q).cmp(&(abs.state_name(b.state), b.q)));
     es
 }
 
-/// The controller as a JSON value; `system` names the system and `abs` is the abstraction
-/// the controller was synthesised on (for the state names).
-pub fn controller_value(c: &Controller, system: &str, abs: &Abstraction) -> Value {
-    let entries: Vec<Value> = entries_by_name(c, abs)
+/// What a controller was built from, beyond the controller itself: the spec's formula and
+/// the settings. `compile` knows them; a controller built in memory for a simulation need not.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Provenance {
+    /// The spec's formula after expansion ([`spec_formula`]).
+    pub formula: String,
+    /// The settings it was built with.
+    pub settings: SettingsDoc,
+}
+
+/// The formula of a spec as the controller file stores it: the LTL formula after the
+/// expansion of patterns and bounded operators, or `runs r1 r2; r3` for a region automaton.
+pub fn spec_formula(body: &SpecBody) -> String {
+    match body {
+        SpecBody::Ltl(f) => f.to_string(),
+        SpecBody::Runs(runs) => format!(
+            "runs {}",
+            runs.iter()
+                .map(|r| r.join(" "))
+                .collect::<Vec<_>>()
+                .join("; ")
+        ),
+    }
+}
+
+/// The fingerprint of a spec: of its formula and semantics, not of its name, so that a
+/// renamed spec is recognised as the same one.
+pub fn spec_fingerprint(formula: &str, semantics: Semantics) -> String {
+    fingerprint_of(&(formula, semantics_name(semantics)))
+}
+
+/// `"paper"` or `"game"`.
+pub fn semantics_name(s: Semantics) -> &'static str {
+    match s {
+        Semantics::Paper => "paper",
+        Semantics::Game => "game",
+    }
+}
+
+/// The input an entry applies: the Chebyshev centre of its first input polytope (`None`
+/// without one, at rank 0). `simulate` and the exported C code apply exactly this point.
+fn chosen_input(e: &Entry) -> Option<Vec<Num>> {
+    let first = e.inputs.first()?;
+    let centre = crate::synthesis::closed_loop::centre(first)
+        .ok()
+        .flatten()?;
+    Some(nums(centre))
+}
+
+/// The controller as its document; `sys` is the system and `abs` the abstraction the
+/// controller was synthesised on (for the cells and their names); with `prov`, the file
+/// also carries the formula, the settings and the fingerprints.
+pub fn controller_doc(
+    c: &Controller,
+    sys: &System,
+    abs: &Abstraction,
+    prov: Option<&Provenance>,
+) -> ControllerDoc {
+    let entries: Vec<EntryDoc> = entries_by_name(c, abs)
         .into_iter()
         .map(|e| {
             let mut succ: Vec<(&str, usize)> = e
@@ -36,49 +98,96 @@ pub fn controller_value(c: &Controller, system: &str, abs: &Abstraction) -> Valu
                 .map(|&(s, q)| (abs.state_name(s), q))
                 .collect();
             succ.sort();
-            json!({
-                "state": abs.state_name(e.state),
-                "q": e.q,
-                "rank": e.rank,
-                "inputs": e.inputs.iter().map(polytope_json).collect::<Vec<_>>(),
-                "successors": succ.iter().map(|(s, q)| json!([s, q])).collect::<Vec<_>>(),
-            })
+            EntryDoc {
+                state: StateRef::Name(abs.state_name(e.state).to_string()),
+                q: e.q,
+                rank: e.rank,
+                inputs: e.inputs.iter().map(polytope_doc).collect(),
+                u: chosen_input(e),
+                successors: succ
+                    .into_iter()
+                    .map(|(s, q)| (StateRef::Name(s.to_string()), q))
+                    .collect(),
+            }
         })
         .collect();
-    let mut doc = json!({
-        "format": "pwac-controller",
-        "version": FORMAT_VERSION,
-        "system": system,
-        "semantics": c.semantics,
-        "spec": c.spec,
+    let mut on: Vec<usize> = c.entries.iter().map(|e| e.state).collect();
+    on.sort_by(|&a, &b| abs.state_name(a).cmp(abs.state_name(b)));
+    on.dedup();
+    let cells = on
+        .into_iter()
+        .filter_map(|id| abs.cells.get(id))
+        .map(|cell| {
+            let p = polytope_doc(&cell.poly);
+            CellDoc {
+                name: cell.name.clone(),
+                mode: sys.modes[cell.mode].name.clone(),
+                labels: cell
+                    .labels
+                    .iter()
+                    .map(|l| sys.regions[*l].name.clone())
+                    .collect(),
+                a: p.a,
+                b: p.b,
+            }
+        })
+        .collect();
+    let (coverage_method, coverage_samples, coverage_half_width) = match c.coverage_method {
+        // A sampled coverage (state dimension above 3) says so; exact ones add nothing.
+        CoverageMethod::Sampled {
+            samples,
+            half_width,
+        } => (Some("sampled".into()), Some(samples), Some(Num(half_width))),
+        CoverageMethod::Exact => (None, None, None),
+    };
+    let model = system_doc(sys);
+    ControllerDoc {
+        format: CONTROLLER_FORMAT.into(),
+        version: CONTROLLER_VERSION,
+        system: sys.name.clone(),
+        spec: c.spec.clone(),
+        formula: prov.map(|p| p.formula.clone()),
+        semantics: semantics_name(c.semantics).into(),
         // A refined cover has rounds, not an order.
-        "order": if abs.rounds.is_empty() { json!(c.order) } else { Value::Null },
-        "coverage": num(c.coverage),
-        "coverage_percent": num(c.coverage * 100.0),
-        "realizable": c.realizable,
-        "inputs_grid": c.inputs_grid,
-        "automaton": automaton_json(&c.automaton),
-        "entries": entries,
-    });
-    // A sampled coverage (state dimension above 3) says so; exact ones add nothing, so the
-    // files of 1-D to 3-D systems are as before.
-    if let CoverageMethod::Sampled {
-        samples,
-        half_width,
-    } = c.coverage_method
-    {
-        if let Some(m) = doc.as_object_mut() {
-            m.insert("coverage_method".into(), json!("sampled"));
-            m.insert("coverage_samples".into(), json!(samples));
-            m.insert("coverage_half_width".into(), num(half_width));
-        }
+        order: abs.rounds.is_empty().then_some(c.order),
+        coverage: Num(c.coverage),
+        coverage_percent: Num(c.coverage * 100.0),
+        coverage_method,
+        coverage_samples,
+        coverage_half_width,
+        realizable: c.realizable,
+        inputs_grid: c.inputs_grid,
+        automaton: automaton_doc(&c.automaton),
+        entries,
+        cells: Some(cells),
+        fingerprint: prov.map(|p| FingerprintDoc {
+            system: fingerprint_of(&model),
+            spec: spec_fingerprint(&p.formula, c.semantics),
+            settings: fingerprint_of(&p.settings),
+        }),
+        settings: prov.map(|p| p.settings.clone()),
+        model: Some(model),
     }
-    doc
+}
+
+/// The controller as a JSON value.
+pub fn controller_value(
+    c: &Controller,
+    sys: &System,
+    abs: &Abstraction,
+    prov: Option<&Provenance>,
+) -> Value {
+    to_value(&controller_doc(c, sys, abs, prov))
 }
 
 /// `<system>.<spec>.controller.json`, laid out one entry per line, with a trailing newline.
-pub fn controller_json(c: &Controller, system: &str, abs: &Abstraction) -> String {
-    super::layout::to_string(&controller_value(c, system, abs))
+pub fn controller_json(
+    c: &Controller,
+    sys: &System,
+    abs: &Abstraction,
+    prov: Option<&Provenance>,
+) -> String {
+    super::layout::to_string(&controller_value(c, sys, abs, prov))
 }
 
 /// Quotes a string for DOT (line breaks as `\n`).

@@ -7,6 +7,7 @@
 //! format is a variant of [`Format`], its suffixes and its function here.
 
 use super::abstraction::{abstraction_dot, write_abstraction_json, AbstractionEmitOptions};
+use super::controller::Provenance;
 use crate::abstraction::Abstraction;
 use crate::ltl::Automaton;
 use crate::model::System;
@@ -50,7 +51,7 @@ pub enum Subject<'a> {
         /// The abstraction.
         abs: &'a Abstraction,
         /// Options of the abstraction's JSON.
-        opts: AbstractionEmitOptions,
+        opts: AbstractionEmitOptions<'a>,
     },
     /// One spec's automaton and controller on the abstraction.
     Spec {
@@ -64,6 +65,8 @@ pub enum Subject<'a> {
         dfa: &'a Automaton,
         /// Its controller.
         controller: &'a Controller,
+        /// Its formula and settings, for the controller file's fingerprints.
+        provenance: Option<&'a Provenance>,
     },
 }
 
@@ -134,6 +137,7 @@ fn json<'a>(subject: &Subject<'a>) -> Vec<File<'a>> {
             spec,
             dfa,
             controller,
+            provenance,
         } => vec![
             file(
                 format!("{}.{spec}.automaton.json", sys.name),
@@ -144,7 +148,7 @@ fn json<'a>(subject: &Subject<'a>) -> Vec<File<'a>> {
             file(
                 format!("{}.{spec}.controller.json", sys.name),
                 Contents::Text(super::controller::controller_json(
-                    controller, &sys.name, abs,
+                    controller, sys, abs, provenance,
                 )),
             ),
         ],
@@ -165,6 +169,7 @@ fn dot<'a>(subject: &Subject<'a>) -> Vec<File<'a>> {
             spec,
             dfa,
             controller,
+            ..
         } => vec![
             file(
                 format!("{}.{spec}.automaton.dot", sys.name),

@@ -7,33 +7,43 @@ pub mod files;
 pub mod layout;
 
 use crate::polytope::Polytope;
-use serde_json::{json, Value};
+use serde_json::Value;
 
-/// Decimal places kept for every float written to JSON, so that the output is byte-stable
-/// across platforms, thread counts and last-bit differences of the LP solver.
-pub const FLOAT_DECIMALS: i32 = 9;
+pub use crate::document::FLOAT_DECIMALS;
+use crate::document::{Num, PolytopeDoc};
 
-/// A float rounded to [`FLOAT_DECIMALS`] places (and `-0` written as `0`), as a JSON number.
+/// A float rounded to [`FLOAT_DECIMALS`] places (and `-0` written as `0`), as a JSON number
+/// (the writing rule of [`Num`]).
 pub fn num(x: f64) -> Value {
-    let scale = 10f64.powi(FLOAT_DECIMALS);
-    let mut r = (x * scale).round() / scale;
-    if r == 0.0 {
-        r = 0.0;
-    }
-    if r.fract() == 0.0 && r.abs() < 1e15 {
-        json!(r as i64)
-    } else {
-        json!(r)
+    serde_json::to_value(Num(x)).unwrap_or(Value::Null)
+}
+
+/// A polytope as its document `{A, b}`.
+pub fn polytope_doc(p: &Polytope) -> PolytopeDoc {
+    PolytopeDoc {
+        a: (0..p.n_rows())
+            .map(|i| (0..p.dim()).map(|j| Num(p.a()[(i, j)])).collect())
+            .collect(),
+        b: p.b().iter().map(|v| Num(*v)).collect(),
     }
 }
 
 /// `{ "A": [[..]..], "b": [..] }` for a polytope.
 pub fn polytope_json(p: &Polytope) -> Value {
-    let a: Vec<Value> = (0..p.n_rows())
-        .map(|i| Value::Array((0..p.dim()).map(|j| num(p.a()[(i, j)])).collect()))
-        .collect();
-    let b: Vec<Value> = p.b().iter().map(|v| num(*v)).collect();
-    json!({ "A": a, "b": b })
+    to_value(&polytope_doc(p))
+}
+
+/// A document as a JSON value (documents are plain data: serialising cannot fail, and a
+/// failure would show as `null` in the file rather than as a panic).
+pub fn to_value<T: serde::Serialize>(doc: &T) -> Value {
+    serde_json::to_value(doc).unwrap_or(Value::Null)
+}
+
+/// A matrix as its rows.
+pub fn matrix_doc(m: &nalgebra::DMatrix<f64>) -> crate::document::MatrixDoc {
+    (0..m.nrows())
+        .map(|i| (0..m.ncols()).map(|j| Num(m[(i, j)])).collect())
+        .collect()
 }
 
 /// Pretty JSON with a trailing newline (`pwac ltl`'s output on stdout; the files of

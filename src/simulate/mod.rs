@@ -314,7 +314,7 @@ pub fn closed_loop(
             steps.push(last(&x));
             break;
         }
-        let Some(u) = e.inputs.first().and_then(centre) else {
+        let Some(u) = e.u.clone().or_else(|| e.inputs.first().and_then(centre)) else {
             return done(steps, End::Failed(SimError::NoUsableInput { cell }));
         };
         let w = sampler.as_mut().map(|s| s.draw()).unwrap_or_default();

@@ -1,17 +1,18 @@
-//! A controller with its abstraction as `pwac compile` writes them, read back from their JSON
-//! (`*.controller.json`, `*.abstraction.json`) against the model: the cells, the winning
-//! entries and the DFA's edges, and the point location of the closed loop on them. Both
-//! documents are read by key with serde_json, so fields added to them do not matter.
+//! A controller as `pwac compile` writes it, read back from its document
+//! ([`crate::document::ControllerDoc`]) against the model: the cells, the winning entries and
+//! the DFA's edges, and the point location of the closed loop on them. The controller file
+//! holds its cells; a file written before it did is read with its abstraction
+//! (`*.abstraction.json`).
 //!
-//! A controller built in memory goes through the same JSON ([`Replay::from_controller`]), so
-//! a simulation always reads what `compile` writes.
+//! A controller built in memory goes through the same document
+//! ([`Replay::from_controller`]), so a simulation always reads what `compile` writes.
 
 use crate::abstraction::Abstraction;
+use crate::document::{AbstractionDoc, ControllerDoc, Num, StateRef};
 use crate::model::{Semantics, System};
 use crate::polytope::{Polytope, PolytopeError};
 use crate::synthesis::Controller;
 use nalgebra::{DMatrix, DVector};
-use serde_json::Value;
 use std::collections::BTreeMap;
 
 /// Slack for "x lies in this cell" on cells read from JSON: their coordinates carry 9
@@ -39,6 +40,9 @@ pub struct ReplayEntry {
     pub rank: usize,
     /// The allowed input polytopes.
     pub inputs: Vec<Polytope>,
+    /// The input applied (the file's `u`; files without one apply the Chebyshev centre of
+    /// the first of `inputs`, the same rule).
+    pub u: Option<Vec<f64>>,
 }
 
 /// One DFA edge: a disjunction of conjunctions of literals (`"p"` / `"!p"`).
@@ -70,34 +74,13 @@ pub struct Replay {
     edges: Vec<ReplayEdge>,
 }
 
-fn key<'a>(v: &'a Value, k: &str, what: &str) -> Result<&'a Value, String> {
-    v.get(k).ok_or_else(|| format!("{what} has no `{k}` field"))
-}
-
-fn as_usize(v: &Value, what: &str) -> Result<usize, String> {
-    v.as_u64()
-        .map(|x| x as usize)
-        .ok_or_else(|| format!("{what} is not a whole number"))
-}
-
-fn as_f64(v: &Value, what: &str) -> Result<f64, String> {
-    v.as_f64().ok_or_else(|| format!("{what} is not a number"))
-}
-
-fn as_array<'a>(v: &'a Value, what: &str) -> Result<&'a Vec<Value>, String> {
-    v.as_array().ok_or_else(|| format!("{what} is not a list"))
-}
-
-/// `{"A": [[…]], "b": […]}` as a polytope of dimension `dim`.
-fn polytope_of(v: &Value, dim: usize, what: &str) -> Result<Polytope, String> {
-    let rows = as_array(key(v, "A", what)?, what)?;
-    let b = as_array(key(v, "b", what)?, what)?;
-    if rows.len() != b.len() {
+/// A polytope document as a polytope of dimension `dim`.
+fn polytope_of(a: &[Vec<Num>], b: &[Num], dim: usize, what: &str) -> Result<Polytope, String> {
+    if a.len() != b.len() {
         return Err(format!("{what}: `A` and `b` have different lengths"));
     }
-    let mut a = DMatrix::zeros(rows.len(), dim);
-    for (i, r) in rows.iter().enumerate() {
-        let r = as_array(r, what)?;
+    let mut m = DMatrix::zeros(a.len(), dim);
+    for (i, r) in a.iter().enumerate() {
         if r.len() != dim {
             return Err(format!(
                 "{what}: a row of `A` has {} entries, the system has dimension {dim}",
@@ -105,14 +88,11 @@ fn polytope_of(v: &Value, dim: usize, what: &str) -> Result<Polytope, String> {
             ));
         }
         for (j, x) in r.iter().enumerate() {
-            a[(i, j)] = as_f64(x, what)?;
+            m[(i, j)] = x.0;
         }
     }
-    let b: Vec<f64> = b
-        .iter()
-        .map(|x| as_f64(x, what))
-        .collect::<Result<_, _>>()?;
-    Polytope::new(a, DVector::from_vec(b)).map_err(|e| format!("{what}: {e}"))
+    Polytope::new(m, DVector::from_iterator(b.len(), b.iter().map(|x| x.0)))
+        .map_err(|e| format!("{what}: {e}"))
 }
 
 /// Why a controller built in memory cannot be replayed.
@@ -120,173 +100,177 @@ fn polytope_of(v: &Value, dim: usize, what: &str) -> Result<Polytope, String> {
 pub enum FromControllerError {
     /// The abstraction's JSON could not be made.
     Emit(PolytopeError),
-    /// The JSON does not fit the model (a bug: `compile` wrote it from this very model).
+    /// The document does not fit the model (a bug: it was made from this very model).
     Replay(String),
 }
 
+/// A cell as the replay reads it, from the controller's `cells` or the abstraction's
+/// `states` (`None`: the remainder, which is no cell).
+fn cell_of(
+    sys: &System,
+    name: String,
+    mode: Option<&str>,
+    labels: &[String],
+    rows: Option<(&[Vec<Num>], &[Num])>,
+) -> Result<Option<ReplayCell>, String> {
+    let (Some(mode_name), Some((a, b))) = (mode, rows) else {
+        return Ok(None);
+    };
+    let w = format!("the cell `{name}`");
+    let mode = sys
+        .modes
+        .iter()
+        .position(|md| md.name == mode_name)
+        .ok_or_else(|| {
+            format!(
+                "{w} has mode `{mode_name}`, which `{}` does not have",
+                sys.name
+            )
+        })?;
+    Ok(Some(ReplayCell {
+        poly: polytope_of(a, b, sys.state_vars.len(), &w)?,
+        name,
+        mode,
+        labels: labels.to_vec(),
+    }))
+}
+
 impl Replay {
-    /// The controller built in memory, turned into the JSON `compile` writes and read back
-    /// (so that a simulation of a built controller and of its files agree).
+    /// The controller built in memory, turned into the document `compile` writes and read
+    /// back (so that a simulation of a built controller and of its file agree).
     pub fn from_controller(
         sys: &System,
         abs: &Abstraction,
         c: &Controller,
     ) -> Result<Replay, FromControllerError> {
-        let cv = crate::emit::controller::controller_value(c, &sys.name, abs);
-        let av = crate::emit::abstraction::abstraction_json(
-            sys,
-            &sys.abstraction.split,
-            abs,
-            crate::emit::abstraction::AbstractionEmitOptions { timings: false },
-        )
-        .map_err(FromControllerError::Emit)?;
-        Replay::from_json(sys, &cv, &av).map_err(FromControllerError::Replay)
+        let doc = crate::emit::controller::controller_doc(c, sys, abs, None);
+        Replay::from_doc(sys, &doc, None).map_err(FromControllerError::Replay)
     }
 
-    /// Reads a controller and its abstraction (JSON values) against the model's system.
-    pub fn from_json(sys: &System, controller: &Value, abs: &Value) -> Result<Replay, String> {
-        let what = "the controller";
-        let semantics = match key(controller, "semantics", what)?.as_str() {
-            Some("paper") => Semantics::Paper,
-            Some("game") => Semantics::Game,
+    /// Reads a controller against the model's system: its cells from its own `cells`, or,
+    /// for a file written before controllers held their cells, from its abstraction `abs`.
+    pub fn from_doc(
+        sys: &System,
+        controller: &ControllerDoc,
+        abs: Option<&AbstractionDoc>,
+    ) -> Result<Replay, String> {
+        let semantics = match controller.semantics.as_str() {
+            "paper" => Semantics::Paper,
+            "game" => Semantics::Game,
             _ => return Err("the controller's `semantics` is neither `paper` nor `game`".into()),
         };
-        let spec = key(controller, "spec", what)?
-            .as_str()
-            .ok_or("the controller's `spec` is not a string")?
-            .to_string();
-        // `null` for a refined cover (docs/formats.md).
-        let order = match key(controller, "order", what)? {
-            Value::Null => None,
-            v => Some(as_usize(v, "the controller's `order`")?),
-        };
-        let coverage = as_f64(
-            key(controller, "coverage", what)?,
-            "the controller's coverage",
-        )?;
-        let n = sys.state_vars.len();
+        let order = controller.order;
         let m = sys.input_vars.len();
-        // Both of one order, or both refined (`null`): else they are of different runs.
-        let a_order = abs.get("order").and_then(Value::as_u64).map(|m| m as usize);
-        if abs.get("order").is_some() && a_order != order {
-            let say =
-                |m: Option<usize>| m.map_or("refined".to_string(), |m| format!("of order {m}"));
-            return Err(format!(
-                "the abstraction is {}, the controller {}: they are not from the same run",
-                say(a_order),
-                say(order)
-            ));
-        }
         let mut cells = Vec::new();
-        // The cell each state of the JSON became (`None` for the remainder), for files that
-        // number their states.
-        let mut cell_of: Vec<Option<usize>> = Vec::new();
-        for (i, c) in as_array(key(abs, "states", "the abstraction")?, "`states`")?
+        // The cell each state of a version-1 abstraction became (`None` for the remainder),
+        // for files that number their states.
+        let mut cell_at: Vec<Option<usize>> = Vec::new();
+        match (&controller.cells, abs) {
+            (Some(own), _) => {
+                for c in own {
+                    let rows = Some((c.a.as_slice(), c.b.as_slice()));
+                    if let Some(cell) =
+                        cell_of(sys, c.name.clone(), Some(&c.mode), &c.labels, rows)?
+                    {
+                        cells.push(cell);
+                    }
+                }
+            }
+            (None, Some(abs)) => {
+                // Both of one order, or both refined (`null`): else they are of different runs.
+                if abs.order != order {
+                    let say = |m: Option<usize>| {
+                        m.map_or("refined".to_string(), |m| format!("of order {m}"))
+                    };
+                    return Err(format!(
+                        "the abstraction is {}, the controller {}: they are not from the same run",
+                        say(abs.order),
+                        say(order)
+                    ));
+                }
+                for (i, st) in abs.states.iter().enumerate() {
+                    // Version 2 files name their states; version 1 files number them.
+                    let name = st.name.clone().unwrap_or_else(|| i.to_string());
+                    let rows = st.a.as_deref().zip(st.b.as_deref());
+                    let cell = cell_of(sys, name, st.mode.as_deref(), &st.labels, rows)?;
+                    cell_at.push(cell.as_ref().map(|_| cells.len()));
+                    cells.extend(cell);
+                }
+            }
+            (None, None) => {
+                return Err(
+                    "the controller holds no cells, and no abstraction file was given".into(),
+                )
+            }
+        }
+        let by_name: BTreeMap<&str, usize> = cells
             .iter()
             .enumerate()
-        {
-            let w = format!("state {i} of the abstraction");
-            // The remainder (`X \ ∪X_M`, docs/formats.md) has no mode and no geometry: no
-            // state lies in it as a cell, and no entry of a controller is on it.
-            if key(c, "mode", &w)?.is_null() && c.get("A").is_some_and(Value::is_null) {
-                cell_of.push(None);
-                continue;
-            }
-            cell_of.push(Some(cells.len()));
-            let mode_name = key(c, "mode", &w)?.as_str().unwrap_or_default();
-            let mode = sys
-                .modes
-                .iter()
-                .position(|md| md.name == mode_name)
-                .ok_or_else(|| {
-                    format!(
-                        "{w} has mode `{mode_name}`, which `{}` does not have",
-                        sys.name
-                    )
-                })?;
-            let labels = as_array(key(c, "labels", &w)?, &w)?
-                .iter()
-                .filter_map(|l| l.as_str().map(str::to_string))
-                .collect();
-            // Version 2 files name their states; version 1 files number them.
-            let name = c
-                .get("name")
-                .and_then(Value::as_str)
-                .map_or_else(|| i.to_string(), str::to_string);
-            cells.push(ReplayCell {
-                name,
-                poly: polytope_of(c, n, &w)?,
-                mode,
-                labels,
-            });
-        }
+            .map(|(i, c)| (c.name.as_str(), i))
+            .collect();
         let mut entries = BTreeMap::new();
-        for e in as_array(key(controller, "entries", what)?, "`entries`")? {
+        for e in &controller.entries {
             let w = "an entry of the controller";
-            let state = match key(e, "state", w)? {
-                Value::String(name) => cells
-                    .iter()
-                    .position(|c: &ReplayCell| c.name == *name)
-                    .ok_or_else(|| {
-                        format!("{w} names the state `{name}`, which the abstraction does not have")
-                    })?,
-                v => {
-                    let i = as_usize(v, w)?;
-                    cell_of.get(i).copied().flatten().ok_or_else(|| {
-                        format!("{w} names the state {i}, which is not a cell of the abstraction")
-                    })?
-                }
+            let state = match &e.state {
+                StateRef::Name(name) => by_name.get(name.as_str()).copied().ok_or_else(|| {
+                    format!("{w} names the state `{name}`, which is not among the cells")
+                })?,
+                StateRef::Index(i) => cell_at.get(*i).copied().flatten().ok_or_else(|| {
+                    format!("{w} names the state {i}, which is not a cell of the abstraction")
+                })?,
             };
-            let q = as_usize(key(e, "q", w)?, w)?;
-            let rank = as_usize(key(e, "rank", w)?, w)?;
-            let inputs = as_array(key(e, "inputs", w)?, w)?
+            let inputs = e
+                .inputs
                 .iter()
-                .map(|p| polytope_of(p, m, "an input polytope"))
+                .map(|p| polytope_of(&p.a, &p.b, m, "an input polytope"))
                 .collect::<Result<_, _>>()?;
-            entries.insert((state, q), ReplayEntry { rank, inputs });
+            let u = match &e.u {
+                Some(u) if u.len() != m => {
+                    return Err(format!(
+                        "{w} applies an input of {} entries, the system has {m} inputs",
+                        u.len()
+                    ))
+                }
+                u => u.as_ref().map(|u| u.iter().map(|x| x.0).collect()),
+            };
+            entries.insert(
+                (state, e.q),
+                ReplayEntry {
+                    rank: e.rank,
+                    inputs,
+                    u,
+                },
+            );
         }
-        let aut = key(controller, "automaton", what)?;
-        let initial = aut
-            .get("initial")
-            .and_then(Value::as_array)
-            .and_then(|v| v.first())
-            .and_then(Value::as_u64)
-            .map(|q| q as usize);
-        let mut edges = Vec::new();
-        for t in aut
-            .get("transitions")
-            .and_then(Value::as_array)
-            .into_iter()
-            .flatten()
-        {
-            let w = "an automaton transition";
-            let guard = as_array(key(t, "guard", w)?, w)?
-                .iter()
-                .map(|conj| {
-                    Ok(as_array(conj, w)?
-                        .iter()
-                        .filter_map(Value::as_str)
-                        .map(|l| match l.strip_prefix('!') {
-                            Some(p) => (p.to_string(), false),
-                            None => (l.to_string(), true),
-                        })
-                        .collect())
-                })
-                .collect::<Result<_, String>>()?;
-            edges.push(ReplayEdge {
-                from: as_usize(key(t, "from", w)?, w)?,
-                to: as_usize(key(t, "to", w)?, w)?,
-                guard,
-            });
-        }
+        let aut = &controller.automaton;
+        let edges = aut
+            .transitions
+            .iter()
+            .map(|t| ReplayEdge {
+                from: t.from,
+                to: t.to,
+                guard: t
+                    .guard
+                    .iter()
+                    .map(|conj| {
+                        conj.iter()
+                            .map(|l| match l.strip_prefix('!') {
+                                Some(p) => (p.to_string(), false),
+                                None => (l.to_string(), true),
+                            })
+                            .collect()
+                    })
+                    .collect(),
+            })
+            .collect();
         Ok(Replay {
             semantics,
-            spec,
+            spec: controller.spec.clone(),
             order,
-            coverage,
+            coverage: controller.coverage.0,
             cells,
             entries,
-            initial,
+            initial: aut.initial.first().copied(),
             edges,
         })
     }

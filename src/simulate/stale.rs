@@ -1,82 +1,129 @@
-//! Is a controller's abstraction file of this model? The abstraction JSON embeds the lowered
-//! system it was built for (`system`, docs/formats.md); [`changes`] compares it with the
-//! model's, written by the same emitter, and says what differs: which mode (and which of its
-//! `A`, `B`, `E`, `f`, domain), which region, or which set (X, U, W) or variable list.
+//! Is a controller of this model? A controller file embeds the lowered system it was built
+//! for (`model`) and its spec's formula (`formula`); an older one only has its abstraction's
+//! `system` (docs/formats.md). [`changes_of`] compares them with the model's, written by the
+//! same emitter, and says what differs: which mode (and which of its `A`, `B`, `E`, `f`,
+//! domain), which region, which set (X, U, W) or variable list, or the spec's formula.
 
-use crate::emit::abstraction::system_json;
-use crate::model::System;
-use serde_json::Value;
+use crate::document::SystemDoc;
+use crate::emit::abstraction::system_doc;
+use crate::emit::controller::spec_formula;
+use crate::model::{Spec, System};
 
-/// The differences between the system of an abstraction file (`file`, its `system` object)
-/// and `sys`, one phrase each; empty when they agree.
-pub fn changes(sys: &System, file: &Value) -> Vec<String> {
-    let now = system_json(sys);
-    let mut out = Vec::new();
-    for (key, what) in [
-        ("name", "the system's name"),
-        ("state_variables", "the state variables"),
-        ("input_variables", "the input variables"),
-        ("disturbance_variables", "the disturbance variables"),
-        ("X", "the state set X"),
-        ("U", "the input set U"),
-        ("W", "the disturbance set W"),
-    ] {
-        if now.get(key) != file.get(key) {
-            out.push(format!("{what} changed"));
+/// The differences between the system (and formula, when the file has one) a controller was
+/// built for and the model's `sys` and `spec`, one phrase each; empty when they agree.
+pub fn changes_of(
+    sys: &System,
+    file: &SystemDoc,
+    formula: Option<&str>,
+    spec: &Spec,
+) -> Vec<String> {
+    let mut out = changes(sys, file);
+    if let Some(old) = formula {
+        let now = spec_formula(&spec.body);
+        if now != old {
+            out.push(format!(
+                "the spec `{}` changed: `{old}` → `{now}`",
+                spec.name
+            ));
         }
     }
-    named(
-        &now,
-        file,
-        "modes",
-        "mode",
-        &["A", "B", "E", "f", "domain"],
-        &mut out,
-    );
-    named(&now, file, "regions", "region", &["pieces"], &mut out);
     out
 }
 
-/// The differences of the named items of list `list` (modes, regions): added, removed, and
-/// for each kept one the fields `fields` that changed.
-fn named(
-    now: &Value,
-    file: &Value,
-    list: &str,
+/// The differences between the system of a file and `sys`, one phrase each; empty when they
+/// agree.
+pub fn changes(sys: &System, file: &SystemDoc) -> Vec<String> {
+    let now = system_doc(sys);
+    let mut out = Vec::new();
+    let heads = [
+        (now.name == file.name, "the system's name"),
+        (
+            now.state_variables == file.state_variables,
+            "the state variables",
+        ),
+        (
+            now.input_variables == file.input_variables,
+            "the input variables",
+        ),
+        (
+            now.disturbance_variables == file.disturbance_variables,
+            "the disturbance variables",
+        ),
+        (now.x == file.x, "the state set X"),
+        (now.u == file.u, "the input set U"),
+        (now.w == file.w, "the disturbance set W"),
+    ];
+    out.extend(
+        heads
+            .iter()
+            .filter(|(same, _)| !same)
+            .map(|(_, what)| format!("{what} changed")),
+    );
+    named(
+        &now.modes,
+        &file.modes,
+        "mode",
+        |m| &m.name,
+        |a, b| {
+            [
+                ("A", a.a == b.a),
+                ("B", a.b == b.b),
+                ("E", a.e == b.e),
+                ("f", a.f == b.f),
+                ("domain", a.domain == b.domain),
+            ]
+            .into_iter()
+            .filter(|(_, same)| !same)
+            .map(|(f, _)| f)
+            .collect()
+        },
+        &mut out,
+    );
+    named(
+        &now.regions,
+        &file.regions,
+        "region",
+        |r| &r.name,
+        |a, b| {
+            if a.pieces == b.pieces {
+                vec![]
+            } else {
+                vec!["pieces"]
+            }
+        },
+        &mut out,
+    );
+    out
+}
+
+/// The differences of named items (modes, regions): added, removed, and for each kept one
+/// the fields that changed (`fields`).
+fn named<T>(
+    now: &[T],
+    file: &[T],
     what: &str,
-    fields: &[&str],
+    name: impl Fn(&T) -> &String,
+    fields: impl Fn(&T, &T) -> Vec<&'static str>,
     out: &mut Vec<String>,
 ) {
-    let items = |v: &Value| -> Vec<(String, Value)> {
-        v.get(list)
-            .and_then(Value::as_array)
-            .into_iter()
-            .flatten()
-            .map(|m| {
-                let name = m.get("name").and_then(Value::as_str).unwrap_or("?");
-                (name.to_string(), m.clone())
-            })
-            .collect()
-    };
-    let (a, b) = (items(now), items(file));
-    for (name, m) in &a {
-        match b.iter().find(|(n, _)| n == name) {
-            None => out.push(format!("{what} `{name}` is new")),
-            Some((_, old)) => {
-                let changed: Vec<&str> = fields
-                    .iter()
-                    .copied()
-                    .filter(|f| m.get(*f) != old.get(*f))
-                    .collect();
+    for m in now {
+        match file.iter().find(|o| name(o) == name(m)) {
+            None => out.push(format!("{what} `{}` is new", name(m))),
+            Some(old) => {
+                let changed = fields(m, old);
                 if !changed.is_empty() {
-                    out.push(format!("{what} `{name}`: {} changed", changed.join(", ")));
+                    out.push(format!(
+                        "{what} `{}`: {} changed",
+                        name(m),
+                        changed.join(", ")
+                    ));
                 }
             }
         }
     }
-    for (name, _) in &b {
-        if !a.iter().any(|(n, _)| n == name) {
-            out.push(format!("{what} `{name}` was removed"));
+    for o in file {
+        if !now.iter().any(|m| name(m) == name(o)) {
+            out.push(format!("{what} `{}` was removed", name(o)));
         }
     }
 }

@@ -1,0 +1,64 @@
+//! The lowered system as the abstraction (`system`) and the controller (`model`) embed it:
+//! variables, X, U, W, the modes' affine dynamics on their domains, the regions.
+
+use super::{MatrixDoc, Num, PolytopeDoc};
+use serde::{Deserialize, Serialize};
+
+/// The lowered system (docs/formats.md, `system`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SystemDoc {
+    /// The system's name.
+    pub name: String,
+    /// The state variables, in declaration order: the coordinates of x.
+    pub state_variables: Vec<String>,
+    /// The input variables: the coordinates of u.
+    pub input_variables: Vec<String>,
+    /// The disturbance variables (a disturbed system only; absent otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub disturbance_variables: Option<Vec<String>>,
+    /// The working region X.
+    #[serde(rename = "X")]
+    pub x: PolytopeDoc,
+    /// The input set U.
+    #[serde(rename = "U")]
+    pub u: PolytopeDoc,
+    /// The disturbance set W (a disturbed system only).
+    #[serde(rename = "W", default, skip_serializing_if = "Option::is_none")]
+    pub w: Option<PolytopeDoc>,
+    /// The modes, in declaration order.
+    pub modes: Vec<ModeDoc>,
+    /// The regions, in declaration order.
+    pub regions: Vec<RegionDoc>,
+}
+
+/// A mode: `x+ = A x + B u + E w + f` on `domain` (already cut by X).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModeDoc {
+    /// Its name.
+    pub name: String,
+    /// `A`, n×n.
+    #[serde(rename = "A")]
+    pub a: MatrixDoc,
+    /// `B`, n×m.
+    #[serde(rename = "B")]
+    pub b: MatrixDoc,
+    /// `E`, n×q (a disturbed system only; zero for a mode without a disturbance term).
+    #[serde(rename = "E", default, skip_serializing_if = "Option::is_none")]
+    pub e: Option<MatrixDoc>,
+    /// The affine term.
+    pub f: Vec<Num>,
+    /// Where the mode applies.
+    pub domain: PolytopeDoc,
+}
+
+/// A region: the union of its convex pieces.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RegionDoc {
+    /// Its name.
+    pub name: String,
+    /// Its pieces.
+    pub pieces: Vec<PolytopeDoc>,
+}
