@@ -16,6 +16,7 @@ mod closed_loop_support;
 
 use closed_loop_support::{letter_of, Rng};
 use nalgebra::DVector;
+use pwac::document::{AbstractionDoc, ControllerDoc};
 use pwac::model::{Program, Semantics, System};
 use pwac::simulate::{self, End, Replay, SimOptions, Trace};
 use pwac::synthesis::closed_loop::{DisturbanceKind, DisturbanceSampler};
@@ -137,9 +138,24 @@ fn replay_runs(program: &Program, cpath: &Path) -> Tally {
         .iter()
         .find(|s| s.name == spec.system)
         .unwrap();
+    let doc: ControllerDoc = serde_json::from_value(c.clone()).unwrap();
+    // The controller file alone is replayed (it holds its cells) ...
+    let r =
+        Replay::from_doc(sys, &doc, None).unwrap_or_else(|e| panic!("{}: {e}", cpath.display()));
+    // ... and its cells are the abstraction's states of the same names, row for row.
     let apath = cpath.with_file_name(format!("{}.abstraction.json", sys.name));
-    let r = Replay::from_json(sys, &c, &read(&apath))
-        .unwrap_or_else(|e| panic!("{}: {e}", cpath.display()));
+    let abs: AbstractionDoc = serde_json::from_value(read(&apath)).unwrap();
+    for cell in doc.cells.as_deref().unwrap() {
+        let st = abs
+            .states
+            .iter()
+            .find(|s| s.name.as_deref() == Some(cell.name.as_str()))
+            .unwrap_or_else(|| panic!("{}: no state `{}`", apath.display(), cell.name));
+        assert_eq!(st.a.as_ref(), Some(&cell.a), "{}", cell.name);
+        assert_eq!(st.b.as_ref(), Some(&cell.b), "{}", cell.name);
+        assert_eq!(st.mode.as_deref(), Some(cell.mode.as_str()));
+        assert_eq!(st.labels, cell.labels);
+    }
     let what = cpath.file_name().unwrap().to_string_lossy().to_string();
     let winning: Vec<usize> = r
         .initial_ranks()
@@ -554,4 +570,104 @@ fn check_reports_stale_outputs_before_unrealizable_specs() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("pwac::io::stale_outputs"), "{err}");
+}
+
+/// The controller file alone says what it was built for: after the spec's formula changed
+/// (and with no abstraction beside it), `simulate --controller` names the spec and both
+/// formulas; `compile --check` and `pwac diff` open with the model edit (the mode's matrix,
+/// the formula, a changed setting), and the stale-outputs diagnostic repeats it.
+#[test]
+fn the_files_name_the_model_edit() {
+    let dir = scratch("controller_files_edit");
+    let file = example("pola2013.pwa");
+    compile(&file, &dir, &["--emit", "json"]);
+    std::fs::remove_file(dir.join("pola2013.abstraction.json")).unwrap();
+    let text = std::fs::read_to_string(&file).unwrap();
+    let changed = text
+        .replace(
+            "spec tour for pola2013 = X1 &",
+            "spec tour for pola2013 = (X1 | X2) &",
+        )
+        .replace("x1' = 0.5 x1 + 3;", "x1' = 0.6 x1 + 3;");
+    assert_ne!(changed, text);
+    let edited = dir.join("edited.pwa");
+    std::fs::write(&edited, &changed).unwrap();
+    let o = pwac()
+        .arg("simulate")
+        .arg(&edited)
+        .arg("--controller")
+        .arg(dir.join("pola2013.tour.controller.json"))
+        .args(["--from", "-2.9, 0.2"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr).replace("\n  │ ", " ");
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("pwac::io::stale_controller"), "{err}");
+    assert!(err.contains("mode `m1`: A changed"), "{err}");
+    assert!(err.contains("the spec `tour` changed: `(X1 & "), "{err}");
+    assert!(err.contains("→ `((X1 | X2) & "), "{err}");
+    // Without `--spec`, the spec is the controller's (here the file's second), not the first.
+    let o = pwac()
+        .arg("simulate")
+        .arg(&file)
+        .arg("--controller")
+        .arg(dir.join("pola2013.paper_q.controller.json"))
+        .args(["--from", "auto"])
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{out}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(out.contains("simulate `paper_q`"), "{out}");
+    // `compile --check` with the edited model and another order: the edit, then the files.
+    compile(&file, &dir, &["--emit", "json"]);
+    let o = pwac()
+        .arg("compile")
+        .arg(&edited)
+        .args(["--emit", "json", "--check", "--order", "3", "--out-dir"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    let err = String::from_utf8_lossy(&o.stderr).replace("\n  │ ", " ");
+    assert_eq!(o.status.code(), Some(1), "{out}{err}");
+    assert!(out.contains("  model: mode `m1`: A changed"), "{out}");
+    assert!(
+        out.contains("  model: settings build.order: 4 → 3"),
+        "{out}"
+    );
+    assert!(out.contains("  model: spec `tour`: `(X1 & "), "{out}");
+    assert!(err.contains("pwac::io::stale_outputs"), "{err}");
+    assert!(
+        err.contains("since they were written, mode `m1`: A changed"),
+        "{err}"
+    );
+    // `pwac diff` of two output directories says the same.
+    let new_dir = scratch("controller_files_edit_new");
+    compile(&edited, &new_dir, &["--emit", "json", "--order", "3"]);
+    let o = pwac().arg("diff").arg(&dir).arg(&new_dir).output().unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(1), "{out}");
+    assert!(out.contains("  model: mode `m1`: A changed"), "{out}");
+    assert!(
+        out.contains("  model: settings build.order: 4 → 3"),
+        "{out}"
+    );
+    // The fingerprints of the three parts tell the same story.
+    let fp = |d: &Path| -> serde_json::Value {
+        read(&d.join("pola2013.tour.controller.json"))["fingerprint"].clone()
+    };
+    let (a, b) = (fp(&dir), fp(&new_dir));
+    for part in ["system", "spec", "settings"] {
+        assert_ne!(a[part], b[part], "{part}: {a} {b}");
+    }
+    let paper = |d: &Path| read(&d.join("pola2013.paper_q.controller.json"))["fingerprint"].clone();
+    assert_eq!(
+        paper(&dir)["spec"],
+        paper(&new_dir)["spec"],
+        "paper_q's spec is unchanged"
+    );
 }

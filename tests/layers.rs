@@ -28,7 +28,7 @@ const LAYERS: &[&[&str]] = &[
     &["sema"],
     &["syntax"],
     &["model"],
-    &["formula", "polytope", "resources"],
+    &["document", "formula", "polytope", "resources"],
     &["diagnostics"],
 ];
 

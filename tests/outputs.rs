@@ -168,6 +168,14 @@ fn every_emitted_json_file_validates_against_its_schema() {
         .map(|f| (f, vec!["--order", "1"]))
         .collect();
     runs.push((root().join("examples/pola2013.pwa"), vec![]));
+    // A refined cover (the rover's file asks for refinement) and a build to a precision, so
+    // that every field of the schemas is written by some run.
+    runs.push((root().join("examples/rover_dock.pwa"), vec![]));
+    runs.push((
+        root().join("examples/pola2013.pwa"),
+        vec!["--precision", "3", "--semantics", "game"],
+    ));
+    let mut seen: BTreeMap<String, std::collections::BTreeSet<String>> = BTreeMap::new();
     for (i, (file, extra)) in runs.iter().enumerate() {
         let out = tmp(&format!("schema{i}"));
         let f = file.to_str().expect("path");
@@ -188,6 +196,22 @@ fn every_emitted_json_file_validates_against_its_schema() {
             let format = v["format"].as_str().expect("a format field").to_string();
             let errors = validate(&schemas[format.as_str()], &v);
             assert!(errors.is_empty(), "{f}: {name}: {errors:#?}");
+            // The file is its typed document: read into the struct (no unknown field) and
+            // written again, it is the same bytes.
+            let again = match format.as_str() {
+                "pwac-abstraction" => retyped::<pwac::document::AbstractionDoc>(&v),
+                "pwac-automaton" => retyped::<pwac::document::AutomatonDoc>(&v),
+                _ => retyped::<pwac::document::ControllerDoc>(&v),
+            };
+            assert!(
+                again == bytes,
+                "{f}: {name}: the typed document writes other bytes"
+            );
+            schema_support::seen_properties(
+                &schemas[format.as_str()],
+                &v,
+                seen.entry(format.clone()).or_default(),
+            );
             *validated.entry(format).or_default() += 1;
         }
         let _ = std::fs::remove_dir_all(&out);
@@ -205,6 +229,21 @@ fn every_emitted_json_file_validates_against_its_schema() {
         validated.len() == 3,
         "all three formats seen: {validated:?}"
     );
+    // And the other way round: every property of every schema is written by some run, so
+    // the schemas hold no field that the typed documents lack.
+    for (format, schema) in &schemas {
+        let missing: Vec<String> = schema_support::all_properties(schema)
+            .difference(&seen[*format])
+            .cloned()
+            .collect();
+        assert!(missing.is_empty(), "{format}: never written: {missing:#?}");
+    }
+}
+
+/// `v` read as the typed document `T` and written again with the files' layout.
+fn retyped<T: serde::de::DeserializeOwned + serde::Serialize>(v: &Value) -> Vec<u8> {
+    let doc: T = serde_json::from_value(v.clone()).expect("the typed document reads the file");
+    pwac::emit::layout::to_string(&serde_json::to_value(&doc).expect("serialises")).into_bytes()
 }
 
 // ---- compile --check ----
@@ -500,4 +539,94 @@ fn a_sampled_coverage_is_said_and_validates() {
         errors.is_empty(),
         "the controller does not validate: {errors:?}"
     );
+}
+
+/// A box integrator in `n` dimensions, `x+ = x + u (+ w)`, with a goal in one corner.
+fn integrator(n: usize, disturbed: bool, refine: bool) -> String {
+    let vars: Vec<String> = (1..=n).map(|i| format!("x{i}")).collect();
+    let ins: Vec<String> = (1..=n).map(|i| format!("u{i}")).collect();
+    let state: Vec<String> = vars.iter().map(|v| format!("{v} in [0, 4]")).collect();
+    let input: Vec<String> = ins.iter().map(|u| format!("{u} in [-1, 1]")).collect();
+    let goal: Vec<String> = vars.iter().map(|v| format!("{v} <= 1")).collect();
+    let (dist, w) = if disturbed {
+        let ws: Vec<String> = (1..=n).map(|i| format!("w{i} in [-0.05, 0.05]")).collect();
+        (format!("    disturbance {};\n", ws.join(", ")), " + w")
+    } else {
+        (String::new(), "")
+    };
+    // Order 1 costs seconds in 4-D and minutes above (the images of 3^n cells); order 0 has the
+    // same documents.
+    let settings = match (refine, n) {
+        (true, _) => "abstraction for s { refine; max_seconds 2; }\n",
+        (false, 1..=3) => "abstraction for s { order 1; }\n",
+        (false, _) => "abstraction for s { order 0; }\n",
+    };
+    format!(
+        "system s {{\n    state {};\n    input {};\n{dist}    region goal = {{ {} }};\n    mode m on {{ x1 <= 4 }} {{ x' = x + u{w}; }}\n}}\nspec reach for s = F goal;\n{settings}",
+        state.join(", "),
+        input.join(", "),
+        goal.join(", ")
+    )
+}
+
+/// Every JSON file of 1-D to 6-D systems, uniform and refined, disturbed and not, is written,
+/// read back into its typed document and written again byte for byte, and its controller
+/// is replayed from the file alone.
+#[test]
+fn outputs_read_back_from_one_to_six_dimensions() {
+    let mut done = Vec::new();
+    for n in 1..=6 {
+        for (disturbed, refine) in [(false, false), (true, false), (false, true), (true, true)] {
+            // Above 4-D only the undisturbed uniform build: refinement there is too slow for
+            // a test, a disturbed 5-D A_0 takes 45 s and a 6-D one fails in the lifted engine
+            // (its vertex enumeration in 12-D; issue 21). Their files are the same documents.
+            if (refine || disturbed) && n > 4 {
+                continue;
+            }
+            let out = tmp(&format!("readback{n}{disturbed}{refine}"));
+            std::fs::create_dir_all(&out).unwrap();
+            let model = out.join("m.pwa");
+            std::fs::write(&model, integrator(n, disturbed, refine)).unwrap();
+            let d = out.join("out");
+            let o = pwac(&[
+                "compile",
+                model.to_str().unwrap(),
+                "--emit",
+                "json",
+                "--out-dir",
+                d.to_str().unwrap(),
+            ]);
+            assert_eq!(
+                o.status.code(),
+                Some(0),
+                "{n}-D: {}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+            let prog = pwac::lower::compile_file(&model).expect("compiles").0;
+            let sys = &prog.systems[0];
+            for (name, (bytes, _)) in snapshot(&d) {
+                let v: Value = serde_json::from_slice(&bytes).unwrap();
+                let again = match v["format"].as_str().unwrap() {
+                    "pwac-abstraction" => retyped::<pwac::document::AbstractionDoc>(&v),
+                    "pwac-automaton" => retyped::<pwac::document::AutomatonDoc>(&v),
+                    _ => {
+                        let c: pwac::document::ControllerDoc =
+                            serde_json::from_value(v.clone()).unwrap();
+                        let r = pwac::simulate::Replay::from_doc(sys, &c, None)
+                            .unwrap_or_else(|e| panic!("{n}-D {name}: {e}"));
+                        assert_eq!(r.cells.len(), c.cells.as_ref().unwrap().len());
+                        assert!(r.coverage > 0.0, "{n}-D {name}: the goal itself wins");
+                        retyped::<pwac::document::ControllerDoc>(&v)
+                    }
+                };
+                assert!(
+                    again == bytes,
+                    "{n}-D {name}: the typed document writes other bytes"
+                );
+            }
+            done.push((n, disturbed, refine));
+            let _ = std::fs::remove_dir_all(&out);
+        }
+    }
+    assert_eq!(done.len(), 4 * 4 + 2, "{done:?}");
 }

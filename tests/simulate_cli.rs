@@ -106,13 +106,31 @@ fn replaying_the_compiled_controller_matches_building_it() {
         lines[2]
     );
     assert_eq!(one[3], "m3");
-    // Without the abstraction beside it, the replay says what is missing.
+    // The controller file holds its cells: without the abstraction beside it, the replay
+    // is the same.
     std::fs::remove_file(d.join("pola2013.abstraction.json")).unwrap();
-    let o = pwac(&[
+    let alone = pwac(&[
         "simulate",
         &pola(),
         "--controller",
         ctl.to_str().unwrap(),
+        "--from",
+        "-2.9,0.2",
+    ]);
+    assert_eq!(alone.status.code(), Some(0), "{}", err(&alone));
+    assert_eq!(rows(&out(&alone)), rows(&out(&built)));
+    // A file written before controllers held their cells needs its abstraction, and the
+    // replay says what is missing.
+    let mut old: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&ctl).unwrap()).unwrap();
+    old.as_object_mut().unwrap().remove("cells");
+    let old_ctl = d.join("old.controller.json");
+    std::fs::write(&old_ctl, old.to_string()).unwrap();
+    let o = pwac(&[
+        "simulate",
+        &pola(),
+        "--controller",
+        old_ctl.to_str().unwrap(),
         "--from",
         "-2.9,0.2",
     ]);

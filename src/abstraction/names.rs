@@ -36,18 +36,7 @@ pub fn initial_name(mode: &str, regions: &[&str]) -> String {
     format!("{mode}{{{}}}", regions.join(","))
 }
 
-/// FNV-1a, 64 bits: fixed by its definition (unlike `std::hash`, which may change between
-/// Rust releases), so names are the same with every toolchain.
-fn fnv1a(bytes: impl IntoIterator<Item = u8>) -> u64 {
-    const OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
-    const PRIME: u64 = 0x0000_0100_0000_01b3;
-    let mut h = OFFSET;
-    for byte in bytes {
-        h ^= u64::from(byte);
-        h = h.wrapping_mul(PRIME);
-    }
-    h
-}
+use crate::document::fnv1a;
 
 /// The path segment of a piece: [`fnv1a`] of its key (little-endian bytes), folded to
 /// `5 * SEGMENT_LEN` bits, in base 32.

@@ -125,7 +125,32 @@ pub fn run(args: &CompileArgs, program: &Program, built: BTreeMap<PathBuf, Vec<u
         .iter()
         .filter(|f| f.status == crate::diff::Status::Added)
         .count();
+    // The model edit first: what changed in what the files were built from, once each.
+    let mut why: Vec<&String> = Vec::new();
+    for f in &report.files {
+        let model = match &f.detail {
+            crate::diff::Detail::Abstraction(a) => &a.model,
+            crate::diff::Detail::Controller(c) => &c.model,
+            _ => continue,
+        };
+        for line in model {
+            if !why.contains(&line) {
+                why.push(line);
+            }
+        }
+    }
     super::error::RunError::StaleOutputs {
+        why: if why.is_empty() {
+            String::new()
+        } else {
+            format!(
+                ": since they were written, {}",
+                why.iter()
+                    .map(|s| s.as_str())
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            )
+        },
         dir: dir.display().to_string(),
         changed: report
             .files

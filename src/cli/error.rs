@@ -57,7 +57,7 @@ pub enum RunError {
     },
     /// `compile --check` found outputs that differ from a fresh build.
     #[error(
-        "the outputs in `{dir}` are stale ({changed} changed, {missing} missing, {stale} stale)"
+        "the outputs in `{dir}` are stale ({changed} changed, {missing} missing, {stale} stale){why}"
     )]
     #[diagnostic(
         code(pwac::io::stale_outputs),
@@ -76,6 +76,9 @@ pub enum RunError {
         file: String,
         /// `, and delete …` when there are stale files, else empty.
         delete: String,
+        /// `: since they were written, …` with what changed in the model, spec formulas and
+        /// settings (from the files' embedded model), else empty.
+        why: String,
     },
     /// The files written passed `--warn-size`.
     #[error("wrote {size} in {files} file(s), more than {limit} MB (largest: {largest})")]

@@ -24,6 +24,8 @@
 use super::error::{RunError, SimulateError};
 use super::{SimFormat, EXIT_INPUT, EXIT_OK, EXIT_USAGE};
 use crate::diagnostics::render_plain;
+use crate::document::abstraction::ABSTRACTION_FORMAT;
+use crate::document::controller::CONTROLLER_FORMAT;
 use crate::document::{AbstractionDoc, ControllerDoc};
 use crate::model::{Program, Semantics, Spec, SpecBody, System};
 use crate::pipeline::{self, Overrides};
@@ -286,21 +288,28 @@ fn auto_start(r: &Replay) -> Option<Vec<f64>> {
     Some(ball.center.iter().copied().collect())
 }
 
-/// The spec of `--spec`, else the file's first (`None` when the file has none).
+/// The spec of `--spec`, else that of `--controller`'s file, else the file's first (`None`
+/// when the file has none).
 fn pick_spec<'a>(
     args: &super::SimulateArgs,
     program: &'a Program,
     name: &str,
 ) -> Result<Option<&'a Spec>, i32> {
-    let Some(n) = &args.spec else {
+    let of_controller = || -> Option<String> {
+        let text = std::fs::read_to_string(args.controller.as_ref()?).ok()?;
+        let v: Value = serde_json::from_str(&text).ok()?;
+        Some(v.get("spec")?.as_str()?.to_string())
+    };
+    // An unreadable controller file is reported when it is read for the replay.
+    let Some(n) = args.spec.clone().or_else(of_controller) else {
         return Ok(program.specs.first());
     };
-    match program.specs.iter().find(|s| s.name == *n) {
+    match program.specs.iter().find(|s| s.name == n) {
         Some(s) => Ok(Some(s)),
         None => {
             let known: Vec<&str> = program.specs.iter().map(|s| s.name.as_str()).collect();
             RunError::UnknownSpec {
-                name: n.clone(),
+                name: n,
                 file: name.to_string(),
                 known: if known.is_empty() {
                     "(none)".to_string()
@@ -547,7 +556,7 @@ fn read_replay(
     spec: &Spec,
     cpath: &Path,
 ) -> Result<Replay, i32> {
-    let c: ControllerDoc = read_doc(cpath)?;
+    let c: ControllerDoc = read_doc(cpath, CONTROLLER_FORMAT)?;
     if c.spec != spec.name && args.spec.is_some() {
         SimulateError::WrongController {
             path: cpath.display().to_string(),
@@ -571,7 +580,7 @@ fn read_replay(
                 .report();
                 return Err(EXIT_INPUT);
             }
-            Some(read_doc(&apath)?)
+            Some(read_doc(&apath, ABSTRACTION_FORMAT)?)
         }
     };
     let (stale_path, changes) = match (&c.model, &abs) {
@@ -609,9 +618,9 @@ fn read_replay(
     })
 }
 
-/// A pwac document read from `path`: unreadable, not JSON, or not of the document's shape
-/// are each their own diagnostic.
-fn read_doc<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, i32> {
+/// A pwac document of format `format` read from `path`: unreadable, not JSON, another
+/// format, or not of the document's shape are each their own diagnostic.
+fn read_doc<T: serde::de::DeserializeOwned>(path: &Path, format: &str) -> Result<T, i32> {
     let text = std::fs::read_to_string(path).map_err(|e| {
         SimulateError::Read {
             path: path.display().to_string(),
@@ -628,10 +637,22 @@ fn read_doc<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, i32> {
         .report();
         EXIT_INPUT
     })?;
+    let found = value.get("format").and_then(Value::as_str);
+    if found != Some(format) {
+        SimulateError::Replay {
+            path: path.display().to_string(),
+            reason: match found {
+                Some(other) => format!("it is a `{other}` document, not a `{format}` one"),
+                None => format!("it is no `{format}` document (it has no `format` field)"),
+            },
+        }
+        .report();
+        return Err(EXIT_INPUT);
+    }
     serde_json::from_value(value).map_err(|e| {
         SimulateError::Replay {
             path: path.display().to_string(),
-            reason: format!("it is not a document of the shape `pwac compile` writes: {e}"),
+            reason: format!("it is not of the shape `pwac compile` writes: {e}"),
         }
         .report();
         EXIT_INPUT

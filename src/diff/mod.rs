@@ -11,6 +11,8 @@
 
 pub mod render;
 
+use crate::document::system::system_changes;
+use crate::document::SystemDoc;
 use serde::Serialize;
 use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
@@ -141,7 +143,10 @@ pub struct GroupDelta {
 /// What changed in an abstraction.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct AbstractionDiff {
-    /// The fields of the head that differ (`system.regions`, `split`, `order`, …).
+    /// What changed in what it was built from, one phrase each ([`provenance`]): the model's
+    /// modes, regions and sets, and the settings.
+    pub model: Vec<String>,
+    /// The other fields of the head that differ (`split`, `order`, …).
     pub head: Vec<String>,
     /// `orders` or `rounds`: which table the file has.
     pub table: String,
@@ -191,7 +196,10 @@ pub struct AutomatonDiff {
 /// What changed in a controller.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct ControllerDiff {
-    /// Head fields that differ (`semantics`, `order`, `realizable`, `inputs_grid`, …).
+    /// What changed in what it was built from, one phrase each ([`provenance`]): the model,
+    /// the spec's formula, the settings.
+    pub model: Vec<String>,
+    /// Other head fields that differ (`semantics`, `order`, `realizable`, `inputs_grid`, …).
     pub head: Vec<String>,
     /// Coverage in percent of vol X, old and new.
     pub coverage_percent: (Option<f64>, Option<f64>),
@@ -457,6 +465,57 @@ fn group_of(s: &Value) -> String {
     crate::abstraction::names::initial_name(mode, &labels)
 }
 
+/// What changed in what a file was built from, one phrase each: the system embedded under
+/// `system_key` (modes, regions, sets: [`system_changes`]), the spec's `formula`, and each
+/// leaf of `settings` (`settings build.order: 3 → 4`). A side that lacks a part (a file
+/// written before it was recorded) says nothing of it.
+pub fn provenance(a: &Value, b: &Value, system_key: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let sys = |v: &Value| {
+        v.get(system_key)
+            .and_then(|s| serde_json::from_value::<SystemDoc>(s.clone()).ok())
+    };
+    match (sys(a), sys(b)) {
+        (Some(sa), Some(sb)) => out.extend(system_changes(&sa, &sb)),
+        _ if a.get(system_key) != b.get(system_key) => {
+            out.push(format!("`{system_key}` changed"));
+        }
+        _ => {}
+    }
+    if let (Some(fa), Some(fb)) = (
+        a.get("formula").and_then(Value::as_str),
+        b.get("formula").and_then(Value::as_str),
+    ) {
+        if fa != fb {
+            let name = b.get("spec").and_then(Value::as_str).unwrap_or("?");
+            out.push(format!("spec `{name}`: `{fa}` → `{fb}`"));
+        }
+    }
+    if let (Some(sa), Some(sb)) = (a.get("settings"), b.get("settings")) {
+        leaf_changes(sa, sb, "settings ", &mut out);
+    }
+    out
+}
+
+/// Each leaf of two JSON trees that differs, as `PATH: OLD → NEW`.
+fn leaf_changes(a: &Value, b: &Value, path: &str, out: &mut Vec<String>) {
+    match (a, b) {
+        (Value::Object(ma), Value::Object(mb)) => {
+            let keys: BTreeSet<&String> = ma.keys().chain(mb.keys()).collect();
+            for k in keys {
+                let sep = if path.ends_with(' ') { "" } else { "." };
+                let (x, y) = (
+                    ma.get(k).unwrap_or(&Value::Null),
+                    mb.get(k).unwrap_or(&Value::Null),
+                );
+                leaf_changes(x, y, &format!("{path}{sep}{k}"), out);
+            }
+        }
+        _ if a != b => out.push(format!("{}: {a} → {b}", path.trim_end())),
+        _ => {}
+    }
+}
+
 fn head_changes(a: &Value, b: &Value, skip: &[&str], prefix: &str, out: &mut Vec<String>) {
     let (Some(ma), Some(mb)) = (a.as_object(), b.as_object()) else {
         if a != b {
@@ -491,19 +550,25 @@ fn abstraction(
         format: "pwac-abstraction",
         v: b,
     };
-    let mut d = AbstractionDiff::default();
+    let mut d = AbstractionDiff {
+        model: provenance(a, b, "system"),
+        ..AbstractionDiff::default()
+    };
     head_changes(
         a,
         b,
-        &["system", "states", "transitions", "orders", "rounds"],
+        &[
+            "system",
+            "states",
+            "transitions",
+            "orders",
+            "rounds",
+            "settings",
+            "fingerprint",
+        ],
         "",
         &mut d.head,
     );
-    match (a.get("system"), b.get("system")) {
-        (Some(sa), Some(sb)) => head_changes(sa, sb, &[], "system.", &mut d.head),
-        (sa, sb) if sa != sb => d.head.push("system".into()),
-        _ => {}
-    }
     // The table: `orders` (uniform A_M) or `rounds` (refinement).
     let table = if b.get("rounds").is_some() || a.get("rounds").is_some() {
         "rounds"
@@ -704,11 +769,24 @@ fn controller(
         v,
     };
     let (da, db) = (doc(old_path, a), doc(new_path, b));
-    let mut d = ControllerDiff::default();
+    let mut d = ControllerDiff {
+        model: provenance(a, b, "model"),
+        ..ControllerDiff::default()
+    };
     head_changes(
         a,
         b,
-        &["entries", "automaton", "coverage", "coverage_percent"],
+        &[
+            "entries",
+            "automaton",
+            "coverage",
+            "coverage_percent",
+            "cells",
+            "model",
+            "formula",
+            "settings",
+            "fingerprint",
+        ],
         "",
         &mut d.head,
     );

@@ -131,7 +131,30 @@ pub fn text(r: &Report) -> String {
     s
 }
 
+/// The model edit first: what changed in what the file was built from.
+fn model_text(s: &mut String, model: &[String]) {
+    for line in model {
+        let _ = writeln!(s, "  model: {line}");
+    }
+}
+
+/// The same for Markdown.
+fn model_markdown(s: &mut String, model: &[String]) {
+    if !model.is_empty() {
+        let _ = writeln!(
+            s,
+            "What changed in the model:
+"
+        );
+        for line in model {
+            let _ = writeln!(s, "- {line}");
+        }
+        let _ = writeln!(s);
+    }
+}
+
 fn abstraction_text(s: &mut String, a: &AbstractionDiff) {
+    model_text(s, &a.model);
     if !a.head.is_empty() {
         let _ = writeln!(s, "  head: {}", a.head.join(", "));
     }
@@ -233,6 +256,7 @@ fn automaton_text(s: &mut String, a: &AutomatonDiff, pad: &str) {
 }
 
 fn controller_text(s: &mut String, c: &ControllerDiff) {
+    model_text(s, &c.model);
     if !c.head.is_empty() {
         let _ = writeln!(s, "  head: {}", c.head.join(", "));
     }
@@ -317,6 +341,7 @@ fn file_markdown(s: &mut String, f: &FileDiff) {
             );
         }
         Detail::Abstraction(a) => {
+            model_markdown(s, &a.model);
             if !a.head.is_empty() {
                 let head: Vec<String> = a.head.iter().map(|h| code(h)).collect();
                 let _ = writeln!(s, "Changed head fields: {}.\n", head.join(", "));
@@ -401,6 +426,7 @@ fn file_markdown(s: &mut String, f: &FileDiff) {
         }
         Detail::Automaton(a) => automaton_markdown(s, a),
         Detail::Controller(c) => {
+            model_markdown(s, &c.model);
             if !c.head.is_empty() {
                 let head: Vec<String> = c.head.iter().map(|h| code(h)).collect();
                 let _ = writeln!(s, "Changed head fields: {}.\n", head.join(", "));

@@ -214,12 +214,12 @@ fn abstraction_head(
                 .collect(),
             a: Some(p.a),
             b: Some(p.b),
-            vertices: Some(
-                vertices_of(&c.poly)?
-                    .into_iter()
-                    .map(|v| nums(v.into_iter()))
-                    .collect(),
-            ),
+            // The vertex engine stops at 4-D: above, a cell is written by its rows alone.
+            vertices: match vertices_of(&c.poly) {
+                Ok(vs) => Some(vs.into_iter().map(nums).collect()),
+                Err(PolytopeError::UnsupportedDimension { .. }) => None,
+                Err(e) => return Err(e),
+            },
             volume: Some(Num(c.volume)),
             exits: c.exits.iter().map(polytope_doc).collect(),
         });

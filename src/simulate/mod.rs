@@ -66,9 +66,7 @@ pub enum SimError {
         x: String,
     },
     /// x(0) lies in no winning cell.
-    #[error(
-        "x(0) = {x} is in no winning cell of `{spec}` (it lies in cell(s) {cells}, which lose)"
-    )]
+    #[error("x(0) = {x} is in no winning cell of `{spec}` ({cells})")]
     #[diagnostic(
         code(pwac::simulate::losing_start),
         help(
@@ -81,7 +79,8 @@ pub enum SimError {
         x: String,
         /// The spec.
         spec: String,
-        /// The cells that contain it.
+        /// Where it lies instead: the controller's cells that contain it, which lose from
+        /// it, or none of them.
         cells: String,
     },
     /// The controller's entry of a cell offers no input with an interior point.
@@ -261,15 +260,15 @@ pub fn closed_loop(
             .iter()
             .enumerate()
             .filter(|(_, c)| c.poly.contains_point(x0, REPLAY_TOL))
-            .map(|(i, _)| i.to_string())
+            .map(|(_, c)| format!("`{}`", c.name))
             .collect();
         return Err(SimError::LosingStart {
             x: fmt_point(x0),
             spec: r.spec.clone(),
             cells: if list.is_empty() {
-                "none".to_string()
+                "it lies in none of the cells the controller acts on".to_string()
             } else {
-                list.join(", ")
+                format!("it lies in cell(s) {}, which lose from it", list.join(", "))
             },
         });
     };

@@ -174,3 +174,94 @@ fn check(root: &Value, schema: &Value, v: &Value, path: &str, errors: &mut Vec<S
         }
     }
 }
+
+/// Every property of every object schema in `root`, as `POINTER/properties/NAME` (pointers
+/// into the schema: `#`, `#/$defs/system`, `#/properties/entries/items`, …).
+pub fn all_properties(root: &Value) -> std::collections::BTreeSet<String> {
+    let mut out = std::collections::BTreeSet::new();
+    props_of(root, "#", &mut out);
+    if let Some(defs) = root.get("$defs").and_then(Value::as_object) {
+        for (name, d) in defs {
+            props_of(d, &format!("#/$defs/{name}"), &mut out);
+        }
+    }
+    out
+}
+
+fn props_of(s: &Value, ptr: &str, out: &mut std::collections::BTreeSet<String>) {
+    if let Some(p) = s.get("properties").and_then(Value::as_object) {
+        for (k, sub) in p {
+            let at = format!("{ptr}/properties/{k}");
+            out.insert(at.clone());
+            props_of(sub, &at, out);
+        }
+    }
+    if let Some(i) = s.get("items") {
+        props_of(i, &format!("{ptr}/items"), out);
+    }
+    for key in ["prefixItems", "anyOf"] {
+        if let Some(Value::Array(xs)) = s.get(key) {
+            for (i, x) in xs.iter().enumerate() {
+                props_of(x, &format!("{ptr}/{key}/{i}"), out);
+            }
+        }
+    }
+}
+
+/// Records in `seen` the properties of `root` (named as by [`all_properties`]) that `v` has,
+/// following `$ref`, items and the alternatives `v` matches.
+pub fn seen_properties(root: &Value, v: &Value, seen: &mut std::collections::BTreeSet<String>) {
+    walk(root, root, "#", v, seen);
+}
+
+fn walk(
+    root: &Value,
+    s: &Value,
+    ptr: &str,
+    v: &Value,
+    seen: &mut std::collections::BTreeSet<String>,
+) {
+    if let Some(name) = s
+        .get("$ref")
+        .and_then(Value::as_str)
+        .and_then(|r| r.strip_prefix("#/$defs/"))
+    {
+        if let Some(d) = root.get("$defs").and_then(|d| d.get(name)) {
+            walk(root, d, &format!("#/$defs/{name}"), v, seen);
+        }
+    }
+    if let Some(Value::Array(alts)) = s.get("anyOf") {
+        for (i, a) in alts.iter().enumerate() {
+            let mut e = Vec::new();
+            check(root, a, v, "$", &mut e);
+            if e.is_empty() {
+                walk(root, a, &format!("{ptr}/anyOf/{i}"), v, seen);
+            }
+        }
+    }
+    if let (Some(o), Some(p)) = (
+        v.as_object(),
+        s.get("properties").and_then(Value::as_object),
+    ) {
+        for (k, x) in o {
+            if let Some(sub) = p.get(k) {
+                let at = format!("{ptr}/properties/{k}");
+                seen.insert(at.clone());
+                walk(root, sub, &at, x, seen);
+            }
+        }
+    }
+    if let Some(a) = v.as_array() {
+        let prefix = s.get("prefixItems").and_then(Value::as_array);
+        for (i, x) in a.iter().enumerate() {
+            match prefix.and_then(|p| p.get(i)) {
+                Some(ps) => walk(root, ps, &format!("{ptr}/prefixItems/{i}"), x, seen),
+                None => {
+                    if let Some(items) = s.get("items") {
+                        walk(root, items, &format!("{ptr}/items"), x, seen);
+                    }
+                }
+            }
+        }
+    }
+}
