@@ -16,6 +16,7 @@ pub mod diagnostics;
 pub mod diff;
 pub mod document;
 pub mod emit;
+pub mod export;
 pub mod formula;
 pub mod lower;
 pub mod lsp;

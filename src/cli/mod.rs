@@ -1,5 +1,5 @@
 //! The command line (README.md, "A tour of the language"): `check`, `compile`, `diff`,
-//! `ltl`, `simulate`, `lsp` (the language server of [`crate::lsp`]). Each subcommand
+//! `export`, `ltl`, `simulate`, `lsp` (the language server of [`crate::lsp`]). Each subcommand
 //! lives in its own module and returns the process exit code: 0 success, 1 a diagnosed error
 //! in the input (or a resource bound reached), 2 a usage error, 3 an unrealizable spec under
 //! `compile --require-realizable`.
@@ -9,6 +9,7 @@ mod check_outputs;
 mod compile;
 mod diff;
 pub mod error;
+mod export;
 mod ltl;
 mod outputs;
 mod progress;
@@ -49,6 +50,8 @@ pub enum Command {
     Compile(CompileArgs),
     /// Show what changed between two outputs (files of one format, or output directories).
     Diff(DiffArgs),
+    /// Turn a controller file into code that runs outside pwac (docs/export.md).
+    Export(ExportArgs),
     /// Translate one LTL formula to an automaton.
     Ltl(LtlArgs),
     /// Run the closed loop from a state.
@@ -178,6 +181,35 @@ pub struct DiffArgs {
     /// How to print the differences.
     #[arg(long, value_enum, default_value = "text")]
     pub format: DiffFormat,
+}
+
+/// `pwac export TARGET …`
+#[derive(Debug, clap::Args)]
+pub struct ExportArgs {
+    /// The language to export to.
+    #[command(subcommand)]
+    pub target: ExportTarget,
+}
+
+/// The targets of `pwac export`.
+#[derive(Debug, Subcommand)]
+pub enum ExportTarget {
+    /// C99 with no heap and no dependency beyond `<math.h>`: `<system>_<spec>.h` and `.c`.
+    C(ExportCArgs),
+}
+
+/// `pwac export c CONTROLLER.json …`
+#[derive(Debug, clap::Args)]
+pub struct ExportCArgs {
+    /// The controller file written by `pwac compile` (`<system>.<spec>.controller.json`).
+    pub controller: PathBuf,
+    /// Output directory.
+    #[arg(long, default_value = "out")]
+    pub out_dir: PathBuf,
+    /// Also write `<system>_<spec>_main.c`: a program that reads one state per line on stdin
+    /// and prints the status and the input per line.
+    #[arg(long)]
+    pub main: bool,
 }
 
 /// Renderings of `pwac diff`.
@@ -429,6 +461,7 @@ pub fn run(cli: Cli) -> i32 {
         Command::Check(a) => check::run(&a),
         Command::Compile(a) => compile::run(&a),
         Command::Diff(a) => diff::run(&a),
+        Command::Export(a) => export::run(&a),
         Command::Ltl(a) => ltl::run(&a),
         Command::Simulate(a) => simulate::run(&a),
         Command::Lsp => match crate::lsp::run() {
