@@ -7,8 +7,8 @@
 //! geometric checks), [`abstraction`] (X_0, Bisim, Split, A_M on the [`polytope`] engine),
 //! [`ltl`] (NNF, co-safety, NFA, minimal DFA), [`synthesis`] (the paper's K_M and the game
 //! controller) and [`emit`] (JSON, DOT, SVG); [`pipeline`] decides the settings and the
-//! synthesis of each spec from the flags and the file, [`simulate`] runs the closed loop and
-//! [`diff`] compares outputs. The `pwac` binary is a thin [`cli`] over it.
+//! synthesis of each spec from the flags and the file, [`simulate`] runs the closed loop,
+//! [`export`] turns a controller file into C and [`diff`] compares outputs. The `pwac` binary is a thin [`cli`] over it.
 
 pub mod abstraction;
 pub mod cli;

@@ -470,8 +470,9 @@ fn exported_c_chooses_the_inputs_of_simulate() {
     );
 }
 
-/// A file that is no controller, and one written before controllers held their cells, are
-/// refused with their codes, and nothing is written.
+/// A file that is no controller, one written before controllers held their cells, one with
+/// an entry that applies no input and one with an unknown semantics are refused with their
+/// codes, and nothing is written.
 #[test]
 fn unexportable_files_are_refused_with_a_code() {
     let root = scratch("export_c_refused");
@@ -499,23 +500,42 @@ fn unexportable_files_are_refused_with_a_code() {
         .unwrap();
     assert!(o.status.success());
     let cpath = built.join("mpt_pwa3d.home.controller.json");
-    let mut v: serde_json::Value =
+    let good: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&cpath).unwrap()).unwrap();
-    v.as_object_mut().unwrap().remove("cells");
-    let old = root.join("old.controller.json");
-    std::fs::write(&old, v.to_string()).unwrap();
-    let o = pwac()
-        .args(["export", "c"])
-        .arg(&old)
-        .arg("--out-dir")
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        err.contains("pwac::export::not_self_contained") && err.contains("cells"),
-        "{err}"
-    );
+    // Each change of the file and the code it must meet.
+    let no_cells = |v: &mut serde_json::Value| {
+        v.as_object_mut().unwrap().remove("cells");
+    };
+    let no_u = |v: &mut serde_json::Value| {
+        let e = v["entries"]
+            .as_array_mut()
+            .unwrap()
+            .iter_mut()
+            .find(|e| e["rank"].as_u64() > Some(0))
+            .unwrap();
+        e.as_object_mut().unwrap().remove("u");
+    };
+    let bad_semantics = |v: &mut serde_json::Value| v["semantics"] = "fast".into();
+    let cases: [(&str, &dyn Fn(&mut serde_json::Value)); 3] = [
+        ("pwac::export::not_self_contained", &no_cells),
+        ("pwac::export::no_input", &no_u),
+        ("pwac::export::malformed", &bad_semantics),
+    ];
+    for (code, change) in cases {
+        let mut v = good.clone();
+        change(&mut v);
+        let path = root.join("changed.controller.json");
+        std::fs::write(&path, v.to_string()).unwrap();
+        let o = pwac()
+            .args(["export", "c"])
+            .arg(&path)
+            .arg("--out-dir")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(1), "{code}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(code) && err.contains("help"), "{code}: {err}");
+    }
     assert!(!out.exists(), "a refused export writes nothing");
 }

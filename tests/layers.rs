@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 /// `syntax`, a controller at `synthesis`, files at `emit`); imports point down it.
 const LAYERS: &[&[&str]] = &[
     &["cli"],
-    &["diff", "simulate", "lsp"],
+    &["diff", "simulate", "lsp", "export"],
     &["pipeline"],
     &["emit", "refine"],
     &["synthesis"],
