@@ -17,11 +17,10 @@
 
 mod closed_loop_support;
 
-use closed_loop_support::Rng;
+use closed_loop_support::{replay_starts, scratch, Rng};
 use pwac::document::ControllerDoc;
 use pwac::model::{Program, System};
-use pwac::simulate::{self, Replay, SimOptions, REPLAY_TOL};
-use pwac::synthesis::closed_loop::{DisturbanceKind, DisturbanceSampler};
+use pwac::simulate::{self, Replay, REPLAY_TOL};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -47,14 +46,6 @@ fn has_cc() -> bool {
         .arg("--version")
         .output()
         .is_ok_and(|o| o.status.success())
-}
-
-/// A fresh directory under the target dir.
-fn scratch(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 /// What the C program printed for one state, or what the replay implies.
@@ -200,28 +191,8 @@ fn closed_loop_lines(
     r: &Replay,
     seed: u64,
 ) -> (String, Vec<Said>) {
-    let winning: Vec<usize> = r
-        .initial_ranks()
-        .iter()
-        .enumerate()
-        .filter_map(|(i, k)| k.map(|_| i))
-        .collect();
     let (mut input, mut want) = (String::new(), Vec::new());
-    if winning.is_empty() {
-        return (input, want);
-    }
-    let max_rank = r.entries.values().map(|e| e.rank).max().unwrap_or(0);
-    let mut rng = Rng(seed);
-    for run in 0..RUNS {
-        let x0 = rng.point_in(&r.cells[winning[run % winning.len()]].poly);
-        let disturbance = sys.disturbance.as_ref().map(|d| {
-            let kind = [DisturbanceKind::Vertices, DisturbanceKind::Random][run % 2];
-            DisturbanceSampler::new(&d.w, kind, run as u64).unwrap()
-        });
-        let opts = SimOptions {
-            steps: max_rank + 2,
-            disturbance,
-        };
+    for (x0, opts) in replay_starts(sys, r, RUNS, seed) {
         let trace = simulate::closed_loop(sys, spec, r, &x0, &opts).unwrap();
         let mut prev = None;
         for s in &trace.steps {
@@ -294,17 +265,22 @@ fn probe_lines(sys: &System, r: &Replay, seed: u64) -> (String, Vec<Said>, usize
     (input, want, shared)
 }
 
-/// `pwac export c` of `cpath` into `dir` with `--main`, then compiled: the program's path and
-/// the table bytes `export` printed.
-fn export_and_build(cpath: &Path, dir: &Path) -> (PathBuf, usize) {
-    let out = pwac()
+/// `pwac export c CPATH --out-dir DIR FLAGS…`.
+fn export_c(cpath: &Path, dir: &Path, flags: &[&str]) -> std::process::Output {
+    pwac()
         .args(["export", "c"])
         .arg(cpath)
         .arg("--out-dir")
         .arg(dir)
-        .arg("--main")
+        .args(flags)
         .output()
-        .unwrap();
+        .unwrap()
+}
+
+/// `pwac export c` of `cpath` into `dir` with `--main`, then compiled: the program's path and
+/// the table bytes `export` printed.
+fn export_and_build(cpath: &Path, dir: &Path) -> (PathBuf, usize) {
+    let out = export_c(cpath, dir, &["--main"]);
     let stdout = String::from_utf8_lossy(&out.stdout).to_string();
     assert!(
         out.status.success(),
@@ -470,6 +446,9 @@ fn exported_c_chooses_the_inputs_of_simulate() {
     );
 }
 
+/// A change made to a controller file.
+type Change = dyn Fn(&mut serde_json::Value);
+
 /// A file that is no controller, one written before controllers held their cells, one with
 /// an entry that applies no input and one with an unknown semantics are refused with their
 /// codes, and nothing is written.
@@ -479,13 +458,7 @@ fn unexportable_files_are_refused_with_a_code() {
     let out = root.join("out");
     let not_json = root.join("model.pwa");
     std::fs::write(&not_json, "system s {}\n").unwrap();
-    let o = pwac()
-        .args(["export", "c"])
-        .arg(&not_json)
-        .arg("--out-dir")
-        .arg(&out)
-        .output()
-        .unwrap();
+    let o = export_c(&not_json, &out, &[]);
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("pwac::export::not_a_controller"));
     // A self-contained controller with its cells removed.
@@ -516,7 +489,7 @@ fn unexportable_files_are_refused_with_a_code() {
         e.as_object_mut().unwrap().remove("u");
     };
     let bad_semantics = |v: &mut serde_json::Value| v["semantics"] = "fast".into();
-    let cases: [(&str, &dyn Fn(&mut serde_json::Value)); 3] = [
+    let cases: [(&str, &Change); 3] = [
         ("pwac::export::not_self_contained", &no_cells),
         ("pwac::export::no_input", &no_u),
         ("pwac::export::malformed", &bad_semantics),
@@ -526,13 +499,7 @@ fn unexportable_files_are_refused_with_a_code() {
         change(&mut v);
         let path = root.join("changed.controller.json");
         std::fs::write(&path, v.to_string()).unwrap();
-        let o = pwac()
-            .args(["export", "c"])
-            .arg(&path)
-            .arg("--out-dir")
-            .arg(&out)
-            .output()
-            .unwrap();
+        let o = export_c(&path, &out, &[]);
         assert_eq!(o.status.code(), Some(1), "{code}");
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(err.contains(code) && err.contains("help"), "{code}: {err}");

@@ -211,3 +211,49 @@ pub fn game_runs_with(
     }
     stats
 }
+
+/// A fresh directory under the target dir (removed first).
+pub fn scratch(name: &str) -> std::path::PathBuf {
+    let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("the target dir is writable");
+    d
+}
+
+/// The starts of `runs` closed-loop runs of a replayed controller: random points of its
+/// winning initial cells, taken in turn, each with its options — `max rank + 2` steps and,
+/// for a disturbed model, w drawn at W's vertices on even runs and uniformly in W on odd
+/// ones (the run's number seeds the draws). None when no initial cell wins.
+pub fn replay_starts(
+    sys: &System,
+    r: &pwac::simulate::Replay,
+    runs: usize,
+    seed: u64,
+) -> Vec<(Vec<f64>, pwac::simulate::SimOptions)> {
+    use pwac::synthesis::closed_loop::{DisturbanceKind, DisturbanceSampler};
+    let winning: Vec<usize> = r
+        .initial_ranks()
+        .iter()
+        .enumerate()
+        .filter_map(|(i, k)| k.map(|_| i))
+        .collect();
+    if winning.is_empty() {
+        return Vec::new();
+    }
+    let max_rank = r.entries.values().map(|e| e.rank).max().unwrap_or(0);
+    let mut rng = Rng(seed);
+    (0..runs)
+        .map(|run| {
+            let x0 = rng.point_in(&r.cells[winning[run % winning.len()]].poly);
+            let disturbance = sys.disturbance.as_ref().map(|d| {
+                let kind = [DisturbanceKind::Vertices, DisturbanceKind::Random][run % 2];
+                DisturbanceSampler::new(&d.w, kind, run as u64).expect("W is bounded")
+            });
+            let opts = pwac::simulate::SimOptions {
+                steps: max_rank + 2,
+                disturbance,
+            };
+            (x0, opts)
+        })
+        .collect()
+}
