@@ -8,8 +8,8 @@
 //! `pwac simulate --controller` on the same file.
 
 use super::ExportError;
-use crate::document::{ControllerDoc, FingerprintDoc, StateRef};
-use std::collections::BTreeMap;
+use crate::document::{CellDoc, ControllerDoc, FingerprintDoc, StateRef, SystemDoc};
+use std::collections::{BTreeMap, BTreeSet};
 use std::ops::Range;
 
 /// Slack of "x lies in this cell", `a·x <= b + LOCATE_TOL` on every row: the value of
@@ -106,61 +106,8 @@ impl Tables {
         };
         let model = doc.model.as_ref().ok_or_else(|| missing("model"))?;
         let own = doc.cells.as_ref().ok_or_else(|| missing("cells"))?;
-        let (n, m) = (model.state_variables.len(), model.input_variables.len());
-        let mut letters: Vec<Vec<String>> = Vec::new();
-        let mut cells = Vec::with_capacity(own.len());
-        for c in own {
-            if !model.modes.iter().any(|md| md.name == c.mode) {
-                return Err(bad(format!(
-                    "the cell `{}` has mode `{}`, which the model does not have",
-                    c.name, c.mode
-                )));
-            }
-            if c.a.len() != c.b.len() || c.a.iter().any(|r| r.len() != n) {
-                return Err(bad(format!(
-                    "the rows of the cell `{}` are not {} by {n} with {} right-hand sides",
-                    c.name,
-                    c.b.len(),
-                    c.b.len()
-                )));
-            }
-            let a: Vec<Vec<f64>> =
-                c.a.iter()
-                    .map(|r| r.iter().map(|x| x.0).collect())
-                    .collect();
-            let b: Vec<f64> = c.b.iter().map(|x| x.0).collect();
-            if a.iter().flatten().chain(&b).any(|v| !v.is_finite()) {
-                return Err(bad(format!("the cell `{}` has a non-finite row", c.name)));
-            }
-            let mut key = c.labels.clone();
-            key.sort();
-            key.dedup();
-            let letter = match letters.iter().position(|l| *l == key) {
-                Some(i) => i,
-                None => {
-                    letters.push(key);
-                    letters.len() - 1
-                }
-            };
-            cells.push(Cell {
-                name: c.name.clone(),
-                a,
-                b,
-                letter,
-                entries: 0..0,
-            });
-        }
-        // Letters in sorted order, so the tables do not depend on which cell came first.
-        let mut order: Vec<usize> = (0..letters.len()).collect();
-        order.sort_by(|&i, &j| letters[i].cmp(&letters[j]));
-        let mut rank_of = vec![0; letters.len()];
-        for (new, &old) in order.iter().enumerate() {
-            rank_of[old] = new;
-        }
-        for c in &mut cells {
-            c.letter = rank_of[c.letter];
-        }
-        letters.sort();
+        let m = model.input_variables.len();
+        let (mut cells, letters) = cells_of(own, model, &bad)?;
         let entries = entries_of(doc, &mut cells, m, &bad)?;
         let aut = &doc.automaton;
         let n_states = aut.states.len();
@@ -213,6 +160,66 @@ impl Tables {
     pub fn n_rows(&self) -> usize {
         self.cells.iter().map(|c| c.b.len()).sum()
     }
+}
+
+/// The cells of the document, each with its letter (an index into the sorted label sets,
+/// which are returned too).
+fn cells_of(
+    own: &[CellDoc],
+    model: &SystemDoc,
+    bad: &dyn Fn(String) -> ExportError,
+) -> Result<(Vec<Cell>, Vec<Vec<String>>), ExportError> {
+    let n = model.state_variables.len();
+    let mut cells = Vec::with_capacity(own.len());
+    for c in own {
+        if !model.modes.iter().any(|md| md.name == c.mode) {
+            return Err(bad(format!(
+                "the cell `{}` has mode `{}`, which the model does not have",
+                c.name, c.mode
+            )));
+        }
+        if c.a.len() != c.b.len() || c.a.iter().any(|r| r.len() != n) {
+            return Err(bad(format!(
+                "the rows of the cell `{}` are not {} by {n} with {} right-hand sides",
+                c.name,
+                c.b.len(),
+                c.b.len()
+            )));
+        }
+        let a: Vec<Vec<f64>> =
+            c.a.iter()
+                .map(|r| r.iter().map(|x| x.0).collect())
+                .collect();
+        let b: Vec<f64> = c.b.iter().map(|x| x.0).collect();
+        if a.iter().flatten().chain(&b).any(|v| !v.is_finite()) {
+            return Err(bad(format!("the cell `{}` has a non-finite row", c.name)));
+        }
+        cells.push(Cell {
+            name: c.name.clone(),
+            a,
+            b,
+            letter: 0,
+            entries: 0..0,
+        });
+    }
+    // A letter is a cell's set of labels; numbered in sorted order, so the tables do not
+    // depend on which cell came first.
+    let key = |c: &CellDoc| c.labels.iter().cloned().collect::<BTreeSet<String>>();
+    let letters: Vec<BTreeSet<String>> = own
+        .iter()
+        .map(key)
+        .collect::<BTreeSet<_>>()
+        .into_iter()
+        .collect();
+    for (cell, c) in cells.iter_mut().zip(own) {
+        // Always found: the letters are the cells' own keys.
+        cell.letter = letters.binary_search(&key(c)).unwrap_or(0);
+    }
+    let letters = letters
+        .into_iter()
+        .map(|l| l.into_iter().collect())
+        .collect();
+    Ok((cells, letters))
 }
 
 /// The entries of the document by `(cell, q)` (a repeated pair keeps its last entry, as the
