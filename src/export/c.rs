@@ -209,13 +209,14 @@ fn header(t: &Tables, l: &Layout, table_bytes: usize) -> String {
         }
     };
     let memory = match t.semantics {
-        Semantics::Game => "game semantics: the controller steps its DFA state q on the regions of the\n * cell of each state it is given, q := delta(q, L(cell)), from the initial state at the\n * first step",
-        Semantics::Paper => "paper semantics: each cell's entry of least q; no DFA state is carried",
+        Semantics::Game => "Game semantics: the controller steps its DFA state q on the regions of the\n * cell of each state it is given, q := delta(q, L(cell)), from the initial state at the\n * first step.",
+        Semantics::Paper => "Paper semantics: each cell's entry of least q; no DFA state is carried.",
     };
     format!(
         r#"/* {id}.h: a pwac controller as C99 (docs/export.md).
 {prov} *
- * The controller: {cells} winning cells, {entries} entries, {rows} inequalities; {memory}.
+ * The controller: {cells} winning cells, {entries} entries, {rows} inequalities.
+ * {memory}
  * State x = ({xs}); input u = ({us}).
  * Tables: {table_bytes} bytes with an 8-byte unsigned long ({id}_table_bytes gives this
  * platform's figure).
@@ -225,8 +226,8 @@ fn header(t: &Tables, l: &Layout, table_bytes: usize) -> String {
  *   each sampling step: status = {id}_step(&c, x, u);
  *     {up}_INPUT    x lies in a winning cell: u holds the input to apply now;
  *     {up}_GOAL     the entry found has rank 0, the spec is met: nothing to apply (u untouched);
- *     {up}_OUTSIDE  x lies in no winning cell (or is not finite): no guarantee is left
- *                   (u and the controller's state untouched; {id}_init to start again).
+ *     {up}_OUTSIDE  x lies in no winning cell (or is not finite): no guarantee is
+ *       left; u and the controller's state are untouched ({id}_init starts again).
  * Location: x is in the cell {{x : A x <= b}} when every row has a.x <= b + {tol} (the
  * tolerance of pwac's replay; rows are summed in coordinate order). Among the cells that
  * hold x (and, for game, have an entry at their q), the entry of least rank wins, the first
