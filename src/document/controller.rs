@@ -16,6 +16,12 @@ pub const CONTROLLER_FORMAT: &str = "pwac-controller";
 /// The version of `pwac-controller` written (docs/formats.md, "Versions").
 pub const CONTROLLER_VERSION: u64 = 2;
 
+/// Slack of "x lies in this cell" (`a·x <= b + CELL_TOL` on every row) for the cells of a
+/// controller file, for every reader (the replay, the exported C): their coordinates carry 9
+/// decimals (the writers' rounding), so a point on a shared face may lie about 1e-9 outside
+/// both neighbours.
+pub const CELL_TOL: f64 = 1e-7;
+
 /// A controller document.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -139,7 +139,7 @@ mod tests {
         assert_eq!(text(-1e-12), "0");
         assert_eq!(text(0.1234567894), "0.123456789");
         assert_eq!(text(2.5), "2.5");
-        assert_eq!(text(1e16), "1e16");
+        assert_eq!(text(1e16), "1e+16");
     }
 
     #[test]

@@ -12,11 +12,9 @@ use crate::document::{CellDoc, ControllerDoc, FingerprintDoc, StateRef, SystemDo
 use std::collections::{BTreeMap, BTreeSet};
 use std::ops::Range;
 
-/// Slack of "x lies in this cell", `a·x <= b + LOCATE_TOL` on every row: the value of
-/// `simulate::REPLAY_TOL`, for the same reason (a file's coordinates carry 9 decimals, so a
-/// point on a shared face may lie about 1e-9 outside both neighbours). `tests/export_c.rs`
-/// holds the two equal.
-pub const LOCATE_TOL: f64 = 1e-7;
+/// Slack of "x lies in this cell", `a·x <= b + LOCATE_TOL` on every row: the files' one rule,
+/// [`crate::document::controller::CELL_TOL`], which `simulate`'s replay uses too.
+pub const LOCATE_TOL: f64 = crate::document::controller::CELL_TOL;
 
 /// How the controller reads its memory.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -15,10 +15,9 @@ use crate::synthesis::Controller;
 use nalgebra::{DMatrix, DVector};
 use std::collections::BTreeMap;
 
-/// Slack for "x lies in this cell" on cells read from JSON: their coordinates carry 9
-/// significant digits (the emitters' rounding), so a point on a shared face may sit up to
-/// about 1e-9 relative outside both neighbours.
-pub const REPLAY_TOL: f64 = 1e-7;
+/// Slack for "x lies in this cell" on cells read from a file: the files' one rule,
+/// [`crate::document::controller::CELL_TOL`].
+pub const REPLAY_TOL: f64 = crate::document::controller::CELL_TOL;
 
 /// A cell of the abstraction, as read from its JSON.
 #[derive(Debug, Clone)]
