@@ -403,8 +403,24 @@ pub fn synthesize_spec_cached(
                 labels.push(Vec::new());
             }
             let labels = synthesis::labels_over(sys, &props, labels);
-            let table =
-                crate::ltl::spec_dfa_over(&spec.body, &props, &labels).map_err(SolveError::Ltl)?;
+            // A spec beyond co-safe: its automaton carries the acceptance of its game.
+            let omega = match &spec.body {
+                SpecBody::Ltl(f) => {
+                    match crate::ltl::fragment::fragment(f).map_err(SolveError::Ltl)? {
+                        Some(frag) => Some(
+                            crate::ltl::omega::omega_dfa(f, &frag, &props, &labels)
+                                .map_err(SolveError::Ltl)?,
+                        ),
+                        None => None,
+                    }
+                }
+                SpecBody::Runs(_) => None,
+            };
+            let table = match &omega {
+                Some(o) => o.table.clone(),
+                None => crate::ltl::spec_dfa_over(&spec.body, &props, &labels)
+                    .map_err(SolveError::Ltl)?,
+            };
             let states = synthesis::game::product_states(abs, &table);
             let need = states.saturating_mul(BYTES_PER_PRODUCT_STATE);
             if need > max_memory {
@@ -428,8 +444,11 @@ pub fn synthesize_spec_cached(
                     synthesis::classes::classes(sys, abs, choice).map_err(SolveError::Synthesis)?,
                 ),
             };
-            let c = synthesis::game::solve(sys, abs, &table, &spec.name, choice, classes)
-                .map_err(SolveError::Synthesis)?;
+            let c = match &omega {
+                Some(o) => synthesis::omega_game::solve(sys, abs, o, &spec.name, choice, classes),
+                None => synthesis::game::solve(sys, abs, &table, &spec.name, choice, classes),
+            }
+            .map_err(SolveError::Synthesis)?;
             Ok((c, table.automaton))
         }
     }

@@ -21,6 +21,20 @@ pub enum LtlError {
         #[related]
         others: Vec<LtlError>,
     },
+    /// The formula is outside every class pwac synthesises (`crate::ltl::fragment`).
+    #[error("formula is a {class} formula outside the classes pwac synthesises: {what}")]
+    #[diagnostic(code(pwac::ltl::unsupported_class), help("{help}"))]
+    UnsupportedClass {
+        /// Its class in the temporal hierarchy, e.g. "recurrence".
+        class: String,
+        /// What is outside, e.g. "`G` over more than `F p`".
+        what: String,
+        /// The offending conjunct's operator.
+        #[label("{class}")]
+        span: SourceSpan,
+        /// How to fix it.
+        help: String,
+    },
     /// More distinct propositions than a letter holds.
     #[error("formula uses {count} propositions, more than the {max} supported")]
     #[diagnostic(

@@ -276,7 +276,7 @@ fn build(
     clippy::expect_used,
     reason = "the letters are built from the same labels they are looked up by"
 )]
-fn own_letters(prop_map: &[usize], labels: &[Vec<usize>]) -> (Vec<u64>, Vec<usize>) {
+pub(super) fn own_letters(prop_map: &[usize], labels: &[Vec<usize>]) -> (Vec<u64>, Vec<usize>) {
     let own_letter = |label: &[usize]| -> u64 {
         prop_map
             .iter()
@@ -437,7 +437,11 @@ fn live_states(m: &ExplicitDfa, nl: usize) -> Vec<bool> {
 /// The transitions of the minimal DFA `m` with their guards: per state, the letters of each
 /// target, the other letters excluded, every letter outside the list a don't-care (an
 /// irredundant sum of products from the decision diagrams).
-fn guards(m: &ExplicitDfa, letters: &[u64], prop_map: &[usize]) -> Result<Vec<Edge>, LtlError> {
+pub(super) fn guards(
+    m: &ExplicitDfa,
+    letters: &[u64],
+    prop_map: &[usize],
+) -> Result<Vec<Edge>, LtlError> {
     let (nq, nl) = (m.len(), letters.len());
     let mut transitions: Vec<Edge> = Vec::new();
     let all_vars: u64 = if prop_map.len() >= 64 {

@@ -36,6 +36,7 @@ pub mod automaton;
 mod dd;
 mod dfa;
 pub mod error;
+pub mod fragment;
 /// The formula type lives at the bottom of the crate ([`crate::formula`]) so that the parser can
 /// build it; re-exported here under its old path.
 pub use crate::formula;
@@ -43,6 +44,7 @@ mod guard;
 pub mod letters;
 mod nfa;
 pub mod nnf;
+pub mod omega;
 mod runs;
 mod symbolic;
 
@@ -199,6 +201,18 @@ pub fn translate_with_props(f: &Ltl, props: &[String]) -> Result<Translation, Lt
 /// [`MAX_PROPOSITIONS`], each in `props`). `pwac check` runs them on every spec.
 pub fn check_formula(f: &Ltl, props: &[String]) -> Result<(), LtlError> {
     nnf::to_nnf(f)?;
+    map_props(&propositions(f), props, MAX_PROPOSITIONS, |p| {
+        first_use(f, p)
+    })?;
+    Ok(())
+}
+
+/// [`check_formula`] for the spec of a game: a co-safe formula, or one of the classes beyond
+/// ([`fragment::fragment`]), each part of which is checked as [`check_formula`] does.
+pub fn check_spec(f: &Ltl, props: &[String]) -> Result<(), LtlError> {
+    if fragment::fragment(f)?.is_none() {
+        return check_formula(f, props);
+    }
     map_props(&propositions(f), props, MAX_PROPOSITIONS, |p| {
         first_use(f, p)
     })?;

@@ -57,6 +57,12 @@ pub fn to_nnf(f: &Ltl) -> Result<Ltl, LtlError> {
     Err(first)
 }
 
+/// The negation normal form of any formula, `G`, `R` and `W` kept: what the classes beyond
+/// co-safe ([`super::fragment`]) are read from.
+pub fn to_nnf_any(f: &Ltl) -> Ltl {
+    go(f, None, &mut Vec::new())
+}
+
 /// The operator spans of the `G`, `R` and `W` nodes of an NNF.
 fn surviving(f: &Ltl, out: &mut Vec<Span>) {
     match &f.kind {

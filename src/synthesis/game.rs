@@ -192,6 +192,7 @@ pub fn solve(
     }
     let (coverage, coverage_method) = coverage(system, &won)?;
     Ok(Controller {
+        acceptance: crate::ltl::omega::Acceptance::Reach,
         semantics: Semantics::Game,
         spec: spec.to_string(),
         order: abs.order,

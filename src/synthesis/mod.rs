@@ -19,6 +19,7 @@
 pub mod classes;
 pub mod closed_loop;
 pub mod game;
+pub mod omega_game;
 pub mod paper;
 pub mod validate;
 
@@ -154,6 +155,9 @@ pub struct Entry {
 pub struct Controller {
     /// Which semantics built it.
     pub semantics: Semantics,
+    /// The acceptance of its game: `Reach` for co-safe specs (and `paper`), else the class
+    /// beyond co-safe ([`omega_game`]).
+    pub acceptance: crate::ltl::omega::Acceptance,
     /// The spec's name.
     pub spec: String,
     /// The order M of the abstraction.

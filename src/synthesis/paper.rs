@@ -265,6 +265,7 @@ pub fn synthesize(
     }
     let (coverage, coverage_method) = coverage(system, &won)?;
     Ok(Controller {
+        acceptance: crate::ltl::omega::Acceptance::Reach,
         semantics: Semantics::Paper,
         spec: spec.to_string(),
         order: abs.order,

@@ -7,8 +7,9 @@
 //! is built or written, so that both commands reject the same files with the same codes.
 //!
 //! Checked, per spec, in the program's order:
-//! - an LTL spec is syntactically co-safe and its propositions fit the automaton
-//!   ([`crate::ltl::check_formula`], the diagnostics the DFA construction would give);
+//! - an LTL spec is syntactically co-safe, or in one of the classes beyond that the games
+//!   solve (safety, recurrence, persistence and their conjunctions, [`crate::ltl::fragment`]),
+//!   and its propositions fit the automaton ([`crate::ltl::check_spec`]);
 //! - the semantics the spec will be synthesised under can read it: `paper` needs a region
 //!   automaton (`runs { … }`), whether `paper` comes from the command line or from the file's
 //!   `controller for S { semantics paper; }` block.
@@ -63,7 +64,7 @@ pub fn validate(
         if let SpecBody::Ltl(f) = &spec.body {
             // The proposition list of the spec's DFA.
             let props = super::spec_propositions(sys, &spec.body);
-            if let Err(e) = crate::ltl::check_formula(f, &props) {
+            if let Err(e) = crate::ltl::check_spec(f, &props) {
                 errors.push(e.into());
             }
             if semantics_of(forced, sys, spec) == Semantics::Paper {
