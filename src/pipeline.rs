@@ -197,6 +197,14 @@ pub fn refine_tasks<'a>(
         .map(|spec| {
             let props = synthesis::spec_propositions(sys, &spec.body);
             let choice = choose(o, sys, spec);
+            if let SpecBody::Ltl(f) = &spec.body {
+                if let Some(frag) = crate::ltl::fragment::fragment(f).map_err(SolveError::Ltl)? {
+                    return Err(SolveError::Synthesis(SynthesisError::RefineNeedsCoSafe {
+                        spec: spec.name.clone(),
+                        class: crate::ltl::omega::acceptance_of(&frag).name().to_string(),
+                    }));
+                }
+            }
             let dfa = synthesis::spec_dfa(&spec.body, &props).map_err(SolveError::Ltl)?;
             // Refinement needs classes it can refine: with no grid asked for, a game task
             // gets the default grid rather than label components (docs/refinement.md).

@@ -1,4 +1,4 @@
-//! The spec checks that need no abstraction (`synthesis::validate`: co-safety, `paper`
+//! The spec checks that need no abstraction (`synthesis::validate`: the spec classes, `paper`
 //! semantics on a formula) run in `pwac check`, and in `pwac compile` before anything is
 //! written: both commands exit 1 with the same code, and `compile` leaves its output
 //! directory without a file.
@@ -14,7 +14,10 @@ use std::process::Command;
 
 /// The corpus files and the code each must be rejected with.
 const CASES: &[(&str, &str)] = &[
-    ("tests/err/spec_not_cosafe.pwa", "pwac::ltl::not_cosafe"),
+    (
+        "tests/err/spec_unsupported_class.pwa",
+        "pwac::ltl::unsupported_class",
+    ),
     (
         "tests/err/spec_paper_needs_runs.pwa",
         "pwac::synthesis::paper_needs_runs",

@@ -158,6 +158,18 @@ impl Components<'_> {
     }
 }
 
+/// The acceptance of a fragment's game: co-Büchi with a persistence part, else Büchi with a
+/// recurrence or co-safe part, else safety.
+pub fn acceptance_of(frag: &Fragment) -> Acceptance {
+    if frag.persistence.is_some() {
+        Acceptance::CoBuchi
+    } else if frag.cosafe.is_some() || !frag.recurrent.is_empty() {
+        Acceptance::Buchi
+    } else {
+        Acceptance::Safety
+    }
+}
+
 /// The automaton of `f` (whose parts are `frag`) over the letters of `labels` (each a list of
 /// indices into `props`), as [`super::spec_dfa_over`] reads them: `letter_of[i]` of its table
 /// is the letter of `labels[i]`.
@@ -177,13 +189,7 @@ pub fn omega_dfa(
         frag,
         props,
     };
-    let acceptance = if frag.persistence.is_some() {
-        Acceptance::CoBuchi
-    } else if frag.cosafe.is_some() || !frag.recurrent.is_empty() {
-        Acceptance::Buchi
-    } else {
-        Acceptance::Safety
-    };
+    let acceptance = acceptance_of(frag);
     let (own, letter_of) = own_letters(&prop_map, labels);
     // Each letter's representative label (the components step on labels) and its letter over
     // `props` (the propositional parts read that).
