@@ -171,7 +171,8 @@ fn with_memory(r: &Random, m: usize, mem: impl Fn(usize, usize) -> usize) -> Exp
 /// The brute-force winning cells of each spec (the memory each needs, written here).
 fn brute(spec: &str, r: &Random) -> BTreeSet<usize> {
     let n = r.n();
-    let cells = |f: &dyn Fn(usize) -> bool| -> BTreeSet<usize> { (0..n).filter(|&s| f(s)).collect() };
+    let cells =
+        |f: &dyn Fn(usize) -> bool| -> BTreeSet<usize> { (0..n).filter(|&s| f(s)).collect() };
     match spec {
         // Safety on the cells.
         "G !c" => {
@@ -213,7 +214,9 @@ fn brute(spec: &str, r: &Random) -> BTreeSet<usize> {
                 .filter(|x| x % 3 == 1 || r.has(x / 3, "a"))
                 .collect();
             let w = g.co_buchi(&ok, &good);
-            (0..n).filter(|&s| w.contains(&(s * 3 + enter(s, 0)))).collect()
+            (0..n)
+                .filter(|&s| w.contains(&(s * 3 + enter(s, 0))))
+                .collect()
         }
         // Memory: whether `a` was seen; Büchi on "seen", inside the cells without c.
         "F a & G !c" => {
@@ -233,7 +236,9 @@ fn brute(spec: &str, r: &Random) -> BTreeSet<usize> {
 /// allowed classes at every winning state lead to winning states only.
 fn library(spec: &str, r: &Random) -> (BTreeSet<usize>, Acceptance) {
     let f = pwac::sema::parse_ltl(spec).expect("parses");
-    let frag = fragment(&f).expect("in the fragment").expect("beyond co-safe");
+    let frag = fragment(&f)
+        .expect("in the fragment")
+        .expect("beyond co-safe");
     let props: Vec<String> = PROPS.iter().map(|p| p.to_string()).collect();
     let o = omega_dfa(&f, &frag, &props, &r.labels).expect("automaton");
     let t = &o.table;
@@ -288,7 +293,11 @@ fn random_games_match_brute_force() {
             let (won, acc) = library(spec, &r);
             assert_eq!(acc, acceptance, "{spec}");
             let expected = brute(spec, &r);
-            assert_eq!(won, expected, "{spec} on labels {:?} classes {:?}", r.labels, r.classes);
+            assert_eq!(
+                won, expected,
+                "{spec} on labels {:?} classes {:?}",
+                r.labels, r.classes
+            );
             compared += 1;
             nontrivial[i] += usize::from(!expected.is_empty() && expected.len() < r.n());
         }
@@ -298,6 +307,113 @@ fn random_games_match_brute_force() {
     assert_eq!(compared, 2400);
     println!("games with a partial winning set, per spec: {nontrivial:?} of 400");
     for (i, k) in nontrivial.iter().enumerate() {
-        assert!(*k >= 40, "{}: only {k} games with a partial winning set", specs[i].0);
+        assert!(
+            *k >= 40,
+            "{}: only {k} games with a partial winning set",
+            specs[i].0
+        );
+    }
+}
+
+/// What many closed-loop runs of one spec did.
+#[derive(Debug, Default)]
+struct Runs {
+    runs: usize,
+    failed: usize,
+    violations: usize,
+    /// The fewest visits of a recurrent proposition in a run.
+    fewest_visits: usize,
+    /// The longest gap between visits of a recurrent proposition, over all runs.
+    longest_gap: usize,
+    /// Runs whose persistence part did not hold at the end.
+    unsettled: usize,
+    /// The latest step from which the persistence part held.
+    latest_settle: usize,
+}
+
+/// `runs` closed-loop runs of `steps` steps of `spec` of `tests/omega/patrol.pwa`, from
+/// uniform random winning starts, half with uniform disturbances and half with W's vertices.
+fn run_many(spec: &str, runs: usize, steps: usize) -> Runs {
+    use pwac::model::Semantics;
+    use pwac::pipeline::{self, Overrides};
+    use pwac::simulate::{closed_loop, Replay, SimOptions};
+    use pwac::synthesis::closed_loop::{DisturbanceKind, DisturbanceSampler};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/omega/patrol.pwa");
+    let (prog, _) = pwac::lower::compile_file(&path).expect("compiles");
+    let sys = &prog.systems[0];
+    let spec = prog
+        .specs
+        .iter()
+        .find(|s| s.name == spec)
+        .expect("the spec");
+    let plan = pipeline::plan(&Overrides::default(), sys);
+    let abs = pwac::abstraction::build(sys, &plan.build_options()).expect("A_0");
+    let grid = pipeline::choose(&Overrides::default(), sys, spec).grid;
+    let (c, _) = pipeline::synthesize_spec(sys, &abs, spec, Semantics::Game, grid).expect("game");
+    assert!(c.realizable, "{}", spec.name);
+    let replay = Replay::from_controller(sys, &abs, &c).expect("replays");
+    let w = &sys.disturbance.as_ref().expect("disturbed").w;
+    let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+    let mut out = Runs {
+        fewest_visits: usize::MAX,
+        ..Runs::default()
+    };
+    while out.runs < runs {
+        let x0 = vec![
+            4.0 * (rng.next() >> 11) as f64 / (1u64 << 53) as f64,
+            4.0 * (rng.next() >> 11) as f64 / (1u64 << 53) as f64,
+        ];
+        if replay.locate(&x0, None).is_none() {
+            continue;
+        }
+        let kind = if out.runs % 2 == 0 {
+            DisturbanceKind::Random
+        } else {
+            DisturbanceKind::Vertices
+        };
+        let opts = SimOptions {
+            steps,
+            disturbance: Some(DisturbanceSampler::new(w, kind, rng.next()).expect("W")),
+        };
+        let t = closed_loop(sys, spec, &replay, &x0, &opts).expect("starts");
+        out.runs += 1;
+        out.failed += usize::from(!t.end.succeeded() || t.steps.len() != steps + 1);
+        let watch = t.watch.expect("a spec beyond co-safe is watched");
+        out.violations += usize::from(watch.violation.is_some());
+        for v in &watch.visits {
+            out.fewest_visits = out.fewest_visits.min(v.count);
+            out.longest_gap = out.longest_gap.max(v.longest_gap);
+        }
+        match watch.settled {
+            Some(s) => out.latest_settle = out.latest_settle.max(s),
+            None if watch.has_persistence => out.unsettled += 1,
+            None => {}
+        }
+    }
+    out
+}
+
+#[test]
+fn patrol_runs_visit_both_targets_and_never_hit_an_obstacle() {
+    let r = run_many("patrol", 1000, 500);
+    println!("patrol: {r:?}");
+    assert_eq!((r.failed, r.violations), (0, 0), "{r:?}");
+    // Again and again: every run visits a and b at least 10 times in 500 steps, and never
+    // goes long without.
+    assert!(r.fewest_visits >= 10, "{r:?}");
+    assert!(r.longest_gap <= 60, "{r:?}");
+}
+
+#[test]
+fn reach_and_stay_runs_settle_in_b_despite_the_disturbance() {
+    for spec in ["stay", "stay_clear"] {
+        let r = run_many(spec, 1000, 500);
+        println!("{spec}: {r:?}");
+        assert_eq!(
+            (r.failed, r.violations, r.unsettled),
+            (0, 0, 0),
+            "{spec}: {r:?}"
+        );
+        assert!(r.latest_settle < 100, "{spec}: {r:?}");
     }
 }

@@ -148,6 +148,9 @@ impl Printer {
             End::NotAccepted { rank } => self.say(&format!(
                 "spec `{spec}` not met within {steps} step(s) (rank {rank} left); raise `--steps`"
             )),
+            End::Ran { steps } => self.say(&format!(
+                "spec `{spec}`: {steps} step(s), each in the game's winning region"
+            )),
             End::InPost => self.say(&format!(
                 "spec `{spec}`: {steps} step(s), each into Post_q (K_M looks one step ahead)"
             )),
@@ -158,7 +161,14 @@ impl Printer {
             End::LeftX { t, x } => self.say(&format!("x({t}) = {} left X", fmt_point(x))),
             End::Failed(e) => report(e),
         }
-        if trace.end.succeeded() {
+        let mut violated = false;
+        if let Some(w) = &trace.watch {
+            for line in crate::simulate::monitor::summary(w) {
+                self.say(&line);
+            }
+            violated = w.violation.is_some();
+        }
+        if trace.end.succeeded() && !violated {
             EXIT_OK
         } else {
             EXIT_INPUT

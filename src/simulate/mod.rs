@@ -12,9 +12,11 @@
 //! out; open loop, the run stayed in X. A disturbed model draws `w` at every step from the
 //! [`DisturbanceSampler`] of the options and adds `E w`.
 
+pub mod monitor;
 mod replay;
 pub mod stale;
 
+pub use monitor::{Monitor, Visits, Watch};
 pub use replay::{FromControllerError, Replay, ReplayCell, ReplayEntry, REPLAY_TOL};
 
 use crate::model::{Semantics, Spec, SpecBody, System};
@@ -184,6 +186,12 @@ pub enum End {
         /// The rank left at the last step.
         rank: usize,
     },
+    /// A spec beyond co-safe: every step kept the run in the game's winning region until the
+    /// steps ran out (what the spec asks of the run is in the trace's [`Watch`]).
+    Ran {
+        /// The steps.
+        steps: usize,
+    },
     /// `paper`: every step landed in `Post_q` and the steps ran out.
     InPost,
     /// `paper`: every step landed in `Post_q`, and K_M is empty at `x(t)`, so the one-step
@@ -210,7 +218,11 @@ impl End {
     pub fn succeeded(&self) -> bool {
         matches!(
             self,
-            End::Accepted { .. } | End::InPost | End::Stopped { .. } | End::StayedInX
+            End::Accepted { .. }
+                | End::Ran { .. }
+                | End::InPost
+                | End::Stopped { .. }
+                | End::StayedInX
         )
     }
 }
@@ -224,6 +236,9 @@ pub struct Trace {
     pub end: End,
     /// Open loop: the input applied at every step (the centre of U; empty without inputs).
     pub input: Option<Vec<f64>>,
+    /// A spec beyond co-safe: what the run did of its safety, co-safe, recurrent and
+    /// persistence parts, read on the concrete states ([`monitor`]).
+    pub watch: Option<Watch>,
 }
 
 impl Trace {
@@ -246,13 +261,38 @@ pub fn check_start(sys: &System, x0: &[f64]) -> Result<(), SimError> {
 }
 
 /// Runs the controller `r` of `spec` from `x0`. The errors are those of the start (outside
-/// X, in no winning cell); a run that starts ends in its trace's [`End`].
+/// X, in no winning cell); a run that starts ends in its trace's [`End`]. A spec beyond
+/// co-safe runs all the steps, its [`Watch`] in the trace.
 pub fn closed_loop(
     sys: &System,
     spec: &Spec,
     r: &Replay,
     x0: &[f64],
     opts: &SimOptions,
+) -> Result<Trace, SimError> {
+    let frag = match &spec.body {
+        SpecBody::Ltl(f) => crate::ltl::fragment::fragment(f).ok().flatten(),
+        SpecBody::Runs(_) => None,
+    };
+    let props = crate::synthesis::spec_propositions(sys, &spec.body);
+    let mut monitor = frag.as_ref().and_then(|f| Monitor::new(f, &props));
+    let mut trace = drive(sys, spec, r, x0, opts, frag.is_some(), &mut monitor)?;
+    if frag.is_some() {
+        trace.watch = monitor.map(Monitor::finish);
+    }
+    Ok(trace)
+}
+
+/// [`closed_loop`]; a spec beyond co-safe runs `forever` (all the steps), `monitor` reading
+/// every state, where a co-safe one stops when the DFA accepts.
+fn drive(
+    sys: &System,
+    spec: &Spec,
+    r: &Replay,
+    x0: &[f64],
+    opts: &SimOptions,
+    forever: bool,
+    monitor: &mut Option<Monitor>,
 ) -> Result<Trace, SimError> {
     check_start(sys, x0)?;
     let Some(mut at) = r.locate(x0, None) else {
@@ -287,6 +327,7 @@ pub fn closed_loop(
             steps,
             end,
             input: None,
+            watch: None,
         })
     };
     let mut x = x0.to_vec();
@@ -306,7 +347,10 @@ pub fn closed_loop(
             u: None,
             w: None,
         };
-        if r.semantics == Semantics::Game && e.rank == 0 {
+        if let Some(m) = monitor.as_mut() {
+            m.read(sys, &x);
+        }
+        if r.semantics == Semantics::Game && e.rank == 0 && !forever {
             steps.push(last(&x));
             return done(steps, End::Accepted { t });
         }
@@ -374,6 +418,7 @@ pub fn closed_loop(
     }
     let end = match r.semantics {
         Semantics::Paper => End::InPost,
+        Semantics::Game if forever => End::Ran { steps: opts.steps },
         Semantics::Game => End::NotAccepted { rank: at.2.rank },
     };
     done(steps, end)
@@ -397,6 +442,7 @@ pub fn open_loop(sys: &System, x0: &[f64], opts: &SimOptions) -> Result<Trace, S
             steps,
             end,
             input: Some(u.to_vec()),
+            watch: None,
         })
     };
     let mut x = x0.to_vec();

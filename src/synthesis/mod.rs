@@ -114,7 +114,9 @@ pub enum SynthesisError {
     },
     /// Spec-guided refinement keeps one reachability game per spec; a spec beyond co-safe
     /// has none.
-    #[error("the spec `{spec}` is a {class} spec; spec-guided refinement supports co-safe specs only")]
+    #[error(
+        "the spec `{spec}` is a {class} spec; spec-guided refinement supports co-safe specs only"
+    )]
     #[diagnostic(
         code(pwac::synthesis::refine_needs_cosafe),
         help("compile it on a uniform A_M (`--order M`, without `--refine`), or compile the co-safe specs with `--refine` and this one separately with `--spec {spec} --order M`")
