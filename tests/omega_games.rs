@@ -366,7 +366,7 @@ fn run_many(spec: &str, runs: usize, steps: usize) -> Runs {
         if replay.locate(&x0, None).is_none() {
             continue;
         }
-        let kind = if out.runs % 2 == 0 {
+        let kind = if out.runs.is_multiple_of(2) {
             DisturbanceKind::Random
         } else {
             DisturbanceKind::Vertices
