@@ -233,16 +233,7 @@ fn build(
     let live = live_states(&m, nl);
     let transitions = guards(&m, &letters, prop_map)?;
     // Letters over the propositions, as the automaton reads them.
-    let letters = letters
-        .iter()
-        .map(|&l| {
-            prop_map
-                .iter()
-                .enumerate()
-                .filter(|(i, _)| l >> i & 1 == 1)
-                .fold(0 as Letter, |acc, (_, &p)| acc | (1 as Letter) << p)
-        })
-        .collect();
+    let letters = letters.iter().map(|&l| over_props(l, prop_map)).collect();
     // The table by letter, then state.
     let mut next = vec![0usize; nl * nq];
     for q in 0..nq {
@@ -267,6 +258,16 @@ fn build(
         letter_of,
         next,
     })
+}
+
+/// A letter over the formula's variables (variable `i` is `props[prop_map[i]]`) as a letter
+/// over the propositions.
+pub(super) fn over_props(l: u64, prop_map: &[usize]) -> Letter {
+    prop_map
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| l >> i & 1 == 1)
+        .fold(0 as Letter, |acc, (_, &p)| acc | (1 as Letter) << p)
 }
 
 /// The distinct letters of the labels over the formula's variables (variable `i` is

@@ -27,7 +27,7 @@ use super::automaton::{Automaton, Kind, Letter, State};
 use super::dfa::ExplicitDfa;
 use super::error::LtlError;
 use super::fragment::{holds, Fragment};
-use super::letters::{guards, own_letters, LetterDfa};
+use super::letters::{guards, over_props, own_letters, LetterDfa};
 use super::{map_props, propositions, Ltl, LtlKind, UnOp, MAX_PROPOSITIONS, MAX_STATES};
 use crate::model::SpecBody;
 use std::collections::HashMap;
@@ -196,16 +196,7 @@ pub fn omega_dfa(
     let rep: Vec<Option<usize>> = (0..own.len())
         .map(|i| letter_of.iter().position(|&l| l == i))
         .collect();
-    let full: Vec<Letter> = own
-        .iter()
-        .map(|&l| {
-            prop_map
-                .iter()
-                .enumerate()
-                .filter(|(i, _)| l >> i & 1 == 1)
-                .fold(0, |acc, (_, &p)| acc | (1 as Letter) << p)
-        })
-        .collect();
+    let full: Vec<Letter> = own.iter().map(|&l| over_props(l, &prop_map)).collect();
     let nl = own.len();
     let start: Tuple = (0, 0, 0, Phase::Start);
     let mut tuples: Vec<Option<Tuple>> = vec![Some(start)];

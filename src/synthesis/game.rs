@@ -95,11 +95,7 @@ pub fn solve(
     classes: &[Vec<InputClass>],
 ) -> Result<Controller> {
     let dfa = &table.automaton;
-    if dfa.kind != Kind::Dfa || dfa.initial.len() != 1 {
-        return Err(SynthesisError::NotADfa {
-            spec: spec.to_string(),
-        });
-    }
+    super::check_dfa(dfa, spec)?;
     let q0 = dfa.initial[0];
     let nq = dfa.states.len();
     let n = abs.cells.len();
@@ -178,21 +174,56 @@ pub fn solve(
         .collect();
     needed.extend((0..n).map(|s| (s, step(s, q0))));
     entries.retain(|e| e.rank > 0 || needed.contains(&(e.state, e.q)));
-    let mut initial_rank = vec![None; n];
+    let solved = Solved {
+        acceptance: crate::ltl::omega::Acceptance::Reach,
+        dfa,
+        rank: &rank,
+        step: &step,
+        entries,
+    };
+    controller_of(system, abs, spec, choice, solved)
+}
+
+/// A solved game on the product of `abs` with `dfa`, before it becomes a [`Controller`].
+pub(super) struct Solved<'a> {
+    /// The game's acceptance.
+    pub acceptance: crate::ltl::omega::Acceptance,
+    /// The automaton (its `sink` states start no run).
+    pub dfa: &'a Automaton,
+    /// Per product state `s * nq + q`, its rank if it wins.
+    pub rank: &'a [Option<usize>],
+    /// `step(k, q)`: the automaton state after reading cell `k`'s letter from `q`.
+    pub step: &'a dyn Fn(usize, usize) -> usize,
+    /// The controller's entries, sorted by `(state, q)`.
+    pub entries: Vec<Entry>,
+}
+
+/// The controller of a solved game: per cell the rank of its initial product state, the
+/// losing initial cells (not those whose label already sends the automaton to a sink), and
+/// the coverage of the winning ones.
+pub(super) fn controller_of(
+    system: &System,
+    abs: &Abstraction,
+    spec: &str,
+    choice: ClassChoice,
+    g: Solved,
+) -> Result<Controller> {
+    let (n, nq) = (abs.cells.len(), g.dfa.states.len());
+    let q0 = g.dfa.initial[0];
+    let initial_rank: Vec<Option<usize>> =
+        (0..n).map(|s| g.rank[s * nq + (g.step)(s, q0)]).collect();
     let mut losing_initial = Vec::new();
     let mut won = Vec::new();
-    for s in 0..n {
-        let qs = step(s, q0);
-        initial_rank[s] = rank[s * nq + qs];
-        if initial_rank[s].is_some() {
+    for (s, r) in initial_rank.iter().enumerate() {
+        if r.is_some() {
             won.push(abs.cells[s].poly.clone());
-        } else if !dfa.states[qs].sink {
+        } else if !g.dfa.states[(g.step)(s, q0)].sink {
             losing_initial.push(s);
         }
     }
     let (coverage, coverage_method) = coverage(system, &won)?;
     Ok(Controller {
-        acceptance: crate::ltl::omega::Acceptance::Reach,
+        acceptance: g.acceptance,
         semantics: Semantics::Game,
         spec: spec.to_string(),
         order: abs.order,
@@ -203,8 +234,8 @@ pub fn solve(
         coverage,
         coverage_method,
         realizable: !won.is_empty(),
-        automaton: dfa.clone(),
-        entries,
+        automaton: g.dfa.clone(),
+        entries: g.entries,
         initial_rank,
         losing: losing_initial.clone(),
         losing_initial,

@@ -264,6 +264,16 @@ pub fn letter_of(bits: &[Option<usize>], labels: &[usize]) -> Letter {
         .fold(0, |acc, b| acc | (1u64 << b))
 }
 
+/// Checks that a game's automaton is a DFA with one initial state.
+pub(crate) fn check_dfa(dfa: &Automaton, spec: &str) -> Result<()> {
+    if dfa.kind != crate::ltl::Kind::Dfa || dfa.initial.len() != 1 {
+        return Err(SynthesisError::NotADfa {
+            spec: spec.to_string(),
+        });
+    }
+    Ok(())
+}
+
 /// One step of a complete DFA: the unique successor of `q` on `letter`.
 pub fn dfa_step(automaton: &Automaton, q: usize, letter: Letter) -> Option<usize> {
     let succ = automaton.successors(q, letter);

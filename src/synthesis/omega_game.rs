@@ -24,11 +24,10 @@
 //! the controller is heading for next.
 
 use super::classes::{ClassChoice, InputClass};
-use super::{cell_letters, coverage, Controller, Entry, Result, SynthesisError};
+use super::{cell_letters, Controller, Entry, Result};
 use crate::abstraction::Abstraction;
 use crate::ltl::omega::{Acceptance, OmegaDfa};
-use crate::ltl::Kind;
-use crate::model::{Semantics, System};
+use crate::model::System;
 use std::collections::BTreeSet;
 
 /// A game on a product: per cell its classes as successor lists (an empty list is a class
@@ -173,11 +172,7 @@ pub fn solve(
 ) -> Result<Controller> {
     let table = &omega.table;
     let dfa = &table.automaton;
-    if dfa.kind != Kind::Dfa || dfa.initial.len() != 1 {
-        return Err(SynthesisError::NotADfa {
-            spec: spec.to_string(),
-        });
-    }
+    super::check_dfa(dfa, spec)?;
     // The letters are read off the labels; this checks that the automaton's propositions are
     // regions of the system, as the co-safe game does.
     cell_letters(system, abs, dfa, spec)?;
@@ -230,36 +225,12 @@ pub fn solve(
             });
         }
     }
-    let q0 = dfa.initial[0];
-    let mut initial_rank = vec![None; n];
-    let mut losing_initial = Vec::new();
-    let mut won = Vec::new();
-    for s in 0..n {
-        let qs = step(s, q0);
-        initial_rank[s] = rank[s * nq + qs];
-        if initial_rank[s].is_some() {
-            won.push(abs.cells[s].poly.clone());
-        } else if !bad[qs] {
-            losing_initial.push(s);
-        }
-    }
-    let (coverage, coverage_method) = coverage(system, &won)?;
-    Ok(Controller {
-        semantics: Semantics::Game,
+    let solved = super::game::Solved {
         acceptance: omega.acceptance,
-        spec: spec.to_string(),
-        order: abs.order,
-        inputs_grid: match choice {
-            ClassChoice::Grid(k) => Some(k),
-            ClassChoice::Components(_) => None,
-        },
-        coverage,
-        coverage_method,
-        realizable: !won.is_empty(),
-        automaton: dfa.clone(),
+        dfa,
+        rank: &rank,
+        step: &step,
         entries,
-        initial_rank,
-        losing: losing_initial.clone(),
-        losing_initial,
-    })
+    };
+    super::game::controller_of(system, abs, spec, choice, solved)
 }
