@@ -315,6 +315,53 @@ fn random_games_match_brute_force() {
     }
 }
 
+/// The formula of `s`.
+fn ltl(s: &str) -> pwac::ltl::Ltl {
+    pwac::sema::parse_ltl(s).expect("parses")
+}
+
+fn rejected(s: &str) -> Option<String> {
+    match fragment(&ltl(s)) {
+        Err(pwac::ltl::LtlError::UnsupportedClass { class, .. }) => Some(class),
+        _ => None,
+    }
+}
+
+#[test]
+fn classes_of_the_hierarchy() {
+    use pwac::ltl::fragment::{class_of, Class};
+    let class = |s: &str| class_of(&ltl(s));
+    assert_eq!(class("F a & (b U c)"), Class::Guarantee);
+    assert_eq!(class("G !a & (b W c)"), Class::Safety);
+    assert_eq!(class("F a | G b"), Class::Obligation);
+    assert_eq!(class("G (a -> F b)"), Class::Recurrence);
+    assert_eq!(class("G F a"), Class::Recurrence);
+    assert_eq!(class("F G a"), Class::Persistence);
+    assert_eq!(class("!(G F a)"), Class::Persistence);
+    assert_eq!(class("G F a | F G b"), Class::Reactivity);
+}
+
+#[test]
+fn the_fragment_and_what_it_rejects() {
+    assert_eq!(fragment(&ltl("F a")), Ok(None));
+    let f = fragment(&ltl("G F a & G F b & G !c & F d"))
+        .unwrap()
+        .unwrap();
+    assert_eq!(f.recurrent.len(), 2);
+    assert!(f.safety.is_some() && f.cosafe.is_some() && f.persistence.is_none());
+    let p = fragment(&ltl("F G a & F G b")).unwrap().unwrap();
+    assert!(p.persistence.is_some_and(|x| x.before.is_none()));
+    assert_eq!(rejected("F a | G b").as_deref(), Some("obligation"));
+    assert_eq!(rejected("G (a -> F b)").as_deref(), Some("recurrence"));
+    assert_eq!(rejected("F G (a & X b)").as_deref(), Some("persistence"));
+    assert_eq!(rejected("G F a & F G b").as_deref(), Some("reactivity"));
+    assert_eq!(rejected("G F a | F G b").as_deref(), Some("reactivity"));
+    assert_eq!(
+        rejected("a U G b & c U G d").as_deref(),
+        Some("persistence")
+    );
+}
+
 /// What many closed-loop runs of one spec did.
 #[derive(Debug, Default)]
 struct Runs {
