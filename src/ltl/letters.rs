@@ -233,16 +233,7 @@ fn build(
     let live = live_states(&m, nl);
     let transitions = guards(&m, &letters, prop_map)?;
     // Letters over the propositions, as the automaton reads them.
-    let letters = letters
-        .iter()
-        .map(|&l| {
-            prop_map
-                .iter()
-                .enumerate()
-                .filter(|(i, _)| l >> i & 1 == 1)
-                .fold(0 as Letter, |acc, (_, &p)| acc | (1 as Letter) << p)
-        })
-        .collect();
+    let letters = letters.iter().map(|&l| over_props(l, prop_map)).collect();
     // The table by letter, then state.
     let mut next = vec![0usize; nl * nq];
     for q in 0..nq {
@@ -269,6 +260,16 @@ fn build(
     })
 }
 
+/// A letter over the formula's variables (variable `i` is `props[prop_map[i]]`) as a letter
+/// over the propositions.
+pub(super) fn over_props(l: u64, prop_map: &[usize]) -> Letter {
+    prop_map
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| l >> i & 1 == 1)
+        .fold(0 as Letter, |acc, (_, &p)| acc | (1 as Letter) << p)
+}
+
 /// The distinct letters of the labels over the formula's variables (variable `i` is
 /// `props[prop_map[i]]`), sorted, at least one (the empty letter when there are no labels);
 /// and the index of each label's letter.
@@ -276,7 +277,7 @@ fn build(
     clippy::expect_used,
     reason = "the letters are built from the same labels they are looked up by"
 )]
-fn own_letters(prop_map: &[usize], labels: &[Vec<usize>]) -> (Vec<u64>, Vec<usize>) {
+pub(super) fn own_letters(prop_map: &[usize], labels: &[Vec<usize>]) -> (Vec<u64>, Vec<usize>) {
     let own_letter = |label: &[usize]| -> u64 {
         prop_map
             .iter()
@@ -437,7 +438,11 @@ fn live_states(m: &ExplicitDfa, nl: usize) -> Vec<bool> {
 /// The transitions of the minimal DFA `m` with their guards: per state, the letters of each
 /// target, the other letters excluded, every letter outside the list a don't-care (an
 /// irredundant sum of products from the decision diagrams).
-fn guards(m: &ExplicitDfa, letters: &[u64], prop_map: &[usize]) -> Result<Vec<Edge>, LtlError> {
+pub(super) fn guards(
+    m: &ExplicitDfa,
+    letters: &[u64],
+    prop_map: &[usize],
+) -> Result<Vec<Edge>, LtlError> {
     let (nq, nl) = (m.len(), letters.len());
     let mut transitions: Vec<Edge> = Vec::new();
     let all_vars: u64 = if prop_map.len() >= 64 {

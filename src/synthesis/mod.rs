@@ -19,6 +19,7 @@
 pub mod classes;
 pub mod closed_loop;
 pub mod game;
+pub mod omega_game;
 pub mod paper;
 pub mod validate;
 
@@ -111,6 +112,21 @@ pub enum SynthesisError {
         /// The spec.
         spec: String,
     },
+    /// Spec-guided refinement keeps one reachability game per spec; a spec beyond co-safe
+    /// has none.
+    #[error(
+        "the spec `{spec}` is a {class} spec; spec-guided refinement supports co-safe specs only"
+    )]
+    #[diagnostic(
+        code(pwac::synthesis::refine_needs_cosafe),
+        help("compile it on a uniform A_M (`--order M`, without `--refine`), or compile the co-safe specs with `--refine` and this one separately with `--spec {spec} --order M`")
+    )]
+    RefineNeedsCoSafe {
+        /// The spec.
+        spec: String,
+        /// Its acceptance (`safety`, `buchi`, `co-buchi`).
+        class: String,
+    },
     /// `inputs grid 0`.
     #[error("an input grid needs at least one cell per axis, found `{0}`")]
     #[diagnostic(
@@ -154,6 +170,9 @@ pub struct Entry {
 pub struct Controller {
     /// Which semantics built it.
     pub semantics: Semantics,
+    /// The acceptance of its game: `Reach` for co-safe specs (and `paper`), else the class
+    /// beyond co-safe ([`omega_game`]).
+    pub acceptance: crate::ltl::omega::Acceptance,
     /// The spec's name.
     pub spec: String,
     /// The order M of the abstraction.
@@ -243,6 +262,16 @@ pub fn letter_of(bits: &[Option<usize>], labels: &[usize]) -> Letter {
         .iter()
         .filter_map(|&r| bits.get(r).copied().flatten())
         .fold(0, |acc, b| acc | (1u64 << b))
+}
+
+/// Checks that a game's automaton is a DFA with one initial state.
+pub(crate) fn check_dfa(dfa: &Automaton, spec: &str) -> Result<()> {
+    if dfa.kind != crate::ltl::Kind::Dfa || dfa.initial.len() != 1 {
+        return Err(SynthesisError::NotADfa {
+            spec: spec.to_string(),
+        });
+    }
+    Ok(())
 }
 
 /// One step of a complete DFA: the unique successor of `q` on `letter`.
