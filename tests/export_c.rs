@@ -489,10 +489,13 @@ fn unexportable_files_are_refused_with_a_code() {
         e.as_object_mut().unwrap().remove("u");
     };
     let bad_semantics = |v: &mut serde_json::Value| v["semantics"] = "fast".into();
-    let cases: [(&str, &Change); 3] = [
+    // A Büchi game's rank 0 is no goal: its controller is refused, not exported as a reach.
+    let buchi = |v: &mut serde_json::Value| v["acceptance"] = "buchi".into();
+    let cases: [(&str, &Change); 4] = [
         ("pwac::export::not_self_contained", &no_cells),
         ("pwac::export::no_input", &no_u),
         ("pwac::export::malformed", &bad_semantics),
+        ("pwac::export::unsupported_acceptance", &buchi),
     ];
     for (code, change) in cases {
         let mut v = good.clone();

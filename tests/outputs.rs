@@ -171,6 +171,8 @@ fn every_emitted_json_file_validates_against_its_schema() {
     // A refined cover (the rover's file asks for refinement) and a build to a precision, so
     // that every field of the schemas is written by some run.
     runs.push((root().join("examples/rover_dock.pwa"), vec![]));
+    // Specs beyond co-safe (safety, Büchi, co-Büchi games), for `acceptance`.
+    runs.push((root().join("tests/omega/patrol.pwa"), vec![]));
     runs.push((
         root().join("examples/pola2013.pwa"),
         vec!["--precision", "3", "--semantics", "game"],

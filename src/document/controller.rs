@@ -41,6 +41,10 @@ pub struct ControllerDoc {
     pub formula: Option<String>,
     /// `"paper"` or `"game"`.
     pub semantics: String,
+    /// The acceptance of the game of a spec beyond co-safe: `"safety"`, `"buchi"` or
+    /// `"co-buchi"` (docs/semantics.md); absent for a co-safe spec, whose game is to reach.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub acceptance: Option<String>,
     /// The order M, or `null` for a refined cover.
     pub order: Option<usize>,
     /// vol(winning cells) / vol(X).
@@ -102,7 +106,8 @@ pub struct EntryDoc {
     /// The allowed inputs: any point of any of them.
     pub inputs: Vec<PolytopeDoc>,
     /// The input the controller applies: the Chebyshev centre of the first of `inputs`
-    /// (absent at rank 0, where nothing is left to do).
+    /// (absent when there is none: the accepted states of a co-safe spec, with nothing left
+    /// to do).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub u: Option<Vec<Num>>,
     /// The product states the inputs can lead to, sorted.

@@ -148,6 +148,9 @@ pub fn controller_doc(
         spec: c.spec.clone(),
         formula: prov.map(|p| p.formula.clone()),
         semantics: semantics_name(c.semantics).into(),
+        // Co-safe files stay as they were: only a game beyond co-safe says its acceptance.
+        acceptance: (c.acceptance != crate::ltl::omega::Acceptance::Reach)
+            .then(|| c.acceptance.name().to_string()),
         // A refined cover has rounds, not an order.
         order: abs.rounds.is_empty().then_some(c.order),
         coverage: Num(c.coverage),

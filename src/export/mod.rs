@@ -67,6 +67,19 @@ pub enum ExportError {
         /// What does not fit.
         reason: String,
     },
+    /// The controller's game is not to reach: its rank 0 is no goal, and the C step knows
+    /// only reaching.
+    #[error("the controller of `{spec}` is of a `{acceptance}` game; `pwac export c` writes controllers of co-safe specs only")]
+    #[diagnostic(
+        code(pwac::export::unsupported_acceptance),
+        help("replay it with `pwac simulate --controller`; the C step's GOAL status would be wrong for a spec that holds forever")
+    )]
+    UnsupportedAcceptance {
+        /// The spec.
+        spec: String,
+        /// Its acceptance (`safety`, `buchi`, `co-buchi`).
+        acceptance: String,
+    },
     /// An entry that still has steps to go applies no input.
     #[error("the entry of `{state}` at q = {q} (rank {rank}) applies no input")]
     #[diagnostic(

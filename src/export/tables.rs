@@ -102,6 +102,12 @@ impl Tables {
             "paper" => Semantics::Paper,
             s => return Err(bad(format!("`semantics` is `{s}`, not `game` or `paper`"))),
         };
+        if let Some(acceptance) = &doc.acceptance {
+            return Err(ExportError::UnsupportedAcceptance {
+                spec: spec.clone(),
+                acceptance: acceptance.clone(),
+            });
+        }
         let model = doc.model.as_ref().ok_or_else(|| missing("model"))?;
         let own = doc.cells.as_ref().ok_or_else(|| missing("cells"))?;
         let m = model.input_variables.len();
