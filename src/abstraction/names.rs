@@ -128,15 +128,6 @@ mod tests {
         assert_ne!(segment(&[4, 5, 6]), segment(&[6, 5, 4]));
     }
 
-    /// The published FNV-1a test vectors: a change of the hash would rename every cell of
-    /// every committed output.
-    #[test]
-    fn the_hash_is_fnv1a() {
-        assert_eq!(fnv1a(*b""), 0xcbf2_9ce4_8422_2325);
-        assert_eq!(fnv1a(*b"a"), 0xaf63_dc4c_8601_ec8c);
-        assert_eq!(fnv1a(*b"foobar"), 0x8594_4171_f739_67e8);
-    }
-
     #[test]
     fn collisions_get_suffixes_in_key_order() {
         let (k1, k2, k3) = (vec![2i64], vec![1i64], vec![3i64]);

@@ -123,7 +123,8 @@ pub fn fingerprint_of<T: Serialize>(part: &T) -> String {
 mod tests {
     use super::*;
 
-    /// The published FNV-1a test vectors.
+    /// The published FNV-1a test vectors: a change of the hash would rename every cell of
+    /// every committed output (`abstraction::names`) and change every fingerprint.
     #[test]
     fn the_hash_is_fnv1a() {
         assert_eq!(fnv1a(*b""), 0xcbf2_9ce4_8422_2325);
