@@ -297,3 +297,70 @@ fn the_built_abstraction_honours_the_files_max_states() {
     }
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// The coverage a run prints: `coverage 81.25 %` in compile's spec line or simulate's head.
+fn coverage_said(text: &str, spec: &str) -> String {
+    text.lines()
+        .find(|l| l.contains(&format!("`{spec}`")) && l.contains("coverage "))
+        .and_then(|l| l.split("coverage ").nth(1))
+        .and_then(|r| r.split(" %").next())
+        .unwrap_or_else(|| panic!("no coverage of `{spec}` in:\n{text}"))
+        .to_string()
+}
+
+/// `compile` and `simulate` share the flags that decide what is built: with the same
+/// refinement budget (a target of 40 % of X, met before the file's 81.25 %), both build the
+/// same refined cover and print the same coverage; the budget flags conflict with
+/// `--controller`, and without refinement they are said to be unread.
+#[test]
+fn simulate_takes_the_build_flags_of_compile() {
+    let rover = root().join("examples/rover_dock.pwa");
+    let rover = rover.to_str().unwrap();
+    let d = tmp("build_flags");
+    let budget = ["--target-coverage", "40", "--max-seconds", "20"];
+    let mut args = vec![
+        "compile",
+        rover,
+        "--emit",
+        "none",
+        "--out-dir",
+        d.to_str().unwrap(),
+    ];
+    args.extend(budget);
+    let compiled = pwac(&args);
+    assert_eq!(compiled.status.code(), Some(0), "{}", err(&compiled));
+    let mut args = vec!["simulate", rover, "--from", "auto"];
+    args.extend(budget);
+    let simulated = pwac(&args);
+    assert_eq!(simulated.status.code(), Some(0), "{}", err(&simulated));
+    let (c, s) = (
+        coverage_said(&format!("{}{}", out(&compiled), err(&compiled)), "park"),
+        coverage_said(&out(&simulated), "park"),
+    );
+    assert_eq!(c, s);
+    assert_ne!(c, "81.25", "the target of 40 % stopped refinement early");
+    let o = pwac(&[
+        "simulate",
+        rover,
+        "--from",
+        "auto",
+        "--controller",
+        "x.json",
+        "--max-seconds",
+        "5",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    let o = pwac(&[
+        "simulate",
+        &pola(),
+        "--from",
+        "-2.9,0.2",
+        "--max-seconds",
+        "5",
+    ]);
+    assert!(
+        err(&o).contains("`--max-seconds` is read only by spec-guided refinement"),
+        "{}",
+        err(&o)
+    );
+}

@@ -113,7 +113,7 @@ fn compile(args: &CompileArgs) -> i32 {
         if args.spec.is_some() && specs.is_empty() {
             continue;
         }
-        super::refine::warn_unread_flags(args, sys);
+        super::refine::warn_unread_flags(&args.build, sys);
         let ctx = Context {
             args,
             pool: pool.as_ref(),
@@ -317,7 +317,7 @@ fn validate(args: &CompileArgs, program: &Program, name: &str, source: &str) -> 
         }
     };
     let only = args.spec.as_deref();
-    for (text, c) in super::check::spec_errors(program, only, args.semantics, name, source) {
+    for (text, c) in super::check::spec_errors(program, only, args.build.semantics, name, source) {
         fail(&mut errors, text, c);
     }
     for sys in &program.systems {
@@ -544,7 +544,7 @@ fn put_files(
 
 /// Usage errors the argument parser cannot express (ranges are the parser's).
 fn check_usage(args: &CompileArgs) -> Option<i32> {
-    if let Some(e) = args.precision {
+    if let Some(e) = args.build.precision {
         if !(e > 0.0 && e.is_finite()) {
             RunError::Precision { value: e }.report();
             return Some(EXIT_USAGE);

@@ -96,11 +96,12 @@ fn parse_memory(s: &str) -> Result<usize, String> {
     Ok(v)
 }
 
-/// `pwac compile FILE …`
-#[derive(Debug, Clone, clap::Args)]
-pub struct CompileArgs {
-    /// The `.pwa` file.
-    pub file: PathBuf,
+/// The flags that decide what is built and solved, declared once for `compile` and `simulate`
+/// (`#[command(flatten)]`): the order or precision, or refinement with its budgets; the
+/// bounds; the semantics and the input classes. [`BuildArgs::overrides`] hands them to
+/// `pipeline`, which resolves them over the file's settings for both commands alike.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct BuildArgs {
     /// Build A_M of this order (overrides the file's `order`; default 2), at most 1000.
     #[arg(long, conflicts_with = "precision",
           value_parser = ranged(0, MAX_ORDER))]
@@ -108,9 +109,6 @@ pub struct CompileArgs {
     /// Build the smallest order M with Gran(A_M) <= EPS (Gran in the infinity norm).
     #[arg(long, value_name = "EPS")]
     pub precision: Option<f64>,
-    /// Only this spec (default: every spec of the system).
-    #[arg(long)]
-    pub spec: Option<String>,
     /// Spec-guided refinement instead of the uniform A_M: refine only the cells whose
     /// refinement can enlarge a controller's winning region (docs/refinement.md).
     #[arg(long, conflicts_with_all = ["order", "precision"])]
@@ -135,16 +133,6 @@ pub struct CompileArgs {
     #[arg(long, value_name = "K",
           value_parser = ranged(1, MAX_GRID))]
     pub inputs_grid: Option<usize>,
-    /// Formats to write, comma separated; `none` writes nothing (the summary only). Default
-    /// `json,dot,svg`, or JSON only when the abstraction's DOT would pass `--warn-size`.
-    #[arg(long, value_delimiter = ',')]
-    pub emit: Vec<EmitFormat>,
-    /// Output directory.
-    #[arg(long, default_value = "out")]
-    pub out_dir: PathBuf,
-    /// Worker threads (default: all cores; at most 256). Output is identical for every value.
-    #[arg(long, value_parser = ranged(1, MAX_THREADS))]
-    pub threads: Option<usize>,
     /// Stop with an error instead of building more states than this (default 200,000).
     #[arg(long, value_name = "N", value_parser = ranged(1, usize::MAX))]
     pub max_states: Option<usize>,
@@ -156,6 +144,30 @@ pub struct CompileArgs {
     /// of the memory this process may use, `ulimit -v` and cgroup limits included).
     #[arg(long, value_name = "SIZE", value_parser = parse_memory)]
     pub max_memory: Option<usize>,
+}
+
+/// `pwac compile FILE …`
+#[derive(Debug, Clone, clap::Args)]
+pub struct CompileArgs {
+    /// The `.pwa` file.
+    pub file: PathBuf,
+    /// Only this spec (default: every spec of the system).
+    #[arg(long)]
+    pub spec: Option<String>,
+    /// What is built: the abstraction or refinement with its budgets, the semantics and the
+    /// input classes (shared with `simulate`).
+    #[command(flatten)]
+    pub build: BuildArgs,
+    /// Formats to write, comma separated; `none` writes nothing (the summary only). Default
+    /// `json,dot,svg`, or JSON only when the abstraction's DOT would pass `--warn-size`.
+    #[arg(long, value_delimiter = ',')]
+    pub emit: Vec<EmitFormat>,
+    /// Output directory.
+    #[arg(long, default_value = "out")]
+    pub out_dir: PathBuf,
+    /// Worker threads (default: all cores; at most 256). Output is identical for every value.
+    #[arg(long, value_parser = ranged(1, MAX_THREADS))]
+    pub threads: Option<usize>,
     /// Warn when the files written pass this many megabytes (default 100).
     #[arg(long, value_name = "MB", default_value_t = 100)]
     pub warn_size: u64,
@@ -286,6 +298,13 @@ impl CompileArgs {
 
     /// The flags that override the file's settings.
     pub fn overrides(&self) -> crate::pipeline::Overrides {
+        self.build.overrides()
+    }
+}
+
+impl BuildArgs {
+    /// The flags that override the file's settings.
+    pub fn overrides(&self) -> crate::pipeline::Overrides {
         crate::pipeline::Overrides {
             order: self.order,
             precision: self.precision,
@@ -381,7 +400,10 @@ pub struct SimulateArgs {
     #[arg(long)]
     pub spec: Option<String>,
     /// Replay this controller JSON written by `compile` instead of building one.
-    #[arg(long, value_name = "FILE", conflicts_with_all = ["order", "precision", "inputs_grid", "semantics", "refine"])]
+    #[arg(long, value_name = "FILE", conflicts_with_all = [
+        "order", "precision", "inputs_grid", "semantics", "refine", "target_coverage",
+        "max_seconds", "refine_with", "no_refine_inputs", "max_states", "max_transitions",
+    ])]
     pub controller: Option<PathBuf>,
     /// Replay a `--controller` whose files were built for another version of the model (a
     /// warning instead of `pwac::io::stale_controller`).
@@ -390,22 +412,10 @@ pub struct SimulateArgs {
     /// The abstraction JSON of `--controller` (default: `<system>.abstraction.json` beside it).
     #[arg(long, value_name = "FILE", requires = "controller")]
     pub abstraction: Option<PathBuf>,
-    /// Build A_M of this order (overrides the file's `order`; default 2), at most 1000.
-    #[arg(long, conflicts_with = "precision", value_parser = ranged(0, MAX_ORDER))]
-    pub order: Option<usize>,
-    /// Build the smallest order M with Gran(A_M) <= EPS (Gran in the infinity norm).
-    #[arg(long, value_name = "EPS")]
-    pub precision: Option<f64>,
-    /// Controller semantics (default: game for LTL specs, paper for region automata).
-    #[arg(long, value_enum)]
-    pub semantics: Option<SemanticsArg>,
-    /// Input classes: the cells of a K-per-axis grid of U.
-    #[arg(long, value_name = "K", value_parser = ranged(1, MAX_GRID))]
-    pub inputs_grid: Option<usize>,
-    /// Build the controller on a spec-guided refined cover, as `compile --refine` does (the
-    /// file's `refine;` asks for it too), with the file's budgets.
-    #[arg(long, conflicts_with_all = ["order", "precision"])]
-    pub refine: bool,
+    /// What is built when no `--controller` is given, as `compile` builds it (the same flags,
+    /// resolved by the same rules over the file's settings).
+    #[command(flatten)]
+    pub build: BuildArgs,
     /// Run the dynamics alone, u at the centre of U (no controller, no guarantee).
     #[arg(long, conflicts_with = "controller")]
     pub open_loop: bool,

@@ -78,15 +78,15 @@ pub enum RefineStageError {
 
 /// Warns, on stderr, about the flags that only refinement reads when `sys` is not refined
 /// (no `--refine`, no `refine;` in its `abstraction` block): they would be ignored silently.
-pub fn warn_unread_flags(args: &CompileArgs, sys: &System) {
-    if pipeline::refine_wanted(&args.overrides(), sys) {
+pub fn warn_unread_flags(build: &super::BuildArgs, sys: &System) {
+    if pipeline::refine_wanted(&build.overrides(), sys) {
         return;
     }
     let given: Vec<&str> = [
-        (args.target_coverage.is_some(), "`--target-coverage`"),
-        (args.max_seconds.is_some(), "`--max-seconds`"),
-        (args.refine_with.is_some(), "`--refine-with`"),
-        (args.no_refine_inputs, "`--no-refine-inputs`"),
+        (build.target_coverage.is_some(), "`--target-coverage`"),
+        (build.max_seconds.is_some(), "`--max-seconds`"),
+        (build.refine_with.is_some(), "`--refine-with`"),
+        (build.no_refine_inputs, "`--no-refine-inputs`"),
     ]
     .into_iter()
     .filter_map(|(on, flag)| on.then_some(flag))

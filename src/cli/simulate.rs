@@ -462,14 +462,8 @@ fn replay_for(
         return read_replay(args, sys, spec, cpath);
     }
     // The file's settings (order, split, bounds) as `compile` resolves them.
-    let overrides = Overrides {
-        order: args.order,
-        precision: args.precision,
-        semantics: args.semantics.map(super::SemanticsArg::semantics),
-        inputs_grid: args.inputs_grid,
-        refine: args.refine,
-        ..Overrides::default()
-    };
+    super::refine::warn_unread_flags(&args.build, sys);
+    let overrides = args.build.overrides();
     let plan = pipeline::plan(&overrides, sys);
     let (abs, solved) = if pipeline::refine_wanted(&overrides, sys) {
         refined(program, sys, spec, &overrides, &plan, name, source)?
