@@ -45,7 +45,7 @@ fn pwac(name: &str, src: &str, args: &[&str]) -> (i32, String, String) {
 /// A valve: a chamber pressure `p` and a stroke `s`, in the units `(pu, su)` (Pa and m:
 /// `(1, 1)`; kPa and mm: `(1e-3, 1e3)`). Every number of the model is converted, so the two
 /// files describe one system.
-fn valve(pu: f64, su: f64) -> String {
+fn valve(pu: f64, su: f64, order: usize) -> String {
     // x' = A x + B u + f with x = (p, s): A12 maps a stroke to a pressure, so it scales by
     // pu / su; B and f scale as the row's variable.
     // Decimal text of a number, without the product's last-digit noise (0.05 * 1e3 prints
@@ -62,7 +62,7 @@ fn valve(pu: f64, su: f64) -> String {
             region open = {{ s >= {sopen} }};
         }}
         spec reach_low for valve = !open U low;
-        abstraction for valve {{ order 1; split contract(lambda = 0.8, norm = inf); }}",
+        abstraction for valve {{ order {order}; split contract(lambda = 0.8, norm = inf); }}",
         pmax = d(2e6 * pu),
         smax = d(0.05 * su),
         shalf = d(0.025 * su),
@@ -88,8 +88,18 @@ fn built(src: &str) -> (pwac::model::Program, Abstraction) {
 /// volumes), the same transitions, and the same coverage of the same spec.
 #[test]
 fn a_model_in_si_units_gives_the_abstraction_of_the_model_in_kpa_and_mm() {
-    let (si_p, si) = built(&valve(1.0, 1.0));
-    let (k_p, k) = built(&valve(1e-3, 1e3));
+    // Order 1 (44 cells) and order 2 (673 cells, 84,152 transitions). At order 2 the SI
+    // build used to lack 4 transitions: intersections 1.7e-6 m thin along the stroke, judged
+    // at the pressure's rounding (the SI axes are 4e7 apart, so that build now runs in
+    // per-axis scaled coordinates, `abstraction::scaled`).
+    for order in [1, 2] {
+        same_up_to_scaling(order);
+    }
+}
+
+fn same_up_to_scaling(order: usize) {
+    let (si_p, si) = built(&valve(1.0, 1.0, order));
+    let (k_p, k) = built(&valve(1e-3, 1e3, order));
     assert_eq!(si.cells.len(), k.cells.len());
     assert!(
         si.cells.len() > 20,
@@ -97,36 +107,48 @@ fn a_model_in_si_units_gives_the_abstraction_of_the_model_in_kpa_and_mm() {
         si.cells.len()
     );
     // Stable names hash the cells' quantised geometry, so they depend on the units: cells are
-    // matched by mode, labels and box instead, the boxes in fractions of X's ranges (2e6 Pa,
-    // 0.05 m; 2000 kPa, 50 mm). The SI cells' rows mix coefficients 1e7 apart, so their
-    // canonical form moves vertices by a few 1e-5 of a range (measured: 2.6e-5): boxes must
-    // agree to 1e-4.
-    let frac = |c: &pwac::abstraction::Cell, range: [f64; 2]| {
-        let b = c.poly.bounding_box().unwrap();
-        [
-            b.lo[0] / range[0],
-            b.lo[1] / range[1],
-            b.hi[0] / range[0],
-            b.hi[1] / range[1],
-        ]
+    // matched by mode, labels and vertices instead, the vertices in fractions of X's ranges
+    // (2e6 Pa, 0.05 m; 2000 kPa, 50 mm). The planar vertices agree to about 1e-15 of a range
+    // (an LP's bounding box over rows that mix coefficients 1e7 apart would be off by a few
+    // 1e-5).
+    let shape = |c: &pwac::abstraction::Cell, range: [f64; 2]| -> Vec<[f64; 2]> {
+        let mut v: Vec<[f64; 2]> = pwac::abstraction::vertices_of(&c.poly)
+            .unwrap()
+            .iter()
+            .map(|p| [p[0] / range[0], p[1] / range[1]])
+            .collect();
+        v.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+        v
     };
-    let dev = |a: &[f64; 4], b: &[f64; 4]| (0..4).map(|k| (a[k] - b[k]).abs()).fold(0.0, f64::max);
-    let si_box: Vec<[f64; 4]> = si.cells.iter().map(|c| frac(c, [2e6, 0.05])).collect();
+    // The largest distance from a vertex of one list to the nearest vertex of the other.
+    let dev = |a: &[[f64; 2]], b: &[[f64; 2]]| {
+        let one = |x: &[[f64; 2]], y: &[[f64; 2]]| {
+            x.iter()
+                .map(|p| {
+                    y.iter()
+                        .map(|q| (p[0] - q[0]).abs().max((p[1] - q[1]).abs()))
+                        .fold(f64::INFINITY, f64::min)
+                })
+                .fold(0.0, f64::max)
+        };
+        one(a, b).max(one(b, a))
+    };
+    let si_shape: Vec<Vec<[f64; 2]>> = si.cells.iter().map(|c| shape(c, [2e6, 0.05])).collect();
     let mut worst = 0.0f64;
     let to_si: Vec<usize> = k
         .cells
         .iter()
         .map(|c| {
-            let b = frac(c, [2e3, 50.0]);
+            let b = shape(c, [2e3, 50.0]);
             let (i, d) = si
                 .cells
                 .iter()
                 .enumerate()
                 .filter(|(_, s)| s.mode == c.mode && s.labels == c.labels)
-                .map(|(i, _)| (i, dev(&si_box[i], &b)))
+                .map(|(i, _)| (i, dev(&si_shape[i], &b)))
                 .min_by(|x, y| x.1.total_cmp(&y.1))
                 .expect("a cell of the same mode and labels");
-            assert!(d < 1e-4, "no SI cell like {b:?}: nearest {:?}", si_box[i]);
+            assert!(d < 1e-9, "no SI cell like {b:?}: nearest {:?}", si_shape[i]);
             worst = worst.max(d);
             i
         })
@@ -135,7 +157,7 @@ fn a_model_in_si_units_gives_the_abstraction_of_the_model_in_kpa_and_mm() {
     seen.sort();
     seen.dedup();
     assert_eq!(seen.len(), si.cells.len(), "one SI cell per kPa/mm cell");
-    eprintln!("largest box deviation: {worst:e} of a range");
+    eprintln!("order {order}: largest vertex deviation {worst:e} of a range");
     for (j, &i) in to_si.iter().enumerate() {
         // Volumes in Pa·m and kPa·mm are equal: the units' factors cancel.
         let (a, b) = (si.cells[i].volume, k.cells[j].volume);

@@ -19,7 +19,9 @@
 //! thread count.
 
 use super::backend::{Backend, GResult};
-use super::build::{initial_cover, item, name_initial, sort_key, Item, REMAINDER_VOLUME_TOL};
+use super::build::{
+    initial_cover, item, name_initial, sort_key, IndexEps, Item, REMAINDER_VOLUME_TOL,
+};
 use super::names;
 use super::{Abstraction, Cell, Transition};
 use crate::model::System;
@@ -77,7 +79,7 @@ pub struct Adaptive<'a, B: Backend> {
     gap: bool,
     n_modes: usize,
     strict: Vec<Vec<bool>>,
-    eps: f64,
+    eps: IndexEps,
     u: Polytope,
     split: SplitPolicy,
     /// Slots whose cell or outgoing transitions changed since [`Adaptive::take_dirty`].
@@ -116,11 +118,7 @@ impl<'a, B: Backend> Adaptive<'a, B> {
             .is_some_and(|v| v - cover_vol > REMAINDER_VOLUME_TOL * v);
         let n_modes = sys.modes.len();
         let strict = (0..n_modes).map(|m| b.image_dependent_axes(m)).collect();
-        let eps = cells
-            .iter()
-            .flat_map(|c| c.lo.iter().chain(&c.hi))
-            .fold(1.0f64, |m, v| m.max(v.abs()))
-            * super::planar::PLANAR_EPS;
+        let eps = IndexEps::of(&cells);
         let mut ad = Adaptive {
             b,
             slots: Vec::new(),
@@ -202,15 +200,7 @@ impl<'a, B: Backend> Adaptive<'a, B> {
     /// decides it)?
     fn may_reach(&self, qlo: &[f64], qhi: &[f64], mode: usize, t: usize) -> bool {
         let c = &self.node(t).item;
-        let strict = &self.strict[mode];
-        (0..qlo.len()).all(|r| {
-            let ov = c.hi[r].min(qhi[r]) - c.lo[r].max(qlo[r]);
-            if strict[r] {
-                ov > self.eps
-            } else {
-                ov >= -self.eps
-            }
-        })
+        self.eps.admits(&c.lo, &c.hi, qlo, qhi, &self.strict[mode])
     }
 
     /// Tests each `(source, candidate targets)` exactly and records the transitions found;

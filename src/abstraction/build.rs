@@ -396,29 +396,71 @@ impl Index {
         qlo: &[f64],
         qhi: &[f64],
         strict: &[bool],
-        eps: f64,
+        eps: &IndexEps,
     ) -> Vec<usize> {
         let from = self
             .lo0
-            .partition_point(|&l| l < qlo[0] - self.max_w0 - eps);
-        let to = self.lo0.partition_point(|&l| l <= qhi[0] + eps);
+            .partition_point(|&l| l < qlo[0] - self.max_w0 - eps.touch);
+        let to = self.lo0.partition_point(|&l| l <= qhi[0] + eps.touch);
         let mut out = Vec::new();
         for &k in &self.order[from..to] {
             let c = &cells[k];
-            let ok = (0..qlo.len()).all(|r| {
-                let ov = c.hi[r].min(qhi[r]) - c.lo[r].max(qlo[r]);
-                if strict[r] {
-                    ov > eps
-                } else {
-                    ov >= -eps
-                }
-            });
-            if ok {
+            if eps.admits(&c.lo, &c.hi, qlo, qhi, strict) {
                 out.push(k);
             }
         }
         out.sort_unstable();
         out
+    }
+}
+
+/// The slack of [`Index::query`], at the rounding level of the cells' coordinates.
+pub(super) struct IndexEps {
+    /// Boxes may miss each other by this much and still count as touching: the largest
+    /// coordinate of any axis (at least 1) times `PLANAR_EPS`.
+    touch: f64,
+    /// Per axis, the overlap a strict axis needs: the same, with that axis's own largest
+    /// coordinate. An axis whose range is far narrower than another's is not judged at the
+    /// wide one's rounding, which would drop thin but real intersections (a stroke in m
+    /// beside a pressure in Pa; docs/semantics.md, "Units").
+    overlap: Vec<f64>,
+}
+
+impl IndexEps {
+    /// The slack for a cover whose cells are `cells`.
+    pub(super) fn of<C>(cells: &[Item<C>]) -> IndexEps {
+        let n = cells.first().map_or(0, |c| c.lo.len());
+        let mut big = vec![1.0f64; n];
+        for c in cells {
+            for (r, b) in big.iter_mut().enumerate() {
+                *b = b.max(c.lo[r].abs()).max(c.hi[r].abs());
+            }
+        }
+        let eps = super::planar::PLANAR_EPS;
+        IndexEps {
+            touch: big.iter().copied().fold(1.0f64, f64::max) * eps,
+            overlap: big.iter().map(|b| b * eps).collect(),
+        }
+    }
+
+    /// Whether a cell's box `[lo, hi]` meets the image box `[qlo, qhi]`: with positive
+    /// overlap on the `strict` axes, touching allowed on the others.
+    pub(super) fn admits(
+        &self,
+        lo: &[f64],
+        hi: &[f64],
+        qlo: &[f64],
+        qhi: &[f64],
+        strict: &[bool],
+    ) -> bool {
+        (0..qlo.len()).all(|r| {
+            let ov = hi[r].min(qhi[r]) - lo[r].max(qlo[r]);
+            if strict[r] {
+                ov > self.overlap[r]
+            } else {
+                ov >= -self.touch
+            }
+        })
     }
 }
 
@@ -439,17 +481,13 @@ fn compute_pairs<B: Backend>(
 ) -> GResult<Result<PairsBySource<B::C>, Stop>> {
     let n_modes = cells.iter().map(|c| c.mode + 1).max().unwrap_or(0);
     let index = Index::new(cells);
-    let eps = cells
-        .iter()
-        .flat_map(|c| c.lo.iter().chain(&c.hi))
-        .fold(1.0f64, |m, v| m.max(v.abs()))
-        * super::planar::PLANAR_EPS;
+    let eps = IndexEps::of(cells);
     let strict: Vec<Vec<bool>> = (0..n_modes).map(|m| b.image_dependent_axes(m)).collect();
     // Candidate targets of a source cell: the cells its image box meets. They are not
     // stored: on systems whose cells overlap a lot the lists run to billions of entries.
     let cands = |it: &Item<B::C>| {
         let (qlo, qhi) = b.image_box(it.mode, &it.c);
-        index.query(cells, &qlo, &qhi, &strict[it.mode], eps)
+        index.query(cells, &qlo, &qhi, &strict[it.mode], &eps)
     };
     // The pre-sets, once per (mode, target), computed on first use: only pairs that some
     // candidate needs cost a pre-image, and a transition bound that trips early stops

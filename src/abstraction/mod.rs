@@ -104,6 +104,7 @@ mod engine;
 mod input;
 pub mod names;
 mod planar;
+pub mod scaled;
 
 pub use backend::{Backend, KEY_GRID};
 pub use build::REMAINDER_VOLUME_TOL;
@@ -352,7 +353,18 @@ pub fn build_with(
         system: sys.name.clone(),
         source: e,
     };
-    if choice == BackendChoice::Auto && sys.x.dim() == 2 {
+    let planar = choice == BackendChoice::Auto && sys.x.dim() == 2;
+    if let Some(d) = scaled::axis_factors(sys) {
+        // Axes far apart: the backend works in scaled coordinates (`scaled.rs`).
+        let z = scaled::scaled_system(sys, &d).map_err(geo)?;
+        if planar {
+            let b = scaled::Scaled::new(Planar::new(&z).map_err(geo)?, d);
+            build::run(&b, sys, opts)
+        } else {
+            let b = scaled::Scaled::new(Engine::new(&z).map_err(geo)?, d);
+            build::run(&b, sys, opts)
+        }
+    } else if planar {
         let b = Planar::new(sys).map_err(geo)?;
         build::run(&b, sys, opts)
     } else {

@@ -24,6 +24,7 @@ mod slot_game;
 pub use select::{paper_losing, Selection};
 
 use crate::abstraction::adaptive::{Adaptive, Changes, RefineOperator};
+use crate::abstraction::scaled::{axis_factors, scaled_system, Scaled};
 use crate::abstraction::{
     Abstraction, AbstractionError, Backend, BackendChoice, Engine, Planar, RoundStats,
 };
@@ -239,7 +240,18 @@ pub fn refine(sys: &System, tasks: &[Task], opts: &RefineOptions) -> Result<Refi
         source: e,
     };
     // Both backends handle a disturbance themselves.
-    if opts.backend == BackendChoice::Auto && sys.x.dim() == 2 {
+    let planar = opts.backend == BackendChoice::Auto && sys.x.dim() == 2;
+    if let Some(d) = axis_factors(sys) {
+        // Axes far apart: the backend works in scaled coordinates (abstraction::scaled).
+        let z = scaled_system(sys, &d).map_err(geo)?;
+        if planar {
+            let b = Scaled::new(Planar::new(&z).map_err(geo)?, d);
+            Rounds::new(&b, sys, tasks, opts)?.run()
+        } else {
+            let b = Scaled::new(Engine::new(&z).map_err(geo)?, d);
+            Rounds::new(&b, sys, tasks, opts)?.run()
+        }
+    } else if planar {
         let b = Planar::new(sys).map_err(geo)?;
         Rounds::new(&b, sys, tasks, opts)?.run()
     } else {
