@@ -365,6 +365,41 @@ fn a_negative_order_is_a_value_error() {
     assert!(err.contains("'-1'") && err.contains("--order"), "{err}");
 }
 
+/// Item 8: a coefficient of 1e300 sends every state out of X; the hint says that no order,
+/// refinement or input grid helps (it said "raise the order" and "refine the inputs").
+#[test]
+fn a_model_whose_states_all_leave_x_says_that_no_order_helps() {
+    let src = "system s {
+        state x1 in [0, 10], x2 in [0, 10];
+        input u in [-1, 1];
+        mode m on { x1 <= 10 } { x' = [1e300 0; 0 1] x + [1; 1] u; }
+        region goal = { x1 <= 1 };
+    }
+    spec reach for s = F goal;";
+    let out = tmp("huge_out");
+    let (code, stdout, err) = pwac(
+        "huge.pwa",
+        src,
+        &[
+            "compile",
+            "FILE",
+            "--order",
+            "2",
+            "--emit",
+            "none",
+            "--out-dir",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("coverage 0.00 %"), "{stdout}");
+    assert!(
+        stdout.contains("hint: no cell of X is left: under every mode and every input, almost every state of `s` leaves X in one step; no order, refinement or input grid can change that"),
+        "{stdout}"
+    );
+    assert!(!stdout.contains("raise the order"), "{stdout}");
+}
+
 /// Item 8: an unclosed `(` in `pwac ltl` is named, not "close every `{`".
 #[test]
 fn an_unclosed_parenthesis_in_a_formula_is_named() {

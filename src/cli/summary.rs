@@ -47,6 +47,18 @@ pub fn print_controllers(sys: &System, abs: &Abstraction, reports: &[SpecReport]
                 if more > 0 { format!(", … {more} more") } else { String::new() },
                 c.coverage * 100.0
             );
+            if abs.cells.is_empty() {
+                // X_M has no cell: under every mode, almost every state leaves X whatever the
+                // input (`Pre(X) ∩ X` has no volume). A finer cover or input grid only cuts
+                // what is already gone, so the usual hints would send the user in circles.
+                println!(
+                    "  hint: no cell of X is left: under every mode and every input, almost every \
+                     state of `{}` leaves X in one step; no order, refinement or input grid can \
+                     change that. Check the dynamics' coefficients and their units",
+                    sys.name
+                );
+                continue;
+            }
             let first = if !abs.rounds.is_empty() {
                 "raise the refinement budget (`--max-states`, `--max-seconds`)".to_string()
             } else if c.inputs_grid.is_none() {

@@ -21,6 +21,10 @@ const MARGIN: f64 = 56.0;
 const LEGEND_WIDTH: f64 = 210.0;
 /// Height of the 1-D strip (pixels).
 const STRIP_HEIGHT: f64 = 70.0;
+/// The range of a 2-D plot's height in pixels. Within it both axes have one scale; an X
+/// much wider than high (or higher than wide) is stretched to the nearer bound instead of
+/// being drawn a few pixels thin, and the picture says that its axes are not to scale.
+const PLOT_HEIGHT_RANGE: (f64, f64) = (160.0, 960.0);
 /// The title's baseline in 1-D, above the bands of the regions and mode domains.
 const TITLE_1D: f64 = 17.0;
 /// Pixels per step of the 1-D trajectory panel, and its largest height.
@@ -203,6 +207,40 @@ impl Labels {
     }
 }
 
+/// Where a mode's name goes in 2-D: near the top-left corner of its domain `p`'s box, where
+/// region names are not, when that point is in `p`; otherwise (a slanted domain) in the
+/// upper half of the largest disc that fits in `p` on the picture.
+fn mode_anchor(f: &Frame, p: &Polytope, text_width: f64) -> Result<(f64, f64)> {
+    let bb = p.bounding_box()?;
+    let corner = (
+        f.px(bb.lo[0]) + 4.0 + text_width / 2.0,
+        f.py(bb.hi[1]) + 12.0,
+    );
+    let data = [
+        f.x0 + (corner.0 - MARGIN) / f.scale_x,
+        f.y1 - (corner.1 - MARGIN) / f.scale_y,
+    ];
+    if p.contains_point(&data, 0.0) {
+        return Ok(corner);
+    }
+    // The disc on the picture: the Chebyshev ball of p in pixel coordinates, whose axes
+    // may have different scales.
+    let (sx, sy) = (f.scale_x, f.scale_y);
+    let a = p.a();
+    let mut rows = nalgebra::DMatrix::zeros(a.nrows(), 2);
+    for r in 0..a.nrows() {
+        rows[(r, 0)] = a[(r, 0)] / sx;
+        rows[(r, 1)] = a[(r, 1)] / sy;
+    }
+    let pix = Polytope::new(rows, p.b().clone())?;
+    let Some(ball) = pix.chebyshev()? else {
+        return Ok(corner);
+    };
+    // Pixel coordinates of the centre (the picture's y axis points down).
+    let (cx, cy) = (f.px(ball.center[0] / sx), f.py(ball.center[1] / sy));
+    Ok((cx, cy - 0.5 * ball.radius))
+}
+
 /// "Nice" tick positions (steps of 1, 2 or 5 times a power of ten) covering `[lo, hi]`.
 fn ticks(lo: f64, hi: f64) -> Vec<f64> {
     let span = hi - lo;
@@ -241,7 +279,9 @@ pub fn picture_svg(sys: &System, pic: &Picture, trajectory: &[Vec<f64>]) -> Resu
         (0.0, 1.0, STRIP_HEIGHT, STRIP_HEIGHT)
     } else {
         let (y0, y1) = (bb.lo[1], bb.hi[1]);
-        (y0, y1, scale_x, (y1 - y0) * scale_x)
+        let span = (y1 - y0).max(f64::MIN_POSITIVE);
+        let height = (span * scale_x).clamp(PLOT_HEIGHT_RANGE.0, PLOT_HEIGHT_RANGE.1);
+        (y0, y1, height / span, height)
     };
     let f = Frame {
         x0,
@@ -290,6 +330,17 @@ pub fn picture_svg(sys: &System, pic: &Picture, trajectory: &[Vec<f64>]) -> Resu
         "  <text x=\"{MARGIN}\" y=\"{:.0}\" font-size=\"15\">{head}</text>",
         if one_d { TITLE_1D } else { MARGIN * 0.45 }
     );
+    if !one_d && f.scale_y != f.scale_x {
+        let _ = writeln!(
+            s,
+            "  <text x=\"{MARGIN}\" y=\"{:.0}\" font-size=\"11\" fill=\"#555555\">axes not to \
+             scale: one unit of {} is drawn {} times as long as one of {}</text>",
+            MARGIN * 0.45 + 16.0,
+            esc(&sys.state_vars[1]),
+            fmt_num(f.scale_y / f.scale_x),
+            esc(&sys.state_vars[0])
+        );
+    }
     // X itself, hatched: whatever no cell covers (the remainder) shows through.
     let _ = writeln!(
         s,
@@ -347,15 +398,15 @@ pub fn picture_svg(sys: &System, pic: &Picture, trajectory: &[Vec<f64>]) -> Resu
                 continue;
             }
             let _ = writeln!(s, "    <polygon points=\"{}\"/>", f.points(&p, dom_band)?);
-            // The name near the domain's top-left corner, where region names are not.
-            let pb = p.bounding_box()?;
-            let (ax, ay) = if one_d {
-                (f.px(pb.lo[0]) + 4.0, dom_band.0 - 7.0)
-            } else {
-                (f.px(pb.lo[0]) + 4.0, f.py(pb.hi[1]) + 12.0)
-            };
             let tw = m.name.chars().count() as f64 * 12.0 * CHAR_WIDTH;
-            let (lx, ly) = labels.place(ax + tw / 2.0, ay, &m.name, 12.0);
+            let (ax, ay) = if one_d {
+                // In 1-D, near the domain's left end, in the band above the strip.
+                let pb = p.bounding_box()?;
+                (f.px(pb.lo[0]) + 4.0 + tw / 2.0, dom_band.0 - 7.0)
+            } else {
+                mode_anchor(&f, &p, tw)?
+            };
+            let (lx, ly) = labels.place(ax, ay, &m.name, 12.0);
             let _ = writeln!(
                 mode_names,
                 "    <text x=\"{lx:.2}\" y=\"{ly:.2}\">{}</text>",
