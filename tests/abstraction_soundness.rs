@@ -30,7 +30,7 @@ const MAX_TRANSITIONS: usize = 1_000_000;
 /// Orders with a remainder and more cells than this skip the (slow) union-volume check.
 const MAX_UNION_CELLS: usize = 400;
 
-mod sampling_support;
+use crate::sampling_support;
 use sampling_support::check_relation;
 
 fn files() -> Vec<PathBuf> {

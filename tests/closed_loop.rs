@@ -27,7 +27,7 @@ use std::path::{Path, PathBuf};
 /// Random initial states per (example, spec, order, inputs).
 const RUNS: usize = 1000;
 
-mod closed_loop_support;
+use crate::closed_loop_support;
 use closed_loop_support::{game_runs, paper_runs};
 
 /// Input classes of a configuration: `None` for the label components, `Some(k)` for a

@@ -12,7 +12,7 @@
     reason = "a test reports a failure by panicking"
 )]
 
-mod closed_loop_support;
+use crate::closed_loop_support;
 
 use closed_loop_support::{letter_of, Rng};
 use nalgebra::DVector;

@@ -27,8 +27,8 @@
     reason = "a test reports a failure by panicking"
 )]
 
-mod closed_loop_support;
-mod corpus_support;
+use crate::closed_loop_support;
+use crate::corpus_support;
 
 use corpus_support::{gen_2d, gen_nd, GenSystem, Rng};
 use pwac::abstraction::{

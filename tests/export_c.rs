@@ -15,7 +15,7 @@
     reason = "a test reports a failure by panicking"
 )]
 
-mod closed_loop_support;
+use crate::closed_loop_support;
 
 use closed_loop_support::{replay_starts, scratch, Rng};
 use pwac::document::ControllerDoc;

@@ -26,7 +26,7 @@
     reason = "a test reports a failure by panicking"
 )]
 
-mod corpus_support;
+use crate::corpus_support;
 
 use corpus_support::*;
 use pwac::abstraction::{

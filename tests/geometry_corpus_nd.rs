@@ -26,7 +26,7 @@
     reason = "a test reports a failure by panicking"
 )]
 
-mod corpus_support;
+use crate::corpus_support;
 
 use corpus_support::*;
 use miette::Diagnostic;
@@ -83,7 +83,7 @@ impl Drop for Trace {
 /// The whole corpus, with the minimums of sampled and independently checked pairs.
 /// Lifted sets of 7 to 9 dimensions (n = 5, 6 with two or three inputs) make it take about a
 /// quarter of an hour on two cores, too long for every CI run:
-/// `cargo test --release --test geometry_corpus_nd -- --ignored`.
+/// `cargo test --release --test it geometry_corpus_nd:: -- --ignored`.
 #[test]
 #[ignore = "the full n-D corpus takes about 15 minutes on 2 cores; run it with --ignored"]
 fn corpus_nd_builds_and_matches_the_independent_check() {

@@ -14,7 +14,7 @@
     reason = "a test reports a failure by panicking"
 )]
 
-mod corpus_support;
+use crate::corpus_support;
 
 use corpus_support::gen_nd;
 use pwac::abstraction::{build, BuildOptions};

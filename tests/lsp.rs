@@ -522,7 +522,7 @@ fn generated(lines: usize) -> String {
 /// that the file stays valid), for every example and a generated 5,000-line file: from
 /// sending `didChange` to receiving `publishDiagnostics` (the debounce included).
 #[test]
-#[ignore = "a measurement: cargo test --release --test lsp -- --ignored --nocapture"]
+#[ignore = "a measurement: cargo test --release --test it lsp:: -- --ignored --nocapture"]
 fn latency_of_diagnostics_after_a_one_character_change() {
     let mut c = Client::start();
     let mut files: Vec<(String, String)> = corpus("examples")

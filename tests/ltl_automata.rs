@@ -10,7 +10,7 @@
     reason = "a test reports a failure by panicking"
 )]
 
-mod ltl_support;
+use crate::ltl_support;
 
 use ltl_support::{
     check_minimal, dfa_accepts_lasso, informative, lasso, random_formula, sx, words, Rng,

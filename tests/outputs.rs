@@ -9,7 +9,7 @@
     reason = "a test reports a failure by panicking"
 )]
 
-mod schema_support;
+use crate::schema_support;
 
 use schema_support::validate;
 use serde_json::{json, Value};

@@ -17,7 +17,7 @@
     reason = "a test reports a failure by panicking"
 )]
 
-mod paper_support;
+use crate::paper_support;
 
 use pwac::abstraction::{build, Abstraction, BuildOptions};
 

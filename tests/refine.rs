@@ -10,9 +10,9 @@
     reason = "a test reports a failure by panicking"
 )]
 
-mod closed_loop_support;
-mod corpus_support;
-mod sampling_support;
+use crate::closed_loop_support;
+use crate::corpus_support;
+use crate::sampling_support;
 
 use closed_loop_support::{game_runs, paper_runs};
 use pwac::model::{Program, RefineOperator, Semantics, SpecBody, System};

@@ -9,7 +9,7 @@
     reason = "a test reports a failure by panicking"
 )]
 
-mod day_support;
+use crate::day_support;
 
 use day_support::model;
 use pwac::abstraction::Abstraction;

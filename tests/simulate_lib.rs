@@ -10,7 +10,7 @@
     reason = "a test reports a failure by panicking"
 )]
 
-mod closed_loop_support;
+use crate::closed_loop_support;
 
 use nalgebra::DVector;
 use pwac::abstraction::{self, Abstraction};
