@@ -18,51 +18,21 @@ fn attr(tag: &str, name: &str) -> Option<String> {
 
 /// The y-range of every polygon inside the `<g>` groups whose opening tag contains `mark`.
 fn band_ranges(svg: &str, mark: &str) -> Vec<(f64, f64)> {
-    let mut out = Vec::new();
-    for group in svg.split("<g ").skip(1) {
-        let (open, body) = group.split_once('>').expect("a tag");
-        if !open.contains(mark) {
-            continue;
-        }
-        let body = body.split("</g>").next().unwrap_or("");
-        for poly in body.split("<polygon").skip(1) {
-            let pts = attr(poly, "points").expect("points");
-            let ys: Vec<f64> = pts
-                .split_whitespace()
-                .map(|p| p.split(',').nth(1).expect("x,y").parse().expect("number"))
-                .collect();
-            let lo = ys.iter().cloned().fold(f64::INFINITY, f64::min);
-            let hi = ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-            out.push((lo, hi));
-        }
-    }
-    out
+    polygons(svg, mark)
+        .iter()
+        .map(|p| {
+            let lo = p.iter().map(|q| q.1).fold(f64::INFINITY, f64::min);
+            let hi = p.iter().map(|q| q.1).fold(f64::NEG_INFINITY, f64::max);
+            (lo, hi)
+        })
+        .collect()
 }
 
 #[test]
 fn one_d_title_bands_and_mode_names_do_not_overlap() {
     let out = std::env::temp_dir().join(format!("pwac_svg_layout_{}", std::process::id()));
     let f = format!("{}/tests/ok/one_dim.pwa", env!("CARGO_MANIFEST_DIR"));
-    let o = Command::new(env!("CARGO_BIN_EXE_pwac"))
-        .args([
-            "compile",
-            &f,
-            "--semantics",
-            "game",
-            "--emit",
-            "svg",
-            "--out-dir",
-        ])
-        .arg(&out)
-        .output()
-        .expect("pwac runs");
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let svg = std::fs::read_to_string(out.join("scalar.center.svg")).expect("the picture");
+    let svg = compile_svg(std::path::Path::new(&f), &out, "scalar.center.svg");
     let title = svg
         .lines()
         .find(|l| l.contains("font-size=\"15\""))
@@ -134,12 +104,9 @@ fn inside(p: &[(f64, f64)], (x, y): (f64, f64)) -> bool {
     sides.iter().all(|&s| s >= 0.0) || sides.iter().all(|&s| s <= 0.0)
 }
 
-/// Runs `pwac compile --emit svg` on `src`; the picture of its one spec.
-fn picture(name: &str, src: &str) -> String {
-    let dir = std::env::temp_dir().join(format!("pwac_svg_layout_{name}_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let f = dir.join("model.pwa");
-    std::fs::write(&f, src).unwrap();
+/// Runs `pwac compile --semantics game --emit svg` on the file `model` into `out`; the
+/// picture `name`.
+fn compile_svg(model: &std::path::Path, out: &std::path::Path, name: &str) -> String {
     let o = Command::new(env!("CARGO_BIN_EXE_pwac"))
         .args([
             "compile",
@@ -149,8 +116,8 @@ fn picture(name: &str, src: &str) -> String {
             "svg",
             "--out-dir",
         ])
-        .arg(dir.join("out"))
-        .arg(&f)
+        .arg(out)
+        .arg(model)
         .output()
         .expect("pwac runs");
     assert_eq!(
@@ -159,7 +126,16 @@ fn picture(name: &str, src: &str) -> String {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    let svg = std::fs::read_to_string(dir.join("out/s.reach.svg")).expect("the picture");
+    std::fs::read_to_string(out.join(name)).expect("the picture")
+}
+
+/// [`compile_svg`] on a model written from `src`; the picture of its spec `reach`.
+fn picture(name: &str, src: &str) -> String {
+    let dir = std::env::temp_dir().join(format!("pwac_svg_layout_{name}_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("model.pwa");
+    std::fs::write(&f, src).unwrap();
+    let svg = compile_svg(&f, &dir.join("out"), "s.reach.svg");
     let _ = std::fs::remove_dir_all(&dir);
     svg
 }
