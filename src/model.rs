@@ -40,6 +40,45 @@ pub struct System {
     /// The bounded additive disturbance `w ∈ W`, when one enters the dynamics (`None`: the
     /// undisturbed model; a declared disturbance whose `E` is zero in every mode is dropped).
     pub disturbance: Option<Disturbance>,
+    /// The discrete input the controller chooses at every step, if declared
+    /// (docs/semantics.md, "Controlled switching").
+    pub switch: Option<Switch>,
+    /// The sampling period of the continuous-time modes, if declared.
+    pub sample: Option<Sample>,
+}
+
+/// A discrete input `s ∈ {v_1, …, v_k}` chosen by the controller: at every step it picks a
+/// value, and the mode that applies is the one of that value (or without `when`) whose domain
+/// holds the state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Switch {
+    /// Its name.
+    pub name: String,
+    /// Its values, in declaration order (a mode's `when` is an index into them).
+    pub values: Vec<String>,
+}
+
+/// `sample NAME = tau;`: continuous-time modes are lowered by zero-order hold over `tau`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sample {
+    /// The period's name.
+    pub name: String,
+    /// The period (positive, finite).
+    pub tau: f64,
+}
+
+/// The continuous-time form `dx/dt = A x + B u + E w + f` of a mode, as written; the mode's
+/// `map` (and `E`) are its exact zero-order-hold discretisation over the sampling period.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Continuous {
+    /// `A`.
+    pub a: DMatrix<f64>,
+    /// `B`.
+    pub b: DMatrix<f64>,
+    /// `f`.
+    pub f: DVector<f64>,
+    /// `E` (`n × q`, zero columns without a disturbance).
+    pub e: DMatrix<f64>,
 }
 
 /// A bounded additive disturbance: `x+ = A_i x + B_i u + E_i w + f_i` with `w ∈ W`, chosen by
@@ -87,6 +126,8 @@ impl System {
                         b,
                         f: md.map.f.clone(),
                     },
+                    when: md.when,
+                    continuous: md.continuous.clone(),
                 }
             })
             .collect();
@@ -103,6 +144,8 @@ impl System {
             abstraction: self.abstraction.clone(),
             controller: self.controller.clone(),
             disturbance: None,
+            switch: self.switch.clone(),
+            sample: self.sample.clone(),
         })
     }
 }
@@ -144,6 +187,10 @@ pub struct Mode {
     pub domain: Polytope,
     /// The dynamics.
     pub map: AffineMap,
+    /// The value of the system's discrete input that chooses it (`None`: every value).
+    pub when: Option<usize>,
+    /// Its continuous-time form, for a mode written `dx/dt = …`.
+    pub continuous: Option<Continuous>,
 }
 
 impl Mode {

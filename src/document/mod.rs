@@ -21,7 +21,7 @@ pub use controller::{
     BuildDoc, CellDoc, ControllerDoc, EntryDoc, FingerprintDoc, RefineDoc, SettingsDoc, SplitDoc,
     StateRef,
 };
-pub use system::{ModeDoc, RegionDoc, SystemDoc};
+pub use system::{ContinuousDoc, DiscreteInputDoc, ModeDoc, RegionDoc, SampleDoc, SystemDoc};
 
 use serde::{Deserialize, Serialize, Serializer};
 

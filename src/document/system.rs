@@ -26,10 +26,54 @@ pub struct SystemDoc {
     /// The disturbance set W (a disturbed system only).
     #[serde(rename = "W", default, skip_serializing_if = "Option::is_none")]
     pub w: Option<PolytopeDoc>,
+    /// The discrete input the controller chooses (a switched system only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub discrete_input: Option<DiscreteInputDoc>,
+    /// The sampling period of the continuous-time modes (a sampled system only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sample: Option<SampleDoc>,
     /// The modes, in declaration order.
     pub modes: Vec<ModeDoc>,
     /// The regions, in declaration order.
     pub regions: Vec<RegionDoc>,
+}
+
+/// `input s in { v1, v2 };`: a discrete input chosen by the controller.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DiscreteInputDoc {
+    /// Its name.
+    pub name: String,
+    /// Its values, in declaration order.
+    pub values: Vec<String>,
+}
+
+/// `sample tau = 0.5;`: the period of the zero-order hold.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SampleDoc {
+    /// The period's name.
+    pub name: String,
+    /// The period.
+    pub tau: Num,
+}
+
+/// A mode's continuous-time form `dx/dt = A x + B u + E w + f`, as written (its `A`, `B`,
+/// `E`, `f` in the mode are the sampled ones).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContinuousDoc {
+    /// `A`, n×n.
+    #[serde(rename = "A")]
+    pub a: MatrixDoc,
+    /// `B`, n×m.
+    #[serde(rename = "B")]
+    pub b: MatrixDoc,
+    /// `E`, n×q (a disturbed system only).
+    #[serde(rename = "E", default, skip_serializing_if = "Option::is_none")]
+    pub e: Option<MatrixDoc>,
+    /// The affine term.
+    pub f: Vec<Num>,
 }
 
 /// A mode: `x+ = A x + B u + E w + f` on `domain` (already cut by X).
@@ -51,6 +95,12 @@ pub struct ModeDoc {
     pub f: Vec<Num>,
     /// Where the mode applies.
     pub domain: PolytopeDoc,
+    /// The value of the discrete input that chooses the mode (absent: every value).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub when: Option<String>,
+    /// The continuous-time form it was sampled from (a mode written `dx/dt = …` only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub continuous: Option<ContinuousDoc>,
 }
 
 /// A region: the union of its convex pieces.
@@ -84,6 +134,11 @@ pub fn system_changes(old: &SystemDoc, new: &SystemDoc) -> Vec<String> {
         (new.x == old.x, "the state set X"),
         (new.u == old.u, "the input set U"),
         (new.w == old.w, "the disturbance set W"),
+        (
+            new.discrete_input == old.discrete_input,
+            "the discrete input",
+        ),
+        (new.sample == old.sample, "the sampling period"),
     ];
     let mut out: Vec<String> = heads
         .iter()
@@ -102,6 +157,8 @@ pub fn system_changes(old: &SystemDoc, new: &SystemDoc) -> Vec<String> {
                 ("E", a.e == b.e),
                 ("f", a.f == b.f),
                 ("domain", a.domain == b.domain),
+                ("when", a.when == b.when),
+                ("continuous form", a.continuous == b.continuous),
             ]
             .into_iter()
             .filter(|(_, same)| !same)

@@ -13,7 +13,7 @@ use super::{matrix_doc, polytope_doc, to_value};
 use crate::abstraction::{vertices_of, Abstraction};
 use crate::document::abstraction::{ABSTRACTION_FORMAT, ABSTRACTION_VERSION};
 use crate::document::{
-    fingerprint_of, nums, AbstractionDoc, AbstractionFingerprintDoc, BuildDoc, ModeDoc, Num,
+    fingerprint_of, nums, AbstractionDoc, ContinuousDoc, DiscreteInputDoc, SampleDoc, AbstractionFingerprintDoc, BuildDoc, ModeDoc, Num,
     OrderRowDoc, RegionDoc, RoundRowDoc, SplitDoc, StateDoc, StateRef, SystemDoc, TransitionDoc,
 };
 use crate::model::System;
@@ -43,6 +43,15 @@ pub fn system_doc(sys: &System) -> SystemDoc {
             e: sys.e(i).map(matrix_doc),
             f: nums(m.f().iter().copied()),
             domain: polytope_doc(&m.domain),
+            when: m
+                .when
+                .and_then(|v| sys.switch.as_ref().map(|s| s.values[v].clone())),
+            continuous: m.continuous.as_ref().map(|c| ContinuousDoc {
+                a: matrix_doc(&c.a),
+                b: matrix_doc(&c.b),
+                e: sys.disturbance.as_ref().map(|_| matrix_doc(&c.e)),
+                f: nums(c.f.iter().copied()),
+            }),
         })
         .collect();
     let regions = sys
@@ -62,6 +71,14 @@ pub fn system_doc(sys: &System) -> SystemDoc {
         x: polytope_doc(&sys.x),
         u: polytope_doc(&sys.u),
         w: sys.disturbance.as_ref().map(|d| polytope_doc(&d.w)),
+        discrete_input: sys.switch.as_ref().map(|s| DiscreteInputDoc {
+            name: s.name.clone(),
+            values: s.values.clone(),
+        }),
+        sample: sys.sample.as_ref().map(|s| SampleDoc {
+            name: s.name.clone(),
+            tau: Num(s.tau),
+        }),
         modes,
         regions,
     }

@@ -202,6 +202,12 @@ pub fn check(
     }
     for (j, (mj, hj)) in live.iter().enumerate() {
         for (mi, hi) in &live[..j] {
+            // Modes chosen by different values of the discrete input never apply together.
+            if let (Some(a), Some(b)) = (hi.when, hj.when) {
+                if a != b {
+                    continue;
+                }
+            }
             match mi.domain.intersect(&mj.domain) {
                 Ok(both) => match both.is_full_dim_at(scale) {
                     Ok(true) => errors.push(LowerError::ModeOverlap {
@@ -224,21 +230,33 @@ pub fn check(
     if !errors.is_empty() || live.is_empty() {
         return Some(scale);
     }
-    match uncovered(
-        x,
-        &live.iter().map(|(_, h)| h).collect::<Vec<_>>(),
-        s.state_vars.len(),
-        scale,
-    ) {
-        Ok(None) => {}
-        Ok(Some(p)) => errors.push(LowerError::Uncovered {
-            span: s.x_span,
-            help: format!(
-                "no mode applies around {}: add a mode there or widen a domain",
-                point(&p, &s.state_vars)
-            ),
-        }),
-        Err(e) => errors.push(geo(e, s.x_span)),
+    // Without a discrete input one cover; with one, a cover per value (the modes chosen by
+    // it and those without `when`).
+    let values: Vec<Option<usize>> = match &s.switch {
+        Some(sw) => (0..sw.values.len()).map(Some).collect(),
+        None => vec![None],
+    };
+    for v in values {
+        let of_v: Vec<_> = live
+            .iter()
+            .filter(|(_, h)| h.when.is_none() || h.when == v)
+            .map(|(_, h)| h)
+            .collect();
+        let under = match (v, &s.switch) {
+            (Some(v), Some(sw)) => format!(" when `{} == {}`", sw.name, sw.values[v]),
+            _ => String::new(),
+        };
+        match uncovered(x, &of_v, s.state_vars.len(), scale) {
+            Ok(None) => {}
+            Ok(Some(p)) => errors.push(LowerError::Uncovered {
+                span: s.x_span,
+                help: format!(
+                    "no mode applies{under} around {}: add a mode there or widen a domain",
+                    point(&p, &s.state_vars)
+                ),
+            }),
+            Err(e) => errors.push(geo(e, s.x_span)),
+        }
     }
     Some(scale)
 }

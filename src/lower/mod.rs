@@ -8,9 +8,11 @@
 
 pub mod dump;
 mod geometry;
+pub mod sample;
 
 use crate::diagnostics::{render_plain, Span};
-use crate::model::{Disturbance, Mode, Program, Region, Spec, System};
+use crate::model::{Continuous, Disturbance, Mode, Program, Region, Sample, Spec, Switch, System};
+use nalgebra::DMatrix;
 use crate::polytope::{AffineMap, Polytope};
 use crate::sema::{HSystem, Hir, Row};
 use miette::Diagnostic;
@@ -456,20 +458,21 @@ fn lower_system(s: &HSystem) -> Result<System, Vec<LowerError>> {
         });
     }
     let mut modes = Vec::new();
+    let mut e_of = Vec::new();
     for md in &s.modes {
         let rows: Vec<&Row> = md.domain.rows.iter().chain(s.x_rows.iter()).collect();
+        let (map, e, continuous) = mode_map(md, s.sample.as_ref());
         match rows_polytope(n, &rows, md.domain.span) {
             Ok(domain) => modes.push(Mode {
                 name: md.name.clone(),
                 domain,
-                map: AffineMap {
-                    a: md.a.clone(),
-                    b: md.b.clone(),
-                    f: md.f.clone(),
-                },
+                map,
+                when: md.when,
+                continuous,
             }),
             Err(e) => errors.push(e),
         }
+        e_of.push(e);
     }
     let (x, u) = match (x, u) {
         (Ok(x), Ok(u)) => (x, u),
@@ -483,7 +486,7 @@ fn lower_system(s: &HSystem) -> Result<System, Vec<LowerError>> {
         return Err(errors);
     }
     let scale = geometry::check(s, &x, &u, &regions, &modes, &mut errors);
-    let disturbance = disturbance(s, scale, &mut errors);
+    let disturbance = disturbance(s, e_of, scale, &mut errors);
     if !errors.is_empty() {
         return Err(errors);
     }
@@ -498,7 +501,40 @@ fn lower_system(s: &HSystem) -> Result<System, Vec<LowerError>> {
         abstraction: s.abstraction.clone(),
         controller: s.controller.clone(),
         disturbance,
+        switch: s.switch.as_ref().map(|sw| Switch {
+            name: sw.name.clone(),
+            values: sw.values.clone(),
+        }),
+        sample: s.sample.as_ref().map(|h| Sample {
+            name: h.name.clone(),
+            tau: h.tau,
+        }),
     })
+}
+
+/// A mode's discrete-time map and `E`: as written for `x' = …`, by zero-order hold over the
+/// sampling period for `dx/dt = …` (with the continuous form kept for the outputs).
+fn mode_map(
+    md: &crate::sema::HMode,
+    sample: Option<&crate::sema::HSample>,
+) -> (AffineMap, DMatrix<f64>, Option<Continuous>) {
+    let written = AffineMap {
+        a: md.a.clone(),
+        b: md.b.clone(),
+        f: md.f.clone(),
+    };
+    // Sema reports a continuous mode without a period, so `sample` is there when needed.
+    let (true, Some(h)) = (md.continuous, sample) else {
+        return (written, md.e.clone(), None);
+    };
+    let c = Continuous {
+        a: md.a.clone(),
+        b: md.b.clone(),
+        f: md.f.clone(),
+        e: md.e.clone(),
+    };
+    let (a, b, f, e) = sample::zero_order_hold(&c, h.tau);
+    (AffineMap { a, b, f }, e, Some(c))
 }
 
 /// The disturbance of a system: W checked bounded and full-dimensional; `None` without a
@@ -508,6 +544,7 @@ fn lower_system(s: &HSystem) -> Result<System, Vec<LowerError>> {
 /// itself failed its checks and the system has no scale).
 fn disturbance(
     s: &HSystem,
+    e: Vec<DMatrix<f64>>,
     scale: Option<f64>,
     errors: &mut Vec<LowerError>,
 ) -> Option<Disturbance> {
@@ -531,7 +568,6 @@ fn disturbance(
         errors.push(e);
         return None;
     }
-    let e: Vec<_> = s.modes.iter().map(|m| m.e.clone()).collect();
     if e.iter().all(|e| e.iter().all(|v| *v == 0.0)) {
         return None;
     }

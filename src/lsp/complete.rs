@@ -378,7 +378,15 @@ fn system_children(
                     ));
                 }
             }
-            SysItem::Const(c) => ch.push(symbol(
+            SysItem::Switch(w) => ch.push(symbol(
+                &w.name.name,
+                "discrete input",
+                SymbolKind::ENUM,
+                range(w.span),
+                range(w.name.span),
+                Vec::new(),
+            )),
+            SysItem::Const(c) | SysItem::Sample(c) => ch.push(symbol(
                 &c.name.name,
                 "const",
                 SymbolKind::CONSTANT,

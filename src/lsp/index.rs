@@ -159,7 +159,10 @@ impl Builder<'_> {
                             SysItem::State(v) | SysItem::Input(v) | SysItem::Disturbance(v) => {
                                 sc.vars.extend(v.vars.iter().map(|d| d.name.name.clone()))
                             }
-                            SysItem::Const(c) => {
+                            SysItem::Switch(w) => {
+                                sc.vars.insert(w.name.name.clone());
+                            }
+                            SysItem::Const(c) | SysItem::Sample(c) => {
                                 sc.consts.insert(c.name.name.clone());
                             }
                             SysItem::Region(r) => {
@@ -284,7 +287,11 @@ impl Builder<'_> {
                         self.constraints(sys, w);
                     }
                 }
-                SysItem::Const(c) => {
+                SysItem::Switch(w) => {
+                    let sym = Sym::Var(name.clone(), w.name.name.clone());
+                    self.push(w.name.span, sym, true);
+                }
+                SysItem::Const(c) | SysItem::Sample(c) => {
                     let sym = Sym::Const(Some(name.clone()), c.name.name.clone());
                     self.push(c.name.span, sym, true);
                     self.expr(sys, &c.value);
@@ -300,7 +307,12 @@ impl Builder<'_> {
                         Sym::Mode(name.clone(), m.name.name.clone()),
                         true,
                     );
-                    self.set(sys, &m.domain);
+                    if let Some(d) = &m.domain {
+                        self.set(sys, d);
+                    }
+                    if let Some(w) = &m.when {
+                        self.name_ref(sys, &w.input.name, w.input.span);
+                    }
                     for st in &m.stmts {
                         self.name_ref(sys, &st.target.name, st.target.span);
                         self.expr(sys, &st.value);

@@ -6,7 +6,7 @@
 //! exactly one equation; inputs and disturbances are never primed.
 
 use super::eval::{Ctx, NameRef, Val};
-use super::{did_you_mean, Analyzer, HMode, HRegion, Piece, SemaError, Vars};
+use super::{did_you_mean, Analyzer, HMode, HRegion, HSwitch, Piece, SemaError, Vars};
 use crate::diagnostics::Span;
 use crate::syntax::ast;
 use nalgebra::{DMatrix, DVector};
@@ -23,17 +23,27 @@ impl Analyzer {
         names: &BTreeMap<String, NameRef>,
         regions: &[HRegion],
         all: Vars,
+        switch: Option<&HSwitch>,
     ) -> Option<HMode> {
         let (state, input) = (all.state, all.input);
         let before = self.errors.len();
-        let pieces = self.set_pieces(&m.domain, names, regions, all, "a mode domain");
-        if pieces.len() > 1 {
+        let pieces = match &m.domain {
+            Some(d) => self.set_pieces(d, names, regions, all, "a mode domain"),
+            // No `on`: the mode applies on all of X (no rows of its own).
+            None => vec![Piece {
+                rows: Vec::new(),
+                span: m.name.span,
+            }],
+        };
+        if let (true, Some(d)) = (pieces.len() > 1, &m.domain) {
             self.errors.push(SemaError::ModeDomainUnion {
                 mode: m.name.name.clone(),
                 pieces: pieces.len(),
-                span: m.domain.span,
+                span: d.span,
             });
         }
+        let when = m.when.as_ref().and_then(|w| self.when(w, switch));
+        self.time_form(m);
         let n = state.len();
         let k = input.len();
         let mut a = DMatrix::zeros(n, n);
@@ -144,13 +154,61 @@ impl Analyzer {
             span: m.name.span,
             domain: pieces.into_iter().next().unwrap_or(Piece {
                 rows: Vec::new(),
-                span: m.domain.span,
+                span: m.name.span,
             }),
             a,
             b,
             f,
             e,
+            when,
+            continuous: m.stmts.first().is_some_and(|st| st.derivative),
         })
+    }
+
+    /// The value index of `when s == v`, reporting a name that is not the discrete input or
+    /// a value it does not have.
+    fn when(&mut self, w: &ast::When, switch: Option<&HSwitch>) -> Option<usize> {
+        let Some(sw) = switch.filter(|sw| sw.name == w.input.name) else {
+            let help = match switch {
+                Some(sw) => format!("the discrete input of this system is `{}`", sw.name),
+                None => "declare a discrete input first: `input s in { on, off };`".to_string(),
+            };
+            self.errors.push(SemaError::UnknownName {
+                what: "discrete input",
+                name: w.input.name.clone(),
+                span: w.input.span,
+                help,
+            });
+            return None;
+        };
+        let found = sw.values.iter().position(|v| *v == w.value.name);
+        if found.is_none() {
+            let cands: Vec<&str> = sw.values.iter().map(|v| v.as_str()).collect();
+            let help = did_you_mean(
+                &w.value.name,
+                &cands,
+                &format!("`{}` takes the values {}", sw.name, sw.values.join(", ")),
+            );
+            self.errors.push(SemaError::UnknownName {
+                what: "value",
+                name: w.value.name.clone(),
+                span: w.value.span,
+                help,
+            });
+        }
+        found
+    }
+
+    /// Reports a mode whose equations mix `x' = …` and `dx/dt = …`.
+    fn time_form(&mut self, m: &ast::ModeDecl) {
+        let Some(first) = m.stmts.first() else { return };
+        if let Some(other) = m.stmts.iter().find(|st| st.derivative != first.derivative) {
+            self.errors.push(SemaError::MixedTime {
+                mode: m.name.name.clone(),
+                span: other.target.span,
+                first: first.target.span,
+            });
+        }
     }
 
     /// Reports a primed target `t` that is not a state variable (a constant, a region, a

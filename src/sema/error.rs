@@ -472,6 +472,52 @@ pub enum SemaError {
         #[label("first declaration")]
         first: Span,
     },
+    /// A sampling period that is not a positive finite number.
+    #[error("the sampling period `{name}` is {value}")]
+    #[diagnostic(
+        code(pwac::sema::bad_sample),
+        help("continuous-time modes are sampled every `{name}` time units: give a positive, finite period such as `sample {name} = 0.5;`")
+    )]
+    BadSample {
+        /// The period's name.
+        name: String,
+        /// Its value.
+        value: f64,
+        /// The value.
+        #[label("must be positive and finite")]
+        span: Span,
+    },
+    /// A continuous-time mode in a system without a sampling period.
+    #[error("mode `{mode}` is in continuous time but system `{system}` has no sampling period")]
+    #[diagnostic(
+        code(pwac::sema::missing_sample),
+        help("declare the period in the system, e.g. `sample tau = 0.5;`, or write the next state `x1' = …` instead of `dx1/dt = …`")
+    )]
+    MissingSample {
+        /// The mode.
+        mode: String,
+        /// The system.
+        system: String,
+        /// The first derivative equation.
+        #[label("a derivative")]
+        span: Span,
+    },
+    /// A mode that mixes next-state and derivative equations.
+    #[error("mode `{mode}` mixes `x'` and `dx/dt` equations")]
+    #[diagnostic(
+        code(pwac::sema::mixed_time),
+        help("a mode is either discrete (`x1' = …`, the next state) or continuous (`dx1/dt = …`, sampled by `sample`): write all its equations in one form")
+    )]
+    MixedTime {
+        /// The mode.
+        mode: String,
+        /// An equation of the other form.
+        #[label("this equation")]
+        span: Span,
+        /// The first equation.
+        #[label("the first one is of the other form")]
+        first: Span,
+    },
     /// `<` or `>`.
     #[error("strict inequality `{op}`")]
     #[diagnostic(

@@ -65,11 +65,15 @@ pub fn lint(file: &ast::File) -> Vec<Lint> {
         for it in &sys.items {
             match it {
                 SysItem::Region(r) => push_sets(&r.set, &mut sets),
-                SysItem::Mode(m) => push_sets(&m.domain, &mut sets),
+                SysItem::Mode(m) => {
+                    if let Some(d) = &m.domain {
+                        push_sets(d, &mut sets)
+                    }
+                }
                 SysItem::State(v) | SysItem::Input(v) | SysItem::Disturbance(v) => {
                     sets.extend(v.where_clause.as_ref())
                 }
-                SysItem::Const(_) => {}
+                SysItem::Const(_) | SysItem::Switch(_) | SysItem::Sample(_) => {}
             }
         }
         for set in sets {

@@ -114,6 +114,28 @@ pub struct HMode {
     pub f: DVector<f64>,
     /// `E`, `n × q` (zero without a disturbance term).
     pub e: DMatrix<f64>,
+    /// The value (index into the system's discrete input) the mode is chosen by (`when`).
+    pub when: Option<usize>,
+    /// `dx/dt = …`: `A`, `B`, `f`, `E` are of the derivative (sampled when lowered).
+    pub continuous: bool,
+}
+
+/// A discrete input chosen by the controller (`input s in { on, off };`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct HSwitch {
+    /// Its name.
+    pub name: String,
+    /// Its values, in the order written.
+    pub values: Vec<String>,
+}
+
+/// The sampling period of the continuous-time modes (`sample tau = 0.5;`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct HSample {
+    /// Its name (also a constant of the system).
+    pub name: String,
+    /// The period, positive and finite.
+    pub tau: f64,
 }
 
 /// A checked system (the HIR): everything numeric, nothing geometric checked yet.
@@ -145,6 +167,10 @@ pub struct HSystem {
     pub regions: Vec<HRegion>,
     /// Modes in order.
     pub modes: Vec<HMode>,
+    /// The discrete input, if declared.
+    pub switch: Option<HSwitch>,
+    /// The sampling period, if declared.
+    pub sample: Option<HSample>,
     /// Abstraction settings.
     pub abstraction: AbstractionSettings,
     /// Controller settings.

@@ -9,7 +9,8 @@
 //! that its specs are checked against them (`spec.rs`).
 
 use super::eval::{Ctx, NameRef, Space};
-use super::{Analyzer, Global, HRegion, HSystem, Row, SemaError, Vars};
+use super::eval::Val;
+use super::{Analyzer, Global, HRegion, HSample, HSwitch, HSystem, Row, SemaError, Vars};
 use crate::diagnostics::Span;
 use crate::model::{AbstractionSettings, ControllerSettings};
 use crate::syntax::ast::{self, SysItem};
@@ -56,8 +57,57 @@ impl Analyzer {
         };
         let mut regions: Vec<HRegion> = Vec::new();
         let mut modes = Vec::new();
+        let mut switch: Option<(HSwitch, Span)> = None;
+        let mut sample: Option<(HSample, Span)> = None;
         for item in &s.items {
             match item {
+                SysItem::Switch(d) => {
+                    if let Some((_, first)) = &switch {
+                        self.errors.push(SemaError::DuplicateDeclaration {
+                            kw: "discrete input",
+                            system: s.name.name.clone(),
+                            span: d.span,
+                            first: *first,
+                        });
+                        continue;
+                    }
+                    if self.declare_local(&d.name, &mut decls) {
+                        names.insert(d.name.name.clone(), NameRef::Other("discrete input"));
+                    }
+                    let mut seen: BTreeMap<String, Span> = BTreeMap::new();
+                    for v in &d.values {
+                        self.declare_local(v, &mut seen);
+                    }
+                    let values = d.values.iter().map(|v| v.name.clone()).collect();
+                    let h = HSwitch {
+                        name: d.name.name.clone(),
+                        values,
+                    };
+                    switch = Some((h, d.span));
+                }
+                SysItem::Sample(c) => {
+                    if let Some((_, first)) = &sample {
+                        self.errors.push(SemaError::DuplicateDeclaration {
+                            kw: "sample",
+                            system: s.name.name.clone(),
+                            span: c.span,
+                            first: *first,
+                        });
+                        continue;
+                    }
+                    let v = self.eval_const(&c.value, &names);
+                    if self.declare_local(&c.name, &mut decls) {
+                        let r = v.clone().map_or(NameRef::Failed, NameRef::Const);
+                        names.insert(c.name.name.clone(), r);
+                    }
+                    if let Some(tau) = v.and_then(|v| self.sample_period(&c.name.name, v, c)) {
+                        let h = HSample {
+                            name: c.name.name.clone(),
+                            tau,
+                        };
+                        sample = Some((h, c.span));
+                    }
+                }
                 SysItem::Const(c) => {
                     let v = self.eval_const(&c.value, &names);
                     if self.declare_local(&c.name, &mut decls) {
@@ -93,7 +143,8 @@ impl Analyzer {
                     }
                 }
                 SysItem::Mode(m) => {
-                    let h = self.mode(m, &names, &regions, vars);
+                    let sw = switch.as_ref().map(|(h, _)| h);
+                    let h = self.mode(m, &names, &regions, vars, sw);
                     if self.declare_local(&m.name, &mut decls) {
                         names.insert(m.name.name.clone(), NameRef::Other("mode"));
                         if let Some(h) = h {
@@ -102,6 +153,9 @@ impl Analyzer {
                     }
                 }
             }
+        }
+        if sample.is_none() {
+            self.needs_sample(s);
         }
         let kinds = names.iter().map(|(k, v)| (k.clone(), v.kind())).collect();
         self.sys_names.insert(s.name.name.clone(), kinds);
@@ -122,6 +176,8 @@ impl Analyzer {
             w_span: dist_decl.map(|d| d.span).unwrap_or(s.name.span),
             regions,
             modes,
+            switch: switch.map(|(h, _)| h),
+            sample: sample.map(|(h, _)| h),
             abstraction: AbstractionSettings::default(),
             controller: ControllerSettings::default(),
         })
@@ -199,6 +255,45 @@ impl Analyzer {
             state_vars,
             input_vars,
             dist_vars,
+        }
+    }
+
+    /// The sampling period of `sample NAME = value;`, when it is a positive finite number.
+    fn sample_period(&mut self, name: &str, v: Val, c: &ast::ConstDecl) -> Option<f64> {
+        let Val::Num(tau) = v else {
+            self.errors.push(SemaError::NotScalar {
+                found: v.describe(),
+                span: c.value.span,
+                help: "the sampling period is one number: `sample tau = 0.5;`".into(),
+            });
+            return None;
+        };
+        if tau.is_finite() && tau > 0.0 {
+            return Some(tau);
+        }
+        self.errors.push(SemaError::BadSample {
+            name: name.to_string(),
+            value: tau,
+            span: c.value.span,
+        });
+        None
+    }
+
+    /// Reports the continuous-time modes of a system without `sample` (a mode whose
+    /// equations are all of the derivative).
+    fn needs_sample(&mut self, s: &ast::SystemDecl) {
+        for item in &s.items {
+            let SysItem::Mode(m) = item else { continue };
+            let Some(st) = m.stmts.iter().find(|st| st.derivative) else {
+                continue;
+            };
+            if m.stmts.iter().all(|st| st.derivative) {
+                self.errors.push(SemaError::MissingSample {
+                    mode: m.name.name.clone(),
+                    system: s.name.name.clone(),
+                    span: st.target.span,
+                });
+            }
         }
     }
 

@@ -100,6 +100,32 @@ pub enum SysItem {
     Region(RegionDecl),
     /// `mode NAME on … { … }`
     Mode(ModeDecl),
+    /// `input s in { on, off };`: a discrete input the controller chooses at every step.
+    Switch(SwitchDecl),
+    /// `sample tau = 0.5;`: the sampling period of the continuous-time modes.
+    Sample(ConstDecl),
+}
+
+/// `input NAME in { v1, v2, … };`
+#[derive(Debug, Clone, PartialEq)]
+pub struct SwitchDecl {
+    /// The discrete input's name.
+    pub name: Ident,
+    /// Its values, in the order written.
+    pub values: Vec<Ident>,
+    /// The whole declaration.
+    pub span: Span,
+}
+
+/// `when NAME == VALUE`: the value of the discrete input under which a mode applies.
+#[derive(Debug, Clone, PartialEq)]
+pub struct When {
+    /// The discrete input.
+    pub input: Ident,
+    /// Its value.
+    pub value: Ident,
+    /// The whole guard.
+    pub span: Span,
 }
 
 /// A `state`, `input` or `disturbance` declaration.
@@ -199,13 +225,15 @@ pub struct Constraint {
     pub span: Span,
 }
 
-/// `mode NAME on SET { x1' = …; … }`
+/// `mode NAME on SET when s == v { x1' = …; … }` (`on` or `when` may be left out, not both)
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModeDecl {
     /// Its name.
     pub name: Ident,
-    /// Its domain.
-    pub domain: SetExpr,
+    /// Its domain (`None`: no `on`, the mode applies on all of X).
+    pub domain: Option<SetExpr>,
+    /// The value of the discrete input it is chosen by, if any.
+    pub when: Option<When>,
     /// The dynamics equations.
     pub stmts: Vec<DynStmt>,
     /// The `{ … }` body.
@@ -214,11 +242,13 @@ pub struct ModeDecl {
     pub span: Span,
 }
 
-/// `NAME' = EXPR;`
+/// `NAME' = EXPR;` or `dNAME/dt = EXPR;`
 #[derive(Debug, Clone, PartialEq)]
 pub struct DynStmt {
-    /// The primed name.
+    /// The primed (or differentiated) name.
     pub target: Ident,
+    /// `dNAME/dt`: the equation gives the derivative, not the next state.
+    pub derivative: bool,
     /// The right-hand side.
     pub value: Expr,
     /// The whole statement.

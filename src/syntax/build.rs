@@ -224,50 +224,99 @@ fn build_system(p: Pair<'_, Rule>) -> SystemDecl {
                     span: qspan,
                 }));
             }
-            Rule::mode_decl => {
-                let mut mi = kids(q.clone());
-                let (Some(n), Some(s)) = (mi.next(), mi.next()) else {
-                    continue;
-                };
-                let stmts: Vec<DynStmt> = mi
-                    .filter(|r| r.as_rule() == Rule::dyn_stmt)
-                    .map(|r| {
-                        let rspan = sp(&r);
-                        let mut di = kids(r);
-                        let target = di.next().map(|t| ident(&t)).unwrap_or(Ident {
-                            name: String::new(),
-                            span: rspan,
-                        });
-                        let value = di
-                            .next()
-                            .map(build_expr)
-                            .unwrap_or_else(|| empty_expr(rspan));
-                        DynStmt {
-                            target,
-                            value,
-                            span: rspan,
-                        }
-                    })
-                    .collect();
-                // The body runs from the `{` after the domain to the end.
-                let lb = q
-                    .clone()
-                    .into_inner()
-                    .find(|r| r.as_rule() == Rule::lbrace)
-                    .map(|r| r.as_span().start())
-                    .unwrap_or(qspan.start);
-                items.push(SysItem::Mode(ModeDecl {
+            Rule::mode_decl => items.push(SysItem::Mode(build_mode(q))),
+            Rule::switch_decl => {
+                let mut si = kids(q).filter(|r| r.as_rule() == Rule::ident);
+                let Some(n) = si.next() else { continue };
+                items.push(SysItem::Switch(SwitchDecl {
                     name: ident(&n),
-                    domain: build_set(s),
-                    stmts,
-                    body_span: Span::new(lb, qspan.end),
+                    values: si.map(|v| ident(&v)).collect(),
                     span: qspan,
                 }));
             }
+            Rule::sample_decl => items.push(SysItem::Sample(build_const(q))),
             _ => {}
         }
     }
     SystemDecl { name, items, span }
+}
+
+fn build_mode(q: Pair<'_, Rule>) -> ModeDecl {
+    let qspan = sp(&q);
+    let mut name = Ident {
+        name: String::new(),
+        span: qspan,
+    };
+    let (mut domain, mut when, mut stmts) = (None, None, Vec::new());
+    for r in kids(q.clone()) {
+        match r.as_rule() {
+            Rule::ident => name = ident(&r),
+            Rule::set_expr => domain = Some(build_set(r)),
+            Rule::mode_when => {
+                let wspan = sp(&r);
+                let mut wi = kids(r).filter(|k| k.as_rule() == Rule::ident);
+                if let (Some(i), Some(v)) = (wi.next(), wi.next()) {
+                    when = Some(When {
+                        input: ident(&i),
+                        value: ident(&v),
+                        span: wspan,
+                    });
+                }
+            }
+            Rule::dyn_stmt => stmts.push(build_dyn_stmt(r)),
+            _ => {}
+        }
+    }
+    // The body runs from the `{` after the domain to the end.
+    let lb = q
+        .clone()
+        .into_inner()
+        .find(|r| r.as_rule() == Rule::lbrace)
+        .map(|r| r.as_span().start())
+        .unwrap_or(qspan.start);
+    ModeDecl {
+        name,
+        domain,
+        when,
+        stmts,
+        body_span: Span::new(lb, qspan.end),
+        span: qspan,
+    }
+}
+
+fn build_dyn_stmt(r: Pair<'_, Rule>) -> DynStmt {
+    let rspan = sp(&r);
+    let mut di = kids(r);
+    let (target, derivative) = match di.next() {
+        Some(t) if t.as_rule() == Rule::deriv => {
+            let inner = kids(t.clone()).next().map_or(
+                Ident {
+                    name: String::new(),
+                    span: sp(&t),
+                },
+                |i| ident(&i),
+            );
+            (inner, true)
+        }
+        Some(t) => (ident(&t), false),
+        None => (
+            Ident {
+                name: String::new(),
+                span: rspan,
+            },
+            false,
+        ),
+    };
+    let value = di
+        .next()
+        .map(build_expr)
+        .unwrap_or_else(|| empty_expr(rspan));
+    DynStmt {
+        target,
+        derivative,
+        value,
+        span: rspan,
+    }
 }
 
 fn build_set(p: Pair<'_, Rule>) -> SetExpr {

@@ -410,6 +410,11 @@ fn rule_words(rule: Rule) -> Option<(u8, &'static str)> {
         kw_use => (1, "`use`"),
         kw_abstraction => (1, "`abstraction`"),
         kw_controller => (1, "`controller`"),
+        kw_sample => (1, "`sample`"),
+        kw_when => (1, "`when`"),
+        eqeq => (0, "`==`"),
+        deriv => (3, "an equation such as `dx1/dt = -x1`"),
+        mode_when => (4, "`when`"),
         ident | ltl_name | ltl_prop => (2, "a name"),
         number | setting_num | ltl_number => (2, "a number"),
         ltl_bound => (2, "a number"),
@@ -424,7 +429,8 @@ fn rule_words(rule: Rule) -> Option<(u8, &'static str)> {
         var_decl => (2, "a variable name"),
         where_clause => (4, "`where`"),
         dyn_stmt => (3, "an equation such as `x1' = 0.5 x1`"),
-        state_decl | input_decl | disturbance_decl | region_decl | mode_decl => {
+        state_decl | input_decl | switch_decl | sample_decl | disturbance_decl | region_decl
+        | mode_decl => {
             (3, "a system item")
         }
         ltl | ltl_unit | ltl_primary | ltl_paren | ltl_true | ltl_false | ltl_call | ltl_arg => {
