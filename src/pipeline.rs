@@ -248,6 +248,7 @@ pub fn refine_tasks<'a>(
         .map(|spec| {
             let props = synthesis::spec_propositions(sys, &spec.body);
             let choice = choose(o, sys, spec);
+            switch_supported(sys, "spec-guided refinement", true)?;
             if let SpecBody::Ltl(f) = &spec.body {
                 if let Some(frag) = crate::ltl::fragment::fragment(f).map_err(SolveError::Ltl)? {
                     return Err(SolveError::Synthesis(SynthesisError::RefineNeedsCoSafe {
@@ -273,6 +274,18 @@ pub fn refine_tasks<'a>(
             })
         })
         .collect()
+}
+
+/// Refuses `what` (when it is asked for) on a system with a discrete input: the classes
+/// with a discrete value exist for the label components of a uniform A_M only.
+fn switch_supported(sys: &System, what: &str, asked: bool) -> Result<(), SolveError> {
+    if asked && sys.switch.is_some() {
+        return Err(SolveError::Synthesis(SynthesisError::SwitchUnsupported {
+            system: sys.name.clone(),
+            what: what.to_string(),
+        }));
+    }
+    Ok(())
 }
 
 /// A system's region names in declaration order (a spec's automaton is numbered over
@@ -442,6 +455,8 @@ pub fn synthesize_spec_cached(
     max_memory: usize,
 ) -> Result<(Controller, Automaton), SolveError> {
     let props = synthesis::spec_propositions(sys, &spec.body);
+    switch_supported(sys, "paper semantics", semantics == Semantics::Paper)?;
+    switch_supported(sys, "an input grid", grid.is_some())?;
     match (semantics, &spec.body) {
         (Semantics::Paper, SpecBody::Runs(runs)) => {
             let dfa = synthesis::spec_dfa(&spec.body, &props).map_err(SolveError::Ltl)?;

@@ -639,6 +639,8 @@ impl<'a, B: Backend> Adaptive<'a, B> {
                 poly: node.poly.clone(),
                 volume: node.volume,
                 exits: node.exits.clone(),
+                // Refinement refuses a system with a discrete input (`refine_needs_no_switch`).
+                choices: Vec::new(),
             });
             if !with_transitions(s) {
                 continue;
@@ -654,6 +656,7 @@ impl<'a, B: Backend> Adaptive<'a, B> {
                     from: id,
                     to: t,
                     inputs: l.clone(),
+                    choice: None,
                 });
             }
             if let Some(r) = rem {
@@ -661,6 +664,7 @@ impl<'a, B: Backend> Adaptive<'a, B> {
                     from: id,
                     to: r,
                     inputs: self.u.clone(),
+                    choice: None,
                 });
             }
         }

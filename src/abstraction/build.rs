@@ -14,7 +14,8 @@ use super::backend::{rows_of, Backend, GResult, Row};
 use super::names;
 use super::planar::quant;
 use super::{
-    Abstraction, AbstractionError, BuildOptions, Cell, OrderStats, OrderTarget, Transition,
+    Abstraction, AbstractionError, BuildOptions, Cell, CellChoice, OrderStats, OrderTarget,
+    Transition,
 };
 use crate::model::System;
 use crate::polytope::{self, Norm, Polytope, SplitPolicy};
@@ -40,14 +41,36 @@ pub(super) struct Item<C> {
     /// Its stable name (see [`super::names`]).
     pub(super) name: String,
     pub(super) mode: usize,
+    /// Per value of the discrete input, the mode that applies (empty without one; then
+    /// `mode` is the only one).
+    pub(super) alts: Vec<usize>,
     pub(super) labels: Vec<usize>,
     pub(super) lo: Vec<f64>,
     pub(super) hi: Vec<f64>,
     pub(super) key: Vec<i64>,
 }
 
-/// One pair `Y_j ∩ Pre_i(Y_k)` that is full-dimensional.
+impl<C> Item<C> {
+    /// The `(value of the discrete input, mode)` that can apply in the cell: its one mode
+    /// without a discrete input, one per value with one.
+    pub(super) fn choices(&self) -> Vec<(Option<usize>, usize)> {
+        if self.alts.is_empty() {
+            vec![(None, self.mode)]
+        } else {
+            self.alts
+                .iter()
+                .copied()
+                .enumerate()
+                .map(|(v, m)| (Some(v), m))
+                .collect()
+        }
+    }
+}
+
+/// One pair `Y_j ∩ Pre_i(Y_k)` that is full-dimensional (`i` the mode of `choice`).
 struct Pair<C> {
+    choice: Option<usize>,
+    mode: usize,
     to: usize,
     set: C,
     label: Option<Polytope>,
@@ -147,10 +170,10 @@ pub fn run<B: Backend>(
         let rem_edges = if rem.exists {
             remainder_edges(b, sys, &cur, &rem, last).map_err(&w)?
         } else {
-            vec![None; cur.len()]
+            vec![Vec::new(); cur.len()]
         };
         let n_trans = pairs.iter().map(Vec::len).sum::<usize>()
-            + rem_edges.iter().filter(|e| e.is_some()).count();
+            + rem_edges.iter().map(Vec::len).sum::<usize>();
         stats.push(OrderStats {
             order,
             states: cur.len() + usize::from(rem.exists),
@@ -269,6 +292,7 @@ pub(super) fn item<B: Backend>(b: &B, c: B::C, mode: usize, labels: Vec<usize>) 
         c,
         name: String::new(),
         mode,
+        alts: Vec::new(),
         labels,
         lo,
         hi,
@@ -276,13 +300,51 @@ pub(super) fn item<B: Backend>(b: &B, c: B::C, mode: usize, labels: Vec<usize>) 
     }
 }
 
-/// X_0: the mode domains in X, cut canonically by every convex piece of every region.
-pub(super) fn initial_cover<B: Backend>(b: &B, sys: &System) -> GResult<Vec<Item<B::C>>> {
-    let mut cells: Vec<(B::C, usize)> = Vec::new();
-    for i in 0..sys.modes.len() {
-        if let Some(c) = b.mode_cell(i)? {
-            cells.push((c, i));
+/// The pieces of X on which one mode per value of the discrete input applies: each a
+/// nonempty intersection of one domain per value, with those modes (without a discrete
+/// input, each mode's domain with that mode alone).
+fn panes<B: Backend>(b: &B, sys: &System) -> GResult<Vec<(B::C, Vec<usize>)>> {
+    let Some(sw) = &sys.switch else {
+        let mut out = Vec::new();
+        for i in 0..sys.modes.len() {
+            if let Some(c) = b.mode_cell(i)? {
+                out.push((c, vec![i]));
+            }
         }
+        return Ok(out);
+    };
+    let of =
+        |v: usize| (0..sys.modes.len()).filter(move |&i| sys.modes[i].when.is_none_or(|w| w == v));
+    let mut out: Vec<(B::C, Vec<usize>)> = Vec::new();
+    for i in of(0) {
+        if let Some(c) = b.mode_cell(i)? {
+            out.push((c, vec![i]));
+        }
+    }
+    for v in 1..sw.values.len() {
+        let mut next = Vec::new();
+        for (c, alts) in &out {
+            for i in of(v) {
+                if let Some(p) = b.clip(c, &rows_of(&sys.modes[i].domain))? {
+                    let mut a = alts.clone();
+                    a.push(i);
+                    next.push((p, a));
+                }
+            }
+        }
+        out = next;
+    }
+    Ok(out)
+}
+
+/// X_0: the mode domains in X (with a discrete input, the pieces where one mode per value
+/// applies), cut canonically by every convex piece of every region.
+pub(super) fn initial_cover<B: Backend>(b: &B, sys: &System) -> GResult<Vec<Item<B::C>>> {
+    let switched = sys.switch.is_some();
+    let mut cells: Vec<(B::C, (usize, Vec<usize>))> = Vec::new();
+    for (c, alts) in panes(b, sys)? {
+        let mode = alts.first().copied().unwrap_or_default();
+        cells.push((c, (mode, alts)));
     }
     for region in &sys.regions {
         for piece in &region.pieces {
@@ -293,13 +355,13 @@ pub(super) fn initial_cover<B: Backend>(b: &B, sys: &System) -> GResult<Vec<Item
                     None => next.push((p, mode)),
                     Some(_) if b.inside(&p, piece)? => next.push((p, mode)),
                     Some(inside) => {
-                        next.push((inside, mode));
+                        next.push((inside, mode.clone()));
                         for k in 0..rows.len() {
                             let mut cut: Vec<Row> = rows[..k].to_vec();
                             let (a, c) = &rows[k];
                             cut.push((a.iter().map(|v| -v).collect(), -c));
                             if let Some(q) = b.clip(&p, &cut)? {
-                                next.push((q, mode));
+                                next.push((q, mode.clone()));
                             }
                         }
                     }
@@ -309,7 +371,7 @@ pub(super) fn initial_cover<B: Backend>(b: &B, sys: &System) -> GResult<Vec<Item
         }
     }
     let mut out = Vec::with_capacity(cells.len());
-    for (c, mode) in cells {
+    for (c, (mode, alts)) in cells {
         let mut labels = Vec::new();
         for (ri, region) in sys.regions.iter().enumerate() {
             let mut inside = false;
@@ -323,7 +385,11 @@ pub(super) fn initial_cover<B: Backend>(b: &B, sys: &System) -> GResult<Vec<Item
                 labels.push(ri);
             }
         }
-        out.push(item(b, c, mode, labels));
+        let mut it = item(b, c, mode, labels);
+        if switched {
+            it.alts = alts;
+        }
+        out.push(it);
     }
     Ok(out)
 }
@@ -334,7 +400,12 @@ pub(super) fn name_initial<C>(cells: &mut [Item<C>], sys: &System) {
         .iter()
         .map(|it| {
             let regions = it.labels.iter().map(|&r| sys.regions[r].name.clone());
-            (sys.modes[it.mode].name.clone(), regions.collect())
+            let modes: Vec<&str> = it
+                .choices()
+                .iter()
+                .map(|&(_, m)| sys.modes[m].name.as_str())
+                .collect();
+            (modes.join("+"), regions.collect())
         })
         .collect();
     for (it, name) in cells.iter_mut().zip(names::initial_names(&desc)) {
@@ -437,7 +508,12 @@ fn compute_pairs<B: Backend>(
     order: usize,
     opts: &BuildOptions,
 ) -> GResult<Result<PairsBySource<B::C>, Stop>> {
-    let n_modes = cells.iter().map(|c| c.mode + 1).max().unwrap_or(0);
+    let n_modes = cells
+        .iter()
+        .flat_map(|c| c.choices())
+        .map(|(_, m)| m + 1)
+        .max()
+        .unwrap_or(0);
     let index = Index::new(cells);
     let eps = cells
         .iter()
@@ -447,9 +523,9 @@ fn compute_pairs<B: Backend>(
     let strict: Vec<Vec<bool>> = (0..n_modes).map(|m| b.image_dependent_axes(m)).collect();
     // Candidate targets of a source cell: the cells its image box meets. They are not
     // stored: on systems whose cells overlap a lot the lists run to billions of entries.
-    let cands = |it: &Item<B::C>| {
-        let (qlo, qhi) = b.image_box(it.mode, &it.c);
-        index.query(cells, &qlo, &qhi, &strict[it.mode], eps)
+    let cands = |it: &Item<B::C>, mode: usize| {
+        let (qlo, qhi) = b.image_box(mode, &it.c);
+        index.query(cells, &qlo, &qhi, &strict[mode], eps)
     };
     // The pre-sets, once per (mode, target), computed on first use: only pairs that some
     // candidate needs cost a pre-image, and a transition bound that trips early stops
@@ -475,16 +551,20 @@ fn compute_pairs<B: Backend>(
             if so_far > opts.max_transitions || over_budget(opts, total, so_far) {
                 return Ok(out);
             }
-            for k in cands(it) {
-                let Some(pre) = pre_of(it.mode, k)? else {
-                    continue;
-                };
-                if let Some(set) = b.meet(&it.c, pre)? {
-                    out.push(Pair {
-                        to: k,
-                        set,
-                        label: None,
-                    });
+            for (choice, mode) in it.choices() {
+                for k in cands(it, mode) {
+                    let Some(pre) = pre_of(mode, k)? else {
+                        continue;
+                    };
+                    if let Some(set) = b.meet(&it.c, pre)? {
+                        out.push(Pair {
+                            choice,
+                            mode,
+                            to: k,
+                            set,
+                            label: None,
+                        });
+                    }
                 }
             }
             found.fetch_add(out.len(), Ordering::Relaxed);
@@ -512,7 +592,7 @@ fn compute_pairs<B: Backend>(
             .try_for_each(|(j, out)| -> GResult<()> {
                 let it = &cells[j];
                 for p in out.iter_mut() {
-                    p.label = Some(b.label(it.mode, &it.c, &cells[p.to].c)?);
+                    p.label = Some(b.label(p.mode, &it.c, &cells[p.to].c)?);
                 }
                 Ok(())
             })?;
@@ -535,11 +615,30 @@ fn next_cover<B: Backend>(
     grid: f64,
     opts: &BuildOptions,
 ) -> GResult<Result<Vec<Item<B::C>>, Stop>> {
+    // With a discrete input, a cell's Bisim sets are the common refinement of its values'
+    // partitions (see `common_refinement`); without one, its pairs.
+    let refined: Vec<Option<Vec<B::C>>> = cells
+        .par_iter()
+        .zip(pairs)
+        .map(|(it, ps)| {
+            if it.alts.is_empty() {
+                Ok(None)
+            } else {
+                common_refinement(b, it, ps).map(Some)
+            }
+        })
+        .collect::<GResult<_>>()?;
     // Keys, splits and the pieces' keys in parallel; the de-duplication in pair order.
     let flat: Vec<(&B::C, usize)> = pairs
         .iter()
+        .zip(&refined)
         .enumerate()
-        .flat_map(|(j, ps)| ps.iter().map(move |p| (&p.set, j)))
+        .flat_map(|(j, (ps, r))| -> Vec<(&B::C, usize)> {
+            match r {
+                Some(r) => r.iter().map(|c| (c, j)).collect(),
+                None => ps.iter().map(|p| (&p.set, j)).collect(),
+            }
+        })
         .collect();
     let keys: Vec<Vec<i64>> = flat.par_iter().map(|(c, _)| b.key(c)).collect();
     let mut seen: HashSet<Vec<i64>> = HashSet::new();
@@ -565,6 +664,7 @@ fn next_cover<B: Backend>(
                     .into_iter()
                     .map(|p| {
                         let mut it = item(b, p, cells[*j].mode, cells[*j].labels.clone());
+                        it.alts.clone_from(&cells[*j].alts);
                         it.name = names::child_name(&cells[*j].name, &it.key);
                         it
                     })
@@ -607,6 +707,41 @@ fn next_cover<B: Backend>(
     Ok(Ok(out))
 }
 
+/// Bisim of a cell Y of a system with a discrete input: per value `v`, the sets
+/// `Y ∩ Pre_v(Y_k)` and the parts of Y that `v`'s mode takes out of X partition Y; their
+/// common refinement, less the pieces that every value takes out of X (the remainder's), is a
+/// partition of `Y ∩ ∪_v Pre_v(X)` on which every value's successor is one cell. Overlaying
+/// the values' sets instead would give overlapping cells that each value sees straddle.
+fn common_refinement<B: Backend>(b: &B, it: &Item<B::C>, ps: &[Pair<B::C>]) -> GResult<Vec<B::C>> {
+    // Each piece with whether some value so far keeps it in X.
+    let mut cur: Vec<(B::C, bool)> = vec![(it.c.clone(), false)];
+    for (choice, mode) in it.choices() {
+        let mut parts: Vec<(Vec<Row>, bool)> = Vec::new();
+        for p in ps.iter().filter(|p| p.choice == choice) {
+            parts.push((rows_of(&b.polytope(&p.set)?), true));
+        }
+        if !b.inside_pre_x(mode, &it.c)? {
+            for o in b.outside_pre_x(mode, &it.c)? {
+                parts.push((rows_of(&b.polytope(&o)?), false));
+            }
+        }
+        let mut next = Vec::new();
+        for (a, kept) in &cur {
+            for (rows, inside) in &parts {
+                if let Some(x) = b.clip(a, rows)? {
+                    next.push((x, *kept || *inside));
+                }
+            }
+        }
+        cur = next;
+    }
+    Ok(cur
+        .into_iter()
+        .filter(|(_, k)| *k)
+        .map(|(c, _)| c)
+        .collect())
+}
+
 /// The remainder of X_{M+1}, exactly and without volumes. `∪X_{M+1} ⊆ ∪X_M`, so a remainder
 /// never disappears. When X_M covers X, its union is all of X (a closed set covering X up to
 /// a null set is X), so `∪X_{M+1}` is `∪_j Y_j ∩ Pre_i(X)` up to the lower-dimensional sets
@@ -620,9 +755,22 @@ fn next_remainder<B: Backend>(
 ) -> GResult<Remainder<B::C>> {
     let mut outside = Vec::new();
     for it in cur {
-        if !b.inside_pre_x(it.mode, &it.c)? {
-            outside.extend(b.outside_pre_x(it.mode, &it.c)?);
+        // `Y \ ∪_i Pre_i(X)` over the modes that can apply in Y (one without a discrete
+        // input), as pieces: what no choice keeps in X.
+        let mut pieces = vec![it.c.clone()];
+        for (_, m) in it.choices() {
+            let mut next = Vec::new();
+            for p in &pieces {
+                if !b.inside_pre_x(m, p)? {
+                    next.extend(b.outside_pre_x(m, p)?);
+                }
+            }
+            pieces = next;
+            if pieces.is_empty() {
+                break;
+            }
         }
+        outside.extend(pieces);
     }
     if !rem.exists && outside.is_empty() {
         return Ok(Remainder {
@@ -635,9 +783,11 @@ fn next_remainder<B: Backend>(
     cover.extend(outside);
     for it in cur {
         for p in &rem.cover {
-            if let Some(pre) = b.pre(it.mode, p)? {
-                if let Some(q) = b.meet(&it.c, &pre)? {
-                    cover.push(q);
+            for (_, m) in it.choices() {
+                if let Some(pre) = b.pre(m, p)? {
+                    if let Some(q) = b.meet(&it.c, &pre)? {
+                        cover.push(q);
+                    }
                 }
             }
         }
@@ -661,10 +811,14 @@ fn remainder_edges<B: Backend>(
     cur: &[Item<B::C>],
     rem: &Remainder<B::C>,
     labels: bool,
-) -> GResult<Vec<Option<Option<Polytope>>>> {
+) -> GResult<Vec<RemEdges>> {
     let targets = &rem.cover;
     // Each remainder piece's pre-set, once per mode in use (not once per cell).
-    let modes: std::collections::BTreeSet<usize> = cur.iter().map(|it| it.mode).collect();
+    let modes: std::collections::BTreeSet<usize> = cur
+        .iter()
+        .flat_map(|it| it.choices())
+        .map(|(_, m)| m)
+        .collect();
     let jobs: Vec<(usize, usize)> = modes
         .iter()
         .flat_map(|&m| (0..targets.len()).map(move |p| (m, p)))
@@ -676,36 +830,49 @@ fn remainder_edges<B: Backend>(
     let pres: std::collections::HashMap<(usize, usize), Option<B::Pre>> =
         jobs.into_iter().zip(found).collect();
     let pre_of = |m: usize, p: usize| pres.get(&(m, p)).and_then(Option::as_ref);
-    cur.par_iter()
-        .map(|it| {
-            let mut hit: Vec<Polytope> = Vec::new();
-            let mut any = false;
-            if rem.unknown {
-                any = true;
-                if labels {
-                    hit.push(sys.u.clone());
-                }
+    let edge = |it: &Item<B::C>, mode: usize| -> GResult<Option<Option<Polytope>>> {
+        let mut hit: Vec<Polytope> = Vec::new();
+        let mut any = false;
+        if rem.unknown {
+            any = true;
+            if labels {
+                hit.push(sys.u.clone());
             }
-            for (pi, p) in targets.iter().enumerate() {
-                if let Some(pre) = pre_of(it.mode, pi) {
-                    if b.meet(&it.c, pre)?.is_some() {
-                        any = true;
-                        if labels {
-                            hit.push(b.label(it.mode, &it.c, p)?);
-                        }
+        }
+        for (pi, p) in targets.iter().enumerate() {
+            if let Some(pre) = pre_of(mode, pi) {
+                if b.meet(&it.c, pre)?.is_some() {
+                    any = true;
+                    if labels {
+                        hit.push(b.label(mode, &it.c, p)?);
                     }
                 }
             }
-            if !any {
-                return Ok(None);
+        }
+        if !any {
+            return Ok(None);
+        }
+        if !labels {
+            return Ok(Some(None));
+        }
+        Ok(Some(Some(box_hull(&hit, &sys.u)?)))
+    };
+    cur.par_iter()
+        .map(|it| {
+            let mut out = Vec::new();
+            for (choice, mode) in it.choices() {
+                if let Some(label) = edge(it, mode)? {
+                    out.push((choice, label));
+                }
             }
-            if !labels {
-                return Ok(Some(None));
-            }
-            Ok(Some(Some(box_hull(&hit, &sys.u)?)))
+            Ok(out)
         })
         .collect()
 }
+
+/// A cell's transitions into the remainder: per value of the discrete input that has one
+/// (one at most without a discrete input), its label (`None` below the emitted order).
+type RemEdges = Vec<(Option<usize>, Option<Polytope>)>;
 
 /// The smallest box containing the polytopes, intersected with U (U itself when a polytope's
 /// box cannot be computed).
@@ -757,36 +924,62 @@ fn finish<B: Backend>(
     cur: Vec<Item<B::C>>,
     pairs: Vec<Vec<Pair<B::C>>>,
     rem: Remainder<B::C>,
-    rem_edges: Vec<Option<Option<Polytope>>>,
+    rem_edges: Vec<RemEdges>,
     mut stats: Vec<OrderStats>,
     order: usize,
     t_start: Instant,
     lp_start: u64,
 ) -> GResult<Abstraction> {
-    let exits: Vec<Vec<Polytope>> = cur
+    // Per cell, the exits of every mode that can apply (one without a discrete input).
+    let exits: Vec<Vec<Vec<Polytope>>> = cur
         .par_iter()
-        .map(|it| b.exits(it.mode, &it.c))
+        .map(|it| {
+            it.choices()
+                .iter()
+                .map(|&(_, m)| b.exits(m, &it.c))
+                .collect::<GResult<_>>()
+        })
         .collect::<GResult<_>>()?;
     let rem_id = if rem.exists { Some(cur.len()) } else { None };
     let mut transitions = Vec::new();
     for (j, ps) in pairs.into_iter().enumerate() {
-        for p in ps {
-            transitions.push(Transition {
-                from: j,
-                to: p.to,
-                inputs: p.label.expect("labels are computed for the emitted order"),
-            });
-        }
-        if let (Some(r), Some(Some(l))) = (rem_id, &rem_edges[j]) {
-            transitions.push(Transition {
-                from: j,
-                to: r,
-                inputs: l.clone(),
-            });
+        // Per value of the discrete input, its pairs (in target order) and then its edge to
+        // the remainder: sorted by `(from, choice, to)`.
+        let mut ps = ps.into_iter().peekable();
+        for (choice, _) in cur[j].choices() {
+            while let Some(p) = ps.next_if(|p| p.choice == choice) {
+                transitions.push(Transition {
+                    from: j,
+                    to: p.to,
+                    inputs: p.label.expect("labels are computed for the emitted order"),
+                    choice,
+                });
+            }
+            let edge = rem_edges[j].iter().find(|(c, _)| *c == choice);
+            if let (Some(r), Some((_, Some(l)))) = (rem_id, edge) {
+                transitions.push(Transition {
+                    from: j,
+                    to: r,
+                    inputs: l.clone(),
+                    choice,
+                });
+            }
         }
     }
     let mut cells = Vec::with_capacity(cur.len());
-    for (id, (it, ex)) in cur.into_iter().zip(exits).enumerate() {
+    for (id, (it, mut ex)) in cur.into_iter().zip(exits).enumerate() {
+        let choices = if it.alts.is_empty() {
+            Vec::new()
+        } else {
+            it.alts
+                .iter()
+                .zip(&ex)
+                .map(|(&mode, e)| CellChoice {
+                    mode,
+                    exits: e.clone(),
+                })
+                .collect()
+        };
         cells.push(Cell {
             id,
             name: it.name,
@@ -794,7 +987,12 @@ fn finish<B: Backend>(
             labels: it.labels,
             volume: b.volume(&it.c)?,
             poly: b.polytope(&it.c)?,
-            exits: ex,
+            exits: if ex.is_empty() {
+                Vec::new()
+            } else {
+                ex.swap_remove(0)
+            },
+            choices,
         });
     }
     if let Some(last) = stats.last_mut() {

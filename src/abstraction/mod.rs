@@ -24,6 +24,20 @@ pub struct Cell {
     pub volume: f64,
     /// `{u ∈ U : ∃x ∈ cell, A x + B u + f ∉ X}` as polytopes (exits), possibly empty.
     pub exits: Vec<Polytope>,
+    /// Per value of the system's discrete input (empty without one): the mode that applies
+    /// in the cell under that value, and its exits. `mode` and `exits` above are those of
+    /// the first value.
+    pub choices: Vec<CellChoice>,
+}
+
+/// What one value of the discrete input does in a cell (docs/semantics.md, "Controlled
+/// switching").
+#[derive(Debug, Clone)]
+pub struct CellChoice {
+    /// The mode that applies in the cell under this value.
+    pub mode: usize,
+    /// Its exits: `{u ∈ U : ∃x ∈ cell, A x + B u + f ∉ X}` under that mode.
+    pub exits: Vec<Polytope>,
 }
 
 /// A transition `from → to` of A_M with its label V.
@@ -33,8 +47,11 @@ pub struct Transition {
     pub from: usize,
     /// Target state id.
     pub to: usize,
-    /// `V = {u ∈ U : ∃x ∈ X^from, A x + B u + f ∈ X^to}` (U itself when B = 0).
+    /// `V = {u ∈ U : ∃x ∈ X^from, A x + B u + f ∈ X^to}` (U itself when B = 0), under the
+    /// mode of `choice`.
     pub inputs: Polytope,
+    /// The value of the discrete input the transition is taken under (`None` without one).
+    pub choice: Option<usize>,
 }
 
 /// Figures for one order, as in the paper's Table.
@@ -66,7 +83,7 @@ pub struct Abstraction {
     /// `Some(id)` (= `cells.len()`) when `X \ ∪X_M` has positive volume: the remainder state,
     /// without geometry.
     pub remainder: Option<usize>,
-    /// Transitions, sorted by `(from, to)`.
+    /// Transitions, sorted by `(from, choice, to)`.
     pub transitions: Vec<Transition>,
     /// Figures for every order `0..=order` (empty for a refined cover).
     pub orders: Vec<OrderStats>,
@@ -415,6 +432,14 @@ pub fn build_lifted(
             .map(project)
             .collect::<Result<_, _>>()
             .map_err(geo)?;
+        for ch in &mut c.choices {
+            ch.exits = ch
+                .exits
+                .iter()
+                .map(project)
+                .collect::<Result<_, _>>()
+                .map_err(geo)?;
+        }
     }
     Ok(abs)
 }

@@ -112,6 +112,22 @@ pub struct StateDoc {
     pub volume: Option<Num>,
     /// Inputs that can take some point of the cell out of X.
     pub exits: Vec<PolytopeDoc>,
+    /// Per value of the discrete input, its mode in the cell and its exits (a system with a
+    /// discrete input only; `mode` and `exits` are then those of the first value).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub choices: Option<Vec<ChoiceDoc>>,
+}
+
+/// What one value of the discrete input does in a cell.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChoiceDoc {
+    /// The value.
+    pub value: String,
+    /// The mode that applies in the cell under it.
+    pub mode: String,
+    /// Its exits.
+    pub exits: Vec<PolytopeDoc>,
 }
 
 /// A transition `from → to` with its input label.
@@ -124,6 +140,9 @@ pub struct TransitionDoc {
     pub to: super::StateRef,
     /// The inputs that lead there, as a polytope in u-space.
     pub inputs: PolytopeDoc,
+    /// The value of the discrete input it is taken under (a system with one only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub choice: Option<String>,
 }
 
 /// Fingerprints of what an abstraction was built from.

@@ -112,6 +112,10 @@ pub struct EntryDoc {
     pub u: Option<Vec<Num>>,
     /// The product states the inputs can lead to, sorted.
     pub successors: Vec<(StateRef, usize)>,
+    /// The value of the discrete input the controller applies with `u` (a system with a
+    /// discrete input only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub choice: Option<String>,
 }
 
 /// A cell an entry is on.
@@ -120,8 +124,12 @@ pub struct EntryDoc {
 pub struct CellDoc {
     /// Its stable name (as in the abstraction).
     pub name: String,
-    /// Its mode's name.
+    /// Its mode's name (with a discrete input: the mode of its first value).
     pub mode: String,
+    /// Per value of the discrete input, the mode that applies in the cell (a system with a
+    /// discrete input only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub modes: Option<Vec<String>>,
     /// The regions that contain it.
     pub labels: Vec<String>,
     /// Its rows' normals: the cell is `{x : A x <= b}`.

@@ -13,6 +13,7 @@ pub mod automaton;
 pub mod controller;
 pub mod system;
 
+pub use abstraction::ChoiceDoc;
 pub use abstraction::{
     AbstractionDoc, AbstractionFingerprintDoc, OrderRowDoc, RoundRowDoc, StateDoc, TransitionDoc,
 };

@@ -13,8 +13,9 @@ use super::{matrix_doc, polytope_doc, to_value};
 use crate::abstraction::{vertices_of, Abstraction};
 use crate::document::abstraction::{ABSTRACTION_FORMAT, ABSTRACTION_VERSION};
 use crate::document::{
-    fingerprint_of, nums, AbstractionDoc, ContinuousDoc, DiscreteInputDoc, SampleDoc, AbstractionFingerprintDoc, BuildDoc, ModeDoc, Num,
-    OrderRowDoc, RegionDoc, RoundRowDoc, SplitDoc, StateDoc, StateRef, SystemDoc, TransitionDoc,
+    fingerprint_of, nums, AbstractionDoc, AbstractionFingerprintDoc, BuildDoc, ChoiceDoc,
+    ContinuousDoc, DiscreteInputDoc, ModeDoc, Num, OrderRowDoc, RegionDoc, RoundRowDoc, SampleDoc,
+    SplitDoc, StateDoc, StateRef, SystemDoc, TransitionDoc,
 };
 use crate::model::System;
 use crate::polytope::{self, PolytopeError, SplitPolicy};
@@ -216,6 +217,7 @@ fn abstraction_head(
                 vertices: None,
                 volume: remainder_volume(sys, abs).ok().map(Num),
                 exits: Vec::new(),
+                choices: None,
             });
             continue;
         };
@@ -239,6 +241,17 @@ fn abstraction_head(
             },
             volume: Some(Num(c.volume)),
             exits: c.exits.iter().map(polytope_doc).collect(),
+            choices: sys.switch.as_ref().map(|sw| {
+                sw.values
+                    .iter()
+                    .zip(&c.choices)
+                    .map(|(v, ch)| ChoiceDoc {
+                        value: v.clone(),
+                        mode: sys.modes[ch.mode].name.clone(),
+                        exits: ch.exits.iter().map(polytope_doc).collect(),
+                    })
+                    .collect()
+            }),
         });
     }
     let refined = !abs.rounds.is_empty();
@@ -263,11 +276,18 @@ fn abstraction_head(
 /// The version of `pwac-abstraction` written here (docs/formats.md, "Versions").
 pub const FORMAT_VERSION: u64 = ABSTRACTION_VERSION;
 
-fn transition_doc(abs: &Abstraction, t: &crate::abstraction::Transition) -> TransitionDoc {
+fn transition_doc(
+    sys: &System,
+    abs: &Abstraction,
+    t: &crate::abstraction::Transition,
+) -> TransitionDoc {
     TransitionDoc {
         from: StateRef::Name(abs.state_name(t.from).to_string()),
         to: StateRef::Name(abs.state_name(t.to).to_string()),
         inputs: polytope_doc(&t.inputs),
+        choice: t
+            .choice
+            .and_then(|v| sys.switch.as_ref().map(|s| s.values[v].clone())),
     }
 }
 
@@ -282,7 +302,7 @@ pub fn abstraction_json(
     let mut doc = abstraction_head(sys, split, abs, opts)?;
     doc.transitions = transitions_by_name(abs)
         .into_iter()
-        .map(|t| transition_doc(abs, t))
+        .map(|t| transition_doc(sys, abs, t))
         .collect();
     Ok(to_value(&doc))
 }
@@ -311,7 +331,7 @@ pub fn write_abstraction_json<W: std::io::Write>(
         .collect();
     let mut ts = transitions_by_name(abs)
         .into_iter()
-        .map(|t| super::layout::compact(&to_value(&transition_doc(abs, t))));
+        .map(|t| super::layout::compact(&to_value(&transition_doc(sys, abs, t))));
     let mut w = std::io::BufWriter::new(w);
     super::layout::write_object(&mut w, &entries, 0, Some(("transitions", &mut ts)))
         .and_then(|_| w.write_all(b"\n"))

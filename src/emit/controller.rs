@@ -108,6 +108,9 @@ pub fn controller_doc(
                     .into_iter()
                     .map(|(s, q)| (StateRef::Name(s.to_string()), q))
                     .collect(),
+                choice: e
+                    .choice
+                    .and_then(|v| sys.switch.as_ref().map(|s| s.values[v].clone())),
             }
         })
         .collect();
@@ -122,6 +125,12 @@ pub fn controller_doc(
             CellDoc {
                 name: cell.name.clone(),
                 mode: sys.modes[cell.mode].name.clone(),
+                modes: (!cell.choices.is_empty()).then(|| {
+                    cell.choices
+                        .iter()
+                        .map(|ch| sys.modes[ch.mode].name.clone())
+                        .collect()
+                }),
                 labels: cell
                     .labels
                     .iter()

@@ -80,6 +80,18 @@ pub enum ExportError {
         /// Its acceptance (`safety`, `buchi`, `co-buchi`).
         acceptance: String,
     },
+    /// The controller chooses a discrete input, which the C tables have no column for.
+    #[error("the controller of `{spec}` chooses the discrete input `{input}`; `pwac export c` writes controllers of continuous inputs only")]
+    #[diagnostic(
+        code(pwac::export::unsupported_switch),
+        help("replay it with `pwac simulate --controller`; its entries name the value to apply (`choice`)")
+    )]
+    UnsupportedSwitch {
+        /// The spec.
+        spec: String,
+        /// The discrete input.
+        input: String,
+    },
     /// An entry that still has steps to go applies no input.
     #[error("the entry of `{state}` at q = {q} (rank {rank}) applies no input")]
     #[diagnostic(

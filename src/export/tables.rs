@@ -109,6 +109,12 @@ impl Tables {
             });
         }
         let model = doc.model.as_ref().ok_or_else(|| missing("model"))?;
+        if let Some(d) = &model.discrete_input {
+            return Err(ExportError::UnsupportedSwitch {
+                spec: spec.clone(),
+                input: d.name.clone(),
+            });
+        }
         let own = doc.cells.as_ref().ok_or_else(|| missing("cells"))?;
         let m = model.input_variables.len();
         let (mut cells, letters) = cells_of(own, model, &bad)?;

@@ -12,10 +12,10 @@ pub mod sample;
 
 use crate::diagnostics::{render_plain, Span};
 use crate::model::{Continuous, Disturbance, Mode, Program, Region, Sample, Spec, Switch, System};
-use nalgebra::DMatrix;
 use crate::polytope::{AffineMap, Polytope};
 use crate::sema::{HSystem, Hir, Row};
 use miette::Diagnostic;
+use nalgebra::DMatrix;
 use std::path::Path;
 
 pub use dump::dump;

@@ -315,6 +315,7 @@ mod tests {
             transitions: Vec::new(),
             successors,
             leaves: false,
+            choice: None,
         }
     }
 

@@ -8,8 +8,8 @@
 //! `dynamics.rs`. The kinds of the system's names are kept (even for a system with errors) so
 //! that its specs are checked against them (`spec.rs`).
 
-use super::eval::{Ctx, NameRef, Space};
 use super::eval::Val;
+use super::eval::{Ctx, NameRef, Space};
 use super::{Analyzer, Global, HRegion, HSample, HSwitch, HSystem, Row, SemaError, Vars};
 use crate::diagnostics::Span;
 use crate::model::{AbstractionSettings, ControllerSettings};

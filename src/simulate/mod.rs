@@ -332,7 +332,9 @@ fn drive(
     let mut x = x0.to_vec();
     for t in 0..=opts.steps {
         let (cell, q, e) = at;
-        let mode = Some(r.cells[cell].mode);
+        // The mode of the entry's value of the discrete input, or the cell's one mode.
+        let applied = e.mode.unwrap_or(r.cells[cell].mode);
+        let mode = Some(applied);
         let here = Some(At {
             cell,
             q,
@@ -366,7 +368,7 @@ fn drive(
             w: (!w.is_empty()).then(|| w.clone()),
             ..last(&x)
         });
-        let next = step(sys, r.cells[cell].mode, &x, &u, &w);
+        let next = step(sys, applied, &x, &u, &w);
         if !in_x(sys, &next) {
             let e = SimError::LeftX {
                 t: t + 1,

@@ -28,6 +28,8 @@ pub struct ReplayCell {
     pub poly: Polytope,
     /// Its mode's index in the model.
     pub mode: usize,
+    /// Per value of the discrete input, the mode that applies in it (empty without one).
+    pub modes: Vec<usize>,
     /// The names of the regions that contain it.
     pub labels: Vec<String>,
 }
@@ -42,6 +44,9 @@ pub struct ReplayEntry {
     /// The input applied (the file's `u`; files without one apply the Chebyshev centre of
     /// the first of `inputs`, the same rule).
     pub u: Option<Vec<f64>>,
+    /// The mode the entry's value of the discrete input applies in its cell (`None`: the
+    /// cell's one mode).
+    pub mode: Option<usize>,
 }
 
 /// One DFA edge: a disjunction of conjunctions of literals (`"p"` / `"!p"`).
@@ -130,8 +135,35 @@ fn cell_of(
         poly: polytope_of(a, b, sys.state_vars.len(), &w)?,
         name,
         mode,
+        modes: Vec::new(),
         labels: labels.to_vec(),
     }))
+}
+
+/// The indices of the modes a controller's cell names per value of the discrete input.
+fn modes_of(sys: &System, cell: &str, names: &[String]) -> Result<Vec<usize>, String> {
+    let values = sys.switch.as_ref().map_or(0, |s| s.values.len());
+    if names.len() != values {
+        return Err(format!(
+            "the cell `{cell}` names {} modes, one per value of the discrete input, and `{}` has {values} values",
+            names.len(),
+            sys.name
+        ));
+    }
+    names
+        .iter()
+        .map(|n| {
+            sys.modes
+                .iter()
+                .position(|md| md.name == *n)
+                .ok_or_else(|| {
+                    format!(
+                        "the cell `{cell}` has mode `{n}`, which `{}` does not have",
+                        sys.name
+                    )
+                })
+        })
+        .collect()
 }
 
 impl Replay {
@@ -168,9 +200,12 @@ impl Replay {
             (Some(own), _) => {
                 for c in own {
                     let rows = Some((c.a.as_slice(), c.b.as_slice()));
-                    if let Some(cell) =
+                    if let Some(mut cell) =
                         cell_of(sys, c.name.clone(), Some(&c.mode), &c.labels, rows)?
                     {
+                        if let Some(names) = &c.modes {
+                            cell.modes = modes_of(sys, &c.name, names)?;
+                        }
                         cells.push(cell);
                     }
                 }
@@ -232,12 +267,32 @@ impl Replay {
                 }
                 u => u.as_ref().map(|u| u.iter().map(|x| x.0).collect()),
             };
+            let mode = match (&e.choice, &sys.switch) {
+                (None, _) => None,
+                (Some(v), Some(sw)) => {
+                    let at = sw.values.iter().position(|x| x == v);
+                    let mode = at.and_then(|i| cells[state].modes.get(i).copied());
+                    Some(mode.ok_or_else(|| {
+                        format!(
+                            "{w} chooses `{}` = `{v}`, which its cell has no mode for",
+                            sw.name
+                        )
+                    })?)
+                }
+                (Some(v), None) => {
+                    return Err(format!(
+                        "{w} chooses the value `{v}`, and `{}` has no discrete input",
+                        sys.name
+                    ))
+                }
+            };
             entries.insert(
                 (state, e.q),
                 ReplayEntry {
                     rank: e.rank,
                     inputs,
                     u,
+                    mode,
                 },
             );
         }

@@ -430,9 +430,7 @@ fn rule_words(rule: Rule) -> Option<(u8, &'static str)> {
         where_clause => (4, "`where`"),
         dyn_stmt => (3, "an equation such as `x1' = 0.5 x1`"),
         state_decl | input_decl | switch_decl | sample_decl | disturbance_decl | region_decl
-        | mode_decl => {
-            (3, "a system item")
-        }
+        | mode_decl => (3, "a system item"),
         ltl | ltl_unit | ltl_primary | ltl_paren | ltl_true | ltl_false | ltl_call | ltl_arg => {
             (3, "a formula")
         }

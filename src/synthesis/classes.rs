@@ -55,6 +55,9 @@ pub struct InputClass {
     pub successors: Vec<usize>,
     /// Some of its inputs can take some state of the cell out of X.
     pub leaves: bool,
+    /// The value of the discrete input its inputs go with (`None` without one): the class
+    /// is that value and any of its inputs.
+    pub choice: Option<usize>,
 }
 
 /// Per state id (cells, then the remainder), the indices of its outgoing transitions.
@@ -178,15 +181,41 @@ pub fn grid_classes_on(
 /// hundreds and usually form a single component, so most nodes join after a few tests instead
 /// of being tested against every other node. Every test is `meets(lower index, higher index)`,
 /// as in the plain all-pairs loop, so borderline answers cannot depend on the search order.
+///
+/// With a discrete input, each value has its own graph (its transitions and the exits of its
+/// mode): a class is one value and a component of its labels.
 pub fn label_components(
     abs: &Abstraction,
     cell: &Cell,
     ts: &[usize],
     overlap: Overlap,
 ) -> Result<Vec<InputClass>> {
+    if cell.choices.is_empty() {
+        return components_of(abs, ts, &cell.exits, None, overlap);
+    }
+    let mut out = Vec::new();
+    for (v, ch) in cell.choices.iter().enumerate() {
+        let of_v: Vec<usize> = ts
+            .iter()
+            .copied()
+            .filter(|&t| abs.transitions[t].choice == Some(v))
+            .collect();
+        out.extend(components_of(abs, &of_v, &ch.exits, Some(v), overlap)?);
+    }
+    Ok(out)
+}
+
+/// The classes of one label graph: the labels of `ts` and the exit sets `exits`.
+fn components_of(
+    abs: &Abstraction,
+    ts: &[usize],
+    exits: &[Polytope],
+    choice: Option<usize>,
+    overlap: Overlap,
+) -> Result<Vec<InputClass>> {
     // Nodes 0..ts.len() are the labels, then one node per exit set.
     let labels: Vec<&Polytope> = ts.iter().map(|&t| &abs.transitions[t].inputs).collect();
-    let nodes: Vec<&Polytope> = labels.iter().copied().chain(cell.exits.iter()).collect();
+    let nodes: Vec<&Polytope> = labels.iter().copied().chain(exits.iter()).collect();
     let comp_of = components(&nodes, labels.len(), overlap)?;
     let mut classes: Vec<InputClass> = Vec::new();
     let mut inputs: Vec<super::PolyList> = Vec::new();
@@ -198,6 +227,7 @@ pub fn label_components(
                 transitions: Vec::new(),
                 successors: Vec::new(),
                 leaves: false,
+                choice,
             });
             inputs.push(super::PolyList::default());
             classes.len() - 1
@@ -478,6 +508,8 @@ fn grid_classes_at(
             transitions: Vec::new(),
             successors: Vec::new(),
             leaves: false,
+            // Grid classes are refused on a system with a discrete input (`pipeline`).
+            choice: None,
         };
         let g_rows = uclip.as_ref().map(|_| rows_of(g));
         for (i, e) in cell.exits.iter().enumerate() {

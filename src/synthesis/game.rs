@@ -147,9 +147,12 @@ pub fn solve(
             let Some(r) = rank[s * nq + q] else { continue };
             let mut inputs = super::PolyList::default();
             let mut successors = BTreeSet::new();
+            let mut chosen = None;
             if r > 0 {
+                let first = (0..classes[s].len()).find(|&c| usable(&rank, s, q, c, r));
+                chosen = first.and_then(|c| classes[s][c].choice);
                 for (c, class) in classes[s].iter().enumerate() {
-                    if usable(&rank, s, q, c, r) {
+                    if class.choice == chosen && usable(&rank, s, q, c, r) {
                         for p in &class.inputs {
                             inputs.push(p);
                         }
@@ -163,6 +166,7 @@ pub fn solve(
                 rank: r,
                 inputs: inputs.into_vec(),
                 successors: successors.into_iter().collect(),
+                choice: chosen,
             });
         }
     }

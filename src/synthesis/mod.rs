@@ -127,6 +127,18 @@ pub enum SynthesisError {
         /// Its acceptance (`safety`, `buchi`, `co-buchi`).
         class: String,
     },
+    /// A part of synthesis that does not handle a discrete input chosen by the controller.
+    #[error("system `{system}` has a discrete input; {what} does not support one yet")]
+    #[diagnostic(
+        code(pwac::synthesis::switch_unsupported),
+        help("compile it on a uniform A_M (`--order M`) with `game` semantics and label-component input classes (no `--inputs-grid`, no `--refine`)")
+    )]
+    SwitchUnsupported {
+        /// The system.
+        system: String,
+        /// What refuses it (`spec-guided refinement`, `an input grid`, `paper semantics`).
+        what: String,
+    },
     /// `inputs grid 0`.
     #[error("an input grid needs at least one cell per axis, found `{0}`")]
     #[diagnostic(
@@ -163,6 +175,9 @@ pub struct Entry {
     pub inputs: Vec<Polytope>,
     /// The product states `(state, q)` those inputs can lead to, sorted.
     pub successors: Vec<(usize, usize)>,
+    /// The value of the discrete input to apply with them (`None` without one): the value
+    /// of the first winning class; the inputs are those of its winning classes only.
+    pub choice: Option<usize>,
 }
 
 /// A synthesised controller, ready to be written out (docs/formats.md).

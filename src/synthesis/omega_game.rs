@@ -210,7 +210,10 @@ pub fn solve(
             let Some(r) = rank[s * nq + q] else { continue };
             let mut inputs = super::PolyList::default();
             let mut successors = BTreeSet::new();
-            for c in allowed(&arena, omega.acceptance, &rank, s, q) {
+            let ok = allowed(&arena, omega.acceptance, &rank, s, q);
+            // One value of the discrete input: the first allowed class's, with its classes.
+            let chosen = ok.first().and_then(|&c| classes[s][c].choice);
+            for c in ok.into_iter().filter(|&c| classes[s][c].choice == chosen) {
                 for p in &classes[s][c].inputs {
                     inputs.push(p);
                 }
@@ -222,6 +225,7 @@ pub fn solve(
                 rank: r,
                 inputs: inputs.into_vec(),
                 successors: successors.into_iter().collect(),
+                choice: chosen,
             });
         }
     }

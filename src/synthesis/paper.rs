@@ -261,6 +261,8 @@ pub fn synthesize(
             rank: 1,
             inputs: c.inputs.clone(),
             successors,
+            // `paper` is refused on a system with a discrete input (`pipeline`).
+            choice: None,
         });
     }
     let (coverage, coverage_method) = coverage(system, &won)?;
