@@ -397,7 +397,18 @@ fn exported_c_chooses_the_inputs_of_simulate() {
         .collect();
     examples.sort();
     let mut controllers = 0;
+    // A controller that chooses a discrete input is refused (`unexportable_files_…` below).
+    let switched: Vec<&PathBuf> = examples
+        .iter()
+        .filter(|f| {
+            let p = pwac::lower::compile_file(f).unwrap().0;
+            p.systems.iter().any(|s| s.switch.is_some())
+        })
+        .collect();
     for file in &examples {
+        if switched.contains(&file) {
+            continue;
+        }
         let name = file.file_stem().unwrap().to_string_lossy().to_string();
         let out = root.join(&name);
         let start = Instant::now();
@@ -441,7 +452,7 @@ fn exported_c_chooses_the_inputs_of_simulate() {
         }
     }
     assert!(
-        controllers >= examples.len(),
+        controllers >= examples.len() - switched.len(),
         "every example has a controller"
     );
 }
@@ -491,11 +502,16 @@ fn unexportable_files_are_refused_with_a_code() {
     let bad_semantics = |v: &mut serde_json::Value| v["semantics"] = "fast".into();
     // A Büchi game's rank 0 is no goal: its controller is refused, not exported as a reach.
     let buchi = |v: &mut serde_json::Value| v["acceptance"] = "buchi".into();
-    let cases: [(&str, &Change); 4] = [
+    // A discrete input chosen by the controller has no column in the C tables.
+    let switched = |v: &mut serde_json::Value| {
+        v["model"]["discrete_input"] = serde_json::json!({"name": "s", "values": ["on", "off"]});
+    };
+    let cases: [(&str, &Change); 5] = [
         ("pwac::export::not_self_contained", &no_cells),
         ("pwac::export::no_input", &no_u),
         ("pwac::export::malformed", &bad_semantics),
         ("pwac::export::unsupported_acceptance", &buchi),
+        ("pwac::export::unsupported_switch", &switched),
     ];
     for (code, change) in cases {
         let mut v = good.clone();

@@ -52,10 +52,14 @@ fn system(
             name: "m".into(),
             domain: interval(x.0, x.1),
             map,
+            when: None,
+            continuous: None,
         }],
         abstraction: AbstractionSettings::default(),
         controller: ControllerSettings::default(),
         disturbance: None,
+        switch: None,
+        sample: None,
     }
 }
 
@@ -89,6 +93,7 @@ fn abstraction(sys: &System, cells: &[Polytope]) -> Abstraction {
             poly: c.clone(),
             volume: c.volume().expect("volume"),
             exits,
+            choices: Vec::new(),
         });
     }
     let mut transitions = Vec::new();
@@ -100,6 +105,7 @@ fn abstraction(sys: &System, cells: &[Polytope]) -> Abstraction {
                     from: j,
                     to: k,
                     inputs: label_set(cj, map, &sys.u, ck).expect("label"),
+                    choice: None,
                 });
             }
         }
@@ -330,6 +336,7 @@ fn abstraction_without_inputs(sys: &System, cells: &[Polytope], map: &AffineMap)
             poly: cj.clone(),
             volume: cj.volume().expect("volume"),
             exits: Vec::new(),
+            choices: Vec::new(),
         });
         for (k, ck) in cells.iter().enumerate() {
             let pre = cj
@@ -340,6 +347,7 @@ fn abstraction_without_inputs(sys: &System, cells: &[Polytope], map: &AffineMap)
                     from: j,
                     to: k,
                     inputs: Polytope::universe(0),
+                    choice: None,
                 });
             }
         }

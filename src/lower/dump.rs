@@ -60,6 +60,12 @@ pub fn dump(p: &Program) -> String {
         poly(&mut out, "    ", &s.x);
         let _ = writeln!(out, "  U:");
         poly(&mut out, "    ", &s.u);
+        if let Some(sw) = &s.switch {
+            let _ = writeln!(out, "  discrete input: {} in {{{}}}", sw.name, sw.values.join(", "));
+        }
+        if let Some(h) = &s.sample {
+            let _ = writeln!(out, "  sample: {} = {}", h.name, num(h.tau));
+        }
         if let Some(d) = &s.disturbance {
             let _ = writeln!(out, "  disturbance: {}", d.vars.join(", "));
             let _ = writeln!(out, "  W:");
@@ -74,6 +80,14 @@ pub fn dump(p: &Program) -> String {
         }
         for (i, m) in s.modes.iter().enumerate() {
             let _ = writeln!(out, "  mode {}", m.name);
+            if let (Some(v), Some(sw)) = (m.when, &s.switch) {
+                let _ = writeln!(out, "    when {} == {}", sw.name, sw.values[v]);
+            }
+            if let Some(c) = &m.continuous {
+                let _ = writeln!(out, "    dx/dt: A = {}", matrix(&c.a));
+                let _ = writeln!(out, "    dx/dt: B = {}", matrix(&c.b));
+                let _ = writeln!(out, "    dx/dt: f = {}", vec_str(c.f.iter().copied()));
+            }
             let _ = writeln!(out, "    A = {}", matrix(&m.map.a));
             let _ = writeln!(out, "    B = {}", matrix(&m.map.b));
             if let Some(e) = s.e(i) {

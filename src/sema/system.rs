@@ -154,7 +154,8 @@ impl Analyzer {
                 }
             }
         }
-        if sample.is_none() {
+        // A `sample` with a bad value is reported as such, not as missing.
+        if !s.items.iter().any(|it| matches!(it, SysItem::Sample(_))) {
             self.needs_sample(s);
         }
         let kinds = names.iter().map(|(k, v)| (k.clone(), v.kind())).collect();

@@ -33,6 +33,8 @@ fn mode(name: &str, dom: Polytope, x: &Polytope, a: [f64; 4], b: [f64; 4], f: [f
             b: DMatrix::from_row_slice(2, 2, &b),
             f: DVector::from_row_slice(&f),
         },
+        when: None,
+        continuous: None,
     }
 }
 
@@ -106,5 +108,7 @@ pub fn pola2013_by_hand() -> System {
         },
         controller: ControllerSettings::default(),
         disturbance: None,
+        switch: None,
+        sample: None,
     }
 }

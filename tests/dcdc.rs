@@ -1,0 +1,286 @@
+//! Continuous-time modes and controlled switching (docs/semantics.md, "Continuous time",
+//! "Controlled switching"), on the DC-DC boost converter of examples/dcdc.pwa:
+//!
+//! - the exact zero-order hold of `lower::sample` against a classical Runge-Kutta
+//!   integration written here, for random matrices (singular ones included) and for the
+//!   converter's two modes, whose continuous form is typed here from SCOTS's parameters;
+//! - the switched abstraction: every transition `j → k` under a value holds for a sampled
+//!   point of `X^j`, and every sampled point's image under every value lands in a successor
+//!   of its cell under that value;
+//! - the closed loop of `G safe`: 1,000 runs from random winning states, no safety violation.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    reason = "a test reports a failure by panicking"
+)]
+
+use nalgebra::{DMatrix, DVector};
+use pwac::lower::sample::zero_order_hold;
+use pwac::model::{Continuous, Program, Semantics};
+
+/// Steps of the Runge-Kutta integration over one period.
+const RK4_STEPS: usize = 2000;
+
+/// Largest entrywise difference allowed between the exponential and the integration (RK4's
+/// error at `RK4_STEPS` steps over a period is far below it for the matrices here).
+const RK4_TOL: f64 = 1e-9;
+
+/// xorshift64, seeded.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+    /// Uniform in `[lo, hi)`.
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// `x(tau)` of `dx/dt = A x + g` (g constant) from `x0`, by classical RK4.
+fn rk4(a: &DMatrix<f64>, g: &DVector<f64>, x0: &DVector<f64>, tau: f64) -> DVector<f64> {
+    let h = tau / RK4_STEPS as f64;
+    let rhs = |x: &DVector<f64>| a * x + g;
+    let mut x = x0.clone();
+    for _ in 0..RK4_STEPS {
+        let k1 = rhs(&x);
+        let k2 = rhs(&(&x + &k1 * (h / 2.0)));
+        let k3 = rhs(&(&x + &k2 * (h / 2.0)));
+        let k4 = rhs(&(&x + &k3 * h));
+        x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+    }
+    x
+}
+
+/// The sampled `(A_d, B_d, f_d, E_d)` of `c` by integration: column i of `A_d` from `e_i`
+/// with nothing applied, column j of `B_d` (`E_d`) from 0 with `u = e_j` (`w = e_j`), `f_d`
+/// from 0 with the affine term alone.
+type Sampled = (DMatrix<f64>, DMatrix<f64>, DVector<f64>, DMatrix<f64>);
+
+fn integrated(c: &Continuous, tau: f64) -> Sampled {
+    let n = c.a.nrows();
+    let zero = DVector::zeros(n);
+    let ad = DMatrix::from_fn(n, n, |r, i| {
+        rk4(&c.a, &zero, &DVector::from_fn(n, |k, _| f64::from(k == i)), tau)[r]
+    });
+    let col = |m: &DMatrix<f64>, j: usize| -> DVector<f64> { m.column(j).into_owned() };
+    let bd = DMatrix::from_fn(n, c.b.ncols(), |r, j| rk4(&c.a, &col(&c.b, j), &zero, tau)[r]);
+    let ed = DMatrix::from_fn(n, c.e.ncols(), |r, j| rk4(&c.a, &col(&c.e, j), &zero, tau)[r]);
+    let fd = rk4(&c.a, &c.f, &zero, tau);
+    (ad, bd, fd, ed)
+}
+
+fn max_diff(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
+    assert_eq!(a.shape(), b.shape());
+    (a - b).iter().fold(0.0f64, |m, v| m.max(v.abs()))
+}
+
+fn assert_matches(c: &Continuous, tau: f64, what: &str) {
+    let (a, b, f, e) = zero_order_hold(c, tau);
+    let (ia, ib, ifd, ie) = integrated(c, tau);
+    let fm = |v: &DVector<f64>| DMatrix::from_column_slice(v.len(), 1, v.as_slice());
+    for (name, x, y) in [
+        ("A_d", &a, &ia),
+        ("B_d", &b, &ib),
+        ("E_d", &e, &ie),
+        ("f_d", &fm(&f), &fm(&ifd)),
+    ] {
+        let d = max_diff(x, y);
+        assert!(d <= RK4_TOL, "{what}: {name} differs by {d:e}\n{x}\n{y}");
+    }
+}
+
+fn random_matrix(rng: &mut Rng, r: usize, c: usize) -> DMatrix<f64> {
+    DMatrix::from_fn(r, c, |_, _| rng.uniform(-1.0, 1.0))
+}
+
+#[test]
+fn zero_order_hold_matches_runge_kutta_on_random_and_singular_matrices() {
+    let mut rng = Rng(0x2545_F491_4F6C_DD1D);
+    for case in 0..40 {
+        let n = 1 + case % 3;
+        let (m, q) = (case % 2 + 1, case % 3);
+        let mut a = random_matrix(&mut rng, n, n);
+        // Every fourth case singular: a zero column (an integrator), or a nilpotent block.
+        match case % 4 {
+            1 => a.column_mut(0).fill(0.0),
+            3 if n >= 2 => {
+                a.fill(0.0);
+                a[(0, 1)] = 1.0;
+            }
+            3 => a.fill(0.0),
+            _ => {}
+        }
+        if case % 4 == 1 || case % 4 == 3 {
+            assert!(a.determinant().abs() < 1e-12, "case {case} is singular");
+        }
+        let c = Continuous {
+            a,
+            b: random_matrix(&mut rng, n, m),
+            f: DVector::from_fn(n, |_, _| rng.uniform(-1.0, 1.0)),
+            e: random_matrix(&mut rng, n, q),
+        };
+        let tau = rng.uniform(0.05, 1.5);
+        assert_matches(&c, tau, &format!("random case {case} (n = {n}, tau = {tau})"));
+    }
+}
+
+fn dcdc() -> Program {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/dcdc.pwa");
+    pwac::lower::compile_file(&path).expect("compiles").0
+}
+
+/// The converter's modes as SCOTS writes them (parameters typed here, not read from the
+/// file), lowered by the file through the front end, equal the integration of the ODE.
+#[test]
+fn the_converter_is_lowered_as_its_ode_integrates() {
+    let (xc, xl, rc, rl, ro, vs) = (70.0, 3.0, 0.005, 0.05, 1.0, 1.0);
+    let on = DMatrix::from_row_slice(2, 2, &[-rl / xl, 0.0, 0.0, -1.0 / (xc * (ro + rc))]);
+    let off = DMatrix::from_row_slice(
+        2,
+        2,
+        &[
+            -(1.0 / xl) * (rl + ro * rc / (ro + rc)),
+            -(1.0 / xl) * ro / (5.0 * (ro + rc)),
+            (1.0 / xc) * 5.0 * ro / (ro + rc),
+            -(1.0 / xc) * (1.0 / (ro + rc)),
+        ],
+    );
+    let prog = dcdc();
+    let sys = &prog.systems[0];
+    assert_eq!(sys.sample.as_ref().map(|s| s.tau), Some(0.5));
+    for (mode, a) in sys.modes.iter().zip([on, off]) {
+        let c = Continuous {
+            a,
+            b: DMatrix::zeros(2, 0),
+            f: DVector::from_row_slice(&[vs / xl, 0.0]),
+            e: DMatrix::zeros(2, 0),
+        };
+        assert_eq!(mode.continuous.as_ref().map(|k| &k.a), Some(&c.a));
+        let (ia, _, ifd, _) = integrated(&c, 0.5);
+        let d = max_diff(&mode.map.a, &ia).max(
+            (&mode.map.f - &ifd)
+                .iter()
+                .fold(0.0f64, |m, v| m.max(v.abs())),
+        );
+        assert!(d <= RK4_TOL, "mode {}: {d:e}", mode.name);
+    }
+}
+
+/// The DC-DC model with X_0 cut into an `n × n` grid by half-plane regions (as
+/// tests/omega/patrol.pwa does): the uniform A_M of the file stays unrealizable at the orders
+/// it can build (docs/semantics.md), so the closed loop runs on this cover.
+fn gridded(n: usize) -> Program {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/dcdc.pwa");
+    let src = std::fs::read_to_string(&path).expect("the example");
+    let mut cuts = String::new();
+    for i in 1..n {
+        let t = i as f64 / n as f64;
+        cuts += &format!("    region gx{i} = {{ x1 <= {} }};\n", 1.15 + 0.4 * t);
+        cuts += &format!("    region gy{i} = {{ x2 <= {} }};\n", 5.45 + 0.4 * t);
+    }
+    let src = src
+        .replace("    region safe =", &format!("{cuts}    region safe ="))
+        .replace("abstraction for dcdc { order 2; }", "abstraction for dcdc { order 0; }");
+    assert!(src.contains("order 0;"), "the example's abstraction block moved");
+    pwac::lower::compile_str("dcdc_grid.pwa", &src).expect("compiles")
+}
+
+#[test]
+fn switched_transitions_agree_with_sampled_points() {
+    let prog = dcdc();
+    let sys = &prog.systems[0];
+    let abs = pwac::abstraction::build(sys, &pwac::abstraction::BuildOptions::order(2))
+        .expect("A_2");
+    let mut rng = Rng(0x5DEE_CE66_D1CE_4E5B);
+    let locate = |x: &[f64]| pwac::synthesis::closed_loop::cells_containing(&abs, x);
+    let mut checked = 0;
+    for cell in &abs.cells {
+        assert_eq!(cell.choices.len(), 2, "{}: one mode per value", cell.name);
+        let bb = cell.poly.bounding_box().expect("box");
+        let mut points = 0;
+        while points < 20 {
+            let x = [
+                rng.uniform(bb.lo[0], bb.hi[0]),
+                rng.uniform(bb.lo[1], bb.hi[1]),
+            ];
+            if !cell.poly.contains_point(&x, 0.0) {
+                continue;
+            }
+            points += 1;
+            for (v, ch) in cell.choices.iter().enumerate() {
+                let md = &sys.modes[ch.mode];
+                assert_eq!(md.when, Some(v), "{}: value {v} has its own mode", cell.name);
+                let y = &md.map.a * DVector::from_row_slice(&x) + &md.map.f;
+                let inside = pwac::synthesis::closed_loop::in_x(sys, y.as_slice());
+                let hits = locate(y.as_slice());
+                let to: Vec<usize> = abs
+                    .transitions
+                    .iter()
+                    .filter(|t| t.from == cell.id && t.choice == Some(v))
+                    .map(|t| t.to)
+                    .collect();
+                if inside {
+                    assert!(
+                        hits.iter().any(|k| to.contains(k)) || hits.is_empty(),
+                        "{}: the image under value {v} is in no successor",
+                        cell.name
+                    );
+                } else {
+                    assert!(!ch.exits.is_empty(), "{}: value {v} leaves X", cell.name);
+                }
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 1000, "{checked}");
+}
+
+#[test]
+fn the_gridded_converter_stays_safe_in_1000_closed_loop_runs() {
+    use pwac::pipeline;
+    use pwac::simulate::{closed_loop, Replay, SimOptions};
+    let prog = gridded(100);
+    let sys = &prog.systems[0];
+    let spec = &prog.specs[0];
+    let abs = pwac::abstraction::build(sys, &pwac::abstraction::BuildOptions::order(0))
+        .expect("A_0");
+    assert_eq!(abs.cells.len(), 100 * 100);
+    let (c, _) =
+        pipeline::synthesize_spec(sys, &abs, spec, Semantics::Game, None).expect("the game");
+    assert!(c.realizable);
+    // The box grid of benches/dcdc.rs at 100 × 100 keeps 8578 boxes: the exact images meet
+    // the same boxes here.
+    let winning = c.initial_rank.iter().filter(|r| r.is_some()).count();
+    assert!(winning > 8000, "{winning} winning cells");
+    let replay = Replay::from_controller(sys, &abs, &c).expect("replays");
+    let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+    let (mut runs, mut violations, mut both) = (0, 0, [false; 2]);
+    while runs < 1000 {
+        let x0 = [rng.uniform(1.15, 1.55), rng.uniform(5.45, 5.85)];
+        if replay.locate(&x0, None).is_none() {
+            continue;
+        }
+        let opts = SimOptions {
+            steps: 300,
+            disturbance: None,
+        };
+        let t = closed_loop(sys, spec, &replay, &x0, &opts).expect("starts");
+        runs += 1;
+        let watch = t.watch.expect("a safety spec is watched");
+        violations += usize::from(watch.violation.is_some() || !t.end.succeeded());
+        assert_eq!(t.steps.len(), 301);
+        for s in &t.steps {
+            if let Some(m) = s.mode {
+                both[m] = true;
+            }
+        }
+    }
+    assert_eq!(violations, 0);
+    assert!(both[0] && both[1], "the controller switches: {both:?}");
+}
