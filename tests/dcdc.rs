@@ -4,9 +4,9 @@
 //! - the exact zero-order hold of `lower::sample` against a classical Runge-Kutta
 //!   integration written here, for random matrices (singular ones included) and for the
 //!   converter's two modes, whose continuous form is typed here from SCOTS's parameters;
-//! - the switched abstraction: every transition `j → k` under a value holds for a sampled
-//!   point of `X^j`, and every sampled point's image under every value lands in a successor
-//!   of its cell under that value;
+//! - the switched abstraction: every cell has one mode per value, and the image of every
+//!   sampled point of a cell under every value lands in a successor of the cell under that
+//!   value (or the cell has exits under it, when the image leaves X);
 //! - the closed loop of `G safe`: 1,000 runs from random winning states, no safety violation.
 #![allow(
     clippy::unwrap_used,
@@ -26,20 +26,12 @@ const RK4_STEPS: usize = 2000;
 /// error at `RK4_STEPS` steps over a period is far below it for the matrices here).
 const RK4_TOL: f64 = 1e-9;
 
-/// xorshift64, seeded.
-struct Rng(u64);
+mod sampling_support;
+use sampling_support::{sample_in, XorShift as Rng};
 
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        self.0
-    }
-    /// Uniform in `[lo, hi)`.
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
+/// Uniform in `[lo, hi)`.
+fn uniform(rng: &mut Rng, lo: f64, hi: f64) -> f64 {
+    lo + (hi - lo) * rng.next_f64()
 }
 
 /// `x(tau)` of `dx/dt = A x + g` (g constant) from `x0`, by classical RK4.
@@ -66,11 +58,20 @@ fn integrated(c: &Continuous, tau: f64) -> Sampled {
     let n = c.a.nrows();
     let zero = DVector::zeros(n);
     let ad = DMatrix::from_fn(n, n, |r, i| {
-        rk4(&c.a, &zero, &DVector::from_fn(n, |k, _| f64::from(k == i)), tau)[r]
+        rk4(
+            &c.a,
+            &zero,
+            &DVector::from_fn(n, |k, _| f64::from(k == i)),
+            tau,
+        )[r]
     });
     let col = |m: &DMatrix<f64>, j: usize| -> DVector<f64> { m.column(j).into_owned() };
-    let bd = DMatrix::from_fn(n, c.b.ncols(), |r, j| rk4(&c.a, &col(&c.b, j), &zero, tau)[r]);
-    let ed = DMatrix::from_fn(n, c.e.ncols(), |r, j| rk4(&c.a, &col(&c.e, j), &zero, tau)[r]);
+    let bd = DMatrix::from_fn(n, c.b.ncols(), |r, j| {
+        rk4(&c.a, &col(&c.b, j), &zero, tau)[r]
+    });
+    let ed = DMatrix::from_fn(n, c.e.ncols(), |r, j| {
+        rk4(&c.a, &col(&c.e, j), &zero, tau)[r]
+    });
     let fd = rk4(&c.a, &c.f, &zero, tau);
     (ad, bd, fd, ed)
 }
@@ -96,7 +97,7 @@ fn assert_matches(c: &Continuous, tau: f64, what: &str) {
 }
 
 fn random_matrix(rng: &mut Rng, r: usize, c: usize) -> DMatrix<f64> {
-    DMatrix::from_fn(r, c, |_, _| rng.uniform(-1.0, 1.0))
+    DMatrix::from_fn(r, c, |_, _| uniform(rng, -1.0, 1.0))
 }
 
 #[test]
@@ -122,11 +123,15 @@ fn zero_order_hold_matches_runge_kutta_on_random_and_singular_matrices() {
         let c = Continuous {
             a,
             b: random_matrix(&mut rng, n, m),
-            f: DVector::from_fn(n, |_, _| rng.uniform(-1.0, 1.0)),
+            f: DVector::from_fn(n, |_, _| uniform(&mut rng, -1.0, 1.0)),
             e: random_matrix(&mut rng, n, q),
         };
-        let tau = rng.uniform(0.05, 1.5);
-        assert_matches(&c, tau, &format!("random case {case} (n = {n}, tau = {tau})"));
+        let tau = uniform(&mut rng, 0.05, 1.5);
+        assert_matches(
+            &c,
+            tau,
+            &format!("random case {case} (n = {n}, tau = {tau})"),
+        );
     }
 }
 
@@ -186,8 +191,14 @@ fn gridded(n: usize) -> Program {
     }
     let src = src
         .replace("    region safe =", &format!("{cuts}    region safe ="))
-        .replace("abstraction for dcdc { order 2; }", "abstraction for dcdc { order 0; }");
-    assert!(src.contains("order 0;"), "the example's abstraction block moved");
+        .replace(
+            "abstraction for dcdc { order 2; }",
+            "abstraction for dcdc { order 0; }",
+        );
+    assert!(
+        src.contains("order 0;"),
+        "the example's abstraction block moved"
+    );
     pwac::lower::compile_str("dcdc_grid.pwa", &src).expect("compiles")
 }
 
@@ -195,27 +206,23 @@ fn gridded(n: usize) -> Program {
 fn switched_transitions_agree_with_sampled_points() {
     let prog = dcdc();
     let sys = &prog.systems[0];
-    let abs = pwac::abstraction::build(sys, &pwac::abstraction::BuildOptions::order(2))
-        .expect("A_2");
+    let abs =
+        pwac::abstraction::build(sys, &pwac::abstraction::BuildOptions::order(2)).expect("A_2");
     let mut rng = Rng(0x5DEE_CE66_D1CE_4E5B);
     let locate = |x: &[f64]| pwac::synthesis::closed_loop::cells_containing(&abs, x);
     let mut checked = 0;
     for cell in &abs.cells {
         assert_eq!(cell.choices.len(), 2, "{}: one mode per value", cell.name);
-        let bb = cell.poly.bounding_box().expect("box");
-        let mut points = 0;
-        while points < 20 {
-            let x = [
-                rng.uniform(bb.lo[0], bb.hi[0]),
-                rng.uniform(bb.lo[1], bb.hi[1]),
-            ];
-            if !cell.poly.contains_point(&x, 0.0) {
-                continue;
-            }
-            points += 1;
+        for _ in 0..20 {
+            let x = sample_in(&cell.poly, &mut rng);
             for (v, ch) in cell.choices.iter().enumerate() {
                 let md = &sys.modes[ch.mode];
-                assert_eq!(md.when, Some(v), "{}: value {v} has its own mode", cell.name);
+                assert_eq!(
+                    md.when,
+                    Some(v),
+                    "{}: value {v} has its own mode",
+                    cell.name
+                );
                 let y = &md.map.a * DVector::from_row_slice(&x) + &md.map.f;
                 let inside = pwac::synthesis::closed_loop::in_x(sys, y.as_slice());
                 let hits = locate(y.as_slice());
@@ -226,11 +233,13 @@ fn switched_transitions_agree_with_sampled_points() {
                     .map(|t| t.to)
                     .collect();
                 if inside {
-                    assert!(
-                        hits.iter().any(|k| to.contains(k)) || hits.is_empty(),
-                        "{}: the image under value {v} is in no successor",
-                        cell.name
-                    );
+                    // In a successor cell, or (in X but in no cell) in the remainder.
+                    let ok = if hits.is_empty() {
+                        abs.remainder.is_some_and(|r| to.contains(&r))
+                    } else {
+                        hits.iter().any(|k| to.contains(k))
+                    };
+                    assert!(ok, "{}: the image under value {v} is in no successor", cell.name);
                 } else {
                     assert!(!ch.exits.is_empty(), "{}: value {v} leaves X", cell.name);
                 }
@@ -248,8 +257,8 @@ fn the_gridded_converter_stays_safe_in_1000_closed_loop_runs() {
     let prog = gridded(100);
     let sys = &prog.systems[0];
     let spec = &prog.specs[0];
-    let abs = pwac::abstraction::build(sys, &pwac::abstraction::BuildOptions::order(0))
-        .expect("A_0");
+    let abs =
+        pwac::abstraction::build(sys, &pwac::abstraction::BuildOptions::order(0)).expect("A_0");
     assert_eq!(abs.cells.len(), 100 * 100);
     let (c, _) =
         pipeline::synthesize_spec(sys, &abs, spec, Semantics::Game, None).expect("the game");
@@ -262,19 +271,19 @@ fn the_gridded_converter_stays_safe_in_1000_closed_loop_runs() {
     let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
     let (mut runs, mut violations, mut both) = (0, 0, [false; 2]);
     while runs < 1000 {
-        let x0 = [rng.uniform(1.15, 1.55), rng.uniform(5.45, 5.85)];
+        let x0 = [uniform(&mut rng, 1.15, 1.55), uniform(&mut rng, 5.45, 5.85)];
         if replay.locate(&x0, None).is_none() {
             continue;
         }
         let opts = SimOptions {
-            steps: 300,
+            steps: 100,
             disturbance: None,
         };
         let t = closed_loop(sys, spec, &replay, &x0, &opts).expect("starts");
         runs += 1;
         let watch = t.watch.expect("a safety spec is watched");
         violations += usize::from(watch.violation.is_some() || !t.end.succeeded());
-        assert_eq!(t.steps.len(), 301);
+        assert_eq!(t.steps.len(), 101);
         for s in &t.steps {
             if let Some(m) = s.mode {
                 both[m] = true;

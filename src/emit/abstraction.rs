@@ -383,8 +383,13 @@ pub fn abstraction_dot(sys: &System, abs: &Abstraction) -> String {
         s.push_str(&format!("  {}{style};\n", dot_str(name)));
     }
     for t in transitions_by_name(abs) {
+        // With a discrete input, an edge says the value it is taken under.
+        let label = match (t.choice, &sys.switch) {
+            (Some(v), Some(sw)) => format!(" [label={}]", dot_str(&sw.values[v])),
+            _ => String::new(),
+        };
         s.push_str(&format!(
-            "  {} -> {};\n",
+            "  {} -> {}{label};\n",
             dot_str(abs.state_name(t.from)),
             dot_str(abs.state_name(t.to))
         ));

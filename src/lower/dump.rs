@@ -61,7 +61,12 @@ pub fn dump(p: &Program) -> String {
         let _ = writeln!(out, "  U:");
         poly(&mut out, "    ", &s.u);
         if let Some(sw) = &s.switch {
-            let _ = writeln!(out, "  discrete input: {} in {{{}}}", sw.name, sw.values.join(", "));
+            let _ = writeln!(
+                out,
+                "  discrete input: {} in {{{}}}",
+                sw.name,
+                sw.values.join(", ")
+            );
         }
         if let Some(h) = &s.sample {
             let _ = writeln!(out, "  sample: {} = {}", h.name, num(h.tau));
