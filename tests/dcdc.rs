@@ -239,7 +239,11 @@ fn switched_transitions_agree_with_sampled_points() {
                     } else {
                         hits.iter().any(|k| to.contains(k))
                     };
-                    assert!(ok, "{}: the image under value {v} is in no successor", cell.name);
+                    assert!(
+                        ok,
+                        "{}: the image under value {v} is in no successor",
+                        cell.name
+                    );
                 } else {
                     assert!(!ch.exits.is_empty(), "{}: value {v} leaves X", cell.name);
                 }

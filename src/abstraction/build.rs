@@ -341,7 +341,9 @@ fn panes<B: Backend>(b: &B, sys: &System) -> GResult<Vec<(B::C, Vec<usize>)>> {
 /// applies), cut canonically by every convex piece of every region.
 pub(super) fn initial_cover<B: Backend>(b: &B, sys: &System) -> GResult<Vec<Item<B::C>>> {
     let switched = sys.switch.is_some();
-    let mut cells: Vec<(B::C, (usize, Vec<usize>))> = Vec::new();
+    // Each piece with its first mode and, with a discrete input, its mode per value.
+    type Modes = (usize, Vec<usize>);
+    let mut cells: Vec<(B::C, Modes)> = Vec::new();
     for (c, alts) in panes(b, sys)? {
         let mode = alts.first().copied().unwrap_or_default();
         cells.push((c, (mode, alts)));
