@@ -28,6 +28,7 @@ mod back_err;
 mod cli_guards;
 mod closed_loop;
 mod controller_files;
+mod dcdc;
 mod disturbance_corpus;
 mod export_c;
 mod first_day;

@@ -629,6 +629,8 @@ impl<'a, B: Backend> Adaptive<'a, B> {
                 poly: node.poly.clone(),
                 volume: node.volume,
                 exits: node.exits.clone(),
+                // Refinement refuses a system with a discrete input (`refine_needs_no_switch`).
+                choices: Vec::new(),
             });
             if !with_transitions(s) {
                 continue;
@@ -644,6 +646,7 @@ impl<'a, B: Backend> Adaptive<'a, B> {
                     from: id,
                     to: t,
                     inputs: l.clone(),
+                    choice: None,
                 });
             }
             if let Some(r) = rem {
@@ -651,6 +654,7 @@ impl<'a, B: Backend> Adaptive<'a, B> {
                     from: id,
                     to: r,
                     inputs: self.u.clone(),
+                    choice: None,
                 });
             }
         }

@@ -70,6 +70,9 @@ pub fn scaled_system(sys: &System, d: &[f64]) -> GResult<System> {
                     b: &inv * &m.map.b,
                     f: &inv * &m.map.f,
                 },
+                // The continuous-time form is only written to files, from the system in the
+                // file's units; the choice of a discrete input has no unit.
+                ..m.clone()
             })
         })
         .collect::<GResult<Vec<_>>>()?;
@@ -289,6 +292,8 @@ mod tests {
                 abstraction: Default::default(),
                 controller: Default::default(),
                 disturbance: None,
+                switch: None,
+                sample: None,
             }
         };
         assert_eq!(

@@ -13,6 +13,7 @@ pub mod automaton;
 pub mod controller;
 pub mod system;
 
+pub use abstraction::ChoiceDoc;
 pub use abstraction::{
     AbstractionDoc, AbstractionFingerprintDoc, OrderRowDoc, RoundRowDoc, StateDoc, TransitionDoc,
 };
@@ -21,7 +22,7 @@ pub use controller::{
     BuildDoc, CellDoc, ControllerDoc, EntryDoc, FingerprintDoc, RefineDoc, SettingsDoc, SplitDoc,
     StateRef,
 };
-pub use system::{ModeDoc, RegionDoc, SystemDoc};
+pub use system::{ContinuousDoc, DiscreteInputDoc, ModeDoc, RegionDoc, SampleDoc, SystemDoc};
 
 use serde::{Deserialize, Serialize, Serializer};
 

@@ -13,8 +13,9 @@ use super::{matrix_doc, polytope_doc, to_value};
 use crate::abstraction::{vertices_of, Abstraction};
 use crate::document::abstraction::{ABSTRACTION_FORMAT, ABSTRACTION_VERSION};
 use crate::document::{
-    fingerprint_of, nums, AbstractionDoc, AbstractionFingerprintDoc, BuildDoc, ModeDoc, Num,
-    OrderRowDoc, RegionDoc, RoundRowDoc, SplitDoc, StateDoc, StateRef, SystemDoc, TransitionDoc,
+    fingerprint_of, nums, AbstractionDoc, AbstractionFingerprintDoc, BuildDoc, ChoiceDoc,
+    ContinuousDoc, DiscreteInputDoc, ModeDoc, Num, OrderRowDoc, RegionDoc, RoundRowDoc, SampleDoc,
+    SplitDoc, StateDoc, StateRef, SystemDoc, TransitionDoc,
 };
 use crate::model::System;
 use crate::polytope::{self, PolytopeError, SplitPolicy};
@@ -43,6 +44,15 @@ pub fn system_doc(sys: &System) -> SystemDoc {
             e: sys.e(i).map(matrix_doc),
             f: nums(m.f().iter().copied()),
             domain: polytope_doc(&m.domain),
+            when: m
+                .when
+                .and_then(|v| sys.switch.as_ref().map(|s| s.values[v].clone())),
+            continuous: m.continuous.as_ref().map(|c| ContinuousDoc {
+                a: matrix_doc(&c.a),
+                b: matrix_doc(&c.b),
+                e: sys.disturbance.as_ref().map(|_| matrix_doc(&c.e)),
+                f: nums(c.f.iter().copied()),
+            }),
         })
         .collect();
     let regions = sys
@@ -62,6 +72,14 @@ pub fn system_doc(sys: &System) -> SystemDoc {
         x: polytope_doc(&sys.x),
         u: polytope_doc(&sys.u),
         w: sys.disturbance.as_ref().map(|d| polytope_doc(&d.w)),
+        discrete_input: sys.switch.as_ref().map(|s| DiscreteInputDoc {
+            name: s.name.clone(),
+            values: s.values.clone(),
+        }),
+        sample: sys.sample.as_ref().map(|s| SampleDoc {
+            name: s.name.clone(),
+            tau: Num(s.tau),
+        }),
         modes,
         regions,
     }
@@ -199,6 +217,7 @@ fn abstraction_head(
                 vertices: None,
                 volume: remainder_volume(sys, abs).ok().map(Num),
                 exits: Vec::new(),
+                choices: None,
             });
             continue;
         };
@@ -222,6 +241,17 @@ fn abstraction_head(
             },
             volume: Some(Num(c.volume)),
             exits: c.exits.iter().map(polytope_doc).collect(),
+            choices: sys.switch.as_ref().map(|sw| {
+                sw.values
+                    .iter()
+                    .zip(&c.choices)
+                    .map(|(v, ch)| ChoiceDoc {
+                        value: v.clone(),
+                        mode: sys.modes[ch.mode].name.clone(),
+                        exits: ch.exits.iter().map(polytope_doc).collect(),
+                    })
+                    .collect()
+            }),
         });
     }
     let refined = !abs.rounds.is_empty();
@@ -246,11 +276,18 @@ fn abstraction_head(
 /// The version of `pwac-abstraction` written here (docs/formats.md, "Versions").
 pub const FORMAT_VERSION: u64 = ABSTRACTION_VERSION;
 
-fn transition_doc(abs: &Abstraction, t: &crate::abstraction::Transition) -> TransitionDoc {
+fn transition_doc(
+    sys: &System,
+    abs: &Abstraction,
+    t: &crate::abstraction::Transition,
+) -> TransitionDoc {
     TransitionDoc {
         from: StateRef::Name(abs.state_name(t.from).to_string()),
         to: StateRef::Name(abs.state_name(t.to).to_string()),
         inputs: polytope_doc(&t.inputs),
+        choice: t
+            .choice
+            .and_then(|v| sys.switch.as_ref().map(|s| s.values[v].clone())),
     }
 }
 
@@ -265,7 +302,7 @@ pub fn abstraction_json(
     let mut doc = abstraction_head(sys, split, abs, opts)?;
     doc.transitions = transitions_by_name(abs)
         .into_iter()
-        .map(|t| transition_doc(abs, t))
+        .map(|t| transition_doc(sys, abs, t))
         .collect();
     Ok(to_value(&doc))
 }
@@ -294,7 +331,7 @@ pub fn write_abstraction_json<W: std::io::Write>(
         .collect();
     let mut ts = transitions_by_name(abs)
         .into_iter()
-        .map(|t| super::layout::compact(&to_value(&transition_doc(abs, t))));
+        .map(|t| super::layout::compact(&to_value(&transition_doc(sys, abs, t))));
     let mut w = std::io::BufWriter::new(w);
     super::layout::write_object(&mut w, &entries, 0, Some(("transitions", &mut ts)))
         .and_then(|_| w.write_all(b"\n"))
@@ -346,8 +383,13 @@ pub fn abstraction_dot(sys: &System, abs: &Abstraction) -> String {
         s.push_str(&format!("  {}{style};\n", dot_str(name)));
     }
     for t in transitions_by_name(abs) {
+        // With a discrete input, an edge says the value it is taken under.
+        let label = match (t.choice, &sys.switch) {
+            (Some(v), Some(sw)) => format!(" [label={}]", dot_str(&sw.values[v])),
+            _ => String::new(),
+        };
         s.push_str(&format!(
-            "  {} -> {};\n",
+            "  {} -> {}{label};\n",
             dot_str(abs.state_name(t.from)),
             dot_str(abs.state_name(t.to))
         ));
