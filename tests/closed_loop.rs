@@ -67,6 +67,14 @@ const TABLE: &[(&str, &[(usize, Inputs)])] = &[
     ("mpt_pwa4d.pwa", &[(1, Some(4))]),
 ];
 
+/// Examples whose closed loop is checked elsewhere, and why: this file's step function and
+/// co-safe games know neither a controller-chosen mode nor a spec that holds forever.
+const ELSEWHERE: &[(&str, &str)] = &[(
+    "dcdc.pwa",
+    "tests/dcdc.rs: a switched system whose `G safe` has no winner on the uniform A_M; its \
+     closed loop runs on a grid-cut cover there",
+)];
+
 /// The semantics `pwac compile` uses for a spec without `--semantics`: the file's
 /// `controller` block, then `paper` for region automata and `game` for formulas.
 fn semantics_of(sys: &System, spec: &Spec) -> Semantics {
@@ -183,6 +191,9 @@ fn every_example_every_spec() {
     }
     for (n, path) in files.iter().enumerate() {
         let file = path.file_name().and_then(|f| f.to_str()).expect("a name");
+        if ELSEWHERE.iter().any(|(name, _)| *name == file) {
+            continue;
+        }
         let (_, configs) = TABLE
             .iter()
             .find(|(name, _)| *name == file)
