@@ -23,7 +23,7 @@ use super::{
 use crate::abstraction::Abstraction;
 use crate::diagnostics::render_plain;
 use crate::emit::abstraction::AbstractionEmitOptions;
-use crate::emit::controller::{spec_formula, Provenance};
+use crate::emit::controller::{spec_formula, written_formula, Provenance};
 use crate::emit::files::{Contents, Format, Subject};
 use crate::model::{Program, Semantics, Spec, System};
 use crate::pipeline::{self, grid_classes, AbstractionPlan, ClassCache, SolveError};
@@ -211,8 +211,11 @@ fn compile_system(
     }
     // Stages 4-6: automata, controllers, pictures (see `synthesis_stage`).
     let pre = controllers.as_deref();
-    let done =
-        ctx.install(|| synthesis_stage(args, sys, &plan, &abs, specs, pre, ctx.sink, written));
+    let done = ctx.install(|| {
+        synthesis_stage(
+            args, sys, &plan, &abs, specs, pre, ctx.sink, written, source,
+        )
+    });
     match done {
         Ok(reports) => {
             print_controllers(sys, &abs, &reports);
@@ -426,6 +429,7 @@ fn synthesis_stage(
     solved: Option<&[Controller]>,
     sink: &Sink,
     written: &mut Written,
+    source: &str,
 ) -> Result<Vec<SpecReport>, StageError> {
     let progress = Progress::new();
     if !specs.is_empty() && !args.emit.contains(&EmitFormat::None) {
@@ -470,6 +474,7 @@ fn synthesis_stage(
         let seconds = start.elapsed().as_secs_f64();
         let provenance = Provenance {
             formula: spec_formula(&spec.body),
+            written: written_formula(source, spec.span),
             settings: pipeline::settings_doc(&overrides, sys, spec),
         };
         let subject = Subject::Spec {

@@ -9,10 +9,15 @@
 //! an old output can be compared with a new one); DOT, SVG and unknown files are compared
 //! line by line. Everything is sorted, so the report is deterministic.
 
+pub mod abstraction;
+pub mod provenance;
+pub mod renames;
 pub mod render;
+pub mod summary;
+pub mod winning;
 
-use crate::document::system::system_changes;
-use crate::document::SystemDoc;
+pub use provenance::provenance;
+
 use serde::Serialize;
 use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
@@ -82,8 +87,11 @@ pub enum DiffError {
 pub struct FileDiff {
     /// The file name (relative to the directories, or as given).
     pub file: String,
-    /// `same`, `changed`, `added` (only in NEW) or `removed` (only in OLD).
+    /// `same`, `changed`, `added` (only in NEW), `removed` (only in OLD) or `renamed`.
     pub status: Status,
+    /// For a renamed file, its name in OLD (the files of a renamed spec, [`renames`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub renamed_from: Option<String>,
     /// The semantic detail, for changed files.
     pub detail: Detail,
 }
@@ -100,6 +108,9 @@ pub enum Status {
     Added,
     /// Only in OLD.
     Removed,
+    /// Only in OLD under one name and only in NEW under another: the files of a renamed
+    /// spec (`renamed_from`), compared with each other.
+    Renamed,
 }
 
 /// The semantic difference of a changed file.
@@ -136,8 +147,13 @@ pub struct GroupDelta {
     pub added: Vec<String>,
     /// States only in OLD.
     pub removed: Vec<String>,
-    /// States on both sides with different geometry, volume or exits.
+    /// States on both sides (by name) with a different polytope.
     pub changed: Vec<String>,
+    /// States on both sides with the same polytope and other exits (or another field).
+    pub exits_changed: Vec<String>,
+    /// `(old, new)`: a state only in OLD and one only in NEW with the same mode, labels and
+    /// polytope, which is a rename, not a change.
+    pub renamed: Vec<(String, String)>,
 }
 
 /// What changed in an abstraction.
@@ -181,6 +197,8 @@ pub struct Counts {
 /// number).
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct AutomatonDiff {
+    /// The spec's rename and formula change ([`provenance`]; automaton files only).
+    pub model: Vec<String>,
     /// Head fields that differ (`kind`, `propositions`, `initial`).
     pub head: Vec<String>,
     /// State counts, old and new.
@@ -205,6 +223,9 @@ pub struct ControllerDiff {
     pub coverage_percent: (Option<f64>, Option<f64>),
     /// Realizable, old and new.
     pub realizable: (Option<bool>, Option<bool>),
+    /// The winning set's change by geometry (cells matched by polytope; volumes gained and
+    /// lost per mode and region), when both sides hold their cells and model.
+    pub winning: Option<winning::WinningDelta>,
     /// Cells that win in NEW only (some entry names them).
     pub winning_added: Vec<String>,
     /// Cells that win in OLD only.
@@ -234,11 +255,21 @@ pub struct TextDiff {
 /// The whole comparison.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct Report {
+    /// The model edit over all files, each phrase once ([`summary::model_edit`]).
+    pub model: Vec<String>,
     /// One entry per file, sorted by name.
     pub files: Vec<FileDiff>,
 }
 
 impl Report {
+    /// The report of these files, with its model edit.
+    pub fn of(files: Vec<FileDiff>) -> Report {
+        Report {
+            model: summary::model_edit(&files),
+            files,
+        }
+    }
+
     /// No file differs.
     pub fn is_equal(&self) -> bool {
         self.files.iter().all(|f| f.status == Status::Same)
@@ -258,18 +289,21 @@ pub fn diff_sets(
             (None, Some(_)) => FileDiff {
                 file: name.clone(),
                 status: Status::Added,
+                renamed_from: None,
                 detail: Detail::None,
             },
             (Some(_), None) => FileDiff {
                 file: name.clone(),
                 status: Status::Removed,
+                renamed_from: None,
                 detail: Detail::None,
             },
             (None, None) => continue,
         };
         files.push(f);
     }
-    Ok(Report { files })
+    renames::pair(&mut files, old, new)?;
+    Ok(Report::of(files))
 }
 
 /// Reads the output files of a directory (not recursive): `*.json`, `*.dot`, `*.svg`.
@@ -325,7 +359,7 @@ pub fn diff_paths(old: &Path, new: &Path) -> Result<Report, DiffError> {
                 &b,
             )?;
             f.file = name;
-            Ok(Report { files: vec![f] })
+            Ok(Report::of(vec![f]))
         }
         (o, _) => {
             let kind = |d: bool| if d { "a directory" } else { "a file" }.to_string();
@@ -356,6 +390,7 @@ pub fn diff_bytes(
         return Ok(FileDiff {
             file,
             status: Status::Same,
+            renamed_from: None,
             detail: Detail::None,
         });
     }
@@ -378,7 +413,7 @@ pub fn diff_bytes(
                 })
             }
             (Some("pwac-abstraction"), _) => {
-                Detail::Abstraction(abstraction(old_path, &a, new_path, &b)?)
+                Detail::Abstraction(abstraction::abstraction(old_path, &a, new_path, &b)?)
             }
             (Some("pwac-automaton"), _) => {
                 Detail::Automaton(automaton(old_path, &a, new_path, &b)?)
@@ -394,6 +429,7 @@ pub fn diff_bytes(
     Ok(FileDiff {
         file,
         status: Status::Changed,
+        renamed_from: None,
         detail,
     })
 }
@@ -419,7 +455,7 @@ fn text(old: &[u8], new: &[u8]) -> TextDiff {
 }
 
 /// Reads fields of one document, with errors naming the file.
-struct Doc<'a> {
+pub(crate) struct Doc<'a> {
     path: &'a str,
     format: &'a str,
     v: &'a Value,
@@ -444,7 +480,7 @@ impl<'a> Doc<'a> {
 }
 
 /// A state reference: a name (version 2) or a number (version 1).
-fn state_ref(v: &Value) -> Option<String> {
+pub(crate) fn state_ref(v: &Value) -> Option<String> {
     match v {
         Value::String(s) => Some(s.clone()),
         Value::Number(n) => Some(n.to_string()),
@@ -452,71 +488,13 @@ fn state_ref(v: &Value) -> Option<String> {
     }
 }
 
-/// The group of a state record: `MODE{R1,…}`, or `remainder`.
-fn group_of(s: &Value) -> String {
-    let Some(mode) = s.get("mode").and_then(Value::as_str) else {
-        return crate::abstraction::REMAINDER_NAME.to_string();
-    };
-    let labels: Vec<&str> = s
-        .get("labels")
-        .and_then(Value::as_array)
-        .map(|a| a.iter().filter_map(Value::as_str).collect())
-        .unwrap_or_default();
-    crate::abstraction::names::initial_name(mode, &labels)
-}
-
-/// What changed in what a file was built from, one phrase each: the system embedded under
-/// `system_key` (modes, regions, sets: [`system_changes`]), the spec's `formula`, and each
-/// leaf of `settings` (`settings build.order: 3 → 4`). A side that lacks a part (a file
-/// written before it was recorded) says nothing of it.
-pub fn provenance(a: &Value, b: &Value, system_key: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let sys = |v: &Value| {
-        v.get(system_key)
-            .and_then(|s| serde_json::from_value::<SystemDoc>(s.clone()).ok())
-    };
-    match (sys(a), sys(b)) {
-        (Some(sa), Some(sb)) => out.extend(system_changes(&sa, &sb)),
-        _ if a.get(system_key) != b.get(system_key) => {
-            out.push(format!("`{system_key}` changed"));
-        }
-        _ => {}
-    }
-    if let (Some(fa), Some(fb)) = (
-        a.get("formula").and_then(Value::as_str),
-        b.get("formula").and_then(Value::as_str),
-    ) {
-        if fa != fb {
-            let name = b.get("spec").and_then(Value::as_str).unwrap_or("?");
-            out.push(format!("spec `{name}`: `{fa}` → `{fb}`"));
-        }
-    }
-    if let (Some(sa), Some(sb)) = (a.get("settings"), b.get("settings")) {
-        leaf_changes(sa, sb, "settings ", &mut out);
-    }
-    out
-}
-
-/// Each leaf of two JSON trees that differs, as `PATH: OLD → NEW`.
-fn leaf_changes(a: &Value, b: &Value, path: &str, out: &mut Vec<String>) {
-    match (a, b) {
-        (Value::Object(ma), Value::Object(mb)) => {
-            let keys: BTreeSet<&String> = ma.keys().chain(mb.keys()).collect();
-            for k in keys {
-                let sep = if path.ends_with(' ') { "" } else { "." };
-                let (x, y) = (
-                    ma.get(k).unwrap_or(&Value::Null),
-                    mb.get(k).unwrap_or(&Value::Null),
-                );
-                leaf_changes(x, y, &format!("{path}{sep}{k}"), out);
-            }
-        }
-        _ if a != b => out.push(format!("{}: {a} → {b}", path.trim_end())),
-        _ => {}
-    }
-}
-
-fn head_changes(a: &Value, b: &Value, skip: &[&str], prefix: &str, out: &mut Vec<String>) {
+pub(crate) fn head_changes(
+    a: &Value,
+    b: &Value,
+    skip: &[&str],
+    prefix: &str,
+    out: &mut Vec<String>,
+) {
     let (Some(ma), Some(mb)) = (a.as_object(), b.as_object()) else {
         if a != b {
             out.push(prefix.trim_end_matches('.').to_string());
@@ -532,156 +510,6 @@ fn head_changes(a: &Value, b: &Value, skip: &[&str], prefix: &str, out: &mut Vec
             out.push(format!("{prefix}{k}"));
         }
     }
-}
-
-fn abstraction(
-    old_path: &str,
-    a: &Value,
-    new_path: &str,
-    b: &Value,
-) -> Result<AbstractionDiff, DiffError> {
-    let da = Doc {
-        path: old_path,
-        format: "pwac-abstraction",
-        v: a,
-    };
-    let db = Doc {
-        path: new_path,
-        format: "pwac-abstraction",
-        v: b,
-    };
-    let mut d = AbstractionDiff {
-        model: provenance(a, b, "system"),
-        ..AbstractionDiff::default()
-    };
-    head_changes(
-        a,
-        b,
-        &[
-            "system",
-            "states",
-            "transitions",
-            "orders",
-            "rounds",
-            "settings",
-            "fingerprint",
-        ],
-        "",
-        &mut d.head,
-    );
-    // The table: `orders` (uniform A_M) or `rounds` (refinement).
-    let table = if b.get("rounds").is_some() || a.get("rounds").is_some() {
-        "rounds"
-    } else {
-        "orders"
-    };
-    d.table = table.to_string();
-    let key = if table == "rounds" { "round" } else { "order" };
-    let rows = |doc: &Doc| -> Result<BTreeMap<u64, BTreeMap<String, Value>>, DiffError> {
-        let mut m = BTreeMap::new();
-        let list = match doc.v.get(table) {
-            Some(Value::Array(l)) => l.as_slice(),
-            None => &[],
-            Some(_) => return Err(doc.shape(format!("`{table}` is not an array"))),
-        };
-        for r in list {
-            let Some(i) = r.get(key).and_then(Value::as_u64) else {
-                return Err(doc.shape(format!("a row of `{table}` has no `{key}`")));
-            };
-            let mut row: BTreeMap<String, Value> = r
-                .as_object()
-                .map(|o| o.iter().map(|(k, v)| (k.clone(), v.clone())).collect())
-                .unwrap_or_default();
-            row.remove(key);
-            m.insert(i, row);
-        }
-        Ok(m)
-    };
-    let (ra, rb) = (rows(&da)?, rows(&db)?);
-    let idx: BTreeSet<&u64> = ra.keys().chain(rb.keys()).collect();
-    for i in idx {
-        let (x, y) = (ra.get(i), rb.get(i));
-        if x != y {
-            d.rows.push(RowDelta {
-                index: *i,
-                old: x.cloned(),
-                new: y.cloned(),
-            });
-        }
-    }
-    // States by name.
-    fn states<'a>(doc: &Doc<'a>) -> Result<BTreeMap<String, &'a Value>, DiffError> {
-        let mut m = BTreeMap::new();
-        for s in doc.array("states")? {
-            let name = s
-                .get("name")
-                .or_else(|| s.get("id"))
-                .and_then(state_ref)
-                .ok_or_else(|| doc.shape("a state has neither `name` nor `id`".into()))?;
-            m.insert(name, s);
-        }
-        Ok(m)
-    }
-    let (sa, sb) = (states(&da)?, states(&db)?);
-    d.counts.old_states = sa.len();
-    d.counts.new_states = sb.len();
-    let names: BTreeSet<&String> = sa.keys().chain(sb.keys()).collect();
-    for n in names {
-        match (sa.get(n), sb.get(n)) {
-            (Some(x), Some(y)) => {
-                if x != y {
-                    d.groups
-                        .entry(group_of(y))
-                        .or_default()
-                        .changed
-                        .push(n.clone());
-                }
-            }
-            (None, Some(y)) => d
-                .groups
-                .entry(group_of(y))
-                .or_default()
-                .added
-                .push(n.clone()),
-            (Some(x), None) => d
-                .groups
-                .entry(group_of(x))
-                .or_default()
-                .removed
-                .push(n.clone()),
-            (None, None) => {}
-        }
-    }
-    // Transitions by their ends.
-    type Ends = (String, String);
-    fn transitions<'a>(doc: &Doc<'a>) -> Result<BTreeMap<Ends, &'a Value>, DiffError> {
-        let mut m = BTreeMap::new();
-        for t in doc.array("transitions")? {
-            let end = |k: &str| {
-                t.get(k)
-                    .and_then(state_ref)
-                    .ok_or_else(|| doc.shape(format!("a transition has no `{k}`")))
-            };
-            m.insert(
-                (end("from")?, end("to")?),
-                t.get("inputs").unwrap_or(&Value::Null),
-            );
-        }
-        Ok(m)
-    }
-    let (ta, tb) = (transitions(&da)?, transitions(&db)?);
-    d.counts.old_transitions = ta.len();
-    d.counts.new_transitions = tb.len();
-    let ends: BTreeSet<&Ends> = ta.keys().chain(tb.keys()).collect();
-    for e in ends {
-        match (ta.get(e), tb.get(e)) {
-            (Some(x), Some(y)) if x != y => d.transitions_relabelled.push(e.clone()),
-            (None, Some(_)) => d.transitions_added.push(e.clone()),
-            (Some(_), None) => d.transitions_removed.push(e.clone()),
-            _ => {}
-        }
-    }
-    Ok(d)
 }
 
 /// The edges of an automaton as text, `FROM -> TO [guard]`.
@@ -728,7 +556,19 @@ fn guard_text(g: Option<&Value>) -> String {
 
 fn automaton_doc(da: &Doc, db: &Doc) -> Result<AutomatonDiff, DiffError> {
     let mut d = AutomatonDiff::default();
-    head_changes(da.v, db.v, &["states", "transitions"], "", &mut d.head);
+    head_changes(
+        da.v,
+        db.v,
+        &[
+            "states",
+            "transitions",
+            "spec",
+            "formula",
+            "formula_written",
+        ],
+        "",
+        &mut d.head,
+    );
     let (sa, sb) = (da.array("states")?, db.array("states")?);
     d.states = (sa.len(), sb.len());
     let flags = |s: &Value| (s.get("accepting").cloned(), s.get("sink").cloned());
@@ -754,7 +594,9 @@ fn automaton(
         format: "pwac-automaton",
         v,
     };
-    automaton_doc(&doc(old_path, a), &doc(new_path, b))
+    let mut d = automaton_doc(&doc(old_path, a), &doc(new_path, b))?;
+    d.model = provenance(a, b, "model");
+    Ok(d)
 }
 
 fn controller(
@@ -783,7 +625,9 @@ fn controller(
             "coverage_percent",
             "cells",
             "model",
+            "spec",
             "formula",
+            "formula_written",
             "settings",
             "fingerprint",
         ],
@@ -830,6 +674,11 @@ fn controller(
     d.counts.new_states = cb.len();
     d.winning_added = cb.difference(&ca).cloned().collect();
     d.winning_removed = ca.difference(&cb).cloned().collect();
+    let typed =
+        |v: &Value| serde_json::from_value::<crate::document::ControllerDoc>(v.clone()).ok();
+    if let (Some(x), Some(y)) = (typed(a), typed(b)) {
+        d.winning = winning::winning_delta(&x, &y);
+    }
     match (a.get("automaton"), b.get("automaton")) {
         (Some(x), Some(y)) if x != y => {
             let aut = |path, v| Doc {

@@ -28,6 +28,7 @@ fn status_word(s: Status) -> &'static str {
         Status::Changed => "changed",
         Status::Added => "added (only in NEW)",
         Status::Removed => "removed (only in OLD)",
+        Status::Renamed => "renamed",
     }
 }
 
@@ -110,15 +111,24 @@ pub fn text(r: &Report) -> String {
         let _ = writeln!(s, "no differences ({} file(s) compared)", r.files.len());
         return s;
     }
+    super::summary::text(r, &mut s);
+    let _ = writeln!(s, "files:");
     for f in r.files.iter().filter(|f| f.status != Status::Same) {
-        let _ = writeln!(s, "{}: {}", f.file, status_word(f.status));
+        match &f.renamed_from {
+            Some(o) => writeln!(s, "{}: renamed from {o}", f.file),
+            None => writeln!(s, "{}: {}", f.file, status_word(f.status)),
+        }
+        .unwrap_or_default();
         match &f.detail {
             Detail::None => {}
             Detail::Text(t) => {
                 let _ = writeln!(s, "  lines: +{} −{}", t.lines_added, t.lines_removed);
             }
             Detail::Abstraction(a) => abstraction_text(&mut s, a),
-            Detail::Automaton(a) => automaton_text(&mut s, a, "  "),
+            Detail::Automaton(a) => {
+                model_text(&mut s, &a.model);
+                automaton_text(&mut s, a, "  ")
+            }
             Detail::Controller(c) => controller_text(&mut s, c),
         }
     }
@@ -174,9 +184,12 @@ fn abstraction_text(s: &mut String, a: &AbstractionDiff) {
         }
     }
     let (add, rem, chg) = group_totals(a);
+    let (ren, ex) = a.groups.values().fold((0, 0), |(x, y), d| {
+        (x + d.renamed.len(), y + d.exits_changed.len())
+    });
     let _ = writeln!(
         s,
-        "  states: {} → {} ({} added, {} removed, {chg} changed)",
+        "  states: {} → {} ({} added, {} removed, {chg} reshaped; same polytope: {ren} renamed, {ex} with other exits)",
         a.counts.old_states,
         a.counts.new_states,
         signed(add, '+'),
@@ -185,19 +198,26 @@ fn abstraction_text(s: &mut String, a: &AbstractionDiff) {
     for (g, d) in &a.groups {
         let _ = writeln!(
             s,
-            "    {g}: +{} −{} ~{}",
+            "    {g}: +{} −{} ~{} renamed {} exits {}",
             d.added.len(),
             d.removed.len(),
-            d.changed.len()
+            d.changed.len(),
+            d.renamed.len(),
+            d.exits_changed.len()
         );
         for (word, list) in [
             ("added", &d.added),
             ("removed", &d.removed),
-            ("changed", &d.changed),
+            ("reshaped", &d.changed),
+            ("other exits", &d.exits_changed),
         ] {
             if !list.is_empty() {
                 let _ = writeln!(s, "      {word}: {}", limited(list, |n| n.clone()));
             }
+        }
+        if !d.renamed.is_empty() {
+            let show = |p: &(String, String)| format!("{} → {}", p.0, p.1);
+            let _ = writeln!(s, "      renamed: {}", limited(&d.renamed, show));
         }
     }
     let _ = writeln!(
@@ -315,8 +335,13 @@ pub fn markdown(r: &Report) -> String {
         "## pwac diff: {differ} file(s) differ, {} identical\n",
         r.files.len() - differ
     );
-    for f in r.files.iter().filter(|f| f.status != Status::Same) {
-        file_markdown(&mut s, f);
+    super::summary::markdown(r, &mut s);
+    if differ > 0 {
+        let _ = writeln!(s, "<details><summary>files</summary>\n");
+        for f in r.files.iter().filter(|f| f.status != Status::Same) {
+            file_markdown(&mut s, f);
+        }
+        let _ = writeln!(s, "</details>");
     }
     s
 }
@@ -330,7 +355,11 @@ fn names_md(list: &[String]) -> String {
 }
 
 fn file_markdown(s: &mut String, f: &FileDiff) {
-    let _ = writeln!(s, "### {} — {}\n", code(&f.file), status_word(f.status));
+    match &f.renamed_from {
+        Some(o) => writeln!(s, "### {} — renamed from {}\n", code(&f.file), code(o)),
+        None => writeln!(s, "### {} — {}\n", code(&f.file), status_word(f.status)),
+    }
+    .unwrap_or_default();
     match &f.detail {
         Detail::None => {}
         Detail::Text(t) => {
@@ -384,20 +413,25 @@ fn file_markdown(s: &mut String, f: &FileDiff) {
             let (add, rem, chg) = group_totals(a);
             let _ = writeln!(
                 s,
-                "**States** {} → {}: {add} added, {rem} removed, {chg} changed.\n",
+                "**States** {} → {}: {add} added, {rem} removed, {chg} reshaped (renamed with the same polytope: see the table).\n",
                 a.counts.old_states, a.counts.new_states
             );
             if !a.groups.is_empty() {
-                let _ = writeln!(s, "| mode{{regions}} | added | removed | changed |");
-                let _ = writeln!(s, "|---|---:|---:|---:|");
+                let _ = writeln!(
+                    s,
+                    "| mode{{regions}} | added | removed | reshaped | renamed | other exits |"
+                );
+                let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|");
                 for (g, d) in &a.groups {
                     let _ = writeln!(
                         s,
-                        "| {} | {} | {} | {} |",
+                        "| {} | {} | {} | {} | {} | {} |",
                         code(g),
                         d.added.len(),
                         d.removed.len(),
-                        d.changed.len()
+                        d.changed.len(),
+                        d.renamed.len(),
+                        d.exits_changed.len()
                     );
                 }
                 let _ = writeln!(s, "\n<details><summary>state names</summary>\n");
@@ -405,7 +439,8 @@ fn file_markdown(s: &mut String, f: &FileDiff) {
                     for (word, list) in [
                         ("added", &d.added),
                         ("removed", &d.removed),
-                        ("changed", &d.changed),
+                        ("reshaped", &d.changed),
+                        ("with other exits", &d.exits_changed),
                     ] {
                         if !list.is_empty() {
                             let _ = writeln!(s, "- {} {word}: {}", code(g), names_md(list));
@@ -424,7 +459,10 @@ fn file_markdown(s: &mut String, f: &FileDiff) {
                 a.transitions_relabelled.len()
             );
         }
-        Detail::Automaton(a) => automaton_markdown(s, a),
+        Detail::Automaton(a) => {
+            model_markdown(s, &a.model);
+            automaton_markdown(s, a)
+        }
         Detail::Controller(c) => {
             model_markdown(s, &c.model);
             if !c.head.is_empty() {

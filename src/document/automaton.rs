@@ -17,6 +17,16 @@ pub struct AutomatonDoc {
     pub format: String,
     /// [`AUTOMATON_VERSION`].
     pub version: u64,
+    /// The spec's name (the file of a spec; absent where the automaton is embedded in its
+    /// controller, which names the spec itself, and for `pwac ltl`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spec: Option<String>,
+    /// The spec's formula after expansion, as the controller stores it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub formula: Option<String>,
+    /// The spec's formula as written in the source.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub formula_written: Option<String>,
     /// `"dfa"` or `"nfa"`.
     pub kind: String,
     /// The region names the guards use.

@@ -39,6 +39,10 @@ pub struct ControllerDoc {
     /// for a region automaton).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub formula: Option<String>,
+    /// The spec's formula as written in the source (comments dropped, white space collapsed),
+    /// so that a review shows the edit as made.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub formula_written: Option<String>,
     /// `"paper"` or `"game"`.
     pub semantics: String,
     /// The acceptance of the game of a spec beyond co-safe: `"safety"`, `"buchi"` or

@@ -10,6 +10,7 @@
 
 pub mod abstraction;
 pub mod automaton;
+pub mod changes;
 pub mod controller;
 pub mod system;
 

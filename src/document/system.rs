@@ -1,5 +1,6 @@
 //! The lowered system as the abstraction (`system`) and the controller (`model`) embed it:
-//! variables, X, U, W, the modes' affine dynamics on their domains, the regions.
+//! variables, X, U, W, the modes' affine dynamics on their domains, the regions. What changed
+//! between two of them is [`super::changes::system_changes`].
 
 use super::{MatrixDoc, Num, PolytopeDoc};
 use serde::{Deserialize, Serialize};
@@ -61,100 +62,4 @@ pub struct RegionDoc {
     pub name: String,
     /// Its pieces.
     pub pieces: Vec<PolytopeDoc>,
-}
-
-/// What changed from the system `old` to `new`, one phrase each (empty when they agree):
-/// which set (X, U, W) or variable list, which mode (and which of its `A`, `B`, `E`, `f`,
-/// domain), which region was added, removed or moved.
-pub fn system_changes(old: &SystemDoc, new: &SystemDoc) -> Vec<String> {
-    let heads = [
-        (new.name == old.name, "the system's name"),
-        (
-            new.state_variables == old.state_variables,
-            "the state variables",
-        ),
-        (
-            new.input_variables == old.input_variables,
-            "the input variables",
-        ),
-        (
-            new.disturbance_variables == old.disturbance_variables,
-            "the disturbance variables",
-        ),
-        (new.x == old.x, "the state set X"),
-        (new.u == old.u, "the input set U"),
-        (new.w == old.w, "the disturbance set W"),
-    ];
-    let mut out: Vec<String> = heads
-        .iter()
-        .filter(|(same, _)| !same)
-        .map(|(_, what)| format!("{what} changed"))
-        .collect();
-    named(
-        &old.modes,
-        &new.modes,
-        "mode",
-        |m| &m.name,
-        |a, b| {
-            [
-                ("A", a.a == b.a),
-                ("B", a.b == b.b),
-                ("E", a.e == b.e),
-                ("f", a.f == b.f),
-                ("domain", a.domain == b.domain),
-            ]
-            .into_iter()
-            .filter(|(_, same)| !same)
-            .map(|(f, _)| f)
-            .collect()
-        },
-        &mut out,
-    );
-    named(
-        &old.regions,
-        &new.regions,
-        "region",
-        |r| &r.name,
-        |a, b| {
-            if a.pieces == b.pieces {
-                vec![]
-            } else {
-                vec!["pieces"]
-            }
-        },
-        &mut out,
-    );
-    out
-}
-
-/// The differences of named items (modes, regions): added, removed, and for each kept one
-/// the fields that changed (`fields`).
-fn named<T>(
-    old: &[T],
-    new: &[T],
-    what: &str,
-    name: impl Fn(&T) -> &String,
-    fields: impl Fn(&T, &T) -> Vec<&'static str>,
-    out: &mut Vec<String>,
-) {
-    for m in new {
-        match old.iter().find(|o| name(o) == name(m)) {
-            None => out.push(format!("{what} `{}` is new", name(m))),
-            Some(o) => {
-                let changed = fields(o, m);
-                if !changed.is_empty() {
-                    out.push(format!(
-                        "{what} `{}`: {} changed",
-                        name(m),
-                        changed.join(", ")
-                    ));
-                }
-            }
-        }
-    }
-    for o in old {
-        if !new.iter().any(|m| name(m) == name(o)) {
-            out.push(format!("{what} `{}` was removed", name(o)));
-        }
-    }
 }

@@ -53,6 +53,9 @@ pub fn automaton_doc(a: &Automaton) -> AutomatonDoc {
     AutomatonDoc {
         format: AUTOMATON_FORMAT.into(),
         version: AUTOMATON_VERSION,
+        spec: None,
+        formula: None,
+        formula_written: None,
         kind: kind_name(a).into(),
         propositions: a.propositions.clone(),
         states: a

@@ -37,6 +37,8 @@ fn entries_by_name<'a>(c: &'a Controller, abs: &Abstraction) -> Vec<&'a Entry> {
 pub struct Provenance {
     /// The spec's formula after expansion ([`spec_formula`]).
     pub formula: String,
+    /// The spec's formula as written in the source ([`written_formula`]), when known.
+    pub written: Option<String>,
     /// The settings it was built with.
     pub settings: SettingsDoc,
 }
@@ -54,6 +56,33 @@ pub fn spec_formula(body: &SpecBody) -> String {
                 .join("; ")
         ),
     }
+}
+
+/// The body of a spec declaration as written (`spec NAME for S = BODY;` → `BODY`), its
+/// comments dropped and its white space collapsed to single spaces, so that a review reads
+/// the edit a user made (`within(warm, 12)` → `within(warm, 6)`). `None` when `span` is not
+/// a declaration of `source`.
+pub fn written_formula(source: &str, span: crate::diagnostics::Span) -> Option<String> {
+    let decl = source.get(span.start..span.end)?;
+    let body = &decl[decl.find('=')? + 1..];
+    let mut text = String::new();
+    let mut rest = body;
+    while !rest.is_empty() {
+        if let Some(r) = rest.strip_prefix("//") {
+            rest = r.find('\n').map_or("", |i| &r[i..]);
+        } else if let Some(r) = rest.strip_prefix("/*") {
+            rest = r.find("*/").map_or("", |i| &r[i + 2..]);
+            text.push(' ');
+        } else {
+            let c = rest.chars().next()?;
+            text.push(c);
+            rest = &rest[c.len_utf8()..];
+        }
+    }
+    let words: Vec<&str> = text.split_whitespace().collect();
+    let joined = words.join(" ");
+    let trimmed = joined.trim_end_matches(';').trim_end();
+    (!trimmed.is_empty()).then(|| trimmed.to_string())
 }
 
 /// The fingerprint of a spec: of its formula and semantics, not of its name, so that a
@@ -147,6 +176,7 @@ pub fn controller_doc(
         system: sys.name.clone(),
         spec: c.spec.clone(),
         formula: prov.map(|p| p.formula.clone()),
+        formula_written: prov.and_then(|p| p.written.clone()),
         semantics: semantics_name(c.semantics).into(),
         // Co-safe files stay as they were: only a game beyond co-safe says its acceptance.
         acceptance: (c.acceptance != crate::ltl::omega::Acceptance::Reach)

@@ -141,9 +141,9 @@ fn json<'a>(subject: &Subject<'a>) -> Vec<File<'a>> {
         } => vec![
             file(
                 format!("{}.{spec}.automaton.json", sys.name),
-                Contents::Text(super::layout::to_string(&super::automaton::automaton_json(
-                    dfa,
-                ))),
+                Contents::Text(super::layout::to_string(&super::to_value(&spec_automaton(
+                    dfa, spec, provenance,
+                )))),
             ),
             file(
                 format!("{}.{spec}.controller.json", sys.name),
@@ -153,6 +153,20 @@ fn json<'a>(subject: &Subject<'a>) -> Vec<File<'a>> {
             ),
         ],
     }
+}
+
+/// The automaton file of a spec: the automaton, named by its spec, with the spec's formula
+/// (normalised and as written) when known, so that a review of the file alone reads the edit.
+fn spec_automaton(
+    dfa: &Automaton,
+    spec: &str,
+    provenance: Option<&Provenance>,
+) -> crate::document::AutomatonDoc {
+    let mut doc = super::automaton::automaton_doc(dfa);
+    doc.spec = Some(spec.to_string());
+    doc.formula = provenance.map(|p| p.formula.clone());
+    doc.formula_written = provenance.and_then(|p| p.written.clone());
+    doc
 }
 
 /// `<system>.abstraction.dot`, or `<system>.<spec>.automaton.dot` and

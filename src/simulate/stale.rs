@@ -1,10 +1,10 @@
 //! Is a controller of this model? A controller file embeds the lowered system it was built
 //! for (`model`) and its spec's formula (`formula`); an older one only has its abstraction's
 //! `system` (docs/formats.md). [`changes_of`] compares them with the model's, written by the
-//! same emitter, and says what differs ([`crate::document::system::system_changes`]: which
+//! same emitter, and says what differs ([`crate::document::changes::system_changes`]: which
 //! mode and which of its matrices, which region, which set), or that the formula changed.
 
-use crate::document::system::system_changes;
+use crate::document::changes::system_changes;
 use crate::document::SystemDoc;
 use crate::emit::abstraction::system_doc;
 use crate::emit::controller::spec_formula;
