@@ -524,7 +524,7 @@ fn a_stale_controller_is_refused() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("pwac::io::stale_controller"), "{err}");
-    assert!(err.contains("mode `m1`: A changed"), "{err}");
+    assert!(err.contains("mode `m1`: A[1,1] 0.5 → 0.6"), "{err}");
     assert!(
         o.stdout.is_empty(),
         "no run: {}",
@@ -603,7 +603,7 @@ fn the_files_name_the_model_edit() {
     let err = String::from_utf8_lossy(&o.stderr).replace("\n  │ ", " ");
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("pwac::io::stale_controller"), "{err}");
-    assert!(err.contains("mode `m1`: A changed"), "{err}");
+    assert!(err.contains("mode `m1`: A[1,1] 0.5 → 0.6"), "{err}");
     assert!(err.contains("the spec `tour` changed: `(X1 & "), "{err}");
     assert!(err.contains("→ `((X1 | X2) & "), "{err}");
     // Without `--spec`, the spec is the controller's (here the file's second), not the first.
@@ -634,7 +634,7 @@ fn the_files_name_the_model_edit() {
     let out = String::from_utf8_lossy(&o.stdout);
     let err = String::from_utf8_lossy(&o.stderr).replace("\n  │ ", " ");
     assert_eq!(o.status.code(), Some(1), "{out}{err}");
-    assert!(out.contains("  model: mode `m1`: A changed"), "{out}");
+    assert!(out.contains("  model: mode `m1`: A[1,1] 0.5 → 0.6"), "{out}");
     assert!(
         out.contains("  model: settings build.order: 4 → 3"),
         "{out}"
@@ -642,7 +642,7 @@ fn the_files_name_the_model_edit() {
     assert!(out.contains("  model: spec `tour`: `(X1 & "), "{out}");
     assert!(err.contains("pwac::io::stale_outputs"), "{err}");
     assert!(
-        err.contains("since they were written, mode `m1`: A changed"),
+        err.contains("since they were written, mode `m1`: A[1,1] 0.5 → 0.6"),
         "{err}"
     );
     // `pwac diff` of two output directories says the same.
@@ -651,7 +651,7 @@ fn the_files_name_the_model_edit() {
     let o = pwac().arg("diff").arg(&dir).arg(&new_dir).output().unwrap();
     let out = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(1), "{out}");
-    assert!(out.contains("  model: mode `m1`: A changed"), "{out}");
+    assert!(out.contains("  model: mode `m1`: A[1,1] 0.5 → 0.6"), "{out}");
     assert!(
         out.contains("  model: settings build.order: 4 → 3"),
         "{out}"
