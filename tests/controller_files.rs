@@ -639,7 +639,8 @@ fn the_files_name_the_model_edit() {
         out.contains("  model: settings build.order: 4 → 3"),
         "{out}"
     );
-    assert!(out.contains("  model: spec `tour`: `(X1 & "), "{out}");
+    // The spec's edit as written: the token that changed.
+    assert!(out.contains("  model: spec `tour`: X1 → (X1 | X2)"), "{out}");
     assert!(err.contains("pwac::io::stale_outputs"), "{err}");
     assert!(
         err.contains("since they were written, mode `m1`: A[1,1] 0.5 → 0.6"),

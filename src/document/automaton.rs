@@ -17,8 +17,7 @@ pub struct AutomatonDoc {
     pub format: String,
     /// [`AUTOMATON_VERSION`].
     pub version: u64,
-    /// The spec's name (the file of a spec; absent where the automaton is embedded in its
-    /// controller, which names the spec itself, and for `pwac ltl`).
+    /// The spec's name (absent in the output of `pwac ltl`, which has no spec).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spec: Option<String>,
     /// The spec's formula after expansion, as the controller stores it.

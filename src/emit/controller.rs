@@ -190,7 +190,15 @@ pub fn controller_doc(
         coverage_half_width,
         realizable: c.realizable,
         inputs_grid: c.inputs_grid,
-        automaton: automaton_doc(&c.automaton),
+        automaton: {
+            // The embedded automaton is the automaton file's document (the schema embeds
+            // that one), its spec named.
+            let mut a = automaton_doc(&c.automaton);
+            a.spec = Some(c.spec.clone());
+            a.formula = prov.map(|p| p.formula.clone());
+            a.formula_written = prov.and_then(|p| p.written.clone());
+            a
+        },
         entries,
         cells: Some(cells),
         fingerprint: prov.map(|p| FingerprintDoc {
