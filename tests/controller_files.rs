@@ -634,13 +634,19 @@ fn the_files_name_the_model_edit() {
     let out = String::from_utf8_lossy(&o.stdout);
     let err = String::from_utf8_lossy(&o.stderr).replace("\n  │ ", " ");
     assert_eq!(o.status.code(), Some(1), "{out}{err}");
-    assert!(out.contains("  model: mode `m1`: A[1,1] 0.5 → 0.6"), "{out}");
+    assert!(
+        out.contains("  model: mode `m1`: A[1,1] 0.5 → 0.6"),
+        "{out}"
+    );
     assert!(
         out.contains("  model: settings build.order: 4 → 3"),
         "{out}"
     );
     // The spec's edit as written: the token that changed.
-    assert!(out.contains("  model: spec `tour`: X1 → (X1 | X2)"), "{out}");
+    assert!(
+        out.contains("  model: spec `tour`: X1 → (X1 | X2)"),
+        "{out}"
+    );
     assert!(err.contains("pwac::io::stale_outputs"), "{err}");
     assert!(
         err.contains("since they were written, mode `m1`: A[1,1] 0.5 → 0.6"),
@@ -652,7 +658,10 @@ fn the_files_name_the_model_edit() {
     let o = pwac().arg("diff").arg(&dir).arg(&new_dir).output().unwrap();
     let out = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(1), "{out}");
-    assert!(out.contains("  model: mode `m1`: A[1,1] 0.5 → 0.6"), "{out}");
+    assert!(
+        out.contains("  model: mode `m1`: A[1,1] 0.5 → 0.6"),
+        "{out}"
+    );
     assert!(
         out.contains("  model: settings build.order: 4 → 3"),
         "{out}"

@@ -8,12 +8,19 @@ use crate::diff::{self, render};
 /// Exit code of `pwac diff` when the outputs differ.
 pub const EXIT_DIFFERENT: i32 = 1;
 
-/// Prints a report in the chosen format.
+/// Prints a report in the chosen format (JSON written straight to stdout: it lists
+/// everything, and a large abstraction's report would double the memory as one string).
 pub fn print(report: &diff::Report, format: DiffFormat) {
     let out = match format {
         DiffFormat::Text => render::text(report),
         DiffFormat::Markdown => render::markdown(report),
-        DiffFormat::Json => render::json(report),
+        DiffFormat::Json => {
+            let mut w = std::io::BufWriter::new(std::io::stdout().lock());
+            if render::write_json(report, &mut w).is_err() {
+                print!("{}", render::json(report));
+            }
+            return;
+        }
     };
     print!("{out}");
 }

@@ -3,6 +3,7 @@
 //! in OLD and one only in NEW with the same mode, labels and polytope (its vertices) are one
 //! state renamed, not a change — and the transitions by their ends.
 
+use super::stream::{summarise_file, summarise_slice, Names, StateSum, Summary};
 use super::{head_changes, provenance, state_ref, AbstractionDiff, DiffError, Doc, RowDelta};
 use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
@@ -23,10 +24,33 @@ fn group_of(s: &Value) -> String {
 /// What changed in an abstraction.
 pub fn abstraction(
     old_path: &str,
-    a: &Value,
+    a: &[u8],
     new_path: &str,
-    b: &Value,
+    b: &[u8],
 ) -> Result<AbstractionDiff, DiffError> {
+    let mut names = Names::default();
+    let sa = summarise_slice(old_path, a, &mut names, state_key)?;
+    let sb = summarise_slice(new_path, b, &mut names, state_key)?;
+    compare(old_path, &sa, new_path, &sb, &names)
+}
+
+/// Two abstraction files compared as streams (their paths), never held whole.
+pub fn abstraction_files(old_path: &str, new_path: &str) -> Result<AbstractionDiff, DiffError> {
+    let mut names = Names::default();
+    let sa = summarise_file(old_path, &mut names, state_key)?;
+    let sb = summarise_file(new_path, &mut names, state_key)?;
+    compare(old_path, &sa, new_path, &sb, &names)
+}
+
+/// What changed from one reduced abstraction to another.
+fn compare(
+    old_path: &str,
+    sa: &Summary,
+    new_path: &str,
+    sb: &Summary,
+    names: &Names,
+) -> Result<AbstractionDiff, DiffError> {
+    let (a, b) = (&sa.head, &sb.head);
     let da = Doc {
         path: old_path,
         format: "pwac-abstraction",
@@ -96,95 +120,86 @@ pub fn abstraction(
             });
         }
     }
-    // States by name.
-    fn states<'a>(doc: &Doc<'a>) -> Result<BTreeMap<String, &'a Value>, DiffError> {
-        let mut m = BTreeMap::new();
-        for s in doc.array("states")? {
-            let name = s
-                .get("name")
-                .or_else(|| s.get("id"))
-                .and_then(state_ref)
-                .ok_or_else(|| doc.shape("a state has neither `name` nor `id`".into()))?;
-            m.insert(name, s);
-        }
-        Ok(m)
-    }
-    let (sa, sb) = (states(&da)?, states(&db)?);
-    d.counts.old_states = sa.len();
-    d.counts.new_states = sb.len();
-    let names: BTreeSet<&String> = sa.keys().chain(sb.keys()).collect();
-    // States only on one side, by geometry: a pair with one key is one state renamed.
-    let mut gone: BTreeMap<Vec<i64>, Vec<&String>> = BTreeMap::new();
-    for n in names.iter().filter(|n| !sb.contains_key(**n)) {
-        gone.entry(geometry_key(sa[*n])).or_default().push(n);
-    }
-    let mut renamed_from: BTreeSet<&String> = BTreeSet::new();
-    for n in names {
-        match (sa.get(n), sb.get(n)) {
-            (Some(x), Some(y)) => {
-                if x != y {
-                    let g = d.groups.entry(group_of(y)).or_default();
-                    if geometry_key(x) == geometry_key(y) {
-                        g.exits_changed.push(n.clone());
-                    } else {
-                        g.changed.push(n.clone());
-                    }
-                }
-            }
-            (None, Some(y)) => {
-                let twin = gone.get_mut(&geometry_key(y)).and_then(Vec::pop);
-                let g = d.groups.entry(group_of(y)).or_default();
-                match twin {
-                    Some(o) => {
-                        renamed_from.insert(o);
-                        g.renamed.push((o.clone(), n.clone()));
-                    }
-                    None => g.added.push(n.clone()),
-                }
-            }
-            (Some(_), None) => {}
-            (None, None) => {}
-        }
-    }
-    for (n, x) in &sa {
-        if !sb.contains_key(n) && !renamed_from.contains(n) {
-            d.groups
-                .entry(group_of(x))
-                .or_default()
-                .removed
-                .push(n.clone());
-        }
-    }
+    states(sa, sb, names, &mut d);
     // Transitions by their ends.
-    type Ends = (String, String);
-    fn transitions<'a>(doc: &Doc<'a>) -> Result<BTreeMap<Ends, &'a Value>, DiffError> {
-        let mut m = BTreeMap::new();
-        for t in doc.array("transitions")? {
-            let end = |k: &str| {
-                t.get(k)
-                    .and_then(state_ref)
-                    .ok_or_else(|| doc.shape(format!("a transition has no `{k}`")))
-            };
-            m.insert(
-                (end("from")?, end("to")?),
-                t.get("inputs").unwrap_or(&Value::Null),
-            );
-        }
-        Ok(m)
-    }
-    let (ta, tb) = (transitions(&da)?, transitions(&db)?);
-    d.counts.old_transitions = ta.len();
-    d.counts.new_transitions = tb.len();
-    let ends: BTreeSet<&Ends> = ta.keys().chain(tb.keys()).collect();
-    for e in ends {
-        match (ta.get(e), tb.get(e)) {
-            (Some(x), Some(y)) if x != y => d.transitions_relabelled.push(e.clone()),
-            (None, Some(_)) => d.transitions_added.push(e.clone()),
-            (Some(_), None) => d.transitions_removed.push(e.clone()),
+    d.counts.old_transitions = sa.transitions.len();
+    d.counts.new_transitions = sb.transitions.len();
+    let name = |e: &(u32, u32)| (names.shared(e.0), names.shared(e.1));
+    for (e, x) in &sb.transitions {
+        match sa.transitions.get(e) {
+            Some(y) if x != y => d.transitions_relabelled.push(name(e)),
+            None => d.transitions_added.push(name(e)),
             _ => {}
         }
     }
+    for e in sa.transitions.keys() {
+        if !sb.transitions.contains_key(e) {
+            d.transitions_removed.push(name(e));
+        }
+    }
+    for list in [
+        &mut d.transitions_added,
+        &mut d.transitions_removed,
+        &mut d.transitions_relabelled,
+    ] {
+        list.sort();
+    }
     Ok(d)
+}
+
+/// The states by name, grouped: a state only in OLD and one only in NEW with the same
+/// geometry are one renamed; a state on both sides is reshaped (another polytope) or has
+/// other exits (the same polytope, another record).
+fn states(sa: &Summary, sb: &Summary, names: &Names, d: &mut AbstractionDiff) {
+    d.counts.old_states = sa.states.len();
+    d.counts.new_states = sb.states.len();
+    let name = |i: &u32| names.name(*i).to_string();
+    let by_name = |m: &BTreeMap<u32, StateSum>| -> BTreeMap<String, StateSum> {
+        m.iter().map(|(k, v)| (name(k), *v)).collect()
+    };
+    let (ma, mb) = (by_name(&sa.states), by_name(&sb.states));
+    let mut gone: BTreeMap<u64, Vec<&String>> = BTreeMap::new();
+    for (n, x) in &ma {
+        if !mb.contains_key(n) {
+            gone.entry(x.geometry).or_default().push(n);
+        }
+    }
+    let mut renamed_from: BTreeSet<&String> = BTreeSet::new();
+    for (n, y) in &mb {
+        let g = d.groups.entry(names.name(y.group).to_string()).or_default();
+        match ma.get(n) {
+            Some(x) if x.record == y.record => {}
+            Some(x) if x.geometry == y.geometry => g.exits_changed.push(n.clone()),
+            Some(_) => g.changed.push(n.clone()),
+            None => match gone.get_mut(&y.geometry).and_then(Vec::pop) {
+                Some(o) => {
+                    renamed_from.insert(o);
+                    g.renamed.push((o.clone(), n.clone()));
+                }
+                None => g.added.push(n.clone()),
+            },
+        }
+    }
+    for (n, x) in &ma {
+        if !mb.contains_key(n) && !renamed_from.contains(n) {
+            let g = names.name(x.group).to_string();
+            d.groups.entry(g).or_default().removed.push(n.clone());
+        }
+    }
+    d.groups.retain(|_, g| {
+        !(g.added.is_empty()
+            && g.removed.is_empty()
+            && g.changed.is_empty()
+            && g.exits_changed.is_empty()
+            && g.renamed.is_empty())
+    });
+}
+
+/// A state record reduced for the stream: its name (or version 1 number), its group and its
+/// geometry key.
+fn state_key(s: &Value) -> Option<(String, String, Vec<i64>)> {
+    let name = s.get("name").or_else(|| s.get("id")).and_then(state_ref)?;
+    Some((name, group_of(s), geometry_key(s)))
 }
 
 /// Decimals to which two states' vertices must agree to be one polytope.

@@ -13,6 +13,7 @@ pub mod abstraction;
 pub mod provenance;
 pub mod renames;
 pub mod render;
+pub mod stream;
 pub mod summary;
 pub mod winning;
 
@@ -81,6 +82,11 @@ pub enum DiffError {
         what: String,
     },
 }
+
+/// A state's name in a list of transitions: shared, since a large abstraction lists each
+/// name in many transitions (the memory of `pwac diff` is bounded by the files', see
+/// `stream`).
+pub type Name = std::rc::Rc<str>;
 
 /// What changed in one file.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -171,11 +177,11 @@ pub struct AbstractionDiff {
     /// States by group `MODE{R1,…}` (the remainder is its own group).
     pub groups: BTreeMap<String, GroupDelta>,
     /// Transitions `(from, to)` only in NEW.
-    pub transitions_added: Vec<(String, String)>,
+    pub transitions_added: Vec<(Name, Name)>,
     /// Transitions only in OLD.
-    pub transitions_removed: Vec<(String, String)>,
+    pub transitions_removed: Vec<(Name, Name)>,
     /// Transitions on both sides whose input label differs.
-    pub transitions_relabelled: Vec<(String, String)>,
+    pub transitions_relabelled: Vec<(Name, Name)>,
     /// State and transition counts, old and new.
     pub counts: Counts,
 }
@@ -308,6 +314,16 @@ pub fn diff_sets(
 
 /// Reads the output files of a directory (not recursive): `*.json`, `*.dot`, `*.svg`.
 pub fn read_dir(dir: &Path) -> Result<BTreeMap<String, Vec<u8>>, DiffError> {
+    Ok(read_dir_but(dir, false)?.0)
+}
+
+/// The same; with `stream`, abstraction files are not read but named apart (compared as
+/// streams).
+fn read_dir_but(
+    dir: &Path,
+    stream: bool,
+) -> Result<(BTreeMap<String, Vec<u8>>, BTreeSet<String>), DiffError> {
+    let mut big = BTreeSet::new();
     let err = |e: std::io::Error| DiffError::Read {
         path: dir.display().to_string(),
         reason: e.to_string(),
@@ -326,13 +342,112 @@ pub fn read_dir(dir: &Path) -> Result<BTreeMap<String, Vec<u8>>, DiffError> {
         let Some(name) = path.file_name().and_then(|n| n.to_str()) else {
             continue;
         };
+        if stream && is_abstraction(&head_of(&path)) {
+            big.insert(name.to_string());
+            continue;
+        }
         let bytes = std::fs::read(&path).map_err(|e| DiffError::Read {
             path: path.display().to_string(),
             reason: e.to_string(),
         })?;
         out.insert(name.to_string(), bytes);
     }
-    Ok(out)
+    Ok((out, big))
+}
+
+/// Bytes of the head in which an abstraction file names its format.
+const SNIFF_BYTES: usize = 512;
+
+/// The document is a `pwac-abstraction` (its `format` comes first, as pwac writes it).
+fn is_abstraction(head: &[u8]) -> bool {
+    let head = &head[..head.len().min(SNIFF_BYTES)];
+    let text = String::from_utf8_lossy(head);
+    text.contains(r#""format": "pwac-abstraction""#)
+        || text.contains(r#""format":"pwac-abstraction""#)
+}
+
+/// The first bytes of a file.
+fn head_of(p: &Path) -> Vec<u8> {
+    use std::io::Read;
+    let mut buf = vec![0; SNIFF_BYTES];
+    let n = std::fs::File::open(p)
+        .and_then(|mut f| f.read(&mut buf))
+        .unwrap_or(0);
+    buf.truncate(n);
+    buf
+}
+
+/// Two files have the same bytes (read in chunks, never whole).
+fn same_bytes(a: &Path, b: &Path) -> Result<bool, DiffError> {
+    use std::io::Read;
+    let open = |p: &Path| {
+        std::fs::File::open(p).map_err(|e| DiffError::Read {
+            path: p.display().to_string(),
+            reason: e.to_string(),
+        })
+    };
+    let (fa, fb) = (open(a)?, open(b)?);
+    let len = |f: &std::fs::File| f.metadata().map(|m| m.len()).unwrap_or(0);
+    if len(&fa) != len(&fb) {
+        return Ok(false);
+    }
+    let (mut ra, mut rb) = (std::io::BufReader::new(fa), std::io::BufReader::new(fb));
+    let (mut xa, mut xb) = (vec![0u8; 1 << 16], vec![0u8; 1 << 16]);
+    loop {
+        let n = ra.read(&mut xa).unwrap_or(0);
+        if n == 0 {
+            return Ok(true);
+        }
+        if rb.read_exact(&mut xb[..n]).is_err() || xa[..n] != xb[..n] {
+            return Ok(false);
+        }
+    }
+}
+
+/// Two abstraction files compared as streams: their name in the report is `file`.
+fn abstraction_paths(old: &Path, new: &Path, file: String) -> Result<FileDiff, DiffError> {
+    if same_bytes(old, new)? {
+        return Ok(FileDiff {
+            file,
+            status: Status::Same,
+            renamed_from: None,
+            detail: Detail::None,
+        });
+    }
+    let d = abstraction::abstraction_files(&old.display().to_string(), &new.display().to_string())?;
+    Ok(FileDiff {
+        file,
+        status: Status::Changed,
+        renamed_from: None,
+        detail: Detail::Abstraction(d),
+    })
+}
+
+/// Two directories: abstraction files (the large ones) compared as streams, the rest in
+/// memory.
+fn diff_dirs(old: &Path, new: &Path) -> Result<Report, DiffError> {
+    let (mut a, big_a) = read_dir_but(old, true)?;
+    let (mut b, big_b) = read_dir_but(new, true)?;
+    let both: Vec<String> = big_a.intersection(&big_b).cloned().collect();
+    // An abstraction on one side only is read after all (it is only listed).
+    let read = |dir: &Path, n: &String| {
+        std::fs::read(dir.join(n)).map_err(|e| DiffError::Read {
+            path: dir.join(n).display().to_string(),
+            reason: e.to_string(),
+        })
+    };
+    for n in big_a.difference(&big_b) {
+        a.insert(n.clone(), read(old, n)?);
+    }
+    for n in big_b.difference(&big_a) {
+        b.insert(n.clone(), read(new, n)?);
+    }
+    let mut files = diff_sets(&a, &b)?.files;
+    for n in both {
+        files.push(abstraction_paths(&old.join(&n), &new.join(&n), n)?);
+    }
+    files.sort_by(|x, y| x.file.cmp(&y.file));
+    Ok(Report::of(files))
 }
 
 /// Compares two paths: two directories, or two files of one format.
@@ -344,7 +459,15 @@ pub fn diff_paths(old: &Path, new: &Path) -> Result<Report, DiffError> {
         })
     };
     match (old.is_dir(), new.is_dir()) {
-        (true, true) => diff_sets(&read_dir(old)?, &read_dir(new)?),
+        (true, true) => diff_dirs(old, new),
+        (false, false) if is_abstraction(&head_of(old)) && is_abstraction(&head_of(new)) => {
+            let name = new
+                .file_name()
+                .and_then(|n| n.to_str())
+                .unwrap_or("file")
+                .to_string();
+            Ok(Report::of(vec![abstraction_paths(old, new, name)?]))
+        }
         (false, false) => {
             let (a, b) = (read(old)?, read(new)?);
             let name = new
@@ -395,7 +518,10 @@ pub fn diff_bytes(
         });
     }
     let is_json = |p: &str| p.ends_with(".json");
-    let detail = if is_json(old_path) && is_json(new_path) {
+    let detail = if is_abstraction(old) && is_abstraction(new) {
+        // Read as a stream: never parsed whole (see `stream`).
+        Detail::Abstraction(abstraction::abstraction(old_path, old, new_path, new)?)
+    } else if is_json(old_path) && is_json(new_path) {
         let parse = |path: &str, b: &[u8]| {
             serde_json::from_slice::<Value>(b).map_err(|e| DiffError::Json {
                 path: path.to_string(),
@@ -413,7 +539,7 @@ pub fn diff_bytes(
                 })
             }
             (Some("pwac-abstraction"), _) => {
-                Detail::Abstraction(abstraction::abstraction(old_path, &a, new_path, &b)?)
+                Detail::Abstraction(abstraction::abstraction(old_path, old, new_path, new)?)
             }
             (Some("pwac-automaton"), _) => {
                 Detail::Automaton(automaton(old_path, &a, new_path, &b)?)

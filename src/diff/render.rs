@@ -229,7 +229,7 @@ fn abstraction_text(s: &mut String, a: &AbstractionDiff) {
         a.transitions_removed.len(),
         a.transitions_relabelled.len()
     );
-    let edge = |e: &(String, String)| format!("{} -> {}", e.0, e.1);
+    let edge = |e: &(super::Name, super::Name)| format!("{} -> {}", e.0, e.1);
     for (word, list) in [
         ("added", &a.transitions_added),
         ("removed", &a.transitions_removed),
@@ -527,6 +527,13 @@ fn automaton_markdown(s: &mut String, a: &AutomatonDiff) {
         let _ = writeln!(s, "- edges removed: {}", names_md(&a.transitions_removed));
     }
     s.push('\n');
+}
+
+/// The report as JSON (every list in full), written to `w` as it is serialised.
+pub fn write_json(r: &Report, w: &mut impl std::io::Write) -> std::io::Result<()> {
+    serde_json::to_writer_pretty(&mut *w, r)?;
+    w.write_all(b"\n")?;
+    w.flush()
 }
 
 /// The report as JSON (every list in full).
