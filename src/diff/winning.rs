@@ -59,6 +59,20 @@ struct Cell<'a> {
     key: Vec<i64>,
 }
 
+impl<'a> Cell<'a> {
+    /// The cell with its polygon (1-D, 2-D) and its key: the polygon's vertices, or above
+    /// 2-D its rows.
+    fn new(doc: &'a CellDoc, dim: usize, eps: f64) -> Cell<'a> {
+        let rows = PolytopeDoc {
+            a: doc.a.clone(),
+            b: doc.b.clone(),
+        };
+        let poly = (dim <= 2).then(|| polygon_of(&rows, dim, eps)).flatten();
+        let key = poly.as_ref().map_or_else(|| key_of_rows(doc), key_of);
+        Cell { doc, poly, key }
+    }
+}
+
 /// The winning cells of a controller (see the module doc).
 fn winning(c: &ControllerDoc) -> Vec<&CellDoc> {
     let Some(cells) = &c.cells else {
@@ -120,13 +134,18 @@ fn rows2(a: &[Vec<f64>], b: &[f64]) -> Vec<(P2, f64)> {
 /// The strip `0 <= y <= 1` that lifts a 1-D set to the plane.
 const STRIP: [(P2, f64); 2] = [([0.0, 1.0], 1.0), ([0.0, -1.0], 0.0)];
 
-fn polygon_of(p: &PolytopeDoc, dim: usize, eps: f64) -> Option<Polygon> {
+/// The rows of a polytope of the system in the plane (a 1-D one lifted to the strip).
+fn plane_rows(p: &PolytopeDoc, dim: usize) -> Vec<(P2, f64)> {
     let (a, b) = p.rows();
     let mut rows = rows2(&a, &b);
     if dim == 1 {
         rows.extend(STRIP);
     }
-    Polygon::from_rows(&rows, eps)
+    rows
+}
+
+fn polygon_of(p: &PolytopeDoc, dim: usize, eps: f64) -> Option<Polygon> {
+    Polygon::from_rows(&plane_rows(p, dim), eps)
 }
 
 /// The key of a polygon: its vertices, quantised and sorted (independent of redundant rows).
@@ -266,7 +285,7 @@ fn area_in(pieces: &[(&str, Polygon)], region: &[Vec<(P2, f64)>], eps: f64, area
 }
 
 /// The winning set's change from `old` to `new` (both with their cells and model).
-pub fn winning_delta(old: &ControllerDoc, new: &ControllerDoc) -> Option<WinningDelta> {
+pub fn winning_delta<'a>(old: &'a ControllerDoc, new: &'a ControllerDoc) -> Option<WinningDelta> {
     let model = new.model.as_ref()?;
     let dim = model.state_variables.len();
     let (wa, wb) = (winning(old), winning(new));
@@ -285,36 +304,9 @@ pub fn winning_delta(old: &ControllerDoc, new: &ControllerDoc) -> Option<Winning
         .fold(1.0, f64::max);
     let eps = PLANAR_EPS * scale;
     let planar = dim <= 2;
-    let cell = |c: &'_ CellDoc| {
-        let poly = if planar {
-            polygon_of(
-                &PolytopeDoc {
-                    a: c.a.clone(),
-                    b: c.b.clone(),
-                },
-                dim,
-                eps,
-            )
-        } else {
-            None
-        };
-        let key = poly.as_ref().map_or_else(|| key_of_rows(c), key_of);
-        (poly, key)
-    };
-    let ca: Vec<Cell> = wa
-        .iter()
-        .map(|c| {
-            let (poly, key) = cell(c);
-            Cell { doc: c, poly, key }
-        })
-        .collect();
-    let cb: Vec<Cell> = wb
-        .iter()
-        .map(|c| {
-            let (poly, key) = cell(c);
-            Cell { doc: c, poly, key }
-        })
-        .collect();
+    let cells =
+        |w: &[&'a CellDoc]| -> Vec<Cell<'a>> { w.iter().map(|c| Cell::new(c, dim, eps)).collect() };
+    let (ca, cb) = (cells(&wa), cells(&wb));
     let index = |cs: &[Cell]| -> BTreeMap<(String, Vec<i64>), String> {
         cs.iter()
             .map(|c| ((c.doc.mode.clone(), c.key.clone()), c.doc.name.clone()))
@@ -376,18 +368,7 @@ pub fn winning_delta(old: &ControllerDoc, new: &ControllerDoc) -> Option<Winning
         }
     }
     for r in &model.regions {
-        let rows: Vec<Vec<(P2, f64)>> = r
-            .pieces
-            .iter()
-            .map(|p| {
-                let (a, b) = p.rows();
-                let mut rows = rows2(&a, &b);
-                if dim == 1 {
-                    rows.extend(STRIP);
-                }
-                rows
-            })
-            .collect();
+        let rows: Vec<Vec<(P2, f64)>> = r.pieces.iter().map(|p| plane_rows(p, dim)).collect();
         let g = GainLoss {
             gained_percent: pct(area_in(&gained, &rows, eps, area_tol)),
             lost_percent: pct(area_in(&lost, &rows, eps, area_tol)),
@@ -397,19 +378,4 @@ pub fn winning_delta(old: &ControllerDoc, new: &ControllerDoc) -> Option<Winning
         }
     }
     Some(d)
-}
-
-/// vol(winning set) / vol X in percent, by the same geometry (1-D, 2-D): the check that the
-/// cells this module calls winning are the ones the coverage counts.
-pub fn winning_percent(c: &ControllerDoc) -> Option<f64> {
-    let model = c.model.as_ref()?;
-    let dim = model.state_variables.len();
-    if dim > 2 {
-        return None;
-    }
-    let empty = ControllerDoc {
-        entries: Vec::new(),
-        ..c.clone()
-    };
-    Some(winning_delta(&empty, c)?.total.gained_percent)
 }
