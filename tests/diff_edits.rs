@@ -5,6 +5,12 @@
 //! points located in the files' cells); no state reported added, removed or reshaped has a
 //! twin with the same polytope on the other side; a spec renamed without other change is a
 //! rename; a settings-only difference says so; the Markdown is snapshotted.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    reason = "a test reports a failure by panicking"
+)]
 
 use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};

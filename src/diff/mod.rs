@@ -233,7 +233,7 @@ pub struct ControllerDiff {
     pub realizable: (Option<bool>, Option<bool>),
     /// The winning set's change by geometry (cells matched by polytope; volumes gained and
     /// lost per mode and region), when both sides hold their cells and model.
-    pub winning: Option<winning::WinningDelta>,
+    pub winning: Option<Box<winning::WinningDelta>>,
     /// Cells that win in NEW only (some entry names them).
     pub winning_added: Vec<String>,
     /// Cells that win in OLD only.
@@ -621,7 +621,7 @@ fn controller(
     let typed =
         |v: &Value| serde_json::from_value::<crate::document::ControllerDoc>(v.clone()).ok();
     if let (Some(x), Some(y)) = (typed(a), typed(b)) {
-        d.winning = winning::winning_delta(&x, &y);
+        d.winning = winning::winning_delta(&x, &y).map(Box::new);
     }
     match (a.get("automaton"), b.get("automaton")) {
         (Some(x), Some(y)) if x != y => {

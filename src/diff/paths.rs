@@ -6,6 +6,9 @@ use super::{abstraction, diff_bytes, diff_sets, Detail, DiffError, FileDiff, Rep
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
+/// Files by name: their bytes.
+type Files = BTreeMap<String, Vec<u8>>;
+
 /// Reads the output files of a directory (not recursive): `*.json`, `*.dot`, `*.svg`.
 pub fn read_dir(dir: &Path) -> Result<BTreeMap<String, Vec<u8>>, DiffError> {
     Ok(read_dir_but(dir, false)?.0)
@@ -13,10 +16,7 @@ pub fn read_dir(dir: &Path) -> Result<BTreeMap<String, Vec<u8>>, DiffError> {
 
 /// The same; with `stream`, abstraction files are not read but named apart (compared as
 /// streams).
-fn read_dir_but(
-    dir: &Path,
-    stream: bool,
-) -> Result<(BTreeMap<String, Vec<u8>>, BTreeSet<String>), DiffError> {
+fn read_dir_but(dir: &Path, stream: bool) -> Result<(Files, BTreeSet<String>), DiffError> {
     let mut big = BTreeSet::new();
     let err = |e: std::io::Error| DiffError::Read {
         path: dir.display().to_string(),
