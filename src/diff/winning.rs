@@ -40,7 +40,8 @@ pub struct WinningDelta {
     pub total: GainLoss,
     /// Per mode, of the cells of that mode (modes without change left out).
     pub by_mode: BTreeMap<String, GainLoss>,
-    /// Per region, of the part inside it (regions without change left out).
+    /// Per region, of the part inside it — gained in NEW's region, lost in OLD's (regions
+    /// without change left out).
     pub by_region: BTreeMap<String, GainLoss>,
     /// Winning cells on both sides with the same polytope and mode.
     pub cells_kept: usize,
@@ -367,14 +368,30 @@ pub fn winning_delta<'a>(old: &'a ControllerDoc, new: &'a ControllerDoc) -> Opti
             d.by_mode.insert(m.name.clone(), g);
         }
     }
-    for r in &model.regions {
-        let rows: Vec<Vec<(P2, f64)>> = r.pieces.iter().map(|p| plane_rows(p, dim)).collect();
+    // Gained area lies in NEW's regions, lost area in OLD's (a region may have moved).
+    let old_model = old.model.as_ref().unwrap_or(model);
+    let rows_of = |r: &crate::document::RegionDoc| -> Vec<Vec<(P2, f64)>> {
+        r.pieces.iter().map(|p| plane_rows(p, dim)).collect()
+    };
+    let names: BTreeSet<&String> = model
+        .regions
+        .iter()
+        .chain(&old_model.regions)
+        .map(|r| &r.name)
+        .collect();
+    for name in names {
+        let area = |m: &crate::document::SystemDoc, pieces: &[(&str, Polygon)]| {
+            m.regions
+                .iter()
+                .find(|r| &r.name == name)
+                .map_or(0.0, |r| pct(area_in(pieces, &rows_of(r), eps, area_tol)))
+        };
         let g = GainLoss {
-            gained_percent: pct(area_in(&gained, &rows, eps, area_tol)),
-            lost_percent: pct(area_in(&lost, &rows, eps, area_tol)),
+            gained_percent: area(model, &gained),
+            lost_percent: area(old_model, &lost),
         };
         if g != GainLoss::default() {
-            d.by_region.insert(r.name.clone(), g);
+            d.by_region.insert(name.clone(), g);
         }
     }
     Some(d)
