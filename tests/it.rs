@@ -29,6 +29,7 @@ mod cli_guards;
 mod closed_loop;
 mod controller_files;
 mod dcdc;
+mod diff_edits;
 mod disturbance_corpus;
 mod export_c;
 mod first_day;

@@ -9,14 +9,22 @@
 //! an old output can be compared with a new one); DOT, SVG and unknown files are compared
 //! line by line. Everything is sorted, so the report is deterministic.
 
+pub mod abstraction;
+pub mod paths;
+pub mod provenance;
+pub mod renames;
 pub mod render;
+pub mod stream;
+pub mod summary;
+pub mod winning;
 
-use crate::document::system::system_changes;
-use crate::document::SystemDoc;
+pub use paths::{diff_paths, read_dir};
+pub use provenance::provenance;
+
+use paths::is_abstraction;
 use serde::Serialize;
 use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
-use std::path::Path;
 
 /// Errors of `pwac diff`.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
@@ -77,13 +85,21 @@ pub enum DiffError {
     },
 }
 
+/// A state's name in a list of transitions: shared, since a large abstraction lists each
+/// name in many transitions (the memory of `pwac diff` is bounded by the files', see
+/// `stream`).
+pub type Name = std::rc::Rc<str>;
+
 /// What changed in one file.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FileDiff {
     /// The file name (relative to the directories, or as given).
     pub file: String,
-    /// `same`, `changed`, `added` (only in NEW) or `removed` (only in OLD).
+    /// `same`, `changed`, `added` (only in NEW), `removed` (only in OLD) or `renamed`.
     pub status: Status,
+    /// For a renamed file, its name in OLD (the files of a renamed spec, [`renames`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub renamed_from: Option<String>,
     /// The semantic detail, for changed files.
     pub detail: Detail,
 }
@@ -100,6 +116,9 @@ pub enum Status {
     Added,
     /// Only in OLD.
     Removed,
+    /// Only in OLD under one name and only in NEW under another: the files of a renamed
+    /// spec (`renamed_from`), compared with each other.
+    Renamed,
 }
 
 /// The semantic difference of a changed file.
@@ -136,8 +155,13 @@ pub struct GroupDelta {
     pub added: Vec<String>,
     /// States only in OLD.
     pub removed: Vec<String>,
-    /// States on both sides with different geometry, volume or exits.
+    /// States on both sides (by name) with a different polytope.
     pub changed: Vec<String>,
+    /// States on both sides with the same polytope and other exits (or another field).
+    pub exits_changed: Vec<String>,
+    /// `(old, new)`: a state only in OLD and one only in NEW with the same mode, labels and
+    /// polytope, which is a rename, not a change.
+    pub renamed: Vec<(String, String)>,
 }
 
 /// What changed in an abstraction.
@@ -155,11 +179,11 @@ pub struct AbstractionDiff {
     /// States by group `MODE{R1,…}` (the remainder is its own group).
     pub groups: BTreeMap<String, GroupDelta>,
     /// Transitions `(from, to)` only in NEW.
-    pub transitions_added: Vec<(String, String)>,
+    pub transitions_added: Vec<(Name, Name)>,
     /// Transitions only in OLD.
-    pub transitions_removed: Vec<(String, String)>,
+    pub transitions_removed: Vec<(Name, Name)>,
     /// Transitions on both sides whose input label differs.
-    pub transitions_relabelled: Vec<(String, String)>,
+    pub transitions_relabelled: Vec<(Name, Name)>,
     /// State and transition counts, old and new.
     pub counts: Counts,
 }
@@ -181,6 +205,8 @@ pub struct Counts {
 /// number).
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct AutomatonDiff {
+    /// The spec's rename and formula change ([`provenance`]; automaton files only).
+    pub model: Vec<String>,
     /// Head fields that differ (`kind`, `propositions`, `initial`).
     pub head: Vec<String>,
     /// State counts, old and new.
@@ -205,6 +231,9 @@ pub struct ControllerDiff {
     pub coverage_percent: (Option<f64>, Option<f64>),
     /// Realizable, old and new.
     pub realizable: (Option<bool>, Option<bool>),
+    /// The winning set's change by geometry (cells matched by polytope; volumes gained and
+    /// lost per mode and region), when both sides hold their cells and model.
+    pub winning: Option<Box<winning::WinningDelta>>,
     /// Cells that win in NEW only (some entry names them).
     pub winning_added: Vec<String>,
     /// Cells that win in OLD only.
@@ -234,11 +263,21 @@ pub struct TextDiff {
 /// The whole comparison.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct Report {
+    /// The model edit over all files, each phrase once ([`summary::model_edit`]).
+    pub model: Vec<String>,
     /// One entry per file, sorted by name.
     pub files: Vec<FileDiff>,
 }
 
 impl Report {
+    /// The report of these files, with its model edit.
+    pub fn of(files: Vec<FileDiff>) -> Report {
+        Report {
+            model: summary::model_edit(&files),
+            files,
+        }
+    }
+
     /// No file differs.
     pub fn is_equal(&self) -> bool {
         self.files.iter().all(|f| f.status == Status::Same)
@@ -258,85 +297,21 @@ pub fn diff_sets(
             (None, Some(_)) => FileDiff {
                 file: name.clone(),
                 status: Status::Added,
+                renamed_from: None,
                 detail: Detail::None,
             },
             (Some(_), None) => FileDiff {
                 file: name.clone(),
                 status: Status::Removed,
+                renamed_from: None,
                 detail: Detail::None,
             },
             (None, None) => continue,
         };
         files.push(f);
     }
-    Ok(Report { files })
-}
-
-/// Reads the output files of a directory (not recursive): `*.json`, `*.dot`, `*.svg`.
-pub fn read_dir(dir: &Path) -> Result<BTreeMap<String, Vec<u8>>, DiffError> {
-    let err = |e: std::io::Error| DiffError::Read {
-        path: dir.display().to_string(),
-        reason: e.to_string(),
-    };
-    let mut out = BTreeMap::new();
-    for entry in std::fs::read_dir(dir).map_err(err)? {
-        let entry = entry.map_err(err)?;
-        let path = entry.path();
-        let wanted = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .is_some_and(|e| matches!(e, "json" | "dot" | "svg"));
-        if !wanted || !path.is_file() {
-            continue;
-        }
-        let Some(name) = path.file_name().and_then(|n| n.to_str()) else {
-            continue;
-        };
-        let bytes = std::fs::read(&path).map_err(|e| DiffError::Read {
-            path: path.display().to_string(),
-            reason: e.to_string(),
-        })?;
-        out.insert(name.to_string(), bytes);
-    }
-    Ok(out)
-}
-
-/// Compares two paths: two directories, or two files of one format.
-pub fn diff_paths(old: &Path, new: &Path) -> Result<Report, DiffError> {
-    let read = |p: &Path| {
-        std::fs::read(p).map_err(|e| DiffError::Read {
-            path: p.display().to_string(),
-            reason: e.to_string(),
-        })
-    };
-    match (old.is_dir(), new.is_dir()) {
-        (true, true) => diff_sets(&read_dir(old)?, &read_dir(new)?),
-        (false, false) => {
-            let (a, b) = (read(old)?, read(new)?);
-            let name = new
-                .file_name()
-                .and_then(|n| n.to_str())
-                .unwrap_or("file")
-                .to_string();
-            let mut f = diff_bytes(
-                &old.display().to_string(),
-                &a,
-                &new.display().to_string(),
-                &b,
-            )?;
-            f.file = name;
-            Ok(Report { files: vec![f] })
-        }
-        (o, _) => {
-            let kind = |d: bool| if d { "a directory" } else { "a file" }.to_string();
-            Err(DiffError::Mismatch {
-                old: old.display().to_string(),
-                old_kind: kind(o),
-                new: new.display().to_string(),
-                new_kind: kind(!o),
-            })
-        }
-    }
+    renames::pair(&mut files, old, new)?;
+    Ok(Report::of(files))
 }
 
 /// The `format` field of a pwac JSON document, if it is one.
@@ -356,11 +331,15 @@ pub fn diff_bytes(
         return Ok(FileDiff {
             file,
             status: Status::Same,
+            renamed_from: None,
             detail: Detail::None,
         });
     }
     let is_json = |p: &str| p.ends_with(".json");
-    let detail = if is_json(old_path) && is_json(new_path) {
+    let detail = if is_abstraction(old) && is_abstraction(new) {
+        // Read as a stream: never parsed whole (see `stream`).
+        Detail::Abstraction(abstraction::abstraction(old_path, old, new_path, new)?)
+    } else if is_json(old_path) && is_json(new_path) {
         let parse = |path: &str, b: &[u8]| {
             serde_json::from_slice::<Value>(b).map_err(|e| DiffError::Json {
                 path: path.to_string(),
@@ -378,7 +357,7 @@ pub fn diff_bytes(
                 })
             }
             (Some("pwac-abstraction"), _) => {
-                Detail::Abstraction(abstraction(old_path, &a, new_path, &b)?)
+                Detail::Abstraction(abstraction::abstraction(old_path, old, new_path, new)?)
             }
             (Some("pwac-automaton"), _) => {
                 Detail::Automaton(automaton(old_path, &a, new_path, &b)?)
@@ -394,6 +373,7 @@ pub fn diff_bytes(
     Ok(FileDiff {
         file,
         status: Status::Changed,
+        renamed_from: None,
         detail,
     })
 }
@@ -419,7 +399,7 @@ fn text(old: &[u8], new: &[u8]) -> TextDiff {
 }
 
 /// Reads fields of one document, with errors naming the file.
-struct Doc<'a> {
+pub(crate) struct Doc<'a> {
     path: &'a str,
     format: &'a str,
     v: &'a Value,
@@ -444,7 +424,7 @@ impl<'a> Doc<'a> {
 }
 
 /// A state reference: a name (version 2) or a number (version 1).
-fn state_ref(v: &Value) -> Option<String> {
+pub(crate) fn state_ref(v: &Value) -> Option<String> {
     match v {
         Value::String(s) => Some(s.clone()),
         Value::Number(n) => Some(n.to_string()),
@@ -452,71 +432,13 @@ fn state_ref(v: &Value) -> Option<String> {
     }
 }
 
-/// The group of a state record: `MODE{R1,…}`, or `remainder`.
-fn group_of(s: &Value) -> String {
-    let Some(mode) = s.get("mode").and_then(Value::as_str) else {
-        return crate::abstraction::REMAINDER_NAME.to_string();
-    };
-    let labels: Vec<&str> = s
-        .get("labels")
-        .and_then(Value::as_array)
-        .map(|a| a.iter().filter_map(Value::as_str).collect())
-        .unwrap_or_default();
-    crate::abstraction::names::initial_name(mode, &labels)
-}
-
-/// What changed in what a file was built from, one phrase each: the system embedded under
-/// `system_key` (modes, regions, sets: [`system_changes`]), the spec's `formula`, and each
-/// leaf of `settings` (`settings build.order: 3 → 4`). A side that lacks a part (a file
-/// written before it was recorded) says nothing of it.
-pub fn provenance(a: &Value, b: &Value, system_key: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let sys = |v: &Value| {
-        v.get(system_key)
-            .and_then(|s| serde_json::from_value::<SystemDoc>(s.clone()).ok())
-    };
-    match (sys(a), sys(b)) {
-        (Some(sa), Some(sb)) => out.extend(system_changes(&sa, &sb)),
-        _ if a.get(system_key) != b.get(system_key) => {
-            out.push(format!("`{system_key}` changed"));
-        }
-        _ => {}
-    }
-    if let (Some(fa), Some(fb)) = (
-        a.get("formula").and_then(Value::as_str),
-        b.get("formula").and_then(Value::as_str),
-    ) {
-        if fa != fb {
-            let name = b.get("spec").and_then(Value::as_str).unwrap_or("?");
-            out.push(format!("spec `{name}`: `{fa}` → `{fb}`"));
-        }
-    }
-    if let (Some(sa), Some(sb)) = (a.get("settings"), b.get("settings")) {
-        leaf_changes(sa, sb, "settings ", &mut out);
-    }
-    out
-}
-
-/// Each leaf of two JSON trees that differs, as `PATH: OLD → NEW`.
-fn leaf_changes(a: &Value, b: &Value, path: &str, out: &mut Vec<String>) {
-    match (a, b) {
-        (Value::Object(ma), Value::Object(mb)) => {
-            let keys: BTreeSet<&String> = ma.keys().chain(mb.keys()).collect();
-            for k in keys {
-                let sep = if path.ends_with(' ') { "" } else { "." };
-                let (x, y) = (
-                    ma.get(k).unwrap_or(&Value::Null),
-                    mb.get(k).unwrap_or(&Value::Null),
-                );
-                leaf_changes(x, y, &format!("{path}{sep}{k}"), out);
-            }
-        }
-        _ if a != b => out.push(format!("{}: {a} → {b}", path.trim_end())),
-        _ => {}
-    }
-}
-
-fn head_changes(a: &Value, b: &Value, skip: &[&str], prefix: &str, out: &mut Vec<String>) {
+pub(crate) fn head_changes(
+    a: &Value,
+    b: &Value,
+    skip: &[&str],
+    prefix: &str,
+    out: &mut Vec<String>,
+) {
     let (Some(ma), Some(mb)) = (a.as_object(), b.as_object()) else {
         if a != b {
             out.push(prefix.trim_end_matches('.').to_string());
@@ -532,156 +454,6 @@ fn head_changes(a: &Value, b: &Value, skip: &[&str], prefix: &str, out: &mut Vec
             out.push(format!("{prefix}{k}"));
         }
     }
-}
-
-fn abstraction(
-    old_path: &str,
-    a: &Value,
-    new_path: &str,
-    b: &Value,
-) -> Result<AbstractionDiff, DiffError> {
-    let da = Doc {
-        path: old_path,
-        format: "pwac-abstraction",
-        v: a,
-    };
-    let db = Doc {
-        path: new_path,
-        format: "pwac-abstraction",
-        v: b,
-    };
-    let mut d = AbstractionDiff {
-        model: provenance(a, b, "system"),
-        ..AbstractionDiff::default()
-    };
-    head_changes(
-        a,
-        b,
-        &[
-            "system",
-            "states",
-            "transitions",
-            "orders",
-            "rounds",
-            "settings",
-            "fingerprint",
-        ],
-        "",
-        &mut d.head,
-    );
-    // The table: `orders` (uniform A_M) or `rounds` (refinement).
-    let table = if b.get("rounds").is_some() || a.get("rounds").is_some() {
-        "rounds"
-    } else {
-        "orders"
-    };
-    d.table = table.to_string();
-    let key = if table == "rounds" { "round" } else { "order" };
-    let rows = |doc: &Doc| -> Result<BTreeMap<u64, BTreeMap<String, Value>>, DiffError> {
-        let mut m = BTreeMap::new();
-        let list = match doc.v.get(table) {
-            Some(Value::Array(l)) => l.as_slice(),
-            None => &[],
-            Some(_) => return Err(doc.shape(format!("`{table}` is not an array"))),
-        };
-        for r in list {
-            let Some(i) = r.get(key).and_then(Value::as_u64) else {
-                return Err(doc.shape(format!("a row of `{table}` has no `{key}`")));
-            };
-            let mut row: BTreeMap<String, Value> = r
-                .as_object()
-                .map(|o| o.iter().map(|(k, v)| (k.clone(), v.clone())).collect())
-                .unwrap_or_default();
-            row.remove(key);
-            m.insert(i, row);
-        }
-        Ok(m)
-    };
-    let (ra, rb) = (rows(&da)?, rows(&db)?);
-    let idx: BTreeSet<&u64> = ra.keys().chain(rb.keys()).collect();
-    for i in idx {
-        let (x, y) = (ra.get(i), rb.get(i));
-        if x != y {
-            d.rows.push(RowDelta {
-                index: *i,
-                old: x.cloned(),
-                new: y.cloned(),
-            });
-        }
-    }
-    // States by name.
-    fn states<'a>(doc: &Doc<'a>) -> Result<BTreeMap<String, &'a Value>, DiffError> {
-        let mut m = BTreeMap::new();
-        for s in doc.array("states")? {
-            let name = s
-                .get("name")
-                .or_else(|| s.get("id"))
-                .and_then(state_ref)
-                .ok_or_else(|| doc.shape("a state has neither `name` nor `id`".into()))?;
-            m.insert(name, s);
-        }
-        Ok(m)
-    }
-    let (sa, sb) = (states(&da)?, states(&db)?);
-    d.counts.old_states = sa.len();
-    d.counts.new_states = sb.len();
-    let names: BTreeSet<&String> = sa.keys().chain(sb.keys()).collect();
-    for n in names {
-        match (sa.get(n), sb.get(n)) {
-            (Some(x), Some(y)) => {
-                if x != y {
-                    d.groups
-                        .entry(group_of(y))
-                        .or_default()
-                        .changed
-                        .push(n.clone());
-                }
-            }
-            (None, Some(y)) => d
-                .groups
-                .entry(group_of(y))
-                .or_default()
-                .added
-                .push(n.clone()),
-            (Some(x), None) => d
-                .groups
-                .entry(group_of(x))
-                .or_default()
-                .removed
-                .push(n.clone()),
-            (None, None) => {}
-        }
-    }
-    // Transitions by their ends.
-    type Ends = (String, String);
-    fn transitions<'a>(doc: &Doc<'a>) -> Result<BTreeMap<Ends, &'a Value>, DiffError> {
-        let mut m = BTreeMap::new();
-        for t in doc.array("transitions")? {
-            let end = |k: &str| {
-                t.get(k)
-                    .and_then(state_ref)
-                    .ok_or_else(|| doc.shape(format!("a transition has no `{k}`")))
-            };
-            m.insert(
-                (end("from")?, end("to")?),
-                t.get("inputs").unwrap_or(&Value::Null),
-            );
-        }
-        Ok(m)
-    }
-    let (ta, tb) = (transitions(&da)?, transitions(&db)?);
-    d.counts.old_transitions = ta.len();
-    d.counts.new_transitions = tb.len();
-    let ends: BTreeSet<&Ends> = ta.keys().chain(tb.keys()).collect();
-    for e in ends {
-        match (ta.get(e), tb.get(e)) {
-            (Some(x), Some(y)) if x != y => d.transitions_relabelled.push(e.clone()),
-            (None, Some(_)) => d.transitions_added.push(e.clone()),
-            (Some(_), None) => d.transitions_removed.push(e.clone()),
-            _ => {}
-        }
-    }
-    Ok(d)
 }
 
 /// The edges of an automaton as text, `FROM -> TO [guard]`.
@@ -728,7 +500,19 @@ fn guard_text(g: Option<&Value>) -> String {
 
 fn automaton_doc(da: &Doc, db: &Doc) -> Result<AutomatonDiff, DiffError> {
     let mut d = AutomatonDiff::default();
-    head_changes(da.v, db.v, &["states", "transitions"], "", &mut d.head);
+    head_changes(
+        da.v,
+        db.v,
+        &[
+            "states",
+            "transitions",
+            "spec",
+            "formula",
+            "formula_written",
+        ],
+        "",
+        &mut d.head,
+    );
     let (sa, sb) = (da.array("states")?, db.array("states")?);
     d.states = (sa.len(), sb.len());
     let flags = |s: &Value| (s.get("accepting").cloned(), s.get("sink").cloned());
@@ -754,7 +538,9 @@ fn automaton(
         format: "pwac-automaton",
         v,
     };
-    automaton_doc(&doc(old_path, a), &doc(new_path, b))
+    let mut d = automaton_doc(&doc(old_path, a), &doc(new_path, b))?;
+    d.model = provenance(a, b, "model");
+    Ok(d)
 }
 
 fn controller(
@@ -783,7 +569,9 @@ fn controller(
             "coverage_percent",
             "cells",
             "model",
+            "spec",
             "formula",
+            "formula_written",
             "settings",
             "fingerprint",
         ],
@@ -830,6 +618,11 @@ fn controller(
     d.counts.new_states = cb.len();
     d.winning_added = cb.difference(&ca).cloned().collect();
     d.winning_removed = ca.difference(&cb).cloned().collect();
+    let typed =
+        |v: &Value| serde_json::from_value::<crate::document::ControllerDoc>(v.clone()).ok();
+    if let (Some(x), Some(y)) = (typed(a), typed(b)) {
+        d.winning = winning::winning_delta(&x, &y).map(Box::new);
+    }
     match (a.get("automaton"), b.get("automaton")) {
         (Some(x), Some(y)) if x != y => {
             let aut = |path, v| Doc {
@@ -845,160 +638,4 @@ fn controller(
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use serde_json::json;
-
-    fn poly(b: f64) -> Value {
-        json!({"A": [[1], [-1]], "b": [b, 0]})
-    }
-
-    fn state(name: &str, mode: &str, b: f64) -> Value {
-        json!({"name": name, "mode": mode, "labels": ["R"], "A": [[1], [-1]], "b": [b, 0],
-               "vertices": [[0], [b]], "volume": b, "exits": []})
-    }
-
-    fn abstraction_doc(states: Vec<Value>, transitions: Vec<Value>, n_states: u64) -> Value {
-        json!({"format": "pwac-abstraction", "version": 2, "system": {"name": "s"},
-               "split": {"policy": "bisect"}, "order": 1,
-               "orders": [{"order": 0, "states": 1}, {"order": 1, "states": n_states}],
-               "states": states, "transitions": transitions})
-    }
-
-    fn bytes(v: &Value) -> Vec<u8> {
-        crate::emit::layout::to_string(v).into_bytes()
-    }
-
-    #[test]
-    fn abstraction_changes_by_name() {
-        let old = abstraction_doc(
-            vec![state("m{R}/a", "m", 1.0), state("m{R}/b", "m", 2.0)],
-            vec![
-                json!({"from": "m{R}/a", "to": "m{R}/b", "inputs": poly(1.0)}),
-                json!({"from": "m{R}/b", "to": "m{R}/b", "inputs": poly(1.0)}),
-            ],
-            2,
-        );
-        let new = abstraction_doc(
-            vec![state("m{R}/b", "m", 2.5), state("m{R}/c", "m", 3.0)],
-            vec![
-                json!({"from": "m{R}/b", "to": "m{R}/b", "inputs": poly(0.5)}),
-                json!({"from": "m{R}/c", "to": "m{R}/b", "inputs": poly(1.0)}),
-            ],
-            3,
-        );
-        let f = diff_bytes("a.json", &bytes(&old), "b.json", &bytes(&new)).expect("diff");
-        assert_eq!(f.status, Status::Changed);
-        let Detail::Abstraction(d) = f.detail else {
-            panic!("not an abstraction diff: {:?}", f.detail)
-        };
-        let g = &d.groups["m{R}"];
-        assert_eq!(g.added, vec!["m{R}/c"]);
-        assert_eq!(g.removed, vec!["m{R}/a"]);
-        assert_eq!(g.changed, vec!["m{R}/b"]);
-        assert_eq!(
-            d.transitions_added,
-            vec![("m{R}/c".into(), "m{R}/b".into())]
-        );
-        assert_eq!(
-            d.transitions_removed,
-            vec![("m{R}/a".into(), "m{R}/b".into())]
-        );
-        assert_eq!(
-            d.transitions_relabelled,
-            vec![("m{R}/b".into(), "m{R}/b".into())]
-        );
-        assert_eq!(d.rows.len(), 1);
-        assert_eq!(d.rows[0].index, 1);
-        assert!(d.head.is_empty(), "{:?}", d.head);
-    }
-
-    #[test]
-    fn version_1_numbers_serve_as_names() {
-        let mut old = abstraction_doc(
-            vec![],
-            vec![json!({"from": 0, "to": 0, "inputs": poly(1.0)})],
-            1,
-        );
-        old["states"] = json!([{"id": 0, "mode": "m", "labels": []}]);
-        let new = old.clone();
-        let f = diff_bytes(
-            "a.json",
-            &bytes(&old),
-            "b.json",
-            &crate::emit::to_string(&new).into_bytes(),
-        )
-        .expect("diff");
-        // Different bytes (layouts), same content: changed file, no semantic change.
-        assert_eq!(f.status, Status::Changed);
-        let Detail::Abstraction(d) = f.detail else {
-            panic!("not an abstraction diff")
-        };
-        assert!(d.groups.is_empty() && d.transitions_added.is_empty() && d.rows.is_empty());
-    }
-
-    #[test]
-    fn controller_coverage_and_winning_cells() {
-        let ctl = |cov: f64, entries: Vec<Value>| {
-            json!({"format": "pwac-controller", "version": 2, "coverage": cov, "realizable": true,
-                   "automaton": {"states": [], "transitions": []}, "entries": entries})
-        };
-        let e = |s: &str, q: u64, rank: u64| json!({"state": s, "q": q, "rank": rank});
-        let old = ctl(0.25, vec![e("a", 0, 1), e("b", 0, 1)]);
-        let new = ctl(0.5, vec![e("b", 0, 2), e("c", 1, 1)]);
-        let f = diff_bytes("a.json", &bytes(&old), "b.json", &bytes(&new)).expect("diff");
-        let Detail::Controller(d) = f.detail else {
-            panic!("not a controller diff")
-        };
-        assert_eq!(d.coverage_percent, (Some(25.0), Some(50.0)));
-        assert_eq!(d.winning_added, vec!["c"]);
-        assert_eq!(d.winning_removed, vec!["a"]);
-        assert_eq!(d.entries_changed, vec![("b".to_string(), 0)]);
-        assert!(d.automaton.is_none());
-    }
-
-    #[test]
-    fn sets_report_added_removed_and_mismatches() {
-        let a: BTreeMap<String, Vec<u8>> = [
-            ("x.dot".into(), b"a\nb\n".to_vec()),
-            ("y.dot".into(), b"y".to_vec()),
-        ]
-        .into();
-        let b: BTreeMap<String, Vec<u8>> = [
-            ("x.dot".into(), b"a\nc\nc\n".to_vec()),
-            ("z.dot".into(), b"z".to_vec()),
-        ]
-        .into();
-        let r = diff_sets(&a, &b).expect("diff");
-        let st: Vec<(&str, Status)> = r
-            .files
-            .iter()
-            .map(|f| (f.file.as_str(), f.status))
-            .collect();
-        assert_eq!(
-            st,
-            vec![
-                ("x.dot", Status::Changed),
-                ("y.dot", Status::Removed),
-                ("z.dot", Status::Added)
-            ]
-        );
-        assert_eq!(
-            r.files[0].detail,
-            Detail::Text(TextDiff {
-                lines_added: 2,
-                lines_removed: 1
-            })
-        );
-        assert!(!r.is_equal());
-        let aut = json!({"format": "pwac-automaton"});
-        let ctl = json!({"format": "pwac-controller"});
-        let e = diff_bytes("a.json", &bytes(&aut), "b.json", &bytes(&ctl));
-        assert!(matches!(e, Err(DiffError::Mismatch { .. })));
-        let e = diff_bytes("a.json", b"{", "b.json", b"{}");
-        assert!(matches!(e, Err(DiffError::Json { .. })));
-        let broken = json!({"format": "pwac-controller", "entries": [{"q": 0}]});
-        let e = diff_bytes("a.json", &bytes(&broken), "b.json", &bytes(&ctl));
-        assert!(matches!(e, Err(DiffError::Shape { .. })));
-    }
-}
+mod tests;
