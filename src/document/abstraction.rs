@@ -3,7 +3,7 @@
 //! of a large file); the head and the records are these structs either way.
 
 use super::controller::SplitDoc;
-use super::{MatrixDoc, Num, PolytopeDoc, SystemDoc};
+use super::{InputSetDoc, MatrixDoc, Num, SystemDoc};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 pub const ABSTRACTION_FORMAT: &str = "pwac-abstraction";
 
 /// The version of `pwac-abstraction` written (docs/formats.md, "Versions").
-pub const ABSTRACTION_VERSION: u64 = 2;
+pub const ABSTRACTION_VERSION: u64 = 3;
 
 /// An abstraction document.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -111,7 +111,7 @@ pub struct StateDoc {
     /// Its volume (`null` when it cannot be computed: the remainder above 3-D).
     pub volume: Option<Num>,
     /// Inputs that can take some point of the cell out of X.
-    pub exits: Vec<PolytopeDoc>,
+    pub exits: Vec<InputSetDoc>,
     /// Per value of the discrete input, its mode in the cell and its exits (a system with a
     /// discrete input only; `mode` and `exits` are then those of the first value).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -127,7 +127,7 @@ pub struct ChoiceDoc {
     /// The mode that applies in the cell under it.
     pub mode: String,
     /// Its exits.
-    pub exits: Vec<PolytopeDoc>,
+    pub exits: Vec<InputSetDoc>,
 }
 
 /// A transition `from → to` with its input label.
@@ -138,8 +138,8 @@ pub struct TransitionDoc {
     pub from: super::StateRef,
     /// The target state's name.
     pub to: super::StateRef,
-    /// The inputs that lead there, as a polytope in u-space.
-    pub inputs: PolytopeDoc,
+    /// The inputs that lead there, as a set in u-space.
+    pub inputs: InputSetDoc,
     /// The value of the discrete input it is taken under (a system with one only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub choice: Option<String>,

@@ -7,14 +7,14 @@
 //! The self-contained fields are optional when read: files written before them are replayed
 //! with their abstraction file, as before.
 
-use super::{AutomatonDoc, Num, PolytopeDoc, SystemDoc};
+use super::{AutomatonDoc, InputSetDoc, Num, SystemDoc};
 use serde::{Deserialize, Serialize};
 
 /// The format name of a controller document.
 pub const CONTROLLER_FORMAT: &str = "pwac-controller";
 
 /// The version of `pwac-controller` written (docs/formats.md, "Versions").
-pub const CONTROLLER_VERSION: u64 = 2;
+pub const CONTROLLER_VERSION: u64 = 3;
 
 /// Slack of "x lies in this cell" (`a·x <= b + CELL_TOL` on every row) for the cells of a
 /// controller file, for every reader (the replay, the exported C): their coordinates carry 9
@@ -108,7 +108,7 @@ pub struct EntryDoc {
     /// Steps to acceptance (`paper`: 1; 0: accepted).
     pub rank: usize,
     /// The allowed inputs: any point of any of them.
-    pub inputs: Vec<PolytopeDoc>,
+    pub inputs: Vec<InputSetDoc>,
     /// The input the controller applies: the Chebyshev centre of the first of `inputs`
     /// (absent when there is none: the accepted states of a co-safe spec, with nothing left
     /// to do).

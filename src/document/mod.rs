@@ -97,6 +97,53 @@ impl PolytopeDoc {
     }
 }
 
+/// A set of inputs computed by pwac (an exit, a transition's label, a controller's allowed
+/// inputs): a box as one interval `[lo, hi]` per input (`{"box": [[lo, hi], …]}`), which is
+/// every such set of a one-input system, or any other polytope as its rows (`{"A", "b"}`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum InputSetDoc {
+    /// `lo_i <= u_i <= hi_i` for every input `i`.
+    Box(BoxDoc),
+    /// `{u : A u <= b}`.
+    Rows(PolytopeDoc),
+}
+
+/// A box: one interval `[lo, hi]` per coordinate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxDoc {
+    /// The intervals, one per coordinate.
+    #[serde(rename = "box")]
+    pub intervals: Vec<[Num; 2]>,
+}
+
+impl InputSetDoc {
+    /// The set's rows (`A`, `b`). A box gives, per coordinate in order, `u_i <= hi` then
+    /// `-u_i <= -lo`.
+    pub fn rows(&self) -> (Vec<Vec<f64>>, Vec<f64>) {
+        match self {
+            Self::Rows(p) => p.rows(),
+            Self::Box(bx) => {
+                let n = bx.intervals.len();
+                let mut a = Vec::with_capacity(2 * n);
+                let mut b = Vec::with_capacity(2 * n);
+                for (i, [lo, hi]) in bx.intervals.iter().enumerate() {
+                    let mut up = vec![0.0; n];
+                    up[i] = 1.0;
+                    let mut down = vec![0.0; n];
+                    down[i] = -1.0;
+                    a.push(up);
+                    b.push(hi.0);
+                    a.push(down);
+                    b.push(-lo.0);
+                }
+                (a, b)
+            }
+        }
+    }
+}
+
 /// FNV-1a, 64 bits: fixed by its definition (unlike `std::hash`, which may change between
 /// Rust releases), so names and fingerprints are the same with every toolchain.
 pub fn fnv1a(bytes: impl IntoIterator<Item = u8>) -> u64 {

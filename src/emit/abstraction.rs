@@ -9,7 +9,7 @@
 //! `A`, `b` and `vertices` are `null`, its labels empty, its volume that of `X \ ∪X_M`; its
 //! name is [`crate::abstraction::REMAINDER_NAME`].
 
-use super::{matrix_doc, polytope_doc, to_value};
+use super::{input_set_doc, matrix_doc, polytope_doc, to_value};
 use crate::abstraction::{vertices_of, Abstraction};
 use crate::document::abstraction::{ABSTRACTION_FORMAT, ABSTRACTION_VERSION};
 use crate::document::{
@@ -240,7 +240,7 @@ fn abstraction_head(
                 Err(e) => return Err(e),
             },
             volume: Some(Num(c.volume)),
-            exits: c.exits.iter().map(polytope_doc).collect(),
+            exits: c.exits.iter().map(input_set_doc).collect(),
             choices: sys.switch.as_ref().map(|sw| {
                 sw.values
                     .iter()
@@ -248,7 +248,7 @@ fn abstraction_head(
                     .map(|(v, ch)| ChoiceDoc {
                         value: v.clone(),
                         mode: sys.modes[ch.mode].name.clone(),
-                        exits: ch.exits.iter().map(polytope_doc).collect(),
+                        exits: ch.exits.iter().map(input_set_doc).collect(),
                     })
                     .collect()
             }),
@@ -284,7 +284,7 @@ fn transition_doc(
     TransitionDoc {
         from: StateRef::Name(abs.state_name(t.from).to_string()),
         to: StateRef::Name(abs.state_name(t.to).to_string()),
-        inputs: polytope_doc(&t.inputs),
+        inputs: input_set_doc(&t.inputs),
         choice: t
             .choice
             .and_then(|v| sys.switch.as_ref().map(|s| s.values[v].clone())),

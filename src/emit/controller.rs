@@ -9,7 +9,7 @@
 
 use super::abstraction::system_doc;
 use super::automaton::automaton_doc;
-use super::{polytope_doc, to_value};
+use super::{input_set_doc, polytope_doc, to_value};
 use crate::abstraction::Abstraction;
 use crate::document::controller::{CONTROLLER_FORMAT, CONTROLLER_VERSION};
 use crate::document::{
@@ -131,7 +131,7 @@ pub fn controller_doc(
                 state: StateRef::Name(abs.state_name(e.state).to_string()),
                 q: e.q,
                 rank: e.rank,
-                inputs: e.inputs.iter().map(polytope_doc).collect(),
+                inputs: e.inputs.iter().map(input_set_doc).collect(),
                 u: chosen_input(e),
                 successors: succ
                     .into_iter()

@@ -10,7 +10,7 @@ use crate::polytope::Polytope;
 use serde_json::Value;
 
 pub use crate::document::FLOAT_DECIMALS;
-use crate::document::{Num, PolytopeDoc};
+use crate::document::{BoxDoc, InputSetDoc, Num, PolytopeDoc};
 
 /// A float rounded to [`FLOAT_DECIMALS`] places (and `-0` written as `0`), as a JSON number
 /// (the writing rule of [`Num`]).
@@ -25,6 +25,21 @@ pub fn polytope_doc(p: &Polytope) -> PolytopeDoc {
             .map(|i| (0..p.dim()).map(|j| Num(p.a()[(i, j)])).collect())
             .collect(),
         b: p.b().iter().map(|v| Num(*v)).collect(),
+    }
+}
+
+/// A set of inputs as its document: the box form when every row bounds one coordinate and
+/// every coordinate is bounded above and below (always so with one input), else its rows.
+pub fn input_set_doc(p: &Polytope) -> InputSetDoc {
+    match p.axis_box() {
+        Some((lo, hi)) => InputSetDoc::Box(BoxDoc {
+            intervals: lo
+                .into_iter()
+                .zip(hi)
+                .map(|(l, h)| [Num(l), Num(h)])
+                .collect(),
+        }),
+        None => InputSetDoc::Rows(polytope_doc(p)),
     }
 }
 

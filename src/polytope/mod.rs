@@ -226,6 +226,41 @@ impl Polytope {
         Polytope::new(a, b)
     }
 
+    /// The intervals `(lo, hi)` of a polytope that is a box, read from its rows exactly, with
+    /// no LP: every row must have exactly one non-zero coefficient (a tiny off-axis one is not
+    /// rounded away) and every axis a lower and an upper bound, `lo <= hi`. `None` otherwise
+    /// (then the set may still be a box: this only recognises the rows of one).
+    pub fn axis_box(&self) -> Option<(Vec<f64>, Vec<f64>)> {
+        let n = self.dim();
+        if n == 0 {
+            return None;
+        }
+        let mut lo = vec![f64::NEG_INFINITY; n];
+        let mut hi = vec![f64::INFINITY; n];
+        for i in 0..self.n_rows() {
+            let mut axis = None;
+            for j in 0..n {
+                if self.a[(i, j)] != 0.0 {
+                    if axis.is_some() {
+                        return None;
+                    }
+                    axis = Some(j);
+                }
+            }
+            let j = axis?;
+            let (c, bound) = (self.a[(i, j)], self.b[i] / self.a[(i, j)]);
+            if c > 0.0 {
+                hi[j] = hi[j].min(bound);
+            } else {
+                lo[j] = lo[j].max(bound);
+            }
+        }
+        lo.iter()
+            .zip(&hi)
+            .all(|(l, h)| l.is_finite() && h.is_finite() && l <= h)
+            .then_some((lo, hi))
+    }
+
     /// From rows `(a_k, b_k)` meaning `a_k · x <= b_k`, in that order.
     pub fn from_rows(dim: usize, rows: &[(Vec<f64>, f64)]) -> Result<Polytope> {
         let mut a = DMatrix::zeros(rows.len(), dim);

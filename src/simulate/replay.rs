@@ -8,7 +8,7 @@
 //! ([`Replay::from_controller`]), so a simulation always reads what `compile` writes.
 
 use crate::abstraction::Abstraction;
-use crate::document::{AbstractionDoc, ControllerDoc, Num, StateRef};
+use crate::document::{AbstractionDoc, ControllerDoc, InputSetDoc, Num, StateRef};
 use crate::model::{Semantics, System};
 use crate::polytope::{Polytope, PolytopeError};
 use crate::synthesis::Controller;
@@ -80,6 +80,26 @@ pub struct Replay {
 
 /// A polytope document as a polytope of dimension `dim`.
 fn polytope_of(a: &[Vec<Num>], b: &[Num], dim: usize, what: &str) -> Result<Polytope, String> {
+    let a: Vec<Vec<f64>> = a.iter().map(|r| r.iter().map(|x| x.0).collect()).collect();
+    rows_polytope(&a, &b.iter().map(|x| x.0).collect::<Vec<_>>(), dim, what)
+}
+
+/// A set of inputs read from a file: its box (one interval per input) or its rows.
+fn input_set_of(set: &InputSetDoc, dim: usize) -> Result<Polytope, String> {
+    let what = "an input set";
+    if let InputSetDoc::Box(bx) = set {
+        if bx.intervals.len() != dim {
+            return Err(format!(
+                "{what}: a box of {} intervals, the system has {dim} inputs",
+                bx.intervals.len()
+            ));
+        }
+    }
+    let (a, b) = set.rows();
+    rows_polytope(&a, &b, dim, what)
+}
+
+fn rows_polytope(a: &[Vec<f64>], b: &[f64], dim: usize, what: &str) -> Result<Polytope, String> {
     if a.len() != b.len() {
         return Err(format!("{what}: `A` and `b` have different lengths"));
     }
@@ -92,11 +112,10 @@ fn polytope_of(a: &[Vec<Num>], b: &[Num], dim: usize, what: &str) -> Result<Poly
             ));
         }
         for (j, x) in r.iter().enumerate() {
-            m[(i, j)] = x.0;
+            m[(i, j)] = *x;
         }
     }
-    Polytope::new(m, DVector::from_iterator(b.len(), b.iter().map(|x| x.0)))
-        .map_err(|e| format!("{what}: {e}"))
+    Polytope::new(m, DVector::from_column_slice(b)).map_err(|e| format!("{what}: {e}"))
 }
 
 /// Why a controller built in memory cannot be replayed.
@@ -256,7 +275,7 @@ impl Replay {
             let inputs = e
                 .inputs
                 .iter()
-                .map(|p| polytope_of(&p.a, &p.b, m, "an input polytope"))
+                .map(|p| input_set_of(p, m))
                 .collect::<Result<_, _>>()?;
             let u = match &e.u {
                 Some(u) if u.len() != m => {
