@@ -706,6 +706,20 @@ fn the_engine_disturbance_equals_the_lifted_construction() {
             .filter_map(variant_nd)
             .filter(|s| s.x.dim() <= 4 && s.u.dim() + s.disturbance.as_ref().unwrap().w.dim() <= 4),
     );
+    // Disturbed systems of the axis form: the native build takes the engine's interval path
+    // (`abstraction::axis`), the lifted one (an axis moved by both u and w) the general path.
+    let axis: Vec<System> = (0..12u64)
+        .filter(|i| i % 4 >= 2)
+        .map(|i| {
+            let src = corpus_support::gen_axis(i);
+            pwac::lower::compile_str(&format!("ax{i}"), &src)
+                .expect("compiles")
+                .systems
+                .remove(0)
+        })
+        .collect();
+    let n_axis = axis.len();
+    systems.extend(axis);
     let (mut compared, mut stopped, mut labels, mut exits, mut triples) = (0, 0, 0, 0, 0);
     for (i, sys) in systems.iter().enumerate() {
         let order = 1;
@@ -784,5 +798,5 @@ fn the_engine_disturbance_equals_the_lifted_construction() {
          construction on {labels} labels and {exits} exit sets; {triples} triples, 0 misses; \
          {stopped} stopped by a bound in both"
     );
-    assert!(compared >= 12, "only {compared} compared");
+    assert!(compared >= 12 + n_axis, "only {compared} compared");
 }

@@ -278,3 +278,51 @@ fn issue_21_missing_pairs_regression() {
 
 /// Targets (besides the issue's) whose every incoming pair the regression test checks.
 const R21_TARGETS: usize = 6;
+
+/// Undisturbed systems of the axis form (`corpus_support::gen_axis`), whose box cells take
+/// the engine's interval path (`abstraction::axis`) for pre-sets and labels: every pair of
+/// cells at order 1 (one in [`AXIS_PAIR_STRIDE`]) against the independent per-pair SOCP,
+/// labels by sampled inputs.
+#[test]
+fn axis_form_systems_agree_with_the_independent_check_on_every_pair() {
+    let mut t = Tally::default();
+    let mut rng = Rng::new(0xA815);
+    let mut systems = 0;
+    for i in (0..12u64).filter(|i| i % 4 < 2) {
+        let src = gen_axis(i);
+        let prog = pwac::lower::compile_str(&format!("ax{i}"), &src).expect("compiles");
+        let sys = &prog.systems[0];
+        let g = GenSystem::from_system(sys, &src).expect("a box system");
+        let a = build_with(sys, &options(sys, 1), BackendChoice::Auto).expect("builds");
+        assert!(
+            a.cells.iter().all(|c| c.poly.axis_box().is_some()),
+            "ax{i}: every cell is a box, so the interval path runs"
+        );
+        let out = outgoing(&a);
+        // One pair in AXIS_PAIR_STRIDE, spread over sources and targets (every pair takes
+        // too long for CI: an SOCP each).
+        for j in 0..a.cells.len() {
+            for k in (0..a.cells.len()).filter(|k| (j + 3 * k) % AXIS_PAIR_STRIDE == 0) {
+                check_pair(&g, &a, &out, (j, k), 4, &mut rng, &mut t);
+            }
+        }
+        systems += 1;
+    }
+    eprintln!(
+        "{systems} axis-form systems: {} pairs decided ({} borderline), {} label inputs",
+        t.pairs, t.borderline, t.label_inputs
+    );
+    assert!(
+        t.failures.is_empty(),
+        "{}",
+        t.failures[..t.failures.len().min(5)].join("\n")
+    );
+    assert!(
+        systems >= 6 && t.pairs >= 400,
+        "{systems} systems, {} pairs",
+        t.pairs
+    );
+}
+
+/// Pairs of the axis-form check: one in this many.
+const AXIS_PAIR_STRIDE: usize = 5;

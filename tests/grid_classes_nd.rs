@@ -20,7 +20,9 @@ use corpus_support::gen_nd;
 use pwac::abstraction::{build, BuildOptions};
 use pwac::model::System;
 use pwac::polytope::{pre_within, pre_within_full_dim};
-use pwac::synthesis::classes::{classes, lift_map, outgoing, ClassChoice};
+use pwac::synthesis::classes::{
+    classes, grid_classes_with, input_grid, lift_map, outgoing, ClassChoice,
+};
 
 /// Grid cells per input axis.
 const GRID: usize = 4;
@@ -157,4 +159,76 @@ fn nd_grid_classes_follow_their_definition() {
     assert!(bad.is_empty(), "{:#?}", &bad[..bad.len().min(5)]);
     assert!(systems >= 12, "only {systems} systems");
     assert!(triples >= 5_000, "only {triples} triples");
+}
+
+/// Axis-form systems (`corpus_support::gen_axis`), whose classes take the interval path
+/// (`synthesis::box_classes`): the undisturbed ones against the definition's exact
+/// projection ([`compare`]); the disturbed ones, whose exact projection (of `G × W`, 9-D)
+/// is too slow here, class by class against the general vertex-and-LP path
+/// (`grid_classes_with(.., false)`), which the test above checks against the definition.
+#[test]
+fn axis_aligned_grid_classes_follow_their_definition() {
+    let (mut systems, mut triples, mut failed, mut bad) = (0, 0, 0, Vec::new());
+    let (mut disturbed, mut classes_compared) = (0, 0);
+    for i in 0..8u64 {
+        let src = corpus_support::gen_axis(i);
+        let p = pwac::lower::compile_str(&format!("ax{i}"), &src)
+            .unwrap_or_else(|e| panic!("{src}\n{e:?}"));
+        let sys = &p.systems[0];
+        // The interval path must be the one that runs: the cells and labels are boxes.
+        let mut o = BuildOptions::order(1);
+        o.split = sys.abstraction.split;
+        let abs = build(sys, &o).expect("builds");
+        assert!(
+            abs.cells.iter().all(|c| c.poly.axis_box().is_some()),
+            "ax{i}: a cell is not a box"
+        );
+        assert!(
+            abs.transitions
+                .iter()
+                .all(|t| t.inputs.axis_box().is_some()),
+            "ax{i}: a label is not a box"
+        );
+        if sys.disturbance.is_some() {
+            let out = outgoing(&abs);
+            let grid = input_grid(&sys.u, GRID).expect("grid");
+            for cell in &abs.cells {
+                let fast = grid_classes_with(sys, &abs, cell, &out[cell.id], &grid, true)
+                    .expect("interval path");
+                let slow = grid_classes_with(sys, &abs, cell, &out[cell.id], &grid, false)
+                    .expect("general path");
+                for (a, b) in fast.iter().zip(&slow) {
+                    assert_eq!(
+                        (&a.transitions, a.leaves),
+                        (&b.transitions, b.leaves),
+                        "ax{i}: cell {}",
+                        cell.name
+                    );
+                    classes_compared += 1;
+                }
+            }
+            disturbed += 1;
+            continue;
+        }
+        let Some((n, f, b)) = compare(sys, 1) else {
+            continue;
+        };
+        systems += 1;
+        triples += n;
+        failed += f;
+        bad.extend(b);
+    }
+    eprintln!(
+        "{systems} undisturbed axis-form systems: {triples} triples, {failed} undecided, {} \
+         disagreements; {disturbed} disturbed: {classes_compared} classes equal to the general path's",
+        bad.len()
+    );
+    assert!(failed * 50 <= triples, "{failed} undecided");
+    assert!(bad.is_empty(), "{:#?}", &bad[..bad.len().min(5)]);
+    assert!(
+        systems >= 3 && disturbed >= 3,
+        "{systems} and {disturbed} systems"
+    );
+    assert!(triples >= 1_000, "only {triples} triples");
+    assert!(classes_compared >= 1_000, "only {classes_compared} classes");
 }

@@ -19,6 +19,7 @@
 //! lifted label set stays `U × X^j` whatever the number of disturbance variables, instead of
 //! `U × W × X^j` followed by a projection onto u.
 
+use super::axis::AxisForm;
 use super::backend::{rows_of, Backend, GResult, Row, KEY_GRID};
 use super::input::InputSet;
 use crate::model::System;
@@ -44,6 +45,10 @@ const MAX_LIFTED_LABEL_DIM: usize = 7;
 /// representation (row order) that committed outputs have.
 const MINKOWSKI_LABEL_DIMS: std::ops::RangeInclusive<usize> = 2..=2;
 
+/// The least state dimension at which modes of the axis form take the interval path
+/// (`axis.rs`); below, the planar backend or the cheap 1-D lifted path serve.
+const AXIS_MIN_DIM: usize = 3;
+
 /// The engine-backed cell: its vertex-and-facet form, the canonical polytope and its box.
 #[derive(Debug, Clone)]
 pub struct EngineCell {
@@ -55,6 +60,8 @@ pub struct EngineCell {
     pub hi: Vec<f64>,
     /// Facets and vertices.
     pub v: VPoly,
+    /// The cell is the box `[lo, hi]` (its rows bound one axis each).
+    is_box: bool,
     /// Per mode of a disturbed system, the dilated target `self ⊕ (−E_i W)` of the labels
     /// towards this cell, computed on first use (empty for an undisturbed system; a slot
     /// stays empty for a mode whose `E_i` is zero).
@@ -64,8 +71,10 @@ pub struct EngineCell {
 impl EngineCell {
     fn new(v: VPoly, modes: usize) -> EngineCell {
         let (lo, hi) = v.bbox();
+        let poly = v.polytope();
         EngineCell {
-            poly: v.polytope(),
+            is_box: poly.axis_box().is_some(),
+            poly,
             lo,
             hi,
             v,
@@ -91,6 +100,9 @@ struct EngineMode {
     bu_hi: Vec<f64>,
     /// Rows of `Pre_i(X)` (`None`: empty).
     pre_x: Option<Vec<Row>>,
+    /// The mode's axis form, for pre-sets and labels of box cells by interval arithmetic
+    /// (`axis.rs`); only in 3-D and up, where the lifted clips it replaces are costly.
+    axis: Option<AxisForm>,
 }
 
 /// The general backend (any dimension).
@@ -180,6 +192,9 @@ impl Engine {
                 bu_lo,
                 bu_hi,
                 pre_x: None,
+                axis: (n >= AXIS_MIN_DIM)
+                    .then(|| AxisForm::new(sys, i, scale))
+                    .flatten(),
             });
         }
         let dilated_slots = if modes.iter().any(|md| md.e.is_some()) {
@@ -341,7 +356,10 @@ impl Backend for Engine {
     }
 
     fn pre(&self, mode: usize, c: &EngineCell) -> GResult<Option<Vec<Row>>> {
-        self.pre_rows(mode, &c.v)
+        match &self.modes[mode].axis {
+            Some(ax) if c.is_box => Ok(ax.pre_rows(&c.lo, &c.hi)),
+            _ => self.pre_rows(mode, &c.v),
+        }
     }
 
     fn meet(&self, c: &EngineCell, pre: &Vec<Row>) -> GResult<Option<EngineCell>> {
@@ -355,6 +373,11 @@ impl Backend for Engine {
         };
         if md.b_zero {
             return Ok(self.input.u.clone());
+        }
+        if let (Some(ax), true) = (&md.axis, from.is_box && to.is_box) {
+            if let Some(v) = ax.label((&from.lo, &from.hi), (&to.lo, &to.hi)) {
+                return Ok(v);
+            }
         }
         let (n, m) = (from.v.dim(), u.dim());
         // A disturbed mode reaches X^k for some w exactly when its undisturbed successor

@@ -115,6 +115,7 @@ pub struct RoundStats {
 }
 
 pub mod adaptive;
+mod axis;
 mod backend;
 mod build;
 mod engine;

@@ -14,6 +14,7 @@
 //!   `w ∈ W`, the test is `∃u ∈ G, ∃w ∈ W, A x + B u + E w + f ∈ X^k`: the same test for the
 //!   lifted input set `G × W` and `[B E]`.
 
+use super::box_classes::{self, BoxCell, Meet};
 use super::Result;
 use crate::abstraction::{Abstraction, Cell};
 use crate::model::System;
@@ -392,17 +393,17 @@ pub fn grid_classes(
     grid_classes_with(system, abs, cell, ts, grid, true)
 }
 
-/// [`grid_classes`], with the 2-D path (`planar`) or always the general LP / projection path
-/// (to cross-check the two).
+/// [`grid_classes`], with the fast paths (`fast`: the 2-D path, and interval arithmetic where
+/// every set is a box) or always the general LP / projection path (to cross-check them).
 pub fn grid_classes_with(
     system: &System,
     abs: &Abstraction,
     cell: &Cell,
     ts: &[usize],
     grid: &[Polytope],
-    planar: bool,
+    fast: bool,
 ) -> Result<Vec<InputClass>> {
-    grid_classes_at(system, abs, cell, ts, grid, planar, None)
+    grid_classes_at(system, abs, cell, ts, grid, fast, None)
 }
 
 /// The vertices of the cells of a 2-D abstraction, for the 2-D grid path: each cell is the
@@ -446,7 +447,7 @@ fn grid_classes_at(
     cell: &Cell,
     ts: &[usize],
     grid: &[Polytope],
-    planar: bool,
+    fast: bool,
     vertices: Option<&LazyVertices>,
 ) -> Result<Vec<InputClass>> {
     let lifted_map;
@@ -458,7 +459,7 @@ fn grid_classes_at(
         }
     };
     let w = system.disturbance.as_ref().map(|d| &d.w);
-    let planar = if planar {
+    let planar = if fast {
         Planar::new(system, map, &cell.poly)?
     } else {
         None
@@ -476,11 +477,18 @@ fn grid_classes_at(
         ),
         _ => None,
     };
+    // Outside the planar path, where every label, exit and grid cell is a box: interval
+    // arithmetic (`box_classes`), and none of the LP-found boxes and vertex forms below.
+    let boxy = match planar {
+        None if fast => box_classes::grid_boxes(grid)
+            .and_then(|gb| BoxCell::new(system, abs, cell, ts).map(|bc| (gb, bc))),
+        _ => None,
+    };
     // Outside the planar path, the boxes of the labels and grid cells, found once: a grid
     // cell whose box is apart from a label's box is decided without an LP.
     let boxes = |ps: &mut dyn Iterator<Item = &Polytope>| -> Vec<Option<BoxBounds>> {
         ps.map(|p| {
-            if planar.is_some() || p.dim() == 0 {
+            if planar.is_some() || boxy.is_some() || p.dim() == 0 {
                 None
             } else {
                 p.bounding_box().ok()
@@ -493,8 +501,10 @@ fn grid_classes_at(
     // Outside the planar path, with at most `MAX_VERTEX_CLASS_INPUTS` inputs: the labels and
     // exits with their vertices, found once per cell, so that `G ∩ V` is decided by clipping
     // V's vertices with G's few rows instead of two LPs per pair (see `UClip`).
-    let uclip = (planar.is_none() && (1..=MAX_VERTEX_CLASS_INPUTS).contains(&system.u.dim()))
-        .then(|| UClip::new(ts.iter().map(|&t| &abs.transitions[t].inputs), &cell.exits));
+    let uclip = (planar.is_none()
+        && boxy.is_none()
+        && (1..=MAX_VERTEX_CLASS_INPUTS).contains(&system.u.dim()))
+    .then(|| UClip::new(ts.iter().map(|&t| &abs.transitions[t].inputs), &cell.exits));
     let apart_tol = LABEL_APART_TOL
         * grid_boxes
             .iter()
@@ -502,7 +512,7 @@ fn grid_classes_at(
             .flat_map(|b| b.lo.iter().chain(b.hi.iter()))
             .fold(1.0f64, |m, v| m.max(v.abs()));
     let mut classes = Vec::with_capacity(grid.len());
-    for (g, g_box) in grid.iter().zip(&grid_boxes) {
+    for (gi, (g, g_box)) in grid.iter().zip(&grid_boxes).enumerate() {
         let mut class = InputClass {
             inputs: vec![g.clone()],
             transitions: Vec::new(),
@@ -512,20 +522,6 @@ fn grid_classes_at(
             choice: None,
         };
         let g_rows = uclip.as_ref().map(|_| rows_of(g));
-        for (i, e) in cell.exits.iter().enumerate() {
-            let fast = match (&uclip, &g_rows) {
-                (Some(uc), Some(rows)) => uc.exit(i, rows)?,
-                _ => None,
-            };
-            let hit = match fast {
-                Some(h) => h,
-                None => meets(g, e, Overlap::FullDim)?,
-            };
-            if hit {
-                class.leaves = true;
-                break;
-            }
-        }
         // The geometric tests see the disturbance as an input: `G × W` against `[B E]`,
         // built only when a pair needs x-space.
         let lifted_g: std::cell::OnceCell<Polytope> = std::cell::OnceCell::new();
@@ -540,6 +536,43 @@ fn grid_classes_at(
                 }
             }
         };
+        if let Some((gb, bc)) = &boxy {
+            let gbox = &gb[gi];
+            class.leaves = (0..cell.exits.len()).any(|i| bc.exit(i, gbox));
+            for (ti, &t) in ts.iter().enumerate() {
+                let tr = &abs.transitions[t];
+                let hit = match (bc.label(ti, gbox), abs.cells.get(tr.to)) {
+                    (Meet::Yes, _) => true,
+                    (Meet::No, _) | (Meet::Touch, None) => false,
+                    (Meet::Touch, Some(target)) => match bc.reaches(gbox, &target.poly) {
+                        Some(h) => h,
+                        None => grid_successor(cell, map, g, gl()?, &tr.inputs, &target.poly)?,
+                    },
+                };
+                if hit {
+                    class.transitions.push(t);
+                    class.successors.push(tr.to);
+                }
+            }
+            class.successors.sort_unstable();
+            class.successors.dedup();
+            classes.push(class);
+            continue;
+        }
+        for (i, e) in cell.exits.iter().enumerate() {
+            let fast = match (&uclip, &g_rows) {
+                (Some(uc), Some(rows)) => uc.exit(i, rows)?,
+                _ => None,
+            };
+            let hit = match fast {
+                Some(h) => h,
+                None => meets(g, e, Overlap::FullDim)?,
+            };
+            if hit {
+                class.leaves = true;
+                break;
+            }
+        }
         // `−(B G ⊕ E W)`: the vertices of `−B G` summed with those of `−E W` (found once per
         // cell), rather than the vertices of the lifted `G × W`.
         let shift = match (&planar, &neg_ew) {
@@ -695,7 +728,7 @@ pub const MAX_VERTEX_CLASS_INPUTS: usize = 3;
 /// Margin, relative to the scale of U, by which a grid cell is widened to tell "apart" from
 /// "touching": when even the widened cell does not meet a label in volume, the two share no
 /// point (up to this margin), and the pair is no successor without an LP.
-const UCLIP_APART_REL: f64 = 1e-6;
+pub(super) const UCLIP_APART_REL: f64 = 1e-6;
 
 /// The labels and exit sets of one cell with their vertices (`None` where a set is flat or
 /// too complex to enumerate: the LP path decides it), for the u-space decision of

@@ -16,6 +16,7 @@
 //! - The remainder state (no geometry) lies in no region: it is never inside `X^q`, never in
 //!   `Post_q`, and never winning.
 
+mod box_classes;
 pub mod classes;
 pub mod closed_loop;
 pub mod game;

@@ -853,6 +853,93 @@ pub fn generate(name: &str, seed: u64, sizes: Sizes) -> GenSystem {
     }
 }
 
+/// The `i`-th random axis-aligned system: X, U, W, the regions and the mode domains are
+/// boxes, `A` is diagonal (a coefficient may be 0 or negative) and every input and
+/// disturbance moves one state axis; so the cells of a bisecting split, the labels and the
+/// exits are boxes, and the grid classes take the interval-arithmetic path
+/// (`synthesis::box_classes`) and the engine its interval path (`abstraction::axis`). `n` is
+/// 3 or 4; systems `i` with `i % 4 >= 2` are disturbed, on their first one or two axes.
+pub fn gen_axis(i: u64) -> String {
+    let mut rng = Rng::new(0xA815_0000 + i);
+    let n = 3 + (i % 2) as usize;
+    let disturbed = i % 4 >= 2;
+    // A disturbed system keeps `m + q <= 4`, so that its lifted construction stays cheap.
+    let m = if disturbed {
+        1 + rng.below(2)
+    } else {
+        1 + rng.below(n)
+    };
+    let q = 1 + (i / 4 % 2) as usize;
+    let num = |x: f64| format!("{:.3}", x);
+    let mut s = format!("system ax{i} {{\n    state ");
+    let st: Vec<String> = (0..n)
+        .map(|r| format!("x{} in [0, {}]", r + 1, num(rng.range(2.0, 4.0))))
+        .collect();
+    s += &st.join(", ");
+    s += ";\n    input ";
+    let inp: Vec<String> = (0..m)
+        .map(|j| {
+            format!(
+                "u{} in [{}, {}]",
+                j + 1,
+                num(-rng.range(0.2, 0.6)),
+                num(rng.range(0.2, 0.6))
+            )
+        })
+        .collect();
+    s += &inp.join(", ");
+    s += ";\n";
+    if disturbed {
+        let w: Vec<String> = (0..q)
+            .map(|r| format!("w{} in [-0.05, {}]", r + 1, num(rng.range(0.02, 0.08))))
+            .collect();
+        s += &format!("    disturbance {};\n", w.join(", "));
+    }
+    s += &format!(
+        "    region goal = {{ {} <= x1 <= {}, 0 <= x2 <= 1 }};\n",
+        num(rng.range(0.5, 1.0)),
+        num(rng.range(1.5, 2.0))
+    );
+    s += &format!(
+        "    region bad = {{ 0 <= x2 <= {}, 1 <= x3 }};\n",
+        num(rng.range(0.3, 0.8))
+    );
+    let cut = num(rng.range(0.8, 1.6));
+    for (k, dom) in [format!("x1 <= {cut}"), format!("x1 >= {cut}")]
+        .iter()
+        .enumerate()
+    {
+        let mut eqs = String::new();
+        // Inputs and disturbances are dealt to the axes: input j moves axis `axis_of[j]`.
+        let axis_of: Vec<usize> = (0..m).map(|j| (j + k) % n).collect();
+        for r in 0..n {
+            let a = match rng.below(6) {
+                0 => 0.0,
+                1 => -rng.range(0.3, 1.0),
+                _ => rng.range(0.6, 1.1),
+            };
+            let mut terms = vec![format!("{} x{}", num(a), r + 1)];
+            for (j, &ax) in axis_of.iter().enumerate() {
+                if ax == r {
+                    let b = rng.range(0.5, 1.5) * if rng.chance(0.3) { -1.0 } else { 1.0 };
+                    terms.push(format!("{} u{}", num(b), j + 1));
+                }
+            }
+            if disturbed && r < q {
+                terms.push(format!("{} w{}", num(rng.range(0.5, 1.0)), r + 1));
+            }
+            terms.push(num(rng.range(-0.2, 0.4)));
+            eqs += &format!("x{}' = {}; ", r + 1, terms.join(" + "));
+        }
+        s += &format!(
+            "    mode m{k} on {{ {dom} }} {{ {} }}\n",
+            eqs.replace("+ -", "- ")
+        );
+    }
+    s += &format!("}}\nabstraction for ax{i} {{ split bisect; }}\n");
+    s
+}
+
 /// The `i`-th 2-D corpus system (1 or 2 inputs).
 pub fn gen_2d(i: usize) -> GenSystem {
     let m = 1 + i % 2;
