@@ -4,7 +4,8 @@
 //! lost agree with an independent computation (the compile-time coverage, and a grid of
 //! points located in the files' cells); no state reported added, removed or reshaped has a
 //! twin with the same polytope on the other side; a spec renamed without other change is a
-//! rename; a settings-only difference says so; the Markdown is snapshotted.
+//! rename; a settings-only difference says so; the Markdown is snapshotted; a state whose
+//! polytope, mode and labels an edit leaves alone keeps its name (and across orders).
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,
@@ -328,6 +329,33 @@ fn unchanged_reported(old: &Path, new: &Path, report: &Value) -> (usize, usize, 
     (bad, reported, renamed)
 }
 
+/// The abstraction file of an output directory.
+fn abstraction_file(dir: &Path) -> PathBuf {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.to_string_lossy().ends_with(".abstraction.json"))
+        .expect("an abstraction file")
+}
+
+/// Of the states whose polytope (mode, labels, vertices to 6 decimals) is on both sides, how
+/// many there are and how many keep their name (docs/formats.md, "State names": goal all).
+fn names_kept(old: &Path, new: &Path) -> (usize, usize) {
+    let by_shape = |d: &Path| -> BTreeMap<String, String> {
+        read(&abstraction_file(d))["states"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|s| s["vertices"].is_array())
+            .map(|s| (shape(s), s["name"].as_str().unwrap().to_string()))
+            .collect()
+    };
+    let (sa, sb) = (by_shape(old), by_shape(new));
+    let both: Vec<&String> = sa.keys().filter(|k| sb.contains_key(*k)).collect();
+    let kept = both.iter().filter(|k| sa[**k] == sb[**k]).count();
+    (both.len(), kept)
+}
+
 fn run_edits(example_name: &str, edits: &[Edit], snapshot: bool) {
     for e in edits {
         let (a, b) = build(example_name, e);
@@ -345,6 +373,17 @@ fn run_edits(example_name: &str, edits: &[Edit], snapshot: bool) {
         assert_eq!(lines.next(), Some("controllers:"), "{}:\n{text}", e.name);
         let report: Value = serde_json::from_str(&diff(&a, &b, "json")).unwrap();
         check_controllers(&a, &b, &report);
+        let (same, kept) = names_kept(&a, &b);
+        eprintln!(
+            "{example_name} {}: {same} states keep their polytope, {kept} of them their name",
+            e.name
+        );
+        assert!(same > 0, "{}: no state kept its polytope", e.name);
+        assert_eq!(
+            kept, same,
+            "{}: states renamed with an unchanged polytope",
+            e.name
+        );
         if report["files"]
             .as_array()
             .unwrap()
@@ -472,4 +511,19 @@ fn renames_and_settings_alone() {
         "{out}"
     );
     assert!(out.contains("  settings build.order: 1 → 0\n"), "{out}");
+}
+
+/// A cell of A_3 that is still a cell of A_4 (not split again) has the same name in both: a
+/// name depends on the cell, not on the order it was built at.
+#[test]
+fn names_survive_one_more_order() {
+    let root = scratch("diff_edits_orders");
+    let file = example("pola2013.pwa");
+    let (a, b) = (root.join("a3"), root.join("a4"));
+    compile(&file, &a, &["--emit", "json", "--order", "3"]);
+    compile(&file, &b, &["--emit", "json", "--order", "4"]);
+    let (same, kept) = names_kept(&a, &b);
+    eprintln!("pola2013 A_3 vs A_4: {same} states keep their polytope, {kept} of them their name");
+    assert!(same > 0);
+    assert_eq!(kept, same);
 }

@@ -420,7 +420,13 @@ fn named_cells(extra: &str, order: usize) -> BTreeMap<String, String> {
     a.cells
         .iter()
         .map(|c| {
-            let v = pwac::abstraction::vertices_of(&c.poly).expect("vertices");
+            // To 9 decimals: a cell cut along another path differs in the last bits (a name
+            // is blind to that, docs/formats.md "State names").
+            let v: Vec<Vec<String>> = pwac::abstraction::vertices_of(&c.poly)
+                .expect("vertices")
+                .iter()
+                .map(|p| p.iter().map(|x| format!("{x:.9}")).collect())
+                .collect();
             (c.name.clone(), format!("{v:?}"))
         })
         .collect()

@@ -20,7 +20,7 @@
 
 use super::backend::{Backend, GResult};
 use super::build::{
-    initial_cover, item, name_initial, sort_key, IndexEps, Item, REMAINDER_VOLUME_TOL,
+    initial_cover, item, name_cells, namer, sort_key, IndexEps, Item, REMAINDER_VOLUME_TOL,
 };
 use super::names;
 use super::{Abstraction, Cell, Transition};
@@ -75,6 +75,8 @@ pub struct Adaptive<'a, B: Backend> {
     keys: HashMap<Vec<i64>, usize>,
     /// Live names, to keep them unique.
     names: HashSet<String>,
+    /// Names cells after their vertices.
+    namer: names::Namer,
     /// X_0 leaves a gap: a remainder state that every cell may reach, whatever the input.
     gap: bool,
     n_modes: usize,
@@ -107,7 +109,8 @@ impl<'a, B: Backend> Adaptive<'a, B> {
         }
         let grid = b.grid();
         cells.sort_by_cached_key(|it| sort_key(it, grid));
-        name_initial(&mut cells, sys);
+        let namer = namer(sys)?;
+        name_cells(b, &mut cells, sys, &namer)?;
         let mut cover_vol = 0.0;
         for it in &cells {
             cover_vol += b.volume(&it.c)?;
@@ -124,6 +127,7 @@ impl<'a, B: Backend> Adaptive<'a, B> {
             slots: Vec::new(),
             keys: HashMap::new(),
             names: HashSet::new(),
+            namer,
             gap,
             n_modes,
             strict,
@@ -310,7 +314,10 @@ impl<'a, B: Backend> Adaptive<'a, B> {
                     its.clear();
                     break;
                 }
-                it.name = names::child_name(&parent.name, &it.key);
+                // The piece's own name: its parent's group, its own vertices.
+                it.name = self
+                    .namer
+                    .name(names::group_of(&parent.name), &b.vertices(&it.c)?);
                 its.push(it);
             }
             if its.is_empty() {

@@ -21,8 +21,7 @@ use crate::model::System;
 use crate::polytope::{self, Norm, Polytope, SplitPolicy};
 use crate::resources::{human_bytes, BYTES_PER_CELL, BYTES_PER_TRANSITION};
 use rayon::prelude::*;
-use std::collections::hash_map::Entry;
-use std::collections::{HashMap, HashSet};
+use std::collections::HashSet;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::OnceLock;
 use std::time::Instant;
@@ -117,7 +116,8 @@ pub fn run<B: Backend>(
         });
     }
     sort_items(&mut cur, grid);
-    name_initial(&mut cur, sys);
+    let namer = namer(sys).map_err(&w)?;
+    name_cells(b, &mut cur, sys, &namer).map_err(&w)?;
     let x_vol = b.x_volume().ok();
     // X_0 is a partition (domains do not overlap, the refinement cuts cells into pieces), so
     // its union's volume is the sum of the cells' volumes. An empty cover means nothing finer
@@ -228,6 +228,7 @@ pub fn run<B: Backend>(
         let rem_next = next_remainder(b, &cur, &rem).map_err(&w)?;
         rem = rem_next;
         cur = next;
+        name_cells(b, &mut cur, sys, &namer).map_err(&w)?;
         order += 1;
     }
 }
@@ -396,23 +397,51 @@ pub(super) fn initial_cover<B: Backend>(b: &B, sys: &System) -> GResult<Vec<Item
     Ok(out)
 }
 
-/// Names the cells of X_0 (in their canonical order) after their mode and valuation.
-pub(super) fn name_initial<C>(cells: &mut [Item<C>], sys: &System) {
-    let desc: Vec<(String, Vec<String>)> = cells
-        .iter()
-        .map(|it| {
-            let regions = it.labels.iter().map(|&r| sys.regions[r].name.clone());
-            let modes: Vec<&str> = it
-                .choices()
-                .iter()
-                .map(|&(_, m)| sys.modes[m].name.as_str())
-                .collect();
-            (modes.join("+"), regions.collect())
-        })
-        .collect();
-    for (it, name) in cells.iter_mut().zip(names::initial_names(&desc)) {
+/// The namer of a system's cells ([`names::Namer`]): its grid comes from X's bounding box.
+pub(super) fn namer(sys: &System) -> GResult<names::Namer> {
+    let bb = sys.x.bounding_box()?;
+    Ok(names::Namer::new(bb.lo.as_slice(), bb.hi.as_slice()))
+}
+
+/// Names cells after themselves (docs/formats.md, "State names"): `MODE{R1,…}/hash` of
+/// their mode, labels and vertices, made unique among the given cells.
+pub(super) fn name_cells<B: Backend>(
+    b: &B,
+    cells: &mut [Item<B::C>],
+    sys: &System,
+    namer: &names::Namer,
+) -> GResult<()> {
+    let named: Vec<String> = cells
+        .par_iter()
+        .map(|it| Ok(namer.name(&group(it, sys), &b.vertices(&it.c)?)))
+        .collect::<GResult<_>>()?;
+    let unique = {
+        let pairs: Vec<(String, &[i64])> = named
+            .into_iter()
+            .zip(cells.iter())
+            .map(|(n, it)| (n, it.key.as_slice()))
+            .collect();
+        names::make_unique(&pairs)
+    };
+    for (it, name) in cells.iter_mut().zip(unique) {
         it.name = name;
     }
+    Ok(())
+}
+
+/// A cell's group: `MODE{R1,R2}` (the modes of a discrete input joined by `+`).
+pub(super) fn group<C>(it: &Item<C>, sys: &System) -> String {
+    let regions: Vec<&str> = it
+        .labels
+        .iter()
+        .map(|&r| sys.regions[r].name.as_str())
+        .collect();
+    let modes: Vec<&str> = it
+        .choices()
+        .iter()
+        .map(|&(_, m)| sys.modes[m].name.as_str())
+        .collect();
+    names::group_name(&modes.join("+"), &regions)
 }
 
 /// The canonical numbering: by mode, then the lower corner, the upper corner and the vertex
@@ -689,9 +718,8 @@ fn next_cover<B: Backend>(
         }
     }
     let n_pairs: usize = pairs.iter().map(Vec::len).sum();
-    // The first copy of a piece is kept (as before names existed); its name is the smallest
-    // of its copies', which does not depend on the order the parents come in.
-    let mut seen: HashMap<Vec<i64>, usize> = HashMap::new();
+    // The first copy of a piece is kept; names come after (`name_cells`), from the cells.
+    let mut seen: HashSet<Vec<i64>> = HashSet::new();
     let mut out: Vec<Item<B::C>> = Vec::new();
     // In batches, in pair order: the result is the same as in one go, and a bound that trips
     // stops before the remaining sets are split.
@@ -705,24 +733,14 @@ fn next_cover<B: Backend>(
                     .map(|p| {
                         let mut it = item(b, p, cells[*j].mode, cells[*j].labels.clone());
                         it.alts.clone_from(&cells[*j].alts);
-                        it.name = names::child_name(&cells[*j].name, &it.key);
                         it
                     })
                     .collect())
             })
             .collect::<GResult<_>>()?;
         for it in pieces.into_iter().flatten() {
-            match seen.entry(it.key.clone()) {
-                Entry::Vacant(e) => {
-                    e.insert(out.len());
-                    out.push(it);
-                }
-                Entry::Occupied(e) => {
-                    let kept = &mut out[*e.get()];
-                    if it.name < kept.name {
-                        kept.name = it.name;
-                    }
-                }
+            if seen.insert(it.key.clone()) {
+                out.push(it);
             }
         }
         // After the last batch the count is exact and the caller reports it as such.
@@ -732,16 +750,6 @@ fn next_cover<B: Backend>(
         {
             return Ok(Err(Stop::Memory(out.len())));
         }
-    }
-    let unique = {
-        let named: Vec<(String, &[i64])> = out
-            .iter()
-            .map(|it| (it.name.clone(), it.key.as_slice()))
-            .collect();
-        names::make_unique(&named)
-    };
-    for (it, name) in out.iter_mut().zip(unique) {
-        it.name = name;
     }
     sort_items(&mut out, grid);
     Ok(Ok(out))

@@ -18,7 +18,7 @@ fn group_of(s: &Value) -> String {
         .and_then(Value::as_array)
         .map(|a| a.iter().filter_map(Value::as_str).collect())
         .unwrap_or_default();
-    crate::abstraction::names::initial_name(mode, &labels)
+    crate::abstraction::names::group_name(mode, &labels)
 }
 
 /// What changed in an abstraction.
