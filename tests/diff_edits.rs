@@ -48,11 +48,16 @@ fn compile(file: &Path, dir: &Path, flags: &[&str]) {
 }
 
 fn diff(old: &Path, new: &Path, format: &str) -> String {
+    diff_with(old, new, &["--format", format])
+}
+
+/// `pwac diff OLD NEW FLAGS…`, which must find a difference: its stdout.
+fn diff_with(old: &Path, new: &Path, flags: &[&str]) -> String {
     let o = pwac()
         .arg("diff")
         .arg(old)
         .arg(new)
-        .args(["--format", format])
+        .args(flags)
         .output()
         .unwrap();
     assert_eq!(
@@ -526,4 +531,145 @@ fn names_survive_one_more_order() {
     eprintln!("pola2013 A_3 vs A_4: {same} states keep their polytope, {kept} of them their name");
     assert!(same > 0);
     assert_eq!(kept, same);
+}
+
+/// The polygons of one layer of a picture (`data-layer="…"`), in pixels.
+fn layer_polygons(svg: &str, layer: &str) -> Vec<Vec<[f64; 2]>> {
+    let open = format!("<g data-layer=\"{layer}\"");
+    let Some(start) = svg.find(&open) else {
+        return Vec::new();
+    };
+    let body = &svg[start..start + svg[start..].find("</g>").unwrap()];
+    body.split("<polygon points=\"")
+        .skip(1)
+        .map(points)
+        .collect()
+}
+
+/// The points of a `points="…"` attribute, from its first character.
+fn points(attr: &str) -> Vec<[f64; 2]> {
+    attr.split('"')
+        .next()
+        .unwrap()
+        .split_whitespace()
+        .map(|xy| {
+            let (x, y) = xy.split_once(',').unwrap();
+            [x.parse().unwrap(), y.parse().unwrap()]
+        })
+        .collect()
+}
+
+/// The area of a polygon (shoelace), in square pixels.
+fn shoelace(p: &[[f64; 2]]) -> f64 {
+    let n = p.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (p[i], p[(i + 1) % n]);
+            a[0] * b[1] - b[0] * a[1]
+        })
+        .sum::<f64>()
+        .abs()
+        / 2.0
+}
+
+/// Draws `pwac diff --svg` of two output directories and checks each panel against the
+/// report; returns the shapes drawn gained and lost.
+fn check_picture(a: &Path, b: &Path) -> (usize, usize) {
+    let out = a.parent().unwrap().join("diff.svg");
+    let svg_flag = out.to_str().unwrap();
+    let report: Value =
+        serde_json::from_str(&diff_with(a, b, &["--format", "json", "--svg", svg_flag])).unwrap();
+    let svg = std::fs::read_to_string(&out).unwrap();
+    // One panel per controller with an exact winning change, in the report's order.
+    let panels: Vec<&str> = svg.split("<svg x=\"0\"").skip(1).collect();
+    let controllers: Vec<&Value> = report["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|f| f["detail"]["kind"] == "controller")
+        .collect();
+    assert_eq!(panels.len(), controllers.len());
+    let mut drawn = (0, 0);
+    for (panel, f) in panels.iter().zip(&controllers) {
+        let total = &f["detail"]["winning"]["total"];
+        // X's outline is the picture's first polygon.
+        let x_px = shoelace(&points(panel.split("<polygon points=\"").nth(1).unwrap()));
+        for (layer, key) in [
+            ("winning area gained", "gained_percent"),
+            ("winning area lost", "lost_percent"),
+        ] {
+            let polys = layer_polygons(panel, layer);
+            let pct = polys.iter().map(|p| shoelace(p)).sum::<f64>() / x_px * 100.0;
+            let want = total[key].as_f64().unwrap();
+            eprintln!(
+                "{} {layer}: {} shapes, {pct:.4} % of X drawn, {want:.4} % reported",
+                f["file"],
+                polys.len()
+            );
+            // Pixel coordinates are written to 0.01 px on a 640 px wide plot.
+            assert!(
+                (pct - want).abs() < 0.02,
+                "{}: {layer} {pct} % drawn, {want} % reported",
+                f["file"]
+            );
+            assert_eq!(polys.is_empty(), want == 0.0, "{layer}");
+            if key == "gained_percent" {
+                drawn.0 += polys.len();
+            } else {
+                drawn.1 += polys.len();
+            }
+        }
+        // The old cover is outlined, cell for cell.
+        let old_cells = read(&a.join(f["file"].as_str().unwrap()))["cells"]
+            .as_array()
+            .unwrap()
+            .len();
+        assert_eq!(
+            layer_polygons(panel, "old cover (outlines)").len(),
+            old_cells
+        );
+    }
+    drawn
+}
+
+/// `pwac diff --svg`: the gained and lost shapes it draws have, measured on the picture's
+/// own pixels against X's outline (the first polygon), the areas the report gives; one panel
+/// per changed controller; a 3-D system, and abstractions alone, get a coded error and no file.
+#[test]
+fn the_picture_draws_what_was_gained_and_lost() {
+    let e = Edit {
+        name: "svg",
+        from: "region target = { -0.25 <= x1 <= 0.25",
+        to: "region target = { -0.3 <= x1 <= 0.25",
+        opening: &[],
+    };
+    let (a, b) = build("double_integrator.pwa", &e);
+    // Both ways: what one direction gains the other loses.
+    let (g, l) = check_picture(&a, &b);
+    assert!(g > 0 && l == 0, "{g} gained, {l} lost shapes");
+    assert_eq!(check_picture(&b, &a), (l, g));
+    // Above two dimensions, and with no controller: pwac::diff::no_picture, no file.
+    let e3 = Edit {
+        name: "svg3d",
+        from: "region goal = { -2 <= x1 <= 2",
+        to: "region goal = { -2.5 <= x1 <= 2",
+        opening: &[],
+    };
+    let root3 = scratch("diff_edits_svg_errors");
+    let (a3, b3) = build("mpt_pwa3d.pwa", &e3);
+    let abs = |d: &Path| abstraction_file(d);
+    for (old, new) in [(a3.clone(), b3.clone()), (abs(&a), abs(&b))] {
+        let out = root3.join("none.svg");
+        let o = pwac()
+            .args(["diff", "--svg"])
+            .arg(&out)
+            .arg(&old)
+            .arg(&new)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains("pwac::diff::no_picture"), "{err}");
+        assert!(!out.exists());
+    }
 }

@@ -30,6 +30,11 @@ pub fn run(args: &DiffArgs) -> i32 {
     match diff::diff_paths(&args.old, &args.new) {
         Ok(report) => {
             print(&report, args.format);
+            if let Some(out) = &args.svg {
+                if let Err(code) = draw(args, &report, out) {
+                    return code;
+                }
+            }
             if report.is_equal() {
                 EXIT_OK
             } else {
@@ -41,4 +46,21 @@ pub fn run(args: &DiffArgs) -> i32 {
             EXIT_USAGE
         }
     }
+}
+
+/// `--svg OUT.svg`: the picture of the report's controllers, written atomically; the exit
+/// code of a failure (the diagnostic printed).
+fn draw(args: &DiffArgs, report: &diff::Report, out: &std::path::Path) -> Result<(), i32> {
+    let path = args.old.display().to_string();
+    let svg = diff::picture::diff_svg(&args.old, &args.new, report).map_err(|e| {
+        eprint!("{}", render_plain(&e, &path, ""));
+        EXIT_USAGE
+    })?;
+    super::outputs::write_atomic(out, svg.as_bytes()).map_err(|reason| {
+        let e = super::error::RunError::Write {
+            reason: format!("cannot write `{}`: {reason}", out.display()),
+        };
+        eprint!("{}", render_plain(&e, &path, ""));
+        EXIT_USAGE
+    })
 }

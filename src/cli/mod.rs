@@ -193,6 +193,10 @@ pub struct DiffArgs {
     /// How to print the differences.
     #[arg(long, value_enum, default_value = "text")]
     pub format: DiffFormat,
+    /// Also draw each changed controller's winning area gained and lost over its old and new
+    /// covers into this SVG file (1-D and 2-D systems).
+    #[arg(long, value_name = "OUT.svg")]
+    pub svg: Option<PathBuf>,
 }
 
 /// `pwac export TARGET …`

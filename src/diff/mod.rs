@@ -11,7 +11,9 @@
 
 pub mod abstraction;
 pub mod paths;
+pub mod picture;
 pub mod provenance;
+pub mod reduced;
 pub mod renames;
 pub mod render;
 pub mod stream;
@@ -21,7 +23,7 @@ pub mod winning;
 pub use paths::{diff_paths, read_dir};
 pub use provenance::provenance;
 
-use paths::is_abstraction;
+use paths::{is_abstraction, is_controller};
 use serde::Serialize;
 use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
@@ -68,6 +70,21 @@ pub enum DiffError {
         new: String,
         /// Its kind.
         new_kind: String,
+    },
+    /// `--svg`: nothing the two sides hold can be drawn.
+    #[error("no picture for `{path}`: {why}")]
+    #[diagnostic(
+        code(pwac::diff::no_picture),
+        help(
+            "`--svg` draws the winning area of controllers of 1-D and 2-D systems, from files \
+             that hold their cells and model (as `pwac compile` writes them)"
+        )
+    )]
+    NoPicture {
+        /// The path.
+        path: String,
+        /// Why.
+        why: String,
     },
     /// A pwac document lacks a field or has one of the wrong type.
     #[error("`{path}` is not a valid `{format}` document: {what}")]
@@ -339,6 +356,13 @@ pub fn diff_bytes(
     let detail = if is_abstraction(old) && is_abstraction(new) {
         // Read as a stream: never parsed whole (see `stream`).
         Detail::Abstraction(abstraction::abstraction(old_path, old, new_path, new)?)
+    } else if is_controller(old) && is_controller(new) {
+        // Entries reduced as they are read (see `reduced`).
+        let (a, b) = (
+            reduced::reduce_slice(old_path, old)?,
+            reduced::reduce_slice(new_path, new)?,
+        );
+        Detail::Controller(controller(old_path, &a, new_path, &b)?)
     } else if is_json(old_path) && is_json(new_path) {
         let parse = |path: &str, b: &[u8]| {
             serde_json::from_slice::<Value>(b).map_err(|e| DiffError::Json {
@@ -363,6 +387,8 @@ pub fn diff_bytes(
                 Detail::Automaton(automaton(old_path, &a, new_path, &b)?)
             }
             (Some("pwac-controller"), _) => {
+                let reduce = |path, bytes| reduced::reduce_slice(path, bytes);
+                let (a, b) = (reduce(old_path, old)?, reduce(new_path, new)?);
                 Detail::Controller(controller(old_path, &a, new_path, &b)?)
             }
             _ => Detail::Text(text(old, new)),
@@ -543,12 +569,15 @@ fn automaton(
     Ok(d)
 }
 
+/// What changed in a controller, from both documents with their entries reduced
+/// ([`reduced`]): entries compare by the hashes of their records.
 fn controller(
     old_path: &str,
-    a: &Value,
+    ra: &reduced::Reduced,
     new_path: &str,
-    b: &Value,
+    rb: &reduced::Reduced,
 ) -> Result<ControllerDiff, DiffError> {
+    let (a, b) = (&ra.doc, &rb.doc);
     let doc = |path, v| Doc {
         path,
         format: "pwac-controller",
@@ -582,10 +611,10 @@ fn controller(
     d.coverage_percent = (cov(a), cov(b));
     let real = |v: &Value| v.get("realizable").and_then(Value::as_bool);
     d.realizable = (real(a), real(b));
-    type Entries<'a> = BTreeMap<(String, u64), &'a Value>;
-    fn entries<'a>(doc: &Doc<'a>) -> Result<Entries<'a>, DiffError> {
+    type Entries = BTreeMap<(String, u64), u64>;
+    fn entries(doc: &Doc, hashes: &[u64]) -> Result<Entries, DiffError> {
         let mut m = BTreeMap::new();
-        for e in doc.array("entries")? {
+        for (e, h) in doc.array("entries")?.iter().zip(hashes) {
             let state = e
                 .get("state")
                 .and_then(state_ref)
@@ -594,11 +623,11 @@ fn controller(
                 .get("q")
                 .and_then(Value::as_u64)
                 .ok_or_else(|| doc.shape("an entry has no `q`".into()))?;
-            m.insert((state, q), e);
+            m.insert((state, q), *h);
         }
         Ok(m)
     }
-    let (ea, eb) = (entries(&da)?, entries(&db)?);
+    let (ea, eb) = (entries(&da, &ra.hashes)?, entries(&db, &rb.hashes)?);
     d.counts.old_transitions = ea.len();
     d.counts.new_transitions = eb.len();
     let keys: BTreeSet<&(String, u64)> = ea.keys().chain(eb.keys()).collect();
@@ -610,9 +639,7 @@ fn controller(
             _ => {}
         }
     }
-    let cells = |m: &BTreeMap<(String, u64), &Value>| -> BTreeSet<String> {
-        m.keys().map(|(s, _)| s.clone()).collect()
-    };
+    let cells = |m: &Entries| -> BTreeSet<String> { m.keys().map(|(s, _)| s.clone()).collect() };
     let (ca, cb) = (cells(&ea), cells(&eb));
     d.counts.old_states = ca.len();
     d.counts.new_states = cb.len();

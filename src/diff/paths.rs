@@ -1,6 +1,7 @@
 //! The two sides of `pwac diff` on disk: two directories (files matched by name) or two
-//! files. Abstraction files — the large ones — are recognised by their head and compared as
-//! streams ([`super::stream`]): never read whole, equal bytes checked chunk by chunk.
+//! files. Abstraction and controller files — the large ones — are recognised by their head
+//! and compared as streams ([`super::stream`], [`super::reduced`]), one pair at a time: never
+//! read whole, equal bytes checked chunk by chunk.
 
 use super::{abstraction, diff_bytes, diff_sets, Detail, DiffError, FileDiff, Report, Status};
 use std::collections::{BTreeMap, BTreeSet};
@@ -36,7 +37,10 @@ fn read_dir_but(dir: &Path, stream: bool) -> Result<(Files, BTreeSet<String>), D
         let Some(name) = path.file_name().and_then(|n| n.to_str()) else {
             continue;
         };
-        if stream && is_abstraction(&head_of(&path)) {
+        if stream && {
+            let head = head_of(&path);
+            is_abstraction(&head) || is_controller(&head)
+        } {
             big.insert(name.to_string());
             continue;
         }
@@ -58,6 +62,14 @@ pub(super) fn is_abstraction(head: &[u8]) -> bool {
     let text = String::from_utf8_lossy(head);
     text.contains(r#""format": "pwac-abstraction""#)
         || text.contains(r#""format":"pwac-abstraction""#)
+}
+
+/// The document is a `pwac-controller` (its `format` comes first, as pwac writes it).
+pub(super) fn is_controller(head: &[u8]) -> bool {
+    let head = &head[..head.len().min(SNIFF_BYTES)];
+    let text = String::from_utf8_lossy(head);
+    text.contains(r#""format": "pwac-controller""#)
+        || text.contains(r#""format":"pwac-controller""#)
 }
 
 /// The first bytes of a file.
@@ -98,27 +110,51 @@ fn same_bytes(a: &Path, b: &Path) -> Result<bool, DiffError> {
     }
 }
 
-/// Two abstraction files compared as streams: their name in the report is `file`.
-fn abstraction_paths(old: &Path, new: &Path, file: String) -> Result<FileDiff, DiffError> {
-    if same_bytes(old, new)? {
-        return Ok(FileDiff {
-            file,
-            status: Status::Same,
-            renamed_from: None,
-            detail: Detail::None,
-        });
-    }
-    let d = abstraction::abstraction_files(&old.display().to_string(), &new.display().to_string())?;
+/// Two files compared by `detail` (their paths) unless their bytes are equal: their name in
+/// the report is `file`.
+fn streamed(
+    old: &Path,
+    new: &Path,
+    file: String,
+    detail: impl FnOnce(&str, &str) -> Result<Detail, DiffError>,
+) -> Result<FileDiff, DiffError> {
+    let status = if same_bytes(old, new)? {
+        Status::Same
+    } else {
+        Status::Changed
+    };
+    let detail = match status {
+        Status::Same => Detail::None,
+        _ => detail(&old.display().to_string(), &new.display().to_string())?,
+    };
     Ok(FileDiff {
         file,
-        status: Status::Changed,
+        status,
         renamed_from: None,
-        detail: Detail::Abstraction(d),
+        detail,
     })
 }
 
-/// Two directories: abstraction files (the large ones) compared as streams, the rest in
-/// memory.
+/// Two abstraction files compared as streams.
+fn abstraction_paths(old: &Path, new: &Path, file: String) -> Result<FileDiff, DiffError> {
+    streamed(old, new, file, |a, b| {
+        Ok(Detail::Abstraction(abstraction::abstraction_files(a, b)?))
+    })
+}
+
+/// Two controller files compared as streams (entries reduced as they are read).
+fn controller_paths(old: &Path, new: &Path, file: String) -> Result<FileDiff, DiffError> {
+    streamed(old, new, file, |a, b| {
+        let (x, y) = (
+            super::reduced::reduce_file(a)?,
+            super::reduced::reduce_file(b)?,
+        );
+        Ok(Detail::Controller(super::controller(a, &x, b, &y)?))
+    })
+}
+
+/// Two directories: abstraction and controller files (the large ones) compared as streams,
+/// one pair at a time; the rest in memory.
 fn diff_dirs(old: &Path, new: &Path) -> Result<Report, DiffError> {
     let (mut a, big_a) = read_dir_but(old, true)?;
     let (mut b, big_b) = read_dir_but(new, true)?;
@@ -138,7 +174,25 @@ fn diff_dirs(old: &Path, new: &Path) -> Result<Report, DiffError> {
     }
     let mut files = diff_sets(&a, &b)?.files;
     for n in both {
-        files.push(abstraction_paths(&old.join(&n), &new.join(&n), n)?);
+        let (po, pn) = (old.join(&n), new.join(&n));
+        files.push(
+            if is_abstraction(&head_of(&po)) && is_abstraction(&head_of(&pn)) {
+                abstraction_paths(&po, &pn, n)?
+            } else if is_controller(&head_of(&po)) && is_controller(&head_of(&pn)) {
+                controller_paths(&po, &pn, n)?
+            } else {
+                // Of two kinds: compared in memory, which says so.
+                let read = |p: &Path| {
+                    std::fs::read(p).map_err(|e| DiffError::Read {
+                        path: p.display().to_string(),
+                        reason: e.to_string(),
+                    })
+                };
+                let mut f = diff_bytes(&n, &read(&po)?, &n, &read(&pn)?)?;
+                f.file = n;
+                f
+            },
+        );
     }
     files.sort_by(|x, y| x.file.cmp(&y.file));
     Ok(Report::of(files))
@@ -161,6 +215,14 @@ pub fn diff_paths(old: &Path, new: &Path) -> Result<Report, DiffError> {
                 .unwrap_or("file")
                 .to_string();
             Ok(Report::of(vec![abstraction_paths(old, new, name)?]))
+        }
+        (false, false) if is_controller(&head_of(old)) && is_controller(&head_of(new)) => {
+            let name = new
+                .file_name()
+                .and_then(|n| n.to_str())
+                .unwrap_or("file")
+                .to_string();
+            Ok(Report::of(vec![controller_paths(old, new, name)?]))
         }
         (false, false) => {
             let (a, b) = (read(old)?, read(new)?);

@@ -11,7 +11,7 @@
 //! are disjoint and their areas add. Above two state dimensions the volumes are not computed
 //! (`method` says so); the cells matched by geometry are still counted.
 
-use crate::document::{CellDoc, ControllerDoc, PolytopeDoc, StateRef};
+use crate::document::{CellDoc, ControllerDoc, PolytopeDoc, StateRef, SystemDoc};
 use crate::polytope::polygon::{Polygon, P2, PLANAR_EPS};
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
@@ -285,12 +285,21 @@ fn area_in(pieces: &[(&str, Polygon)], region: &[Vec<(P2, f64)>], eps: f64, area
     total
 }
 
-/// The winning set's change from `old` to `new` (both with their cells and model).
-pub fn winning_delta<'a>(old: &'a ControllerDoc, new: &'a ControllerDoc) -> Option<WinningDelta> {
+/// What both sides' comparison needs: the dimension, the tolerances, the winning cells of each
+/// side and X as a polygon (when planar).
+struct Setup<'a> {
+    model: &'a SystemDoc,
+    dim: usize,
+    eps: f64,
+    area_tol: f64,
+    ca: Vec<Cell<'a>>,
+    cb: Vec<Cell<'a>>,
+    x: Option<Polygon>,
+}
+
+fn setup<'a>(old: &'a ControllerDoc, new: &'a ControllerDoc) -> Option<Setup<'a>> {
     let model = new.model.as_ref()?;
     let dim = model.state_variables.len();
-    let (wa, wb) = (winning(old), winning(new));
-    let mut d = WinningDelta::default();
     let (xa, xb) = model.x.rows();
     let scale = xb
         .iter()
@@ -304,10 +313,102 @@ pub fn winning_delta<'a>(old: &'a ControllerDoc, new: &'a ControllerDoc) -> Opti
         })
         .fold(1.0, f64::max);
     let eps = PLANAR_EPS * scale;
-    let planar = dim <= 2;
-    let cells =
-        |w: &[&'a CellDoc]| -> Vec<Cell<'a>> { w.iter().map(|c| Cell::new(c, dim, eps)).collect() };
-    let (ca, cb) = (cells(&wa), cells(&wb));
+    let cells = |w: Vec<&'a CellDoc>| -> Vec<Cell<'a>> {
+        w.into_iter().map(|c| Cell::new(c, dim, eps)).collect()
+    };
+    let x = (dim <= 2).then(|| polygon_of(&model.x, dim, eps)).flatten();
+    Some(Setup {
+        model,
+        dim,
+        eps,
+        area_tol: eps * scale,
+        ca: cells(winning(old)),
+        cb: cells(winning(new)),
+        x,
+    })
+}
+
+/// The pieces of a winning set's change (1-D and 2-D): disjoint polygons of the plane (a 1-D
+/// piece lifted to its strip `[lo, hi] × [0, 1]`), each with the mode of its cell.
+#[derive(Debug, Clone)]
+pub struct Pieces {
+    /// The state dimension (1 or 2).
+    pub dim: usize,
+    /// The area of X (of its strip in 1-D).
+    pub vol_x: f64,
+    /// `W_new \ W_old`.
+    pub gained: Vec<(String, Polygon)>,
+    /// `W_old \ W_new`.
+    pub lost: Vec<(String, Polygon)>,
+}
+
+impl Pieces {
+    /// The area gained.
+    pub fn gained_area(&self) -> f64 {
+        self.gained.iter().map(|(_, p)| p.area()).sum()
+    }
+    /// The area lost.
+    pub fn lost_area(&self) -> f64 {
+        self.lost.iter().map(|(_, p)| p.area()).sum()
+    }
+}
+
+/// The pieces gained and lost from `old` to `new`, or `None` above two dimensions or without
+/// the cells and model (the geometry [`winning_delta`] measures).
+pub fn pieces(old: &ControllerDoc, new: &ControllerDoc) -> Option<Pieces> {
+    let s = setup(old, new)?;
+    let x = s.x.as_ref()?;
+    let own = |ps: Vec<(&str, Polygon)>| -> Vec<(String, Polygon)> {
+        ps.into_iter().map(|(m, p)| (m.to_string(), p)).collect()
+    };
+    Some(Pieces {
+        dim: s.dim,
+        vol_x: x.area(),
+        gained: own(only_in(&s.cb, &s.ca, s.eps, s.area_tol)),
+        lost: own(only_in(&s.ca, &s.cb, s.eps, s.area_tol)),
+    })
+}
+
+/// The rank of each cell's initial product state (by the replay's rule, as [`winning`]
+/// decides who wins), `None` where it loses: the colours of a picture.
+pub fn initial_ranks(c: &ControllerDoc) -> Vec<Option<usize>> {
+    let Some(cells) = &c.cells else {
+        return Vec::new();
+    };
+    let mut best: BTreeMap<(&str, usize), usize> = BTreeMap::new();
+    let mut any: BTreeMap<&str, usize> = BTreeMap::new();
+    for e in &c.entries {
+        if let StateRef::Name(n) = &e.state {
+            best.insert((n.as_str(), e.q), e.rank);
+            let r = any.entry(n.as_str()).or_insert(e.rank);
+            *r = (*r).min(e.rank);
+        }
+    }
+    let q0 = c.automaton.initial.first().copied();
+    cells
+        .iter()
+        .map(|cell| {
+            if c.semantics == "paper" {
+                return any.get(cell.name.as_str()).copied();
+            }
+            let q = step(c, q0?, &cell.labels)?;
+            best.get(&(cell.name.as_str(), q)).copied()
+        })
+        .collect()
+}
+
+/// The winning set's change from `old` to `new` (both with their cells and model).
+pub fn winning_delta<'a>(old: &'a ControllerDoc, new: &'a ControllerDoc) -> Option<WinningDelta> {
+    let Setup {
+        model,
+        dim,
+        eps,
+        area_tol,
+        ca,
+        cb,
+        x,
+    } = setup(old, new)?;
+    let mut d = WinningDelta::default();
     let index = |cs: &[Cell]| -> BTreeMap<(String, Vec<i64>), String> {
         cs.iter()
             .map(|c| ((c.doc.mode.clone(), c.key.clone()), c.doc.name.clone()))
@@ -326,16 +427,14 @@ pub fn winning_delta<'a>(old: &'a ControllerDoc, new: &'a ControllerDoc) -> Opti
         }
     }
     d.cells_gone = ia.keys().filter(|k| !ib.contains_key(*k)).count();
-    if !planar {
+    if dim > 2 {
         d.method = format!("not computed ({dim} state dimensions; exact for 1-D and 2-D)");
         return Some(d);
     }
-    let x = polygon_of(&model.x, dim, eps)?;
-    let vol_x = x.area();
+    let vol_x = x?.area();
     if vol_x <= 0.0 {
         return None;
     }
-    let area_tol = eps * scale;
     let gained = only_in(&cb, &ca, eps, area_tol);
     let lost = only_in(&ca, &cb, eps, area_tol);
     let pct = |a: f64| {

@@ -57,3 +57,4 @@ pub fn to_string(v: &Value) -> String {
 pub mod automaton;
 pub mod controller;
 pub mod svg;
+pub mod svg_legend;

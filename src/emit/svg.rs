@@ -7,6 +7,7 @@
 //! picture (the caller says so). Deterministic: coordinates are printed with a fixed number
 //! of decimals, labels placed in declaration order.
 
+use super::svg_legend::{legend, rank_colour};
 use crate::abstraction::Abstraction;
 use crate::model::{Semantics, System};
 use crate::polytope::{Polytope, Result};
@@ -14,9 +15,9 @@ use crate::synthesis::Controller;
 use std::fmt::Write as _;
 
 /// Width of the drawing area in pixels (the height follows X's aspect ratio in 2-D).
-const PLOT_WIDTH: f64 = 640.0;
+pub(super) const PLOT_WIDTH: f64 = 640.0;
 /// Margin around the plot (pixels), room for the title and the axes.
-const MARGIN: f64 = 56.0;
+pub(super) const MARGIN: f64 = 56.0;
 /// Width of the legend column (pixels).
 const LEGEND_WIDTH: f64 = 210.0;
 /// Height of the 1-D strip (pixels).
@@ -31,13 +32,13 @@ const TITLE_1D: f64 = 17.0;
 const STEP_HEIGHT: f64 = 14.0;
 const MAX_PANEL: f64 = 420.0;
 /// Colour of cells that could start the spec but lose.
-const LOSING: &str = "#d9d9d9";
+pub(super) const LOSING: &str = "#d9d9d9";
 /// Colour of cells where the spec cannot start (its automaton is in the rejecting sink).
-const OUTSIDE: &str = "#fff4d6";
+pub(super) const OUTSIDE: &str = "#fff4d6";
 /// Colour of mode-domain outlines and names.
-const MODE_COLOUR: &str = "#7b3294";
+pub(super) const MODE_COLOUR: &str = "#7b3294";
 /// Colour of the trajectory.
-const TRAJECTORY: &str = "#d7301f";
+pub(super) const TRAJECTORY: &str = "#d7301f";
 /// Font size of region names; their width is estimated at this fraction of it per character.
 const LABEL_FONT: f64 = 18.0;
 const CHAR_WIDTH: f64 = 0.62;
@@ -64,6 +65,65 @@ pub struct Picture {
     pub semantics: Option<Semantics>,
     /// The cells.
     pub cells: Vec<PicCell>,
+    /// Shapes drawn over the cells, in order, each with its legend entry (`pwac diff --svg`).
+    pub layers: Vec<Layer>,
+}
+
+/// Shapes drawn over a picture's cells: one fill, one outline, one legend entry.
+#[derive(Debug, Clone)]
+pub struct Layer {
+    /// The legend's text.
+    pub label: String,
+    /// The fill colour (`none` for outlines only).
+    pub fill: String,
+    /// The outline colour.
+    pub stroke: String,
+    /// The fill's opacity.
+    pub opacity: f64,
+    /// Dashed outlines.
+    pub dashed: bool,
+    /// The shapes, each with its tooltip.
+    pub shapes: Vec<(Polytope, String)>,
+}
+
+/// What a picture is drawn on: the system's name and variables, X, the mode domains and the
+/// regions — from a [`System`] ([`Scene::of`]) or from the model a file embeds.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    /// The system's name.
+    pub name: String,
+    /// The state variables (the axes).
+    pub state_vars: Vec<String>,
+    /// X.
+    pub x: Polytope,
+    /// Per mode, its name and domain.
+    pub modes: Vec<(String, Polytope)>,
+    /// Per region, its name and pieces.
+    pub regions: Vec<(String, Vec<Polytope>)>,
+    /// A note for the title (the disturbance's, [`super::abstraction::disturbance_note`]).
+    pub note: Option<String>,
+}
+
+impl Scene {
+    /// The scene of a system.
+    pub fn of(sys: &System) -> Scene {
+        Scene {
+            name: sys.name.clone(),
+            state_vars: sys.state_vars.clone(),
+            x: sys.x.clone(),
+            modes: sys
+                .modes
+                .iter()
+                .map(|m| (m.name.clone(), m.domain.clone()))
+                .collect(),
+            regions: sys
+                .regions
+                .iter()
+                .map(|r| (r.name.clone(), r.pieces.clone()))
+                .collect(),
+            note: super::abstraction::disturbance_note(sys),
+        }
+    }
 }
 
 impl Picture {
@@ -89,6 +149,7 @@ impl Picture {
                     losing: c.losing.binary_search(&i).is_ok(),
                 })
                 .collect(),
+            layers: Vec::new(),
         }
     }
 
@@ -98,6 +159,7 @@ impl Picture {
             title: format!("{} — open loop", sys.name),
             semantics: None,
             cells: Vec::new(),
+            layers: Vec::new(),
         }
     }
 }
@@ -267,6 +329,11 @@ fn ticks(lo: f64, hi: f64) -> Vec<f64> {
 /// A picture with an optional trajectory (a list of states), or `None` when the system has
 /// more than two state variables.
 pub fn picture_svg(sys: &System, pic: &Picture, trajectory: &[Vec<f64>]) -> Result<Option<String>> {
+    scene_svg(&Scene::of(sys), pic, trajectory)
+}
+
+/// [`picture_svg`] on a scene (the model a file embeds, for `pwac diff --svg`).
+pub fn scene_svg(sys: &Scene, pic: &Picture, trajectory: &[Vec<f64>]) -> Result<Option<String>> {
     let dim = sys.x.dim();
     if dim == 0 || dim > 2 {
         return Ok(None);
@@ -314,8 +381,8 @@ pub fn picture_svg(sys: &System, pic: &Picture, trajectory: &[Vec<f64>]) -> Resu
     } else {
         format!("{} — {}", esc(&sys.name), esc(&pic.title))
     };
-    if let Some(note) = super::abstraction::disturbance_note(sys) {
-        head = format!("{head} — {}", esc(&note));
+    if let Some(note) = &sys.note {
+        head = format!("{head} — {}", esc(note));
     }
     let _ = writeln!(s, "  <title>{head}</title>");
     let _ = writeln!(
@@ -381,6 +448,7 @@ pub fn picture_svg(sys: &System, pic: &Picture, trajectory: &[Vec<f64>]) -> Resu
         );
     }
     let _ = writeln!(s, "  </g>");
+    layers_svg(&mut s, &f, pic, strip)?;
     let mut labels = Labels::default();
     // Mode domains: solid, thin, italic names (in 1-D a band just above the strip, the
     // regions' band above it, their names between the two and the title above all).
@@ -392,13 +460,13 @@ pub fn picture_svg(sys: &System, pic: &Picture, trajectory: &[Vec<f64>]) -> Resu
             s,
             "  <g fill=\"none\" stroke=\"{MODE_COLOUR}\" stroke-width=\"1.6\">"
         );
-        for m in &sys.modes {
-            let p = m.domain.intersect(&sys.x)?;
+        for (m_name, domain) in &sys.modes {
+            let p = domain.intersect(&sys.x)?;
             if !p.is_full_dim()? {
                 continue;
             }
             let _ = writeln!(s, "    <polygon points=\"{}\"/>", f.points(&p, dom_band)?);
-            let tw = m.name.chars().count() as f64 * 12.0 * CHAR_WIDTH;
+            let tw = m_name.chars().count() as f64 * 12.0 * CHAR_WIDTH;
             let (ax, ay) = if one_d {
                 // In 1-D, near the domain's left end, in the band above the strip.
                 let pb = p.bounding_box()?;
@@ -406,11 +474,11 @@ pub fn picture_svg(sys: &System, pic: &Picture, trajectory: &[Vec<f64>]) -> Resu
             } else {
                 mode_anchor(&f, &p, tw)?
             };
-            let (lx, ly) = labels.place(ax, ay, &m.name, 12.0);
+            let (lx, ly) = labels.place(ax, ay, m_name, 12.0);
             let _ = writeln!(
                 mode_names,
                 "    <text x=\"{lx:.2}\" y=\"{ly:.2}\">{}</text>",
-                esc(&m.name)
+                esc(m_name)
             );
         }
         let _ = writeln!(s, "  </g>");
@@ -421,8 +489,8 @@ pub fn picture_svg(sys: &System, pic: &Picture, trajectory: &[Vec<f64>]) -> Resu
         "  <g fill=\"none\" stroke=\"black\" stroke-width=\"2.2\" stroke-dasharray=\"7 4\">"
     );
     let mut names = String::new();
-    for r in &sys.regions {
-        for piece in &r.pieces {
+    for (r_name, pieces) in &sys.regions {
+        for piece in pieces {
             let p = piece.intersect(&sys.x)?;
             if !p.is_full_dim()? {
                 continue;
@@ -434,11 +502,11 @@ pub fn picture_svg(sys: &System, pic: &Picture, trajectory: &[Vec<f64>]) -> Resu
                 0.0
             };
             if let Some((cx, cy)) = f.anchor(&p, y)? {
-                let (lx, ly) = labels.place(cx, cy, &r.name, LABEL_FONT);
+                let (lx, ly) = labels.place(cx, cy, r_name, LABEL_FONT);
                 let _ = writeln!(
                     names,
                     "    <text x=\"{lx:.2}\" y=\"{ly:.2}\">{}</text>",
-                    esc(&r.name)
+                    esc(r_name)
                 );
             }
         }
@@ -467,8 +535,60 @@ pub fn picture_svg(sys: &System, pic: &Picture, trajectory: &[Vec<f64>]) -> Resu
     Ok(Some(s))
 }
 
+/// The layers over the cells, each a group named by its legend text (`data-layer`).
+fn layers_svg(s: &mut String, f: &Frame, pic: &Picture, strip: (f64, f64)) -> Result<()> {
+    for l in &pic.layers {
+        let dash = if l.dashed {
+            " stroke-dasharray=\"4 3\""
+        } else {
+            ""
+        };
+        let _ = writeln!(
+            s,
+            "  <g data-layer=\"{}\" fill=\"{}\" fill-opacity=\"{}\" stroke=\"{}\" stroke-width=\"0.8\"{dash}>",
+            esc(&l.label),
+            l.fill,
+            l.opacity,
+            l.stroke
+        );
+        for (p, tip) in &l.shapes {
+            let _ = writeln!(
+                s,
+                "    <polygon points=\"{}\"><title>{}</title></polygon>",
+                f.points(p, strip)?,
+                esc(tip)
+            );
+        }
+        let _ = writeln!(s, "  </g>");
+    }
+    Ok(())
+}
+
+/// Pictures stacked top to bottom in one SVG (each a nested `<svg>` at its offset); the
+/// width is the widest's.
+pub fn stack(panels: &[String]) -> String {
+    let size = |p: &str, key: &str| -> f64 {
+        let at = format!(" {key}=\"");
+        p.find(&at)
+            .and_then(|i| p[i + at.len()..].split('"').next())
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(0.0)
+    };
+    let w = panels.iter().map(|p| size(p, "width")).fold(0.0, f64::max);
+    let mut y = 0.0;
+    let mut body = String::new();
+    for p in panels {
+        body.push_str(&p.replacen("<svg ", &format!("<svg x=\"0\" y=\"{y:.0}\" "), 1));
+        y += size(p, "height");
+    }
+    format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w:.0}\" height=\"{y:.0}\" \
+         viewBox=\"0 0 {w:.0} {y:.0}\" font-family=\"sans-serif\">\n{body}</svg>\n"
+    )
+}
+
 /// Axes with ticks on X's range (and, in 1-D with a trajectory, the time axis).
-fn axes(s: &mut String, sys: &System, f: &Frame, panel: f64, steps: usize) {
+fn axes(s: &mut String, sys: &Scene, f: &Frame, panel: f64, steps: usize) {
     let _ = writeln!(s, "  <g font-size=\"11\" fill=\"#333333\" stroke=\"none\">");
     let bottom = MARGIN + f.height;
     let xv = sys.state_vars.first().map_or("x1", String::as_str);
@@ -566,167 +686,6 @@ fn trajectory_svg(s: &mut String, f: &Frame, traj: &[Vec<f64>], panel: f64) {
     let _ = writeln!(s, "  </g>");
 }
 
-/// The legend, in its own column right of the plot.
-fn legend(s: &mut String, pic: &Picture, max_rank: usize, sem: Semantics, one_d: bool, traj: bool) {
-    let lx = PLOT_WIDTH + 2.0 * MARGIN - 16.0;
-    let mut ly = MARGIN;
-    let _ = writeln!(s, "  <g font-size=\"12\">");
-    // Many ranks: one colour bar instead of a swatch per rank.
-    let bar =
-        pic.semantics.is_some() && sem == Semantics::Game && ranks_shown(pic) > MAX_RANK_SWATCHES;
-    if bar {
-        ly = rank_bar(s, lx, ly, max_rank);
-    }
-    let mut swatch = |s: &mut String, fill: &str, text: &str| {
-        let _ = writeln!(
-            s,
-            "    <rect x=\"{lx:.0}\" y=\"{ly:.0}\" width=\"16\" height=\"16\" fill=\"{fill}\" stroke=\"#555555\"/>\n    <text x=\"{:.0}\" y=\"{:.0}\">{}</text>",
-            lx + 22.0,
-            ly + 12.0,
-            esc(text)
-        );
-        ly += 22.0;
-    };
-    if pic.semantics.is_some() {
-        match sem {
-            Semantics::Paper => swatch(s, &rank_colour(1, 1, sem), "K_M ≠ ∅"),
-            Semantics::Game if bar => {}
-            Semantics::Game => {
-                for r in 0..=max_rank {
-                    if pic.cells.iter().any(|c| c.rank == Some(r)) {
-                        swatch(
-                            s,
-                            &rank_colour(r, max_rank, sem),
-                            &format!("wins, rank {r}"),
-                        );
-                    }
-                }
-            }
-        }
-        swatch(s, LOSING, "loses");
-        if pic.cells.iter().any(|c| c.rank.is_none() && !c.losing) {
-            swatch(
-                s,
-                OUTSIDE,
-                match sem {
-                    Semantics::Paper => "outside X^q",
-                    Semantics::Game => "spec cannot start",
-                },
-            );
-        }
-        swatch(s, "url(#remainder)", "remainder: no cell");
-    }
-    let line = |s: &mut String, ly: f64, style: &str, text: &str, font: &str| {
-        let _ = writeln!(
-            s,
-            "    <line x1=\"{lx:.0}\" y1=\"{:.0}\" x2=\"{:.0}\" y2=\"{:.0}\" {style}/>\n    <text x=\"{:.0}\" y=\"{:.0}\" {font}>{}</text>",
-            ly + 8.0,
-            lx + 16.0,
-            ly + 8.0,
-            lx + 22.0,
-            ly + 12.0,
-            esc(text)
-        );
-    };
-    line(
-        s,
-        ly,
-        "stroke=\"black\" stroke-width=\"2.2\" stroke-dasharray=\"5 3\"",
-        if one_d {
-            "task region (upper band)"
-        } else {
-            "task region"
-        },
-        "font-weight=\"bold\"",
-    );
-    ly += 22.0;
-    line(
-        s,
-        ly,
-        &format!("stroke=\"{MODE_COLOUR}\" stroke-width=\"1.6\""),
-        if one_d {
-            "mode domain (lower band)"
-        } else {
-            "mode domain"
-        },
-        &format!("font-style=\"italic\" fill=\"{MODE_COLOUR}\""),
-    );
-    ly += 22.0;
-    if traj {
-        line(
-            s,
-            ly,
-            &format!("stroke=\"{TRAJECTORY}\" stroke-width=\"2\""),
-            "trajectory (big dot: x(0))",
-            "",
-        );
-    }
-    let _ = writeln!(s, "  </g>");
-}
-
-/// Most ranks the legend lists as swatches; beyond, it draws a colour bar (a long list is cut
-/// off at the bottom of the picture).
-const MAX_RANK_SWATCHES: usize = 8;
-/// Height of the legend's colour bar of ranks (pixels).
-const RANK_BAR_HEIGHT: f64 = 120.0;
-
-/// How many ranks the cells of `pic` show.
-fn ranks_shown(pic: &Picture) -> usize {
-    let ranks: std::collections::BTreeSet<usize> =
-        pic.cells.iter().filter_map(|c| c.rank).collect();
-    ranks.len()
-}
-
-/// The ranks `0..=max` as one vertical colour bar at `(lx, ly)`, rank 0 at the top, with the
-/// end ranks and the middle one written beside it; the `ly` below it.
-fn rank_bar(s: &mut String, lx: f64, ly: f64, max: usize) -> f64 {
-    let stops: String = (0..=4)
-        .map(|k| {
-            let r = (max * k + 2) / 4;
-            format!(
-                "<stop offset=\"{}%\" stop-color=\"{}\"/>",
-                k * 25,
-                rank_colour(r, max, Semantics::Game)
-            )
-        })
-        .collect();
-    let _ = writeln!(
-        s,
-        "    <defs><linearGradient id=\"ranks\" x1=\"0\" y1=\"0\" x2=\"0\" y2=\"1\">{stops}</linearGradient></defs>\n    <rect x=\"{lx:.0}\" y=\"{ly:.0}\" width=\"16\" height=\"{RANK_BAR_HEIGHT:.0}\" fill=\"url(#ranks)\" stroke=\"#555555\"/>"
-    );
-    for (r, at) in [(0, 0.0), (max / 2, 0.5), (max, 1.0)] {
-        let y = ly + 4.0 + at * (RANK_BAR_HEIGHT - 8.0);
-        let text = if r == 0 {
-            "wins, rank 0".to_string()
-        } else {
-            format!("rank {r}")
-        };
-        let _ = writeln!(
-            s,
-            "    <text x=\"{:.0}\" y=\"{:.0}\">{text}</text>",
-            lx + 22.0,
-            y + 4.0
-        );
-    }
-    ly + RANK_BAR_HEIGHT + 6.0
-}
-
-/// Rank 0 dark green to the highest rank light yellow-green (`game`); one blue (`paper`).
-fn rank_colour(r: usize, max: usize, sem: Semantics) -> String {
-    if sem == Semantics::Paper {
-        return "#4a90d9".to_string();
-    }
-    let t = if max == 0 { 0.0 } else { r as f64 / max as f64 };
-    let lerp = |a: f64, b: f64| (a + (b - a) * t).round() as u8;
-    // #1a7f37 (rank 0) → #c7e9a0 (highest rank)
-    format!(
-        "#{:02x}{:02x}{:02x}",
-        lerp(26.0, 199.0),
-        lerp(127.0, 233.0),
-        lerp(55.0, 160.0)
-    )
-}
-
 fn fmt_num(x: f64) -> String {
     let r = (x * 1000.0).round() / 1000.0;
     if r == 0.0 {
@@ -736,7 +695,7 @@ fn fmt_num(x: f64) -> String {
     }
 }
 
-fn esc(s: &str) -> String {
+pub(super) fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")

@@ -398,6 +398,7 @@ impl Replay {
                     losing: rank.is_none(),
                 })
                 .collect(),
+            layers: Vec::new(),
         }
     }
 
