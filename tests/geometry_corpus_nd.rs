@@ -257,7 +257,7 @@ fn issue_21_missing_pairs_regression() {
     let hit = a
         .cells
         .iter()
-        .position(|c| c.name.ends_with("/a69kx"))
+        .position(|c| c.name.ends_with("/swkywv48q7"))
         .expect("the target cell of the issue");
     let mut t = Tally::default();
     let mut rng = Rng::new(21);
