@@ -4,7 +4,8 @@
 //! lost agree with an independent computation (the compile-time coverage, and a grid of
 //! points located in the files' cells); no state reported added, removed or reshaped has a
 //! twin with the same polytope on the other side; a spec renamed without other change is a
-//! rename; a settings-only difference says so; the Markdown is snapshotted.
+//! rename; a settings-only difference says so; the Markdown is snapshotted; a state whose
+//! polytope, mode and labels an edit leaves alone keeps its name (and across orders).
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,
@@ -47,11 +48,16 @@ fn compile(file: &Path, dir: &Path, flags: &[&str]) {
 }
 
 fn diff(old: &Path, new: &Path, format: &str) -> String {
+    diff_with(old, new, &["--format", format])
+}
+
+/// `pwac diff OLD NEW FLAGS…`, which must find a difference: its stdout.
+fn diff_with(old: &Path, new: &Path, flags: &[&str]) -> String {
     let o = pwac()
         .arg("diff")
         .arg(old)
         .arg(new)
-        .args(["--format", format])
+        .args(flags)
         .output()
         .unwrap();
     assert_eq!(
@@ -328,6 +334,33 @@ fn unchanged_reported(old: &Path, new: &Path, report: &Value) -> (usize, usize, 
     (bad, reported, renamed)
 }
 
+/// The abstraction file of an output directory.
+fn abstraction_file(dir: &Path) -> PathBuf {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.to_string_lossy().ends_with(".abstraction.json"))
+        .expect("an abstraction file")
+}
+
+/// Of the states whose polytope (mode, labels, vertices to 6 decimals) is on both sides, how
+/// many there are and how many keep their name (docs/formats.md, "State names": goal all).
+fn names_kept(old: &Path, new: &Path) -> (usize, usize) {
+    let by_shape = |d: &Path| -> BTreeMap<String, String> {
+        read(&abstraction_file(d))["states"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|s| s["vertices"].is_array())
+            .map(|s| (shape(s), s["name"].as_str().unwrap().to_string()))
+            .collect()
+    };
+    let (sa, sb) = (by_shape(old), by_shape(new));
+    let both: Vec<&String> = sa.keys().filter(|k| sb.contains_key(*k)).collect();
+    let kept = both.iter().filter(|k| sa[**k] == sb[**k]).count();
+    (both.len(), kept)
+}
+
 fn run_edits(example_name: &str, edits: &[Edit], snapshot: bool) {
     for e in edits {
         let (a, b) = build(example_name, e);
@@ -345,6 +378,17 @@ fn run_edits(example_name: &str, edits: &[Edit], snapshot: bool) {
         assert_eq!(lines.next(), Some("controllers:"), "{}:\n{text}", e.name);
         let report: Value = serde_json::from_str(&diff(&a, &b, "json")).unwrap();
         check_controllers(&a, &b, &report);
+        let (same, kept) = names_kept(&a, &b);
+        eprintln!(
+            "{example_name} {}: {same} states keep their polytope, {kept} of them their name",
+            e.name
+        );
+        assert!(same > 0, "{}: no state kept its polytope", e.name);
+        assert_eq!(
+            kept, same,
+            "{}: states renamed with an unchanged polytope",
+            e.name
+        );
         if report["files"]
             .as_array()
             .unwrap()
@@ -472,4 +516,160 @@ fn renames_and_settings_alone() {
         "{out}"
     );
     assert!(out.contains("  settings build.order: 1 → 0\n"), "{out}");
+}
+
+/// A cell of A_3 that is still a cell of A_4 (not split again) has the same name in both: a
+/// name depends on the cell, not on the order it was built at.
+#[test]
+fn names_survive_one_more_order() {
+    let root = scratch("diff_edits_orders");
+    let file = example("pola2013.pwa");
+    let (a, b) = (root.join("a3"), root.join("a4"));
+    compile(&file, &a, &["--emit", "json", "--order", "3"]);
+    compile(&file, &b, &["--emit", "json", "--order", "4"]);
+    let (same, kept) = names_kept(&a, &b);
+    eprintln!("pola2013 A_3 vs A_4: {same} states keep their polytope, {kept} of them their name");
+    assert!(same > 0);
+    assert_eq!(kept, same);
+}
+
+/// The polygons of one layer of a picture (`data-layer="…"`), in pixels.
+fn layer_polygons(svg: &str, layer: &str) -> Vec<Vec<[f64; 2]>> {
+    let open = format!("<g data-layer=\"{layer}\"");
+    let Some(start) = svg.find(&open) else {
+        return Vec::new();
+    };
+    let body = &svg[start..start + svg[start..].find("</g>").unwrap()];
+    body.split("<polygon points=\"")
+        .skip(1)
+        .map(points)
+        .collect()
+}
+
+/// The points of a `points="…"` attribute, from its first character.
+fn points(attr: &str) -> Vec<[f64; 2]> {
+    attr.split('"')
+        .next()
+        .unwrap()
+        .split_whitespace()
+        .map(|xy| {
+            let (x, y) = xy.split_once(',').unwrap();
+            [x.parse().unwrap(), y.parse().unwrap()]
+        })
+        .collect()
+}
+
+/// The area of a polygon (shoelace), in square pixels.
+fn shoelace(p: &[[f64; 2]]) -> f64 {
+    let n = p.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (p[i], p[(i + 1) % n]);
+            a[0] * b[1] - b[0] * a[1]
+        })
+        .sum::<f64>()
+        .abs()
+        / 2.0
+}
+
+/// Draws `pwac diff --svg` of two output directories and checks each panel against the
+/// report; returns the shapes drawn gained and lost.
+fn check_picture(a: &Path, b: &Path) -> (usize, usize) {
+    let out = a.parent().unwrap().join("diff.svg");
+    let svg_flag = out.to_str().unwrap();
+    let report: Value =
+        serde_json::from_str(&diff_with(a, b, &["--format", "json", "--svg", svg_flag])).unwrap();
+    let svg = std::fs::read_to_string(&out).unwrap();
+    // One panel per controller with an exact winning change, in the report's order.
+    let panels: Vec<&str> = svg.split("<svg x=\"0\"").skip(1).collect();
+    let controllers: Vec<&Value> = report["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|f| f["detail"]["kind"] == "controller")
+        .collect();
+    assert_eq!(panels.len(), controllers.len());
+    let mut drawn = (0, 0);
+    for (panel, f) in panels.iter().zip(&controllers) {
+        let total = &f["detail"]["winning"]["total"];
+        // X's outline is the picture's first polygon.
+        let x_px = shoelace(&points(panel.split("<polygon points=\"").nth(1).unwrap()));
+        for (layer, key) in [
+            ("winning area gained", "gained_percent"),
+            ("winning area lost", "lost_percent"),
+        ] {
+            let polys = layer_polygons(panel, layer);
+            let pct = polys.iter().map(|p| shoelace(p)).sum::<f64>() / x_px * 100.0;
+            let want = total[key].as_f64().unwrap();
+            eprintln!(
+                "{} {layer}: {} shapes, {pct:.4} % of X drawn, {want:.4} % reported",
+                f["file"],
+                polys.len()
+            );
+            // Pixel coordinates are written to 0.01 px on a 640 px wide plot.
+            assert!(
+                (pct - want).abs() < 0.02,
+                "{}: {layer} {pct} % drawn, {want} % reported",
+                f["file"]
+            );
+            assert_eq!(polys.is_empty(), want == 0.0, "{layer}");
+            if key == "gained_percent" {
+                drawn.0 += polys.len();
+            } else {
+                drawn.1 += polys.len();
+            }
+        }
+        // The old cover is outlined, cell for cell.
+        let old_cells = read(&a.join(f["file"].as_str().unwrap()))["cells"]
+            .as_array()
+            .unwrap()
+            .len();
+        assert_eq!(
+            layer_polygons(panel, "old cover (outlines)").len(),
+            old_cells
+        );
+    }
+    drawn
+}
+
+/// `pwac diff --svg`: the gained and lost shapes it draws have, measured on the picture's
+/// own pixels against X's outline (the first polygon), the areas the report gives; one panel
+/// per changed controller; a 3-D system, and abstractions alone, get a coded error and no file.
+#[test]
+fn the_picture_draws_what_was_gained_and_lost() {
+    let e = Edit {
+        name: "svg",
+        from: "region target = { -0.25 <= x1 <= 0.25",
+        to: "region target = { -0.3 <= x1 <= 0.25",
+        opening: &[],
+    };
+    let (a, b) = build("double_integrator.pwa", &e);
+    // Both ways: what one direction gains the other loses.
+    let (g, l) = check_picture(&a, &b);
+    assert!(g > 0 && l == 0, "{g} gained, {l} lost shapes");
+    assert_eq!(check_picture(&b, &a), (l, g));
+    // Above two dimensions, and with no controller: pwac::diff::no_picture, no file.
+    let e3 = Edit {
+        name: "svg3d",
+        from: "region goal = { -2 <= x1 <= 2",
+        to: "region goal = { -2.5 <= x1 <= 2",
+        opening: &[],
+    };
+    let root3 = scratch("diff_edits_svg_errors");
+    let (a3, b3) = build("mpt_pwa3d.pwa", &e3);
+    let abs = |d: &Path| abstraction_file(d);
+    for (old, new) in [(a3.clone(), b3.clone()), (abs(&a), abs(&b))] {
+        let out = root3.join("none.svg");
+        let o = pwac()
+            .args(["diff", "--svg"])
+            .arg(&out)
+            .arg(&old)
+            .arg(&new)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains("pwac::diff::no_picture"), "{err}");
+        assert!(!out.exists());
+    }
 }

@@ -417,6 +417,7 @@ impl Replay {
                     losing: rank.is_none(),
                 })
                 .collect(),
+            layers: Vec::new(),
         }
     }
 
