@@ -248,15 +248,29 @@ pub fn refine_tasks<'a>(
         .map(|spec| {
             let props = synthesis::spec_propositions(sys, &spec.body);
             let choice = choose(o, sys, spec);
-            switch_supported(sys, "spec-guided refinement", true)?;
             if let SpecBody::Ltl(f) = &spec.body {
                 if let Some(frag) = crate::ltl::fragment::fragment(f).map_err(SolveError::Ltl)? {
-                    return Err(SolveError::Synthesis(SynthesisError::RefineNeedsCoSafe {
-                        spec: spec.name.clone(),
-                        class: crate::ltl::omega::acceptance_of(&frag).name().to_string(),
-                    }));
+                    // A spec beyond co-safe: its rounds solve the whole cover's game with
+                    // label components, a discrete input included (refine::omega). The
+                    // automaton is rebuilt over the cover's letters in every round; this one
+                    // is over the letters of the propositions one at a time.
+                    switch_supported(sys, "an input grid", choice.grid.is_some())?;
+                    let mut labels: Vec<Vec<usize>> = vec![Vec::new()];
+                    labels.extend((0..sys.regions.len()).map(|r| vec![r]));
+                    let labels = synthesis::labels_over(sys, &props, labels);
+                    let dfa = crate::ltl::omega::omega_dfa(f, &frag, &props, &labels)
+                        .map_err(SolveError::Ltl)?
+                        .table
+                        .automaton;
+                    return Ok(Task {
+                        spec,
+                        semantics: choice.semantics,
+                        grid: choice.grid,
+                        dfa,
+                    });
                 }
             }
+            switch_supported(sys, "spec-guided refinement", true)?;
             let dfa = synthesis::spec_dfa(&spec.body, &props).map_err(SolveError::Ltl)?;
             // Refinement needs classes it can refine: with no grid asked for, a game task
             // gets the default grid rather than label components (docs/refinement.md).
@@ -425,6 +439,10 @@ pub fn solve_spec(
     max_memory: usize,
 ) -> Result<(Controller, Automaton), SolveError> {
     match solved {
+        // A spec beyond co-safe: its controller carries the automaton it was solved with.
+        Some(c) if c.acceptance != crate::ltl::omega::Acceptance::Reach => {
+            Ok((c.clone(), c.automaton.clone()))
+        }
         Some(c) => {
             let dfa =
                 synthesis::spec_dfa(&spec.body, &synthesis::spec_propositions(sys, &spec.body))

@@ -23,7 +23,7 @@ use super::build::{
     initial_cover, item, name_initial, sort_key, IndexEps, Item, REMAINDER_VOLUME_TOL,
 };
 use super::names;
-use super::{Abstraction, Cell, Transition};
+use super::{Abstraction, Cell, CellChoice, Transition};
 use crate::model::System;
 use crate::polytope::{Norm, Polytope, SplitPolicy};
 use rayon::prelude::*;
@@ -39,17 +39,20 @@ struct Node<B: Backend> {
     volume: f64,
     /// Diameter in the infinity norm (the rounds report the largest and smallest).
     diam_inf: f64,
-    exits: Vec<Polytope>,
-    /// Successor slot → label.
-    succ: BTreeMap<usize, Polytope>,
+    /// Per choice of the cell ([`Item::choices`]: one without a discrete input), its exits.
+    exits: Vec<Vec<Polytope>>,
+    /// Successor slot → its labels, one per choice (value of the discrete input, `None`
+    /// without one) under which the transition exists, in choice order.
+    succ: BTreeMap<usize, Vec<(Option<usize>, Polytope)>>,
     /// Predecessor slots.
     pred: BTreeSet<usize>,
     /// `Pre_i(cell)` per mode, computed on first use.
     pres: Vec<OnceLock<GResult<Option<B::Pre>>>>,
 }
 
-/// The transitions found from one source: `(source, [(target, label)], pairs tested)`.
-type Found = (usize, Vec<(usize, Polytope)>, usize);
+/// The transitions found from one source: `(source, [(target, choice, label)], pairs
+/// tested)`.
+type Found = (usize, Vec<(usize, Option<usize>, Polytope)>, usize);
 
 /// What one call of [`Adaptive::refine`] did.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -145,10 +148,14 @@ impl<'a, B: Backend> Adaptive<'a, B> {
     /// Adds cells (already named) as live slots, with their output geometry; returns the slots.
     fn insert_cells(&mut self, items: Vec<Item<B::C>>) -> GResult<Vec<usize>> {
         let b = self.b;
-        let geo: Vec<(Polytope, f64, f64, Vec<Polytope>)> = items
+        let geo: Vec<(Polytope, f64, f64, Vec<Vec<Polytope>>)> = items
             .par_iter()
             .map(|it| {
-                let exits = b.exits(it.mode, &it.c)?;
+                let exits = it
+                    .choices()
+                    .iter()
+                    .map(|&(_, m)| b.exits(m, &it.c))
+                    .collect::<GResult<_>>()?;
                 Ok((
                     b.polytope(&it.c)?,
                     b.volume(&it.c)?,
@@ -210,20 +217,23 @@ impl<'a, B: Backend> Adaptive<'a, B> {
             .par_iter()
             .map(|(s, cands)| {
                 let src = &self.node(*s).item;
-                let (qlo, qhi) = self.b.image_box(src.mode, &src.c);
                 let mut out = Vec::new();
                 let mut tested = 0;
-                for &t in cands {
-                    if !self.may_reach(&qlo, &qhi, src.mode, t) {
-                        continue;
-                    }
-                    tested += 1;
-                    let Some(pre) = self.pre_of(src.mode, t)? else {
-                        continue;
-                    };
-                    if self.b.meet(&src.c, pre)?.is_some() {
-                        let label = self.b.label(src.mode, &src.c, &self.node(t).item.c)?;
-                        out.push((t, label));
+                // Per value of the discrete input (one pass without one), under its mode.
+                for (choice, mode) in src.choices() {
+                    let (qlo, qhi) = self.b.image_box(mode, &src.c);
+                    for &t in cands {
+                        if !self.may_reach(&qlo, &qhi, mode, t) {
+                            continue;
+                        }
+                        tested += 1;
+                        let Some(pre) = self.pre_of(mode, t)? else {
+                            continue;
+                        };
+                        if self.b.meet(&src.c, pre)?.is_some() {
+                            let label = self.b.label(mode, &src.c, &self.node(t).item.c)?;
+                            out.push((t, choice, label));
+                        }
                     }
                 }
                 Ok((*s, out, tested))
@@ -235,25 +245,39 @@ impl<'a, B: Backend> Adaptive<'a, B> {
             if !ts.is_empty() {
                 self.dirty.insert(s);
             }
-            for (t, label) in ts {
+            for (t, choice, label) in ts {
                 if let Some(node) = self.slots[t].as_mut() {
                     node.pred.insert(s);
                 }
                 if let Some(node) = self.slots[s].as_mut() {
-                    node.succ.insert(t, label);
+                    let labels = node.succ.entry(t).or_default();
+                    // A recomputed pair replaces what was known under that choice.
+                    labels.retain(|(c, _)| *c != choice);
+                    labels.push((choice, label));
+                    labels.sort_by_key(|(c, _)| *c);
                 }
             }
         }
         Ok(tested)
     }
 
-    /// The pieces that replace the cell in `slot`.
-    fn pieces(&self, slot: usize, op: RefineOperator) -> GResult<Vec<B::C>> {
+    /// The pieces that replace the cell in `slot`; with `axis`, Split cuts at the midpoint
+    /// of the cell's box along it instead of along its longest side.
+    fn pieces(&self, slot: usize, op: RefineOperator, axis: Option<usize>) -> GResult<Vec<B::C>> {
         let n = self.node(slot);
         let b = self.b;
-        match op {
-            RefineOperator::Split => b.split(&n.item.c, &SplitPolicy::Bisect),
-            RefineOperator::BisimSplit => {
+        match (op, axis) {
+            (RefineOperator::Split, Some(i)) => {
+                let (lo, hi) = b.bbox(&n.item.c);
+                let mid = 0.5 * (lo[i] + hi[i]);
+                let mut e = vec![0.0; lo.len()];
+                e[i] = 1.0;
+                let below = b.clip(&n.item.c, &[(e.clone(), mid)])?;
+                let above = b.clip(&n.item.c, &[(e.iter().map(|v| -v).collect(), -mid)])?;
+                Ok(below.into_iter().chain(above).collect())
+            }
+            (RefineOperator::Split, None) => b.split(&n.item.c, &SplitPolicy::Bisect),
+            (RefineOperator::BisimSplit, _) => {
                 let mode = n.item.mode;
                 let mut sets = Vec::new();
                 for &k in n.succ.keys() {
@@ -288,12 +312,29 @@ impl<'a, B: Backend> Adaptive<'a, B> {
     /// Replaces the cells in `picked` (live slots) by their pieces and recomputes the
     /// transitions that touch a piece. Cells whose pieces are just the cell are left alone.
     pub fn refine(&mut self, picked: &[usize], op: RefineOperator) -> GResult<RefineStep> {
+        self.refine_with(picked, op, &BTreeMap::new())
+    }
+
+    /// [`Adaptive::refine`] by Split, each picked cell cut in two at the midpoint of its box
+    /// along its own axis (`(slot, axis)`).
+    pub fn refine_along(&mut self, picked: &[(usize, usize)]) -> GResult<RefineStep> {
+        let slots: Vec<usize> = picked.iter().map(|&(s, _)| s).collect();
+        let axes: BTreeMap<usize, usize> = picked.iter().copied().collect();
+        self.refine_with(&slots, RefineOperator::Split, &axes)
+    }
+
+    fn refine_with(
+        &mut self,
+        picked: &[usize],
+        op: RefineOperator,
+        axes: &BTreeMap<usize, usize>,
+    ) -> GResult<RefineStep> {
         let mut picked: Vec<usize> = picked.to_vec();
         picked.sort_unstable();
         picked.dedup();
         let pieces: Vec<Vec<B::C>> = picked
             .par_iter()
-            .map(|&s| self.pieces(s, op))
+            .map(|&s| self.pieces(s, op, axes.get(&s).copied()))
             .collect::<GResult<_>>()?;
         let b = self.b;
         // New items, in picked order (deterministic); duplicates of live cells are dropped.
@@ -306,6 +347,8 @@ impl<'a, B: Backend> Adaptive<'a, B> {
             let mut its = Vec::new();
             for c in ps {
                 let mut it = item(b, c, parent.mode, parent.labels.clone());
+                // A piece lies in the panes of its parent: the same mode per value.
+                it.alts = parent.alts.clone();
                 if it.key == parent.key {
                     its.clear();
                     break;
@@ -429,18 +472,22 @@ impl<'a, B: Backend> Adaptive<'a, B> {
             .par_iter()
             .map(|&s| {
                 let src = &self.node(s).item;
-                let (qlo, qhi) = self.b.image_box(src.mode, &src.c);
                 let mut out = Vec::new();
-                for &t in &live {
-                    if !self.may_reach(&qlo, &qhi, src.mode, t) {
-                        continue;
-                    }
-                    if let Some(pre) = self.b.pre(src.mode, &self.node(t).item.c)? {
-                        if self.b.meet(&src.c, &pre)?.is_some() {
-                            out.push((s, t));
+                for (_, mode) in src.choices() {
+                    let (qlo, qhi) = self.b.image_box(mode, &src.c);
+                    for &t in &live {
+                        if !self.may_reach(&qlo, &qhi, mode, t) {
+                            continue;
+                        }
+                        if let Some(pre) = self.b.pre(mode, &self.node(t).item.c)? {
+                            if self.b.meet(&src.c, &pre)?.is_some() {
+                                out.push((s, t));
+                            }
                         }
                     }
                 }
+                out.sort_unstable();
+                out.dedup();
                 Ok(out)
             })
             .collect::<GResult<_>>()?;
@@ -493,9 +540,13 @@ impl<'a, B: Backend> Adaptive<'a, B> {
         self.slots
             .iter()
             .flatten()
-            .map(|n| n.succ.len())
+            .map(|n| {
+                // One transition per choice under which the pair exists; with a gap, one
+                // edge to the remainder per choice.
+                n.succ.values().map(Vec::len).sum::<usize>()
+                    + if self.gap { n.exits.len() } else { 0 }
+            })
             .sum::<usize>()
-            + if self.gap { self.len() } else { 0 }
     }
 
     /// What changed (new cells, and cells whose outgoing transitions changed) since the last
@@ -570,6 +621,47 @@ impl<'a, B: Backend> Adaptive<'a, B> {
         self.node(slot).succ.keys().copied()
     }
 
+    /// The successor cells of a live cell under one value of the discrete input (`None`
+    /// without one), ascending.
+    pub fn successors_under(
+        &self,
+        slot: usize,
+        choice: Option<usize>,
+    ) -> impl Iterator<Item = usize> + '_ {
+        self.node(slot)
+            .succ
+            .iter()
+            .filter(move |(_, ls)| ls.iter().any(|(c, _)| *c == choice))
+            .map(|(t, _)| *t)
+    }
+
+    /// The values of the discrete input a live cell can take (`[None]` without one), each
+    /// with whether some state leaves X under it.
+    pub fn choices(&self, slot: usize) -> Vec<(Option<usize>, bool)> {
+        let n = self.node(slot);
+        n.item
+            .choices()
+            .into_iter()
+            .zip(&n.exits)
+            .map(|((c, _), e)| (c, !e.is_empty()))
+            .collect()
+    }
+
+    /// Per choice of a live cell ([`Adaptive::choices`]), the box of its image.
+    pub fn image_boxes(&self, slot: usize) -> Vec<(Vec<f64>, Vec<f64>)> {
+        let it = &self.node(slot).item;
+        it.choices()
+            .into_iter()
+            .map(|(_, m)| self.b.image_box(m, &it.c))
+            .collect()
+    }
+
+    /// The bounding box of a live cell, `(lo, hi)`.
+    pub fn bbox(&self, slot: usize) -> (&[f64], &[f64]) {
+        let it = &self.node(slot).item;
+        (&it.lo, &it.hi)
+    }
+
     /// The cells with a transition into a live cell, ascending.
     pub fn predecessors(&self, slot: usize) -> impl Iterator<Item = usize> + '_ {
         self.node(slot).pred.iter().copied()
@@ -621,6 +713,16 @@ impl<'a, B: Backend> Adaptive<'a, B> {
         let mut transitions = Vec::new();
         for (id, &s) in slots.iter().enumerate() {
             let node = self.node(s);
+            let choices = node
+                .item
+                .alts
+                .iter()
+                .zip(&node.exits)
+                .map(|(&mode, exits)| CellChoice {
+                    mode,
+                    exits: exits.clone(),
+                })
+                .collect();
             cells.push(Cell {
                 id,
                 name: node.item.name.clone(),
@@ -628,34 +730,39 @@ impl<'a, B: Backend> Adaptive<'a, B> {
                 labels: node.item.labels.clone(),
                 poly: node.poly.clone(),
                 volume: node.volume,
-                exits: node.exits.clone(),
-                // Refinement refuses a system with a discrete input (`refine_needs_no_switch`).
-                choices: Vec::new(),
+                exits: node.exits.first().cloned().unwrap_or_default(),
+                choices,
             });
             if !with_transitions(s) {
                 continue;
             }
-            let mut out: Vec<(usize, &Polytope)> = node
+            // Sorted by `(from, choice, to)`, as the uniform construction's, with the edge
+            // to the remainder last per choice.
+            let mut out: Vec<(Option<usize>, usize, &Polytope)> = node
                 .succ
                 .iter()
-                .filter_map(|(t, l)| id_of(*t).map(|t| (t, l)))
+                .filter_map(|(t, ls)| id_of(*t).map(|t| (t, ls)))
+                .flat_map(|(t, ls)| ls.iter().map(move |(c, l)| (*c, t, l)))
                 .collect();
-            out.sort_by_key(|(t, _)| *t);
-            for (t, l) in out {
-                transitions.push(Transition {
-                    from: id,
-                    to: t,
-                    inputs: l.clone(),
-                    choice: None,
-                });
-            }
-            if let Some(r) = rem {
-                transitions.push(Transition {
-                    from: id,
-                    to: r,
-                    inputs: self.u.clone(),
-                    choice: None,
-                });
+            out.sort_by_key(|(c, t, _)| (*c, *t));
+            let mut out = out.into_iter().peekable();
+            for (choice, _) in node.item.choices() {
+                while let Some((_, t, l)) = out.next_if(|(c, _, _)| *c == choice) {
+                    transitions.push(Transition {
+                        from: id,
+                        to: t,
+                        inputs: l.clone(),
+                        choice,
+                    });
+                }
+                if let Some(r) = rem {
+                    transitions.push(Transition {
+                        from: id,
+                        to: r,
+                        inputs: self.u.clone(),
+                        choice,
+                    });
+                }
             }
         }
         (

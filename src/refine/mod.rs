@@ -17,9 +17,13 @@
 //! Rounds are deterministic: the picks are sorted by a key of the cells' volumes and names,
 //! and the abstraction collects its parallel work in slot order.
 
+mod omega;
+mod omega_select;
 mod rounds;
 mod select;
 mod slot_game;
+
+pub use omega::MIN_DIAMETER_SHARE;
 
 pub use select::{paper_losing, Selection};
 
@@ -231,6 +235,34 @@ pub enum RefineError {
     #[error(transparent)]
     #[diagnostic(transparent)]
     Synthesis(#[from] SynthesisError),
+    /// A spec's automaton could not be built.
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Ltl(#[from] crate::ltl::LtlError),
+    /// Co-safe specs and specs beyond co-safe refined together.
+    #[error("spec-guided refinement of `{system}` mixes co-safe specs ({cosafe}) with specs beyond co-safe ({omega})")]
+    #[diagnostic(
+        code(pwac::refine::mixed_classes),
+        help("refine them separately: `--spec NAME` picks one spec")
+    )]
+    Mixed {
+        /// The system.
+        system: String,
+        /// The co-safe specs, as a list.
+        cosafe: String,
+        /// The other specs, as a list.
+        omega: String,
+    },
+    /// `--refine-with bisim` for a spec beyond co-safe.
+    #[error("the spec `{spec}` is beyond co-safe; its refinement cuts cells by `split` only")]
+    #[diagnostic(
+        code(pwac::refine::omega_needs_split),
+        help("drop `--refine-with bisim` (or `refine_with bisim;` in the file)")
+    )]
+    OmegaNeedsSplit {
+        /// The spec.
+        spec: String,
+    },
 }
 
 /// Refines the cover of `sys` for the tasks (see the module docs).
@@ -239,6 +271,7 @@ pub fn refine(sys: &System, tasks: &[Task], opts: &RefineOptions) -> Result<Refi
         system: sys.name.clone(),
         source: e,
     };
+    let omega = omega_tasks(sys, tasks, opts)?;
     // Both backends handle a disturbance themselves.
     let planar = opts.backend == BackendChoice::Auto && sys.x.dim() == 2;
     if let Some(d) = axis_factors(sys) {
@@ -246,18 +279,64 @@ pub fn refine(sys: &System, tasks: &[Task], opts: &RefineOptions) -> Result<Refi
         let z = scaled_system(sys, &d).map_err(geo)?;
         if planar {
             let b = Scaled::new(Planar::new(&z).map_err(geo)?, d);
-            Rounds::new(&b, sys, tasks, opts)?.run()
+            run_on(&b, sys, tasks, opts, omega)
         } else {
             let b = Scaled::new(Engine::new(&z).map_err(geo)?, d);
-            Rounds::new(&b, sys, tasks, opts)?.run()
+            run_on(&b, sys, tasks, opts, omega)
         }
     } else if planar {
         let b = Planar::new(sys).map_err(geo)?;
-        Rounds::new(&b, sys, tasks, opts)?.run()
+        run_on(&b, sys, tasks, opts, omega)
     } else {
         let b = Engine::new(sys).map_err(geo)?;
-        Rounds::new(&b, sys, tasks, opts)?.run()
+        run_on(&b, sys, tasks, opts, omega)
     }
+}
+
+/// The rounds on backend `b`: those of the specs beyond co-safe (`omega`), or the reach
+/// games' incremental ones.
+fn run_on<B: Backend>(
+    b: &B,
+    sys: &System,
+    tasks: &[Task],
+    opts: &RefineOptions,
+    omega: bool,
+) -> Result<Refined, RefineError> {
+    if omega {
+        omega::run(b, sys, tasks, opts)
+    } else {
+        Rounds::new(b, sys, tasks, opts)?.run()
+    }
+}
+
+/// Are the tasks' specs beyond co-safe? They all must be, or none; their rounds cut by
+/// Split only.
+fn omega_tasks(sys: &System, tasks: &[Task], opts: &RefineOptions) -> Result<bool, RefineError> {
+    let mut cosafe = Vec::new();
+    let mut beyond = Vec::new();
+    for t in tasks {
+        if omega::is_omega(t)? {
+            beyond.push(format!("`{}`", t.spec.name));
+        } else {
+            cosafe.push(format!("`{}`", t.spec.name));
+        }
+    }
+    if beyond.is_empty() {
+        return Ok(false);
+    }
+    if !cosafe.is_empty() {
+        return Err(RefineError::Mixed {
+            system: sys.name.clone(),
+            cosafe: cosafe.join(", "),
+            omega: beyond.join(", "),
+        });
+    }
+    if opts.operator != RefineOperator::Split {
+        return Err(RefineError::OmegaNeedsSplit {
+            spec: beyond[0].trim_matches('`').to_string(),
+        });
+    }
+    Ok(true)
 }
 
 /// The classes of a cell, with states as slots (so they survive renumbering); the
