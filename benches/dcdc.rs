@@ -4,8 +4,10 @@
 //! box's image under a mode is the box of the images of its four corners (exact for the
 //! linear sampled maps: the image is a parallelogram, and its box is what a box grid can
 //! hold); a box whose image leaves X under a mode cannot use that mode. The greatest fixed
-//! point keeps the boxes with a mode whose image meets only kept boxes. Printed once: per
-//! resolution, the invariant set's cells and share of X, and per order of A_M the same.
+//! point keeps the boxes with a mode whose image meets only kept boxes. Printed once, in one
+//! run: pwac's spec-guided refinement up to the 100 × 100 grid's share (85.78 %) with its
+//! states, transitions, seconds and peak resident set (measured first, so the peak is its
+//! own), then per resolution the grid's invariant set and share of X.
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,
@@ -86,21 +88,63 @@ fn grid_invariant(sys: &System, n: usize) -> (usize, usize) {
     (win.iter().filter(|w| **w).count(), n * n)
 }
 
+/// The process's peak resident set so far (`VmHWM` of /proc/self/status), in MB; `None`
+/// where the file is not there.
+fn peak_rss_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
+}
+
+/// pwac's spec-guided refinement of `G safe` until its invariant set reaches `target` (a
+/// fraction of X): (coverage, states, transitions, rounds).
+fn refined(p: &Program, target: f64) -> (f64, usize, usize, usize) {
+    let sys = &p.systems[0];
+    let specs: Vec<&pwac::model::Spec> = p.specs.iter().collect();
+    let o = pwac::pipeline::Overrides::default();
+    let tasks = pwac::pipeline::refine_tasks(&o, sys, &specs).expect("tasks");
+    let opts = pwac::refine::RefineOptions {
+        target_coverage: target,
+        max_seconds: 60.0,
+        ..Default::default()
+    };
+    let out = pwac::refine::refine(sys, &tasks, &opts).expect("refines");
+    let abs = &out.abstraction;
+    (
+        out.controllers[0].coverage,
+        abs.cells.len() + usize::from(abs.remainder.is_some()),
+        abs.transitions.len(),
+        abs.rounds.len(),
+    )
+}
+
 fn bench(c: &mut Criterion) {
     let p = program();
     let sys = &p.systems[0];
+    // First, so that the peak resident set is the refinement's alone.
+    let t = Instant::now();
+    let (cov, states, transitions, rounds) = refined(&p, 0.8578);
+    eprintln!(
+        "dcdc pwac refined (target 85.78 %): invariant set {:.2} % of the safe set, {states} states, {transitions} transitions, {rounds} rounds, {:.2} s, peak RSS {:.1} MB",
+        100.0 * cov,
+        t.elapsed().as_secs_f64(),
+        peak_rss_mb().unwrap_or(f64::NAN)
+    );
     for n in [50, 100, 200, 400, 800] {
         let t = Instant::now();
         let (w, all) = grid_invariant(sys, n);
         eprintln!(
-            "dcdc grid {n}x{n}: invariant set {w} of {all} boxes ({:.2} % of the safe set), {:.2} s",
+            "dcdc grid {n}x{n}: invariant set {w} of {all} boxes ({:.2} % of the safe set), {:.2} s, peak RSS so far {:.1} MB",
             100.0 * w as f64 / all as f64,
-            t.elapsed().as_secs_f64()
+            t.elapsed().as_secs_f64(),
+            peak_rss_mb().unwrap_or(f64::NAN)
         );
     }
     let mut g = c.benchmark_group("dcdc");
     g.sample_size(10);
     g.bench_function("grid_200", |b| b.iter(|| grid_invariant(sys, 200)));
+    g.bench_function("refined_85", |b| b.iter(|| refined(&p, 0.8578)));
     g.finish();
 }
 

@@ -7,7 +7,12 @@
 //! - the switched abstraction: every cell has one mode per value, and the image of every
 //!   sampled point of a cell under every value lands in a successor of the cell under that
 //!   value (or the cell has exits under it, when the image leaves X);
-//! - the closed loop of `G safe`: 1,000 runs from random winning states, no safety violation.
+//! - the closed loop of `G safe`: 1,000 runs from random winning states, no safety violation;
+//! - the refined cover of `G safe` (docs/semantics.md, "Refinement of specs that hold
+//!   forever"): the 100 × 100 grid's share of the band with under half its cells, the winning
+//!   share checked by sampling, 1,000 closed-loop runs whose every step is an independent
+//!   Runge-Kutta integration of the chosen mode's ODE, and `pwac simulate --controller`
+//!   replaying the controller file `pwac compile --refine` writes.
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,
@@ -36,10 +41,21 @@ fn uniform(rng: &mut Rng, lo: f64, hi: f64) -> f64 {
 
 /// `x(tau)` of `dx/dt = A x + g` (g constant) from `x0`, by classical RK4.
 fn rk4(a: &DMatrix<f64>, g: &DVector<f64>, x0: &DVector<f64>, tau: f64) -> DVector<f64> {
-    let h = tau / RK4_STEPS as f64;
+    rk4_steps(a, g, x0, tau, RK4_STEPS)
+}
+
+/// [`rk4`] with `steps` steps over the period.
+fn rk4_steps(
+    a: &DMatrix<f64>,
+    g: &DVector<f64>,
+    x0: &DVector<f64>,
+    tau: f64,
+    steps: usize,
+) -> DVector<f64> {
+    let h = tau / steps as f64;
     let rhs = |x: &DVector<f64>| a * x + g;
     let mut x = x0.clone();
-    for _ in 0..RK4_STEPS {
+    for _ in 0..steps {
         let k1 = rhs(&x);
         let k2 = rhs(&(&x + &k1 * (h / 2.0)));
         let k3 = rhs(&(&x + &k2 * (h / 2.0)));
@@ -296,4 +312,120 @@ fn the_gridded_converter_stays_safe_in_1000_closed_loop_runs() {
     }
     assert_eq!(violations, 0);
     assert!(both[0] && both[1], "the controller switches: {both:?}");
+}
+
+/// The share of the band the 100 × 100 box grid of benches/dcdc.rs keeps (85.78 %).
+const GRID_SHARE: f64 = 0.8578;
+
+/// Runge-Kutta steps per period in the closed-loop check (its error is below 1e-12 here).
+const LOOP_RK4_STEPS: usize = 40;
+
+/// Largest distance allowed between the replay's next state and the integration's.
+const LOOP_TOL: f64 = 1e-9;
+
+/// Refines `G safe` on the converter until its invariant set reaches the grid's share.
+fn refined_dcdc(prog: &Program) -> pwac::refine::Refined {
+    let sys = &prog.systems[0];
+    let specs: Vec<&pwac::model::Spec> = prog.specs.iter().collect();
+    let o = pwac::pipeline::Overrides::default();
+    let tasks = pwac::pipeline::refine_tasks(&o, sys, &specs).expect("tasks");
+    let opts = pwac::refine::RefineOptions {
+        target_coverage: GRID_SHARE,
+        max_seconds: 50.0,
+        ..Default::default()
+    };
+    pwac::refine::refine(sys, &tasks, &opts).expect("refines")
+}
+
+#[test]
+fn the_refined_converter_reaches_the_grids_share_and_stays_safe_under_the_ode() {
+    use pwac::simulate::{closed_loop, Replay, SimOptions};
+    let prog = dcdc();
+    let sys = &prog.systems[0];
+    let spec = &prog.specs[0];
+    let out = refined_dcdc(&prog);
+    let c = &out.controllers[0];
+    let abs = &out.abstraction;
+    assert!(c.realizable);
+    assert!(c.coverage >= GRID_SHARE, "{}", c.coverage);
+    // Fewer than half the grid's 10,000 cells (measured: 4,528; the issue's goal of 2,000 is
+    // not reached, see docs/semantics.md).
+    assert!(abs.cells.len() < 5000, "{} cells", abs.cells.len());
+    assert!(abs.cells.iter().all(|c| c.choices.len() == 2));
+    let replay = Replay::from_controller(sys, abs, c).expect("replays");
+    // The winning share by sampling the band: points in a winning cell.
+    let mut rng = Rng(0x2545_F491_4F6C_DD1D);
+    let n = 20_000;
+    let won = (0..n)
+        .filter(|_| {
+            let x = [uniform(&mut rng, 1.15, 1.55), uniform(&mut rng, 5.45, 5.85)];
+            replay.locate(&x, None).is_some()
+        })
+        .count();
+    let share = won as f64 / n as f64;
+    assert!((share - c.coverage).abs() < 0.01, "{share} against {}", c.coverage);
+    let (mut runs, mut both) = (0, [false; 2]);
+    while runs < 1000 {
+        let x0 = [uniform(&mut rng, 1.15, 1.55), uniform(&mut rng, 5.45, 5.85)];
+        if replay.locate(&x0, None).is_none() {
+            continue;
+        }
+        let opts = SimOptions {
+            steps: 100,
+            disturbance: None,
+        };
+        let t = closed_loop(sys, spec, &replay, &x0, &opts).expect("starts");
+        runs += 1;
+        let watch = t.watch.expect("a safety spec is watched");
+        assert!(watch.violation.is_none() && t.end.succeeded(), "{x0:?}");
+        assert_eq!(t.steps.len(), 101);
+        for w in t.steps.windows(2) {
+            let m = w[0].mode.expect("the controller acts at every step");
+            both[m] = true;
+            let ode = sys.modes[m].continuous.as_ref().expect("continuous time");
+            let x = DVector::from_row_slice(&w[0].x);
+            let y = rk4_steps(&ode.a, &ode.f, &x, 0.5, LOOP_RK4_STEPS);
+            let d = (y - DVector::from_row_slice(&w[1].x)).amax();
+            assert!(d <= LOOP_TOL, "step from {:?}: {d:e}", w[0].x);
+            assert!(pwac::synthesis::closed_loop::in_x(sys, &w[1].x));
+        }
+    }
+    assert!(both[0] && both[1], "the controller switches: {both:?}");
+}
+
+#[test]
+fn pwac_simulate_replays_the_refined_controller_file() {
+    use std::process::Command;
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/dcdc.pwa");
+    let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("dcdc_refined");
+    let _ = std::fs::remove_dir_all(&out);
+    let compile = Command::new(env!("CARGO_BIN_EXE_pwac"))
+        .arg("compile")
+        .arg(&file)
+        .args(["--refine", "--target-coverage", "85.78", "--emit", "json", "--out-dir"])
+        .arg(&out)
+        .output()
+        .expect("runs");
+    let text = String::from_utf8_lossy(&compile.stdout);
+    assert!(compile.status.success(), "{text}");
+    assert!(text.contains("every controller reached the target coverage"), "{text}");
+    let controller = std::fs::read_dir(&out)
+        .expect("the out dir")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .find(|p| p.to_string_lossy().ends_with("controller.json"))
+        .expect("a controller file");
+    let sim = Command::new(env!("CARGO_BIN_EXE_pwac"))
+        .arg("simulate")
+        .arg(&file)
+        .args(["--from", "1.35,5.65", "--steps", "200", "--controller"])
+        .arg(&controller)
+        .output()
+        .expect("runs");
+    let text = String::from_utf8_lossy(&sim.stdout);
+    assert!(
+        sim.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&sim.stderr)
+    );
+    assert!(!text.contains("violat"), "{text}");
 }

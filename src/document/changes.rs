@@ -125,7 +125,24 @@ fn mode_changes(a: &ModeDoc, b: &ModeDoc, vars: &[String]) -> Vec<String> {
         let show = |w: &Option<String>| w.clone().unwrap_or_else(|| "every value".into());
         out.push(format!("when {} → {}", show(&a.when), show(&b.when)));
     }
-    if a.continuous != b.continuous {
+    // As written: a file holds the rounded numbers, the model the exact ones.
+    let same_form = match (&a.continuous, &b.continuous) {
+        (Some(x), Some(y)) => {
+            let mut d = Vec::new();
+            matrix_changes("A", &x.a, &y.a, &mut d);
+            matrix_changes("B", &x.b, &y.b, &mut d);
+            match (&x.e, &y.e) {
+                (Some(p), Some(q)) => matrix_changes("E", p, q, &mut d),
+                (None, None) => {}
+                _ => d.push(String::new()),
+            }
+            matrix_changes("f", &col(&x.f), &col(&y.f), &mut d);
+            d.is_empty()
+        }
+        (None, None) => true,
+        _ => false,
+    };
+    if !same_form {
         out.push("continuous form changed".into());
     }
     out

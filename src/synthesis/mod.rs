@@ -112,21 +112,6 @@ pub enum SynthesisError {
         /// The spec.
         spec: String,
     },
-    /// Spec-guided refinement keeps one reachability game per spec; a spec beyond co-safe
-    /// has none.
-    #[error(
-        "the spec `{spec}` is a {class} spec; spec-guided refinement supports co-safe specs only"
-    )]
-    #[diagnostic(
-        code(pwac::synthesis::refine_needs_cosafe),
-        help("compile it on a uniform A_M (`--order M`, without `--refine`), or compile the co-safe specs with `--refine` and this one separately with `--spec {spec} --order M`")
-    )]
-    RefineNeedsCoSafe {
-        /// The spec.
-        spec: String,
-        /// Its acceptance (`safety`, `buchi`, `co-buchi`).
-        class: String,
-    },
     /// A part of synthesis that does not handle a discrete input chosen by the controller.
     #[error("system `{system}` has a discrete input; {what} does not support one yet")]
     #[diagnostic(
