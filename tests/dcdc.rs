@@ -427,5 +427,6 @@ fn pwac_simulate_replays_the_refined_controller_file() {
         "{text}{}",
         String::from_utf8_lossy(&sim.stderr)
     );
-    assert!(!text.contains("violat"), "{text}");
+    assert!(text.contains("safety part: no violation"), "{text}");
+    assert!(text.contains("200 step(s), each in the game's winning region"), "{text}");
 }
