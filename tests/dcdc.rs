@@ -270,10 +270,35 @@ fn switched_transitions_agree_with_sampled_points() {
     assert!(checked > 1000, "{checked}");
 }
 
+/// 1,000 closed-loop runs of 100 steps from random states of the band in the controller's
+/// winning region, each trace handed to `check`.
+fn from_winning_states(
+    sys: &pwac::model::System,
+    spec: &pwac::model::Spec,
+    replay: &pwac::simulate::Replay,
+    rng: &mut Rng,
+    mut check: impl FnMut(&pwac::simulate::Trace),
+) {
+    let mut runs = 0;
+    while runs < 1000 {
+        let x0 = [uniform(rng, 1.15, 1.55), uniform(rng, 5.45, 5.85)];
+        if replay.locate(&x0, None).is_none() {
+            continue;
+        }
+        let opts = pwac::simulate::SimOptions {
+            steps: 100,
+            disturbance: None,
+        };
+        let t = pwac::simulate::closed_loop(sys, spec, replay, &x0, &opts).expect("starts");
+        runs += 1;
+        check(&t);
+    }
+}
+
 #[test]
 fn the_gridded_converter_stays_safe_in_1000_closed_loop_runs() {
     use pwac::pipeline;
-    use pwac::simulate::{closed_loop, Replay, SimOptions};
+    use pwac::simulate::Replay;
     let prog = gridded(100);
     let sys = &prog.systems[0];
     let spec = &prog.specs[0];
@@ -289,19 +314,9 @@ fn the_gridded_converter_stays_safe_in_1000_closed_loop_runs() {
     assert!(winning > 8000, "{winning} winning cells");
     let replay = Replay::from_controller(sys, &abs, &c).expect("replays");
     let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
-    let (mut runs, mut violations, mut both) = (0, 0, [false; 2]);
-    while runs < 1000 {
-        let x0 = [uniform(&mut rng, 1.15, 1.55), uniform(&mut rng, 5.45, 5.85)];
-        if replay.locate(&x0, None).is_none() {
-            continue;
-        }
-        let opts = SimOptions {
-            steps: 100,
-            disturbance: None,
-        };
-        let t = closed_loop(sys, spec, &replay, &x0, &opts).expect("starts");
-        runs += 1;
-        let watch = t.watch.expect("a safety spec is watched");
+    let (mut violations, mut both) = (0, [false; 2]);
+    from_winning_states(sys, spec, &replay, &mut rng, |t| {
+        let watch = t.watch.as_ref().expect("a safety spec is watched");
         violations += usize::from(watch.violation.is_some() || !t.end.succeeded());
         assert_eq!(t.steps.len(), 101);
         for s in &t.steps {
@@ -309,7 +324,7 @@ fn the_gridded_converter_stays_safe_in_1000_closed_loop_runs() {
                 both[m] = true;
             }
         }
-    }
+    });
     assert_eq!(violations, 0);
     assert!(both[0] && both[1], "the controller switches: {both:?}");
 }
@@ -339,7 +354,7 @@ fn refined_dcdc(prog: &Program) -> pwac::refine::Refined {
 
 #[test]
 fn the_refined_converter_reaches_the_grids_share_and_stays_safe_under_the_ode() {
-    use pwac::simulate::{closed_loop, Replay, SimOptions};
+    use pwac::simulate::Replay;
     let prog = dcdc();
     let sys = &prog.systems[0];
     let spec = &prog.specs[0];
@@ -363,21 +378,19 @@ fn the_refined_converter_reaches_the_grids_share_and_stays_safe_under_the_ode() 
         })
         .count();
     let share = won as f64 / n as f64;
-    assert!((share - c.coverage).abs() < 0.01, "{share} against {}", c.coverage);
-    let (mut runs, mut both) = (0, [false; 2]);
-    while runs < 1000 {
-        let x0 = [uniform(&mut rng, 1.15, 1.55), uniform(&mut rng, 5.45, 5.85)];
-        if replay.locate(&x0, None).is_none() {
-            continue;
-        }
-        let opts = SimOptions {
-            steps: 100,
-            disturbance: None,
-        };
-        let t = closed_loop(sys, spec, &replay, &x0, &opts).expect("starts");
-        runs += 1;
-        let watch = t.watch.expect("a safety spec is watched");
-        assert!(watch.violation.is_none() && t.end.succeeded(), "{x0:?}");
+    assert!(
+        (share - c.coverage).abs() < 0.01,
+        "{share} against {}",
+        c.coverage
+    );
+    let mut both = [false; 2];
+    from_winning_states(sys, spec, &replay, &mut rng, |t| {
+        let watch = t.watch.as_ref().expect("a safety spec is watched");
+        assert!(
+            watch.violation.is_none() && t.end.succeeded(),
+            "{:?}",
+            t.steps[0].x
+        );
         assert_eq!(t.steps.len(), 101);
         for w in t.steps.windows(2) {
             let m = w[0].mode.expect("the controller acts at every step");
@@ -389,7 +402,7 @@ fn the_refined_converter_reaches_the_grids_share_and_stays_safe_under_the_ode() 
             assert!(d <= LOOP_TOL, "step from {:?}: {d:e}", w[0].x);
             assert!(pwac::synthesis::closed_loop::in_x(sys, &w[1].x));
         }
-    }
+    });
     assert!(both[0] && both[1], "the controller switches: {both:?}");
 }
 
@@ -402,13 +415,23 @@ fn pwac_simulate_replays_the_refined_controller_file() {
     let compile = Command::new(env!("CARGO_BIN_EXE_pwac"))
         .arg("compile")
         .arg(&file)
-        .args(["--refine", "--target-coverage", "85.78", "--emit", "json", "--out-dir"])
+        .args([
+            "--refine",
+            "--target-coverage",
+            "85.78",
+            "--emit",
+            "json",
+            "--out-dir",
+        ])
         .arg(&out)
         .output()
         .expect("runs");
     let text = String::from_utf8_lossy(&compile.stdout);
     assert!(compile.status.success(), "{text}");
-    assert!(text.contains("every controller reached the target coverage"), "{text}");
+    assert!(
+        text.contains("every controller reached the target coverage"),
+        "{text}"
+    );
     let controller = std::fs::read_dir(&out)
         .expect("the out dir")
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -428,5 +451,8 @@ fn pwac_simulate_replays_the_refined_controller_file() {
         String::from_utf8_lossy(&sim.stderr)
     );
     assert!(text.contains("safety part: no violation"), "{text}");
-    assert!(text.contains("200 step(s), each in the game's winning region"), "{text}");
+    assert!(
+        text.contains("200 step(s), each in the game's winning region"),
+        "{text}"
+    );
 }

@@ -106,43 +106,14 @@ pub(super) fn run<B: Backend>(
         }
         stale = if gained { 0 } else { stale + 1 };
         let elapsed = t0.elapsed().as_secs_f64();
-        let mut stop = if solved
-            .iter()
-            .all(|s| s.controller.coverage >= opts.target_coverage - GAIN_TOL)
-        {
-            Some(StopReason::Target)
-        } else if stats.states >= opts.max_states {
-            Some(StopReason::States)
-        } else if stats.transitions >= opts.max_transitions {
-            Some(StopReason::Transitions)
-        } else if elapsed >= opts.max_seconds {
-            Some(StopReason::Time)
-        } else if stale >= opts.patience.max(1) {
-            Some(StopReason::NoGain)
-        } else {
-            None
-        };
+        let mut stop = stop_of(opts, &solved, &stats, elapsed, stale);
         let mut picks: Vec<(usize, usize)> = Vec::new();
         if stop.is_none() {
             picks = merge_picks(&ad, &slots, &solved, floor);
-            picks.truncate(opts.max_states.saturating_sub(stats.states));
-            let room = opts.max_transitions.saturating_sub(stats.transitions);
-            // And the time: the next round costs about its transitions at this round's rate
-            // (the whole cover is solved again), with this round's solve kept in reserve.
             let left = opts.max_seconds - elapsed - t_solve;
-            let (mut spent, mut secs) = (0usize, stats.transitions as f64);
-            let keep = picks
-                .iter()
-                .take_while(|&&(s, _)| {
-                    let add = super::estimated_transitions(ad.degree(s), RefineOperator::Split);
-                    spent = spent.saturating_add(add);
-                    secs += add as f64;
-                    spent <= room && rate.is_none_or(|r| r * secs <= left)
-                })
-                .count();
-            picks.truncate(keep);
+            let out_of_time = within_budgets(&ad, opts, &stats, rate, left, &mut picks);
             if picks.is_empty() {
-                stop = Some(if rate.is_some_and(|r| r * secs > left) {
+                stop = Some(if out_of_time {
                     StopReason::Time
                 } else {
                     StopReason::Nothing
@@ -182,6 +153,61 @@ pub(super) fn run<B: Backend>(
             f(&stats);
         }
         rounds.push(stats);
+    }
+}
+
+/// Cuts the picks to the state budget, the estimated transition budget and the time left:
+/// the next round costs about its transitions at this round's `rate` (seconds per
+/// transition; the whole cover is solved again), with this round's solve kept in reserve
+/// (`left` is what remains after it). True when the time cut every pick.
+fn within_budgets<B: Backend>(
+    ad: &Adaptive<B>,
+    opts: &RefineOptions,
+    stats: &RoundStats,
+    rate: Option<f64>,
+    left: f64,
+    picks: &mut Vec<(usize, usize)>,
+) -> bool {
+    picks.truncate(opts.max_states.saturating_sub(stats.states));
+    let room = opts.max_transitions.saturating_sub(stats.transitions);
+    let (mut spent, mut secs) = (0usize, stats.transitions as f64);
+    let keep = picks
+        .iter()
+        .take_while(|&&(s, _)| {
+            let add = super::estimated_transitions(ad.degree(s), RefineOperator::Split);
+            spent = spent.saturating_add(add);
+            secs += add as f64;
+            spent <= room && rate.is_none_or(|r| r * secs <= left)
+        })
+        .count();
+    let timed_out = keep == 0 && !picks.is_empty() && rate.is_some_and(|r| r * secs > left);
+    picks.truncate(keep);
+    timed_out
+}
+
+/// Why the rounds stop after this one, if they do: the target, a budget, or patience.
+fn stop_of(
+    opts: &RefineOptions,
+    solved: &[Solved],
+    stats: &RoundStats,
+    elapsed: f64,
+    stale: usize,
+) -> Option<StopReason> {
+    if solved
+        .iter()
+        .all(|s| s.controller.coverage >= opts.target_coverage - GAIN_TOL)
+    {
+        Some(StopReason::Target)
+    } else if stats.states >= opts.max_states {
+        Some(StopReason::States)
+    } else if stats.transitions >= opts.max_transitions {
+        Some(StopReason::Transitions)
+    } else if elapsed >= opts.max_seconds {
+        Some(StopReason::Time)
+    } else if stale >= opts.patience.max(1) {
+        Some(StopReason::NoGain)
+    } else {
+        None
     }
 }
 

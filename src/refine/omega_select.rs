@@ -15,17 +15,11 @@
 //!   that left at iterate 0 loses at once (every class leaves X or meets the bad state); one
 //!   that left late survives that many steps of every play the environment picks.
 //!
-//! The cells picked are the undecided ones (a relevant hopeful state that loses) whose
-//! **image spread** exceeds their **distance to the states that lose at once**: a cell far
-//! from where plays fail can stay coarse (its successors are as undecided as itself, and
-//! cutting them decides), while a cell whose one-step spread reaches the failing states must
-//! be cut for a piece of it to keep clear of them. Spread and distance are measured on the
-//! cells' boxes (the spread is the box of the successors of the cell's best class, the one of
-//! latest survival, less the cell's own box). When no cell qualifies (all undecided cells are
-//! far from failure) every undecided cell is picked.
-//!
-//! Picks are ordered by survival, latest first (the closest to winning), then by volume and
-//! name, so a budget cuts the cells that fail soonest.
+//! The cells picked are the undecided ones: a relevant hopeful state that loses. Winning
+//! cells are not cut (a piece of a winning cell still wins), hopeless ones never need to be.
+//! The round (`omega`) orders them by survival, latest first (the closest to winning), so a
+//! budget cuts the cells that fail soonest, and cuts each along the axis on which it is
+//! widest in units of its one-step motion under its best class ([`Product::best_class`]).
 
 use crate::synthesis::classes::InputClass;
 
@@ -179,8 +173,7 @@ impl Product<'_> {
     }
 
     /// The survival of every product state (see the module docs), `usize::MAX` for the states
-    /// of the fixed point; and per cell its best class (latest survival of its successors, at
-    /// its first relevant state), for the spread.
+    /// of the fixed point.
     pub(super) fn survival(&self) -> Vec<usize> {
         let (n, nq) = (self.cells(), self.nq);
         let preds = Self::preds(&self.reach());
