@@ -188,14 +188,25 @@ fn meet(v: &Iv, g: &Iv) -> Meet {
     let margin = super::classes::UCLIP_APART_REL * scale;
     let mut thinnest = f64::INFINITY;
     let mut thinnest_wide = f64::INFINITY;
+    let mut flat = false;
     for r in 0..v.0.len() {
         let (lo, hi) = (v.0[r].max(g.0[r]), v.1[r].min(g.1[r]));
         thinnest = thinnest.min(hi - lo);
         let (wlo, whi) = (v.0[r].max(g.0[r] - margin), v.1[r].min(g.1[r] + margin));
         thinnest_wide = thinnest_wide.min(whi - wlo);
+        flat |= v.1[r] - v.0[r] <= tol;
     }
     if thinnest > tol {
         Meet::Yes
+    } else if flat {
+        // A flat label (an input pinned by the target's face) never meets G in volume, yet
+        // its pair may still be a successor: only the x-space test can tell, unless the two
+        // are apart by the margin (as the vertex path, which has no vertex form for it).
+        if thinnest_wide < 0.0 {
+            Meet::No
+        } else {
+            Meet::Touch
+        }
     } else if thinnest_wide <= tol {
         Meet::No
     } else {
