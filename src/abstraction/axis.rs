@@ -39,7 +39,7 @@ pub(super) struct AxisForm {
 
 /// Column `j` of `m` as its one non-zero row and coefficient (`Some(None)`: a zero column;
 /// `None`: several non-zero rows).
-fn one_axis(m: &nalgebra::DMatrix<f64>, j: usize) -> Option<Option<(usize, f64)>> {
+pub(crate) fn one_axis(m: &nalgebra::DMatrix<f64>, j: usize) -> Option<Option<(usize, f64)>> {
     let mut hit = None;
     for r in 0..m.nrows() {
         if m[(r, j)] != 0.0 {

@@ -115,7 +115,7 @@ pub struct RoundStats {
 }
 
 pub mod adaptive;
-mod axis;
+pub(crate) mod axis;
 mod backend;
 mod build;
 mod engine;

@@ -15,6 +15,7 @@
 //!   every coordinate `r` has `A_rr x_r + f_r + [B G ⊕ E W]_r` meeting `[X^k]_r`. Otherwise
 //!   the general x-space test is asked for those pairs only.
 
+use crate::abstraction::axis::one_axis;
 use crate::abstraction::{Abstraction, Cell};
 use crate::model::System;
 use crate::polytope::{Polytope, FULLDIM_TOL, VERTEX_FEAS_TOL};
@@ -142,19 +143,6 @@ impl AxisMode {
         if off_diagonal {
             return None;
         }
-        // Column j of `m` as (its one non-zero row, the coefficient); `None` if several.
-        let one_axis = |m: &nalgebra::DMatrix<f64>, j: usize| -> Option<Option<(usize, f64)>> {
-            let mut hit = None;
-            for r in 0..m.nrows() {
-                if m[(r, j)] != 0.0 {
-                    if hit.is_some() {
-                        return None;
-                    }
-                    hit = Some((r, m[(r, j)]));
-                }
-            }
-            Some(hit)
-        };
         let b = (0..map.b.ncols())
             .map(|j| one_axis(&map.b, j))
             .collect::<Option<Vec<_>>>()?;
