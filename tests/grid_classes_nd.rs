@@ -66,7 +66,7 @@ fn compare(sys: &System, order: usize) -> Option<(usize, usize, Vec<String>)> {
         for c in cs {
             let g = &match &sys.disturbance {
                 Some(d) => pwac::model::product(&c.inputs[0], &d.w).expect("G × W"),
-                None => c.inputs[0].clone(),
+                None => (*c.inputs[0]).clone(),
             };
             for &t in &out[cell.id] {
                 let tr = &abs.transitions[t];

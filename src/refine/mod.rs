@@ -448,11 +448,7 @@ fn won_at(
     for (id, mut cls) in ids.into_iter().zip(fresh) {
         let s = sub_slots[id];
         for c in &mut cls {
-            for t in &mut c.successors {
-                *t = to_slot(*t);
-            }
-            c.successors.sort_unstable();
-            c.transitions.clear();
+            to_slot_form(c, to_slot);
         }
         let qs = select::relevant_losing(g, s);
         if qs.iter().any(|&q| cls.iter().any(|c| g.class_wins(c, q))) {
@@ -491,13 +487,42 @@ fn solve_paper(sys: &System, abs: &Abstraction, task: &Task) -> Result<Controlle
     }
 }
 
+/// The class cache as the final solve reads it: borrowed while the rounds go on, or owned
+/// by the last task of its grid, which then takes each cell's classes instead of copying
+/// them (the copy doubled the peak memory of a large cover).
+pub(super) enum Cached<'c> {
+    /// Read and copied: the rounds or another task still need the cache.
+    Shared(&'c HashMap<Option<usize>, HashMap<usize, SlotClasses>>),
+    /// Taken: nothing reads this task's grid after it.
+    Owned(&'c mut HashMap<Option<usize>, HashMap<usize, SlotClasses>>),
+}
+
+/// One grid's classes per slot, borrowed or owned (see [`Cached`]).
+enum Slots<'c> {
+    Shared(&'c HashMap<usize, SlotClasses>),
+    Owned(HashMap<usize, SlotClasses>),
+}
+
+/// A fresh class as the cache keeps it: successors as slots (they survive renumbering),
+/// sorted and without spare capacity, and no transition indices (they are per round and
+/// rebuilt in [`class_view`]). A cover of thousands of cells keeps millions of these.
+fn to_slot_form(c: &mut InputClass, to_slot: impl Fn(usize) -> usize) {
+    for k in &mut c.successors {
+        *k = to_slot(*k);
+    }
+    c.successors.sort_unstable();
+    c.successors.dedup();
+    c.successors.shrink_to_fit();
+    c.transitions = Vec::new();
+}
+
 /// Solves a game task on the whole cover with the cached classes: the controller written out.
 fn solve_game(
     sys: &System,
     abs: &Abstraction,
     slots: &[usize],
     task: &Task,
-    cache: &HashMap<Option<usize>, HashMap<usize, SlotClasses>>,
+    cache: Cached,
 ) -> Result<Controller, RefineError> {
     let choice = match task.grid {
         Some(k) => ClassChoice::Grid(k),
@@ -571,11 +596,7 @@ fn update_classes(
     }
     for (id, mut cls) in fresh_full {
         for c in &mut cls {
-            for k in &mut c.successors {
-                *k = to_slot(*k);
-            }
-            // Transition indices are per round; they are rebuilt in `class_view`.
-            c.transitions.clear();
+            to_slot_form(c, to_slot);
         }
         by_slot.insert(slots[id], cls);
     }
@@ -600,6 +621,7 @@ fn update_classes(
                     .extend(c.successors.iter().map(|&k| to_slot(k)));
                 o.successors.sort_unstable();
                 o.successors.dedup();
+                o.successors.shrink_to_fit();
             }
         }
     }
@@ -611,12 +633,15 @@ fn class_view(
     abs: &Abstraction,
     slots: &[usize],
     task: &Task,
-    cache: &HashMap<Option<usize>, HashMap<usize, SlotClasses>>,
+    cache: Cached,
 ) -> Option<Vec<Vec<InputClass>>> {
     if task.semantics != Semantics::Game {
         return None;
     }
-    let by_slot = cache.get(&task.grid)?;
+    let mut by_slot = match cache {
+        Cached::Shared(c) => Slots::Shared(c.get(&task.grid)?),
+        Cached::Owned(c) => Slots::Owned(c.remove(&task.grid)?),
+    };
     let n = abs.cells.len();
     let id_of: HashMap<usize, usize> = slots.iter().enumerate().map(|(i, &s)| (s, i)).collect();
     let index: HashMap<(usize, usize), usize> = abs
@@ -627,7 +652,11 @@ fn class_view(
         .collect();
     let mut out = Vec::with_capacity(n);
     for (id, s) in slots.iter().enumerate() {
-        let mut cls = by_slot.get(s).cloned().unwrap_or_default();
+        let mut cls = match &mut by_slot {
+            Slots::Shared(m) => m.get(s).cloned(),
+            Slots::Owned(m) => m.remove(s),
+        }
+        .unwrap_or_default();
         for c in &mut cls {
             for k in &mut c.successors {
                 *k = if *k == REMAINDER_SLOT {

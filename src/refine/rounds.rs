@@ -18,7 +18,7 @@
 use super::select;
 use super::slot_game::{self, SlotGame};
 use super::{
-    paper_losing, refine_inputs, solve_game, solve_paper, update_classes, Delta, RefineError,
+    paper_losing, refine_inputs, solve_game, Cached, solve_paper, update_classes, Delta, RefineError,
     RefineOptions, Refined, SlotClasses, StopReason, Task, TaskGame, GAIN_TOL, TRACE_VAR,
 };
 use crate::abstraction::adaptive::{Adaptive, RefineOperator, RefineStep};
@@ -267,7 +267,7 @@ impl<'r, B: Backend> Rounds<'r, B> {
             if self.opts.verify_game {
                 for (task, g) in self.tasks.iter().zip(&self.games) {
                     if let Some((g, _)) = g {
-                        let c = solve_game(self.sys, abs, slots, task, &self.cache)?;
+                        let c = solve_game(self.sys, abs, slots, task, Cached::Shared(&self.cache))?;
                         self.mismatches += game_mismatches(g, &c, slots);
                     }
                 }
@@ -418,7 +418,7 @@ impl<'r, B: Backend> Rounds<'r, B> {
     /// The result: the controllers written out come from the full solve on the last cover
     /// (least ranks, every entry's inputs), with the last round's figures.
     fn finish(
-        self,
+        mut self,
         reason: StopReason,
         full: Option<(Abstraction, Vec<usize>)>,
         paper: Vec<Option<Controller>>,
@@ -430,10 +430,17 @@ impl<'r, B: Backend> Rounds<'r, B> {
             None => self.ad.abstraction(),
         };
         let mut controllers = Vec::with_capacity(self.tasks.len());
-        for (task, c) in self.tasks.iter().zip(paper) {
+        for (i, (task, c)) in self.tasks.iter().zip(paper).enumerate() {
+            // The last task of a grid takes its classes out of the cache.
+            let last = !self.tasks[i + 1..].iter().any(|t| t.grid == task.grid);
+            let cache = if last {
+                Cached::Owned(&mut self.cache)
+            } else {
+                Cached::Shared(&self.cache)
+            };
             controllers.push(match c {
                 Some(c) => c,
-                None => solve_game(self.sys, &abs, &slots, task, &self.cache)?,
+                None => solve_game(self.sys, &abs, &slots, task, cache)?,
             });
         }
         stats.coverage = self

@@ -203,6 +203,6 @@ fn meet(v: &Iv, g: &Iv) -> Meet {
 }
 
 /// The grid cells as boxes, when all are.
-pub(super) fn grid_boxes(grid: &[Polytope]) -> Option<Vec<Iv>> {
-    grid.iter().map(Polytope::axis_box).collect()
+pub(super) fn grid_boxes(grid: &[std::sync::Arc<Polytope>]) -> Option<Vec<Iv>> {
+    grid.iter().map(|g| g.axis_box()).collect()
 }

@@ -24,6 +24,7 @@ use crate::polytope::{
     Prepared, VPoly,
 };
 use rayon::prelude::*;
+use std::sync::Arc;
 
 /// How "V ∩ V' ≠ ∅" between two input sets is decided.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -48,8 +49,9 @@ pub enum ClassChoice {
 /// One input class of one cell.
 #[derive(Debug, Clone, PartialEq)]
 pub struct InputClass {
-    /// Its inputs: the union of these polytopes (in u-space).
-    pub inputs: Vec<Polytope>,
+    /// Its inputs: the union of these polytopes (in u-space). Shared: a grid class holds the
+    /// grid's own cell, which every cell of A_M has a class for.
+    pub inputs: Vec<Arc<Polytope>>,
     /// The transitions of A_M (indices into `Abstraction::transitions`) its inputs can take.
     pub transitions: Vec<usize>,
     /// The states its inputs can lead to (sorted; may include the remainder).
@@ -244,7 +246,7 @@ fn components_of(
         }
     }
     for (c, ins) in classes.iter_mut().zip(inputs) {
-        c.inputs = ins.into_vec();
+        c.inputs = ins.into_vec().into_iter().map(Arc::new).collect();
         c.successors.sort_unstable();
         c.successors.dedup();
     }
@@ -337,13 +339,13 @@ fn components(nodes: &[&Polytope], n_labels: usize, overlap: Overlap) -> Result<
 
 /// The cells of a K-per-axis grid of U's bounding box, intersected with U; only the
 /// full-dimensional ones, axis 0 varying slowest. With no inputs, U itself.
-pub fn input_grid(u: &Polytope, k: usize) -> Result<Vec<Polytope>> {
+pub fn input_grid(u: &Polytope, k: usize) -> Result<Vec<Arc<Polytope>>> {
     if k == 0 {
         return Err(super::SynthesisError::EmptyGrid(k));
     }
     let m = u.dim();
     if m == 0 {
-        return Ok(vec![u.clone()]);
+        return Ok(vec![Arc::new(u.clone())]);
     }
     let bb = u.bounding_box()?;
     let mut out = Vec::new();
@@ -363,7 +365,7 @@ pub fn input_grid(u: &Polytope, k: usize) -> Result<Vec<Polytope>> {
         }
         let g = Polytope::from_box(&lo, &hi)?.intersect(u)?;
         if g.is_full_dim()? {
-            out.push(g.remove_redundancy()?);
+            out.push(Arc::new(g.remove_redundancy()?));
         }
         // Odometer, last axis fastest.
         let mut a = m;
@@ -388,7 +390,7 @@ pub fn grid_classes(
     abs: &Abstraction,
     cell: &Cell,
     ts: &[usize],
-    grid: &[Polytope],
+    grid: &[Arc<Polytope>],
 ) -> Result<Vec<InputClass>> {
     grid_classes_with(system, abs, cell, ts, grid, true)
 }
@@ -400,7 +402,7 @@ pub fn grid_classes_with(
     abs: &Abstraction,
     cell: &Cell,
     ts: &[usize],
-    grid: &[Polytope],
+    grid: &[Arc<Polytope>],
     fast: bool,
 ) -> Result<Vec<InputClass>> {
     grid_classes_at(system, abs, cell, ts, grid, fast, None)
@@ -446,7 +448,7 @@ fn grid_classes_at(
     abs: &Abstraction,
     cell: &Cell,
     ts: &[usize],
-    grid: &[Polytope],
+    grid: &[Arc<Polytope>],
     fast: bool,
     vertices: Option<&LazyVertices>,
 ) -> Result<Vec<InputClass>> {
@@ -497,7 +499,7 @@ fn grid_classes_at(
         .collect()
     };
     let label_boxes = boxes(&mut ts.iter().map(|&t| &abs.transitions[t].inputs));
-    let grid_boxes = boxes(&mut grid.iter());
+    let grid_boxes = boxes(&mut grid.iter().map(|g| &**g));
     // Outside the planar path, with at most `MAX_VERTEX_CLASS_INPUTS` inputs: the labels and
     // exits with their vertices, found once per cell, so that `G ∩ V` is decided by clipping
     // V's vertices with G's few rows instead of two LPs per pair (see `UClip`).
