@@ -327,6 +327,16 @@ impl<'a, B: Backend> Adaptive<'a, B> {
         self.refine_with(&slots, RefineOperator::Split, &axes)
     }
 
+    /// [`Adaptive::refine`] by Split, the cells of `axes` cut at the midpoint of their box
+    /// along the axis given there, the other picks by the split policy.
+    pub fn refine_split(
+        &mut self,
+        picked: &[usize],
+        axes: &BTreeMap<usize, usize>,
+    ) -> GResult<RefineStep> {
+        self.refine_with(picked, RefineOperator::Split, axes)
+    }
+
     fn refine_with(
         &mut self,
         picked: &[usize],
@@ -661,6 +671,11 @@ impl<'a, B: Backend> Adaptive<'a, B> {
             .into_iter()
             .map(|(_, m)| self.b.image_box(m, &it.c))
             .collect()
+    }
+
+    /// The mode of a live cell (under the first value of the discrete input, if any).
+    pub fn mode(&self, slot: usize) -> usize {
+        self.node(slot).item.mode
     }
 
     /// The bounding box of a live cell, `(lo, hi)`.

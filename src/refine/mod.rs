@@ -17,6 +17,7 @@
 //! Rounds are deterministic: the picks are sorted by a key of the cells' volumes and names,
 //! and the abstraction collects its parallel work in slot order.
 
+mod cut;
 mod omega;
 mod omega_select;
 mod rounds;

@@ -15,18 +15,19 @@
 //!    or [`Rounds::refine_picks`] (finer inputs where they win a cell at once, cuts
 //!    elsewhere).
 
-use super::select;
 use super::slot_game::{self, SlotGame};
+use super::{cut, select};
 use super::{
-    paper_losing, refine_inputs, solve_game, Cached, solve_paper, update_classes, Delta, RefineError,
-    RefineOptions, Refined, SlotClasses, StopReason, Task, TaskGame, GAIN_TOL, TRACE_VAR,
+    paper_losing, refine_inputs, solve_game, solve_paper, update_classes, Cached, Delta,
+    RefineError, RefineOptions, Refined, SlotClasses, StopReason, Task, TaskGame, GAIN_TOL,
+    TRACE_VAR,
 };
 use crate::abstraction::adaptive::{Adaptive, RefineOperator, RefineStep};
 use crate::abstraction::{Abstraction, AbstractionError, Backend, RoundStats};
 use crate::model::{Semantics, System};
 use crate::polytope::{Norm, Polytope, PolytopeError};
 use crate::synthesis::{self, Controller, SynthesisError};
-use std::collections::{BTreeSet, HashMap};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::time::Instant;
 
 /// How close the sum of X_0's cell volumes must be to their union's volume (as fractions of
@@ -267,7 +268,8 @@ impl<'r, B: Backend> Rounds<'r, B> {
             if self.opts.verify_game {
                 for (task, g) in self.tasks.iter().zip(&self.games) {
                     if let Some((g, _)) = g {
-                        let c = solve_game(self.sys, abs, slots, task, Cached::Shared(&self.cache))?;
+                        let c =
+                            solve_game(self.sys, abs, slots, task, Cached::Shared(&self.cache))?;
                         self.mismatches += game_mismatches(g, &c, slots);
                     }
                 }
@@ -498,10 +500,25 @@ impl<'r, B: Backend> Rounds<'r, B> {
         } else {
             picks
         };
-        let step = self
-            .ad
-            .refine(&picks, self.opts.operator)
-            .map_err(|e| geo(self.sys, e))?;
+        let step = match self.opts.operator {
+            RefineOperator::Split => {
+                let games: Vec<_> = self
+                    .tasks
+                    .iter()
+                    .zip(&self.games)
+                    .filter_map(|(t, g)| Some((&g.as_ref()?.0, self.cache.get(&t.grid)?)))
+                    .collect();
+                let axes: BTreeMap<usize, usize> = picks
+                    .iter()
+                    .copied()
+                    .zip(cut::cut_axes(self.sys, &self.ad, &games, &picks))
+                    .filter_map(|(s, a)| Some((s, a?)))
+                    .collect();
+                self.ad.refine_split(&picks, &axes)
+            }
+            op => self.ad.refine(&picks, op),
+        }
+        .map_err(|e| geo(self.sys, e))?;
         for by_slot in self.levels.values_mut() {
             for (p, cs) in &step.children {
                 if let Some(l) = by_slot.remove(p) {
