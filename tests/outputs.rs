@@ -638,3 +638,109 @@ fn outputs_read_back_from_one_to_six_dimensions() {
     }
     assert_eq!(done.len(), 4 * 4 + 2, "{done:?}");
 }
+
+/// The vertices of `{x : A x <= b}` by brute force, independently of the engine: every
+/// `n`-subset of rows solved (LU), kept when it satisfies every row within `tol`, duplicates
+/// merged.
+fn brute_vertices(a: &[Vec<f64>], b: &[f64], tol: f64) -> Vec<Vec<f64>> {
+    let (m, n) = (a.len(), a[0].len());
+    let mut out: Vec<Vec<f64>> = Vec::new();
+    let mut idx: Vec<usize> = (0..n).collect();
+    loop {
+        let mat = nalgebra::DMatrix::from_fn(n, n, |r, c| a[idx[r]][c]);
+        let rhs = nalgebra::DVector::from_fn(n, |r, _| b[idx[r]]);
+        if let Some(x) = mat.lu().solve(&rhs) {
+            let x: Vec<f64> = x.iter().copied().collect();
+            let inside =
+                (0..m).all(|r| a[r].iter().zip(&x).map(|(p, q)| p * q).sum::<f64>() <= b[r] + tol);
+            let fresh = !out
+                .iter()
+                .any(|v| v.iter().zip(&x).all(|(p, q)| (p - q).abs() <= 1e3 * tol));
+            if inside && fresh && x.iter().all(|v| v.is_finite()) {
+                out.push(x);
+            }
+        }
+        // the next n-subset in lexicographic order
+        let Some(i) = (0..n).rev().find(|&i| idx[i] < m - n + i) else {
+            return out;
+        };
+        idx[i] += 1;
+        for j in i + 1..n {
+            idx[j] = idx[j - 1] + 1;
+        }
+    }
+}
+
+/// Issue 21: 5-D and 6-D systems compile at order 1 with `--emit json`; every file validates
+/// against its schema, and every cell's `vertices` (written in every dimension, at most
+/// `MAX_WRITTEN_VERTICES`) are exactly those of its rows `A`, `b` found by brute force.
+#[test]
+fn five_and_six_dimensional_systems_write_their_vertices() {
+    for (file, sys, n) in [("five_dim", "five", 5), ("six_dim", "six", 6)] {
+        let out = tmp(&format!("vertices_{n}"));
+        let f = root().join(format!("tests/nd/{file}.pwa"));
+        let o = pwac(&[
+            "compile",
+            f.to_str().unwrap(),
+            "--order",
+            "1",
+            "--emit",
+            "json",
+            "--out-dir",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{n}-D: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let files = snapshot(&out);
+        assert_eq!(files.len(), 3, "{n}-D: {:?}", files.keys());
+        for (name, (bytes, _)) in &files {
+            let v: Value = serde_json::from_slice(bytes).unwrap();
+            let kind = v["format"].as_str().unwrap().trim_start_matches("pwac-");
+            let errors = validate(&schema(kind), &v);
+            assert!(errors.is_empty(), "{n}-D {name}: {errors:?}");
+        }
+        let abs: Value =
+            serde_json::from_slice(&files[&format!("{sys}.abstraction.json")].0).unwrap();
+        let (mut cells, mut vertices) = (0, 0);
+        for s in abs["states"].as_array().unwrap() {
+            if s["mode"].is_null() {
+                continue; // the remainder has no geometry
+            }
+            let num = |v: &Value| v.as_f64().unwrap();
+            let a: Vec<Vec<f64>> = s["A"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|r| r.as_array().unwrap().iter().map(num).collect())
+                .collect();
+            let b: Vec<f64> = s["b"].as_array().unwrap().iter().map(num).collect();
+            let written: Vec<Vec<f64>> = s["vertices"]
+                .as_array()
+                .unwrap_or_else(|| panic!("{n}-D {}: no vertices", s["name"]))
+                .iter()
+                .map(|r| r.as_array().unwrap().iter().map(num).collect())
+                .collect();
+            // The files round to 9 decimals.
+            let brute = brute_vertices(&a, &b, 1e-7);
+            assert_eq!(written.len(), brute.len(), "{n}-D {}", s["name"]);
+            for w in &written {
+                assert!(
+                    brute
+                        .iter()
+                        .any(|v| v.iter().zip(w).all(|(p, q)| (p - q).abs() <= 1e-6)),
+                    "{n}-D {}: {w:?} is no vertex",
+                    s["name"]
+                );
+            }
+            cells += 1;
+            vertices += written.len();
+        }
+        eprintln!("{n}-D: {cells} cells, {vertices} vertices, each checked by brute force");
+        assert!(cells > 100, "{n}-D: {cells} cells");
+        let _ = std::fs::remove_dir_all(&out);
+    }
+}

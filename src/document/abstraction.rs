@@ -106,7 +106,8 @@ pub struct StateDoc {
     pub a: Option<MatrixDoc>,
     /// Its right-hand sides.
     pub b: Option<Vec<Num>>,
-    /// Its vertices (2-D: counter-clockwise from the lowest-leftmost).
+    /// Its vertices (2-D: counter-clockwise from the lowest-leftmost; otherwise sorted);
+    /// `None` for the remainder and for a cell written by its rows alone (too many vertices).
     pub vertices: Option<Vec<Vec<Num>>>,
     /// Its volume (`null` when it cannot be computed: the remainder above 3-D).
     pub volume: Option<Num>,

@@ -146,6 +146,58 @@ pub fn remainder_volume(sys: &System, abs: &Abstraction) -> Result<f64, Polytope
     Ok((sys.x.volume()? - polytope::union_volume(&polys)?).max(0.0))
 }
 
+/// The most vertices a state's `vertices` lists: a cell with more is written by its rows
+/// (`A`, `b`) alone, so that one cell cannot swell the file (a 6-D box has 64; a cell cut by
+/// slanted pre-sets in 6-D has a few hundred).
+pub const MAX_WRITTEN_VERTICES: usize = 1024;
+
+/// The largest dimension whose cells' vertices `Polytope::vertices` enumerates itself; above
+/// it they come from X's vertex-and-facet form ([`x_vrep`]) clipped by the cell's rows.
+const MAX_ENUMERATED_DIM: usize = 4;
+
+/// X's vertex-and-facet form at the system's scale, the start of every clip of
+/// [`written_vertices`] above [`MAX_ENUMERATED_DIM`].
+fn x_vrep(sys: &System) -> Result<polytope::VPoly, PolytopeError> {
+    let x0 = polytope::VPoly::from_bounded_rows(&sys.x, 1.0)?.ok_or(PolytopeError::Empty)?;
+    let (lo, hi) = x0.bbox();
+    let scale = polytope::system_scale(&lo, &hi);
+    polytope::VPoly::from_bounded_rows(&sys.x, scale)?.ok_or(PolytopeError::Empty)
+}
+
+/// The vertices a state writes: in 1-D to 4-D those of [`vertices_of`]; above, X's
+/// vertex-and-facet form `x` clipped by the cell's rows (every cell lies in X), sorted
+/// lexicographically. `None` (the cell is written by its rows alone) when it has more than
+/// [`MAX_WRITTEN_VERTICES`] vertices, or when the enumeration would pass the engine's work
+/// bound (`pwac::polytope::too_complex`).
+fn written_vertices(
+    x: Option<&polytope::VPoly>,
+    p: &polytope::Polytope,
+) -> Result<Option<Vec<Vec<f64>>>, PolytopeError> {
+    let vs = match x {
+        None => vertices_of(p),
+        Some(x) => {
+            let rows: Vec<(Vec<f64>, f64)> = (0..p.n_rows())
+                .map(|r| (p.a().row(r).iter().copied().collect(), p.b()[r]))
+                .collect();
+            x.clip(&rows).map(|v| {
+                let mut vs = v.map(|v| v.vertices().to_vec()).unwrap_or_default();
+                vs.sort_by(|a, b| {
+                    a.iter()
+                        .zip(b)
+                        .map(|(x, y)| (x + 0.0).total_cmp(&(y + 0.0)))
+                        .fold(std::cmp::Ordering::Equal, std::cmp::Ordering::then)
+                });
+                vs
+            })
+        }
+    };
+    match vs {
+        Ok(vs) if vs.len() <= MAX_WRITTEN_VERTICES => Ok(Some(vs)),
+        Ok(_) | Err(PolytopeError::TooComplex { .. }) => Ok(None),
+        Err(e) => Err(e),
+    }
+}
+
 /// The states in file order: sorted by name, each with its id in the [`Abstraction`].
 pub fn states_by_name(abs: &Abstraction) -> Vec<usize> {
     let n = abs.cells.len() + usize::from(abs.remainder.is_some());
@@ -205,6 +257,10 @@ fn abstraction_head(
         })
         .collect();
     let mut states = Vec::with_capacity(abs.cells.len() + 1);
+    // Above 4-D the cells' vertices come from X's vertex-and-facet form clipped by their rows.
+    let x_vertices = (sys.x.dim() > MAX_ENUMERATED_DIM)
+        .then(|| x_vrep(sys))
+        .transpose()?;
     for id in states_by_name(abs) {
         let Some(c) = abs.cells.get(id) else {
             states.push(StateDoc {
@@ -233,12 +289,8 @@ fn abstraction_head(
                 .collect(),
             a: Some(p.a),
             b: Some(p.b),
-            // The vertex engine stops at 4-D: above, a cell is written by its rows alone.
-            vertices: match vertices_of(&c.poly) {
-                Ok(vs) => Some(vs.into_iter().map(nums).collect()),
-                Err(PolytopeError::UnsupportedDimension { .. }) => None,
-                Err(e) => return Err(e),
-            },
+            vertices: written_vertices(x_vertices.as_ref(), &c.poly)?
+                .map(|vs| vs.into_iter().map(nums).collect()),
             volume: Some(Num(c.volume)),
             exits: c.exits.iter().map(input_set_doc).collect(),
             choices: sys.switch.as_ref().map(|sw| {
