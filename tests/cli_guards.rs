@@ -1,7 +1,8 @@
 //! `pwac compile`: no flag may take the machine down. Every flag is bounded, what needs no
 //! geometry is checked before anything is built, the memory budget stops a run with a coded
-//! diagnostic (also under `ulimit -v`, without an abort), and the exit codes and summary
-//! options (`--emit none`, `--require-realizable`, the size warning) behave as documented.
+//! diagnostic (also under `ulimit -v`, without an abort), `--max-seconds` ends every run in
+//! time, no failed run leaves a partial file, and the exit codes and summary options
+//! (`--emit none`, `--require-realizable`, the size warning) behave as documented.
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,
@@ -297,22 +298,24 @@ fn no_abort_under_an_address_space_limit() {
     assert!(err.contains("best Gran"), "{err}");
 }
 
+fn grid16() -> String {
+    root().join("benches/data/grid16.pwa").display().to_string()
+}
+
+/// `visit12` of `benches/data/grid16.pwa` within a memory budget of 64 MiB, with `extra` flags.
+fn visit12_in_64m(extra: &[&str]) -> Output {
+    let f = grid16();
+    let mut args = vec!["compile", &f, "--spec", "visit12", "--max-memory", "64M"];
+    args.extend_from_slice(extra);
+    pwac(&args)
+}
+
 /// The game's product (cells × automaton states) is estimated before it is allocated:
 /// `F a0 & … & F a11` on the 16 cells of `benches/data/grid16.pwa` has 16 × 4,096 product
 /// states, about 128 MiB at the estimate's cost, more than a budget of 64 MiB.
 #[test]
 fn the_memory_budget_covers_the_game_product() {
-    let f = root().join("benches/data/grid16.pwa").display().to_string();
-    let o = pwac(&[
-        "compile",
-        &f,
-        "--spec",
-        "visit12",
-        "--max-memory",
-        "64M",
-        "--emit",
-        "none",
-    ]);
+    let o = visit12_in_64m(&["--emit", "none"]);
     let (out, err) = text(&o);
     assert_eq!(o.status.code(), Some(1), "{out}{err}");
     assert!(err.contains("pwac::synthesis::too_much_memory"), "{err}");
@@ -322,6 +325,7 @@ fn the_memory_budget_covers_the_game_product() {
     );
     assert!(err.contains("more than the budget of 64 MiB"), "{err}");
     // Within the default budget it compiles, and wins everywhere.
+    let f = grid16();
     let o = pwac(&["compile", &f, "--spec", "visit12", "--emit", "none"]);
     let (out, err) = text(&o);
     assert_eq!(o.status.code(), Some(0), "{out}{err}");
@@ -347,4 +351,161 @@ fn no_abort_in_the_game_under_an_address_space_limit() {
     assert_eq!(o.status.code(), Some(1), "{out}{err}");
     assert!(err.contains("pwac::synthesis::too_much_memory"), "{err}");
     assert!(!err.contains("memory allocation"), "{err}");
+}
+
+/// A 3-D integrator `x+ = x + u + w` among two plates (issue 21's kind): its order 3 takes
+/// minutes, and its refinement goes on far past a budget of seconds.
+const PLATES_3D: &str = "system plates {
+    state x1 in [0, 4], x2 in [0, 4], x3 in [0, 4];
+    input u1 in [-0.4, 0.4], u2 in [-0.4, 0.4], u3 in [-0.4, 0.4];
+    disturbance w1 in [-0.05, 0.05], w2 in [-0.05, 0.05], w3 in [-0.05, 0.05];
+    region goal = { x1 >= 3.2, x2 >= 3.2, x3 >= 3.2 };
+    region plate1 = { 1.8 <= x1 <= 2.2, x2 <= 3 };
+    region plate2 = { 1.8 <= x2 <= 2.2, x3 >= 1 };
+    mode m on { x1 <= 4 } { x' = x + u + w; }
+}
+spec reach for plates = !(plate1 | plate2) U goal;
+controller for plates { inputs grid 4; }
+";
+
+/// The seconds a run may take beyond `1.1 T`: starting the process, reading the file and
+/// ending it (measured at a few milliseconds alone; the allowance is for a loaded 2-core CI
+/// machine).
+const START_ALLOWANCE: f64 = 0.5;
+
+/// What a stopped or failed run may leave in `dir`: no temporary file, no empty file, and
+/// every JSON file whole (it parses). Returns the names of the files.
+fn only_whole_files(dir: &Path) -> Vec<String> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut names = Vec::new();
+    for e in entries {
+        let p = e.unwrap().path();
+        let name = p.file_name().unwrap().to_string_lossy().into_owned();
+        assert!(
+            !name.contains("pwac-tmp"),
+            "a temporary file is left: {name}"
+        );
+        if p.is_dir() {
+            continue;
+        }
+        let bytes = std::fs::read(&p).unwrap();
+        assert!(!bytes.is_empty(), "an empty file is left: {name}");
+        if name.ends_with(".json") {
+            serde_json::from_slice::<serde_json::Value>(&bytes)
+                .unwrap_or_else(|e| panic!("{name} is not whole: {e}"));
+        }
+        names.push(name);
+    }
+    names.sort();
+    names
+}
+
+/// Issue 21: `--max-seconds T` ends every run within `1.1 T` (+ [`START_ALLOWANCE`]):
+/// a uniform order 3 that takes minutes is stopped with `pwac::cli::out_of_time` and leaves
+/// nothing; refinements whose single round outlasts the budget (`tests/nd/four_dim.pwa`
+/// took 1.75 s for T = 1 before the watchdog) end either with a cover reported as stopped by
+/// the budget, its files whole, or with the coded error.
+#[test]
+fn the_time_budget_ends_every_run() {
+    let dir = tmp("budget");
+    std::fs::create_dir_all(&dir).unwrap();
+    let plates = dir.join("plates.pwa");
+    std::fs::write(&plates, PLATES_3D).unwrap();
+    let plates = plates.display().to_string();
+    let four = root().join("tests/nd/four_dim.pwa").display().to_string();
+    let runs: [(&str, &[&str], f64); 4] = [
+        ("uniform", &[&plates, "--order", "3"], 2.0),
+        ("refine", &[&plates, "--refine"], 2.0),
+        (
+            "refine_grid",
+            &[&plates, "--refine", "--inputs-grid", "8"],
+            1.0,
+        ),
+        ("refine_4d", &[&four, "--refine"], 1.0),
+    ];
+    for (what, args, budget) in runs {
+        let out = dir.join(what);
+        let t = budget.to_string();
+        let out_s = out.display().to_string();
+        let mut all = vec!["compile"];
+        all.extend_from_slice(args);
+        all.extend_from_slice(&["--max-seconds", &t, "--emit", "json", "--out-dir", &out_s]);
+        let t0 = Instant::now();
+        let o = pwac(&all);
+        let secs = t0.elapsed().as_secs_f64();
+        let (stdout, err) = text(&o);
+        eprintln!(
+            "{what}: T = {budget} s, {secs:.2} s, exit {:?}",
+            o.status.code()
+        );
+        assert!(
+            secs <= 1.1 * budget + START_ALLOWANCE,
+            "{what}: {secs:.2} s for a budget of {budget} s\n{stdout}{err}"
+        );
+        let files = only_whole_files(&out);
+        match o.status.code() {
+            Some(0) => {
+                assert_ne!(what, "uniform", "order 3 cannot finish in {budget} s");
+                assert!(
+                    stdout.contains("refinement stopped: the time budget is spent"),
+                    "{what}: {stdout}"
+                );
+                assert_eq!(files.len(), 3, "{what}: {files:?}");
+            }
+            Some(1) => {
+                assert!(err.contains("pwac::cli::out_of_time"), "{what}: {err}");
+                assert!(
+                    err.contains(&format!("its budget of `--max-seconds {t}`")),
+                    "{what}: {err}"
+                );
+                if what == "uniform" {
+                    assert!(files.is_empty(), "{what}: {files:?}");
+                    assert!(!out.exists(), "{what}: the directory it made is left");
+                    assert!(!stdout.contains("\n    3  "), "order 3 was built: {stdout}");
+                }
+            }
+            c => panic!("{what}: exit {c:?}\n{stdout}{err}"),
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// No failed run leaves an empty or partial file: a run that stops on a resource limit after
+/// its abstraction is written keeps that file whole and writes nothing of the failing spec,
+/// and a write that fails (its name is taken by a directory) leaves no temporary file.
+#[test]
+fn failed_runs_leave_only_whole_files() {
+    let out = tmp("partial_memory");
+    let out_s = out.display().to_string();
+    let o = visit12_in_64m(&["--emit", "json", "--out-dir", &out_s]);
+    let (stdout, err) = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{stdout}{err}");
+    assert!(err.contains("pwac::synthesis::too_much_memory"), "{err}");
+    let files = only_whole_files(&out);
+    assert!(
+        files.iter().all(|n| !n.contains("visit12")),
+        "the failing spec wrote {files:?}"
+    );
+    let _ = std::fs::remove_dir_all(&out);
+
+    let out = tmp("partial_write");
+    let taken = out.join("pola2013.tour.controller.json");
+    std::fs::create_dir_all(taken.join("inside")).unwrap();
+    let out_s = out.display().to_string();
+    let o = pwac(&["compile", &pola(), "--emit", "json", "--out-dir", &out_s]);
+    let (stdout, err) = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{stdout}{err}");
+    assert!(err.contains("pwac::io::write"), "{err}");
+    let files = only_whole_files(&out);
+    assert!(
+        files.contains(&"pola2013.abstraction.json".to_string()),
+        "{files:?}"
+    );
+    assert!(
+        taken.join("inside").is_dir(),
+        "the directory in the way is untouched"
+    );
+    let _ = std::fs::remove_dir_all(&out);
 }

@@ -317,8 +317,9 @@ fn max_states_bounds_order_zero() {
     assert!(err.contains("order 0 of `a` has 2 states"), "{err}");
 }
 
-/// Item 7: the flags that only refinement reads are warned about without `--refine`, and
-/// `--spec X` builds only the system of X.
+/// Item 7: the flags that only refinement reads are warned about without `--refine` (not
+/// `--max-seconds`, which bounds every `compile` run), and `--spec X` builds only the system
+/// of X.
 #[test]
 fn refinement_flags_warn_without_refine_and_spec_builds_one_system() {
     let out = tmp("flags_out");
@@ -344,7 +345,7 @@ fn refinement_flags_warn_without_refine_and_spec_builds_one_system() {
     );
     assert_eq!(code, 0, "{err}");
     assert!(
-        err.contains("warning: `--max-seconds`, `--refine-with` are read only by spec-guided refinement, and system `b` is built uniformly"),
+        err.contains("warning: `--refine-with` is read only by spec-guided refinement, and system `b` is built uniformly"),
         "{err}"
     );
     assert!(stdout.contains("system `b`"), "{stdout}");

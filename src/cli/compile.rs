@@ -33,6 +33,7 @@ use std::path::{Path, PathBuf};
 
 /// Runs `pwac compile`; returns the exit code. A run that fails leaves no directory it made.
 pub fn run(args: &CompileArgs) -> i32 {
+    let start = std::time::Instant::now();
     if !args.check {
         super::outputs::on_interrupt();
     }
@@ -43,7 +44,7 @@ pub fn run(args: &CompileArgs) -> i32 {
         .take_while(|d| !d.as_os_str().is_empty() && !d.exists())
         .map(Path::to_path_buf)
         .collect();
-    let code = compile(args);
+    let code = compile(args, start, &made);
     if code != EXIT_OK && code != EXIT_UNREALIZABLE {
         // `remove_dir` removes empty directories only: files written stay.
         for d in &made {
@@ -55,8 +56,8 @@ pub fn run(args: &CompileArgs) -> i32 {
     code
 }
 
-/// The run of [`run`].
-fn compile(args: &CompileArgs) -> i32 {
+/// The run of [`run`], started at `start`; `made` are the directories it may create.
+fn compile(args: &CompileArgs, start: std::time::Instant, made: &[PathBuf]) -> i32 {
     if let Some(code) = check_usage(args).or_else(|| super::check_outputs::usage(args)) {
         return code;
     }
@@ -83,6 +84,9 @@ fn compile(args: &CompileArgs) -> i32 {
     }
     if let Some(code) = validate(args, &program, &name, &source) {
         return code;
+    }
+    if let Some(t) = budget(args) {
+        super::outputs::on_deadline(start, t, made.to_vec());
     }
     let pool = match args.threads {
         Some(n) => match rayon::ThreadPoolBuilder::new().num_threads(n).build() {
@@ -113,7 +117,7 @@ fn compile(args: &CompileArgs) -> i32 {
         if args.spec.is_some() && specs.is_empty() {
             continue;
         }
-        super::refine::warn_unread_flags(&args.build, sys);
+        super::refine::warn_unread_flags(&args.build, sys, true);
         let ctx = Context {
             args,
             pool: pool.as_ref(),
@@ -145,6 +149,12 @@ fn compile(args: &CompileArgs) -> i32 {
         return EXIT_UNREALIZABLE;
     }
     code
+}
+
+/// The seconds the whole run may take: `--max-seconds` when given (the file's `max_seconds`
+/// bounds only its refinement rounds). [`super::outputs::on_deadline`] holds the run to it.
+fn budget(args: &CompileArgs) -> Option<f64> {
+    args.overrides().max_seconds
 }
 
 /// What the stages of every system share.

@@ -55,6 +55,23 @@ pub enum RunError {
         /// What could not be written, and the system's error.
         reason: String,
     },
+    /// The run outlasted `--max-seconds` (and its grace) and was stopped by the watchdog.
+    #[error(
+        "the run was stopped after {elapsed:.2} s: it passed its budget of `--max-seconds {seconds}`; \
+         every file already written is complete ({discarded} unfinished file(s) discarded)"
+    )]
+    #[diagnostic(
+        code(pwac::cli::out_of_time),
+        help("raise `--max-seconds`, or ask for less: a lower `--order`, `--max-states` or a coarser `--inputs-grid`")
+    )]
+    OutOfTime {
+        /// The budget, in seconds.
+        seconds: f64,
+        /// The seconds since the run started.
+        elapsed: f64,
+        /// The temporary files of the writes under way, removed.
+        discarded: usize,
+    },
     /// `compile --check` found outputs that differ from a fresh build.
     #[error(
         "the outputs in `{dir}` are stale ({changed} changed, {missing} missing, {stale} stale){why}"

@@ -116,7 +116,10 @@ pub struct BuildArgs {
     /// With refinement: stop when every controller covers P percent of X (default 100).
     #[arg(long, value_name = "P", value_parser = percent)]
     pub target_coverage: Option<f64>,
-    /// With refinement: start no round after T seconds (default 60).
+    /// With refinement: start no round after T seconds (default 60; `compile` starts none
+    /// after 0.9 T). `compile` ends every run, refined or not, within T plus 10 %: one still
+    /// working at T plus 5 % is stopped with `pwac::cli::out_of_time`, every file already
+    /// written complete.
     #[arg(long, value_name = "T", value_parser = seconds)]
     pub max_seconds: Option<f64>,
     /// With refinement: how a picked cell is replaced (default split).

@@ -6,8 +6,10 @@
 //! file beside it (same directory, so the rename stays on one file system) and renamed over
 //! the final name only when complete. A failed write removes its temporary file. On SIGINT
 //! ([`on_interrupt`]) the handler removes the temporary files of the writes under way, says
-//! "interrupted" and exits with [`EXIT_INTERRUPTED`]; the rename and the handler take one
-//! lock, so each output file is either the old one or the complete new one, never a part.
+//! "interrupted" and exits with [`EXIT_INTERRUPTED`]; the watchdog of `--max-seconds`
+//! ([`on_deadline`]) does the same when the budget is spent. The rename, the handler and the
+//! watchdog take one lock, so each output file is either the old one or the complete new one,
+//! never a part.
 
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -40,6 +42,55 @@ pub fn on_interrupt() {
         })
         .is_ok()
     });
+}
+
+/// How far past `--max-seconds T` the watchdog of [`on_deadline`] lets a run go, as a share
+/// of T: the run's own stops (refinement starts no round after T) come first; this is the
+/// backstop of a round, a solve or a write that outlasts them. It is half of the 10 % the
+/// budget promises, the other half left for ending the process.
+pub const DEADLINE_GRACE: f64 = 0.05;
+
+/// Starts the watchdog of `--max-seconds`: at `start + seconds × (1 + DEADLINE_GRACE)` it
+/// takes the lock of the renames, removes the temporary files of the writes under way and the
+/// directories of `made` (deepest first) that are still empty, reports `pwac::cli::out_of_time`
+/// and exits with [`super::EXIT_INPUT`]; the files already renamed are complete. A run that
+/// ends first never hears of it (the thread dies with the process).
+pub fn on_deadline(start: std::time::Instant, seconds: f64, made: Vec<PathBuf>) {
+    let budget = std::time::Duration::from_secs_f64(seconds * (1.0 + DEADLINE_GRACE));
+    let spawned = std::thread::Builder::new()
+        .name("pwac-deadline".into())
+        .spawn(move || {
+            let end = start + budget;
+            // `sleep` may wake early (signals): sleep again until the end has passed.
+            loop {
+                let now = std::time::Instant::now();
+                if now >= end {
+                    break;
+                }
+                std::thread::sleep(end - now);
+            }
+            // Held until the process ends: no rename can follow.
+            let pending = PENDING.lock().unwrap_or_else(|e| e.into_inner());
+            for p in pending.iter() {
+                let _ = std::fs::remove_file(p);
+            }
+            // `remove_dir` removes empty directories only: files written stay.
+            for d in &made {
+                if std::fs::remove_dir(d).is_err() {
+                    break;
+                }
+            }
+            super::error::RunError::OutOfTime {
+                seconds,
+                elapsed: start.elapsed().as_secs_f64(),
+                discarded: pending.len(),
+            }
+            .report();
+            std::process::exit(super::EXIT_INPUT);
+        });
+    if spawned.is_err() {
+        eprintln!("warning: cannot start the watchdog of `--max-seconds`: the run is not bounded");
+    }
 }
 
 /// The temporary file of `path`: a hidden name in the same directory, unique per process.

@@ -60,12 +60,24 @@ pub fn run(
     };
     let opts = RefineOptions {
         round_done: Some(&row),
+        // Under the watchdog of `--max-seconds`, the rounds leave a share of the budget to
+        // the final solve and the files.
+        max_seconds: if args.build.max_seconds.is_some() {
+            opts.max_seconds * (1.0 - FINISH_RESERVE)
+        } else {
+            opts.max_seconds
+        },
         ..opts
     };
     let out = refine::refine(sys, &tasks, &opts).map_err(RefineStageError::Refine)?;
     println!("refinement stopped: {}", out.stop.text());
     Ok(out)
 }
+
+/// The share of `--max-seconds` the refinement rounds leave to what follows them (the final
+/// solve of each spec and the files), so that a run ends before the watchdog
+/// ([`super::outputs::on_deadline`]) stops it.
+pub const FINISH_RESERVE: f64 = 0.1;
 
 /// A failure of the refinement stage.
 #[derive(Debug)]
@@ -78,13 +90,18 @@ pub enum RefineStageError {
 
 /// Warns, on stderr, about the flags that only refinement reads when `sys` is not refined
 /// (no `--refine`, no `refine;` in its `abstraction` block): they would be ignored silently.
-pub fn warn_unread_flags(build: &super::BuildArgs, sys: &System) {
+/// `--max-seconds` is one of them unless `bounds_every_run` (`compile`, whose watchdog holds
+/// every run to it).
+pub fn warn_unread_flags(build: &super::BuildArgs, sys: &System, bounds_every_run: bool) {
     if pipeline::refine_wanted(&build.overrides(), sys) {
         return;
     }
     let given: Vec<&str> = [
         (build.target_coverage.is_some(), "`--target-coverage`"),
-        (build.max_seconds.is_some(), "`--max-seconds`"),
+        (
+            build.max_seconds.is_some() && !bounds_every_run,
+            "`--max-seconds`",
+        ),
         (build.refine_with.is_some(), "`--refine-with`"),
         (build.no_refine_inputs, "`--no-refine-inputs`"),
     ]

@@ -462,7 +462,7 @@ fn replay_for(
         return read_replay(args, sys, spec, cpath);
     }
     // The file's settings (order, split, bounds) as `compile` resolves them.
-    super::refine::warn_unread_flags(&args.build, sys);
+    super::refine::warn_unread_flags(&args.build, sys, false);
     let overrides = args.build.overrides();
     let plan = pipeline::plan(&overrides, sys);
     let (abs, solved) = if pipeline::refine_wanted(&overrides, sys) {
