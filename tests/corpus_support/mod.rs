@@ -1046,6 +1046,11 @@ pub static SOLVER_FAILURES: std::sync::atomic::AtomicUsize = std::sync::atomic::
 
 /// The Chebyshev radius of `{a · x <= b}` (`None` when empty), by one LP.
 pub fn cheb_radius(rows: &[Row]) -> Option<f64> {
+    cheb_ball(rows).map(|(_, r)| r)
+}
+
+/// The Chebyshev ball `(c, r)` of `{x : rows}` (the checker's own LP); `None` when empty.
+pub fn cheb_ball(rows: &[Row]) -> Option<(Vec<f64>, f64)> {
     let n = rows.first().map_or(0, |r| r.0.len());
     // variables (c, r): a·c + r‖a‖ <= b, 0 <= r <= big
     let big = 1e6;
@@ -1065,7 +1070,7 @@ pub fn cheb_radius(rows: &[Row]) -> Option<f64> {
     let mut q = vec![0.0; n + 1];
     q[n] = -1.0;
     match solve_conic(n + 1, &q, &lin, &[]) {
-        Conic::Optimal(v) => Some(v[n]),
+        Conic::Optimal(v) => Some((v[..n].to_vec(), v[n])),
         Conic::Infeasible => None,
         Conic::Failed(s) => panic!("checker LP failed: {s}"),
     }
