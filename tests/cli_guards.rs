@@ -353,8 +353,9 @@ fn no_abort_in_the_game_under_an_address_space_limit() {
     assert!(!err.contains("memory allocation"), "{err}");
 }
 
-/// A 3-D integrator `x+ = x + u + w` among two plates (issue 21's kind): its order 3 takes
-/// minutes, and its refinement goes on far past a budget of seconds.
+/// A 3-D integrator `x+ = x + u + w` among two plates (issue 21's kind): its order 3 works
+/// 34 s before it stops at the default transition bound (measured alone on 2 loaded cores),
+/// and its refinement goes on far past a budget of seconds.
 const PLATES_3D: &str = "system plates {
     state x1 in [0, 4], x2 in [0, 4], x3 in [0, 4];
     input u1 in [-0.4, 0.4], u2 in [-0.4, 0.4], u3 in [-0.4, 0.4];
@@ -403,7 +404,7 @@ fn only_whole_files(dir: &Path) -> Vec<String> {
 }
 
 /// Issue 21: `--max-seconds T` ends every run within `1.1 T` (+ [`START_ALLOWANCE`]):
-/// a uniform order 3 that takes minutes is stopped with `pwac::cli::out_of_time` and leaves
+/// a uniform order 3 that works 34 s without the budget is stopped with `pwac::cli::out_of_time` and leaves
 /// nothing; refinements whose single round outlasts the budget (`tests/nd/four_dim.pwa`
 /// took 1.75 s for T = 1 before the watchdog) end either with a cover reported as stopped by
 /// the budget, its files whole, or with the coded error.
