@@ -4,6 +4,7 @@
 //! `benches/data/grid16.pwa` (16 cells, one per region) with `F a0 & … & F a{k-1}`.
 //! At k = 12 the game on the automaton over all letters takes minutes, and at k = 16 that
 //! automaton is refused (3^16 edges), so only "after" runs there.
+#![forbid(unsafe_code)]
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,

@@ -8,6 +8,7 @@
 //! run: pwac's spec-guided refinement up to the 100 × 100 grid's share (85.78 %) with its
 //! states, transitions, seconds and peak resident set (measured first, so the peak is its
 //! own), then per resolution the grid's invariant set and share of X.
+#![forbid(unsafe_code)]
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,

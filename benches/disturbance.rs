@@ -3,6 +3,7 @@
 //! disturbance (`E = I`, `W = 0.05 [-1, 1]^2`) and without it, in the same run: the
 //! abstraction, and the synthesis (grid classes and the game). Not run by the tests:
 //! `cargo bench --bench disturbance`.
+#![forbid(unsafe_code)]
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,

@@ -23,6 +23,7 @@
 //! the stem of a file of `examples/`; BACKEND is `planar` (the automatic choice) or `engine`.
 //! The build runs on the main thread, which is the one worker of rayon's pool, so that
 //! callgrind's `--toggle-collect` of `build_with` sees all of it.
+#![forbid(unsafe_code)]
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,

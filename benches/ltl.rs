@@ -7,6 +7,7 @@
 //! over 16, 32 and 64 propositions. (Coverage over 16 propositions has 3^16 ≈ 43 million
 //! edges, beyond `ltl::MAX_TRANSITIONS`.) Formulas are built in code so that parsing is not
 //! measured.
+#![forbid(unsafe_code)]
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,

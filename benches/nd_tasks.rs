@@ -13,6 +13,7 @@
 //!
 //! `cargo bench --bench nd_tasks` runs every case; `-- NAME` one of them;
 //! `PWAC_BENCH_SECONDS` bounds each refinement (60 s by default).
+#![forbid(unsafe_code)]
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,

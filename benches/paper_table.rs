@@ -1,6 +1,7 @@
 //! The paper's Table: the example of Section VII abstracted at each order 1..6 (criterion,
 //! small samples), single-threaded and with two threads, plus one printed table of the
 //! figures (states, transitions, Gran, LPs) per order.
+#![forbid(unsafe_code)]
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,

@@ -3,6 +3,7 @@
 //! uniform grid abstraction of similar cell count (SCOTS-style: input points, boxes as
 //! cells), whose winning share is printed beside the refined cover's. The figures of every
 //! round are printed once.
+#![forbid(unsafe_code)]
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,

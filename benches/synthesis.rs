@@ -2,6 +2,7 @@
 //! K_M (`paper`, spec `paper_q`) and the game (`tour`, label components and K×K input grids,
 //! K = 1, 2, 4); and TuLiP's robot at order 2 (`park_then_home`, label components). The
 //! abstraction is built once per order outside the timed closures.
+#![forbid(unsafe_code)]
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,

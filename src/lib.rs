@@ -9,6 +9,7 @@
 //! controller) and [`emit`] (JSON, DOT, SVG); [`pipeline`] decides the settings and the
 //! synthesis of each spec from the flags and the file, [`simulate`] runs the closed loop,
 //! [`export`] turns a controller file into C and [`diff`] compares outputs. The `pwac` binary is a thin [`cli`] over it.
+#![forbid(unsafe_code)]
 
 pub mod abstraction;
 pub mod cli;

@@ -2,6 +2,7 @@
 //! the `*_support` directories are modules they share. One binary links the crate once
 //! instead of once per file (CI time; ARCHITECTURE.md, "Tests"). Run one file's tests with
 //! `cargo test --release --test it FILE::`.
+#![forbid(unsafe_code)]
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,
@@ -40,6 +41,7 @@ mod front_ok;
 mod geometry_corpus_2d;
 mod geometry_corpus_nd;
 mod grid_classes_nd;
+mod house;
 mod layers;
 mod lsp;
 mod ltl_automata;

@@ -37,7 +37,8 @@ fn layer(m: &str) -> Option<usize> {
     LAYERS.iter().position(|l| l.contains(&m))
 }
 
-fn rs_files(dir: &Path, out: &mut Vec<PathBuf>) {
+/// The `.rs` files under `dir`, recursively, in a sorted order.
+pub(crate) fn rs_files(dir: &Path, out: &mut Vec<PathBuf>) {
     let mut entries: Vec<_> = std::fs::read_dir(dir)
         .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
         .map(|e| e.expect("a directory entry").path())

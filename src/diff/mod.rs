@@ -184,7 +184,7 @@ pub struct GroupDelta {
 /// What changed in an abstraction.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct AbstractionDiff {
-    /// What changed in what it was built from, one phrase each ([`provenance`]): the model's
+    /// What changed in what it was built from, one phrase each ([`provenance()`]): the model's
     /// modes, regions and sets, and the settings.
     pub model: Vec<String>,
     /// The other fields of the head that differ (`split`, `order`, …).
@@ -222,7 +222,7 @@ pub struct Counts {
 /// number).
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct AutomatonDiff {
-    /// The spec's rename and formula change ([`provenance`]; automaton files only).
+    /// The spec's rename and formula change ([`provenance()`]; automaton files only).
     pub model: Vec<String>,
     /// Head fields that differ (`kind`, `propositions`, `initial`).
     pub head: Vec<String>,
@@ -239,7 +239,7 @@ pub struct AutomatonDiff {
 /// What changed in a controller.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct ControllerDiff {
-    /// What changed in what it was built from, one phrase each ([`provenance`]): the model,
+    /// What changed in what it was built from, one phrase each ([`provenance()`]): the model,
     /// the spec's formula, the settings.
     pub model: Vec<String>,
     /// Other head fields that differ (`semantics`, `order`, `realizable`, `inputs_grid`, …).

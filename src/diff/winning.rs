@@ -369,7 +369,7 @@ pub fn pieces(old: &ControllerDoc, new: &ControllerDoc) -> Option<Pieces> {
     })
 }
 
-/// The rank of each cell's initial product state (by the replay's rule, as [`winning`]
+/// The rank of each cell's initial product state (by the replay's rule, as `winning`
 /// decides who wins), `None` where it loses: the colours of a picture.
 pub fn initial_ranks(c: &ControllerDoc) -> Vec<Option<usize>> {
     let Some(cells) = &c.cells else {

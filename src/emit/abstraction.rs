@@ -2,7 +2,7 @@
 //!
 //! Both are deterministic and laid out for review: states sorted by their stable name,
 //! transitions by the names of their ends, one record per line ([`super::layout`]), floats
-//! through [`num`]. Wall-clock seconds are the only figures that differ between runs, so the
+//! through [`super::num`]. Wall-clock seconds are the only figures that differ between runs, so the
 //! JSON writes `"seconds": null` unless the caller asks for timings.
 //!
 //! The remainder state (when `X \ ∪X_M` has positive volume) has no geometry: its `mode`,

@@ -1,7 +1,7 @@
 //! One version of a document, analysed: the front end's [`crate::lower::stages`] (the
 //! function `pwac check` runs through `compile_str`), then, as `pwac check` does once the
 //! front end succeeds, the warnings ([`crate::sema::lint`]) and the spec checks that need no
-//! abstraction ([`crate::synthesis::validate`]: co-safety, propositions, `paper` semantics).
+//! abstraction ([`crate::synthesis::validate()`]: co-safety, propositions, `paper` semantics).
 //! The diagnostics are converted to LSP's with the same codes, severities, spans and help.
 
 use super::index::Index;

@@ -14,7 +14,7 @@
 //! as `pwac::ltl::automaton_too_large`.
 //!
 //! The explicit constructions of `nfa`, `dfa` and `guard` (a transition table over all
-//! letters) are kept as the reference of the symbolic ones: [`reference`] builds the same
+//! letters) are kept as the reference of the symbolic ones: [`mod@reference`] builds the same
 //! automata, byte for byte, for up to [`reference::MAX_PROPOSITIONS`] propositions, and the
 //! tests compare the two.
 //!

@@ -19,7 +19,7 @@ impl VPoly {
     /// The projection onto the first `k` (1 or 2) coordinates of the bounded set
     /// `{z : a · z <= b}` (`rows`), from support LPs: an inner hull of points of the
     /// projection grows until the support value of every facet of the hull meets the facet
-    /// (within [`SUPPORT_TOL`] × `scale`), and that hull is the result: its vertices are
+    /// (within `SUPPORT_TOL` × `scale`), and that hull is the result: its vertices are
     /// support points and each of its facets is confirmed by an LP, so it is exact by
     /// construction (within the tolerance, both ways). It costs one LP per facet and per
     /// point added, and no enumeration in the lifted space, whose vertices can be many (the
