@@ -319,25 +319,9 @@ impl<'a, B: Backend> Adaptive<'a, B> {
         self.refine_with(picked, op, &BTreeMap::new())
     }
 
-    /// [`Adaptive::refine`] by Split, each picked cell cut in two at the midpoint of its box
-    /// along its own axis (`(slot, axis)`).
-    pub fn refine_along(&mut self, picked: &[(usize, usize)]) -> GResult<RefineStep> {
-        let slots: Vec<usize> = picked.iter().map(|&(s, _)| s).collect();
-        let axes: BTreeMap<usize, usize> = picked.iter().copied().collect();
-        self.refine_with(&slots, RefineOperator::Split, &axes)
-    }
-
-    /// [`Adaptive::refine`] by Split, the cells of `axes` cut at the midpoint of their box
-    /// along the axis given there, the other picks by the split policy.
-    pub fn refine_split(
-        &mut self,
-        picked: &[usize],
-        axes: &BTreeMap<usize, usize>,
-    ) -> GResult<RefineStep> {
-        self.refine_with(picked, RefineOperator::Split, axes)
-    }
-
-    fn refine_with(
+    /// [`Adaptive::refine`], with the Split pieces of the cells of `axes` cut at the midpoint
+    /// of their box along the axis given there (the other picks by the split policy).
+    pub fn refine_with(
         &mut self,
         picked: &[usize],
         op: RefineOperator,

@@ -136,7 +136,11 @@ pub(super) fn run<B: Backend>(
                 game_mismatches: 0,
             });
         }
-        let step = ad.refine_along(&picks).map_err(geo)?;
+        let slots: Vec<usize> = picks.iter().map(|&(s, _)| s).collect();
+        let axes = picks.iter().copied().collect();
+        let step = ad
+            .refine_with(&slots, RefineOperator::Split, &axes)
+            .map_err(geo)?;
         stats.refined = step.refined;
         stats.seconds = t_round.elapsed().as_secs_f64();
         rate = Some(stats.seconds / (stats.transitions.max(1) as f64));

@@ -514,7 +514,7 @@ impl<'r, B: Backend> Rounds<'r, B> {
                     .zip(cut::cut_axes(self.sys, &self.ad, &games, &picks))
                     .filter_map(|(s, a)| Some((s, a?)))
                     .collect();
-                self.ad.refine_split(&picks, &axes)
+                self.ad.refine_with(&picks, RefineOperator::Split, &axes)
             }
             op => self.ad.refine(&picks, op),
         }

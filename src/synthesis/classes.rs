@@ -49,8 +49,7 @@ pub enum ClassChoice {
 /// One input class of one cell.
 #[derive(Debug, Clone, PartialEq)]
 pub struct InputClass {
-    /// Its inputs: the union of these polytopes (in u-space). Shared: a grid class holds the
-    /// grid's own cell, which every cell of A_M has a class for.
+    /// Its inputs: the union of these polytopes (in u-space); a grid class shares the grid's.
     pub inputs: Vec<Arc<Polytope>>,
     /// The transitions of A_M (indices into `Abstraction::transitions`) its inputs can take.
     pub transitions: Vec<usize>,
@@ -486,8 +485,7 @@ fn grid_classes_at(
             .and_then(|gb| BoxCell::new(system, abs, cell, ts).map(|bc| (gb, bc))),
         _ => None,
     };
-    // Outside the planar path, the boxes of the labels and grid cells, found once: a grid
-    // cell whose box is apart from a label's box is decided without an LP.
+    // Off the planar path, label and grid boxes, found once: apart boxes need no LP.
     let boxes = |ps: &mut dyn Iterator<Item = &Polytope>| -> Vec<Option<BoxBounds>> {
         ps.map(|p| {
             if planar.is_some() || boxy.is_some() || p.dim() == 0 {
