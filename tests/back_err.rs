@@ -214,8 +214,26 @@ fn back_end_error_corpus() {
             case.code
         );
         assert!(err.contains("help:"), "{name}: no help\n{err}");
-        insta::assert_snapshot!(format!("$ pwac {}\n\n{err}", case.args.join(" ")));
+        insta::assert_snapshot!(format!(
+            "$ pwac {}\n\n{}",
+            case.args.join(" "),
+            redact_elapsed(&err)
+        ));
     });
+}
+
+/// The seconds a run stopped by its time budget ran (`pwac::cli::out_of_time`) depend on the
+/// machine: `stopped after 1.05 s` becomes `stopped after [elapsed] s`.
+fn redact_elapsed(err: &str) -> String {
+    const AT: &str = "stopped after ";
+    let Some(i) = err.find(AT) else {
+        return err.to_string();
+    };
+    let start = i + AT.len();
+    let len = err[start..]
+        .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .unwrap_or(0);
+    format!("{}[elapsed]{}", &err[..start], &err[start + len..])
 }
 
 /// Every back-end code declared in `src/` has a corpus file or a reason it has none.

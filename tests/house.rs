@@ -31,7 +31,7 @@ const LONG_FNS: &[(&str, &str, usize)] = &[
     ("src/sema/system.rs", "system", 154),
     ("src/simulate/mod.rs", "drive", 140),
     ("src/simulate/replay.rs", "from_doc", 148),
-    ("src/synthesis/classes.rs", "grid_classes_at", 189),
+    ("src/synthesis/classes.rs", "grid_classes_at", 188),
 ];
 
 /// The files over [`FILE_LINES`] today, as `(file, lines)`, under the same rule.
