@@ -6,8 +6,9 @@
 //! hold); a box whose image leaves X under a mode cannot use that mode. The greatest fixed
 //! point keeps the boxes with a mode whose image meets only kept boxes. Printed once, in one
 //! run: pwac's spec-guided refinement up to the 100 × 100 grid's share (85.78 %) with its
-//! states, transitions, seconds and peak resident set (measured first, so the peak is its
-//! own), then per resolution the grid's invariant set and share of X.
+//! states (after joining pieces back, and the most before), transitions, seconds and peak
+//! resident set (measured first, so the peak is its own), then per resolution the grid's
+//! invariant set and share of X, then a refinement up to each finer grid's share.
 #![forbid(unsafe_code)]
 #![allow(
     clippy::unwrap_used,
@@ -98,9 +99,20 @@ fn peak_rss_mb() -> Option<f64> {
     Some(kb / 1024.0)
 }
 
+/// What one refinement of `G safe` gave.
+struct Run {
+    coverage: f64,
+    /// States of the final cover (after the joining).
+    states: usize,
+    transitions: usize,
+    /// The most states a round had (before the joining).
+    peak_states: usize,
+    rounds: usize,
+}
+
 /// pwac's spec-guided refinement of `G safe` until its invariant set reaches `target` (a
-/// fraction of X): (coverage, states, transitions, rounds).
-fn refined(p: &Program, target: f64) -> (f64, usize, usize, usize) {
+/// fraction of X).
+fn refined(p: &Program, target: f64) -> Run {
     let sys = &p.systems[0];
     let specs: Vec<&pwac::model::Spec> = p.specs.iter().collect();
     let o = pwac::pipeline::Overrides::default();
@@ -112,12 +124,27 @@ fn refined(p: &Program, target: f64) -> (f64, usize, usize, usize) {
     };
     let out = pwac::refine::refine(sys, &tasks, &opts).expect("refines");
     let abs = &out.abstraction;
-    (
-        out.controllers[0].coverage,
-        abs.cells.len() + usize::from(abs.remainder.is_some()),
-        abs.transitions.len(),
-        abs.rounds.len(),
-    )
+    Run {
+        coverage: out.controllers[0].coverage,
+        states: abs.cells.len() + usize::from(abs.remainder.is_some()),
+        transitions: abs.transitions.len(),
+        peak_states: abs.rounds.iter().map(|r| r.states).max().unwrap_or(0),
+        rounds: abs.rounds.len(),
+    }
+}
+
+/// Prints a refinement's row; `own` says whether the peak resident set is its alone.
+fn report(label: &str, r: &Run, seconds: f64, own: bool) {
+    eprintln!(
+        "dcdc pwac refined ({label}): invariant set {:.2} % of the safe set, {} states ({} at the most before joining), {} transitions, {} rounds, {seconds:.2} s, {} {:.1} MB",
+        100.0 * r.coverage,
+        r.states,
+        r.peak_states,
+        r.transitions,
+        r.rounds,
+        if own { "peak RSS" } else { "peak RSS so far" },
+        peak_rss_mb().unwrap_or(f64::NAN)
+    );
 }
 
 fn bench(c: &mut Criterion) {
@@ -125,13 +152,14 @@ fn bench(c: &mut Criterion) {
     let sys = &p.systems[0];
     // First, so that the peak resident set is the refinement's alone.
     let t = Instant::now();
-    let (cov, states, transitions, rounds) = refined(&p, 0.8578);
-    eprintln!(
-        "dcdc pwac refined (target 85.78 %): invariant set {:.2} % of the safe set, {states} states, {transitions} transitions, {rounds} rounds, {:.2} s, peak RSS {:.1} MB",
-        100.0 * cov,
+    let r = refined(&p, 0.8578);
+    report(
+        "target 85.78 %, the 100 x 100 grid's share",
+        &r,
         t.elapsed().as_secs_f64(),
-        peak_rss_mb().unwrap_or(f64::NAN)
+        true,
     );
+    let mut shares = Vec::new();
     for n in [50, 100, 200, 400, 800] {
         let t = Instant::now();
         let (w, all) = grid_invariant(sys, n);
@@ -141,6 +169,16 @@ fn bench(c: &mut Criterion) {
             t.elapsed().as_secs_f64(),
             peak_rss_mb().unwrap_or(f64::NAN)
         );
+        shares.push((n, w as f64 / all as f64));
+    }
+    // The finer grids' shares, each reached by a refinement of its own (truncated to 0.01 %,
+    // so that a share the grid has is a target, not more).
+    for &(n, share) in shares.iter().filter(|(n, s)| *n > 100 && *s > 0.0) {
+        let target = (share * 1e4).floor() / 1e4;
+        let t = Instant::now();
+        let r = refined(&p, target);
+        let label = format!("target {:.2} %, the {n} x {n} grid's share", 100.0 * target);
+        report(&label, &r, t.elapsed().as_secs_f64(), false);
     }
     let mut g = c.benchmark_group("dcdc");
     g.sample_size(10);

@@ -9,7 +9,7 @@
 //!   value (or the cell has exits under it, when the image leaves X);
 //! - the closed loop of `G safe`: 1,000 runs from random winning states, no safety violation;
 //! - the refined cover of `G safe` (docs/semantics.md, "Refinement of specs that hold
-//!   forever"): the 100 × 100 grid's share of the band with under half its cells, the winning
+//!   forever"): the 100 × 100 grid's share of the band with a fifth of its cells at most, the winning
 //!   share checked by sampling, 1,000 closed-loop runs whose every step is an independent
 //!   Runge-Kutta integration of the chosen mode's ODE, and `pwac simulate --controller`
 //!   replaying the controller file `pwac compile --refine` writes.
@@ -363,9 +363,11 @@ fn the_refined_converter_reaches_the_grids_share_and_stays_safe_under_the_ode() 
     let abs = &out.abstraction;
     assert!(c.realizable);
     assert!(c.coverage >= GRID_SHARE, "{}", c.coverage);
-    // Fewer than half the grid's 10,000 cells (measured: 4,528; the issue's goal of 2,000 is
-    // not reached, see docs/semantics.md).
-    assert!(abs.cells.len() < 5000, "{} cells", abs.cells.len());
+    // At least 5 times fewer cells than the grid's 10,000 (measured: 187, after joining the
+    // pieces back; docs/semantics.md, "Joining pieces back").
+    assert!(abs.cells.len() * 5 <= 10_000, "{} cells", abs.cells.len());
+    let last = abs.rounds.last().expect("rounds");
+    assert!(last.joined > 0, "the last round joins pieces back");
     assert!(abs.cells.iter().all(|c| c.choices.len() == 2));
     let replay = Replay::from_controller(sys, abs, c).expect("replays");
     // The winning share by sampling the band: points in a winning cell.

@@ -18,7 +18,6 @@ const FILE_LINES: usize = 800;
 /// The functions over [`FN_LINES`] today, as `(file, function, lines)`: each may not grow, and
 /// its entry goes (or its number falls) as soon as it shrinks, so the list only shrinks.
 const LONG_FNS: &[(&str, &str, usize)] = &[
-    ("src/abstraction/adaptive.rs", "refine_with", 140),
     ("src/abstraction/build.rs", "run", 132),
     ("src/diff/render.rs", "file_markdown", 159),
     ("src/emit/svg.rs", "scene_svg", 201),

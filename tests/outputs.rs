@@ -173,6 +173,11 @@ fn every_emitted_json_file_validates_against_its_schema() {
     runs.push((root().join("examples/rover_dock.pwa"), vec![]));
     // Specs beyond co-safe (safety, Büchi, co-Büchi games), for `acceptance`.
     runs.push((root().join("tests/omega/patrol.pwa"), vec![]));
+    // A refined safety spec, whose last round joins pieces back (`joined`).
+    runs.push((
+        root().join("examples/dcdc.pwa"),
+        vec!["--refine", "--target-coverage", "85.78"],
+    ));
     runs.push((
         root().join("examples/pola2013.pwa"),
         vec!["--precision", "3", "--semantics", "game"],

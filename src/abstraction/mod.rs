@@ -110,6 +110,10 @@ pub struct RoundStats {
     pub refined: usize,
     /// Cells whose input grid was refined instead (docs/refinement.md, "Input classes").
     pub refined_inputs: usize,
+    /// Cells the round removed by joining pieces back into the cell they were cut from
+    /// (only the last round of a spec beyond co-safe joins; docs/semantics.md, "Joining pieces
+    /// back").
+    pub joined: usize,
     /// Wall-clock seconds of this round: its share of the abstraction and its games.
     pub seconds: f64,
 }

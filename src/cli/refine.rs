@@ -57,6 +57,12 @@ pub fn run(
             r.seconds,
             cov.join(", ")
         );
+        if r.joined > 0 {
+            println!(
+                "       joined pieces back into the cells they were cut from: {} fewer cells",
+                r.joined
+            );
+        }
     };
     let opts = RefineOptions {
         round_done: Some(&row),

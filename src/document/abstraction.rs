@@ -83,6 +83,9 @@ pub struct RoundRowDoc {
     pub refined: usize,
     /// Cells whose input grid was refined instead.
     pub refined_inputs: usize,
+    /// Cells removed by joining pieces back (written only when not 0).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub joined: usize,
     /// Seconds (`null` unless `--timings`).
     pub seconds: Option<Num>,
 }
@@ -154,4 +157,9 @@ pub struct AbstractionFingerprintDoc {
     pub system: String,
     /// Of `settings`.
     pub settings: String,
+}
+
+/// Serde's test for a count left out of a file when it is 0.
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }

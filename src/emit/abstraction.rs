@@ -253,6 +253,7 @@ fn abstraction_head(
             min_diameter: Num(r.min_diameter),
             refined: r.refined,
             refined_inputs: r.refined_inputs,
+            joined: r.joined,
             seconds: seconds(r.seconds),
         })
         .collect();

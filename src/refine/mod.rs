@@ -19,6 +19,7 @@
 
 mod cut;
 mod omega;
+mod omega_join;
 mod omega_select;
 mod rounds;
 mod select;

@@ -6,6 +6,7 @@
 //! of the last round are those written out. The picks come from `omega_select`; the cover is
 //! refined by Split (a partition), whose pieces keep their parent's mode per value.
 
+use super::omega_join::{join_back, Cuts};
 use super::omega_select::Product;
 use super::{RefineError, RefineOptions, Refined, StopReason, Task, GAIN_TOL, TRACE_VAR};
 use crate::abstraction::adaptive::{Adaptive, RefineOperator};
@@ -30,13 +31,58 @@ pub(super) fn is_omega(task: &Task) -> Result<bool, RefineError> {
 }
 
 /// One task solved on a cover: its controller and the cells (state ids) it asks to cut.
-struct Solved {
-    controller: Controller,
+pub(super) struct Solved {
+    pub(super) controller: Controller,
     /// `(state id, survival, axis to cut along)`.
     picks: Vec<(usize, usize, usize)>,
     /// The volume of the undecided cells weighted by their survival, over X's volume: how
     /// far plays get before they fail (progress while nothing wins yet).
     depth: f64,
+}
+
+/// The whole cover assembled and every task solved on it.
+pub(super) struct Solve {
+    /// The cover's abstraction.
+    pub abs: Abstraction,
+    /// Per state id, its slot in the cover.
+    pub slots: Vec<usize>,
+    /// Per task, its solve.
+    pub solved: Vec<Solved>,
+}
+
+/// Assembles the cover of `ad` and solves every task on it.
+fn solve_cover<B: Backend>(
+    sys: &System,
+    ad: &Adaptive<B>,
+    tasks: &[Task],
+) -> Result<Solve, RefineError> {
+    let (abs, slots) = ad.abstraction();
+    let boxes: Vec<CellBox> = slots
+        .iter()
+        .map(|&s| {
+            let (lo, hi) = ad.bbox(s);
+            (lo.to_vec(), hi.to_vec())
+        })
+        .collect();
+    let images: Vec<Vec<CellBox>> = slots.iter().map(|&s| ad.image_boxes(s)).collect();
+    let geometry = Geometry {
+        boxes: &boxes,
+        images: &images,
+    };
+    let solved: Vec<Solved> = tasks
+        .iter()
+        .map(|t| solve(sys, &abs, &geometry, t))
+        .collect::<Result<_, _>>()?;
+    Ok(Solve { abs, slots, solved })
+}
+
+/// Per task, its spec's name and its controller's coverage.
+fn coverage_of(tasks: &[Task], solved: &[Solved]) -> Vec<(String, f64)> {
+    tasks
+        .iter()
+        .zip(solved)
+        .map(|(t, s)| (t.spec.name.clone(), s.controller.coverage))
+        .collect()
 }
 
 /// Runs the rounds on backend `b` (see the module docs).
@@ -62,40 +108,23 @@ pub(super) fn run<B: Backend>(
     let mut stale = 0usize;
     // Seconds per transition of the last round, to keep the next one in the time budget.
     let mut rate: Option<f64> = None;
+    let mut cuts = Cuts::new();
+    let solve_all = |ad: &Adaptive<B>| solve_cover(sys, ad, tasks);
     loop {
         let t_round = Instant::now();
-        let (abs, slots) = ad.abstraction();
-        let boxes: Vec<CellBox> = slots
-            .iter()
-            .map(|&s| {
-                let (lo, hi) = ad.bbox(s);
-                (lo.to_vec(), hi.to_vec())
-            })
-            .collect();
-        let images: Vec<Vec<CellBox>> = slots.iter().map(|&s| ad.image_boxes(s)).collect();
-        let geometry = Geometry {
-            boxes: &boxes,
-            images: &images,
-        };
-        let solved: Vec<Solved> = tasks
-            .iter()
-            .map(|t| solve(sys, &abs, &geometry, t))
-            .collect::<Result<_, _>>()?;
+        let Solve { abs, slots, solved } = solve_all(&ad)?;
         let t_solve = t_round.elapsed().as_secs_f64();
         let (max_d, min_d) = ad.diameters(Norm::Inf).map_err(geo)?;
         let mut stats = RoundStats {
             round: rounds.len(),
             states: abs.cells.len() + usize::from(abs.remainder.is_some()),
             transitions: abs.transitions.len(),
-            coverage: tasks
-                .iter()
-                .zip(&solved)
-                .map(|(t, s)| (t.spec.name.clone(), s.controller.coverage))
-                .collect(),
+            coverage: coverage_of(tasks, &solved),
             max_diameter: max_d,
             min_diameter: min_d,
             refined: 0,
             refined_inputs: 0,
+            joined: 0,
             seconds: 0.0,
         };
         let mut gained = false;
@@ -126,21 +155,20 @@ pub(super) fn run<B: Backend>(
                 f(&stats);
             }
             rounds.push(stats);
-            let mut abs = abs;
-            abs.rounds = rounds;
-            return Ok(Refined {
-                abstraction: abs,
-                controllers: solved.into_iter().map(|s| s.controller).collect(),
-                stop: reason,
-                input_grids: vec![None; tasks.len()],
-                game_mismatches: 0,
-            });
+            let deadline = (t0, opts.max_seconds);
+            let last = Solve { abs, slots, solved };
+            let geo = |e| geo(e).into();
+            return finish(
+                &mut ad, &mut cuts, last, &solve_all, deadline, &geo, tasks, opts, rounds, reason,
+            );
         }
         let slots: Vec<usize> = picks.iter().map(|&(s, _)| s).collect();
         let axes = picks.iter().copied().collect();
+        let wholes = Cuts::wholes(&ad, &picks);
         let step = ad
             .refine_with(&slots, RefineOperator::Split, &axes)
             .map_err(geo)?;
+        cuts.record(&ad, wholes, &step);
         stats.refined = step.refined;
         stats.seconds = t_round.elapsed().as_secs_f64();
         rate = Some(stats.seconds / (stats.transitions.max(1) as f64));
@@ -158,6 +186,59 @@ pub(super) fn run<B: Backend>(
         }
         rounds.push(stats);
     }
+}
+
+/// After the last round: joins pieces back (`omega_join`), records the joining as a last
+/// row of the rounds when it removed cells, and returns the cover and its controllers.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the state of `run` at its stop, handed over once"
+)]
+fn finish<B: Backend>(
+    ad: &mut Adaptive<B>,
+    cuts: &mut Cuts<B::C>,
+    last: Solve,
+    solve_all: &dyn Fn(&Adaptive<B>) -> Result<Solve, RefineError>,
+    (t0, budget): (Instant, f64),
+    geo: &dyn Fn(PolytopeError) -> RefineError,
+    tasks: &[Task],
+    opts: &RefineOptions,
+    mut rounds: Vec<RoundStats>,
+    reason: StopReason,
+) -> Result<Refined, RefineError> {
+    let t_join = Instant::now();
+    let time_left = || t0.elapsed().as_secs_f64() < budget;
+    let joined = join_back(ad, cuts, last, solve_all, &time_left, geo)?;
+    let Solve {
+        mut abs, solved, ..
+    } = joined.last;
+    if joined.removed > 0 {
+        let (max_d, min_d) = ad.diameters(Norm::Inf).map_err(geo)?;
+        let stats = RoundStats {
+            round: rounds.len(),
+            states: abs.cells.len() + usize::from(abs.remainder.is_some()),
+            transitions: abs.transitions.len(),
+            coverage: coverage_of(tasks, &solved),
+            max_diameter: max_d,
+            min_diameter: min_d,
+            refined: 0,
+            refined_inputs: 0,
+            joined: joined.removed,
+            seconds: t_join.elapsed().as_secs_f64(),
+        };
+        if let Some(f) = opts.round_done {
+            f(&stats);
+        }
+        rounds.push(stats);
+    }
+    abs.rounds = rounds;
+    Ok(Refined {
+        abstraction: abs,
+        controllers: solved.into_iter().map(|s| s.controller).collect(),
+        stop: reason,
+        input_grids: vec![None; tasks.len()],
+        game_mismatches: 0,
+    })
 }
 
 /// Cuts the picks to the state budget, the estimated transition budget and the time left:

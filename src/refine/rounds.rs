@@ -327,6 +327,7 @@ impl<'r, B: Backend> Rounds<'r, B> {
             min_diameter: min_d,
             refined: 0,
             refined_inputs: 0,
+            joined: 0,
             seconds: 0.0,
         };
         Ok((progress, stats))

@@ -30,6 +30,8 @@ use rayon::prelude::*;
 use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
 use std::sync::OnceLock;
 
+mod join;
+
 pub use crate::model::RefineOperator;
 
 /// A live cell of the cover with its transitions.
@@ -368,91 +370,13 @@ impl<'a, B: Backend> Adaptive<'a, B> {
                 new_items.push((p, it));
             }
         }
-        // Unique names: a hash collision with a live cell or a sibling gets a suffix.
-        for (_, it) in new_items.iter_mut() {
-            if self.names.contains(&it.name) {
-                let base = it.name.clone();
-                let mut k = 1;
-                while self.names.contains(&format!("{base}'{k}")) {
-                    k += 1;
-                }
-                it.name = format!("{base}'{k}");
-            }
-            self.names.insert(it.name.clone());
-        }
+        self.unique_names(new_items.iter_mut().map(|(_, it)| it));
         let parents: Vec<usize> = new_items.iter().map(|(p, _)| *p).collect();
         let slots = self.insert_cells(new_items.into_iter().map(|(_, it)| it).collect())?;
         for (p, s) in parents.into_iter().zip(&slots) {
             children.entry(p).or_default().push(*s);
         }
-        // Detach the refined cells, remembering their neighbours.
-        let removed: BTreeSet<usize> = refined.iter().copied().collect();
-        // Their neighbours first: detaching one refined cell edits the lists of the others.
-        let mut old_succ: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
-        let mut old_pred: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
-        for &p in &refined {
-            let node = self.node(p);
-            old_succ.insert(p, node.succ.keys().copied().collect());
-            old_pred.insert(p, node.pred.iter().copied().collect());
-        }
-        for &p in &refined {
-            let Some(node) = self.slots[p].take() else {
-                continue;
-            };
-            self.keys.remove(&node.item.key);
-            self.names.remove(&node.item.name);
-            for &k in node.succ.keys() {
-                if let Some(t) = self.slots[k].as_mut() {
-                    t.pred.remove(&p);
-                }
-            }
-            for &s in &node.pred {
-                if let Some(src) = self.slots[s].as_mut() {
-                    src.succ.remove(&p);
-                    self.dirty.insert(s);
-                }
-            }
-        }
-        let expand = |k: usize, out: &mut BTreeSet<usize>| {
-            if removed.contains(&k) {
-                out.extend(children.get(&k).into_iter().flatten().copied());
-            } else {
-                out.insert(k);
-            }
-        };
-        // Out of every new piece: its parent's successors, expanded.
-        let mut jobs: BTreeMap<usize, BTreeSet<usize>> = BTreeMap::new();
-        for (p, cs) in &children {
-            let mut cands = BTreeSet::new();
-            for &k in old_succ.get(p).into_iter().flatten() {
-                expand(k, &mut cands);
-            }
-            for &c in cs {
-                jobs.entry(c).or_default().extend(cands.iter().copied());
-            }
-        }
-        // Into every new piece from a cell that was not refined.
-        for (p, srcs) in &old_pred {
-            for &s in srcs {
-                if removed.contains(&s) || self.slots[s].is_none() {
-                    continue;
-                }
-                let e = jobs.entry(s).or_default();
-                e.extend(children.get(p).into_iter().flatten().copied());
-            }
-        }
-        let jobs: Vec<(usize, Vec<usize>)> = jobs
-            .into_iter()
-            .map(|(s, ts)| {
-                (
-                    s,
-                    ts.into_iter()
-                        .filter(|t| self.slots[*t].is_some())
-                        .collect(),
-                )
-            })
-            .collect();
-        let pairs_tested = self.connect(jobs)?;
+        let pairs_tested = self.rewire(&refined, &children)?;
         Ok(RefineStep {
             refined: refined.len(),
             added: slots.len(),
