@@ -223,13 +223,29 @@ pub(super) fn join_back<B: Backend>(
                 ad.len()
             );
         }
-        // The module docs' argument says no coverage drops; if one did, stop joining.
+        // The module docs' argument says no coverage drops. Should one drop all the same,
+        // every whole of this level is cut again, which gives back the cover (the same cells)
+        // and so the outcomes from before the level, and the joining stops.
         let dropped = last
             .solved
             .iter()
             .zip(&coverage)
             .any(|(s, &c)| s.controller.coverage < c - super::GAIN_TOL);
         if dropped {
+            let level: BTreeMap<usize, usize> = groups
+                .iter()
+                .zip(&slots)
+                .filter_map(|(&(k, _), j)| j.filter(|&j| ad.is_live(j)).map(|j| (j, k)))
+                .collect();
+            let picked: Vec<usize> = level.keys().copied().collect();
+            let axes = level.iter().map(|(&j, &k)| (j, cuts.cuts[k].axis)).collect();
+            let step = ad
+                .refine_with(&picked, RefineOperator::Split, &axes)
+                .map_err(geo)?;
+            for (&j, &k) in &level {
+                cuts.cut_again(k, step.children.get(&j));
+            }
+            last = solve(ad)?;
             break;
         }
     }
