@@ -107,13 +107,19 @@ fn inside(p: &[(f64, f64)], (x, y): (f64, f64)) -> bool {
 /// Runs `pwac compile --semantics game --emit svg` on the file `model` into `out`; the
 /// picture `name`.
 fn compile_svg(model: &std::path::Path, out: &std::path::Path, name: &str) -> String {
+    compile_emit(model, out, "svg");
+    std::fs::read_to_string(out.join(name)).expect("the picture")
+}
+
+/// Runs `pwac compile --semantics game --emit EMIT` on the file `model` into `out`.
+fn compile_emit(model: &std::path::Path, out: &std::path::Path, emit: &str) {
     let o = Command::new(env!("CARGO_BIN_EXE_pwac"))
         .args([
             "compile",
             "--semantics",
             "game",
             "--emit",
-            "svg",
+            emit,
             "--out-dir",
         ])
         .arg(out)
@@ -126,7 +132,6 @@ fn compile_svg(model: &std::path::Path, out: &std::path::Path, name: &str) -> St
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    std::fs::read_to_string(out.join(name)).expect("the picture")
 }
 
 /// [`compile_svg`] on a model written from `src`; the picture of its spec `reach`.
@@ -192,4 +197,178 @@ fn two_d_mode_names_sit_in_their_domains_and_thin_x_is_stretched() {
         "{}",
         svg.lines().take(12).collect::<Vec<_>>().join("\n")
     );
+}
+
+/// A 1-D integrator on a grid of cells (half-plane regions `g…` cut X_0, as
+/// tests/omega/patrol.pwa does) with one spec per game beyond co-safe.
+const FOREVER: &str = "system line {
+    state x in [0, 4];
+    input u in [-1, 1];
+    disturbance w in [-0.05, 0.05];
+    region a = { x <= 1.5 };
+    region b = { x >= 2.5 };
+    region edge = { x >= 3.75 };
+    region g1 = { x <= 0.5 };
+    region g2 = { x <= 1 };
+    region g4 = { x <= 2 };
+    region g6 = { x <= 3 };
+    region g7 = { x <= 3.5 };
+    mode move on { x <= 4 } { x' = x + u + w; }
+}
+spec patrol for line = G F a & G F b & G !edge;
+spec stay for line = F G b;
+spec safe for line = G !edge;
+abstraction for line { order 0; }
+controller for line { inputs grid 8; }
+";
+
+/// The names of the cells whose tooltip says they are in `set` (`NAME: set`).
+fn cells_drawn_in(svg: &str, set: &str) -> std::collections::BTreeSet<String> {
+    let suffix = format!(": {set}");
+    svg.lines()
+        .filter_map(|l| {
+            let tip = l.split("<title>").nth(1)?.split("</title>").next()?;
+            Some(tip.strip_suffix(&suffix)?.to_string())
+        })
+        .collect()
+}
+
+/// Does a guard of the automaton's JSON (a disjunction of conjunctions of `p` / `!p`) hold
+/// on a cell's labels?
+fn guard_holds(guard: &serde_json::Value, labels: &[&str]) -> bool {
+    guard.as_array().unwrap().iter().any(|conj| {
+        conj.as_array().unwrap().iter().all(|lit| {
+            let lit = lit.as_str().unwrap();
+            match lit.strip_prefix('!') {
+                Some(p) => !labels.contains(&p),
+                None => labels.contains(&lit),
+            }
+        })
+    })
+}
+
+/// The set a controller file's picture must show, computed from the file alone: for a
+/// safety game the cells whose initial product state `(cell, δ(q0, L(cell)))` has an entry;
+/// for a Büchi or co-Büchi game the cells of the accepting states among the product states
+/// reached from those along the entries' successors.
+fn set_of_file(c: &serde_json::Value) -> std::collections::BTreeSet<String> {
+    use std::collections::{BTreeMap, BTreeSet};
+    let aut = &c["automaton"];
+    let q0 = aut["initial"][0].as_u64().unwrap();
+    let step = |q: u64, labels: &[&str]| -> u64 {
+        let to: Vec<u64> = aut["transitions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|t| t["from"].as_u64() == Some(q) && guard_holds(&t["guard"], labels))
+            .map(|t| t["to"].as_u64().unwrap())
+            .collect();
+        assert_eq!(to.len(), 1, "a deterministic, complete automaton");
+        to[0]
+    };
+    let mut entries: BTreeMap<(String, u64), Vec<(String, u64)>> = BTreeMap::new();
+    for e in c["entries"].as_array().unwrap() {
+        let succ = e["successors"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| (s[0].as_str().unwrap().to_string(), s[1].as_u64().unwrap()))
+            .collect();
+        entries.insert(
+            (
+                e["state"].as_str().unwrap().to_string(),
+                e["q"].as_u64().unwrap(),
+            ),
+            succ,
+        );
+    }
+    let mut seen: BTreeSet<(String, u64)> = BTreeSet::new();
+    for cell in c["cells"].as_array().unwrap() {
+        let labels: Vec<&str> = cell["labels"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|l| l.as_str().unwrap())
+            .collect();
+        let start = (
+            cell["name"].as_str().unwrap().to_string(),
+            step(q0, &labels),
+        );
+        if entries.contains_key(&start) {
+            seen.insert(start);
+        }
+    }
+    if c["acceptance"] == "safety" {
+        return seen.into_iter().map(|(s, _)| s).collect();
+    }
+    let mut todo: Vec<(String, u64)> = seen.iter().cloned().collect();
+    while let Some(p) = todo.pop() {
+        for n in &entries[&p] {
+            if entries.contains_key(n) && seen.insert(n.clone()) {
+                todo.push(n.clone());
+            }
+        }
+    }
+    let accepting = |q: u64| {
+        let st = &aut["states"][q as usize];
+        st["accepting"] == true && st["sink"] == false
+    };
+    seen.into_iter()
+        .filter(|(_, q)| accepting(*q))
+        .map(|(s, _)| s)
+        .collect()
+}
+
+/// Issue 25, item 4: the picture of a controller of a spec beyond co-safe shows its set —
+/// the invariant set of `G !edge`, the recurrent set of the patrol, the stay set of `F G b`
+/// — and the cells drawn in it are exactly those the controller file says, computed here
+/// from the file (its automaton, cells and entries) without the library.
+#[test]
+fn pictures_of_specs_that_hold_forever_show_their_sets() {
+    let dir = std::env::temp_dir().join(format!("pwac_svg_forever_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("line.pwa");
+    std::fs::write(&f, FOREVER).unwrap();
+    let out = dir.join("out");
+    compile_emit(&f, &out, "svg,json");
+    let read = |name: &str| std::fs::read_to_string(out.join(name)).expect(name);
+    for (spec, set, others) in [
+        ("safe", "invariant set", ["recurrent set", "stay set"]),
+        ("patrol", "recurrent set", ["invariant set", "stay set"]),
+        ("stay", "stay set", ["invariant set", "recurrent set"]),
+    ] {
+        let svg = read(&format!("line.{spec}.svg"));
+        let file: serde_json::Value =
+            serde_json::from_str(&read(&format!("line.{spec}.controller.json"))).unwrap();
+        let drawn = cells_drawn_in(&svg, set);
+        let expected = set_of_file(&file);
+        assert!(!expected.is_empty(), "{spec}: the set is empty");
+        assert_eq!(drawn, expected, "{spec}: the cells drawn in the {set}");
+        assert!(
+            svg.contains(&format!("font-weight=\"bold\">{set}</text>")),
+            "{spec}: the legend names the {set}"
+        );
+        for other in others {
+            assert!(cells_drawn_in(&svg, other).is_empty(), "{spec}: no {other}");
+        }
+    }
+    // The patrol's accepting states are those where a round of targets is complete, so its
+    // set lies in b, the round's last target.
+    let patrol = read("line.patrol.svg");
+    let file: serde_json::Value =
+        serde_json::from_str(&read("line.patrol.controller.json")).unwrap();
+    for name in cells_drawn_in(&patrol, "recurrent set") {
+        let cell = file["cells"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["name"] == name.as_str())
+            .unwrap();
+        assert!(
+            cell["labels"].as_array().unwrap().iter().any(|l| l == "b"),
+            "{name} is not in b"
+        );
+    }
+    insta::assert_snapshot!("svg_forever_patrol", patrol);
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -175,6 +175,7 @@ fn panel(a: &ControllerDoc, b: &ControllerDoc, p: &Pieces) -> Result<Option<Stri
                 shapes: shapes(&p.lost, "lost")?,
             },
         ],
+        forever: None,
     };
     svg::scene_svg(&scene, &pic, &[]).map_err(geo)
 }

@@ -72,4 +72,5 @@ pub fn to_string(v: &Value) -> String {
 pub mod automaton;
 pub mod controller;
 pub mod svg;
+pub mod svg_forever;
 pub mod svg_legend;

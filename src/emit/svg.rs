@@ -2,11 +2,13 @@
 //! plane (2-D) or along a strip (1-D), coloured by the rank of its initial product state when
 //! the controller wins from it, grey when it could start the spec but loses, pale yellow where
 //! the spec cannot start; the remainder `X \ ∪X_M` (no cell) hatched; task regions dashed
-//! with bold names, mode domains solid with italic names; axes with ticks; optionally a
+//! with bold names, mode domains solid with italic names; for a spec beyond co-safe, the set
+//! its game is about ([`super::svg_forever`]); axes with ticks; optionally a
 //! trajectory (`pwac simulate --svg`). Systems with more than two state variables get no
 //! picture (the caller says so). Deterministic: coordinates are printed with a fixed number
 //! of decimals, labels placed in declaration order.
 
+use super::svg_forever::{forever_set, Forever, ForeverKind};
 use super::svg_legend::{legend, rank_colour};
 use crate::abstraction::Abstraction;
 use crate::model::{Semantics, System};
@@ -20,6 +22,8 @@ pub(super) const PLOT_WIDTH: f64 = 640.0;
 pub(super) const MARGIN: f64 = 56.0;
 /// Width of the legend column (pixels).
 const LEGEND_WIDTH: f64 = 210.0;
+/// Room under the legend's last entry (pixels), in pictures sized to hold their legend.
+const LEGEND_FOOT: f64 = 12.0;
 /// Height of the 1-D strip (pixels).
 const STRIP_HEIGHT: f64 = 70.0;
 /// The range of a 2-D plot's height in pixels. Within it both axes have one scale; an X
@@ -67,6 +71,9 @@ pub struct Picture {
     pub cells: Vec<PicCell>,
     /// Shapes drawn over the cells, in order, each with its legend entry (`pwac diff --svg`).
     pub layers: Vec<Layer>,
+    /// For a spec beyond co-safe, the set its controller keeps runs in or returns to
+    /// ([`super::svg_forever`]); `None` otherwise.
+    pub forever: Option<Forever>,
 }
 
 /// Shapes drawn over a picture's cells: one fill, one outline, one legend entry.
@@ -150,6 +157,7 @@ impl Picture {
                 })
                 .collect(),
             layers: Vec::new(),
+            forever: None,
         }
     }
 
@@ -160,6 +168,7 @@ impl Picture {
             semantics: None,
             cells: Vec::new(),
             layers: Vec::new(),
+            forever: None,
         }
     }
 }
@@ -177,12 +186,15 @@ pub fn title(spec: &str, sem: Semantics, order: usize, coverage: f64) -> String 
 }
 
 /// The picture of a controller, or `None` when the system has more than two state variables.
+/// A controller of a spec beyond co-safe shows its set ([`super::svg_forever`]).
 pub fn controller_svg(sys: &System, abs: &Abstraction, c: &Controller) -> Result<Option<String>> {
-    picture_svg(sys, &Picture::of_controller(abs, c), &[])
+    let mut pic = Picture::of_controller(abs, c);
+    pic.forever = forever_set(sys, abs, c);
+    picture_svg(sys, &pic, &[])
 }
 
 /// Maps model coordinates to pixels.
-struct Frame {
+pub(super) struct Frame {
     x0: f64,
     x1: f64,
     y0: f64,
@@ -202,7 +214,7 @@ impl Frame {
     }
     /// A polytope's outline as SVG points: its polygon in 2-D, its interval as a bar of the
     /// strip in 1-D (`band` = the bar's top and bottom in pixels).
-    fn points(&self, p: &Polytope, band: (f64, f64)) -> Result<String> {
+    pub(super) fn points(&self, p: &Polytope, band: (f64, f64)) -> Result<String> {
         let mut s = String::new();
         if self.one_d {
             let bb = p.bounding_box()?;
@@ -369,7 +381,24 @@ pub fn scene_svg(sys: &Scene, pic: &Picture, trajectory: &[Vec<f64>]) -> Result<
     };
     let extra_1d = if one_d { 40.0 + panel } else { 0.0 };
     let w = PLOT_WIDTH + 2.0 * MARGIN + LEGEND_WIDTH;
-    let h = (f.height + 2.0 * MARGIN + extra_1d).max(MARGIN + 260.0);
+    // The legend comes last in the file but is laid out first: a picture of a spec beyond
+    // co-safe is made tall enough to hold it (co-safe pictures keep their fixed minimum,
+    // so their bytes do not change).
+    let max_rank = pic.cells.iter().filter_map(|c| c.rank).max().unwrap_or(0);
+    let sem = pic.semantics.unwrap_or(Semantics::Game);
+    let mut legend_s = String::new();
+    let legend_end = legend(
+        &mut legend_s,
+        pic,
+        max_rank,
+        sem,
+        one_d,
+        !trajectory.is_empty(),
+    );
+    let mut h = (f.height + 2.0 * MARGIN + extra_1d).max(MARGIN + 260.0);
+    if pic.forever.is_some() {
+        h = h.max(legend_end + LEGEND_FOOT);
+    }
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -419,35 +448,10 @@ pub fn scene_svg(sys: &Scene, pic: &Picture, trajectory: &[Vec<f64>]) -> Result<
             "url(#remainder)"
         }
     );
-    // Losing and outside cells first, then winning cells from the highest rank down, so
-    // that the union of the winning cells (they overlap) shows on top in its best rank.
-    let max_rank = pic.cells.iter().filter_map(|c| c.rank).max().unwrap_or(0);
-    let sem = pic.semantics.unwrap_or(Semantics::Game);
-    let mut order: Vec<usize> = (0..pic.cells.len()).collect();
-    order.sort_by_key(|&i| match pic.cells[i].rank {
-        None => (0, 0, i),
-        Some(r) => (1, usize::MAX - r, i),
-    });
-    let _ = writeln!(s, "  <g stroke=\"#555555\" stroke-width=\"0.6\">");
-    for i in order {
-        let cell = &pic.cells[i];
-        let fill = match cell.rank {
-            Some(r) => rank_colour(r, max_rank, sem),
-            None if cell.losing => LOSING.to_string(),
-            None => OUTSIDE.to_string(),
-        };
-        let tip = match cell.rank {
-            Some(r) => format!("{}: wins, rank {r}", esc(&cell.name)),
-            None if cell.losing => format!("{}: loses", esc(&cell.name)),
-            None => format!("{}: the spec cannot start here", esc(&cell.name)),
-        };
-        let _ = writeln!(
-            s,
-            "    <polygon points=\"{}\" fill=\"{fill}\"><title>{tip}</title></polygon>",
-            f.points(&cell.poly, strip)?
-        );
+    cells_svg(&mut s, &f, pic, strip, max_rank, sem)?;
+    if let Some(set) = &pic.forever {
+        super::svg_forever::draw(&mut s, &f, set, &pic.cells, strip)?;
     }
-    let _ = writeln!(s, "  </g>");
     layers_svg(&mut s, &f, pic, strip)?;
     let mut labels = Labels::default();
     // Mode domains: solid, thin, italic names (in 1-D a band just above the strip, the
@@ -530,9 +534,59 @@ pub fn scene_svg(sys: &Scene, pic: &Picture, trajectory: &[Vec<f64>]) -> Result<
     }
     axes(&mut s, sys, &f, panel, trajectory.len());
     trajectory_svg(&mut s, &f, trajectory, panel);
-    legend(&mut s, pic, max_rank, sem, one_d, !trajectory.is_empty());
+    s.push_str(&legend_s);
     s.push_str("</svg>\n");
     Ok(Some(s))
+}
+
+/// The cells, each filled by its rank (or as losing, outside, or in the invariant set) with
+/// its tooltip.
+fn cells_svg(
+    s: &mut String,
+    f: &Frame,
+    pic: &Picture,
+    strip: (f64, f64),
+    max_rank: usize,
+    sem: Semantics,
+) -> Result<()> {
+    // Losing and outside cells first, then winning cells from the highest rank down, so
+    // that the union of the winning cells (they overlap) shows on top in its best rank.
+    let mut order: Vec<usize> = (0..pic.cells.len()).collect();
+    order.sort_by_key(|&i| match pic.cells[i].rank {
+        None => (0, 0, i),
+        Some(r) => (1, usize::MAX - r, i),
+    });
+    // A safety controller's winning cells are its invariant set, filled and named as such.
+    let invariant = pic
+        .forever
+        .as_ref()
+        .filter(|set| set.kind == ForeverKind::Invariant);
+    let in_invariant = |i: usize| invariant.is_some_and(|set| set.cells.binary_search(&i).is_ok());
+    let _ = writeln!(s, "  <g stroke=\"#555555\" stroke-width=\"0.6\">");
+    for i in order {
+        let cell = &pic.cells[i];
+        let fill = match cell.rank {
+            _ if in_invariant(i) => ForeverKind::Invariant.fill(),
+            Some(r) => rank_colour(r, max_rank, sem),
+            None if cell.losing => LOSING.to_string(),
+            None => OUTSIDE.to_string(),
+        };
+        let tip = match cell.rank {
+            _ if in_invariant(i) => {
+                format!("{}: {}", esc(&cell.name), ForeverKind::Invariant.name())
+            }
+            Some(r) => format!("{}: wins, rank {r}", esc(&cell.name)),
+            None if cell.losing => format!("{}: loses", esc(&cell.name)),
+            None => format!("{}: the spec cannot start here", esc(&cell.name)),
+        };
+        let _ = writeln!(
+            s,
+            "    <polygon points=\"{}\" fill=\"{fill}\"><title>{tip}</title></polygon>",
+            f.points(&cell.poly, strip)?
+        );
+    }
+    let _ = writeln!(s, "  </g>");
+    Ok(())
 }
 
 /// The layers over the cells, each a group named by its legend text (`data-layer`).

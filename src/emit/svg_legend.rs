@@ -1,12 +1,14 @@
 //! The legend of a picture ([`super::svg`]): swatches of the ranks (or one colour bar when
-//! there are many), of the losing and outside cells, of the layers drawn over the cells, and
-//! lines of the regions, mode domains and trajectory.
+//! there are many), of the set a controller of a spec beyond co-safe is about
+//! ([`super::svg_forever`]), of the losing and outside cells, of the layers drawn over the
+//! cells, and lines of the regions, mode domains and trajectory.
 
 use super::svg::{esc, Picture, LOSING, MARGIN, MODE_COLOUR, OUTSIDE, PLOT_WIDTH, TRAJECTORY};
+use super::svg_forever::ForeverKind;
 use crate::model::Semantics;
 use std::fmt::Write as _;
 
-/// The legend, in its own column right of the plot.
+/// The legend, in its own column right of the plot; the `y` below its last entry.
 pub(super) fn legend(
     s: &mut String,
     pic: &Picture,
@@ -14,7 +16,7 @@ pub(super) fn legend(
     sem: Semantics,
     one_d: bool,
     traj: bool,
-) {
+) -> f64 {
     let lx = PLOT_WIDTH + 2.0 * MARGIN - 16.0;
     let mut ly = MARGIN;
     let _ = writeln!(s, "  <g font-size=\"12\">");
@@ -24,25 +26,30 @@ pub(super) fn legend(
     if bar {
         ly = rank_bar(s, lx, ly, max_rank);
     }
-    let mut swatch = |s: &mut String, fill: &str, text: &str| {
+    let swatch = |s: &mut String, ly: &mut f64, fill: &str, text: &str| {
         let _ = writeln!(
             s,
             "    <rect x=\"{lx:.0}\" y=\"{ly:.0}\" width=\"16\" height=\"16\" fill=\"{fill}\" stroke=\"#555555\"/>\n    <text x=\"{:.0}\" y=\"{:.0}\">{}</text>",
             lx + 22.0,
-            ly + 12.0,
+            *ly + 12.0,
             esc(text)
         );
-        ly += 22.0;
+        *ly += 22.0;
     };
+    // A spec beyond co-safe names its set: the invariant set in place of the ranks (a safety
+    // controller's are all 0), the recurrent or stay set under them.
+    let set = pic.forever.as_ref().map(|f| f.kind);
+    let invariant = set == Some(ForeverKind::Invariant);
     if pic.semantics.is_some() {
         match sem {
-            Semantics::Paper => swatch(s, &rank_colour(1, 1, sem), "K_M ≠ ∅"),
-            Semantics::Game if bar => {}
+            Semantics::Paper => swatch(s, &mut ly, &rank_colour(1, 1, sem), "K_M ≠ ∅"),
+            Semantics::Game if bar || invariant => {}
             Semantics::Game => {
                 for r in 0..=max_rank {
                     if pic.cells.iter().any(|c| c.rank == Some(r)) {
                         swatch(
                             s,
+                            &mut ly,
                             &rank_colour(r, max_rank, sem),
                             &format!("wins, rank {r}"),
                         );
@@ -50,10 +57,14 @@ pub(super) fn legend(
                 }
             }
         }
-        swatch(s, LOSING, "loses");
+        if let Some(kind) = set {
+            ly = super::svg_forever::legend_entry(s, lx, ly, kind);
+        }
+        swatch(s, &mut ly, LOSING, "loses");
         if pic.cells.iter().any(|c| c.rank.is_none() && !c.losing) {
             swatch(
                 s,
+                &mut ly,
                 OUTSIDE,
                 match sem {
                     Semantics::Paper => "outside X^q",
@@ -61,26 +72,9 @@ pub(super) fn legend(
                 },
             );
         }
-        swatch(s, "url(#remainder)", "remainder: no cell");
+        swatch(s, &mut ly, "url(#remainder)", "remainder: no cell");
     }
-    for l in &pic.layers {
-        let dash = if l.dashed {
-            " stroke-dasharray=\"4 3\""
-        } else {
-            ""
-        };
-        let _ = writeln!(
-            s,
-            "    <rect x=\"{lx:.0}\" y=\"{ly:.0}\" width=\"16\" height=\"16\" fill=\"{}\" fill-opacity=\"{}\" stroke=\"{}\"{dash}/>\n    <text x=\"{:.0}\" y=\"{:.0}\">{}</text>",
-            l.fill,
-            l.opacity,
-            l.stroke,
-            lx + 22.0,
-            ly + 12.0,
-            esc(&l.label)
-        );
-        ly += 22.0;
-    }
+    ly = layer_entries(s, lx, ly, pic);
     let line = |s: &mut String, ly: f64, style: &str, text: &str, font: &str| {
         let _ = writeln!(
             s,
@@ -125,8 +119,33 @@ pub(super) fn legend(
             "trajectory (big dot: x(0))",
             "",
         );
+        ly += 22.0;
     }
     let _ = writeln!(s, "  </g>");
+    ly
+}
+
+/// The swatches of the layers drawn over the cells at `(lx, ly)`; the `ly` below them.
+fn layer_entries(s: &mut String, lx: f64, mut ly: f64, pic: &Picture) -> f64 {
+    for l in &pic.layers {
+        let dash = if l.dashed {
+            " stroke-dasharray=\"4 3\""
+        } else {
+            ""
+        };
+        let _ = writeln!(
+            s,
+            "    <rect x=\"{lx:.0}\" y=\"{ly:.0}\" width=\"16\" height=\"16\" fill=\"{}\" fill-opacity=\"{}\" stroke=\"{}\"{dash}/>\n    <text x=\"{:.0}\" y=\"{:.0}\">{}</text>",
+            l.fill,
+            l.opacity,
+            l.stroke,
+            lx + 22.0,
+            ly + 12.0,
+            esc(&l.label)
+        );
+        ly += 22.0;
+    }
+    ly
 }
 
 /// Most ranks the legend lists as swatches; beyond, it draws a colour bar (a long list is cut

@@ -418,6 +418,7 @@ impl Replay {
                 })
                 .collect(),
             layers: Vec::new(),
+            forever: None,
         }
     }
 
