@@ -50,6 +50,7 @@ mod ltl_snapshots;
 mod ltl_symbolic;
 mod mutation;
 mod omega_games;
+mod omega_refine;
 mod outputs;
 mod paper_figure1;
 mod polytope_basic;
