@@ -20,8 +20,7 @@ const FILE_LINES: usize = 800;
 const LONG_FNS: &[(&str, &str, usize)] = &[
     ("src/abstraction/build.rs", "run", 132),
     ("src/diff/render.rs", "file_markdown", 159),
-    ("src/emit/svg.rs", "scene_svg", 201),
-    ("src/emit/svg_legend.rs", "legend", 121),
+    ("src/emit/svg.rs", "scene_svg", 193),
     ("src/lower/geometry.rs", "check", 141),
     ("src/polytope/vrep/mod.rs", "clip_one", 135),
     ("src/polytope/vrep/support.rs", "project_by_support", 124),
