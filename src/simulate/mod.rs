@@ -12,6 +12,7 @@
 //! out; open loop, the run stayed in X. A disturbed model draws `w` at every step from the
 //! [`DisturbanceSampler`] of the options and adds `E w`.
 
+mod cell_index;
 pub mod monitor;
 mod replay;
 pub mod stale;

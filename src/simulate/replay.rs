@@ -7,13 +7,15 @@
 //! A controller built in memory goes through the same document
 //! ([`Replay::from_controller`]), so a simulation always reads what `compile` writes.
 
+use super::cell_index::CellIndex;
 use crate::abstraction::Abstraction;
-use crate::document::{AbstractionDoc, ControllerDoc, InputSetDoc, Num, StateRef};
+use crate::document::{AbstractionDoc, AutomatonDoc, ControllerDoc, InputSetDoc, Num, StateRef};
 use crate::model::{Semantics, System};
 use crate::polytope::{Polytope, PolytopeError};
 use crate::synthesis::Controller;
 use nalgebra::{DMatrix, DVector};
 use std::collections::BTreeMap;
+use std::sync::OnceLock;
 
 /// Slack for "x lies in this cell" on cells read from a file: the files' one rule,
 /// [`crate::document::controller::CELL_TOL`].
@@ -68,7 +70,8 @@ pub struct Replay {
     pub order: Option<usize>,
     /// Coverage as a fraction of vol X.
     pub coverage: f64,
-    /// The cells, by id.
+    /// The cells, by id. Read them, do not change them: [`Replay::locate`] indexes them the
+    /// first time it runs.
     pub cells: Vec<ReplayCell>,
     /// Entries by `(cell, q)`.
     pub entries: BTreeMap<(usize, usize), ReplayEntry>,
@@ -76,6 +79,9 @@ pub struct Replay {
     initial: Option<usize>,
     /// The DFA's edges (`game`).
     edges: Vec<ReplayEdge>,
+    /// The cells' point-location index, built by the first [`Replay::locate`] (a replay
+    /// read for its picture only needs none).
+    index: OnceLock<CellIndex>,
 }
 
 /// A polytope document as a polytope of dimension `dim`.
@@ -181,6 +187,29 @@ fn modes_of(sys: &System, cell: &str, names: &[String]) -> Result<Vec<usize>, St
                         sys.name
                     )
                 })
+        })
+        .collect()
+}
+
+/// The DFA's edges of an automaton document, each guard's literals as `(proposition, sign)`.
+fn edges_of(aut: &AutomatonDoc) -> Vec<ReplayEdge> {
+    aut.transitions
+        .iter()
+        .map(|t| ReplayEdge {
+            from: t.from,
+            to: t.to,
+            guard: t
+                .guard
+                .iter()
+                .map(|conj| {
+                    conj.iter()
+                        .map(|l| match l.strip_prefix('!') {
+                            Some(p) => (p.to_string(), false),
+                            None => (l.to_string(), true),
+                        })
+                        .collect()
+                })
+                .collect(),
         })
         .collect()
 }
@@ -315,27 +344,6 @@ impl Replay {
                 },
             );
         }
-        let aut = &controller.automaton;
-        let edges = aut
-            .transitions
-            .iter()
-            .map(|t| ReplayEdge {
-                from: t.from,
-                to: t.to,
-                guard: t
-                    .guard
-                    .iter()
-                    .map(|conj| {
-                        conj.iter()
-                            .map(|l| match l.strip_prefix('!') {
-                                Some(p) => (p.to_string(), false),
-                                None => (l.to_string(), true),
-                            })
-                            .collect()
-                    })
-                    .collect(),
-            })
-            .collect();
         Ok(Replay {
             semantics,
             spec: controller.spec.clone(),
@@ -343,8 +351,9 @@ impl Replay {
             coverage: controller.coverage.0,
             cells,
             entries,
-            initial: aut.initial.first().copied(),
-            edges,
+            initial: controller.automaton.initial.first().copied(),
+            edges: edges_of(&controller.automaton),
+            index: OnceLock::new(),
         })
     }
 
@@ -368,10 +377,32 @@ impl Replay {
     }
 
     /// The cell and entry for `x`: among the cells that contain it, the winning entry of least
-    /// rank; for `game` the DFA state is `δ(q0, L(cell))` at time 0 and `δ(q, L(cell))` after.
+    /// rank (the first cell by id among equals); for `game` the DFA state is `δ(q0, L(cell))`
+    /// at time 0 and `δ(q, L(cell))` after, and no entry when the first cell by id that
+    /// contains `x` has no unique successor. Only the cells of `x`'s bucket in an index of the
+    /// cells' boxes are tested (`cell_index.rs`): the same answer as testing every cell.
     pub fn locate(&self, x: &[f64], prev_q: Option<usize>) -> Option<(usize, usize, &ReplayEntry)> {
+        let index = self.index.get_or_init(|| {
+            let dim = self.cells.first().map_or(x.len(), |c| c.poly.dim());
+            CellIndex::new(dim, self.cells.iter().map(|c| &c.poly), REPLAY_TOL)
+        });
+        match index.candidates(x) {
+            Some(ids) => self.locate_among(ids.into_iter(), x, prev_q),
+            None => self.locate_among(0..self.cells.len(), x, prev_q),
+        }
+    }
+
+    /// [`Replay::locate`] among the cells `ids` (ascending), which hold every cell containing
+    /// `x`.
+    fn locate_among(
+        &self,
+        ids: impl Iterator<Item = usize>,
+        x: &[f64],
+        prev_q: Option<usize>,
+    ) -> Option<(usize, usize, &ReplayEntry)> {
         let mut best: Option<(usize, usize, &ReplayEntry)> = None;
-        for (id, c) in self.cells.iter().enumerate() {
+        for id in ids {
+            let c = &self.cells[id];
             if !c.poly.contains_point(x, REPLAY_TOL) {
                 continue;
             }
@@ -437,5 +468,188 @@ impl Replay {
                     .map(|e| e.rank),
             })
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The indexed [`Replay::locate`] against the scan of every cell, on random covers with
+    //! shared faces, overlaps, cut boxes and a cell too big to bucket.
+    #![allow(clippy::unwrap_used, reason = "a test reports a failure by panicking")]
+
+    use super::*;
+
+    /// SplitMix64, for reproducible covers and points.
+    struct Rng(u64);
+
+    impl Rng {
+        fn next(&mut self) -> u64 {
+            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^ (z >> 31)
+        }
+        fn below(&mut self, n: usize) -> usize {
+            (self.next() % n as u64) as usize
+        }
+        fn unit(&mut self) -> f64 {
+            (self.next() >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// The box `lo..hi`, with one more row `a·x <= b` when given.
+    fn cell(lo: &[f64], hi: &[f64], cut: Option<(Vec<f64>, f64)>) -> Polytope {
+        let n = lo.len();
+        let mut rows: Vec<(Vec<f64>, f64)> = Vec::new();
+        for k in 0..n {
+            let mut e = vec![0.0; n];
+            e[k] = 1.0;
+            rows.push((e.clone(), hi[k]));
+            e[k] = -1.0;
+            rows.push((e, -lo[k]));
+        }
+        rows.extend(cut);
+        let a = DMatrix::from_fn(rows.len(), n, |i, j| rows[i].0[j]);
+        Polytope::new(
+            a,
+            DVector::from_iterator(rows.len(), rows.iter().map(|r| r.1)),
+        )
+        .unwrap()
+    }
+
+    /// A grid of `k` cells per axis over `[-1, 1]^n` (coordinates rounded to 9 decimals, as
+    /// the files write them), some cut by a diagonal row, plus overlapping boxes and one
+    /// cell as big as the grid; random ranks (many ties) and labels.
+    fn replay(rng: &mut Rng, n: usize, k: usize, semantics: Semantics) -> (Replay, Vec<f64>) {
+        let round = |v: f64| (v * 1e9).round() / 1e9;
+        let lines: Vec<f64> = (0..=k)
+            .map(|i| round(-1.0 + 2.0 * i as f64 / k as f64))
+            .collect();
+        let mut polys = Vec::new();
+        let mut at = vec![0; n];
+        loop {
+            let lo: Vec<f64> = at.iter().map(|&i| lines[i]).collect();
+            let hi: Vec<f64> = at.iter().map(|&i| lines[i + 1]).collect();
+            let cut = (rng.below(4) == 0).then(|| {
+                let a: Vec<f64> = (0..n).map(|_| round(rng.unit() - 0.5)).collect();
+                let mid: f64 = (0..n).map(|j| a[j] * 0.5 * (lo[j] + hi[j])).sum();
+                (a, round(mid))
+            });
+            polys.push(cell(&lo, &hi, cut));
+            let Some(d) = (0..n).rev().find(|&d| at[d] + 1 < k) else {
+                break;
+            };
+            at[d] += 1;
+            at[d + 1..].iter_mut().for_each(|v| *v = 0);
+        }
+        for _ in 0..3 {
+            let lo: Vec<f64> = (0..n).map(|_| round(rng.unit() * 1.5 - 1.0)).collect();
+            let hi: Vec<f64> = lo
+                .iter()
+                .map(|l| round(l + 0.4 * rng.unit() + 0.1))
+                .collect();
+            let at = rng.below(polys.len() + 1);
+            polys.insert(at, cell(&lo, &hi, None));
+        }
+        let at = rng.below(polys.len() + 1);
+        polys.insert(at, cell(&vec![-1.0; n], &vec![1.0; n], None));
+        let cells: Vec<ReplayCell> = polys
+            .into_iter()
+            .enumerate()
+            .map(|(i, poly)| ReplayCell {
+                name: i.to_string(),
+                poly,
+                mode: 0,
+                modes: Vec::new(),
+                labels: if rng.below(2) == 0 {
+                    vec!["p".into()]
+                } else {
+                    Vec::new()
+                },
+            })
+            .collect();
+        let mut entries = BTreeMap::new();
+        for id in 0..cells.len() {
+            for q in 0..2 {
+                if rng.below(3) != 0 {
+                    let entry = ReplayEntry {
+                        rank: rng.below(3),
+                        inputs: Vec::new(),
+                        u: None,
+                        mode: None,
+                    };
+                    entries.insert((id, q), entry);
+                }
+            }
+        }
+        let edge = |from, to, guard: Vec<Vec<(String, bool)>>| ReplayEdge { from, to, guard };
+        // From state 1 on `p` two edges: no unique successor, so locate stops at that cell.
+        let edges = vec![
+            edge(0, 1, vec![vec![("p".into(), true)]]),
+            edge(0, 0, vec![vec![("p".into(), false)]]),
+            edge(1, 0, vec![vec![("p".into(), true)]]),
+            edge(1, 1, vec![vec![]]),
+        ];
+        let r = Replay {
+            semantics,
+            spec: "s".into(),
+            order: Some(0),
+            coverage: 0.0,
+            cells,
+            entries,
+            initial: Some(0),
+            edges,
+            index: OnceLock::new(),
+        };
+        (r, lines)
+    }
+
+    /// A point: uniform (a little beyond the grid), on a grid line (a shared face) on some
+    /// axes, or just inside or outside the slack of one.
+    fn point(rng: &mut Rng, n: usize, lines: &[f64]) -> Vec<f64> {
+        (0..n)
+            .map(|_| {
+                let line = lines[rng.below(lines.len())];
+                match rng.below(4) {
+                    0 => rng.unit() * 2.4 - 1.2,
+                    1 => line,
+                    2 => line + [-1.1, -0.9, 0.9, 1.1][rng.below(4)] * REPLAY_TOL,
+                    _ => line + (rng.unit() - 0.5) * 1e-12,
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_index_locates_as_the_scan_does() {
+        let mut rng = Rng(0x1CE_CE11);
+        let (mut found, mut tested, mut cells) = (0, 0, 0);
+        for round in 0..24 {
+            let n = 1 + round % 3;
+            let k = [40, 20, 9][n - 1] - (round / 3) % 3;
+            let semantics = [Semantics::Paper, Semantics::Game][round % 2];
+            let (r, lines) = replay(&mut rng, n, k, semantics);
+            for _ in 0..2_000 {
+                let x = point(&mut rng, n, &lines);
+                let prev = [None, Some(0), Some(1)][rng.below(3)];
+                let key = |l: Option<(usize, usize, &ReplayEntry)>| {
+                    l.map(|(id, q, e)| (id, q, e.rank, std::ptr::from_ref(e)))
+                };
+                let indexed = key(r.locate(&x, prev));
+                let scanned = key(r.locate_among(0..r.cells.len(), &x, prev));
+                assert_eq!(
+                    indexed, scanned,
+                    "at {x:?} (prev {prev:?}), {n}-D, {k} per axis"
+                );
+                found += usize::from(scanned.is_some());
+                tested += r.index.get().and_then(|i| i.candidates(&x)).unwrap().len();
+                cells += r.cells.len();
+            }
+        }
+        // The index tests few cells per point (the big cell and its bucket's), not all.
+        assert!(tested * 8 < cells, "{tested} cells tested of {cells}");
+        // The points mostly land in winning cells: the comparison is not of `None`s.
+        assert!(found > 24 * 2_000 / 3, "only {found} points located");
     }
 }
