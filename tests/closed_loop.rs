@@ -16,7 +16,7 @@
     reason = "a test reports a failure by panicking"
 )]
 
-use pwac::abstraction::{build, BuildOptions, OrderTarget};
+use pwac::abstraction::{build, Abstraction, BuildOptions, OrderTarget};
 use pwac::model::{Semantics, Spec, SpecBody, System};
 use pwac::synthesis::classes::{classes, ClassChoice, InputClass};
 use pwac::synthesis::paper::RegionAutomaton;
@@ -101,15 +101,9 @@ fn check_config(
     file: &str,
     sys: &System,
     specs: &[&Spec],
-    (order, inputs): (usize, Inputs),
+    (abs, order, inputs): (&Abstraction, usize, Inputs),
     seed: u64,
 ) -> usize {
-    let opts = BuildOptions {
-        target: OrderTarget::Order(order),
-        split: sys.abstraction.split,
-        ..BuildOptions::order(order)
-    };
-    let abs = build(sys, &opts).expect("abstraction");
     let props: Vec<String> = sys.regions.iter().map(|r| r.name.clone()).collect();
     // The input classes depend on the system and the abstraction only: shared by the specs.
     let mut cache: BTreeMap<Inputs, Vec<Vec<InputClass>>> = BTreeMap::new();
@@ -122,7 +116,7 @@ fn check_config(
         }
         let (c, label) = match (semantics, &spec.body) {
             (Semantics::Paper, SpecBody::Runs(runs)) => (
-                paper::synthesize(sys, &abs, runs, &spec.name, Overlap::FullDim).expect("K_M"),
+                paper::synthesize(sys, abs, runs, &spec.name, Overlap::FullDim).expect("K_M"),
                 "paper, label components".to_string(),
             ),
             (Semantics::Paper, SpecBody::Ltl(_)) => panic!("{file}: `paper` needs runs"),
@@ -133,9 +127,9 @@ fn check_config(
                 };
                 let classes = cache
                     .entry(inputs)
-                    .or_insert_with(|| classes(sys, &abs, choice).expect("classes"));
+                    .or_insert_with(|| classes(sys, abs, choice).expect("classes"));
                 let dfa = pwac::synthesis::spec_dfa(&spec.body, &props).expect("DFA");
-                let c = game::synthesize_with(sys, &abs, &dfa, &spec.name, choice, classes)
+                let c = game::synthesize_with(sys, abs, &dfa, &spec.name, choice, classes)
                     .expect("game");
                 let label = match inputs {
                     Some(k) => format!("game, grid {k}"),
@@ -162,9 +156,9 @@ fn check_config(
         let stats = match &spec.body {
             SpecBody::Runs(runs) if semantics == Semantics::Paper => {
                 let q = RegionAutomaton::from_runs(sys, runs, &spec.name).expect("Q");
-                paper_runs(sys, &abs, &c, &q, seed, RUNS)
+                paper_runs(sys, abs, &c, &q, seed, RUNS)
             }
-            _ => game_runs(sys, &abs, &c, seed, RUNS),
+            _ => game_runs(sys, abs, &c, seed, RUNS),
         };
         assert!(stats.runs >= RUNS);
         eprintln!(
@@ -204,9 +198,20 @@ fn every_example_every_spec() {
         for sys in &prog.systems {
             let specs: Vec<&Spec> = prog.specs.iter().filter(|s| s.system == sys.name).collect();
             specs_seen += specs.len();
-            for (k, &config) in configs.iter().enumerate() {
+            // A_M depends on the system and the order only: built once per order (pola2013's
+            // A_4 serves two input-class configurations).
+            let mut built: BTreeMap<usize, Abstraction> = BTreeMap::new();
+            for (k, &(order, inputs)) in configs.iter().enumerate() {
+                let abs = built.entry(order).or_insert_with(|| {
+                    let opts = BuildOptions {
+                        target: OrderTarget::Order(order),
+                        split: sys.abstraction.split,
+                        ..BuildOptions::order(order)
+                    };
+                    build(sys, &opts).expect("abstraction")
+                });
                 let seed = 0x5EED_0000 + ((n as u64) << 16) + ((k as u64) << 8);
-                positive += check_config(file, sys, &specs, config, seed);
+                positive += check_config(file, sys, &specs, (abs, order, inputs), seed);
             }
         }
         assert!(specs_seen > 0, "examples/{file} has no spec");
