@@ -114,7 +114,8 @@ impl Namer {
 }
 
 /// The finaliser of SplitMix64: FNV's high bits mix poorly, and the segment keeps the low 50.
-fn mix(mut x: u64) -> u64 {
+/// (Also the output function of the unit tests' SplitMix64 streams.)
+pub(crate) fn mix(mut x: u64) -> u64 {
     x ^= x >> 30;
     x = x.wrapping_mul(0xbf58_476d_1ce4_e5b9);
     x ^= x >> 27;
