@@ -76,13 +76,31 @@ fn solve_cover<B: Backend>(
     Ok(Solve { abs, slots, solved })
 }
 
-/// Per task, its spec's name and its controller's coverage.
-fn coverage_of(tasks: &[Task], solved: &[Solved]) -> Vec<(String, f64)> {
-    tasks
-        .iter()
-        .zip(solved)
-        .map(|(t, s)| (t.spec.name.clone(), s.controller.coverage))
-        .collect()
+/// The figures of a round on the cover of `ad` (nothing refined or joined yet, no seconds).
+fn round_stats<B: Backend>(
+    round: usize,
+    ad: &Adaptive<B>,
+    abs: &Abstraction,
+    tasks: &[Task],
+    solved: &[Solved],
+) -> Result<RoundStats, PolytopeError> {
+    let (max_diameter, min_diameter) = ad.diameters(Norm::Inf)?;
+    Ok(RoundStats {
+        round,
+        states: abs.cells.len() + usize::from(abs.remainder.is_some()),
+        transitions: abs.transitions.len(),
+        coverage: tasks
+            .iter()
+            .zip(solved)
+            .map(|(t, s)| (t.spec.name.clone(), s.controller.coverage))
+            .collect(),
+        max_diameter,
+        min_diameter,
+        refined: 0,
+        refined_inputs: 0,
+        joined: 0,
+        seconds: 0.0,
+    })
 }
 
 /// Runs the rounds on backend `b` (see the module docs).
@@ -114,19 +132,7 @@ pub(super) fn run<B: Backend>(
         let t_round = Instant::now();
         let Solve { abs, slots, solved } = solve_all(&ad)?;
         let t_solve = t_round.elapsed().as_secs_f64();
-        let (max_d, min_d) = ad.diameters(Norm::Inf).map_err(geo)?;
-        let mut stats = RoundStats {
-            round: rounds.len(),
-            states: abs.cells.len() + usize::from(abs.remainder.is_some()),
-            transitions: abs.transitions.len(),
-            coverage: coverage_of(tasks, &solved),
-            max_diameter: max_d,
-            min_diameter: min_d,
-            refined: 0,
-            refined_inputs: 0,
-            joined: 0,
-            seconds: 0.0,
-        };
+        let mut stats = round_stats(rounds.len(), &ad, &abs, tasks, &solved).map_err(geo)?;
         let mut gained = false;
         for (b, s) in best.iter_mut().zip(&solved) {
             gained |= s.controller.coverage > b.0 + GAIN_TOL || s.depth > b.1 + GAIN_TOL;
@@ -213,19 +219,9 @@ fn finish<B: Backend>(
         mut abs, solved, ..
     } = joined.last;
     if joined.removed > 0 {
-        let (max_d, min_d) = ad.diameters(Norm::Inf).map_err(geo)?;
-        let stats = RoundStats {
-            round: rounds.len(),
-            states: abs.cells.len() + usize::from(abs.remainder.is_some()),
-            transitions: abs.transitions.len(),
-            coverage: coverage_of(tasks, &solved),
-            max_diameter: max_d,
-            min_diameter: min_d,
-            refined: 0,
-            refined_inputs: 0,
-            joined: joined.removed,
-            seconds: t_join.elapsed().as_secs_f64(),
-        };
+        let mut stats = round_stats(rounds.len(), ad, &abs, tasks, &solved).map_err(geo)?;
+        stats.joined = joined.removed;
+        stats.seconds = t_join.elapsed().as_secs_f64();
         if let Some(f) = opts.round_done {
             f(&stats);
         }

@@ -238,7 +238,10 @@ pub(super) fn join_back<B: Backend>(
                 .filter_map(|(&(k, _), j)| j.filter(|&j| ad.is_live(j)).map(|j| (j, k)))
                 .collect();
             let picked: Vec<usize> = level.keys().copied().collect();
-            let axes = level.iter().map(|(&j, &k)| (j, cuts.cuts[k].axis)).collect();
+            let axes = level
+                .iter()
+                .map(|(&j, &k)| (j, cuts.cuts[k].axis))
+                .collect();
             let step = ad
                 .refine_with(&picked, RefineOperator::Split, &axes)
                 .map_err(geo)?;
