@@ -104,7 +104,7 @@ impl<C: Clone> Cuts<C> {
 type Outcomes = HashMap<usize, Vec<bool>>;
 
 /// The outcomes of the cover's cells (`slots[id]` is the slot of state id `id`).
-pub(super) fn outcomes(slots: &[usize], solved: &[Solved]) -> Outcomes {
+fn outcomes(slots: &[usize], solved: &[Solved]) -> Outcomes {
     let mut out: Outcomes = HashMap::new();
     let widths: Vec<usize> = solved
         .iter()
@@ -202,17 +202,7 @@ pub(super) fn join_back<B: Backend>(
             }
         }
         if !again.is_empty() {
-            let picked: Vec<usize> = again.keys().copied().collect();
-            let axes = again
-                .iter()
-                .map(|(&j, &k)| (j, cuts.cuts[k].axis))
-                .collect();
-            let step = ad
-                .refine_with(&picked, RefineOperator::Split, &axes)
-                .map_err(geo)?;
-            for (&j, &k) in &again {
-                cuts.cut_again(k, step.children.get(&j));
-            }
+            cut_wholes_again(ad, cuts, &again, geo)?;
             last = solve(ad)?;
         }
         if std::env::var_os(super::TRACE_VAR).is_some() {
@@ -237,17 +227,7 @@ pub(super) fn join_back<B: Backend>(
                 .zip(&slots)
                 .filter_map(|(&(k, _), j)| j.filter(|&j| ad.is_live(j)).map(|j| (j, k)))
                 .collect();
-            let picked: Vec<usize> = level.keys().copied().collect();
-            let axes = level
-                .iter()
-                .map(|(&j, &k)| (j, cuts.cuts[k].axis))
-                .collect();
-            let step = ad
-                .refine_with(&picked, RefineOperator::Split, &axes)
-                .map_err(geo)?;
-            for (&j, &k) in &level {
-                cuts.cut_again(k, step.children.get(&j));
-            }
+            cut_wholes_again(ad, cuts, &level, geo)?;
             last = solve(ad)?;
             break;
         }
@@ -256,6 +236,28 @@ pub(super) fn join_back<B: Backend>(
         removed: before.saturating_sub(ad.len()),
         last,
     })
+}
+
+/// Cuts the joined wholes of `which` (joined slot → its cut) again, each along its cut's
+/// axis, which gives back the pieces they were joined from.
+fn cut_wholes_again<B: Backend>(
+    ad: &mut Adaptive<B>,
+    cuts: &mut Cuts<B::C>,
+    which: &BTreeMap<usize, usize>,
+    geo: &dyn Fn(PolytopeError) -> super::RefineError,
+) -> Result<(), super::RefineError> {
+    let picked: Vec<usize> = which.keys().copied().collect();
+    let axes = which
+        .iter()
+        .map(|(&j, &k)| (j, cuts.cuts[k].axis))
+        .collect();
+    let step = ad
+        .refine_with(&picked, RefineOperator::Split, &axes)
+        .map_err(geo)?;
+    for (&j, &k) in which {
+        cuts.cut_again(k, step.children.get(&j));
+    }
+    Ok(())
 }
 
 impl<C> Cuts<C> {
