@@ -72,5 +72,6 @@ pub fn to_string(v: &Value) -> String {
 pub mod automaton;
 pub mod controller;
 pub mod svg;
+pub mod svg_axes;
 pub mod svg_forever;
 pub mod svg_legend;

@@ -8,6 +8,7 @@
 //! picture (the caller says so). Deterministic: coordinates are printed with a fixed number
 //! of decimals, labels placed in declaration order.
 
+use super::svg_axes::{axes, trajectory_svg};
 use super::svg_forever::{forever_set, Forever, ForeverKind};
 use super::svg_legend::{legend, rank_colour};
 use crate::abstraction::Abstraction;
@@ -195,21 +196,23 @@ pub fn controller_svg(sys: &System, abs: &Abstraction, c: &Controller) -> Result
 
 /// Maps model coordinates to pixels.
 pub(super) struct Frame {
-    x0: f64,
-    x1: f64,
-    y0: f64,
-    y1: f64,
+    pub(super) x0: f64,
+    pub(super) x1: f64,
+    pub(super) y0: f64,
+    pub(super) y1: f64,
     scale_x: f64,
     scale_y: f64,
-    height: f64,
-    one_d: bool,
+    pub(super) height: f64,
+    pub(super) one_d: bool,
 }
 
 impl Frame {
-    fn px(&self, x: f64) -> f64 {
+    /// The pixel column of `x`.
+    pub(super) fn px(&self, x: f64) -> f64 {
         MARGIN + (x - self.x0) * self.scale_x
     }
-    fn py(&self, y: f64) -> f64 {
+    /// The pixel row of `y` (the picture's y axis points down).
+    pub(super) fn py(&self, y: f64) -> f64 {
         MARGIN + (self.y1 - y) * self.scale_y
     }
     /// A polytope's outline as SVG points: its polygon in 2-D, its interval as a bar of the
@@ -315,29 +318,6 @@ fn mode_anchor(f: &Frame, p: &Polytope, text_width: f64) -> Result<(f64, f64)> {
     Ok((cx, cy - 0.5 * ball.radius))
 }
 
-/// "Nice" tick positions (steps of 1, 2 or 5 times a power of ten) covering `[lo, hi]`.
-fn ticks(lo: f64, hi: f64) -> Vec<f64> {
-    let span = hi - lo;
-    if !(span > 0.0 && span.is_finite()) {
-        return vec![lo];
-    }
-    let raw = span / 6.0;
-    let p = 10f64.powf(raw.log10().floor());
-    let step = [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .map(|m| m * p)
-        .find(|s| span / s <= 8.0)
-        .unwrap_or(10.0 * p);
-    let first = (lo / step).ceil();
-    let mut out = Vec::new();
-    let mut k = first;
-    while k * step <= hi + step * 1e-9 {
-        out.push(k * step);
-        k += 1.0;
-    }
-    out
-}
-
 /// A picture with an optional trajectory (a list of states), or `None` when the system has
 /// more than two state variables.
 pub fn picture_svg(sys: &System, pic: &Picture, trajectory: &[Vec<f64>]) -> Result<Option<String>> {
@@ -350,28 +330,8 @@ pub fn scene_svg(sys: &Scene, pic: &Picture, trajectory: &[Vec<f64>]) -> Result<
     if dim == 0 || dim > 2 {
         return Ok(None);
     }
-    let one_d = dim == 1;
-    let bb = sys.x.bounding_box()?;
-    let (x0, x1) = (bb.lo[0], bb.hi[0]);
-    let scale_x = PLOT_WIDTH / (x1 - x0).max(f64::MIN_POSITIVE);
-    let (y0, y1, scale_y, height) = if one_d {
-        (0.0, 1.0, STRIP_HEIGHT, STRIP_HEIGHT)
-    } else {
-        let (y0, y1) = (bb.lo[1], bb.hi[1]);
-        let span = (y1 - y0).max(f64::MIN_POSITIVE);
-        let height = (span * scale_x).clamp(PLOT_HEIGHT_RANGE.0, PLOT_HEIGHT_RANGE.1);
-        (y0, y1, height / span, height)
-    };
-    let f = Frame {
-        x0,
-        x1,
-        y0,
-        y1,
-        scale_x,
-        scale_y,
-        height,
-        one_d,
-    };
+    let f = Frame::of(sys, dim == 1)?;
+    let one_d = f.one_d;
     // The strip's bars: cells fill it, regions and domains sit in bands above it.
     let strip = (MARGIN, MARGIN + STRIP_HEIGHT);
     let panel = if one_d && !trajectory.is_empty() {
@@ -400,6 +360,61 @@ pub fn scene_svg(sys: &Scene, pic: &Picture, trajectory: &[Vec<f64>]) -> Result<
         h = h.max(legend_end + LEGEND_FOOT);
     }
     let mut s = String::new();
+    header(&mut s, sys, pic, &f, (w, h));
+    // X itself, hatched: whatever no cell covers (the remainder) shows through.
+    let _ = writeln!(
+        s,
+        "  <polygon points=\"{}\" fill=\"{}\" stroke=\"#555555\"/>",
+        f.points(&sys.x, strip)?,
+        if pic.cells.is_empty() {
+            "#ffffff"
+        } else {
+            "url(#remainder)"
+        }
+    );
+    cells_svg(&mut s, &f, pic, strip, max_rank, sem)?;
+    if let Some(set) = &pic.forever {
+        super::svg_forever::draw(&mut s, &f, set, &pic.cells, strip)?;
+    }
+    layers_svg(&mut s, &f, pic, strip)?;
+    outlines_svg(&mut s, sys, &f)?;
+    axes(&mut s, sys, &f, panel, trajectory.len());
+    trajectory_svg(&mut s, &f, trajectory, panel);
+    s.push_str(&legend_s);
+    s.push_str("</svg>\n");
+    Ok(Some(s))
+}
+
+impl Frame {
+    /// The frame of a scene: X's bounding box on the plot (in 1-D, along the strip).
+    fn of(sys: &Scene, one_d: bool) -> Result<Frame> {
+        let bb = sys.x.bounding_box()?;
+        let (x0, x1) = (bb.lo[0], bb.hi[0]);
+        let scale_x = PLOT_WIDTH / (x1 - x0).max(f64::MIN_POSITIVE);
+        let (y0, y1, scale_y, height) = if one_d {
+            (0.0, 1.0, STRIP_HEIGHT, STRIP_HEIGHT)
+        } else {
+            let (y0, y1) = (bb.lo[1], bb.hi[1]);
+            let span = (y1 - y0).max(f64::MIN_POSITIVE);
+            let height = (span * scale_x).clamp(PLOT_HEIGHT_RANGE.0, PLOT_HEIGHT_RANGE.1);
+            (y0, y1, height / span, height)
+        };
+        Ok(Frame {
+            x0,
+            x1,
+            y0,
+            y1,
+            scale_x,
+            scale_y,
+            height,
+            one_d,
+        })
+    }
+}
+
+/// The `<svg>` element, the title, the hatch pattern of the remainder, the background and the
+/// note when the axes are not to scale; `(w, h)` is the picture's size in pixels.
+fn header(s: &mut String, sys: &Scene, pic: &Picture, f: &Frame, (w, h): (f64, f64)) {
     let _ = writeln!(
         s,
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w:.0}\" height=\"{h:.0}\" \
@@ -424,9 +439,9 @@ pub fn scene_svg(sys: &Scene, pic: &Picture, trajectory: &[Vec<f64>]) -> Result<
     let _ = writeln!(
         s,
         "  <text x=\"{MARGIN}\" y=\"{:.0}\" font-size=\"15\">{head}</text>",
-        if one_d { TITLE_1D } else { MARGIN * 0.45 }
+        if f.one_d { TITLE_1D } else { MARGIN * 0.45 }
     );
-    if !one_d && f.scale_y != f.scale_x {
+    if !f.one_d && f.scale_y != f.scale_x {
         let _ = writeln!(
             s,
             "  <text x=\"{MARGIN}\" y=\"{:.0}\" font-size=\"11\" fill=\"#555555\">axes not to \
@@ -437,25 +452,14 @@ pub fn scene_svg(sys: &Scene, pic: &Picture, trajectory: &[Vec<f64>]) -> Result<
             esc(&sys.state_vars[0])
         );
     }
-    // X itself, hatched: whatever no cell covers (the remainder) shows through.
-    let _ = writeln!(
-        s,
-        "  <polygon points=\"{}\" fill=\"{}\" stroke=\"#555555\"/>",
-        f.points(&sys.x, strip)?,
-        if pic.cells.is_empty() {
-            "#ffffff"
-        } else {
-            "url(#remainder)"
-        }
-    );
-    cells_svg(&mut s, &f, pic, strip, max_rank, sem)?;
-    if let Some(set) = &pic.forever {
-        super::svg_forever::draw(&mut s, &f, set, &pic.cells, strip)?;
-    }
-    layers_svg(&mut s, &f, pic, strip)?;
+}
+
+/// The mode domains (solid, thin, italic names; in 1-D a band just above the strip, the
+/// regions' band above it, their names between the two and the title above all) and the task
+/// regions (dashed, bold names at their centroids, moved apart when they collide).
+fn outlines_svg(s: &mut String, sys: &Scene, f: &Frame) -> Result<()> {
+    let one_d = f.one_d;
     let mut labels = Labels::default();
-    // Mode domains: solid, thin, italic names (in 1-D a band just above the strip, the
-    // regions' band above it, their names between the two and the title above all).
     let dom_band = (MARGIN - 12.0, MARGIN - 4.0);
     let reg_band = (MARGIN - 34.0, MARGIN - 26.0);
     let mut mode_names = String::new();
@@ -476,7 +480,7 @@ pub fn scene_svg(sys: &Scene, pic: &Picture, trajectory: &[Vec<f64>]) -> Result<
                 let pb = p.bounding_box()?;
                 (f.px(pb.lo[0]) + 4.0 + tw / 2.0, dom_band.0 - 7.0)
             } else {
-                mode_anchor(&f, &p, tw)?
+                mode_anchor(f, &p, tw)?
             };
             let (lx, ly) = labels.place(ax, ay, m_name, 12.0);
             let _ = writeln!(
@@ -487,7 +491,6 @@ pub fn scene_svg(sys: &Scene, pic: &Picture, trajectory: &[Vec<f64>]) -> Result<
         }
         let _ = writeln!(s, "  </g>");
     }
-    // Task regions: dashed, bold names at their centroids, moved apart when they collide.
     let _ = writeln!(
         s,
         "  <g fill=\"none\" stroke=\"black\" stroke-width=\"2.2\" stroke-dasharray=\"7 4\">"
@@ -532,11 +535,7 @@ pub fn scene_svg(sys: &Scene, pic: &Picture, trajectory: &[Vec<f64>]) -> Result<
         s.push_str(&mode_names);
         let _ = writeln!(s, "  </g>");
     }
-    axes(&mut s, sys, &f, panel, trajectory.len());
-    trajectory_svg(&mut s, &f, trajectory, panel);
-    s.push_str(&legend_s);
-    s.push_str("</svg>\n");
-    Ok(Some(s))
+    Ok(())
 }
 
 /// The cells, each filled by its rank (or as losing, outside, or in the invariant set) with
@@ -641,106 +640,8 @@ pub fn stack(panels: &[String]) -> String {
     )
 }
 
-/// Axes with ticks on X's range (and, in 1-D with a trajectory, the time axis).
-fn axes(s: &mut String, sys: &Scene, f: &Frame, panel: f64, steps: usize) {
-    let _ = writeln!(s, "  <g font-size=\"11\" fill=\"#333333\" stroke=\"none\">");
-    let bottom = MARGIN + f.height;
-    let xv = sys.state_vars.first().map_or("x1", String::as_str);
-    for t in ticks(f.x0, f.x1) {
-        let x = f.px(t);
-        let _ = writeln!(
-            s,
-            "    <line x1=\"{x:.2}\" y1=\"{bottom:.2}\" x2=\"{x:.2}\" y2=\"{:.2}\" stroke=\"#333333\"/>\
-             <text x=\"{x:.2}\" y=\"{:.2}\" text-anchor=\"middle\">{}</text>",
-            bottom + 5.0,
-            bottom + 17.0,
-            fmt_num(t)
-        );
-    }
-    let _ = writeln!(
-        s,
-        "    <text x=\"{:.2}\" y=\"{:.2}\" text-anchor=\"middle\" font-size=\"13\">{}</text>",
-        f.px((f.x0 + f.x1) / 2.0),
-        bottom + 32.0,
-        esc(xv)
-    );
-    if !f.one_d {
-        let yv = sys.state_vars.get(1).map_or("x2", String::as_str);
-        for t in ticks(f.y0, f.y1) {
-            let y = f.py(t);
-            let _ = writeln!(
-                s,
-                "    <line x1=\"{:.2}\" y1=\"{y:.2}\" x2=\"{MARGIN:.2}\" y2=\"{y:.2}\" stroke=\"#333333\"/>\
-                 <text x=\"{:.2}\" y=\"{y:.2}\" text-anchor=\"end\" dominant-baseline=\"middle\">{}</text>",
-                MARGIN - 5.0,
-                MARGIN - 7.0,
-                fmt_num(t)
-            );
-        }
-        let _ = writeln!(
-            s,
-            "    <text x=\"{:.2}\" y=\"{:.2}\" text-anchor=\"middle\" font-size=\"13\" transform=\"rotate(-90 {:.2} {:.2})\">{}</text>",
-            MARGIN - 40.0,
-            MARGIN + f.height / 2.0,
-            MARGIN - 40.0,
-            MARGIN + f.height / 2.0,
-            esc(yv)
-        );
-    } else if panel > 0.0 && steps > 1 {
-        let top = bottom + 40.0;
-        let _ = writeln!(
-            s,
-            "    <text x=\"{:.2}\" y=\"{top:.2}\" text-anchor=\"end\">t = 0</text>\
-             <text x=\"{:.2}\" y=\"{:.2}\" text-anchor=\"end\">t = {}</text>",
-            MARGIN - 5.0,
-            MARGIN - 5.0,
-            top + panel,
-            steps - 1
-        );
-    }
-    let _ = writeln!(s, "  </g>");
-}
-
-/// The trajectory: a polyline through the states with the start marked (2-D), or x against
-/// time in a panel under the strip (1-D).
-fn trajectory_svg(s: &mut String, f: &Frame, traj: &[Vec<f64>], panel: f64) {
-    if traj.is_empty() {
-        return;
-    }
-    let top = MARGIN + f.height + 40.0;
-    let dt = if traj.len() > 1 {
-        panel / (traj.len() - 1) as f64
-    } else {
-        0.0
-    };
-    let pts: Vec<(f64, f64)> = traj
-        .iter()
-        .enumerate()
-        .map(|(t, x)| {
-            if f.one_d {
-                (f.px(x[0]), top + t as f64 * dt)
-            } else {
-                (f.px(x[0]), f.py(x.get(1).copied().unwrap_or(0.0)))
-            }
-        })
-        .collect();
-    let line: Vec<String> = pts.iter().map(|(x, y)| format!("{x:.2},{y:.2}")).collect();
-    let _ = writeln!(
-        s,
-        "  <g stroke=\"{TRAJECTORY}\" fill=\"{TRAJECTORY}\">\n    <polyline points=\"{}\" fill=\"none\" stroke-width=\"2\"/>",
-        line.join(" ")
-    );
-    for (i, (x, y)) in pts.iter().enumerate() {
-        let r = if i == 0 { 5.0 } else { 2.5 };
-        let _ = writeln!(
-            s,
-            "    <circle cx=\"{x:.2}\" cy=\"{y:.2}\" r=\"{r}\"><title>x({i})</title></circle>"
-        );
-    }
-    let _ = writeln!(s, "  </g>");
-}
-
-fn fmt_num(x: f64) -> String {
+/// A tick label or ratio: rounded to 3 decimals, `0` without a sign.
+pub(super) fn fmt_num(x: f64) -> String {
     let r = (x * 1000.0).round() / 1000.0;
     if r == 0.0 {
         "0".into()
@@ -759,14 +660,6 @@ pub(super) fn esc(s: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn ticks_are_round_and_cover_the_range() {
-        assert_eq!(ticks(-3.0, 3.0), vec![-3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0]);
-        assert_eq!(ticks(0.0, 10.0), vec![0.0, 2.0, 4.0, 6.0, 8.0, 10.0]);
-        let t = ticks(-2.0, 2.0);
-        assert!(t.len() >= 4 && t.first() == Some(&-2.0) && t.last() == Some(&2.0));
-    }
 
     #[test]
     fn labels_at_the_same_anchor_do_not_overlap() {
