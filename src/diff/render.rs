@@ -369,148 +369,156 @@ fn file_markdown(s: &mut String, f: &FileDiff) {
                 t.lines_added, t.lines_removed
             );
         }
-        Detail::Abstraction(a) => {
-            model_markdown(s, &a.model);
-            if !a.head.is_empty() {
-                let head: Vec<String> = a.head.iter().map(|h| code(h)).collect();
-                let _ = writeln!(s, "Changed head fields: {}.\n", head.join(", "));
-            }
-            if !a.rows.is_empty() {
-                let key = if a.table == "rounds" {
-                    "round"
-                } else {
-                    "order"
-                };
-                // The union of the rows' columns, in the table's order.
-                let mut cols: Vec<String> = Vec::new();
-                for r in &a.rows {
-                    for (c, _) in row_cells(r) {
-                        if !cols.contains(&c) {
-                            cols.push(c);
-                        }
-                    }
-                }
-                let pos = |c: &String| {
-                    ROW_COLUMNS
-                        .iter()
-                        .position(|k| k == c)
-                        .unwrap_or(ROW_COLUMNS.len())
-                };
-                cols.sort_by_key(|c| (pos(c), c.clone()));
-                let _ = writeln!(s, "| {key} | {} |", cols.join(" | "));
-                let _ = writeln!(s, "|---:|{}", "---:|".repeat(cols.len()));
-                for r in &a.rows {
-                    // Every column of the table, unchanged values too.
-                    let cells: BTreeMap<String, String> = row_all_cells(r).into_iter().collect();
-                    let vals: Vec<String> = cols
-                        .iter()
-                        .map(|c| cells.get(c).cloned().unwrap_or_else(|| "–".into()))
-                        .collect();
-                    let _ = writeln!(s, "| {} | {} |", r.index, vals.join(" | "));
-                }
-                s.push('\n');
-            }
-            let (add, rem, chg) = group_totals(a);
-            let _ = writeln!(
-                s,
-                "**States** {} → {}: {add} added, {rem} removed, {chg} reshaped (renamed with the same polytope: see the table).\n",
-                a.counts.old_states, a.counts.new_states
-            );
-            if !a.groups.is_empty() {
-                let _ = writeln!(
-                    s,
-                    "| mode{{regions}} | added | removed | reshaped | renamed | other exits |"
-                );
-                let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|");
-                for (g, d) in &a.groups {
-                    let _ = writeln!(
-                        s,
-                        "| {} | {} | {} | {} | {} | {} |",
-                        code(g),
-                        d.added.len(),
-                        d.removed.len(),
-                        d.changed.len(),
-                        d.renamed.len(),
-                        d.exits_changed.len()
-                    );
-                }
-                let _ = writeln!(s, "\n<details><summary>state names</summary>\n");
-                for (g, d) in &a.groups {
-                    for (word, list) in [
-                        ("added", &d.added),
-                        ("removed", &d.removed),
-                        ("reshaped", &d.changed),
-                        ("with other exits", &d.exits_changed),
-                    ] {
-                        if !list.is_empty() {
-                            let _ = writeln!(s, "- {} {word}: {}", code(g), names_md(list));
-                        }
-                    }
-                }
-                let _ = writeln!(s, "\n</details>\n");
-            }
-            let _ = writeln!(
-                s,
-                "**Transitions** {} → {}: {} added, {} removed, {} relabelled.\n",
-                a.counts.old_transitions,
-                a.counts.new_transitions,
-                a.transitions_added.len(),
-                a.transitions_removed.len(),
-                a.transitions_relabelled.len()
-            );
-        }
+        Detail::Abstraction(a) => abstraction_markdown(s, a),
         Detail::Automaton(a) => {
             model_markdown(s, &a.model);
             automaton_markdown(s, a)
         }
-        Detail::Controller(c) => {
-            model_markdown(s, &c.model);
-            if !c.head.is_empty() {
-                let head: Vec<String> = c.head.iter().map(|h| code(h)).collect();
-                let _ = writeln!(s, "Changed head fields: {}.\n", head.join(", "));
-            }
-            let _ = writeln!(s, "| | old | new |\n|---|---:|---:|");
-            let _ = writeln!(
-                s,
-                "| coverage | {} | {} |",
-                pct(c.coverage_percent.0),
-                pct(c.coverage_percent.1)
-            );
-            let b = |v: Option<bool>| v.map_or("–".into(), |b| b.to_string());
-            let _ = writeln!(
-                s,
-                "| realizable | {} | {} |",
-                b(c.realizable.0),
-                b(c.realizable.1)
-            );
-            let _ = writeln!(
-                s,
-                "| winning cells | {} | {} |",
-                c.counts.old_states, c.counts.new_states
-            );
-            let _ = writeln!(
-                s,
-                "| entries | {} | {} |\n",
-                c.counts.old_transitions, c.counts.new_transitions
-            );
-            if !c.winning_added.is_empty() {
-                let _ = writeln!(s, "- now winning: {}", names_md(&c.winning_added));
-            }
-            if !c.winning_removed.is_empty() {
-                let _ = writeln!(s, "- no longer winning: {}", names_md(&c.winning_removed));
-            }
-            let _ = writeln!(
-                s,
-                "- entries: {} added, {} removed, {} changed\n",
-                c.entries_added.len(),
-                c.entries_removed.len(),
-                c.entries_changed.len()
-            );
-            if let Some(a) = &c.automaton {
-                let _ = writeln!(s, "Automaton:\n");
-                automaton_markdown(s, a);
+        Detail::Controller(c) => controller_markdown(s, c),
+    }
+}
+
+/// An abstraction's part of a file's section: the model edit, the table of rows, the states
+/// per group and the transitions.
+fn abstraction_markdown(s: &mut String, a: &AbstractionDiff) {
+    model_markdown(s, &a.model);
+    if !a.head.is_empty() {
+        let head: Vec<String> = a.head.iter().map(|h| code(h)).collect();
+        let _ = writeln!(s, "Changed head fields: {}.\n", head.join(", "));
+    }
+    if !a.rows.is_empty() {
+        let key = if a.table == "rounds" {
+            "round"
+        } else {
+            "order"
+        };
+        // The union of the rows' columns, in the table's order.
+        let mut cols: Vec<String> = Vec::new();
+        for r in &a.rows {
+            for (c, _) in row_cells(r) {
+                if !cols.contains(&c) {
+                    cols.push(c);
+                }
             }
         }
+        let pos = |c: &String| {
+            ROW_COLUMNS
+                .iter()
+                .position(|k| k == c)
+                .unwrap_or(ROW_COLUMNS.len())
+        };
+        cols.sort_by_key(|c| (pos(c), c.clone()));
+        let _ = writeln!(s, "| {key} | {} |", cols.join(" | "));
+        let _ = writeln!(s, "|---:|{}", "---:|".repeat(cols.len()));
+        for r in &a.rows {
+            // Every column of the table, unchanged values too.
+            let cells: BTreeMap<String, String> = row_all_cells(r).into_iter().collect();
+            let vals: Vec<String> = cols
+                .iter()
+                .map(|c| cells.get(c).cloned().unwrap_or_else(|| "–".into()))
+                .collect();
+            let _ = writeln!(s, "| {} | {} |", r.index, vals.join(" | "));
+        }
+        s.push('\n');
+    }
+    let (add, rem, chg) = group_totals(a);
+    let _ = writeln!(
+        s,
+        "**States** {} → {}: {add} added, {rem} removed, {chg} reshaped (renamed with the same polytope: see the table).\n",
+        a.counts.old_states, a.counts.new_states
+    );
+    if !a.groups.is_empty() {
+        let _ = writeln!(
+            s,
+            "| mode{{regions}} | added | removed | reshaped | renamed | other exits |"
+        );
+        let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|");
+        for (g, d) in &a.groups {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {} | {} |",
+                code(g),
+                d.added.len(),
+                d.removed.len(),
+                d.changed.len(),
+                d.renamed.len(),
+                d.exits_changed.len()
+            );
+        }
+        let _ = writeln!(s, "\n<details><summary>state names</summary>\n");
+        for (g, d) in &a.groups {
+            for (word, list) in [
+                ("added", &d.added),
+                ("removed", &d.removed),
+                ("reshaped", &d.changed),
+                ("with other exits", &d.exits_changed),
+            ] {
+                if !list.is_empty() {
+                    let _ = writeln!(s, "- {} {word}: {}", code(g), names_md(list));
+                }
+            }
+        }
+        let _ = writeln!(s, "\n</details>\n");
+    }
+    let _ = writeln!(
+        s,
+        "**Transitions** {} → {}: {} added, {} removed, {} relabelled.\n",
+        a.counts.old_transitions,
+        a.counts.new_transitions,
+        a.transitions_added.len(),
+        a.transitions_removed.len(),
+        a.transitions_relabelled.len()
+    );
+}
+
+/// A controller's part of a file's section: the model edit, old against new, the winning
+/// cells and the entries, and its automaton.
+fn controller_markdown(s: &mut String, c: &ControllerDiff) {
+    model_markdown(s, &c.model);
+    if !c.head.is_empty() {
+        let head: Vec<String> = c.head.iter().map(|h| code(h)).collect();
+        let _ = writeln!(s, "Changed head fields: {}.\n", head.join(", "));
+    }
+    let _ = writeln!(s, "| | old | new |\n|---|---:|---:|");
+    let _ = writeln!(
+        s,
+        "| coverage | {} | {} |",
+        pct(c.coverage_percent.0),
+        pct(c.coverage_percent.1)
+    );
+    let b = |v: Option<bool>| v.map_or("–".into(), |b| b.to_string());
+    let _ = writeln!(
+        s,
+        "| realizable | {} | {} |",
+        b(c.realizable.0),
+        b(c.realizable.1)
+    );
+    let _ = writeln!(
+        s,
+        "| winning cells | {} | {} |",
+        c.counts.old_states, c.counts.new_states
+    );
+    let _ = writeln!(
+        s,
+        "| entries | {} | {} |\n",
+        c.counts.old_transitions, c.counts.new_transitions
+    );
+    if !c.winning_added.is_empty() {
+        let _ = writeln!(s, "- now winning: {}", names_md(&c.winning_added));
+    }
+    if !c.winning_removed.is_empty() {
+        let _ = writeln!(s, "- no longer winning: {}", names_md(&c.winning_removed));
+    }
+    let _ = writeln!(
+        s,
+        "- entries: {} added, {} removed, {} changed\n",
+        c.entries_added.len(),
+        c.entries_removed.len(),
+        c.entries_changed.len()
+    );
+    if let Some(a) = &c.automaton {
+        let _ = writeln!(s, "Automaton:\n");
+        automaton_markdown(s, a);
     }
 }
 

@@ -15,7 +15,7 @@ use super::LowerError;
 use crate::diagnostics::Span;
 use crate::model::{Mode, Region};
 use crate::polytope::{axis_ratio, system_scale, Polytope, PolytopeError, MAX_AXIS_RATIO};
-use crate::sema::HSystem;
+use crate::sema::{HMode, HSystem};
 
 /// Most pieces the coverage test keeps before giving up (a bound on work, never reached by
 /// models with a handful of modes).
@@ -161,6 +161,23 @@ pub fn check(
             Ok(_) => {}
         }
     }
+    check_regions(s, x, regions, scale, errors);
+    let live = live_modes(s, modes, scale, errors);
+    if !errors.is_empty() || live.is_empty() {
+        return Some(scale);
+    }
+    check_cover(s, x, &live, scale, errors);
+    Some(scale)
+}
+
+/// Each region piece full-dimensional and meeting X.
+fn check_regions(
+    s: &HSystem,
+    x: &Polytope,
+    regions: &[Region],
+    scale: f64,
+    errors: &mut Vec<LowerError>,
+) {
     for (r, hr) in regions.iter().zip(&s.regions) {
         for (piece, hp) in r.pieces.iter().zip(&hr.pieces) {
             let span = hp.span;
@@ -189,6 +206,16 @@ pub fn check(
             }
         }
     }
+}
+
+/// The modes with a full-dimensional domain, with their HIR; the empty ones and every
+/// overlap of two (that can apply together) are errors.
+fn live_modes<'m>(
+    s: &'m HSystem,
+    modes: &'m [Mode],
+    scale: f64,
+    errors: &mut Vec<LowerError>,
+) -> Vec<(&'m Mode, &'m HMode)> {
     let mut live = Vec::new();
     for (m, hm) in modes.iter().zip(&s.modes) {
         match m.domain.is_full_dim_at(scale) {
@@ -227,9 +254,17 @@ pub fn check(
             }
         }
     }
-    if !errors.is_empty() || live.is_empty() {
-        return Some(scale);
-    }
+    live
+}
+
+/// X covered by the live modes' domains, once per value of the discrete input.
+fn check_cover(
+    s: &HSystem,
+    x: &Polytope,
+    live: &[(&Mode, &HMode)],
+    scale: f64,
+    errors: &mut Vec<LowerError>,
+) {
     // Without a discrete input one cover; with one, a cover per value (the modes chosen by
     // it and those without `when`).
     let values: Vec<Option<usize>> = match &s.switch {
@@ -258,7 +293,6 @@ pub fn check(
             Err(e) => errors.push(geo(e, s.x_span)),
         }
     }
-    Some(scale)
 }
 
 /// A full-dimensional piece of X (at the system's `scale`) outside every domain, if there is

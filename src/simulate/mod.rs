@@ -296,22 +296,7 @@ fn drive(
 ) -> Result<Trace, SimError> {
     check_start(sys, x0)?;
     let Some(mut at) = r.locate(x0, None) else {
-        let list: Vec<String> = r
-            .cells
-            .iter()
-            .enumerate()
-            .filter(|(_, c)| c.poly.contains_point(x0, REPLAY_TOL))
-            .map(|(_, c)| format!("`{}`", c.name))
-            .collect();
-        return Err(SimError::LosingStart {
-            x: fmt_point(x0),
-            spec: r.spec.clone(),
-            cells: if list.is_empty() {
-                "it lies in none of the cells the controller acts on".to_string()
-            } else {
-                format!("it lies in cell(s) {}, which lose from it", list.join(", "))
-            },
-        });
+        return Err(losing_start(r, x0));
     };
     // Post_q regions of a cell, for `paper`: straight from the runs' consecutive regions.
     let q_aut = match (&spec.body, r.semantics) {
@@ -378,13 +363,7 @@ fn drive(
             return done(steps, End::Failed(e));
         }
         if let Some(qa) = &q_aut {
-            let labels: Vec<usize> = r.cells[cell]
-                .labels
-                .iter()
-                .filter_map(|l| sys.regions.iter().position(|g| g.name == *l))
-                .collect();
-            let post = qa.post_regions(&labels);
-            if !in_named(sys, &post, &next) {
+            if !in_post(sys, qa, &r.cells[cell].labels, &next) {
                 let e = SimError::NotInPost {
                     t: t + 1,
                     x: fmt_point(&next),
@@ -424,6 +403,39 @@ fn drive(
         Semantics::Game => End::NotAccepted { rank: at.2.rank },
     };
     done(steps, end)
+}
+
+/// The error of a start the controller does not win from, naming the cells it lies in.
+fn losing_start(r: &Replay, x0: &[f64]) -> SimError {
+    let list: Vec<String> = r
+        .cells
+        .iter()
+        .filter(|c| c.poly.contains_point(x0, REPLAY_TOL))
+        .map(|c| format!("`{}`", c.name))
+        .collect();
+    SimError::LosingStart {
+        x: fmt_point(x0),
+        spec: r.spec.clone(),
+        cells: if list.is_empty() {
+            "it lies in none of the cells the controller acts on".to_string()
+        } else {
+            format!("it lies in cell(s) {}, which lose from it", list.join(", "))
+        },
+    }
+}
+
+/// For `paper`: `next` lies in the Post_q regions of a cell with these region labels.
+fn in_post(
+    sys: &System,
+    qa: &crate::synthesis::paper::RegionAutomaton,
+    labels: &[String],
+    next: &[f64],
+) -> bool {
+    let labels: Vec<usize> = labels
+        .iter()
+        .filter_map(|l| sys.regions.iter().position(|g| g.name == *l))
+        .collect();
+    in_named(sys, &qa.post_regions(&labels), next)
 }
 
 /// Runs the dynamics alone from `x0`, u at the centre of U (no controller, no guarantee).

@@ -240,51 +240,7 @@ impl Replay {
         };
         let order = controller.order;
         let m = sys.input_vars.len();
-        let mut cells = Vec::new();
-        // The cell each state of a version-1 abstraction became (`None` for the remainder),
-        // for files that number their states.
-        let mut cell_at: Vec<Option<usize>> = Vec::new();
-        match (&controller.cells, abs) {
-            (Some(own), _) => {
-                for c in own {
-                    let rows = Some((c.a.as_slice(), c.b.as_slice()));
-                    if let Some(mut cell) =
-                        cell_of(sys, c.name.clone(), Some(&c.mode), &c.labels, rows)?
-                    {
-                        if let Some(names) = &c.modes {
-                            cell.modes = modes_of(sys, &c.name, names)?;
-                        }
-                        cells.push(cell);
-                    }
-                }
-            }
-            (None, Some(abs)) => {
-                // Both of one order, or both refined (`null`): else they are of different runs.
-                if abs.order != order {
-                    let say = |m: Option<usize>| {
-                        m.map_or("refined".to_string(), |m| format!("of order {m}"))
-                    };
-                    return Err(format!(
-                        "the abstraction is {}, the controller {}: they are not from the same run",
-                        say(abs.order),
-                        say(order)
-                    ));
-                }
-                for (i, st) in abs.states.iter().enumerate() {
-                    // Version 2 files name their states; version 1 files number them.
-                    let name = st.name.clone().unwrap_or_else(|| i.to_string());
-                    let rows = st.a.as_deref().zip(st.b.as_deref());
-                    let cell = cell_of(sys, name, st.mode.as_deref(), &st.labels, rows)?;
-                    cell_at.push(cell.as_ref().map(|_| cells.len()));
-                    cells.extend(cell);
-                }
-            }
-            (None, None) => {
-                return Err(
-                    "the controller holds no cells, and no abstraction file was given".into(),
-                )
-            }
-        }
+        let (cells, cell_at) = Self::cells_of(sys, controller, abs)?;
         let by_name: BTreeMap<&str, usize> = cells
             .iter()
             .enumerate()
@@ -355,6 +311,61 @@ impl Replay {
             edges: edges_of(&controller.automaton),
             index: OnceLock::new(),
         })
+    }
+
+    /// The cells of a controller document: its own, or those of the abstraction `abs` of an
+    /// older file, with the cell each state of the abstraction became (`None` for the
+    /// remainder), for files that number their states.
+    fn cells_of(
+        sys: &System,
+        controller: &ControllerDoc,
+        abs: Option<&AbstractionDoc>,
+    ) -> Result<(Vec<ReplayCell>, Vec<Option<usize>>), String> {
+        let order = controller.order;
+        let mut cells = Vec::new();
+        let mut cell_at: Vec<Option<usize>> = Vec::new();
+        match (&controller.cells, abs) {
+            (Some(own), _) => {
+                for c in own {
+                    let rows = Some((c.a.as_slice(), c.b.as_slice()));
+                    if let Some(mut cell) =
+                        cell_of(sys, c.name.clone(), Some(&c.mode), &c.labels, rows)?
+                    {
+                        if let Some(names) = &c.modes {
+                            cell.modes = modes_of(sys, &c.name, names)?;
+                        }
+                        cells.push(cell);
+                    }
+                }
+            }
+            (None, Some(abs)) => {
+                // Both of one order, or both refined (`null`): else they are of different runs.
+                if abs.order != order {
+                    let say = |m: Option<usize>| {
+                        m.map_or("refined".to_string(), |m| format!("of order {m}"))
+                    };
+                    return Err(format!(
+                        "the abstraction is {}, the controller {}: they are not from the same run",
+                        say(abs.order),
+                        say(order)
+                    ));
+                }
+                for (i, st) in abs.states.iter().enumerate() {
+                    // Version 2 files name their states; version 1 files number them.
+                    let name = st.name.clone().unwrap_or_else(|| i.to_string());
+                    let rows = st.a.as_deref().zip(st.b.as_deref());
+                    let cell = cell_of(sys, name, st.mode.as_deref(), &st.labels, rows)?;
+                    cell_at.push(cell.as_ref().map(|_| cells.len()));
+                    cells.extend(cell);
+                }
+            }
+            (None, None) => {
+                return Err(
+                    "the controller holds no cells, and no abstraction file was given".into(),
+                )
+            }
+        }
+        Ok((cells, cell_at))
     }
 
     /// The DFA's successor of `q` on the letter of `cell` (its labels), if unique.
