@@ -15,6 +15,20 @@ use std::collections::BTreeMap;
 /// `(A rows, B rows, f, E rows)` of one right-hand side.
 type RhsForm = (DMatrix<f64>, DMatrix<f64>, DVector<f64>, DMatrix<f64>);
 
+/// A mode's dynamics as its statements gave them.
+struct Dynamics {
+    a: DMatrix<f64>,
+    b: DMatrix<f64>,
+    e: DMatrix<f64>,
+    f: DVector<f64>,
+    /// Where each state variable's statement is, if it has one.
+    defined: Vec<Option<Span>>,
+    /// Where the vector statement `x' = …` is, if there is one.
+    vector_form: Option<Span>,
+    /// Some statement is of one variable.
+    per_var: bool,
+}
+
 impl Analyzer {
     /// Checks one mode; `None` when it has errors.
     pub(super) fn mode(
@@ -25,7 +39,7 @@ impl Analyzer {
         all: Vars,
         switch: Option<&HSwitch>,
     ) -> Option<HMode> {
-        let (state, input) = (all.state, all.input);
+        let state = all.state;
         let before = self.errors.len();
         let pieces = match &m.domain {
             Some(d) => self.set_pieces(d, names, regions, all, "a mode domain"),
@@ -44,6 +58,52 @@ impl Analyzer {
         }
         let when = m.when.as_ref().and_then(|w| self.when(w, switch));
         self.time_form(m);
+        let Dynamics {
+            a,
+            b,
+            e,
+            f,
+            defined,
+            vector_form,
+            per_var,
+        } = self.dynamics(m, names, all);
+        if let (Some(sp), true) = (vector_form, per_var) {
+            self.errors.push(SemaError::MixedDynamics {
+                mode: m.name.name.clone(),
+                span: sp,
+            });
+        }
+        if vector_form.is_none() {
+            self.missing_dynamics(m, state, &defined, per_var);
+        }
+        if self.errors.len() > before {
+            return None;
+        }
+        Some(HMode {
+            name: m.name.name.clone(),
+            span: m.name.span,
+            domain: pieces.into_iter().next().unwrap_or(Piece {
+                rows: Vec::new(),
+                span: m.name.span,
+            }),
+            a,
+            b,
+            f,
+            e,
+            when,
+            continuous: m.stmts.first().is_some_and(|st| st.derivative),
+        })
+    }
+
+    /// The statements of a mode's dynamics, per variable (`x1' = …`) or as one vector
+    /// (`x' = …`), with the errors of each pushed.
+    fn dynamics(
+        &mut self,
+        m: &ast::ModeDecl,
+        names: &BTreeMap<String, NameRef>,
+        all: Vars,
+    ) -> Dynamics {
+        let (state, input) = (all.state, all.input);
         let n = state.len();
         let k = input.len();
         let mut a = DMatrix::zeros(n, n);
@@ -137,32 +197,15 @@ impl Analyzer {
                 }
             }
         }
-        if let (Some(sp), true) = (vector_form, per_var) {
-            self.errors.push(SemaError::MixedDynamics {
-                mode: m.name.name.clone(),
-                span: sp,
-            });
-        }
-        if vector_form.is_none() {
-            self.missing_dynamics(m, state, &defined, per_var);
-        }
-        if self.errors.len() > before {
-            return None;
-        }
-        Some(HMode {
-            name: m.name.name.clone(),
-            span: m.name.span,
-            domain: pieces.into_iter().next().unwrap_or(Piece {
-                rows: Vec::new(),
-                span: m.name.span,
-            }),
+        Dynamics {
             a,
             b,
-            f,
             e,
-            when,
-            continuous: m.stmts.first().is_some_and(|st| st.derivative),
-        })
+            f,
+            defined,
+            vector_form,
+            per_var,
+        }
     }
 
     /// The value index of `when s == v`, reporting a name that is not the discrete input or

@@ -5,7 +5,7 @@
 
 use crate::diagnostics::{suggest, Span};
 use crate::formula::{BinOp, Ltl, LtlKind, UnOp};
-use crate::syntax::ast::{Bound, LtlArg, LtlExpr, LtlExprKind};
+use crate::syntax::ast::{Bound, Ident, LtlArg, LtlExpr, LtlExprKind};
 use miette::Diagnostic;
 use std::collections::BTreeMap;
 
@@ -255,6 +255,8 @@ impl<'a> Expander<'a> {
         }
     }
 
+    /// Expands one formula node under the bindings `env`; `site` is the span of the pattern
+    /// call being expanded, which every node inside it reports.
     fn go(
         &mut self,
         e: &LtlExpr,
@@ -266,41 +268,7 @@ impl<'a> Expander<'a> {
         match &e.kind {
             LtlExprKind::True => self.mk(LtlKind::True, span, op_span, 1, 1),
             LtlExprKind::False => self.mk(LtlKind::False, span, op_span, 1, 1),
-            LtlExprKind::Prop(name) => {
-                match env.get(name) {
-                    Some(Binding::Formula(f)) => {
-                        let size = count(f);
-                        let depth = depth_of(f);
-                        self.nodes += size;
-                        if size > MAX_EXPANDED_NODES || self.nodes > MAX_EXPANDED_NODES * 4 {
-                            self.issues.push(LtlIssue::TooLarge {
-                                span: op_span,
-                                max_nodes: MAX_EXPANDED_NODES,
-                                max_depth: MAX_EXPANDED_DEPTH,
-                            });
-                            return None;
-                        }
-                        return Some((f.clone(), depth, size));
-                    }
-                    Some(Binding::Number(_)) => {
-                        self.issues.push(LtlIssue::NumberAsFormula {
-                            name: name.clone(),
-                            span: op_span,
-                        });
-                        return None;
-                    }
-                    None => {}
-                }
-                if let Some(p) = self.patterns.get(name) {
-                    self.issues.push(LtlIssue::PatternWithoutArgs {
-                        name: name.clone(),
-                        span: op_span,
-                        help: format!("call it: `{}({})`", name, p.params.join(", ")),
-                    });
-                    return None;
-                }
-                self.mk(LtlKind::Prop(name.clone()), span, op_span, 1, 1)
-            }
+            LtlExprKind::Prop(name) => self.prop(name, env, span, op_span),
             LtlExprKind::Unary(op, a) => {
                 let a = self.go(a, env, site)?;
                 self.mk(
@@ -358,78 +326,134 @@ impl<'a> Expander<'a> {
                 self.nexts(lo, g, span, op_span)
             }
             LtlExprKind::Call(name, args) => {
-                let call_span = site.unwrap_or(e.span);
-                let Some(p) = self.patterns.get(&name.name) else {
-                    let cands: Vec<&str> = self.patterns.keys().map(|s| s.as_str()).collect();
-                    let help = match suggest(&name.name, &cands) {
-                        Some(s) => format!("did you mean `{s}`?"),
-                        None => "declare it with `pattern NAME(params) = …;` or bring it into scope with `use std::…;`".to_string(),
-                    };
-                    self.issues.push(LtlIssue::UnknownPattern {
-                        name: name.name.clone(),
-                        span: site.unwrap_or(name.span),
-                        help,
-                    });
-                    return None;
-                };
-                if p.params.len() != args.len() {
-                    self.issues.push(LtlIssue::Arity {
-                        name: name.name.clone(),
-                        expected: p.params.len(),
-                        found: args.len(),
-                        span: call_span,
-                        help: format!("`{}({})`", name.name, p.params.join(", ")),
-                    });
-                    return None;
-                }
-                if self.stack.contains(&name.name) {
-                    self.issues.push(LtlIssue::Recursive {
-                        name: name.name.clone(),
-                        span: call_span,
-                    });
-                    return None;
-                }
-                let mut inner = BTreeMap::new();
-                let mut ok = true;
-                for (param, arg) in p.params.iter().zip(args) {
-                    match arg {
-                        LtlArg::Num(Some(n), _) => {
-                            inner.insert(param.clone(), Binding::Number(*n));
-                        }
-                        LtlArg::Num(None, sp) => {
-                            self.issues.push(LtlIssue::BoundTooLarge {
-                                span: site.unwrap_or(*sp),
-                                max: MAX_LTL_BOUND,
-                            });
-                            ok = false;
-                        }
-                        LtlArg::Formula(f) => {
-                            // A bare parameter name passes the caller's binding through.
-                            if let LtlExprKind::Prop(n) = &f.kind {
-                                if let Some(Binding::Number(v)) = env.get(n) {
-                                    inner.insert(param.clone(), Binding::Number(*v));
-                                    continue;
-                                }
-                            }
-                            match self.go(f, env, site) {
-                                Some(b) => {
-                                    inner.insert(param.clone(), Binding::Formula(b.0));
-                                }
-                                None => ok = false,
-                            }
-                        }
-                    }
-                }
-                if !ok {
-                    return None;
-                }
-                self.stack.push(name.name.clone());
-                let body = p.body.clone();
-                let r = self.go(&body, &inner, Some(call_span));
-                self.stack.pop();
-                r
+                self.call(name, args, env, site, site.unwrap_or(e.span))
             }
         }
+    }
+
+    /// A name: a bound formula or number of the pattern being expanded, a pattern called
+    /// without arguments, or a proposition.
+    fn prop(
+        &mut self,
+        name: &str,
+        env: &BTreeMap<String, Binding>,
+        span: Span,
+        op_span: Span,
+    ) -> Option<Built> {
+        match env.get(name) {
+            Some(Binding::Formula(f)) => {
+                let size = count(f);
+                let depth = depth_of(f);
+                self.nodes += size;
+                if size > MAX_EXPANDED_NODES || self.nodes > MAX_EXPANDED_NODES * 4 {
+                    self.issues.push(LtlIssue::TooLarge {
+                        span: op_span,
+                        max_nodes: MAX_EXPANDED_NODES,
+                        max_depth: MAX_EXPANDED_DEPTH,
+                    });
+                    return None;
+                }
+                return Some((f.clone(), depth, size));
+            }
+            Some(Binding::Number(_)) => {
+                self.issues.push(LtlIssue::NumberAsFormula {
+                    name: name.to_string(),
+                    span: op_span,
+                });
+                return None;
+            }
+            None => {}
+        }
+        if let Some(p) = self.patterns.get(name) {
+            self.issues.push(LtlIssue::PatternWithoutArgs {
+                name: name.to_string(),
+                span: op_span,
+                help: format!("call it: `{}({})`", name, p.params.join(", ")),
+            });
+            return None;
+        }
+        self.mk(LtlKind::Prop(name.to_string()), span, op_span, 1, 1)
+    }
+
+    /// A pattern call: its arguments bound to its parameters, its body expanded with them
+    /// (`call_span` is what every node of the body reports).
+    fn call(
+        &mut self,
+        name: &Ident,
+        args: &[LtlArg],
+        env: &BTreeMap<String, Binding>,
+        site: Option<Span>,
+        call_span: Span,
+    ) -> Option<Built> {
+        let Some(p) = self.patterns.get(&name.name) else {
+            let cands: Vec<&str> = self.patterns.keys().map(|s| s.as_str()).collect();
+            let help = match suggest(&name.name, &cands) {
+                Some(s) => format!("did you mean `{s}`?"),
+                None => "declare it with `pattern NAME(params) = …;` or bring it into scope with `use std::…;`".to_string(),
+            };
+            self.issues.push(LtlIssue::UnknownPattern {
+                name: name.name.clone(),
+                span: site.unwrap_or(name.span),
+                help,
+            });
+            return None;
+        };
+        if p.params.len() != args.len() {
+            self.issues.push(LtlIssue::Arity {
+                name: name.name.clone(),
+                expected: p.params.len(),
+                found: args.len(),
+                span: call_span,
+                help: format!("`{}({})`", name.name, p.params.join(", ")),
+            });
+            return None;
+        }
+        if self.stack.contains(&name.name) {
+            self.issues.push(LtlIssue::Recursive {
+                name: name.name.clone(),
+                span: call_span,
+            });
+            return None;
+        }
+        let mut inner = BTreeMap::new();
+        let mut ok = true;
+        for (param, arg) in p.params.iter().zip(args) {
+            match arg {
+                LtlArg::Num(Some(n), _) => {
+                    inner.insert(param.clone(), Binding::Number(*n));
+                }
+                LtlArg::Num(None, sp) => {
+                    self.issues.push(LtlIssue::BoundTooLarge {
+                        span: site.unwrap_or(*sp),
+                        max: MAX_LTL_BOUND,
+                    });
+                    ok = false;
+                }
+                LtlArg::Formula(f) => {
+                    // A bare parameter name passes the caller's binding through.
+                    if let LtlExprKind::Prop(n) = &f.kind {
+                        if let Some(Binding::Number(v)) = env.get(n) {
+                            inner.insert(param.clone(), Binding::Number(*v));
+                            continue;
+                        }
+                    }
+                    match self.go(f, env, site) {
+                        Some(b) => {
+                            inner.insert(param.clone(), Binding::Formula(b.0));
+                        }
+                        None => ok = false,
+                    }
+                }
+            }
+        }
+        if !ok {
+            return None;
+        }
+        self.stack.push(name.name.clone());
+        let body = p.body.clone();
+        let r = self.go(&body, &inner, Some(call_span));
+        self.stack.pop();
+        r
     }
 
     fn nexts(&mut self, n: u64, mut a: Built, span: Span, op_span: Span) -> Option<Built> {

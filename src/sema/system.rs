@@ -61,53 +61,8 @@ impl Analyzer {
         let mut sample: Option<(HSample, Span)> = None;
         for item in &s.items {
             match item {
-                SysItem::Switch(d) => {
-                    if let Some((_, first)) = &switch {
-                        self.errors.push(SemaError::DuplicateDeclaration {
-                            kw: "discrete input",
-                            system: s.name.name.clone(),
-                            span: d.span,
-                            first: *first,
-                        });
-                        continue;
-                    }
-                    if self.declare_local(&d.name, &mut decls) {
-                        names.insert(d.name.name.clone(), NameRef::Other("discrete input"));
-                    }
-                    let mut seen: BTreeMap<String, Span> = BTreeMap::new();
-                    for v in &d.values {
-                        self.declare_local(v, &mut seen);
-                    }
-                    let values = d.values.iter().map(|v| v.name.clone()).collect();
-                    let h = HSwitch {
-                        name: d.name.name.clone(),
-                        values,
-                    };
-                    switch = Some((h, d.span));
-                }
-                SysItem::Sample(c) => {
-                    if let Some((_, first)) = &sample {
-                        self.errors.push(SemaError::DuplicateDeclaration {
-                            kw: "sample",
-                            system: s.name.name.clone(),
-                            span: c.span,
-                            first: *first,
-                        });
-                        continue;
-                    }
-                    let v = self.eval_const(&c.value, &names);
-                    if self.declare_local(&c.name, &mut decls) {
-                        let r = v.clone().map_or(NameRef::Failed, NameRef::Const);
-                        names.insert(c.name.name.clone(), r);
-                    }
-                    if let Some(tau) = v.and_then(|v| self.sample_period(&c.name.name, v, c)) {
-                        let h = HSample {
-                            name: c.name.name.clone(),
-                            tau,
-                        };
-                        sample = Some((h, c.span));
-                    }
-                }
+                SysItem::Switch(d) => self.switch_decl(s, d, &mut switch, &mut names, &mut decls),
+                SysItem::Sample(c) => self.sample_decl(s, c, &mut sample, &mut names, &mut decls),
                 SysItem::Const(c) => {
                     let v = self.eval_const(&c.value, &names);
                     if self.declare_local(&c.name, &mut decls) {
@@ -182,6 +137,71 @@ impl Analyzer {
             abstraction: AbstractionSettings::default(),
             controller: ControllerSettings::default(),
         })
+    }
+
+    /// A `discrete input` declaration (the first; later ones are reported).
+    fn switch_decl(
+        &mut self,
+        s: &ast::SystemDecl,
+        d: &ast::SwitchDecl,
+        switch: &mut Option<(HSwitch, Span)>,
+        names: &mut BTreeMap<String, NameRef>,
+        decls: &mut BTreeMap<String, Span>,
+    ) {
+        if let Some((_, first)) = &switch {
+            self.errors.push(SemaError::DuplicateDeclaration {
+                kw: "discrete input",
+                system: s.name.name.clone(),
+                span: d.span,
+                first: *first,
+            });
+            return;
+        }
+        if self.declare_local(&d.name, decls) {
+            names.insert(d.name.name.clone(), NameRef::Other("discrete input"));
+        }
+        let mut seen: BTreeMap<String, Span> = BTreeMap::new();
+        for v in &d.values {
+            self.declare_local(v, &mut seen);
+        }
+        let values = d.values.iter().map(|v| v.name.clone()).collect();
+        let h = HSwitch {
+            name: d.name.name.clone(),
+            values,
+        };
+        *switch = Some((h, d.span));
+    }
+
+    /// A `sample` declaration (the first; later ones are reported) and its period.
+    fn sample_decl(
+        &mut self,
+        s: &ast::SystemDecl,
+        c: &ast::ConstDecl,
+        sample: &mut Option<(HSample, Span)>,
+        names: &mut BTreeMap<String, NameRef>,
+        decls: &mut BTreeMap<String, Span>,
+    ) {
+        if let Some((_, first)) = &sample {
+            self.errors.push(SemaError::DuplicateDeclaration {
+                kw: "sample",
+                system: s.name.name.clone(),
+                span: c.span,
+                first: *first,
+            });
+            return;
+        }
+        let v = self.eval_const(&c.value, names);
+        if self.declare_local(&c.name, decls) {
+            let r = v.clone().map_or(NameRef::Failed, NameRef::Const);
+            names.insert(c.name.name.clone(), r);
+        }
+        if let Some(tau) = v.and_then(|v| self.sample_period(&c.name.name, v, c)) {
+            let h = HSample {
+                name: c.name.name.clone(),
+                tau,
+            };
+            *sample = Some((h, c.span));
+        }
     }
 
     /// Declares the system's variables (the first `state`, `input` and `disturbance`
