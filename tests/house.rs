@@ -19,27 +19,15 @@ const FILE_LINES: usize = 800;
 /// its entry goes (or its number falls) as soon as it shrinks, so the list only shrinks.
 const LONG_FNS: &[(&str, &str, usize)] = &[
     ("src/abstraction/build.rs", "run", 132),
-    ("src/diff/render.rs", "file_markdown", 159),
-    ("src/emit/svg.rs", "scene_svg", 193),
-    ("src/lower/geometry.rs", "check", 141),
     ("src/polytope/vrep/mod.rs", "clip_one", 135),
     ("src/polytope/vrep/support.rs", "project_by_support", 124),
-    ("src/sema/dynamics.rs", "mode", 147),
-    ("src/sema/expand.rs", "go", 176),
-    ("src/sema/system.rs", "system", 154),
-    ("src/simulate/mod.rs", "drive", 140),
-    ("src/simulate/replay.rs", "from_doc", 128),
-    ("src/synthesis/classes.rs", "grid_classes_at", 188),
 ];
 
 /// The files over [`FILE_LINES`] today, as `(file, lines)`, under the same rule.
 const LONG_FILES: &[(&str, usize)] = &[
     ("src/abstraction/build.rs", 1058),
-    ("src/ltl/symbolic.rs", 842),
     ("src/polytope/mod.rs", 810),
     ("src/polytope/vrep/mod.rs", 1650),
-    ("src/sema/eval.rs", 831),
-    ("src/synthesis/classes.rs", 889),
 ];
 
 fn root() -> PathBuf {

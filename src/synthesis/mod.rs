@@ -20,6 +20,7 @@ mod box_classes;
 pub mod classes;
 pub mod closed_loop;
 pub mod game;
+mod grid;
 pub mod omega_game;
 pub mod paper;
 pub mod validate;
