@@ -277,6 +277,18 @@ impl<'a> CellPaths<'a> {
         Ok(class)
     }
 
+    /// The general test of one pair (LPs), for a label `inputs` and a target cell.
+    fn exact(&self, lifted: &Lifted, inputs: &Polytope, target: &Polytope) -> Result<bool> {
+        grid_successor(
+            self.cell,
+            self.map(),
+            lifted.g,
+            lifted.get()?,
+            inputs,
+            target,
+        )
+    }
+
     /// A class by interval arithmetic, where every label, exit and grid cell is a box.
     fn box_class(
         &self,
@@ -294,14 +306,7 @@ impl<'a> CellPaths<'a> {
                 (Meet::No, _) | (Meet::Touch, None) => false,
                 (Meet::Touch, Some(target)) => match bc.reaches(gbox, &target.poly) {
                     Some(h) => h,
-                    None => grid_successor(
-                        cell,
-                        self.map(),
-                        lifted.g,
-                        lifted.get()?,
-                        &tr.inputs,
-                        &target.poly,
-                    )?,
+                    None => self.exact(lifted, &tr.inputs, &target.poly)?,
                 },
             };
             if hit {
@@ -374,14 +379,7 @@ impl<'a> CellPaths<'a> {
                     };
                     match fast {
                         Some(h) => h,
-                        None => grid_successor(
-                            cell,
-                            self.map(),
-                            g,
-                            lifted.get()?,
-                            &tr.inputs,
-                            &target.poly,
-                        )?,
+                        None => self.exact(lifted, &tr.inputs, &target.poly)?,
                     }
                 }
             };
