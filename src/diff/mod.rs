@@ -10,6 +10,8 @@
 //! line by line. Everything is sorted, so the report is deterministic.
 
 pub mod abstraction;
+mod automaton;
+mod controller;
 pub mod paths;
 pub mod picture;
 pub mod provenance;
@@ -23,6 +25,8 @@ pub mod winning;
 pub use paths::{diff_paths, read_dir};
 pub use provenance::provenance;
 
+use automaton::automaton;
+use controller::controller;
 use paths::{is_abstraction, is_controller};
 use serde::Serialize;
 use serde_json::Value;
@@ -480,188 +484,6 @@ pub(crate) fn head_changes(
             out.push(format!("{prefix}{k}"));
         }
     }
-}
-
-/// The edges of an automaton as text, `FROM -> TO [guard]`.
-fn edges(doc: &Doc) -> Result<BTreeSet<String>, DiffError> {
-    let mut out = BTreeSet::new();
-    for t in doc.array("transitions")? {
-        let end = |k: &str| {
-            t.get(k)
-                .and_then(Value::as_u64)
-                .ok_or_else(|| doc.shape(format!("an automaton edge has no `{k}`")))
-        };
-        out.insert(format!(
-            "{} -> {} {}",
-            end("from")?,
-            end("to")?,
-            guard_text(t.get("guard"))
-        ));
-    }
-    Ok(out)
-}
-
-/// A DNF guard as Spot-style text (`p & !q | r`, `true`, `false`).
-fn guard_text(g: Option<&Value>) -> String {
-    let Some(Value::Array(conj)) = g else {
-        return "?".into();
-    };
-    if conj.is_empty() {
-        return "[false]".into();
-    }
-    let parts: Vec<String> = conj
-        .iter()
-        .map(|c| match c {
-            Value::Array(lits) if lits.is_empty() => "true".to_string(),
-            Value::Array(lits) => lits
-                .iter()
-                .filter_map(Value::as_str)
-                .collect::<Vec<_>>()
-                .join(" & "),
-            _ => "?".into(),
-        })
-        .collect();
-    format!("[{}]", parts.join(" | "))
-}
-
-fn automaton_doc(da: &Doc, db: &Doc) -> Result<AutomatonDiff, DiffError> {
-    let mut d = AutomatonDiff::default();
-    head_changes(
-        da.v,
-        db.v,
-        &[
-            "states",
-            "transitions",
-            "spec",
-            "formula",
-            "formula_written",
-        ],
-        "",
-        &mut d.head,
-    );
-    let (sa, sb) = (da.array("states")?, db.array("states")?);
-    d.states = (sa.len(), sb.len());
-    let flags = |s: &Value| (s.get("accepting").cloned(), s.get("sink").cloned());
-    for i in 0..sa.len().max(sb.len()) {
-        if sa.get(i).map(flags) != sb.get(i).map(flags) {
-            d.states_changed.push(i as u64);
-        }
-    }
-    let (ea, eb) = (edges(da)?, edges(db)?);
-    d.transitions_added = eb.difference(&ea).cloned().collect();
-    d.transitions_removed = ea.difference(&eb).cloned().collect();
-    Ok(d)
-}
-
-fn automaton(
-    old_path: &str,
-    a: &Value,
-    new_path: &str,
-    b: &Value,
-) -> Result<AutomatonDiff, DiffError> {
-    let doc = |path, v| Doc {
-        path,
-        format: "pwac-automaton",
-        v,
-    };
-    let mut d = automaton_doc(&doc(old_path, a), &doc(new_path, b))?;
-    d.model = provenance(a, b, "model");
-    Ok(d)
-}
-
-/// What changed in a controller, from both documents with their entries reduced
-/// ([`reduced`]): entries compare by the hashes of their records.
-fn controller(
-    old_path: &str,
-    ra: &reduced::Reduced,
-    new_path: &str,
-    rb: &reduced::Reduced,
-) -> Result<ControllerDiff, DiffError> {
-    let (a, b) = (&ra.doc, &rb.doc);
-    let doc = |path, v| Doc {
-        path,
-        format: "pwac-controller",
-        v,
-    };
-    let (da, db) = (doc(old_path, a), doc(new_path, b));
-    let mut d = ControllerDiff {
-        model: provenance(a, b, "model"),
-        ..ControllerDiff::default()
-    };
-    head_changes(
-        a,
-        b,
-        &[
-            "entries",
-            "automaton",
-            "coverage",
-            "coverage_percent",
-            "cells",
-            "model",
-            "spec",
-            "formula",
-            "formula_written",
-            "settings",
-            "fingerprint",
-        ],
-        "",
-        &mut d.head,
-    );
-    let cov = |v: &Value| v.get("coverage").and_then(Value::as_f64).map(|c| c * 100.0);
-    d.coverage_percent = (cov(a), cov(b));
-    let real = |v: &Value| v.get("realizable").and_then(Value::as_bool);
-    d.realizable = (real(a), real(b));
-    type Entries = BTreeMap<(String, u64), u64>;
-    fn entries(doc: &Doc, hashes: &[u64]) -> Result<Entries, DiffError> {
-        let mut m = BTreeMap::new();
-        for (e, h) in doc.array("entries")?.iter().zip(hashes) {
-            let state = e
-                .get("state")
-                .and_then(state_ref)
-                .ok_or_else(|| doc.shape("an entry has no `state`".into()))?;
-            let q = e
-                .get("q")
-                .and_then(Value::as_u64)
-                .ok_or_else(|| doc.shape("an entry has no `q`".into()))?;
-            m.insert((state, q), *h);
-        }
-        Ok(m)
-    }
-    let (ea, eb) = (entries(&da, &ra.hashes)?, entries(&db, &rb.hashes)?);
-    d.counts.old_transitions = ea.len();
-    d.counts.new_transitions = eb.len();
-    let keys: BTreeSet<&(String, u64)> = ea.keys().chain(eb.keys()).collect();
-    for k in keys {
-        match (ea.get(k), eb.get(k)) {
-            (Some(x), Some(y)) if x != y => d.entries_changed.push(k.clone()),
-            (None, Some(_)) => d.entries_added.push(k.clone()),
-            (Some(_), None) => d.entries_removed.push(k.clone()),
-            _ => {}
-        }
-    }
-    let cells = |m: &Entries| -> BTreeSet<String> { m.keys().map(|(s, _)| s.clone()).collect() };
-    let (ca, cb) = (cells(&ea), cells(&eb));
-    d.counts.old_states = ca.len();
-    d.counts.new_states = cb.len();
-    d.winning_added = cb.difference(&ca).cloned().collect();
-    d.winning_removed = ca.difference(&cb).cloned().collect();
-    let typed =
-        |v: &Value| serde_json::from_value::<crate::document::ControllerDoc>(v.clone()).ok();
-    if let (Some(x), Some(y)) = (typed(a), typed(b)) {
-        d.winning = winning::winning_delta(&x, &y).map(Box::new);
-    }
-    match (a.get("automaton"), b.get("automaton")) {
-        (Some(x), Some(y)) if x != y => {
-            let aut = |path, v| Doc {
-                path,
-                format: "pwac-controller",
-                v,
-            };
-            d.automaton = Some(automaton_doc(&aut(old_path, x), &aut(new_path, y))?);
-        }
-        _ => {}
-    }
-    Ok(d)
 }
 
 #[cfg(test)]
