@@ -5,7 +5,7 @@
 //! propositions: `F p1 & … & F p12` (4,096 states, 531,441 edges; the whole translation and
 //! the DFA alone, which is what `pwac ltl` builds), and the sequencing and until families
 //! over 16, 32 and 64 propositions. (Coverage over 16 propositions has 3^16 ≈ 43 million
-//! edges, beyond `ltl::MAX_TRANSITIONS`.) Formulas are built in code so that parsing is not
+//! edges, beyond `ltl::MAX_AUTOMATON_EDGES`.) Formulas are built in code so that parsing is not
 //! measured.
 #![forbid(unsafe_code)]
 #![allow(

@@ -56,7 +56,7 @@ fn refined_with(
     let opts = RefineOptions {
         operator: op,
         split: sys.abstraction.split,
-        max_states,
+        state_budget: max_states,
         max_seconds: 120.0,
         refine_inputs,
         ..RefineOptions::default()

@@ -28,6 +28,7 @@ pub mod polytope;
 pub mod refine;
 pub mod resources;
 pub mod sema;
+pub mod settings;
 pub mod simulate;
 pub mod syntax;
 pub mod synthesis;

@@ -3,6 +3,7 @@
 //! dynamics in nalgebra matrices; names survive only for output.
 
 use crate::diagnostics::Span;
+use crate::document;
 use crate::formula::Ltl;
 use crate::polytope::{AffineMap, Polytope, SplitPolicy};
 use nalgebra::{DMatrix, DVector};
@@ -239,7 +240,8 @@ pub struct AbstractionSettings {
     pub precision: Option<f64>,
     /// The split policy (default: contract(lambda = 0.8, norm = euclid)).
     pub split: SplitPolicy,
-    /// Stop with an error rather than build more states than this.
+    /// `max_states N;`: stop with an error rather than build more states than this
+    /// ([`crate::settings::MAX_STATES`]).
     pub max_states: Option<usize>,
     /// Stop with an error rather than build more transitions than this in one order.
     pub max_transitions: Option<usize>,
@@ -249,6 +251,9 @@ pub struct AbstractionSettings {
     pub target_coverage: Option<f64>,
     /// `max_seconds T;` for refinement.
     pub max_seconds: Option<f64>,
+    /// `refine_max_states N;`: refinement's state budget
+    /// ([`crate::settings::REFINE_MAX_STATES`]).
+    pub refine_max_states: Option<usize>,
     /// `refine_with split;` or `refine_with bisim;`.
     pub refine_with: Option<RefineOperator>,
 }
@@ -265,13 +270,51 @@ pub enum RefineOperator {
 }
 
 /// Which controller to synthesise.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Semantics {
     /// K_M of the paper's Definition SymbContrDef (one step ahead, region automata).
     Paper,
     /// The product of A_M with the minimal DFA, solved as a reachability game.
     Game,
+}
+
+impl Semantics {
+    /// Its name in files, flags and keys: [`document::SEMANTICS_PAPER`] or
+    /// [`document::SEMANTICS_GAME`], the one place they are spelled.
+    pub fn name(self) -> &'static str {
+        match self {
+            Semantics::Paper => document::SEMANTICS_PAPER,
+            Semantics::Game => document::SEMANTICS_GAME,
+        }
+    }
+}
+
+impl std::fmt::Display for Semantics {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A name that is not a semantics.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("expected `{game}` or `{paper}`", game = document::SEMANTICS_GAME, paper = document::SEMANTICS_PAPER)]
+pub struct UnknownSemantics;
+
+impl std::str::FromStr for Semantics {
+    type Err = UnknownSemantics;
+
+    fn from_str(s: &str) -> Result<Self, UnknownSemantics> {
+        [Semantics::Paper, Semantics::Game]
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or(UnknownSemantics)
+    }
+}
+
+impl serde::Serialize for Semantics {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
 }
 
 /// Settings of the controller (`controller for S { … }`).

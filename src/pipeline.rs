@@ -6,21 +6,17 @@
 //! The command line turns its flags into [`Overrides`] and calls these; nothing here prints.
 //! Precedence everywhere: a flag, then the file, then the default.
 
-use crate::abstraction::{
-    Abstraction, BuildOptions, OrderTarget, DEFAULT_MAX_STATES, DEFAULT_MAX_TRANSITIONS,
-    DEFAULT_ORDER,
-};
+use crate::abstraction::{Abstraction, BuildOptions, OrderTarget};
 use crate::diagnostics::render_plain;
 use crate::document::{BuildDoc, Num, RefineDoc, SettingsDoc};
 use crate::ltl::{Automaton, LtlError};
 use crate::model::{RefineOperator, Semantics, Spec, SpecBody, System};
 use crate::polytope::SplitPolicy;
-use crate::refine::{
-    RefineOptions, Task, DEFAULT_MAX_SECONDS, DEFAULT_REFINE_MAX_STATES, DEFAULT_TARGET_COVERAGE,
-};
+use crate::refine::{RefineOptions, Task};
 use crate::resources::{
     default_max_memory, human_bytes, BYTES_PER_CLASS_ENTRY, BYTES_PER_PRODUCT_STATE,
 };
+use crate::settings::{self, resolve};
 use crate::synthesis::SynthesisError;
 use crate::synthesis::{self, classes::ClassChoice, Controller, InputClass, Overlap};
 
@@ -33,6 +29,8 @@ pub struct Overrides {
     pub precision: Option<f64>,
     /// `--max-states N`.
     pub max_states: Option<usize>,
+    /// `--refine-max-states N`.
+    pub refine_max_states: Option<usize>,
     /// `--max-transitions N`.
     pub max_transitions: Option<usize>,
     /// `--max-memory SIZE`, in bytes.
@@ -85,8 +83,9 @@ impl AbstractionPlan {
 
 /// Resolves the order (or precision), the split and the state, transition and memory bounds
 /// of a system: `--order` / `--precision`, then the file's `order` / `precision`, then
-/// [`DEFAULT_ORDER`]; `--max-states`, then `max_states`, then [`DEFAULT_MAX_STATES`]; the
-/// transitions likewise; `--max-memory`, then [`default_max_memory`].
+/// [`settings::DEFAULT_ORDER`]; `--max-states`, then `max_states`, then
+/// [`settings::DEFAULT_MAX_STATES`]; the transitions likewise; `--max-memory`, then
+/// [`default_max_memory`].
 pub fn plan(o: &Overrides, sys: &System) -> AbstractionPlan {
     let file = &sys.abstraction;
     let target = match (o.order, o.precision, file.order, file.precision) {
@@ -94,19 +93,17 @@ pub fn plan(o: &Overrides, sys: &System) -> AbstractionPlan {
         (None, Some(e), _, _) => OrderTarget::Precision(e),
         (None, None, Some(m), _) => OrderTarget::Order(m),
         (None, None, None, Some(e)) => OrderTarget::Precision(e),
-        (None, None, None, None) => OrderTarget::Order(DEFAULT_ORDER),
+        (None, None, None, None) => OrderTarget::Order(settings::DEFAULT_ORDER),
     };
     AbstractionPlan {
         target,
         split: file.split,
-        max_states: o
-            .max_states
-            .or(file.max_states)
-            .unwrap_or(DEFAULT_MAX_STATES),
-        max_transitions: o
-            .max_transitions
-            .or(file.max_transitions)
-            .unwrap_or(DEFAULT_MAX_TRANSITIONS),
+        max_states: resolve(o.max_states, file.max_states, settings::DEFAULT_MAX_STATES),
+        max_transitions: resolve(
+            o.max_transitions,
+            file.max_transitions,
+            settings::DEFAULT_MAX_TRANSITIONS,
+        ),
         max_memory: o.max_memory.unwrap_or_else(default_max_memory),
     }
 }
@@ -117,6 +114,18 @@ pub fn refine_wanted(o: &Overrides, sys: &System) -> bool {
     o.refine || (sys.abstraction.refine && o.order.is_none() && o.precision.is_none())
 }
 
+/// The state budget of refinement: `--refine-max-states`, then `--max-states` (its old
+/// spelling), then the file's `refine_max_states`, then its `max_states`, then
+/// [`settings::DEFAULT_REFINE_MAX_STATES`]. A flag still comes before the file.
+pub fn state_budget(o: &Overrides, sys: &System) -> usize {
+    let file = &sys.abstraction;
+    resolve(
+        o.refine_max_states.or(o.max_states),
+        file.refine_max_states.or(file.max_states),
+        settings::DEFAULT_REFINE_MAX_STATES,
+    )
+}
+
 /// The resolved settings of refinement: flags, then the file, then the defaults.
 pub fn refine_options<'a>(
     o: &Overrides,
@@ -125,28 +134,24 @@ pub fn refine_options<'a>(
 ) -> RefineOptions<'a> {
     let file = &sys.abstraction;
     RefineOptions {
-        operator: o
-            .refine_with
-            .or(file.refine_with)
-            .unwrap_or(RefineOperator::Split),
+        operator: resolve(o.refine_with, file.refine_with, RefineOperator::Split),
         split: plan.split,
-        target_coverage: o
-            .target_coverage
-            .or(file.target_coverage)
-            .unwrap_or(DEFAULT_TARGET_COVERAGE)
-            / 100.0,
-        max_states: o
-            .max_states
-            .or(file.max_states)
-            .unwrap_or(DEFAULT_REFINE_MAX_STATES),
-        max_transitions: o
-            .max_transitions
-            .or(file.max_transitions)
-            .unwrap_or(DEFAULT_MAX_TRANSITIONS),
-        max_seconds: o
-            .max_seconds
-            .or(file.max_seconds)
-            .unwrap_or(DEFAULT_MAX_SECONDS),
+        target_coverage: resolve(
+            o.target_coverage,
+            file.target_coverage,
+            settings::DEFAULT_TARGET_COVERAGE,
+        ) / 100.0,
+        state_budget: state_budget(o, sys),
+        max_transitions: resolve(
+            o.max_transitions,
+            file.max_transitions,
+            settings::DEFAULT_MAX_TRANSITIONS,
+        ),
+        max_seconds: resolve(
+            o.max_seconds,
+            file.max_seconds,
+            settings::DEFAULT_MAX_SECONDS,
+        ),
         refine_inputs: !o.no_refine_inputs,
         patience: crate::refine::patience_for(sys.x.dim()),
         ..RefineOptions::default()
@@ -172,7 +177,7 @@ pub fn build_doc(o: &Overrides, sys: &System) -> BuildDoc {
                 }
                 .into(),
                 target_coverage: Num(r.target_coverage),
-                max_states: r.max_states,
+                state_budget: r.state_budget,
                 max_transitions: r.max_transitions,
                 max_seconds: Num(r.max_seconds),
                 refine_inputs: r.refine_inputs,
@@ -198,7 +203,7 @@ pub fn settings_doc(o: &Overrides, sys: &System, spec: &Spec) -> SettingsDoc {
     let choice = choose(o, sys, spec);
     SettingsDoc {
         build: build_doc(o, sys),
-        semantics: crate::emit::controller::semantics_name(choice.semantics).into(),
+        semantics: choice.semantics.name().into(),
         inputs_grid: choice.grid,
     }
 }
@@ -310,7 +315,7 @@ pub fn propositions(sys: &System) -> Vec<String> {
 }
 
 /// The number of classes of a K-per-axis grid over `m` inputs, saturated.
-pub fn grid_classes(k: usize, m: usize) -> usize {
+pub fn grid_class_count(k: usize, m: usize) -> usize {
     (0..m).fold(1usize, |n, _| n.saturating_mul(k))
 }
 
@@ -394,7 +399,7 @@ pub fn check_grid_memory(
     let need = abs
         .cells
         .len()
-        .saturating_mul(grid_classes(k, sys.input_vars.len()))
+        .saturating_mul(grid_class_count(k, sys.input_vars.len()))
         .saturating_mul(BYTES_PER_CLASS_ENTRY);
     if need > max_memory {
         return Err(SolveError::Resources(ResourceError::TooMuchMemory {

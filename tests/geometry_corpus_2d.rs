@@ -31,9 +31,9 @@ use crate::corpus_support;
 use corpus_support::*;
 use pwac::abstraction::{
     build_with, Abstraction, AbstractionError, BackendChoice, BuildOptions, OrderTarget,
-    DEFAULT_MAX_STATES, DEFAULT_MAX_TRANSITIONS,
 };
 use pwac::model::System;
+use pwac::settings::{DEFAULT_MAX_STATES, DEFAULT_MAX_TRANSITIONS};
 
 /// Systems in the corpus (issue 14 asks for at least 500).
 const SYSTEMS: usize = 500;

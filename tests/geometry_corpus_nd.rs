@@ -36,11 +36,9 @@ use crate::corpus_support;
 
 use corpus_support::*;
 use miette::Diagnostic;
-use pwac::abstraction::{
-    build_with, BackendChoice, BuildOptions, OrderTarget, DEFAULT_MAX_STATES,
-    DEFAULT_MAX_TRANSITIONS,
-};
+use pwac::abstraction::{build_with, BackendChoice, BuildOptions, OrderTarget};
 use pwac::model::System;
+use pwac::settings::{DEFAULT_MAX_STATES, DEFAULT_MAX_TRANSITIONS};
 use std::collections::BTreeMap;
 
 /// Systems in the corpus (40 per dimension 3..6).

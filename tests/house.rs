@@ -28,7 +28,7 @@ const LONG_FNS: &[(&str, &str, usize)] = &[
     ("src/sema/expand.rs", "go", 176),
     ("src/sema/system.rs", "system", 154),
     ("src/simulate/mod.rs", "drive", 140),
-    ("src/simulate/replay.rs", "from_doc", 128),
+    ("src/simulate/replay.rs", "from_doc", 126),
     ("src/synthesis/classes.rs", "grid_classes_at", 188),
 ];
 

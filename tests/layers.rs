@@ -28,7 +28,7 @@ const LAYERS: &[&[&str]] = &[
     &["sema"],
     &["syntax"],
     &["model"],
-    &["document", "formula", "polytope", "resources"],
+    &["document", "formula", "polytope", "resources", "settings"],
     &["diagnostics"],
 ];
 

@@ -57,7 +57,7 @@ fn run(p: &Program, specs: &[&str], max_states: usize, op: RefineOperator) -> Re
     let opts = RefineOptions {
         operator: op,
         split: sys.abstraction.split,
-        max_states,
+        state_budget: max_states,
         max_seconds: 60.0,
         verify_game: true,
         ..RefineOptions::default()

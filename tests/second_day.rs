@@ -317,6 +317,39 @@ fn max_states_bounds_order_zero() {
     assert!(err.contains("order 0 of `a` has 2 states"), "{err}");
 }
 
+/// Issue 24: the file's `max_states` bounds X_0 as the flag does, in `compile` and in
+/// `simulate` (which builds as `compile` does), with the same coded error.
+#[test]
+fn the_files_max_states_bounds_order_zero() {
+    let out = tmp("max_states_file_out");
+    let src = format!("{TWO_SYSTEMS}\nabstraction for a {{ order 0; max_states 1; }}\n");
+    let runs: [&[&str]; 2] = [
+        &[
+            "compile",
+            "FILE",
+            "--spec",
+            "reach_a",
+            "--emit",
+            "none",
+            "--out-dir",
+            out.to_str().unwrap(),
+        ],
+        &["simulate", "FILE", "--spec", "reach_a", "--from", "3"],
+    ];
+    for args in runs {
+        let (code, _, err) = pwac("max_states_file.pwa", &src, args);
+        assert_eq!(code, 1, "{args:?}: {err}");
+        assert!(
+            err.contains("pwac::abstraction::too_many_states"),
+            "{args:?}: {err}"
+        );
+        assert!(
+            err.contains("order 0 of `a` has 2 states"),
+            "{args:?}: {err}"
+        );
+    }
+}
+
 /// Item 7: the flags that only refinement reads are warned about without `--refine` (not
 /// `--max-seconds`, which bounds every `compile` run), and `--spec X` builds only the system
 /// of X.

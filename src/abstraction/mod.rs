@@ -148,18 +148,6 @@ impl Abstraction {
     }
 }
 
-/// Default bound on the number of states of one order (`--max-states`).
-pub const DEFAULT_MAX_STATES: usize = 200_000;
-
-/// Default bound on the number of transitions of one order (`--max-transitions`). Each
-/// transition holds its input label (and, below the last order, its Bisim set) as polytopes,
-/// about 1 KB in all while A_M is built, and about 430 bytes of JSON: two million
-/// transitions mean a few GB of memory and a JSON file near 1 GB.
-pub const DEFAULT_MAX_TRANSITIONS: usize = 2_000_000;
-
-/// Default order when neither the command line nor the file asks for one.
-pub const DEFAULT_ORDER: usize = 2;
-
 /// Which order to build.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum OrderTarget {
@@ -182,7 +170,8 @@ pub struct BuildOptions<'a> {
     pub target: OrderTarget,
     /// The split policy.
     pub split: SplitPolicy,
-    /// Stop with [`AbstractionError::TooManyStates`] beyond this many cells in one order.
+    /// Stop with [`AbstractionError::TooManyStates`] beyond this many cells in one order, X_0
+    /// included ([`crate::settings::MAX_STATES`]).
     pub max_states: usize,
     /// Stop with [`AbstractionError::TooManyTransitions`] beyond this many transitions in one
     /// order (checked while they are computed, so memory stays bounded).
@@ -215,8 +204,8 @@ impl<'a> BuildOptions<'a> {
         BuildOptions {
             target: OrderTarget::Order(m),
             split: SplitPolicy::default(),
-            max_states: DEFAULT_MAX_STATES,
-            max_transitions: DEFAULT_MAX_TRANSITIONS,
+            max_states: crate::settings::DEFAULT_MAX_STATES,
+            max_transitions: crate::settings::DEFAULT_MAX_TRANSITIONS,
             max_memory: crate::resources::default_max_memory(),
             progress: None,
             order_done: None,

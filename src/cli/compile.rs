@@ -26,7 +26,7 @@ use crate::emit::abstraction::AbstractionEmitOptions;
 use crate::emit::controller::{spec_formula, written_formula, Provenance};
 use crate::emit::files::{Contents, Format, Subject};
 use crate::model::{Program, Semantics, Spec, System};
-use crate::pipeline::{self, grid_classes, AbstractionPlan, ClassCache, SolveError};
+use crate::pipeline::{self, grid_class_count, AbstractionPlan, ClassCache, SolveError};
 use crate::resources::human_bytes;
 use crate::synthesis::{Controller, SynthesisError};
 use std::path::{Path, PathBuf};
@@ -141,11 +141,11 @@ fn compile(args: &CompileArgs, start: std::time::Instant, made: &[PathBuf]) -> i
         code = super::check_outputs::run(args, &program, sink.into_files());
     }
     if code == EXIT_OK && args.require_realizable && !unrealizable.is_empty() {
-        RunError::Unrealizable {
+        let e = SynthesisError::Unrealizable {
             count: unrealizable.len(),
             specs: unrealizable.join(", "),
-        }
-        .report();
+        };
+        eprint!("{}", render_plain(&e, "", ""));
         return EXIT_UNREALIZABLE;
     }
     code
@@ -344,11 +344,11 @@ fn validate(args: &CompileArgs, program: &Program, name: &str, source: &str) -> 
         for spec in &specs {
             let choice = pipeline::choose(&args.overrides(), sys, spec);
             if let (Semantics::Game, Some(k)) = (choice.semantics, choice.grid) {
-                let classes = grid_classes(k, m);
+                let classes = grid_class_count(k, m);
                 if classes > MAX_GRID_CLASSES {
                     let best = (1..=k)
                         .rev()
-                        .find(|&b| grid_classes(b, m) <= MAX_GRID_CLASSES)
+                        .find(|&b| grid_class_count(b, m) <= MAX_GRID_CLASSES)
                         .unwrap_or(1);
                     let e = UsageError::GridTooFine {
                         system: sys.name.clone(),
@@ -460,10 +460,10 @@ fn synthesis_stage(
             }
         }
         if choice.grid_ignored {
-            RunError::GridIgnored {
+            let e = SynthesisError::GridIgnored {
                 spec: spec.name.clone(),
-            }
-            .report();
+            };
+            eprint!("{}", render_plain(&e, "", ""));
         }
         pipeline::check_grid_memory(sys, abs, &choice, plan.max_memory)
             .map_err(StageError::Solve)?;
@@ -471,9 +471,9 @@ fn synthesis_stage(
             "synthesising `{}` ({}) on {} cells",
             spec.name,
             match (choice.semantics, choice.grid) {
-                (Semantics::Paper, _) => "paper".to_string(),
-                (Semantics::Game, Some(k)) => format!("game, grid {k}"),
-                (Semantics::Game, None) => "game, label components".to_string(),
+                (Semantics::Paper, _) => Semantics::Paper.to_string(),
+                (Semantics::Game, Some(k)) => format!("{}, grid {k}", Semantics::Game),
+                (Semantics::Game, None) => format!("{}, label components", Semantics::Game),
             },
             abs.cells.len()
         ));

@@ -1,7 +1,7 @@
-//! The diagnostics of a run's own failures: flags that do not fit the file, output files that
-//! cannot be written or are stale, and outcomes a flag turns into errors. The phases of the
-//! library have their own enums (`SemaError`, `AbstractionError`, `SynthesisError`, …); these
-//! are the ones only a command meets.
+//! The diagnostics of a run's own failures: flags that do not fit the file and output files
+//! that cannot be written or are stale. The phases of the library have their own enums
+//! (`SemaError`, `AbstractionError`, `SynthesisError`, …; `--require-realizable`'s
+//! `pwac::synthesis::unrealizable` is synthesis'); these are the ones only a command meets.
 
 use crate::diagnostics::render_plain;
 
@@ -116,33 +116,6 @@ pub enum RunError {
         limit: u64,
         /// The largest files with their sizes.
         largest: String,
-    },
-    /// An input grid asked for a spec under the paper's semantics, which has no use for it.
-    #[error("input grids apply to `game` semantics only; `{spec}` uses K_M's label components")]
-    #[diagnostic(
-        code(pwac::synthesis::grid_ignored),
-        severity(Warning),
-        help("the grid is ignored for this spec; use `--semantics game` to synthesise over it")
-    )]
-    GridIgnored {
-        /// The spec.
-        spec: String,
-    },
-    /// `--require-realizable` and some spec has no controller.
-    #[error("{count} spec(s) unrealizable: {specs} (`--require-realizable`)")]
-    #[diagnostic(
-        code(pwac::synthesis::unrealizable),
-        help(
-            "a finer abstraction (a higher `--order`, a smaller `--precision`) or finer inputs \
-             (`--inputs-grid`) may win; without `--require-realizable` the losing controllers \
-             are written"
-        )
-    )]
-    Unrealizable {
-        /// How many specs lose.
-        count: usize,
-        /// Their names, comma-separated.
-        specs: String,
     },
 }
 

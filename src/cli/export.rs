@@ -71,10 +71,7 @@ fn run_c(args: &ExportCArgs) -> i32 {
         "`{}` of `{}`: {} semantics, {cells} cells, {} entries, {} inequalities; tables {} bytes ({} per cell, with an 8-byte unsigned long)",
         ex.tables.spec,
         ex.tables.system,
-        match ex.tables.semantics {
-            crate::export::Semantics::Game => "game",
-            crate::export::Semantics::Paper => "paper",
-        },
+        ex.tables.semantics.name(),
         ex.tables.entries.len(),
         ex.tables.n_rows(),
         ex.table_bytes,

@@ -14,10 +14,13 @@ mod ltl;
 mod outputs;
 mod progress;
 mod refine;
+#[cfg(test)]
+mod settings_tests;
 pub mod simulate;
 mod size;
 mod summary;
 
+use crate::settings;
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 
@@ -67,18 +70,19 @@ pub struct CheckArgs {
     pub file: PathBuf,
 }
 
-/// The highest order accepted by `--order` (the same bound as the file's `order M;`).
-pub const MAX_ORDER: usize = 1000;
 /// The most worker threads accepted by `--threads`: more threads than cores only add
 /// overhead, and each costs a stack.
 pub const MAX_THREADS: usize = 256;
-/// The largest `--inputs-grid K` (the same bound as the file's `inputs grid K;`).
-pub const MAX_GRID: usize = crate::refine::MAX_GRID;
 /// The most input classes a grid may have in all (`K^m` for m inputs): each class gets its
 /// successor set computed exactly in every cell.
 pub const MAX_GRID_CLASSES: usize = crate::refine::MAX_GRID_CLASSES;
 /// The most steps of `pwac simulate`.
 pub const MAX_STEPS: usize = 1_000_000;
+
+/// The flag of a whole-number setting, in the range its key accepts too.
+fn whole(s: &settings::Whole) -> clap::builder::RangedU64ValueParser<usize> {
+    ranged(s.min, s.max)
+}
 
 /// A whole-number flag in `lo..=hi`; clap names the range when a value is outside it.
 fn ranged(lo: usize, hi: usize) -> clap::builder::RangedU64ValueParser<usize> {
@@ -98,54 +102,54 @@ fn parse_memory(s: &str) -> Result<usize, String> {
 
 /// The flags that decide what is built and solved, declared once for `compile` and `simulate`
 /// (`#[command(flatten)]`): the order or precision, or refinement with its budgets; the
-/// bounds; the semantics and the input classes. [`BuildArgs::overrides`] hands them to
-/// `pipeline`, which resolves them over the file's settings for both commands alike.
+/// bounds; the semantics and the input classes. Each flag's name, range and help are its
+/// entry of [`crate::settings`], which the file's key shares. [`BuildArgs::overrides`] hands
+/// them to `pipeline`, which resolves them over the file's settings for both commands alike.
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct BuildArgs {
-    /// Build A_M of this order (overrides the file's `order`; default 2), at most 1000.
-    #[arg(long, conflicts_with = "precision",
-          value_parser = ranged(0, MAX_ORDER))]
+    /// [`settings::ORDER`].
+    #[arg(long, conflicts_with = "precision", help = settings::ORDER.meta.doc,
+          value_parser = whole(&settings::ORDER))]
     pub order: Option<usize>,
-    /// Build the smallest order M with Gran(A_M) <= EPS (Gran in the infinity norm).
-    #[arg(long, value_name = "EPS")]
+    /// [`settings::PRECISION`] (checked by `compile` and `simulate`: `pwac::cli::precision`).
+    #[arg(long, value_name = "EPS", help = settings::PRECISION.meta.doc)]
     pub precision: Option<f64>,
-    /// Spec-guided refinement instead of the uniform A_M: refine only the cells whose
-    /// refinement can enlarge a controller's winning region (docs/refinement.md).
-    #[arg(long, conflicts_with_all = ["order", "precision"])]
+    /// [`settings::REFINE`].
+    #[arg(long, conflicts_with_all = ["order", "precision"], help = settings::REFINE.meta.doc)]
     pub refine: bool,
-    /// With refinement: stop when every controller covers P percent of X (default 100).
-    #[arg(long, value_name = "P", value_parser = percent)]
+    /// [`settings::TARGET_COVERAGE`], in percent.
+    #[arg(long, value_name = "P", value_parser = percent, help = settings::TARGET_COVERAGE.meta.doc)]
     pub target_coverage: Option<f64>,
-    /// With refinement: start no round after T seconds (default 60; `compile` starts none
-    /// after 0.9 T). `compile` ends every run, refined or not, within T plus 10 %: one still
-    /// working at T plus 5 % is stopped with `pwac::cli::out_of_time`, every file already
-    /// written complete.
-    #[arg(long, value_name = "T", value_parser = seconds)]
+    /// [`settings::MAX_SECONDS`].
+    #[arg(long, value_name = "T", value_parser = seconds, help = settings::MAX_SECONDS.meta.doc)]
     pub max_seconds: Option<f64>,
-    /// With refinement: how a picked cell is replaced (default split).
-    #[arg(long, value_enum, value_name = "OP")]
+    /// [`settings::REFINE_WITH`].
+    #[arg(long, value_enum, value_name = "OP", help = settings::REFINE_WITH.meta.doc)]
     pub refine_with: Option<RefineWith>,
-    /// With refinement and an input grid: never refine a cell's input grid, only the cell
-    /// (docs/refinement.md, "Input classes").
-    #[arg(long)]
+    /// [`settings::NO_REFINE_INPUTS`].
+    #[arg(long, help = settings::NO_REFINE_INPUTS.meta.doc)]
     pub no_refine_inputs: bool,
-    /// Controller semantics (default: game for LTL specs, paper for region automata).
-    #[arg(long, value_enum)]
+    /// [`settings::SEMANTICS`].
+    #[arg(long, value_enum, help = settings::SEMANTICS.meta.doc)]
     pub semantics: Option<SemanticsArg>,
-    /// Input classes: the cells of a K-per-axis grid of U (1 to 1000, at most 1024 classes).
-    #[arg(long, value_name = "K",
-          value_parser = ranged(1, MAX_GRID))]
+    /// [`settings::INPUTS_GRID`].
+    #[arg(long, value_name = "K", help = settings::INPUTS_GRID.meta.doc,
+          value_parser = whole(&settings::INPUTS_GRID))]
     pub inputs_grid: Option<usize>,
-    /// Stop with an error instead of building more states than this (default 200,000).
-    #[arg(long, value_name = "N", value_parser = ranged(1, usize::MAX))]
+    /// [`settings::MAX_STATES`].
+    #[arg(long, value_name = "N", help = settings::MAX_STATES.meta.doc,
+          value_parser = whole(&settings::MAX_STATES))]
     pub max_states: Option<usize>,
-    /// Stop with an error instead of building more transitions than this in one order
-    /// (default 2,000,000).
-    #[arg(long, value_name = "N", value_parser = ranged(1, usize::MAX))]
+    /// [`settings::REFINE_MAX_STATES`].
+    #[arg(long, value_name = "N", help = settings::REFINE_MAX_STATES.meta.doc,
+          value_parser = whole(&settings::REFINE_MAX_STATES))]
+    pub refine_max_states: Option<usize>,
+    /// [`settings::MAX_TRANSITIONS`].
+    #[arg(long, value_name = "N", help = settings::MAX_TRANSITIONS.meta.doc,
+          value_parser = whole(&settings::MAX_TRANSITIONS))]
     pub max_transitions: Option<usize>,
-    /// Stop with an error before the estimated memory passes SIZE (`4G`, `512M`; default: half
-    /// of the memory this process may use, `ulimit -v` and cgroup limits included).
-    #[arg(long, value_name = "SIZE", value_parser = parse_memory)]
+    /// [`settings::MAX_MEMORY`], in bytes.
+    #[arg(long, value_name = "SIZE", value_parser = parse_memory, help = settings::MAX_MEMORY.meta.doc)]
     pub max_memory: Option<usize>,
 }
 
@@ -257,7 +261,7 @@ fn percent(s: &str) -> Result<f64, String> {
         .trim_end_matches('%')
         .parse()
         .map_err(|_| format!("`{s}` is not a number"))?;
-    if v > 0.0 && v <= 100.0 {
+    if v > 0.0 && v <= settings::TARGET_COVERAGE.max {
         Ok(v)
     } else {
         Err(format!("{v} is not a percentage in (0, 100]"))
@@ -267,7 +271,7 @@ fn percent(s: &str) -> Result<f64, String> {
 /// A positive number of seconds, at most a day.
 fn seconds(s: &str) -> Result<f64, String> {
     let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
-    if v > 0.0 && v <= 86_400.0 {
+    if v > 0.0 && v <= settings::MAX_SECONDS.max {
         Ok(v)
     } else {
         Err(format!("{v} is not a number of seconds in (0, 86400]"))
@@ -316,6 +320,7 @@ impl BuildArgs {
             order: self.order,
             precision: self.precision,
             max_states: self.max_states,
+            refine_max_states: self.refine_max_states,
             max_transitions: self.max_transitions,
             max_memory: self.max_memory,
             semantics: self.semantics.map(SemanticsArg::semantics),
@@ -409,7 +414,8 @@ pub struct SimulateArgs {
     /// Replay this controller JSON written by `compile` instead of building one.
     #[arg(long, value_name = "FILE", conflicts_with_all = [
         "order", "precision", "inputs_grid", "semantics", "refine", "target_coverage",
-        "max_seconds", "refine_with", "no_refine_inputs", "max_states", "max_transitions",
+        "max_seconds", "refine_with", "no_refine_inputs", "max_states", "refine_max_states",
+        "max_transitions",
     ])]
     pub controller: Option<PathBuf>,
     /// Replay a `--controller` whose files were built for another version of the model (a

@@ -32,7 +32,7 @@ pub fn run(
             names.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ")
         },
         opts.target_coverage * 100.0,
-        opts.max_states,
+        opts.state_budget,
         opts.max_seconds
     );
     println!(
@@ -108,6 +108,7 @@ pub fn warn_unread_flags(build: &super::BuildArgs, sys: &System, bounds_every_ru
             build.max_seconds.is_some() && !bounds_every_run,
             "`--max-seconds`",
         ),
+        (build.refine_max_states.is_some(), "`--refine-max-states`"),
         (build.refine_with.is_some(), "`--refine-with`"),
         (build.no_refine_inputs, "`--no-refine-inputs`"),
     ]

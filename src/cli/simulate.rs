@@ -387,10 +387,7 @@ fn closed(
     x0: &[f64],
     opts: &SimOptions,
 ) -> (Option<Trace>, i32) {
-    let sem = match r.semantics {
-        Semantics::Paper => "paper",
-        Semantics::Game => "game",
-    };
+    let sem = r.semantics.name();
     printer.say(&format!(
         "simulate `{}` ({sem}, {}, coverage {:.2} %{}) from x(0) = {}",
         r.spec,
@@ -540,7 +537,7 @@ fn refined(
         "progress: refining the cover of `{}` as `compile` does (target {} % of X, at most {} states and {} s)",
         sys.name,
         opts.target_coverage * 100.0,
-        opts.max_states,
+        opts.state_budget,
         opts.max_seconds
     );
     let out = crate::refine::refine(sys, &tasks, &opts).map_err(|e| {

@@ -6,16 +6,12 @@ use super::compile::SpecReport;
 use crate::abstraction::{Abstraction, OrderStats, OrderTarget};
 use crate::model::{Semantics, System};
 use crate::pipeline::AbstractionPlan;
-use crate::polytope::SplitPolicy;
 
 /// One line per controller, and for unrealizable specs what to try.
 pub fn print_controllers(sys: &System, abs: &Abstraction, reports: &[SpecReport]) {
     for r in reports {
         let c = &r.controller;
-        let sem = match c.semantics {
-            Semantics::Paper => "paper",
-            Semantics::Game => "game",
-        };
+        let sem = c.semantics.name();
         println!(
             "spec `{}` ({sem}, {}): coverage {:.2} %, {} winning initial cell(s), {} product entries, max rank {}, {:.4} s",
             c.spec,
@@ -89,20 +85,6 @@ pub fn print_controllers(sys: &System, abs: &Abstraction, reports: &[SpecReport]
     }
 }
 
-/// The split policy as written in the language.
-fn split_text(p: &SplitPolicy) -> String {
-    match p {
-        SplitPolicy::Contract { lambda, norm } => format!(
-            "contract(lambda = {lambda}, norm = {})",
-            match norm {
-                crate::polytope::Norm::Euclid => "euclid",
-                crate::polytope::Norm::Inf => "inf",
-            }
-        ),
-        SplitPolicy::Bisect => "bisect".into(),
-    }
-}
-
 /// The head of the summary table (like the paper's Table) on stdout; the rows follow as the
 /// orders are built ([`order_row`]).
 pub fn print_head(sys: &System, plan: &AbstractionPlan) {
@@ -113,7 +95,7 @@ pub fn print_head(sys: &System, plan: &AbstractionPlan) {
             OrderTarget::Precision(e) => format!("the first A_M with Gran <= {e}"),
             OrderTarget::Order(m) => format!("A_{m}"),
         },
-        split_text(&plan.split),
+        plan.split,
     );
     println!(
         "{:>5}  {:>8}  {:>11}  {:>9}  {:>12}  {:>9}  {:>8}",

@@ -143,11 +143,7 @@ fn panel(a: &ControllerDoc, b: &ControllerDoc, p: &Pieces) -> Result<Option<Stri
             fmt(p.gained_area() / p.vol_x * 100.0),
             fmt(p.lost_area() / p.vol_x * 100.0)
         ),
-        semantics: Some(if b.semantics == "paper" {
-            Semantics::Paper
-        } else {
-            Semantics::Game
-        }),
+        semantics: Some(b.semantics.parse().unwrap_or(Semantics::Game)),
         cells: pic_cells,
         layers: vec![
             Layer {

@@ -11,7 +11,7 @@
 //! are disjoint and their areas add. Above two state dimensions the volumes are not computed
 //! (`method` says so); the cells matched by geometry are still counted.
 
-use crate::document::{CellDoc, ControllerDoc, PolytopeDoc, StateRef, SystemDoc};
+use crate::document::{CellDoc, ControllerDoc, PolytopeDoc, StateRef, SystemDoc, SEMANTICS_PAPER};
 use crate::polytope::polygon::{Polygon, P2, PLANAR_EPS};
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
@@ -92,7 +92,7 @@ fn winning(c: &ControllerDoc) -> Vec<&CellDoc> {
     cells
         .iter()
         .filter(|cell| {
-            if c.semantics == "paper" {
+            if c.semantics == SEMANTICS_PAPER {
                 return any.contains(cell.name.as_str());
             }
             let Some(q) = q0.and_then(|q| step(c, q, &cell.labels)) else {
@@ -388,7 +388,7 @@ pub fn initial_ranks(c: &ControllerDoc) -> Vec<Option<usize>> {
     cells
         .iter()
         .map(|cell| {
-            if c.semantics == "paper" {
+            if c.semantics == SEMANTICS_PAPER {
                 return any.get(cell.name.as_str()).copied();
             }
             let q = step(c, q0?, &cell.labels)?;

@@ -10,6 +10,12 @@
 use super::{AutomatonDoc, InputSetDoc, Num, SystemDoc};
 use serde::{Deserialize, Serialize};
 
+/// The semantics `paper` as every file, flag and key spells it: K_M of the paper.
+pub const SEMANTICS_PAPER: &str = "paper";
+
+/// The semantics `game` as every file, flag and key spells it: the product game.
+pub const SEMANTICS_GAME: &str = "game";
+
 /// The format name of a controller document.
 pub const CONTROLLER_FORMAT: &str = "pwac-controller";
 
@@ -43,7 +49,7 @@ pub struct ControllerDoc {
     /// so that a review shows the edit as made.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub formula_written: Option<String>,
-    /// `"paper"` or `"game"`.
+    /// [`SEMANTICS_PAPER`] or [`SEMANTICS_GAME`].
     pub semantics: String,
     /// The acceptance of the game of a spec beyond co-safe: `"safety"`, `"buchi"` or
     /// `"co-buchi"` (docs/semantics.md); absent for a co-safe spec, whose game is to reach.
@@ -150,7 +156,7 @@ pub struct CellDoc {
 pub struct SettingsDoc {
     /// How the abstraction was built.
     pub build: BuildDoc,
-    /// `"paper"` or `"game"`.
+    /// [`SEMANTICS_PAPER`] or [`SEMANTICS_GAME`].
     pub semantics: String,
     /// The input grid asked for (flag or file), or `null` for label components.
     pub inputs_grid: Option<usize>,
@@ -193,8 +199,10 @@ pub struct RefineDoc {
     pub operator: String,
     /// The coverage to reach, as a fraction.
     pub target_coverage: Num,
-    /// The cell budget.
-    pub max_states: usize,
+    /// The state budget of refinement (`refine_max_states`; the JSON field keeps the name
+    /// `max_states` it had before the setting had its own).
+    #[serde(rename = "max_states")]
+    pub state_budget: usize,
     /// The transition budget.
     pub max_transitions: usize,
     /// The time budget in seconds.

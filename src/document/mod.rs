@@ -21,7 +21,7 @@ pub use abstraction::{
 pub use automaton::{AutomatonDoc, AutomatonEdgeDoc, AutomatonStateDoc};
 pub use controller::{
     BuildDoc, CellDoc, ControllerDoc, EntryDoc, FingerprintDoc, RefineDoc, SettingsDoc, SplitDoc,
-    StateRef,
+    StateRef, SEMANTICS_GAME, SEMANTICS_PAPER,
 };
 pub use system::{ContinuousDoc, DiscreteInputDoc, ModeDoc, RegionDoc, SampleDoc, SystemDoc};
 

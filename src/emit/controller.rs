@@ -88,15 +88,7 @@ pub fn written_formula(source: &str, span: crate::diagnostics::Span) -> Option<S
 /// The fingerprint of a spec: of its formula and semantics, not of its name, so that a
 /// renamed spec is recognised as the same one.
 pub fn spec_fingerprint(formula: &str, semantics: Semantics) -> String {
-    fingerprint_of(&(formula, semantics_name(semantics)))
-}
-
-/// `"paper"` or `"game"`.
-pub fn semantics_name(s: Semantics) -> &'static str {
-    match s {
-        Semantics::Paper => "paper",
-        Semantics::Game => "game",
-    }
+    fingerprint_of(&(formula, semantics.name()))
 }
 
 /// The input an entry applies: the Chebyshev centre of its first input polytope (`None`
@@ -186,7 +178,7 @@ pub fn controller_doc(
         spec: c.spec.clone(),
         formula: prov.map(|p| p.formula.clone()),
         formula_written: prov.and_then(|p| p.written.clone()),
-        semantics: semantics_name(c.semantics).into(),
+        semantics: c.semantics.name().into(),
         // Co-safe files stay as they were: only a game beyond co-safe says its acceptance.
         acceptance: (c.acceptance != crate::ltl::omega::Acceptance::Reach)
             .then(|| c.acceptance.name().to_string()),

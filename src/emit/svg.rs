@@ -175,10 +175,7 @@ impl Picture {
 
 /// The title line of a controller's picture.
 pub fn title(spec: &str, sem: Semantics, order: usize, coverage: f64) -> String {
-    let sem = match sem {
-        Semantics::Paper => "paper",
-        Semantics::Game => "game",
-    };
+    let sem = sem.name();
     format!(
         "spec {spec} ({sem}), M = {order}, coverage {:.2} %",
         coverage * 100.0

@@ -8,7 +8,9 @@
 //! `pwac simulate --controller` on the same file.
 
 use super::ExportError;
-use crate::document::{CellDoc, ControllerDoc, FingerprintDoc, StateRef, SystemDoc};
+use crate::document::{
+    CellDoc, ControllerDoc, FingerprintDoc, StateRef, SystemDoc, SEMANTICS_GAME, SEMANTICS_PAPER,
+};
 use std::collections::{BTreeMap, BTreeSet};
 use std::ops::Range;
 
@@ -23,6 +25,24 @@ pub enum Semantics {
     Game,
     /// The paper's K_M: a cell's entry of least `q`, no DFA step.
     Paper,
+}
+
+impl Semantics {
+    /// Its name in the controller file (spelled in `document`, as `model::Semantics` reads
+    /// it: `export` may import nothing but `document`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Semantics::Game => SEMANTICS_GAME,
+            Semantics::Paper => SEMANTICS_PAPER,
+        }
+    }
+
+    /// The semantics of a name, if it is one.
+    pub fn from_name(s: &str) -> Option<Semantics> {
+        [Semantics::Game, Semantics::Paper]
+            .into_iter()
+            .find(|m| m.name() == s)
+    }
 }
 
 /// A cell of the controller: `{x : A x <= b}`.
@@ -97,11 +117,12 @@ impl Tables {
             spec: spec.clone(),
             part: part.to_string(),
         };
-        let semantics = match doc.semantics.as_str() {
-            "game" => Semantics::Game,
-            "paper" => Semantics::Paper,
-            s => return Err(bad(format!("`semantics` is `{s}`, not `game` or `paper`"))),
-        };
+        let semantics = Semantics::from_name(&doc.semantics).ok_or_else(|| {
+            bad(format!(
+                "`semantics` is `{}`, not `{SEMANTICS_GAME}` or `{SEMANTICS_PAPER}`",
+                doc.semantics
+            ))
+        })?;
         if let Some(acceptance) = &doc.acceptance {
             return Err(ExportError::UnsupportedAcceptance {
                 spec: spec.clone(),

@@ -117,8 +117,13 @@ pub fn dump(p: &Program) -> String {
         if a.refine {
             let _ = writeln!(
                 out,
-                "  refine: target_coverage = {:?}, max_seconds = {:?}, refine_with = {:?}",
-                a.target_coverage, a.max_seconds, a.refine_with
+                "  refine: target_coverage = {:?}, max_seconds = {:?}, refine_with = {:?}{}",
+                a.target_coverage,
+                a.max_seconds,
+                a.refine_with,
+                // Only when given, so that the dumps of the files without it stay as they were.
+                a.refine_max_states
+                    .map_or(String::new(), |n| format!(", refine_max_states = {n}"))
             );
         }
         let _ = writeln!(

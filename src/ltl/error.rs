@@ -59,7 +59,7 @@ pub enum LtlError {
     AutomatonTooLarge {
         /// What outgrew its limit, e.g. "DFA states".
         what: String,
-        /// The limit ([`crate::ltl::MAX_STATES`], [`crate::ltl::MAX_TRANSITIONS`] or
+        /// The limit ([`crate::ltl::MAX_AUTOMATON_STATES`], [`crate::ltl::MAX_AUTOMATON_EDGES`] or
         /// [`crate::ltl::MAX_DIAGRAM_NODES`]).
         limit: usize,
     },

@@ -10,7 +10,7 @@
 //! their guards, never the `2^n` letters. A formula may use up to [`MAX_PROPOSITIONS`]
 //! distinct propositions (the bits of a [`Letter`]); the proposition list it is translated
 //! over may be longer (the other propositions are don't-cares of every guard). Automata are
-//! bounded by [`MAX_STATES`], [`MAX_TRANSITIONS`] and [`MAX_DIAGRAM_NODES`], each reported
+//! bounded by [`MAX_AUTOMATON_STATES`], [`MAX_AUTOMATON_EDGES`] and [`MAX_DIAGRAM_NODES`], each reported
 //! as `pwac::ltl::automaton_too_large`.
 //!
 //! The explicit constructions of `nfa`, `dfa` and `guard` (a transition table over all
@@ -61,13 +61,15 @@ use std::collections::HashMap;
 pub const MAX_PROPOSITIONS: usize = Letter::BITS as usize;
 
 /// The most states an automaton of one translation may have (the NFA, the subset
-/// construction and the DFA each): the abstraction's default state budget.
-pub const MAX_STATES: usize = 200_000;
+/// construction and the DFA each). A bound of the automata only: the same number as the
+/// abstraction's default `max_states` ([`crate::settings::DEFAULT_MAX_STATES`]), not that
+/// setting.
+pub const MAX_AUTOMATON_STATES: usize = 200_000;
 
-/// The most edges an output automaton may have: the abstraction's default transition
-/// budget. An edge holds a guard of up to one literal per proposition, so this bounds the
+/// The most edges an output automaton may have (the number, not the setting, of the
+/// abstraction's default `max_transitions`). An edge holds a guard of up to one literal per proposition, so this bounds the
 /// automaton's memory to a few hundred megabytes.
-pub const MAX_TRANSITIONS: usize = 2_000_000;
+pub const MAX_AUTOMATON_EDGES: usize = 2_000_000;
 
 /// The most decision-diagram nodes of one translation. A node takes 12 bytes plus its table
 /// entry, and a terminal may carry a DNF of obligations, so this bounds the diagrams to a
@@ -76,8 +78,8 @@ pub const MAX_DIAGRAM_NODES: usize = 1 << 21;
 
 /// The limits of the symbolic constructions.
 const LIMITS: symbolic::Limits = symbolic::Limits {
-    states: MAX_STATES,
-    transitions: MAX_TRANSITIONS,
+    states: MAX_AUTOMATON_STATES,
+    transitions: MAX_AUTOMATON_EDGES,
     nodes: MAX_DIAGRAM_NODES,
 };
 

@@ -28,7 +28,7 @@ use super::dfa::ExplicitDfa;
 use super::error::LtlError;
 use super::fragment::{holds, Fragment};
 use super::letters::{guards, over_props, own_letters, LetterDfa};
-use super::{map_props, propositions, Ltl, LtlKind, UnOp, MAX_PROPOSITIONS, MAX_STATES};
+use super::{map_props, propositions, Ltl, LtlKind, UnOp, MAX_AUTOMATON_STATES, MAX_PROPOSITIONS};
 use crate::model::SpecBody;
 use std::collections::HashMap;
 
@@ -219,8 +219,11 @@ pub fn omega_dfa(
             });
             delta.push(id);
         }
-        if tuples.len() > MAX_STATES {
-            return Err(super::symbolic::too_large("DFA states", MAX_STATES));
+        if tuples.len() > MAX_AUTOMATON_STATES {
+            return Err(super::symbolic::too_large(
+                "DFA states",
+                MAX_AUTOMATON_STATES,
+            ));
         }
         q += 1;
     }

@@ -174,3 +174,85 @@ pub(crate) fn split(p: &Polytope, policy: &SplitPolicy) -> Result<Vec<Polytope>>
         SplitPolicy::Contract { .. } => split_with(&Polytopes, &p.remove_redundancy()?, policy),
     }
 }
+
+/// The names of a norm in the language: the first is the one written out.
+const NORM_NAMES: [(Norm, &[&str]); 2] = [
+    (Norm::Euclid, &["euclid", "euclidean", "l2"]),
+    (Norm::Inf, &["inf", "infinity", "max"]),
+];
+
+impl std::fmt::Display for Norm {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let i = match self {
+            Norm::Euclid => 0,
+            Norm::Inf => 1,
+        };
+        f.write_str(NORM_NAMES[i].1[0])
+    }
+}
+
+/// A word that names no norm, or text that is no split policy.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("`{0}` is not a {1}")]
+pub struct ParseSplitError(pub String, pub &'static str);
+
+impl std::str::FromStr for Norm {
+    type Err = ParseSplitError;
+
+    /// `euclid` (or `euclidean`, `l2`), `inf` (or `infinity`, `max`).
+    fn from_str(s: &str) -> std::result::Result<Self, ParseSplitError> {
+        NORM_NAMES
+            .iter()
+            .find(|(_, w)| w.contains(&s))
+            .map(|(n, _)| *n)
+            .ok_or_else(|| ParseSplitError(s.to_string(), "norm"))
+    }
+}
+
+impl std::fmt::Display for SplitPolicy {
+    /// As written in the language: `bisect`, `contract(lambda = 0.8, norm = euclid)`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SplitPolicy::Contract { lambda, norm } => {
+                write!(f, "contract(lambda = {lambda}, norm = {norm})")
+            }
+            SplitPolicy::Bisect => f.write_str("bisect"),
+        }
+    }
+}
+
+impl std::str::FromStr for SplitPolicy {
+    type Err = ParseSplitError;
+
+    /// The inverse of `Display`: `bisect`, `contract` (the default parameters) or
+    /// `contract(lambda = L, norm = N)` with either parameter optional, spaces anywhere.
+    fn from_str(s: &str) -> std::result::Result<Self, ParseSplitError> {
+        let bad = || ParseSplitError(s.to_string(), "split policy");
+        let text: String = s.chars().filter(|c| !c.is_whitespace()).collect();
+        if text == "bisect" {
+            return Ok(SplitPolicy::Bisect);
+        }
+        let args = match text.strip_prefix("contract") {
+            Some("") => return Ok(SplitPolicy::default()),
+            Some(rest) => rest
+                .strip_prefix('(')
+                .and_then(|r| r.strip_suffix(')'))
+                .ok_or_else(bad)?,
+            None => return Err(bad()),
+        };
+        let (mut lambda, mut norm) = (0.8, Norm::Euclid);
+        for kv in args.split(',').filter(|kv| !kv.is_empty()) {
+            match kv.split_once('=') {
+                Some(("lambda", v)) => {
+                    lambda = v.parse().map_err(|_| bad())?;
+                    if !(lambda > 0.0 && lambda < 1.0) {
+                        return Err(bad());
+                    }
+                }
+                Some(("norm", v)) => norm = v.parse()?,
+                _ => return Err(bad()),
+            }
+        }
+        Ok(SplitPolicy::Contract { lambda, norm })
+    }
+}

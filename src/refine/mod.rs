@@ -37,14 +37,12 @@ use crate::abstraction::{
 use crate::ltl::Automaton;
 use crate::model::{Semantics, Spec, SpecBody, System};
 use crate::polytope::{PolytopeError, SplitPolicy};
+use crate::settings;
 use crate::synthesis::classes::{classes_of, grid_classes_on, ClassChoice, InputClass};
 use crate::synthesis::{self, Controller, Overlap, SynthesisError};
 use rounds::Rounds;
 use slot_game::SlotGame;
 use std::collections::{BTreeMap, BTreeSet, HashMap};
-
-/// At most this many grid cells per axis of U (the bound of `--inputs-grid`).
-pub const MAX_GRID: usize = 1000;
 
 /// At most this many grid classes per cell (the bound of `--inputs-grid`, and of a cell's
 /// refined input grid).
@@ -69,16 +67,6 @@ pub fn default_grid(m: usize) -> Option<usize> {
         .is_some_and(|c| c <= DEFAULT_GRID_CLASSES);
     Some(if fits { DEFAULT_GRID } else { 2 })
 }
-
-/// Default `--target-coverage` (percent of X): refine until every controller covers X, or a
-/// budget or the lack of progress stops the rounds.
-pub const DEFAULT_TARGET_COVERAGE: f64 = 100.0;
-
-/// Default `--max-seconds` of the refinement rounds.
-pub const DEFAULT_MAX_SECONDS: f64 = 60.0;
-
-/// Default state budget of refinement (`--max-states`, or the file's `max_states`).
-pub const DEFAULT_REFINE_MAX_STATES: usize = 20_000;
 
 /// Default number of consecutive rounds without gain after which the rounds stop. A cell is
 /// cut in two per round, so a gain may need two cuts (one per axis, in 2-D) before it shows.
@@ -111,8 +99,9 @@ pub struct RefineOptions<'a> {
     pub split: SplitPolicy,
     /// Stop when every task's coverage reaches this fraction of X.
     pub target_coverage: f64,
-    /// Do not grow the cover beyond this many states.
-    pub max_states: usize,
+    /// Do not grow the cover beyond this many states: the state budget
+    /// ([`crate::settings::REFINE_MAX_STATES`]), where the rounds stop, not an error.
+    pub state_budget: usize,
     /// Do not grow the cover beyond about this many transitions: picks whose estimated new
     /// transitions would pass it wait (see [`estimated_transitions`]), and the rounds stop
     /// once it is reached.
@@ -139,7 +128,7 @@ impl std::fmt::Debug for RefineOptions<'_> {
         f.debug_struct("RefineOptions")
             .field("operator", &self.operator)
             .field("target_coverage", &self.target_coverage)
-            .field("max_states", &self.max_states)
+            .field("state_budget", &self.state_budget)
             .field("max_seconds", &self.max_seconds)
             .field("patience", &self.patience)
             .finish()
@@ -151,10 +140,10 @@ impl Default for RefineOptions<'_> {
         RefineOptions {
             operator: RefineOperator::Split,
             split: SplitPolicy::default(),
-            target_coverage: DEFAULT_TARGET_COVERAGE / 100.0,
-            max_states: DEFAULT_REFINE_MAX_STATES,
-            max_transitions: crate::abstraction::DEFAULT_MAX_TRANSITIONS,
-            max_seconds: DEFAULT_MAX_SECONDS,
+            target_coverage: settings::DEFAULT_TARGET_COVERAGE / 100.0,
+            state_budget: settings::DEFAULT_REFINE_MAX_STATES,
+            max_transitions: settings::DEFAULT_MAX_TRANSITIONS,
+            max_seconds: settings::DEFAULT_MAX_SECONDS,
             patience: DEFAULT_PATIENCE,
             backend: BackendChoice::Auto,
             round_done: None,
@@ -389,7 +378,7 @@ fn refine_inputs<B: Backend>(
         let lv = levels.entry(task.grid).or_default();
         let fits = |level: u32| {
             let per_axis = k.checked_shl(level).unwrap_or(usize::MAX);
-            per_axis <= MAX_GRID
+            per_axis <= crate::settings::INPUTS_GRID.max
                 && per_axis
                     .checked_pow(m as u32)
                     .is_some_and(|c| c <= MAX_GRID_CLASSES)

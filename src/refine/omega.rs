@@ -249,7 +249,7 @@ fn within_budgets<B: Backend>(
     left: f64,
     picks: &mut Vec<(usize, usize)>,
 ) -> bool {
-    picks.truncate(opts.max_states.saturating_sub(stats.states));
+    picks.truncate(opts.state_budget.saturating_sub(stats.states));
     let room = opts.max_transitions.saturating_sub(stats.transitions);
     let (mut spent, mut secs) = (0usize, stats.transitions as f64);
     let keep = picks
@@ -279,7 +279,7 @@ fn stop_of(
         .all(|s| s.controller.coverage >= opts.target_coverage - GAIN_TOL)
     {
         Some(StopReason::Target)
-    } else if stats.states >= opts.max_states {
+    } else if stats.states >= opts.state_budget {
         Some(StopReason::States)
     } else if stats.transitions >= opts.max_transitions {
         Some(StopReason::Transitions)

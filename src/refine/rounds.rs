@@ -341,7 +341,7 @@ impl<'r, B: Backend> Rounds<'r, B> {
             .all(|p| p.0 >= opts.target_coverage - GAIN_TOL)
         {
             Some(StopReason::Target)
-        } else if stats.states >= opts.max_states {
+        } else if stats.states >= opts.state_budget {
             Some(StopReason::States)
         } else if stats.transitions >= opts.max_transitions {
             Some(StopReason::Transitions)
@@ -384,7 +384,7 @@ impl<'r, B: Backend> Rounds<'r, B> {
         let mut picked: Vec<usize> = picked.into_iter().collect();
         select::prioritise(ad, &mut picked);
         // A pick adds at least one state: stay within the budget.
-        picked.truncate(opts.max_states.saturating_sub(stats.states));
+        picked.truncate(opts.state_budget.saturating_sub(stats.states));
         // And transitions, estimated per pick: the first picks (largest first) go.
         let room = opts.max_transitions.saturating_sub(stats.transitions);
         let mut spent = 0usize;

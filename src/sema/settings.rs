@@ -4,15 +4,19 @@
 //! result stored in the system as [`AbstractionSettings`] and [`ControllerSettings`].
 //!
 //! A block for a system that failed analysis is still checked, so that its errors are not
-//! hidden behind the system's. The flags of `pwac compile` override these settings; that
-//! precedence is the CLI's (`cli/compile.rs`), not decided here.
+//! hidden behind the system's. Each key's range and form are its entry of [`crate::settings`],
+//! which its flag shares. The flags override these settings; that precedence is
+//! `pipeline`'s, not decided here.
 
 use super::eval::{Ctx, NameRef, Val};
 use super::{did_you_mean, Analyzer, HSystem, SemaError};
 use crate::diagnostics::Span;
 use crate::model::MAX_GRID_CLASSES;
-use crate::model::{AbstractionSettings, ControllerSettings, RefineOperator, Semantics};
+use crate::model::{
+    AbstractionSettings, ControllerSettings, RefineOperator, Semantics, UnknownSemantics,
+};
 use crate::polytope::{Norm, SplitPolicy};
+use crate::settings;
 use crate::syntax::ast::{self, Item, SettingArg};
 use std::collections::BTreeMap;
 
@@ -168,34 +172,19 @@ impl Analyzer {
         let mut order_span = None;
         let mut precision_span = None;
         let mut refine_span = None;
-        const KNOWN: [&str; 9] = [
-            "order",
-            "precision",
-            "split",
-            "max_states",
-            "max_transitions",
-            "refine",
-            "target_coverage",
-            "max_seconds",
-            "refine_with",
-        ];
+        let known = settings::keys(settings::Block::Abstraction);
         for s in &d.settings {
             match s.name.name.as_str() {
                 "order" => {
-                    out.order = self.integer(s, 0, 1000, "`order M;` with a whole number M >= 0");
+                    out.order = self.whole(s, &settings::ORDER);
                     order_span = Some(s.name.span);
                 }
-                "max_states" => {
-                    out.max_states =
-                        self.integer(s, 1, 1 << 40, "`max_states N;` with a whole number N >= 1");
+                "max_states" => out.max_states = self.whole(s, &settings::MAX_STATES),
+                "refine_max_states" => {
+                    out.refine_max_states = self.whole(s, &settings::REFINE_MAX_STATES)
                 }
                 "max_transitions" => {
-                    out.max_transitions = self.integer(
-                        s,
-                        1,
-                        1 << 40,
-                        "`max_transitions N;` with a whole number N >= 1",
-                    );
+                    out.max_transitions = self.whole(s, &settings::MAX_TRANSITIONS)
                 }
                 "precision" => {
                     precision_span = Some(s.name.span);
@@ -206,12 +195,14 @@ impl Analyzer {
                         None
                     };
                     match v {
-                        Some(v) if v > 0.0 => out.precision = Some(v),
+                        Some(v) if v > 0.0 && v <= settings::PRECISION.max => {
+                            out.precision = Some(v)
+                        }
                         _ => self.bad(
                             s,
                             span,
                             "expected a positive number",
-                            "`precision EPS;` with EPS > 0, e.g. `precision 0.5;`",
+                            settings::PRECISION.form,
                         ),
                     }
                 }
@@ -228,19 +219,9 @@ impl Analyzer {
                     refine_span = Some(s.name.span);
                 }
                 "target_coverage" => {
-                    out.target_coverage = self.bounded_number(
-                        s,
-                        100.0,
-                        "`target_coverage P;` with a percentage 0 < P <= 100, e.g. `target_coverage 90;`",
-                    );
+                    out.target_coverage = self.bounded_number(s, &settings::TARGET_COVERAGE)
                 }
-                "max_seconds" => {
-                    out.max_seconds = self.bounded_number(
-                        s,
-                        86_400.0,
-                        "`max_seconds T;` with 0 < T <= 86400, e.g. `max_seconds 30;`",
-                    );
-                }
+                "max_seconds" => out.max_seconds = self.bounded_number(s, &settings::MAX_SECONDS),
                 "refine_with" => {
                     const FORM: &str = "`refine_with split;` or `refine_with bisim;`";
                     let span = s.args.first().map(|a| a.span()).unwrap_or(s.name.span);
@@ -254,7 +235,7 @@ impl Analyzer {
                         _ => self.bad(s, span, "expected `split` or `bisim`", FORM),
                     }
                 }
-                _ => self.unknown_setting(s, "abstraction", &KNOWN),
+                _ => self.unknown_setting(s, "abstraction", &known),
             }
         }
         if let (Some(o), Some(p)) = (order_span, precision_span) {
@@ -275,8 +256,14 @@ impl Analyzer {
         out
     }
 
-    /// One number in `(0, max]`.
-    fn bounded_number(&mut self, s: &ast::Setting, max: f64, form: &str) -> Option<f64> {
+    /// A whole-number setting, in the range its flag accepts too.
+    fn whole(&mut self, s: &ast::Setting, w: &settings::Whole) -> Option<usize> {
+        self.integer(s, w.min as u64, w.max as u64, w.form)
+    }
+
+    /// One number in `(0, max]`, the range of its flag too.
+    fn bounded_number(&mut self, s: &ast::Setting, n: &settings::Number) -> Option<f64> {
+        let (max, form) = (n.max, n.form);
         let span = s.args.first().map(|a| a.span()).unwrap_or(s.name.span);
         let v = if s.args.len() == 1 {
             self.setting_number(&s.args[0])
@@ -338,11 +325,8 @@ impl Analyzer {
                                 }
                                 _ => None,
                             };
-                            match word {
-                                Some("euclid") | Some("euclidean") | Some("l2") => {
-                                    norm = Norm::Euclid
-                                }
-                                Some("inf") | Some("infinity") | Some("max") => norm = Norm::Inf,
+                            match word.map(str::parse::<Norm>) {
+                                Some(Ok(n)) => norm = n,
                                 _ => {
                                     self.bad(s, v.span, "unknown norm", FORM);
                                     ok = false;
@@ -374,33 +358,40 @@ impl Analyzer {
     fn controller(&mut self, d: &ast::SettingsDecl, inputs: Option<usize>) -> ControllerSettings {
         self.check_dups(d);
         let mut out = ControllerSettings::default();
-        const KNOWN: [&str; 2] = ["semantics", "inputs"];
+        let known = settings::keys(settings::Block::Controller);
         for s in &d.settings {
             match s.name.name.as_str() {
                 "semantics" => {
                     let span = s.args.first().map(|a| a.span()).unwrap_or(s.name.span);
-                    match s.args.as_slice() {
-                        [SettingArg::Word(w)] if w.name == "game" => {
-                            out.semantics = Some(Semantics::Game)
-                        }
-                        [SettingArg::Word(w)] if w.name == "paper" => {
-                            out.semantics = Some(Semantics::Paper)
-                        }
-                        _ => self.bad(
+                    let parsed = match s.args.as_slice() {
+                        [SettingArg::Word(w)] => w.name.parse::<Semantics>(),
+                        _ => Err(UnknownSemantics),
+                    };
+                    match parsed {
+                        Ok(m) => out.semantics = Some(m),
+                        Err(e) => self.bad(
                             s,
                             span,
-                            "expected `game` or `paper`",
-                            "`semantics game;` or `semantics paper;`",
+                            &e.to_string(),
+                            &format!(
+                                "`semantics {};` or `semantics {};`",
+                                Semantics::Game,
+                                Semantics::Paper
+                            ),
                         ),
                     }
                 }
                 "inputs" => {
-                    const FORM: &str = "`inputs grid K;` with a whole number K >= 1";
+                    let grid = settings::INPUTS_GRID;
+                    let form = grid.form;
                     match s.args.as_slice() {
                         [SettingArg::Word(w), n] if w.name == "grid" => {
                             let v = self.setting_number(n);
                             match v {
-                                Some(v) if v.fract() == 0.0 && (1.0..=1000.0).contains(&v) => {
+                                Some(v)
+                                    if v.fract() == 0.0
+                                        && (grid.min as f64..=grid.max as f64).contains(&v) =>
+                                {
                                     let k = v as usize;
                                     match inputs.map(|m| grid_fits(k, m)) {
                                         Some(Err(best)) => self.bad(
@@ -420,18 +411,21 @@ impl Analyzer {
                                 _ => self.bad(
                                     s,
                                     n.span(),
-                                    "expected a whole number from 1 to 1000",
-                                    FORM,
+                                    &format!(
+                                        "expected a whole number from {} to {}",
+                                        grid.min, grid.max
+                                    ),
+                                    form,
                                 ),
                             }
                         }
                         _ => {
                             let span = s.args.first().map(|a| a.span()).unwrap_or(s.name.span);
-                            self.bad(s, span, "expected `grid K`", FORM)
+                            self.bad(s, span, "expected `grid K`", form)
                         }
                     }
                 }
-                _ => self.unknown_setting(s, "controller", &KNOWN),
+                _ => self.unknown_setting(s, "controller", &known),
             }
         }
         out
@@ -449,4 +443,53 @@ fn grid_fits(k: usize, m: usize) -> Result<(), usize> {
         .rev()
         .find(|&b| classes(b) <= MAX_GRID_CLASSES)
         .unwrap_or(1))
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::model::Semantics;
+    use crate::polytope::{Norm, SplitPolicy};
+
+    /// `Display` and `FromStr` are inverses, and the language's words parse.
+    #[test]
+    fn names_round_trip() {
+        for m in [Semantics::Paper, Semantics::Game] {
+            assert_eq!(m.to_string().parse::<Semantics>(), Ok(m));
+        }
+        assert!("games".parse::<Semantics>().is_err());
+        for p in [
+            SplitPolicy::Bisect,
+            SplitPolicy::default(),
+            SplitPolicy::Contract {
+                lambda: 0.5,
+                norm: Norm::Inf,
+            },
+        ] {
+            assert_eq!(p.to_string().parse::<SplitPolicy>(), Ok(p), "{p}");
+        }
+        assert_eq!(
+            SplitPolicy::default().to_string(),
+            "contract(lambda = 0.8, norm = euclid)"
+        );
+        assert_eq!(
+            "contract".parse::<SplitPolicy>(),
+            Ok(SplitPolicy::default())
+        );
+        assert_eq!(
+            "contract(norm = max)".parse::<SplitPolicy>(),
+            Ok(SplitPolicy::Contract {
+                lambda: 0.8,
+                norm: Norm::Inf
+            })
+        );
+        for bad in [
+            "contract(lambda = 1)",
+            "contract(mu = 2)",
+            "halve",
+            "contract(",
+        ] {
+            assert!(bad.parse::<SplitPolicy>().is_err(), "{bad}");
+        }
+        assert_eq!("l2".parse::<Norm>(), Ok(Norm::Euclid));
+    }
 }

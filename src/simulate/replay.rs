@@ -10,6 +10,7 @@
 use super::cell_index::CellIndex;
 use crate::abstraction::Abstraction;
 use crate::document::{AbstractionDoc, AutomatonDoc, ControllerDoc, InputSetDoc, Num, StateRef};
+use crate::document::{SEMANTICS_GAME, SEMANTICS_PAPER};
 use crate::model::{Semantics, System};
 use crate::polytope::{Polytope, PolytopeError};
 use crate::synthesis::Controller;
@@ -233,11 +234,9 @@ impl Replay {
         controller: &ControllerDoc,
         abs: Option<&AbstractionDoc>,
     ) -> Result<Replay, String> {
-        let semantics = match controller.semantics.as_str() {
-            "paper" => Semantics::Paper,
-            "game" => Semantics::Game,
-            _ => return Err("the controller's `semantics` is neither `paper` nor `game`".into()),
-        };
+        let semantics: Semantics = (controller.semantics.parse()).map_err(|_| {
+            format!("the controller's `semantics` is neither `{SEMANTICS_PAPER}` nor `{SEMANTICS_GAME}`")
+        })?;
         let order = controller.order;
         let m = sys.input_vars.len();
         let mut cells = Vec::new();

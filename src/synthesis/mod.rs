@@ -142,6 +142,33 @@ pub enum SynthesisError {
         /// The spec.
         spec: String,
     },
+    /// An input grid asked for a spec under the paper's semantics, which has no use for it.
+    #[error("input grids apply to `game` semantics only; `{spec}` uses K_M's label components")]
+    #[diagnostic(
+        code(pwac::synthesis::grid_ignored),
+        severity(Warning),
+        help("the grid is ignored for this spec; use `--semantics game` to synthesise over it")
+    )]
+    GridIgnored {
+        /// The spec.
+        spec: String,
+    },
+    /// `--require-realizable` and some spec has no controller.
+    #[error("{count} spec(s) unrealizable: {specs} (`--require-realizable`)")]
+    #[diagnostic(
+        code(pwac::synthesis::unrealizable),
+        help(
+            "a finer abstraction (a higher `--order`, a smaller `--precision`) or finer inputs \
+             (`--inputs-grid`) may win; without `--require-realizable` the losing controllers \
+             are written"
+        )
+    )]
+    Unrealizable {
+        /// How many specs lose.
+        count: usize,
+        /// Their names, comma-separated.
+        specs: String,
+    },
 }
 
 /// Result alias of synthesis.
