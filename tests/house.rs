@@ -22,8 +22,6 @@ const LONG_FNS: &[(&str, &str, usize)] = &[
     ("src/diff/render.rs", "file_markdown", 159),
     ("src/emit/svg.rs", "scene_svg", 193),
     ("src/lower/geometry.rs", "check", 141),
-    ("src/polytope/vrep/mod.rs", "clip_one", 135),
-    ("src/polytope/vrep/support.rs", "project_by_support", 124),
     ("src/sema/dynamics.rs", "mode", 147),
     ("src/sema/expand.rs", "go", 176),
     ("src/sema/system.rs", "system", 154),
@@ -36,8 +34,6 @@ const LONG_FNS: &[(&str, &str, usize)] = &[
 const LONG_FILES: &[(&str, usize)] = &[
     ("src/abstraction/build.rs", 1058),
     ("src/ltl/symbolic.rs", 842),
-    ("src/polytope/mod.rs", 810),
-    ("src/polytope/vrep/mod.rs", 1650),
     ("src/sema/eval.rs", 831),
     ("src/synthesis/classes.rs", 889),
 ];

@@ -48,26 +48,7 @@ impl VPoly {
             return Ok(None);
         };
         let mut lps = 0usize;
-        // the point of the lifted set that maximises `c` (on the first k coordinates)
-        let mut support = |c: &[f64]| -> Result<Option<Vec<f64>>> {
-            lps += 1;
-            if lps > MAX_SUPPORT_LPS {
-                return Err(too_complex("projection by support LPs", d));
-            }
-            let mut obj = vec![0.0; d];
-            for (o, v) in obj.iter_mut().zip(c) {
-                *o = -v;
-            }
-            Ok(match minimize(&obj, &r.a, &r.b)? {
-                Lp::Optimal { x, .. } => Some(x[..k].to_vec()),
-                Lp::Infeasible => None,
-                Lp::Unbounded => {
-                    return Err(PolytopeError::Solver(
-                        "a support LP of a bounded set is unbounded".into(),
-                    ))
-                }
-            })
-        };
+        let mut support = |c: &[f64]| support_point(&r, c, k, &mut lps);
         let tol = SUPPORT_TOL * scale;
         let mut pts: Vec<Vec<f64>> = Vec::new();
         for j in 0..k {
@@ -149,6 +130,30 @@ impl VPoly {
             }
         }
     }
+}
+
+/// The first `k` coordinates of a point of the set `{z : r}` that maximises `c · z` (`c` on
+/// the first `k` coordinates), by one support LP counted in `lps` (at most
+/// [`MAX_SUPPORT_LPS`]); `None` when the set is empty.
+fn support_point(r: &Rows, c: &[f64], k: usize, lps: &mut usize) -> Result<Option<Vec<f64>>> {
+    let d = r.n;
+    *lps += 1;
+    if *lps > MAX_SUPPORT_LPS {
+        return Err(too_complex("projection by support LPs", d));
+    }
+    let mut obj = vec![0.0; d];
+    for (o, v) in obj.iter_mut().zip(c) {
+        *o = -v;
+    }
+    Ok(match minimize(&obj, &r.a, &r.b)? {
+        Lp::Optimal { x, .. } => Some(x[..k].to_vec()),
+        Lp::Infeasible => None,
+        Lp::Unbounded => {
+            return Err(PolytopeError::Solver(
+                "a support LP of a bounded set is unbounded".into(),
+            ))
+        }
+    })
 }
 
 /// A normal component below this (after normalisation) is rounding and is set to zero, so that
