@@ -18,7 +18,6 @@ const FILE_LINES: usize = 800;
 /// The functions over [`FN_LINES`] today, as `(file, function, lines)`: each may not grow, and
 /// its entry goes (or its number falls) as soon as it shrinks, so the list only shrinks.
 const LONG_FNS: &[(&str, &str, usize)] = &[
-    ("src/abstraction/build.rs", "run", 132),
     ("src/diff/render.rs", "file_markdown", 159),
     ("src/emit/svg.rs", "scene_svg", 193),
     ("src/lower/geometry.rs", "check", 141),
@@ -32,7 +31,6 @@ const LONG_FNS: &[(&str, &str, usize)] = &[
 
 /// The files over [`FILE_LINES`] today, as `(file, lines)`, under the same rule.
 const LONG_FILES: &[(&str, usize)] = &[
-    ("src/abstraction/build.rs", 1058),
     ("src/ltl/symbolic.rs", 842),
     ("src/sema/eval.rs", 831),
     ("src/synthesis/classes.rs", 889),

@@ -1,5 +1,5 @@
 //! The geometric operations the construction needs, behind one trait, [`Backend`], and the
-//! helpers its implementations share. The construction in `build.rs` is written once against
+//! helpers its implementations share. The construction in `build/` is written once against
 //! the trait; it has two implementations: [`super::Planar`] (`planar.rs`: exact convex
 //! polygons for 2-D state spaces, no LP on the hot path) and [`super::Engine`] (`engine.rs`:
 //! the polytope engine, any dimension). Both split cells with the one split policy of

@@ -18,7 +18,7 @@ use crate::polytope::{Norm, Polytope, PolytopeError, SplitPolicy, FULLDIM_TOL};
 use nalgebra::DMatrix;
 
 // The kernel's key grid and on-the-line tolerance, under the path the rest of the construction
-// (build.rs, adaptive/, engine.rs) names them by: the planar backend is where they are chosen.
+// (build/, adaptive/, engine.rs) names them by: the planar backend is where they are chosen.
 pub(crate) use crate::polytope::polygon::{quant, PLANAR_EPS};
 
 /// A mode's data prepared for the planar backend.

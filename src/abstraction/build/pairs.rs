@@ -1,0 +1,214 @@
+//! The pairs `Y_j ∩ Pre_i(Y_k)` of an order (the transitions of A_M and the sets of
+//! Bisim(X_M)): the sweep index over the cells' bounding boxes that finds the candidate
+//! targets of a source cell, the pre-sets computed once per (mode, cell) on first use, and the
+//! bounds on transitions and memory checked as source cells finish.
+
+use super::*;
+
+/// One pair `Y_j ∩ Pre_i(Y_k)` that is full-dimensional (`i` the mode of `choice`).
+pub(super) struct Pair<C> {
+    pub(super) choice: Option<usize>,
+    pub(super) mode: usize,
+    pub(super) to: usize,
+    pub(super) set: C,
+    pub(super) label: Option<Polytope>,
+}
+
+/// A sweep index over the cells' bounding boxes, sorted by the lower corner's first
+/// coordinate.
+pub(super) struct Index {
+    order: Vec<usize>,
+    lo0: Vec<f64>,
+    max_w0: f64,
+}
+
+impl Index {
+    pub(super) fn new<C>(cells: &[Item<C>]) -> Index {
+        let mut order: Vec<usize> = (0..cells.len()).collect();
+        order.sort_by(|&a, &b| cells[a].lo[0].total_cmp(&cells[b].lo[0]).then(a.cmp(&b)));
+        let lo0 = order.iter().map(|&i| cells[i].lo[0]).collect();
+        let max_w0 = cells
+            .iter()
+            .map(|c| c.hi[0] - c.lo[0])
+            .fold(0.0f64, f64::max);
+        Index { order, lo0, max_w0 }
+    }
+
+    /// Cells whose box meets `[qlo, qhi]`: with positive overlap on the `strict` axes, and
+    /// touching allowed on the others. Sorted by cell index.
+    pub(super) fn query<C>(
+        &self,
+        cells: &[Item<C>],
+        qlo: &[f64],
+        qhi: &[f64],
+        strict: &[bool],
+        eps: &IndexEps,
+    ) -> Vec<usize> {
+        let from = self
+            .lo0
+            .partition_point(|&l| l < qlo[0] - self.max_w0 - eps.touch);
+        let to = self.lo0.partition_point(|&l| l <= qhi[0] + eps.touch);
+        let mut out = Vec::new();
+        for &k in &self.order[from..to] {
+            let c = &cells[k];
+            if eps.admits(&c.lo, &c.hi, qlo, qhi, strict) {
+                out.push(k);
+            }
+        }
+        out.sort_unstable();
+        out
+    }
+}
+
+/// The slack of [`Index::query`], at the rounding level of the cells' coordinates.
+pub(in crate::abstraction) struct IndexEps {
+    /// Boxes may miss each other by this much and still count as touching: the largest
+    /// coordinate of any axis (at least 1) times `PLANAR_EPS`.
+    touch: f64,
+    /// Per axis, the overlap a strict axis needs: the same, with that axis's own largest
+    /// coordinate. An axis whose range is far narrower than another's is not judged at the
+    /// wide one's rounding, which would drop thin but real intersections (a stroke in m
+    /// beside a pressure in Pa; docs/semantics.md, "Units").
+    overlap: Vec<f64>,
+}
+
+impl IndexEps {
+    /// The slack for a cover whose cells are `cells`.
+    pub(in crate::abstraction) fn of<C>(cells: &[Item<C>]) -> IndexEps {
+        let n = cells.first().map_or(0, |c| c.lo.len());
+        let mut big = vec![1.0f64; n];
+        for c in cells {
+            for (r, b) in big.iter_mut().enumerate() {
+                *b = b.max(c.lo[r].abs()).max(c.hi[r].abs());
+            }
+        }
+        let eps = super::super::planar::PLANAR_EPS;
+        IndexEps {
+            touch: big.iter().copied().fold(1.0f64, f64::max) * eps,
+            overlap: big.iter().map(|b| b * eps).collect(),
+        }
+    }
+
+    /// Whether a cell's box `[lo, hi]` meets the image box `[qlo, qhi]`: with positive
+    /// overlap on the `strict` axes, touching allowed on the others.
+    pub(in crate::abstraction) fn admits(
+        &self,
+        lo: &[f64],
+        hi: &[f64],
+        qlo: &[f64],
+        qhi: &[f64],
+        strict: &[bool],
+    ) -> bool {
+        (0..qlo.len()).all(|r| {
+            let ov = hi[r].min(qhi[r]) - lo[r].max(qlo[r]);
+            if strict[r] {
+                ov > self.overlap[r]
+            } else {
+                ov >= -self.touch
+            }
+        })
+    }
+}
+
+/// The pairs of an order, grouped by source cell.
+pub(super) type PairsBySource<C> = Vec<Vec<Pair<C>>>;
+
+/// Every full-dimensional `Y_j ∩ Pre_i(Y_k)`, grouped by `j`, sorted by `k`; with the labels
+/// when `labels` is set (computed after the bounds are checked). A [`Stop`] when there are more than `opts.max_transitions` of them
+/// or their memory estimate passes `opts.max_memory`: the count is kept as source cells
+/// finish, and once it is over a bound the remaining cells are skipped, so memory stays near
+/// the bound (whichever cells tripped it, the answer is the same).
+pub(super) fn compute_pairs<B: Backend>(
+    b: &B,
+    cells: &[Item<B::C>],
+    labels: bool,
+    order: usize,
+    opts: &BuildOptions,
+) -> GResult<Result<PairsBySource<B::C>, Stop>> {
+    let n_modes = cells
+        .iter()
+        .flat_map(|c| c.choices())
+        .map(|(_, m)| m + 1)
+        .max()
+        .unwrap_or(0);
+    let index = Index::new(cells);
+    let eps = IndexEps::of(cells);
+    let strict: Vec<Vec<bool>> = (0..n_modes).map(|m| b.image_dependent_axes(m)).collect();
+    // Candidate targets of a source cell: the cells its image box meets. They are not
+    // stored: on systems whose cells overlap a lot the lists run to billions of entries.
+    let cands = |it: &Item<B::C>, mode: usize| {
+        let (qlo, qhi) = b.image_box(mode, &it.c);
+        index.query(cells, &qlo, &qhi, &strict[mode], &eps)
+    };
+    // The pre-sets, once per (mode, target), computed on first use: only pairs that some
+    // candidate needs cost a pre-image, and a transition bound that trips early stops
+    // before the rest are computed. `pre` is a pure function, so which thread computes a
+    // pre-set does not change the result.
+    let pres: Vec<OnceLock<GResult<Option<B::Pre>>>> = (0..n_modes * cells.len())
+        .map(|_| OnceLock::new())
+        .collect();
+    let pre_of = |m: usize, k: usize| {
+        pres[m * cells.len() + k]
+            .get_or_init(|| b.pre(m, &cells[k].c))
+            .as_ref()
+            .map_err(Clone::clone)
+    };
+    let done = AtomicUsize::new(0);
+    let found = AtomicUsize::new(0);
+    let total = cells.len();
+    let pairs: PairsBySource<B::C> = cells
+        .par_iter()
+        .map(|it| {
+            let mut out = Vec::new();
+            let so_far = found.load(Ordering::Relaxed);
+            if so_far > opts.max_transitions || over_budget(opts, total, so_far) {
+                return Ok(out);
+            }
+            for (choice, mode) in it.choices() {
+                for k in cands(it, mode) {
+                    let Some(pre) = pre_of(mode, k)? else {
+                        continue;
+                    };
+                    if let Some(set) = b.meet(&it.c, pre)? {
+                        out.push(Pair {
+                            choice,
+                            mode,
+                            to: k,
+                            set,
+                            label: None,
+                        });
+                    }
+                }
+            }
+            found.fetch_add(out.len(), Ordering::Relaxed);
+            if let Some(p) = opts.progress {
+                let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+                p(order, d, total);
+            }
+            Ok(out)
+        })
+        .collect::<GResult<_>>()?;
+    // Remainder edges come on top; the bound is on the cell-to-cell transitions.
+    let found = found.into_inner();
+    if found > opts.max_transitions {
+        return Ok(Err(Stop::Transitions));
+    }
+    if over_budget(opts, total, found) {
+        return Ok(Err(Stop::Memory(found)));
+    }
+    // The labels once the bounds hold (an order that trips them costs no label).
+    let mut pairs = pairs;
+    if labels {
+        pairs
+            .par_iter_mut()
+            .enumerate()
+            .try_for_each(|(j, out)| -> GResult<()> {
+                let it = &cells[j];
+                for p in out.iter_mut() {
+                    p.label = Some(b.label(p.mode, &it.c, &cells[p.to].c)?);
+                }
+                Ok(())
+            })?;
+    }
+    Ok(Ok(pairs))
+}
