@@ -5,7 +5,9 @@
 //! the polytope engine, any dimension). Both split cells with the one split policy of
 //! [`crate::polytope::split`] and handle inputs with the input-set helper of `input.rs`.
 
+use super::input::InputSet;
 use crate::polytope::polygon::P2;
+use crate::polytope::split::{split_with, Halving};
 use crate::polytope::{Norm, Polytope, PolytopeError, SplitPolicy};
 
 /// Result alias of the geometric layer.
@@ -17,8 +19,13 @@ pub type Row = (Vec<f64>, f64);
 /// Relative grid on which cell coordinates are compared for equality (set semantics of X_M).
 pub const KEY_GRID: f64 = 1e-9;
 
-/// The operations on cells that the construction uses.
-pub trait Backend: Sync {
+/// The operations on cells that the construction uses. The geometry is the backend's own (its
+/// clip, image, pre-set, containment, volume, ...): the 2-D cross-check compares two kernels.
+/// What is only combinatorics on top of them is written once: [`Backend::inside_pre_x`] and
+/// [`Backend::outside_pre_x`] from [`Backend::pre_x`], [`Backend::within`] and
+/// [`Backend::clip`]; [`Backend::split`] from the backend's [`Halving`]; and the exits by
+/// [`exits_by_rows`] from each backend's slack of a row of X.
+pub trait Backend: Sync + Halving<Cell = Self::C> {
     /// A cell's geometry.
     type C: Clone + Send + Sync;
     /// A precomputed pre-set `Pre_i(Y)`.
@@ -52,13 +59,41 @@ pub trait Backend: Sync {
     fn label(&self, mode: usize, from: &Self::C, to: &Self::C) -> GResult<Polytope>;
     /// `{u ∈ U : ∃x ∈ c, A x + B u + f ∉ X}` as full-dimensional polytopes (one per row of X).
     fn exits(&self, mode: usize, c: &Self::C) -> GResult<Vec<Polytope>>;
+    /// The rows of `Pre_i(X)`, `None` when it is empty. Like [`Backend::within`], in the
+    /// coordinates of the cells' geometry: a wrapper that changes coordinates
+    /// (`super::scaled::Scaled`) passes its inner backend's through and overrides the tests
+    /// provided on them.
+    fn pre_x(&self, mode: usize) -> Option<&[Row]>;
+    /// Every point of `c` satisfies every row, within the backend's containment tolerance.
+    fn within(&self, c: &Self::C, rows: &[Row]) -> bool;
     /// `c ⊆ Pre_i(X)`: from every point of `c` some input stays in X.
-    fn inside_pre_x(&self, mode: usize, c: &Self::C) -> GResult<bool>;
-    /// Convex pieces covering `c \ Pre_i(X)` (full-dimensional ones).
-    fn outside_pre_x(&self, mode: usize, c: &Self::C) -> GResult<Vec<Self::C>>;
-    /// The pieces of the split policy, in the policy's deterministic order (each backend calls
-    /// [`crate::polytope::split::split_with`]).
-    fn split(&self, c: &Self::C, policy: &SplitPolicy) -> GResult<Vec<Self::C>>;
+    fn inside_pre_x(&self, mode: usize, c: &Self::C) -> GResult<bool> {
+        Ok(match self.pre_x(mode) {
+            None => false,
+            Some(rows) => self.within(c, rows),
+        })
+    }
+    /// Convex pieces covering `c \ Pre_i(X)` (full-dimensional ones): `c` beyond each row of
+    /// `Pre_i(X)` in turn.
+    fn outside_pre_x(&self, mode: usize, c: &Self::C) -> GResult<Vec<Self::C>> {
+        let Some(rows) = self.pre_x(mode) else {
+            return Ok(vec![c.clone()]);
+        };
+        let mut out = Vec::new();
+        for (a, b) in rows {
+            let neg: Vec<f64> = a.iter().map(|v| -v).collect();
+            out.extend(self.clip(c, &[(neg, -b)])?);
+        }
+        Ok(out)
+    }
+    /// The pieces of the split policy, in the policy's deterministic order: the one
+    /// implementation [`split_with`] on the backend's [`Halving`].
+    fn split(&self, c: &Self::C, policy: &SplitPolicy) -> GResult<Vec<Self::C>>
+    where
+        Self: Sized,
+    {
+        split_with(self, c, policy)
+    }
     /// A key equal for equal sets (coordinates on [`KEY_GRID`]).
     fn key(&self, c: &Self::C) -> Vec<i64>;
     /// Diameter in a norm.
@@ -83,4 +118,32 @@ pub(crate) fn rows2(p: &Polytope) -> Vec<(P2, f64)> {
     (0..p.n_rows())
         .map(|r| ([p.a()[(r, 0)], p.a()[(r, 1)]], p.b()[r]))
         .collect()
+}
+
+/// The exits of a cell under a mode, `{u ∈ U : ∃x ∈ c, A x + B u + f ∉ X}`, one polytope per
+/// row `g · x <= h` of X (`x_rows`) that some input crosses: `slack(g, h)` is the backend's
+/// `(g B, h − g f − max_{x ∈ c} g A x − max_w g E w)`, and the inputs with `g B u > slack` exit.
+/// Where `g B` is zero (within the input set's on-the-line tolerance) the successor does not
+/// depend on u along the row: all of U exits when an open set of the cell's points crosses it.
+pub(crate) fn exits_by_rows(
+    x_rows: &[Row],
+    input: &InputSet,
+    slack: impl Fn(&[f64], f64) -> (Vec<f64>, f64),
+) -> GResult<Vec<Polytope>> {
+    let mut out = Vec::new();
+    for (g, h) in x_rows {
+        let (gb, cr) = slack(g, *h);
+        if gb.iter().all(|v| v.abs() <= input.eps) {
+            if cr < -input.tol {
+                out.push(input.u.clone());
+            }
+            continue;
+        }
+        let row: Row = (gb.iter().map(|v| -v).collect(), -cr);
+        let (p, full) = input.cut(&[row])?;
+        if full {
+            out.push(p);
+        }
+    }
+    Ok(out)
 }

@@ -20,11 +20,11 @@
 //! `U × W × X^j` followed by a projection onto u.
 
 use super::axis::AxisForm;
-use super::backend::{rows_of, Backend, GResult, Row, KEY_GRID};
+use super::backend::{exits_by_rows, rows_of, Backend, GResult, Row, KEY_GRID};
 use super::input::InputSet;
 use crate::model::System;
-use crate::polytope::split::{split_with, Halving};
-use crate::polytope::{self, AffineMap, Norm, Polytope, PolytopeError, SplitPolicy, VPoly};
+use crate::polytope::split::Halving;
+use crate::polytope::{self, AffineMap, Norm, Polytope, PolytopeError, VPoly};
 use crate::polytope::{FULLDIM_TOL, VERTEX_FEAS_TOL, VERTEX_TIGHT_TOL};
 use nalgebra::DMatrix;
 use std::sync::OnceLock;
@@ -460,8 +460,7 @@ impl Backend for Engine {
     fn exits(&self, mode: usize, c: &EngineCell) -> GResult<Vec<Polytope>> {
         let md = &self.modes[mode];
         let n = c.lo.len();
-        let mut out = Vec::new();
-        for (g, h) in &self.x_facets {
+        exits_by_rows(&self.x_facets, &self.input, |g, h| {
             let ga: Vec<f64> = (0..n)
                 .map(|k| (0..n).map(|r| g[r] * md.map.a[(r, k)]).sum())
                 .collect();
@@ -485,53 +484,22 @@ impl Backend for Engine {
             let gb: Vec<f64> = (0..md.map.b.ncols())
                 .map(|j| (0..n).map(|r| g[r] * md.map.b[(r, j)]).sum())
                 .collect();
-            if gb.iter().all(|v| v.abs() <= self.input.eps) {
-                // The successor does not depend on u along this row: all of U exits when an
-                // open set of the cell's points crosses the row.
-                if cr < -self.input.tol {
-                    out.push(self.input.u.clone());
-                }
-                continue;
-            }
-            let row: Row = (gb.iter().map(|v| -v).collect(), -cr);
-            let (p, full) = self.input.cut(&[row])?;
-            if full {
-                out.push(p);
-            }
-        }
-        Ok(out)
-    }
-
-    fn inside_pre_x(&self, mode: usize, c: &EngineCell) -> GResult<bool> {
-        let tol = VERTEX_TIGHT_TOL * self.scale;
-        Ok(match &self.modes[mode].pre_x {
-            None => false,
-            Some(rows) => rows.iter().all(|(a, b)| {
-                let nrm = a.iter().map(|v| v * v).sum::<f64>().sqrt();
-                c.v.vertices()
-                    .iter()
-                    .all(|v| (a.iter().zip(v).map(|(x, y)| x * y).sum::<f64>() - b) / nrm <= tol)
-            }),
+            (gb, cr)
         })
     }
 
-    fn outside_pre_x(&self, mode: usize, c: &EngineCell) -> GResult<Vec<EngineCell>> {
-        let rows = match &self.modes[mode].pre_x {
-            None => return Ok(vec![c.clone()]),
-            Some(r) => r,
-        };
-        let mut out = Vec::new();
-        for (a, b) in rows {
-            let neg: Vec<f64> = a.iter().map(|v| -v).collect();
-            if let Some(q) = self.clip(c, &[(neg, -b)])? {
-                out.push(q);
-            }
-        }
-        Ok(out)
+    fn pre_x(&self, mode: usize) -> Option<&[Row]> {
+        self.modes[mode].pre_x.as_deref()
     }
 
-    fn split(&self, c: &EngineCell, policy: &SplitPolicy) -> GResult<Vec<EngineCell>> {
-        split_with(self, c, policy)
+    fn within(&self, c: &EngineCell, rows: &[Row]) -> bool {
+        let tol = VERTEX_TIGHT_TOL * self.scale;
+        rows.iter().all(|(a, b)| {
+            let nrm = a.iter().map(|v| v * v).sum::<f64>().sqrt();
+            c.v.vertices()
+                .iter()
+                .all(|v| (a.iter().zip(v).map(|(x, y)| x * y).sum::<f64>() - b) / nrm <= tol)
+        })
     }
 
     fn key(&self, c: &EngineCell) -> Vec<i64> {

@@ -9,12 +9,12 @@
 //! dimension; `super::build_lifted` (the disturbance as an extra input) is the tests'
 //! cross-check of both.
 
-use super::backend::{rows2, Backend, GResult, Row, KEY_GRID};
+use super::backend::{exits_by_rows, rows2, rows_of, Backend, GResult, Row, KEY_GRID};
 use super::input::InputSet;
 use crate::model::System;
 use crate::polytope::polygon::{bbox_of, hull, minkowski, polygon_polytope, Polygon, P2};
-use crate::polytope::split::{split_with, Halving};
-use crate::polytope::{Norm, Polytope, PolytopeError, SplitPolicy, FULLDIM_TOL};
+use crate::polytope::split::Halving;
+use crate::polytope::{Norm, Polytope, PolytopeError, FULLDIM_TOL};
 use nalgebra::DMatrix;
 
 // The kernel's key grid and on-the-line tolerance, under the path the rest of the construction
@@ -36,8 +36,10 @@ struct PlanarMode {
     b_zero: bool,
     /// Vertices of `−E W` (empty without a disturbance).
     neg_ew: Vec<P2>,
-    /// Rows of `Pre_i(X)` (`None`: empty).
+    /// Rows of `Pre_i(X)` (`None`: empty), for the meet with a cell.
     pre_x: Option<Vec<(P2, f64)>>,
+    /// The same rows as [`Row`]s, for the backend's shared `Pre_i(X)` tests.
+    pre_x_rows: Option<Vec<Row>>,
 }
 
 /// The points `M p` of a matrix with two rows, for each point `p` (the vertices of `B U` and
@@ -98,8 +100,13 @@ impl PlanarMode {
             b_zero,
             neg_ew,
             pre_x: None,
+            pre_x_rows: None,
         };
         pm.pre_x = pre_rows(&pm, x, eps);
+        pm.pre_x_rows = pm
+            .pre_x
+            .as_ref()
+            .map(|rows| rows.iter().map(|(a, b)| (a.to_vec(), *b)).collect());
         pm
     }
 }
@@ -110,7 +117,7 @@ pub struct Planar {
     modes: Vec<PlanarMode>,
     domains: Vec<Option<Polygon>>,
     /// Irredundant rows of X (unit normals).
-    x_rows: Vec<(P2, f64)>,
+    x_rows: Vec<Row>,
     x_area: f64,
     input: InputSet,
     eps: f64,
@@ -154,7 +161,7 @@ impl Planar {
         Ok(Planar {
             modes,
             domains,
-            x_rows: x.rows(),
+            x_rows: x.rows().into_iter().map(|(a, b)| (a.to_vec(), b)).collect(),
             x_area: x.area(),
             input,
             eps,
@@ -188,16 +195,6 @@ impl Planar {
             }
         }
         Ok(self.kept(p))
-    }
-
-    /// Every vertex of `c` satisfies every row, within `1e3 × eps` of its line (containment
-    /// tests compare sets computed along different routes, so they allow more than a clip).
-    fn within(&self, c: &Polygon, rows: &[(P2, f64)]) -> bool {
-        rows.iter().all(|(a, b)| {
-            let s = a[0].hypot(a[1]).max(f64::MIN_POSITIVE);
-            c.v.iter()
-                .all(|v| (a[0] * v[0] + a[1] * v[1] - b) / s <= self.eps * 1e3)
-        })
     }
 }
 
@@ -265,7 +262,7 @@ impl Backend for Planar {
     }
 
     fn inside(&self, c: &Polygon, p: &Polytope) -> GResult<bool> {
-        Ok(self.within(c, &rows2(p)))
+        Ok(self.within(c, &rows_of(p)))
     }
 
     fn bbox(&self, c: &Polygon) -> (Vec<f64>, Vec<f64>) {
@@ -336,8 +333,7 @@ impl Backend for Planar {
 
     fn exits(&self, mode: usize, c: &Polygon) -> GResult<Vec<Polytope>> {
         let m = &self.modes[mode];
-        let mut out = Vec::new();
-        for (g, h) in &self.x_rows {
+        exits_by_rows(&self.x_rows, &self.input, |g, h| {
             let ga = [
                 g[0] * m.a[0][0] + g[1] * m.a[1][0],
                 g[0] * m.a[0][1] + g[1] * m.a[1][1],
@@ -356,44 +352,22 @@ impl Backend for Planar {
             let gb: Vec<f64> = (0..m.b.ncols())
                 .map(|j| g[0] * m.b[(0, j)] + g[1] * m.b[(1, j)])
                 .collect();
-            if gb.iter().all(|v| v.abs() <= self.eps) {
-                // The successor does not depend on u along this row: all of U exits when some
-                // points of the cell (an open set of them) cross the row.
-                if cr < -self.tol {
-                    out.push(self.input.u.clone());
-                }
-                continue;
-            }
-            let row: Row = (gb.iter().map(|v| -v).collect(), -cr);
-            let (p, full) = self.input.cut(&[row])?;
-            if full {
-                out.push(p);
-            }
-        }
-        Ok(out)
-    }
-
-    fn inside_pre_x(&self, mode: usize, c: &Polygon) -> GResult<bool> {
-        Ok(match &self.modes[mode].pre_x {
-            None => false,
-            Some(rows) => self.within(c, rows),
+            (gb, cr)
         })
     }
 
-    fn outside_pre_x(&self, mode: usize, c: &Polygon) -> GResult<Vec<Polygon>> {
-        let rows = match &self.modes[mode].pre_x {
-            None => return Ok(vec![c.clone()]),
-            Some(r) => r,
-        };
-        let mut out = Vec::new();
-        for (a, b) in rows {
-            out.extend(self.kept(c.clip([-a[0], -a[1]], -b, self.eps)));
-        }
-        Ok(out)
+    fn pre_x(&self, mode: usize) -> Option<&[Row]> {
+        self.modes[mode].pre_x_rows.as_deref()
     }
 
-    fn split(&self, c: &Polygon, policy: &SplitPolicy) -> GResult<Vec<Polygon>> {
-        split_with(self, c, policy)
+    /// Every vertex of `c` satisfies every row, within `1e3 × eps` of its line (containment
+    /// tests compare sets computed along different routes, so they allow more than a clip).
+    fn within(&self, c: &Polygon, rows: &[Row]) -> bool {
+        rows.iter().all(|(a, b)| {
+            let s = a[0].hypot(a[1]).max(f64::MIN_POSITIVE);
+            c.v.iter()
+                .all(|v| (a[0] * v[0] + a[1] * v[1] - b) / s <= self.eps * 1e3)
+        })
     }
 
     fn key(&self, c: &Polygon) -> Vec<i64> {

@@ -18,8 +18,8 @@
 
 use super::backend::{Backend, GResult, Row};
 use crate::model::{Disturbance, Mode, Region, System};
-use crate::polytope::split::{split_with, Halving};
-use crate::polytope::{AffineMap, Norm, Polytope, SplitPolicy};
+use crate::polytope::split::Halving;
+use crate::polytope::{AffineMap, Norm, Polytope};
 use nalgebra::{DMatrix, DVector};
 
 /// The ratio of X's widest to its narrowest half-width from which a system is built in
@@ -191,14 +191,19 @@ impl<B: Backend> Backend for Scaled<B> {
     fn exits(&self, mode: usize, c: &B::C) -> GResult<Vec<Polytope>> {
         self.inner.exits(mode, c)
     }
+    // `Pre_i(X)` in z, with the inner backend's tests on it (not the provided ones, whose
+    // clips would scale the rows again).
+    fn pre_x(&self, mode: usize) -> Option<&[Row]> {
+        self.inner.pre_x(mode)
+    }
+    fn within(&self, c: &B::C, rows: &[Row]) -> bool {
+        self.inner.within(c, rows)
+    }
     fn inside_pre_x(&self, mode: usize, c: &B::C) -> GResult<bool> {
         self.inner.inside_pre_x(mode, c)
     }
     fn outside_pre_x(&self, mode: usize, c: &B::C) -> GResult<Vec<B::C>> {
         self.inner.outside_pre_x(mode, c)
-    }
-    fn split(&self, c: &B::C, policy: &SplitPolicy) -> GResult<Vec<B::C>> {
-        split_with(self, c, policy)
     }
     fn key(&self, c: &B::C) -> Vec<i64> {
         self.inner.key(c)
