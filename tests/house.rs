@@ -17,18 +17,10 @@ const FILE_LINES: usize = 800;
 
 /// The functions over [`FN_LINES`] today, as `(file, function, lines)`: each may not grow, and
 /// its entry goes (or its number falls) as soon as it shrinks, so the list only shrinks.
-const LONG_FNS: &[(&str, &str, usize)] = &[
-    ("src/abstraction/build.rs", "run", 132),
-    ("src/polytope/vrep/mod.rs", "clip_one", 135),
-    ("src/polytope/vrep/support.rs", "project_by_support", 124),
-];
+const LONG_FNS: &[(&str, &str, usize)] = &[];
 
 /// The files over [`FILE_LINES`] today, as `(file, lines)`, under the same rule.
-const LONG_FILES: &[(&str, usize)] = &[
-    ("src/abstraction/build.rs", 1058),
-    ("src/polytope/mod.rs", 810),
-    ("src/polytope/vrep/mod.rs", 1650),
-];
+const LONG_FILES: &[(&str, usize)] = &[];
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
