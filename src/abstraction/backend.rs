@@ -24,7 +24,7 @@ pub const KEY_GRID: f64 = 1e-9;
 /// What is only combinatorics on top of them is written once: [`Backend::inside_pre_x`] and
 /// [`Backend::outside_pre_x`] from [`Backend::pre_x`], [`Backend::within`] and
 /// [`Backend::clip`]; [`Backend::split`] from the backend's [`Halving`]; and the exits by
-/// [`exits_by_rows`] from each backend's slack of a row of X.
+/// `exits_by_rows` from each backend's slack of a row of X.
 pub trait Backend: Sync + Halving<Cell = Self::C> {
     /// A cell's geometry.
     type C: Clone + Send + Sync;
