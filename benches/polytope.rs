@@ -14,12 +14,15 @@ use criterion::{black_box, criterion_group, Criterion};
 use nalgebra::{DMatrix, DVector};
 use pwac::polytope::{
     label_set, lifted_transition_full_dim, lp_count_thread, pre_within, union_volume, AffineMap,
-    Polytope, SplitPolicy,
+    HalfSpace, Polytope, SplitPolicy,
 };
 use std::time::{Duration, Instant};
 
 fn poly(dim: usize, rows: &[(&[f64], f64)]) -> Polytope {
-    let v: Vec<(Vec<f64>, f64)> = rows.iter().map(|(a, b)| (a.to_vec(), *b)).collect();
+    let v: Vec<HalfSpace> = rows
+        .iter()
+        .map(|(a, b)| HalfSpace::new(a.to_vec(), *b))
+        .collect();
     Polytope::from_rows(dim, &v).expect("finite rows")
 }
 
@@ -57,7 +60,7 @@ fn cover(k: usize, dim: usize) -> Vec<Polytope> {
             let mut a = vec![0.3; dim];
             a[0] = 1.0;
             let c: f64 = (0..dim).map(|i| a[i] * (0.25 * lo[i] + 0.75 * hi[i])).sum();
-            b.intersect(&Polytope::from_rows(dim, &[(a, c)]).expect("row"))
+            b.intersect(&Polytope::from_rows(dim, &[HalfSpace::new(a, c)]).expect("row"))
                 .expect("same dim")
         })
         .collect()

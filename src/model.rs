@@ -5,7 +5,7 @@
 use crate::diagnostics::Span;
 use crate::document;
 use crate::formula::Ltl;
-use crate::polytope::{AffineMap, Polytope, SplitPolicy};
+use crate::polytope::{AffineMap, HalfSpace, Polytope, SplitPolicy};
 use nalgebra::{DMatrix, DVector};
 
 /// A whole lowered file: its systems and its specs.
@@ -155,16 +155,16 @@ impl System {
 /// with zeros.
 pub fn product(g: &Polytope, w: &Polytope) -> Result<Polytope, crate::polytope::PolytopeError> {
     let (m, q) = (g.dim(), w.dim());
-    let mut rows: Vec<(Vec<f64>, f64)> = Vec::with_capacity(g.n_rows() + w.n_rows());
+    let mut rows: Vec<HalfSpace> = Vec::with_capacity(g.n_rows() + w.n_rows());
     for r in 0..g.n_rows() {
         let mut a: Vec<f64> = (0..m).map(|c| g.a()[(r, c)]).collect();
         a.resize(m + q, 0.0);
-        rows.push((a, g.b()[r]));
+        rows.push(HalfSpace::new(a, g.b()[r]));
     }
     for r in 0..w.n_rows() {
         let mut a = vec![0.0; m];
         a.extend((0..q).map(|c| w.a()[(r, c)]));
-        rows.push((a, w.b()[r]));
+        rows.push(HalfSpace::new(a, w.b()[r]));
     }
     Polytope::from_rows(m + q, &rows)
 }

@@ -10,7 +10,7 @@
 )]
 
 use pwac::polytope::polygon::{minkowski, polygon_polytope, Polygon, PLANAR_EPS};
-use pwac::polytope::{Polytope, FULLDIM_TOL};
+use pwac::polytope::{HalfSpace, Polytope, FULLDIM_TOL};
 
 struct XorShift(u64);
 
@@ -43,7 +43,7 @@ fn clip_and_full_dim_agree_with_the_engine() {
         let q = p.clip(a, b, PLANAR_EPS);
         let engine = polygon_polytope(&p)
             .expect("polytope")
-            .intersect(&Polytope::from_rows(2, &[(a.to_vec(), b)]).expect("row"))
+            .intersect(&Polytope::from_rows(2, &[HalfSpace::new(a.to_vec(), b)]).expect("row"))
             .expect("meet");
         let full = engine.is_full_dim().expect("full dim");
         assert_eq!(q.is_full_dim(FULLDIM_TOL), full, "{p:?} ∩ {a:?}·x <= {b}");

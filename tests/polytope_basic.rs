@@ -10,24 +10,27 @@
 use nalgebra::{DMatrix, DVector};
 use pwac::polytope::{
     label_set, lifted_transition_full_dim, lp_count_thread as lp_count, pre_within, union_volume,
-    AffineMap, Norm, Polytope, PolytopeError, SplitPolicy,
+    AffineMap, HalfSpace, Norm, Polytope, PolytopeError, SplitPolicy,
 };
 
 fn rows(dim: usize, r: &[(&[f64], f64)]) -> Polytope {
-    let v: Vec<(Vec<f64>, f64)> = r.iter().map(|(a, b)| (a.to_vec(), *b)).collect();
+    let v: Vec<HalfSpace> = r
+        .iter()
+        .map(|(a, b)| HalfSpace::new(a.to_vec(), *b))
+        .collect();
     Polytope::from_rows(dim, &v).expect("finite rows")
 }
 
 fn simplex(n: usize) -> Polytope {
     // x_i >= 0, Σ x_i <= 1
-    let mut r: Vec<(Vec<f64>, f64)> = (0..n)
+    let mut r: Vec<HalfSpace> = (0..n)
         .map(|i| {
             let mut a = vec![0.0; n];
             a[i] = -1.0;
-            (a, 0.0)
+            HalfSpace::new(a, 0.0)
         })
         .collect();
-    r.push((vec![1.0; n], 1.0));
+    r.push(HalfSpace::new(vec![1.0; n], 1.0));
     Polytope::from_rows(n, &r).expect("finite rows")
 }
 

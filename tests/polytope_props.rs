@@ -18,9 +18,16 @@ use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
 use pwac::polytope::{
-    label_set, lifted_transition_full_dim, pre_within, union_volume, AffineMap, Norm, Polytope,
-    Prepared, SplitPolicy, FULLDIM_TOL,
+    label_set, lifted_transition_full_dim, pre_within, union_volume, AffineMap, HalfSpace, Norm,
+    Polytope, Prepared, SplitPolicy, FULLDIM_TOL,
 };
+
+/// The rows of a test, as the library's half-spaces.
+fn half_spaces(rows: &[(Vec<f64>, f64)]) -> Vec<HalfSpace> {
+    rows.iter()
+        .map(|(a, b)| HalfSpace::new(a.clone(), *b))
+        .collect()
+}
 
 /// splitmix64, so that one proptest seed determines a whole case.
 struct Rng(u64);
@@ -82,7 +89,7 @@ fn random_poly(rng: &mut Rng, n: usize) -> Polytope {
         let off = d.iter().zip(&c).map(|(a, b)| a * b).sum::<f64>() + rng.range(0.1, 1.5);
         rows.push((d, off));
     }
-    Polytope::from_rows(n, &rows).expect("finite")
+    Polytope::from_rows(n, &half_spaces(&rows)).expect("finite")
 }
 
 /// `v0 + M Δ` for the standard simplex `Δ`: its vertices, and the polytope.
@@ -112,7 +119,7 @@ fn random_simplex(rng: &mut Rng, n: usize) -> (Vec<Vec<f64>>, Polytope, f64) {
         let fact: f64 = (1..=n).map(|k| k as f64).product();
         return (
             verts,
-            Polytope::from_rows(n, &rows).expect("finite"),
+            Polytope::from_rows(n, &half_spaces(&rows)).expect("finite"),
             det.abs() / fact,
         );
     }
@@ -407,7 +414,7 @@ proptest! {
             let j = (rng.next() % (i as u64 + 1)) as usize;
             rows.swap(i, j);
         }
-        let q = Polytope::from_rows(n, &rows).unwrap();
+        let q = Polytope::from_rows(n, &half_spaces(&rows)).unwrap();
         prop_assert_eq!(q.canonical_key().unwrap(), key);
         prop_assert!(q.set_eq(&p).unwrap());
         // and the volume does not depend on the representation either
@@ -500,7 +507,7 @@ proptest! {
             .collect();
         rows.push((vec![0.0, 0.0, 1.0], 10.0));
         rows.push((vec![0.0, 0.0, -1.0], 10.0));
-        let prism = Polytope::from_rows(3, &rows).unwrap();
+        let prism = Polytope::from_rows(3, &half_spaces(&rows)).unwrap();
         let r3 = prism.chebyshev().unwrap().unwrap();
         prop_assert!((r2.radius - r3.radius).abs() < 1e-6 * r2.radius.max(1.0),
             "{} vs {}", r2.radius, r3.radius);
@@ -539,13 +546,13 @@ proptest! {
         let d = rng.dir(3);
         let off: f64 = d.iter().zip(ch.center.iter()).map(|(a, b)| a * b).sum();
         let neg: Vec<f64> = d.iter().map(|v| -v).collect();
-        let slab = p.intersect(&Polytope::from_rows(3, &[(d.clone(), off + w), (neg, -off + w)]).unwrap()).unwrap();
+        let slab = p.intersect(&Polytope::from_rows(3, &half_spaces(&[(d.clone(), off + w), (neg, -off + w)])).unwrap()).unwrap();
         let mut rows: Vec<(Vec<f64>, f64)> = (0..slab.n_rows())
             .map(|i| (vec![slab.a()[(i, 0)], slab.a()[(i, 1)], slab.a()[(i, 2)], 0.0], slab.b()[i]))
             .collect();
         rows.push((vec![0.0, 0.0, 0.0, 1.0], 10.0));
         rows.push((vec![0.0, 0.0, 0.0, -1.0], 10.0));
-        let r4 = Polytope::from_rows(4, &rows).unwrap().chebyshev().unwrap().unwrap();
+        let r4 = Polytope::from_rows(4, &half_spaces(&rows)).unwrap().chebyshev().unwrap().unwrap();
         let scale4 = (r4.center.iter().take(3).fold(0.0f64, |m, v| m.max(v.abs())) + r4.radius).max(1.0);
         let fd = slab.is_full_dim().unwrap();
         // away from the threshold (the centre, hence the scale, is not unique) they agree
@@ -564,7 +571,7 @@ proptest! {
         let d = rng.dir(n);
         let off: f64 = d.iter().zip(cheb.center.iter()).map(|(a, b)| a * b).sum();
         let neg: Vec<f64> = d.iter().map(|v| -v).collect();
-        let flat = p.intersect(&Polytope::from_rows(n, &[(d.clone(), off), (neg, -off)]).unwrap()).unwrap();
+        let flat = p.intersect(&Polytope::from_rows(n, &half_spaces(&[(d.clone(), off), (neg, -off)])).unwrap()).unwrap();
         prop_assert!(!flat.is_empty().unwrap());
         prop_assert!(!flat.is_full_dim().unwrap());
         prop_assert!(flat.volume().unwrap().abs() < 1e-9);
@@ -572,9 +579,9 @@ proptest! {
         let e = rng.dir(n);
         let mut tilt = d.clone();
         for (t, x) in tilt.iter_mut().zip(&e) { *t += 1e-7 * x; }
-        let cut = Polytope::from_rows(n, &[(d.clone(), off + 0.3), (tilt, off + 0.3)]).unwrap();
+        let cut = Polytope::from_rows(n, &half_spaces(&[(d.clone(), off + 0.3), (tilt, off + 0.3)])).unwrap();
         let q = p.intersect(&cut).unwrap();
-        let q0 = p.intersect(&Polytope::from_rows(n, &[(d.clone(), off + 0.3)]).unwrap()).unwrap();
+        let q0 = p.intersect(&Polytope::from_rows(n, &half_spaces(&[(d.clone(), off + 0.3)])).unwrap()).unwrap();
         let (vq, vq0) = (q.volume().unwrap(), q0.volume().unwrap());
         prop_assert!((vq - vq0).abs() <= 1e-5 * vq0.max(1e-3), "{} vs {}", vq, vq0);
         // rows scaled by 1e-6 … 1e6 give the same volume and vertices
@@ -582,7 +589,7 @@ proptest! {
             let s = 10f64.powf(rng.range(-6.0, 6.0));
             ((0..n).map(|j| p.a()[(i, j)] * s).collect(), p.b()[i] * s)
         }).collect();
-        let ps = Polytope::from_rows(n, &rows).unwrap();
+        let ps = Polytope::from_rows(n, &half_spaces(&rows)).unwrap();
         let (v1, v2) = (p.volume().unwrap(), ps.volume().unwrap());
         prop_assert!((v1 - v2).abs() <= 1e-9 * v1.max(1.0));
         prop_assert_eq!(p.vertices().unwrap().len(), ps.vertices().unwrap().len());
@@ -619,7 +626,7 @@ proptest! {
         let rows: Vec<(Vec<f64>, f64)> = (0..m)
             .map(|_| ((0..n).map(|_| nasty(&mut rng)).collect(), nasty(&mut rng)))
             .collect();
-        let p = Polytope::from_rows(n, &rows).unwrap();
+        let p = Polytope::from_rows(n, &half_spaces(&rows)).unwrap();
         let q = random_poly(&mut rng, n.max(1));
         let _ = p.chebyshev();
         let _ = p.is_full_dim();

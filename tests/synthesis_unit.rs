@@ -12,7 +12,7 @@ use nalgebra::{DMatrix, DVector};
 use pwac::abstraction::{Abstraction, Cell, Transition};
 use pwac::ltl::{Automaton, Edge, Guard, Kind, Literal, State};
 use pwac::model::{AbstractionSettings, ControllerSettings, Mode, Region, System};
-use pwac::polytope::{label_set, pre_within, AffineMap, Polytope};
+use pwac::polytope::{label_set, pre_within, AffineMap, HalfSpace, Polytope};
 use pwac::synthesis::classes::ClassChoice;
 use pwac::synthesis::{game, paper, Overlap};
 
@@ -79,7 +79,8 @@ fn abstraction(sys: &System, cells: &[Polytope]) -> Abstraction {
         let mut exits = Vec::new();
         for r in 0..sys.x.n_rows() {
             let a: Vec<f64> = (0..sys.x.dim()).map(|j| -sys.x.a()[(r, j)]).collect();
-            let outside = Polytope::from_rows(1, &[(a, -sys.x.b()[r])]).expect("halfspace");
+            let outside =
+                Polytope::from_rows(1, &[HalfSpace::new(a, -sys.x.b()[r])]).expect("halfspace");
             let e = label_set(c, map, &sys.u, &outside).expect("label");
             if !e.is_empty().expect("empty") {
                 exits.push(e);

@@ -14,8 +14,8 @@
 //! against the independent per-pair check, and `tests/disturbance_corpus.rs` the disturbed
 //! ones against the lifted construction (which takes the general path).
 
-use super::backend::Row;
 use crate::model::System;
+use crate::polytope::HalfSpace;
 use crate::polytope::{Polytope, VERTEX_FEAS_TOL};
 
 /// A mode's axis form.
@@ -110,7 +110,7 @@ impl AxisForm {
     }
 
     /// The rows of `Pre(Y)` for the box `Y = [lo, hi]` (`None`: the pre-set is empty).
-    pub(super) fn pre_rows(&self, lo: &[f64], hi: &[f64]) -> Option<Vec<Row>> {
+    pub(super) fn pre_rows(&self, lo: &[f64], hi: &[f64]) -> Option<Vec<HalfSpace>> {
         let n = lo.len();
         let mut rows = Vec::with_capacity(2 * n);
         for r in 0..n {
@@ -131,8 +131,8 @@ impl AxisForm {
             up[r] = d;
             let mut down = vec![0.0; n];
             down[r] = -d;
-            rows.push((up, zh));
-            rows.push((down, -zl));
+            rows.push(HalfSpace::new(up, zh));
+            rows.push(HalfSpace::new(down, -zl));
         }
         Some(rows)
     }

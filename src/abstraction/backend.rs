@@ -6,15 +6,11 @@
 //! [`crate::polytope::split`] and handle inputs with the input-set helper of `input.rs`.
 
 use super::input::InputSet;
-use crate::polytope::polygon::P2;
 use crate::polytope::split::{split_with, Halving};
-use crate::polytope::{Norm, Polytope, PolytopeError, SplitPolicy};
+use crate::polytope::{HalfSpace, Norm, Polytope, PolytopeError, SplitPolicy};
 
 /// Result alias of the geometric layer.
 pub type GResult<T> = std::result::Result<T, PolytopeError>;
-
-/// One half-space `a · x <= b`.
-pub type Row = (Vec<f64>, f64);
 
 /// Relative grid on which cell coordinates are compared for equality (set semantics of X_M).
 pub const KEY_GRID: f64 = 1e-9;
@@ -40,7 +36,7 @@ pub trait Backend: Sync + Halving<Cell = Self::C> {
     /// The cell `X ∩ domain` of a mode, `None` if not full-dimensional.
     fn mode_cell(&self, mode: usize) -> GResult<Option<Self::C>>;
     /// `c ∩ {rows}`, `None` if not full-dimensional.
-    fn clip(&self, c: &Self::C, rows: &[Row]) -> GResult<Option<Self::C>>;
+    fn clip(&self, c: &Self::C, rows: &[HalfSpace]) -> GResult<Option<Self::C>>;
     /// `c ⊆ p`.
     fn inside(&self, c: &Self::C, p: &Polytope) -> GResult<bool>;
     /// The bounding box `(lo, hi)`.
@@ -63,9 +59,9 @@ pub trait Backend: Sync + Halving<Cell = Self::C> {
     /// coordinates of the cells' geometry: a wrapper that changes coordinates
     /// (`super::scaled::Scaled`) passes its inner backend's through and overrides the tests
     /// provided on them.
-    fn pre_x(&self, mode: usize) -> Option<&[Row]>;
+    fn pre_x(&self, mode: usize) -> Option<&[HalfSpace]>;
     /// Every point of `c` satisfies every row, within the backend's containment tolerance.
-    fn within(&self, c: &Self::C, rows: &[Row]) -> bool;
+    fn within(&self, c: &Self::C, rows: &[HalfSpace]) -> bool;
     /// `c ⊆ Pre_i(X)`: from every point of `c` some input stays in X.
     fn inside_pre_x(&self, mode: usize, c: &Self::C) -> GResult<bool> {
         Ok(match self.pre_x(mode) {
@@ -80,9 +76,9 @@ pub trait Backend: Sync + Halving<Cell = Self::C> {
             return Ok(vec![c.clone()]);
         };
         let mut out = Vec::new();
-        for (a, b) in rows {
+        for HalfSpace { a, b } in rows {
             let neg: Vec<f64> = a.iter().map(|v| -v).collect();
-            out.extend(self.clip(c, &[(neg, -b)])?);
+            out.extend(self.clip(c, &[HalfSpace::new(neg, -b)])?);
         }
         Ok(out)
     }
@@ -106,40 +102,27 @@ pub trait Backend: Sync + Halving<Cell = Self::C> {
     fn vertices(&self, c: &Self::C) -> GResult<Vec<Vec<f64>>>;
 }
 
-/// Rows of a polytope as `(a, b)` pairs.
-pub fn rows_of(p: &Polytope) -> Vec<Row> {
-    (0..p.n_rows())
-        .map(|r| ((0..p.dim()).map(|c| p.a()[(r, c)]).collect(), p.b()[r]))
-        .collect()
-}
-
-/// Rows of a 2-D polytope as `([a1, a2], b)` pairs.
-pub(crate) fn rows2(p: &Polytope) -> Vec<(P2, f64)> {
-    (0..p.n_rows())
-        .map(|r| ([p.a()[(r, 0)], p.a()[(r, 1)]], p.b()[r]))
-        .collect()
-}
-
 /// The exits of a cell under a mode, `{u ∈ U : ∃x ∈ c, A x + B u + f ∉ X}`, one polytope per
 /// row `g · x <= h` of X (`x_rows`) that some input crosses: `slack(g, h)` is the backend's
-/// `(g B, h − g f − max_{x ∈ c} g A x − max_w g E w)`, and the inputs with `g B u > slack` exit.
+/// half-space of the inputs `g B · u <= h − g f − max_{x ∈ c} g A x − max_w g E w`, and the
+/// inputs outside it exit.
 /// Where `g B` is zero (within the input set's on-the-line tolerance) the successor does not
 /// depend on u along the row: all of U exits when an open set of the cell's points crosses it.
 pub(crate) fn exits_by_rows(
-    x_rows: &[Row],
+    x_rows: &[HalfSpace],
     input: &InputSet,
-    slack: impl Fn(&[f64], f64) -> (Vec<f64>, f64),
+    slack: impl Fn(&[f64], f64) -> HalfSpace,
 ) -> GResult<Vec<Polytope>> {
     let mut out = Vec::new();
-    for (g, h) in x_rows {
-        let (gb, cr) = slack(g, *h);
+    for HalfSpace { a: g, b: h } in x_rows {
+        let HalfSpace { a: gb, b: cr } = slack(g, *h);
         if gb.iter().all(|v| v.abs() <= input.eps) {
             if cr < -input.tol {
                 out.push(input.u.clone());
             }
             continue;
         }
-        let row: Row = (gb.iter().map(|v| -v).collect(), -cr);
+        let row = HalfSpace::new(gb.iter().map(|v| -v).collect(), -cr);
         let (p, full) = input.cut(&[row])?;
         if full {
             out.push(p);

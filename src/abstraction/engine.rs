@@ -20,10 +20,11 @@
 //! `U × W × X^j` followed by a projection onto u.
 
 use super::axis::AxisForm;
-use super::backend::{exits_by_rows, rows_of, Backend, GResult, Row, KEY_GRID};
+use super::backend::{exits_by_rows, Backend, GResult, KEY_GRID};
 use super::input::InputSet;
 use crate::model::System;
 use crate::polytope::split::Halving;
+use crate::polytope::HalfSpace;
 use crate::polytope::{self, AffineMap, Norm, Polytope, PolytopeError, VPoly};
 use crate::polytope::{FULLDIM_TOL, VERTEX_FEAS_TOL, VERTEX_TIGHT_TOL};
 use nalgebra::DMatrix;
@@ -99,7 +100,7 @@ struct EngineMode {
     bu_lo: Vec<f64>,
     bu_hi: Vec<f64>,
     /// Rows of `Pre_i(X)` (`None`: empty).
-    pre_x: Option<Vec<Row>>,
+    pre_x: Option<Vec<HalfSpace>>,
     /// The mode's axis form, for pre-sets and labels of box cells by interval arithmetic
     /// (`axis.rs`); only in 3-D and up, where the lifted clips it replaces are costly.
     axis: Option<AxisForm>,
@@ -111,7 +112,7 @@ pub struct Engine {
     modes: Vec<EngineMode>,
     domains: Vec<Polytope>,
     x: VPoly,
-    x_facets: Vec<Row>,
+    x_facets: Vec<HalfSpace>,
     /// U as a vertex-and-facet polytope (`None` when there are no inputs).
     u_v: Option<VPoly>,
     /// The input of the pre-sets: U, or `U × W` when the system is disturbed (`None` when
@@ -224,7 +225,7 @@ impl Engine {
     }
 
     /// Rows of `Pre_i(Y)` (`None`: empty).
-    fn pre_rows(&self, mode: usize, y: &VPoly) -> GResult<Option<Vec<Row>>> {
+    fn pre_rows(&self, mode: usize, y: &VPoly) -> GResult<Option<Vec<HalfSpace>>> {
         let md = &self.modes[mode];
         let n = y.dim();
         // Z = Y ⊕ (−B U), or Y ⊕ (−[B E] (U × W)) when disturbed.
@@ -234,7 +235,7 @@ impl Engine {
         };
         let feas = VERTEX_FEAS_TOL * self.scale;
         let mut rows = Vec::new();
-        for (h, g) in z.facets() {
+        for HalfSpace { a: h, b: g } in z.facets() {
             let a: Vec<f64> = (0..n)
                 .map(|c| (0..n).map(|r| h[r] * md.map.a[(r, c)]).sum())
                 .collect();
@@ -245,7 +246,7 @@ impl Engine {
                 }
                 continue;
             }
-            rows.push((a, b));
+            rows.push(HalfSpace::new(a, b));
         }
         Ok(Some(rows))
     }
@@ -298,7 +299,7 @@ fn polytope_eps(scale: f64) -> f64 {
 
 impl Backend for Engine {
     type C = EngineCell;
-    type Pre = Vec<Row>;
+    type Pre = Vec<HalfSpace>;
 
     fn dim(&self) -> usize {
         self.x.dim()
@@ -313,10 +314,10 @@ impl Backend for Engine {
     }
 
     fn mode_cell(&self, mode: usize) -> GResult<Option<EngineCell>> {
-        Ok(self.cell(self.x.clip(&rows_of(&self.domains[mode]))?))
+        Ok(self.cell(self.x.clip(&self.domains[mode].half_spaces())?))
     }
 
-    fn clip(&self, c: &EngineCell, rows: &[Row]) -> GResult<Option<EngineCell>> {
+    fn clip(&self, c: &EngineCell, rows: &[HalfSpace]) -> GResult<Option<EngineCell>> {
         Ok(self.cell(c.v.clip(rows)?))
     }
 
@@ -355,14 +356,14 @@ impl Backend for Engine {
             .collect()
     }
 
-    fn pre(&self, mode: usize, c: &EngineCell) -> GResult<Option<Vec<Row>>> {
+    fn pre(&self, mode: usize, c: &EngineCell) -> GResult<Option<Vec<HalfSpace>>> {
         match &self.modes[mode].axis {
             Some(ax) if c.is_box => Ok(ax.pre_rows(&c.lo, &c.hi)),
             _ => self.pre_rows(mode, &c.v),
         }
     }
 
-    fn meet(&self, c: &EngineCell, pre: &Vec<Row>) -> GResult<Option<EngineCell>> {
+    fn meet(&self, c: &EngineCell, pre: &Vec<HalfSpace>) -> GResult<Option<EngineCell>> {
         Ok(self.cell(c.v.clip(pre)?))
     }
 
@@ -387,15 +388,15 @@ impl Backend for Engine {
         if MINKOWSKI_LABEL_DIMS.contains(&n) {
             // V = {u ∈ U : B u ∈ S} with S = T ⊕ (−(A X^j + f)) in state space.
             let s = minkowski_neg(target, &from.v, &md.map.a)?;
-            let rows: Vec<Row> = s
+            let rows: Vec<HalfSpace> = s
                 .facets()
                 .into_iter()
-                .map(|(h, g)| {
+                .map(|HalfSpace { a: h, b: g }| {
                     let a = (0..m)
                         .map(|j| (0..n).map(|r| h[r] * md.map.b[(r, j)]).sum::<f64>())
                         .collect();
                     let b = g - (0..n).map(|r| h[r] * md.map.f[r]).sum::<f64>();
-                    (a, b)
+                    HalfSpace::new(a, b)
                 })
                 .collect();
             let (p, full) = self.input.cut(&rows)?;
@@ -405,12 +406,12 @@ impl Backend for Engine {
         }
         // (U × X^j) ∩ {h · (A x + B u + f) <= g for the facets (h, g) of X^k}, in (u, x) order.
         let mut rows = Vec::new();
-        for (h, g) in target.facets() {
+        for HalfSpace { a: h, b: g } in target.facets() {
             let mut a = Vec::with_capacity(m + n);
             a.extend((0..m).map(|j| (0..n).map(|r| h[r] * md.map.b[(r, j)]).sum::<f64>()));
             a.extend((0..n).map(|c| (0..n).map(|r| h[r] * md.map.a[(r, c)]).sum::<f64>()));
             let b = g - (0..n).map(|r| h[r] * md.map.f[r]).sum::<f64>();
-            rows.push((a, b));
+            rows.push(HalfSpace::new(a, b));
         }
         let lifted = if n + m <= MAX_LIFTED_LABEL_DIM || m > 2 {
             match u.product(&from.v).clip(&rows) {
@@ -431,15 +432,15 @@ impl Backend for Engine {
         match lifted {
             Ok(()) => {}
             Err(PolytopeError::TooComplex { .. }) if m <= 2 => {
-                for (h, g) in u.facets() {
+                for HalfSpace { a: h, b: g } in u.facets() {
                     let mut a = h;
                     a.resize(m + n, 0.0);
-                    rows.push((a, g));
+                    rows.push(HalfSpace::new(a, g));
                 }
-                for (h, g) in from.v.facets() {
+                for HalfSpace { a: h, b: g } in from.v.facets() {
                     let mut a = vec![0.0; m];
                     a.extend(h);
-                    rows.push((a, g));
+                    rows.push(HalfSpace::new(a, g));
                 }
                 if let Some(v) = VPoly::project_by_support(&rows, m, self.scale)? {
                     return Ok(v.polytope());
@@ -484,17 +485,17 @@ impl Backend for Engine {
             let gb: Vec<f64> = (0..md.map.b.ncols())
                 .map(|j| (0..n).map(|r| g[r] * md.map.b[(r, j)]).sum())
                 .collect();
-            (gb, cr)
+            HalfSpace::new(gb, cr)
         })
     }
 
-    fn pre_x(&self, mode: usize) -> Option<&[Row]> {
+    fn pre_x(&self, mode: usize) -> Option<&[HalfSpace]> {
         self.modes[mode].pre_x.as_deref()
     }
 
-    fn within(&self, c: &EngineCell, rows: &[Row]) -> bool {
+    fn within(&self, c: &EngineCell, rows: &[HalfSpace]) -> bool {
         let tol = VERTEX_TIGHT_TOL * self.scale;
-        rows.iter().all(|(a, b)| {
+        rows.iter().all(|HalfSpace { a, b }| {
             let nrm = a.iter().map(|v| v * v).sum::<f64>().sqrt();
             c.v.vertices()
                 .iter()
@@ -505,7 +506,7 @@ impl Backend for Engine {
     fn key(&self, c: &EngineCell) -> Vec<i64> {
         let q = self.grid;
         let mut k = Vec::with_capacity(c.poly.n_rows() * (c.poly.dim() + 1));
-        for (a, b) in rows_of(&c.poly) {
+        for HalfSpace { a, b } in c.poly.half_spaces() {
             k.extend(a.iter().map(|v| super::planar::quant(*v, q)));
             k.push(super::planar::quant(b, q));
         }
@@ -547,8 +548,8 @@ impl Halving for Engine {
         a[axis] = 1.0;
         let neg: Vec<f64> = a.iter().map(|v| -v).collect();
         Ok([
-            self.cell(c.v.clip(&[(a, at)])?),
-            self.cell(c.v.clip(&[(neg, -at)])?),
+            self.cell(c.v.clip(&[HalfSpace::new(a, at)])?),
+            self.cell(c.v.clip(&[HalfSpace::new(neg, -at)])?),
         ])
     }
 }

@@ -3,8 +3,9 @@
 //! or two inputs (an interval, a polygon of the planar kernel) and by vertex arithmetic
 //! beyond.
 
-use super::backend::{rows2, rows_of, GResult, Row};
+use super::backend::GResult;
 use crate::polytope::polygon::{polygon_polytope, Polygon};
+use crate::polytope::HalfSpace;
 use crate::polytope::{Polytope, PolytopeError, VPoly, FULLDIM_TOL};
 
 /// Input-space helper: `U ∩ {rows}` with its full-dimensionality, exact for `m <= 2`.
@@ -59,7 +60,7 @@ impl InputSet {
                 (UShape::Interval(lo, hi), vec![vec![lo], vec![hi]])
             }
             2 => {
-                let poly = Polygon::from_rows(&rows2(u), eps).ok_or(PolytopeError::Unbounded)?;
+                let poly = Polygon::of_polytope(u, eps).ok_or(PolytopeError::Unbounded)?;
                 let verts = poly.v.iter().map(|p| p.to_vec()).collect();
                 (UShape::Poly(poly), verts)
             }
@@ -83,20 +84,20 @@ impl InputSet {
 
     /// `U ∩ {rows}` and whether it is full-dimensional. Rows with a zero normal are decided
     /// on the spot (kept only when violated).
-    pub(crate) fn cut(&self, rows: &[Row]) -> GResult<(Polytope, bool)> {
+    pub(crate) fn cut(&self, rows: &[HalfSpace]) -> GResult<(Polytope, bool)> {
         let m = self.u.dim();
-        let mut live: Vec<Row> = Vec::new();
-        for (a, b) in rows {
+        let mut live: Vec<HalfSpace> = Vec::new();
+        for HalfSpace { a, b } in rows {
             let s = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             if s <= self.eps {
                 if *b < -self.eps {
                     // Violated everywhere: the empty set.
-                    let empty = Polytope::from_rows(m, &[(vec![0.0; m], -1.0)])?;
+                    let empty = Polytope::from_rows(m, &[HalfSpace::new(vec![0.0; m], -1.0)])?;
                     return Ok((empty, false));
                 }
                 continue;
             }
-            live.push((a.clone(), *b));
+            live.push(HalfSpace::new(a.clone(), *b));
         }
         if live.is_empty() {
             return Ok((self.u.clone(), m == 0 || self.full_u()));
@@ -105,7 +106,7 @@ impl InputSet {
             UShape::Zero => Ok((self.u.clone(), true)),
             UShape::Interval(lo, hi) => {
                 let (mut lo, mut hi) = (*lo, *hi);
-                for (a, b) in &live {
+                for HalfSpace { a, b } in &live {
                     if a[0] > 0.0 {
                         hi = hi.min(b / a[0]);
                     } else {
@@ -120,7 +121,7 @@ impl InputSet {
             }
             UShape::Poly(p) => {
                 let mut q = p.clone();
-                for (a, b) in &live {
+                for HalfSpace { a, b } in &live {
                     q = q.clip([a[0], a[1]], *b, self.eps);
                     if q.v.len() < 3 {
                         break;
@@ -129,7 +130,7 @@ impl InputSet {
                 if q.is_full_dim(self.tol) {
                     Ok((polygon_polytope(&q)?, true))
                 } else {
-                    let mut all: Vec<Row> = rows_of(&self.u);
+                    let mut all: Vec<HalfSpace> = self.u.half_spaces();
                     all.extend(live);
                     Ok((Polytope::from_rows(m, &all)?, false))
                 }
@@ -137,7 +138,7 @@ impl InputSet {
             UShape::General(v) => match v.clip(&live)? {
                 Some(p) => Ok((p.polytope(), true)),
                 None => {
-                    let mut all: Vec<Row> = rows_of(&self.u);
+                    let mut all: Vec<HalfSpace> = self.u.half_spaces();
                     all.extend(live);
                     Ok((Polytope::from_rows(m, &all)?, false))
                 }

@@ -474,11 +474,8 @@ fn check_options(opts: &BuildOptions) -> Result<(), AbstractionError> {
 /// vertex in 2-D (exact, no LP), the engine's order otherwise.
 pub fn vertices_of(p: &Polytope) -> Result<Vec<Vec<f64>>, PolytopeError> {
     if p.dim() == 2 {
-        let rows: Vec<([f64; 2], f64)> = (0..p.n_rows())
-            .map(|r| ([p.a()[(r, 0)], p.a()[(r, 1)]], p.b()[r]))
-            .collect();
         let scale = p.b().iter().fold(1.0f64, |m, v| m.max(v.abs()));
-        let poly = Polygon::from_rows(&rows, PLANAR_EPS * scale).ok_or(PolytopeError::Unbounded)?;
+        let poly = Polygon::of_polytope(p, PLANAR_EPS * scale).ok_or(PolytopeError::Unbounded)?;
         return Ok(poly
             .canonical(KEY_GRID * scale)
             .v

@@ -9,11 +9,12 @@
 //! dimension; `super::build_lifted` (the disturbance as an extra input) is the tests'
 //! cross-check of both.
 
-use super::backend::{exits_by_rows, rows2, rows_of, Backend, GResult, Row, KEY_GRID};
+use super::backend::{exits_by_rows, Backend, GResult, KEY_GRID};
 use super::input::InputSet;
 use crate::model::System;
 use crate::polytope::polygon::{bbox_of, hull, minkowski, polygon_polytope, Polygon, P2};
 use crate::polytope::split::Halving;
+use crate::polytope::{HalfPlane, HalfSpace};
 use crate::polytope::{Norm, Polytope, PolytopeError, FULLDIM_TOL};
 use nalgebra::DMatrix;
 
@@ -37,9 +38,9 @@ struct PlanarMode {
     /// Vertices of `−E W` (empty without a disturbance).
     neg_ew: Vec<P2>,
     /// Rows of `Pre_i(X)` (`None`: empty), for the meet with a cell.
-    pre_x: Option<Vec<(P2, f64)>>,
-    /// The same rows as [`Row`]s, for the backend's shared `Pre_i(X)` tests.
-    pre_x_rows: Option<Vec<Row>>,
+    pre_x: Option<Vec<HalfPlane>>,
+    /// The same rows as [`HalfSpace`]s, for the backend's shared `Pre_i(X)` tests.
+    pre_x_rows: Option<Vec<HalfSpace>>,
 }
 
 /// The points `M p` of a matrix with two rows, for each point `p` (the vertices of `B U` and
@@ -103,10 +104,11 @@ impl PlanarMode {
             pre_x_rows: None,
         };
         pm.pre_x = pre_rows(&pm, x, eps);
-        pm.pre_x_rows = pm
-            .pre_x
-            .as_ref()
-            .map(|rows| rows.iter().map(|(a, b)| (a.to_vec(), *b)).collect());
+        pm.pre_x_rows = pm.pre_x.as_ref().map(|rows| {
+            rows.iter()
+                .map(|h| HalfSpace::new(h.a.to_vec(), h.b))
+                .collect()
+        });
         pm
     }
 }
@@ -117,7 +119,7 @@ pub struct Planar {
     modes: Vec<PlanarMode>,
     domains: Vec<Option<Polygon>>,
     /// Irredundant rows of X (unit normals).
-    x_rows: Vec<Row>,
+    x_rows: Vec<HalfSpace>,
     x_area: f64,
     input: InputSet,
     eps: f64,
@@ -135,13 +137,12 @@ impl Planar {
                 max: 2,
             });
         }
-        let x0 =
-            Polygon::from_rows(&rows2(&sys.x), PLANAR_EPS * 1e3).ok_or(PolytopeError::Unbounded)?;
+        let x0 = Polygon::of_polytope(&sys.x, PLANAR_EPS * 1e3).ok_or(PolytopeError::Unbounded)?;
         let (lo, hi) = x0.bbox();
         let s = crate::polytope::system_scale(&lo, &hi);
         let eps = PLANAR_EPS * s;
         let tol = FULLDIM_TOL * s;
-        let x = Polygon::from_rows(&rows2(&sys.x), eps).ok_or(PolytopeError::Unbounded)?;
+        let x = Polygon::of_polytope(&sys.x, eps).ok_or(PolytopeError::Unbounded)?;
         let input = InputSet::new(&sys.u, eps, tol)?;
         // The vertices of W, when the system is disturbed.
         let w_verts = match &sys.disturbance {
@@ -154,14 +155,18 @@ impl Planar {
             modes.push(PlanarMode::new(sys, i, &input, &w_verts, &x, eps));
             // The lowered domain already carries X's rows; adding them again keeps the
             // conversion bounded whatever the front end did.
-            let mut rows = rows2(&m.domain);
-            rows.extend(rows2(&sys.x));
+            let mut rows = m.domain.half_planes();
+            rows.extend(sys.x.half_planes());
             domains.push(Polygon::from_rows(&rows, eps));
         }
         Ok(Planar {
             modes,
             domains,
-            x_rows: x.rows().into_iter().map(|(a, b)| (a.to_vec(), b)).collect(),
+            x_rows: x
+                .rows()
+                .into_iter()
+                .map(|h| HalfSpace::new(h.a.to_vec(), h.b))
+                .collect(),
             x_area: x.area(),
             input,
             eps,
@@ -184,12 +189,12 @@ impl Planar {
     fn clip_rows(
         &self,
         c: &Polygon,
-        rows: impl IntoIterator<Item = GResult<(P2, f64)>>,
+        rows: impl IntoIterator<Item = GResult<HalfPlane>>,
     ) -> GResult<Option<Polygon>> {
         let mut p = c.clone();
         for row in rows {
-            let (a, b) = row?;
-            p = p.clip(a, b, self.eps);
+            let h = row?;
+            p = p.clip(h.a, h.b, self.eps);
             if p.v.len() < 3 {
                 return Ok(None);
             }
@@ -199,7 +204,7 @@ impl Planar {
 }
 
 /// Rows of `Pre(Y) = {x : A x + f ∈ Y ⊕ (-B U)}` (`None`: empty).
-fn pre_rows(m: &PlanarMode, y: &Polygon, eps: f64) -> Option<Vec<(P2, f64)>> {
+fn pre_rows(m: &PlanarMode, y: &Polygon, eps: f64) -> Option<Vec<HalfPlane>> {
     let s = Polygon {
         v: if m.neg_bu.is_empty() {
             y.v.clone()
@@ -208,7 +213,7 @@ fn pre_rows(m: &PlanarMode, y: &Polygon, eps: f64) -> Option<Vec<(P2, f64)>> {
         },
     };
     let mut rows = Vec::new();
-    for (h, g) in s.rows() {
+    for HalfSpace { a: h, b: g } in s.rows() {
         let a = [
             h[0] * m.a[0][0] + h[1] * m.a[1][0],
             h[0] * m.a[0][1] + h[1] * m.a[1][1],
@@ -220,14 +225,14 @@ fn pre_rows(m: &PlanarMode, y: &Polygon, eps: f64) -> Option<Vec<(P2, f64)>> {
             }
             continue;
         }
-        rows.push((a, b));
+        rows.push(HalfSpace::new(a, b));
     }
     Some(rows)
 }
 
 impl Backend for Planar {
     type C = Polygon;
-    type Pre = Vec<(P2, f64)>;
+    type Pre = Vec<HalfPlane>;
 
     fn dim(&self) -> usize {
         2
@@ -245,24 +250,24 @@ impl Backend for Planar {
         Ok(self.domains[mode].clone().filter(|d| self.full(d)))
     }
 
-    fn clip(&self, c: &Polygon, rows: &[Row]) -> GResult<Option<Polygon>> {
+    fn clip(&self, c: &Polygon, rows: &[HalfSpace]) -> GResult<Option<Polygon>> {
         // Lazily, so that a malformed row after the polygon has vanished is not looked at.
         self.clip_rows(
             c,
-            rows.iter().map(|(a, b)| {
+            rows.iter().map(|HalfSpace { a, b }| {
                 if a.len() != 2 {
                     return Err(PolytopeError::DimensionMismatch {
                         expected: 2,
                         found: a.len(),
                     });
                 }
-                Ok(([a[0], a[1]], *b))
+                Ok(HalfSpace::new([a[0], a[1]], *b))
             }),
         )
     }
 
     fn inside(&self, c: &Polygon, p: &Polytope) -> GResult<bool> {
-        Ok(self.within(c, &rows_of(p)))
+        Ok(self.within(c, &p.half_spaces()))
     }
 
     fn bbox(&self, c: &Polygon) -> (Vec<f64>, Vec<f64>) {
@@ -318,14 +323,14 @@ impl Backend for Planar {
         if !m.neg_ew.is_empty() {
             t.v = minkowski(&t.v, &m.neg_ew, self.eps);
         }
-        let rows: Vec<Row> = t
+        let rows: Vec<HalfSpace> = t
             .rows()
             .into_iter()
-            .map(|(h, g)| {
+            .map(|HalfSpace { a: h, b: g }| {
                 let a = (0..m.b.ncols())
                     .map(|j| h[0] * m.b[(0, j)] + h[1] * m.b[(1, j)])
                     .collect();
-                (a, g)
+                HalfSpace::new(a, g)
             })
             .collect();
         Ok(self.input.cut(&rows)?.0)
@@ -352,18 +357,18 @@ impl Backend for Planar {
             let gb: Vec<f64> = (0..m.b.ncols())
                 .map(|j| g[0] * m.b[(0, j)] + g[1] * m.b[(1, j)])
                 .collect();
-            (gb, cr)
+            HalfSpace::new(gb, cr)
         })
     }
 
-    fn pre_x(&self, mode: usize) -> Option<&[Row]> {
+    fn pre_x(&self, mode: usize) -> Option<&[HalfSpace]> {
         self.modes[mode].pre_x_rows.as_deref()
     }
 
     /// Every vertex of `c` satisfies every row, within `1e3 × eps` of its line (containment
     /// tests compare sets computed along different routes, so they allow more than a clip).
-    fn within(&self, c: &Polygon, rows: &[Row]) -> bool {
-        rows.iter().all(|(a, b)| {
+    fn within(&self, c: &Polygon, rows: &[HalfSpace]) -> bool {
+        rows.iter().all(|HalfSpace { a, b }| {
             let s = a[0].hypot(a[1]).max(f64::MIN_POSITIVE);
             c.v.iter()
                 .all(|v| (a[0] * v[0] + a[1] * v[1] - b) / s <= self.eps * 1e3)

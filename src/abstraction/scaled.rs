@@ -16,9 +16,10 @@
 //! splits the same cells as before. Systems whose axes are within [`AXIS_SCALE_RATIO`] of
 //! each other are built unscaled, exactly as before.
 
-use super::backend::{Backend, GResult, Row};
+use super::backend::{Backend, GResult};
 use crate::model::{Disturbance, Mode, Region, System};
 use crate::polytope::split::Halving;
+use crate::polytope::HalfSpace;
 use crate::polytope::{AffineMap, Norm, Polytope};
 use nalgebra::{DMatrix, DVector};
 
@@ -136,8 +137,8 @@ impl<B: Backend> Scaled<B> {
         }
     }
 
-    fn row_to_z(&self, (a, b): &Row) -> Row {
-        (a.iter().zip(&self.d).map(|(ai, di)| ai * di).collect(), *b)
+    fn row_to_z(&self, HalfSpace { a, b }: &HalfSpace) -> HalfSpace {
+        HalfSpace::new(a.iter().zip(&self.d).map(|(ai, di)| ai * di).collect(), *b)
     }
 
     fn to_x(&self, v: &[f64]) -> Vec<f64> {
@@ -161,8 +162,8 @@ impl<B: Backend> Backend for Scaled<B> {
     fn mode_cell(&self, mode: usize) -> GResult<Option<B::C>> {
         self.inner.mode_cell(mode)
     }
-    fn clip(&self, c: &B::C, rows: &[Row]) -> GResult<Option<B::C>> {
-        let rows: Vec<Row> = rows.iter().map(|r| self.row_to_z(r)).collect();
+    fn clip(&self, c: &B::C, rows: &[HalfSpace]) -> GResult<Option<B::C>> {
+        let rows: Vec<HalfSpace> = rows.iter().map(|r| self.row_to_z(r)).collect();
         self.inner.clip(c, &rows)
     }
     fn inside(&self, c: &B::C, p: &Polytope) -> GResult<bool> {
@@ -193,10 +194,10 @@ impl<B: Backend> Backend for Scaled<B> {
     }
     // `Pre_i(X)` in z, with the inner backend's tests on it (not the provided ones, whose
     // clips would scale the rows again).
-    fn pre_x(&self, mode: usize) -> Option<&[Row]> {
+    fn pre_x(&self, mode: usize) -> Option<&[HalfSpace]> {
         self.inner.pre_x(mode)
     }
-    fn within(&self, c: &B::C, rows: &[Row]) -> bool {
+    fn within(&self, c: &B::C, rows: &[HalfSpace]) -> bool {
         self.inner.within(c, rows)
     }
     fn inside_pre_x(&self, mode: usize, c: &B::C) -> GResult<bool> {
@@ -273,7 +274,10 @@ impl<B: Backend> Halving for Scaled<B> {
         let mut a = vec![0.0; self.dim()];
         a[axis] = 1.0;
         let neg: Vec<f64> = a.iter().map(|v| -v).collect();
-        Ok([self.clip(c, &[(a, at)])?, self.clip(c, &[(neg, -at)])?])
+        Ok([
+            self.clip(c, &[HalfSpace::new(a, at)])?,
+            self.clip(c, &[HalfSpace::new(neg, -at)])?,
+        ])
     }
 }
 

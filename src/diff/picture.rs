@@ -210,8 +210,8 @@ fn polygon_poly(g: &Polygon, dim: usize) -> crate::polytope::Result<Polytope> {
         return rows_poly(&[vec![1.0], vec![-1.0]], &[hi[0], -lo[0]]);
     }
     let rows = g.rows();
-    let a: Vec<Vec<f64>> = rows.iter().map(|(n, _)| n.to_vec()).collect();
-    let b: Vec<f64> = rows.iter().map(|(_, c)| *c).collect();
+    let a: Vec<Vec<f64>> = rows.iter().map(|h| h.a.to_vec()).collect();
+    let b: Vec<f64> = rows.iter().map(|h| h.b).collect();
     rows_poly(&a, &b)
 }
 

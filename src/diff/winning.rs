@@ -13,6 +13,7 @@
 
 use crate::document::{CellDoc, ControllerDoc, PolytopeDoc, StateRef, SystemDoc, SEMANTICS_PAPER};
 use crate::polytope::polygon::{Polygon, P2, PLANAR_EPS};
+use crate::polytope::{HalfPlane, HalfSpace};
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -116,12 +117,12 @@ fn step(c: &ControllerDoc, q: usize, labels: &[String]) -> Option<usize> {
         .map(|t| t.to)
 }
 
-/// The rows of a polytope in the plane (a 1-D row `a x <= b` as `(a, 0)`).
-fn rows2(a: &[Vec<f64>], b: &[f64]) -> Vec<(P2, f64)> {
+/// The rows of a polytope document in the plane (a 1-D row `a x <= b` as `(a, 0)`).
+fn rows2(a: &[Vec<f64>], b: &[f64]) -> Vec<HalfPlane> {
     a.iter()
         .zip(b)
         .map(|(r, c)| {
-            (
+            HalfSpace::new(
                 [
                     r.first().copied().unwrap_or(0.0),
                     r.get(1).copied().unwrap_or(0.0),
@@ -133,10 +134,13 @@ fn rows2(a: &[Vec<f64>], b: &[f64]) -> Vec<(P2, f64)> {
 }
 
 /// The strip `0 <= y <= 1` that lifts a 1-D set to the plane.
-const STRIP: [(P2, f64); 2] = [([0.0, 1.0], 1.0), ([0.0, -1.0], 0.0)];
+const STRIP: [HalfPlane; 2] = [
+    HalfSpace::new([0.0, 1.0], 1.0),
+    HalfSpace::new([0.0, -1.0], 0.0),
+];
 
 /// The rows of a polytope of the system in the plane (a 1-D one lifted to the strip).
-fn plane_rows(p: &PolytopeDoc, dim: usize) -> Vec<(P2, f64)> {
+fn plane_rows(p: &PolytopeDoc, dim: usize) -> Vec<HalfPlane> {
     let (a, b) = p.rows();
     let mut rows = rows2(&a, &b);
     if dim == 1 {
@@ -187,10 +191,10 @@ fn key_of_rows(c: &CellDoc) -> Vec<i64> {
 
 /// `p \ q` for a convex `q` given by rows: disjoint convex pieces (`p` clipped by each of
 /// `q`'s complements in turn, inside the rows before it).
-fn subtract(p: &Polygon, q: &[(P2, f64)], eps: f64, area_tol: f64) -> Vec<Polygon> {
+fn subtract(p: &Polygon, q: &[HalfPlane], eps: f64, area_tol: f64) -> Vec<Polygon> {
     let mut out = Vec::new();
     let mut inside = p.clone();
-    for &(a, b) in q {
+    for &HalfSpace { a, b } in q {
         let outside = inside.clip([-a[0], -a[1]], -b, eps);
         if outside.area() > area_tol {
             out.push(outside);
@@ -263,7 +267,7 @@ fn only_in<'a>(
 }
 
 /// The area of the pieces inside a region (the union of its pieces, made disjoint first).
-fn area_in(pieces: &[(&str, Polygon)], region: &[Vec<(P2, f64)>], eps: f64, area_tol: f64) -> f64 {
+fn area_in(pieces: &[(&str, Polygon)], region: &[Vec<HalfPlane>], eps: f64, area_tol: f64) -> f64 {
     let mut total = 0.0;
     for (_, p) in pieces {
         let mut rest = vec![p.clone()];
@@ -272,7 +276,7 @@ fn area_in(pieces: &[(&str, Polygon)], region: &[Vec<(P2, f64)>], eps: f64, area
             let mut next = Vec::new();
             for x in &rest {
                 let mut inside = x.clone();
-                for &(a, b) in rows {
+                for &HalfSpace { a, b } in rows {
                     inside = inside.clip(a, b, eps);
                 }
                 inside_area += inside.area();
@@ -469,7 +473,7 @@ pub fn winning_delta<'a>(old: &'a ControllerDoc, new: &'a ControllerDoc) -> Opti
     }
     // Gained area lies in NEW's regions, lost area in OLD's (a region may have moved).
     let old_model = old.model.as_ref().unwrap_or(model);
-    let rows_of = |r: &crate::document::RegionDoc| -> Vec<Vec<(P2, f64)>> {
+    let rows_of = |r: &crate::document::RegionDoc| -> Vec<Vec<HalfPlane>> {
         r.pieces.iter().map(|p| plane_rows(p, dim)).collect()
     };
     let names: BTreeSet<&String> = model

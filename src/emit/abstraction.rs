@@ -175,21 +175,16 @@ fn written_vertices(
 ) -> Result<Option<Vec<Vec<f64>>>, PolytopeError> {
     let vs = match x {
         None => vertices_of(p),
-        Some(x) => {
-            let rows: Vec<(Vec<f64>, f64)> = (0..p.n_rows())
-                .map(|r| (p.a().row(r).iter().copied().collect(), p.b()[r]))
-                .collect();
-            x.clip(&rows).map(|v| {
-                let mut vs = v.map(|v| v.vertices().to_vec()).unwrap_or_default();
-                vs.sort_by(|a, b| {
-                    a.iter()
-                        .zip(b)
-                        .map(|(x, y)| (x + 0.0).total_cmp(&(y + 0.0)))
-                        .fold(std::cmp::Ordering::Equal, std::cmp::Ordering::then)
-                });
-                vs
-            })
-        }
+        Some(x) => x.clip(&p.half_spaces()).map(|v| {
+            let mut vs = v.map(|v| v.vertices().to_vec()).unwrap_or_default();
+            vs.sort_by(|a, b| {
+                a.iter()
+                    .zip(b)
+                    .map(|(x, y)| (x + 0.0).total_cmp(&(y + 0.0)))
+                    .fold(std::cmp::Ordering::Equal, std::cmp::Ordering::then)
+            });
+            vs
+        }),
     };
     match vs {
         Ok(vs) if vs.len() <= MAX_WRITTEN_VERTICES => Ok(Some(vs)),

@@ -14,7 +14,9 @@
 use super::LowerError;
 use crate::diagnostics::Span;
 use crate::model::{Mode, Region};
-use crate::polytope::{axis_ratio, system_scale, Polytope, PolytopeError, MAX_AXIS_RATIO};
+use crate::polytope::{
+    axis_ratio, system_scale, HalfSpace, Polytope, PolytopeError, MAX_AXIS_RATIO,
+};
 use crate::sema::{HMode, HSystem};
 
 /// Most pieces the coverage test keeps before giving up (a bound on work, never reached by
@@ -78,12 +80,12 @@ fn declared_ranges(s: &HSystem) -> Option<(Vec<f64>, Vec<f64>)> {
     let n = s.state_vars.len();
     let (mut lo, mut hi) = (vec![f64::NEG_INFINITY; n], vec![f64::INFINITY; n]);
     for r in &s.x_rows {
-        let mut on = r.coeffs.iter().enumerate().filter(|(_, c)| **c != 0.0);
+        let mut on = r.half.a.iter().enumerate().filter(|(_, c)| **c != 0.0);
         if let (Some((k, &c)), None) = (on.next(), on.next()) {
             if c > 0.0 {
-                hi[k] = hi[k].min(r.rhs / c);
+                hi[k] = hi[k].min(r.half.b / c);
             } else {
-                lo[k] = lo[k].max(r.rhs / c);
+                lo[k] = lo[k].max(r.half.b / c);
             }
         }
     }
@@ -311,13 +313,14 @@ fn uncovered(
             // p \ D = ∪_k p ∩ {d_1 <= e_1, …, d_{k-1} <= e_{k-1}, d_k >= e_k}
             let mut prefix = p.clone();
             for r in rows {
-                let neg: Vec<f64> = r.coeffs.iter().map(|v| -v).collect();
-                let outside = prefix.intersect(&Polytope::from_rows(n, &[(neg, -r.rhs)])?)?;
+                let neg: Vec<f64> = r.half.a.iter().map(|v| -v).collect();
+                let outside = prefix
+                    .intersect(&Polytope::from_rows(n, &[HalfSpace::new(neg, -r.half.b)])?)?;
                 if outside.is_full_dim_at(scale)? {
                     next.push(outside);
                 }
                 prefix =
-                    prefix.intersect(&Polytope::from_rows(n, &[(r.coeffs.clone(), r.rhs)])?)?;
+                    prefix.intersect(&Polytope::from_rows(n, std::slice::from_ref(&r.half))?)?;
                 if !prefix.is_full_dim_at(scale)? {
                     break;
                 }

@@ -12,7 +12,7 @@ pub mod sample;
 
 use crate::diagnostics::{render_plain, Span};
 use crate::model::{Continuous, Disturbance, Mode, Program, Region, Sample, Spec, Switch, System};
-use crate::polytope::{AffineMap, Polytope};
+use crate::polytope::{AffineMap, HalfSpace, Polytope};
 use crate::sema::{HSystem, Hir, Row};
 use miette::Diagnostic;
 use nalgebra::DMatrix;
@@ -391,7 +391,7 @@ pub fn compile_file(path: &Path) -> Result<(Program, String), CompileError> {
 }
 
 fn rows_polytope(dim: usize, rows: &[&Row], span: Span) -> Result<Polytope, LowerError> {
-    let r: Vec<(Vec<f64>, f64)> = rows.iter().map(|r| (r.coeffs.clone(), r.rhs)).collect();
+    let r: Vec<HalfSpace> = rows.iter().map(|r| r.half.clone()).collect();
     Polytope::from_rows(dim, &r).map_err(|e| LowerError::Geometry {
         reason: e.to_string(),
         span,

@@ -14,7 +14,7 @@
 use super::analysis::Analysis;
 use super::index::Sym;
 use super::nav;
-use crate::polytope::{Polytope, PolytopeError};
+use crate::polytope::{HalfSpace, Polytope, PolytopeError};
 use crate::sema::{HMode, HRegion, HSystem, Row};
 use nalgebra::DMatrix;
 
@@ -111,7 +111,7 @@ fn num(v: f64) -> String {
 /// `0.5 x1 - x2 <= 3`
 fn row_text(row: &Row, vars: &[String]) -> String {
     let mut lhs = String::new();
-    for (c, v) in row.coeffs.iter().zip(vars) {
+    for (c, v) in row.half.a.iter().zip(vars) {
         if *c == 0.0 {
             continue;
         }
@@ -130,11 +130,11 @@ fn row_text(row: &Row, vars: &[String]) -> String {
     if lhs.is_empty() {
         lhs.push('0');
     }
-    format!("{lhs} <= {}", num(row.rhs))
+    format!("{lhs} <= {}", num(row.half.b))
 }
 
 fn polytope(dim: usize, rows: &[Row]) -> Result<Polytope, PolytopeError> {
-    let r: Vec<(Vec<f64>, f64)> = rows.iter().map(|r| (r.coeffs.clone(), r.rhs)).collect();
+    let r: Vec<HalfSpace> = rows.iter().map(|r| r.half.clone()).collect();
     Polytope::from_rows(dim, &r)
 }
 

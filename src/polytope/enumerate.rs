@@ -10,10 +10,8 @@
 //! unbounded polyhedron always has. One pass therefore gives the vertices and decides
 //! boundedness with `C(m, n - 1)` small solves.
 
-use super::rows::{
-    binom, for_each_subset, inf_dist, inf_norm, rank_and_null, solve, Rows, FEAS_TOL, MAX_SUBSETS,
-    MERGE_TOL, RAY_TOL, SING_TOL,
-};
+use super::linalg::{dot, inf_dist, inf_norm, null_dir, rank_and_null, solve, SING_TOL};
+use super::rows::{binom, for_each_subset, Rows, FEAS_TOL, MAX_SUBSETS, MERGE_TOL, RAY_TOL};
 use super::{PolytopeError, Result};
 
 /// Whether [`walk`] on these rows is within [`MAX_SUBSETS`].
@@ -49,53 +47,6 @@ pub(crate) enum Walk {
     Lineality,
 }
 
-/// A unit vector orthogonal to the `n - 1` rows `idx` (generalised cross product for
-/// `n <= 4`); `false` when the rows are dependent.
-fn null_dir(r: &Rows, idx: &[usize], d: &mut [f64]) -> bool {
-    let n = r.n;
-    match n {
-        1 => d[0] = 1.0,
-        2 => {
-            let a = r.row(idx[0]);
-            d[0] = -a[1];
-            d[1] = a[0];
-        }
-        3 => {
-            let (a, b) = (r.row(idx[0]), r.row(idx[1]));
-            d[0] = a[1] * b[2] - a[2] * b[1];
-            d[1] = a[2] * b[0] - a[0] * b[2];
-            d[2] = a[0] * b[1] - a[1] * b[0];
-        }
-        4 => {
-            let (a, b, c) = (r.row(idx[0]), r.row(idx[1]), r.row(idx[2]));
-            let det3 = |i: usize, j: usize, k: usize| {
-                a[i] * (b[j] * c[k] - b[k] * c[j]) - a[j] * (b[i] * c[k] - b[k] * c[i])
-                    + a[k] * (b[i] * c[j] - b[j] * c[i])
-            };
-            d[0] = det3(1, 2, 3);
-            d[1] = -det3(0, 2, 3);
-            d[2] = det3(0, 1, 3);
-            d[3] = -det3(0, 1, 2);
-        }
-        _ => {
-            let mut sub = Vec::with_capacity((n - 1) * n);
-            for &i in idx {
-                sub.extend_from_slice(r.row(i));
-            }
-            match rank_and_null(n - 1, n, &sub, SING_TOL) {
-                (_, Some(v)) => d.copy_from_slice(&v),
-                _ => return false,
-            }
-        }
-    }
-    let l = super::rows::norm(d);
-    if l < SING_TOL {
-        return false;
-    }
-    d.iter_mut().for_each(|v| *v /= l);
-    true
-}
-
 /// Vertex enumeration by edges (see the module docs), for `n >= 1`.
 pub(crate) fn walk(r: &Rows) -> Result<Walk> {
     let n = r.n;
@@ -123,7 +74,7 @@ pub(crate) fn walk(r: &Rows) -> Result<Walk> {
     let mut d = vec![0.0; n];
     let mut in_sub = vec![false; m];
     for_each_subset(m, n - 1, |idx| {
-        if !null_dir(r, idx, &mut d) {
+        if !null_dir(n, |k| r.row(idx[k]), &mut d) {
             return true;
         }
         // a point on the line: rows of the subset tight, and d · x = 0
@@ -149,8 +100,8 @@ pub(crate) fn walk(r: &Rows) -> Result<Walk> {
                 continue;
             }
             let row = r.row(k);
-            let alpha = super::rows::dot(row, &d);
-            let beta = r.b[k] - super::rows::dot(row, x);
+            let alpha = dot(row, &d);
+            let beta = r.b[k] - dot(row, x);
             if alpha.abs() <= RAY_TOL {
                 if beta < -tol {
                     feasible = false;

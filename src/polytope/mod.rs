@@ -11,6 +11,8 @@
 #![allow(clippy::needless_range_loop)]
 
 mod enumerate;
+mod halfspace;
+mod linalg;
 mod lp;
 mod ops;
 mod planar;
@@ -24,6 +26,8 @@ mod volume;
 mod vrep;
 
 pub use enumerate::MAX_WALK_DIM;
+pub use halfspace::{HalfPlane, HalfSpace};
+pub use linalg::{INVERSE_RESIDUAL_TOL, SING_TOL};
 pub use lp::{lp_count, lp_count_thread, RETRY_MAX_ITER};
 pub use ops::MAX_EXACT_CHEB_EDGES;
 pub use planar::{CLIP_BOX, CLIP_TOL, EDGE_TOL};
@@ -31,7 +35,7 @@ pub use prepared::{boxes_apart, Prepared, BOX_GAP, BOX_MARGIN};
 pub use project::FM_ZERO;
 pub use rows::{
     CANON_GRID, CONTAIN_TOL, DUP_TOL, EMPTY_TOL, FEAS_TOL, MAX_SUBSETS, MERGE_TOL, PARALLEL_TOL,
-    RAY_TOL, REDUND_TOL, SING_TOL, TIGHT_TOL, ZERO_ROW_REL,
+    RAY_TOL, REDUND_TOL, TIGHT_TOL, ZERO_ROW_REL,
 };
 pub use scale::{axis_ratio, system_scale, FULLDIM_TOL, MAX_AXIS_RATIO, NARROW_AXIS_CAP};
 pub use split::{Norm, SplitPolicy};
@@ -214,11 +218,11 @@ impl Polytope {
             .then_some((lo, hi))
     }
 
-    /// From rows `(a_k, b_k)` meaning `a_k · x <= b_k`, in that order.
-    pub fn from_rows(dim: usize, rows: &[(Vec<f64>, f64)]) -> Result<Polytope> {
+    /// From half-spaces `a_k · x <= b_k`, in that order (the rows of the matrix form).
+    pub fn from_rows(dim: usize, rows: &[HalfSpace]) -> Result<Polytope> {
         let mut a = DMatrix::zeros(rows.len(), dim);
         let mut b = DVector::zeros(rows.len());
-        for (k, (row, rhs)) in rows.iter().enumerate() {
+        for (k, HalfSpace { a: row, b: rhs }) in rows.iter().enumerate() {
             if row.len() != dim {
                 return Err(PolytopeError::DimensionMismatch {
                     expected: dim,
@@ -522,14 +526,10 @@ impl Polytope {
             Ok(_) => {}
         }
         if k == n {
-            if let Some(inv) = a.clone().try_inverse() {
-                let cond_ok = inv.iter().all(|v| v.is_finite())
-                    && (a * &inv - DMatrix::identity(n, n)).amax() < 1e-9;
-                if cond_ok {
-                    let na = &self.a * &inv;
-                    let nb = &self.b + &na * f;
-                    return Polytope::new(na, nb);
-                }
+            if let Some(inv) = linalg::checked_inverse(a) {
+                let na = &self.a * &inv;
+                let nb = &self.b + &na * f;
+                return Polytope::new(na, nb);
             }
         }
         let mut lift = Rows::new(k + n);
@@ -719,7 +719,7 @@ pub fn pre_within_full_dim(
     let all = DMatrix::from_fn(eq.len(), nv, |r, c| l.row(eq[r])[c]);
     let inputs = all.columns(n, nv - n).into_owned();
     let rank_tol = AFFINE_RANK_TOL * all.amax().max(1.0);
-    Ok(all.rank(rank_tol) == inputs.rank(rank_tol))
+    Ok(linalg::svd_rank(&all, rank_tol) == linalg::svd_rank(&inputs, rank_tol))
 }
 
 /// `cell ∩ Pre(target) = {x ∈ cell : ∃u ∈ U, A x + B u + f ∈ target}`, computed exactly as the

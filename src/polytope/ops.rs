@@ -13,12 +13,11 @@
 //! the Chebyshev LP only near the threshold.
 
 use super::enumerate::{enumerable, walk, Walk, MAX_WALK_DIM};
+use super::linalg::{affine_rank_partial, inf_norm};
 use super::lp::{minimize, Lp};
 use super::planar::{interval, planar, Planar};
 use super::polygon::inradius_bracket;
-use super::rows::{
-    inf_norm, rank_and_null, Rows, CONTAIN_TOL, EMPTY_TOL, MERGE_TOL, REDUND_TOL, TIGHT_TOL,
-};
+use super::rows::{Rows, CONTAIN_TOL, EMPTY_TOL, MERGE_TOL, REDUND_TOL, TIGHT_TOL};
 use super::{PolytopeError, Result, FULLDIM_TOL};
 
 /// Polygons with more edges than this get their Chebyshev ball from the LP (the exact search
@@ -329,22 +328,12 @@ fn by_vertices(r: &Rows, v: &[Vec<f64>]) -> Option<Vec<usize>> {
     Some(keep)
 }
 
-/// The dimension of the affine hull of points in `R^n`.
+/// The pivots below which the unit difference vectors of [`affine_rank`] are dependent.
+const FACET_RANK_TOL: f64 = 1e-9;
+
+/// The dimension of the affine hull of points in `R^n` (the kernel's partial-pivoting rank).
 pub(crate) fn affine_rank(v: &[Vec<f64>], n: usize) -> usize {
-    if v.len() <= 1 {
-        return 0;
-    }
-    let mut m = Vec::with_capacity((v.len() - 1) * n);
-    let mut rows = 0;
-    for p in &v[1..] {
-        let d: Vec<f64> = p.iter().zip(&v[0]).map(|(a, b)| a - b).collect();
-        let nd = super::rows::norm(&d);
-        if nd > 0.0 {
-            m.extend(d.iter().map(|x| x / nd));
-            rows += 1;
-        }
-    }
-    rank_and_null(rows, n, &m, 1e-9).0
+    affine_rank_partial(v, n, FACET_RANK_TOL)
 }
 
 /// LP redundancy removal: row `i` is redundant iff `max a_i · x` over the remaining rows (with

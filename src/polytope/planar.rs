@@ -19,8 +19,10 @@
 //! them, and which rows (the original ones carrying an edge) and tolerance the Chebyshev search
 //! gets.
 
+use super::halfspace::{HalfPlane, HalfSpace};
+use super::linalg::{inf_norm, SING_TOL};
 use super::polygon::{self, area_centroid_of, area_of, bbox_of, perimeter_of};
-use super::rows::{inf_norm, Rows, FEAS_TOL, MERGE_TOL, SING_TOL};
+use super::rows::{Rows, FEAS_TOL, MERGE_TOL};
 
 /// The clipping square has half-side `CLIP_BOX × scale`.
 pub const CLIP_BOX: f64 = 1e4;
@@ -180,7 +182,7 @@ fn refine(r: &Rows, v: &mut [[f64; 2]], lab: &[usize]) {
 /// The intersection of the lines of rows `p` and `q` (the kernel's [`polygon::line_meet`]);
 /// `None` when the determinant is below [`SING_TOL`].
 pub(crate) fn meet(r: &Rows, p: usize, q: usize) -> Option<[f64; 2]> {
-    let row = |k: usize| ([r.a[2 * k], r.a[2 * k + 1]], r.b[k]);
+    let row = |k: usize| HalfSpace::new([r.a[2 * k], r.a[2 * k + 1]], r.b[k]);
     // `line_meet` rejects `|det| <= parallel`; the largest float below SING_TOL keeps `< SING_TOL`.
     polygon::line_meet(row(p), row(q), SING_TOL.next_down())
 }
@@ -308,9 +310,9 @@ impl EdgePolygon {
             return (mean, 0.0);
         }
         let tol = FEAS_TOL * r.scale();
-        let rows: Vec<([f64; 2], f64)> = rows
+        let rows: Vec<HalfPlane> = rows
             .iter()
-            .map(|&e| ([r.a[2 * e], r.a[2 * e + 1]], r.b[e]))
+            .map(|&e| HalfSpace::new([r.a[2 * e], r.a[2 * e + 1]], r.b[e]))
             .collect();
         polygon::chebyshev_ball(&rows, |_| tol).unwrap_or((mean, 0.0))
     }

@@ -25,7 +25,9 @@
 //! the engine's standalone row sets have no system and measure themselves (`polytope/ops.rs`:
 //! the extent `‖c‖∞ + r` of their Chebyshev ball).
 
-use super::rows::solve;
+use super::halfspace::{HalfPlane, HalfSpace};
+pub use super::linalg::line_meet;
+use super::linalg::solve;
 use super::{Polytope, Result};
 
 /// Relative tolerance under which a vertex counts as lying on a clipping line, and two
@@ -139,18 +141,18 @@ impl Polygon {
     /// refinement tolerances), so its vertices differ in the last bits and every cell of the
     /// planar backend, hence its outputs, would move. What both need is shared: the vertex as
     /// the meet of two lines ([`line_meet`]) and the hull ([`hull`]).
-    pub fn from_rows(rows: &[(P2, f64)], eps: f64) -> Option<Polygon> {
+    pub fn from_rows(rows: &[HalfPlane], eps: f64) -> Option<Polygon> {
         let mut pts = Vec::new();
         for i in 0..rows.len() {
             for j in i + 1..rows.len() {
-                let (a, b) = (rows[i].0, rows[j].0);
+                let (a, b) = (rows[i].a, rows[j].a);
                 let parallel = PARALLEL_REL * (norm(a) * norm(b)).max(f64::MIN_POSITIVE);
                 let Some(x) = line_meet(rows[i], rows[j], parallel) else {
                     continue;
                 };
                 let ok = rows
                     .iter()
-                    .all(|(r, c)| r[0] * x[0] + r[1] * x[1] - c <= eps * norm(*r).max(1.0));
+                    .all(|h| h.a[0] * x[0] + h.a[1] * x[1] - h.b <= eps * norm(h.a).max(1.0));
                 if ok {
                     pts.push(x);
                 }
@@ -167,15 +169,21 @@ impl Polygon {
         Some(poly)
     }
 
+    /// [`Polygon::from_rows`] on the rows of a 2-D polytope as stored (the polytope's
+    /// [`Polytope::half_planes`]): the one construction of a polygon from an H-polytope.
+    pub fn of_polytope(p: &Polytope, eps: f64) -> Option<Polygon> {
+        Polygon::from_rows(&p.half_planes(), eps)
+    }
+
     /// Every edge of the polygon lies on one of the rows' boundary lines (true for the hull of
     /// the vertices of a bounded polyhedron; false when the rows leave a direction open).
-    fn edges_on_rows(&self, rows: &[(P2, f64)], eps: f64) -> bool {
+    fn edges_on_rows(&self, rows: &[HalfPlane], eps: f64) -> bool {
         let n = self.v.len();
         (0..n).all(|i| {
             let p = self.v[i];
             let q = self.v[(i + 1) % n];
-            rows.iter().any(|(r, c)| {
-                let s = norm(*r).max(f64::MIN_POSITIVE);
+            rows.iter().any(|&HalfSpace { a: r, b: c }| {
+                let s = norm(r).max(f64::MIN_POSITIVE);
                 ((r[0] * p[0] + r[1] * p[1] - c) / s).abs() <= eps * 1e3
                     && ((r[0] * q[0] + r[1] * q[1] - c) / s).abs() <= eps * 1e3
             })
@@ -279,7 +287,7 @@ impl Polygon {
     }
 
     /// The edges as rows `a · x <= b` with unit outward normals, in vertex order.
-    pub fn rows(&self) -> Vec<(P2, f64)> {
+    pub fn rows(&self) -> Vec<HalfPlane> {
         let n = self.v.len();
         let mut out = Vec::with_capacity(n);
         for i in 0..n {
@@ -290,7 +298,7 @@ impl Polygon {
                 continue;
             }
             let a = [d[1] / l, -d[0] / l];
-            out.push((a, a[0] * p[0] + a[1] * p[1]));
+            out.push(HalfSpace::new(a, a[0] * p[0] + a[1] * p[1]));
         }
         out
     }
@@ -361,19 +369,6 @@ impl Polygon {
     }
 }
 
-/// The intersection of the lines `a · x = e` and `c · x = f` of two rows `(a, e)`, `(c, f)`
-/// (Cramer's rule); `None` when `|det [a; c]| <= parallel` (the caller's parallelism
-/// threshold). The vertices of [`Polygon::from_rows`] and the engine's refined vertices
-/// (`planar::meet`) both come from here.
-pub fn line_meet(p: (P2, f64), q: (P2, f64), parallel: f64) -> Option<P2> {
-    let ((a, e), (c, f)) = (p, q);
-    let det = a[0] * c[1] - a[1] * c[0];
-    if det.abs() <= parallel {
-        return None;
-    }
-    Some([(e * c[1] - a[1] * f) / det, (a[0] * f - e * c[0]) / det])
-}
-
 /// `x` on the grid of step `q`.
 pub fn quant(x: f64, q: f64) -> i64 {
     (x / q).round() as i64
@@ -406,7 +401,7 @@ pub fn inradius_bracket(n: usize, content: f64, boundary: f64, lo: f64, hi: f64)
 /// radius. What the callers differ in is what they pass: [`Polygon::inradius`] its own edge
 /// rows with a relative slack, the engine's `EdgePolygon::chebyshev` the original rows
 /// carrying an edge with `FEAS_TOL` × scale.
-pub fn chebyshev_ball(rows: &[(P2, f64)], slack: impl Fn(f64) -> f64) -> Option<(P2, f64)> {
+pub fn chebyshev_ball(rows: &[HalfPlane], slack: impl Fn(f64) -> f64) -> Option<(P2, f64)> {
     let m = rows.len();
     let mut best: Option<(P2, f64)> = None;
     let mut best_r = 0.0;
@@ -416,9 +411,9 @@ pub fn chebyshev_ball(rows: &[(P2, f64)], slack: impl Fn(f64) -> f64) -> Option<
                 let (p, q, t) = (rows[i], rows[j], rows[k]);
                 // a_t · c + r = b_t for the three rows
                 let mut a = [
-                    p.0[0], p.0[1], 1.0, q.0[0], q.0[1], 1.0, t.0[0], t.0[1], 1.0,
+                    p.a[0], p.a[1], 1.0, q.a[0], q.a[1], 1.0, t.a[0], t.a[1], 1.0,
                 ];
-                let mut rhs = [p.1, q.1, t.1];
+                let mut rhs = [p.b, q.b, t.b];
                 if solve(3, &mut a, &mut rhs).is_none() {
                     continue;
                 }
@@ -428,7 +423,7 @@ pub fn chebyshev_ball(rows: &[(P2, f64)], slack: impl Fn(f64) -> f64) -> Option<
                 }
                 if rows
                     .iter()
-                    .all(|(a, b)| a[0] * c[0] + a[1] * c[1] + r <= b + slack(*b))
+                    .all(|h| h.a[0] * c[0] + h.a[1] * c[1] + r <= h.b + slack(h.b))
                 {
                     best = Some((c, r));
                     best_r = r;
@@ -459,20 +454,20 @@ pub const ANGLE_WRAP_TOL: f64 = 1e-12;
 /// from the direction of `+x1` counter-clockwise (so a box reads `x1 <= hi`, `x2 <= hi`,
 /// `-x1 <= -lo`, `-x2 <= -lo`).
 pub fn polygon_polytope(p: &Polygon) -> Result<Polytope> {
-    let mut rows: Vec<(f64, (Vec<f64>, f64))> = p
+    let mut rows: Vec<(f64, HalfSpace)> = p
         .rows()
         .into_iter()
-        .map(|(a, b)| {
+        .map(|HalfSpace { a, b }| {
             let s = a[0].abs().max(a[1].abs());
             let mut ang = a[1].atan2(a[0]);
             if ang < -ANGLE_WRAP_TOL {
                 ang += std::f64::consts::TAU;
             }
-            (ang, (vec![a[0] / s, a[1] / s], b / s))
+            (ang, HalfSpace::new(vec![a[0] / s, a[1] / s], b / s))
         })
         .collect();
     rows.sort_by(|x, y| x.0.total_cmp(&y.0));
-    let rows: Vec<(Vec<f64>, f64)> = rows.into_iter().map(|(_, r)| r).collect();
+    let rows: Vec<HalfSpace> = rows.into_iter().map(|(_, r)| r).collect();
     Polytope::from_rows(2, &rows)
 }
 
@@ -638,11 +633,11 @@ mod tests {
     #[test]
     fn from_rows_matches_box_and_detects_unbounded() {
         let rows = [
-            ([1.0, 0.0], 2.0),
-            ([-1.0, 0.0], 1.0),
-            ([0.0, 1.0], 3.0),
-            ([0.0, -1.0], 0.0),
-            ([1.0, 1.0], 10.0),
+            HalfSpace::new([1.0, 0.0], 2.0),
+            HalfSpace::new([-1.0, 0.0], 1.0),
+            HalfSpace::new([0.0, 1.0], 3.0),
+            HalfSpace::new([0.0, -1.0], 0.0),
+            HalfSpace::new([1.0, 1.0], 10.0),
         ];
         let p = Polygon::from_rows(&rows, E).expect("bounded");
         assert!((p.area() - 9.0).abs() < 1e-12);
@@ -679,12 +674,12 @@ mod tests {
         assert_eq!(h.len(), 4, "{h:?}");
         assert!((Polygon { v: h }.area() - 50.0).abs() < 1e-12);
         let rows = [
-            ([-1.0, 0.0], 0.0),
-            ([0.0, -1.0], -5.0),
-            ([1.0, 0.0], 10.0),
-            ([-1.0, 0.0], -0.0),
-            ([0.0, 1.0], 10.0),
-            ([0.0, -1.0], -0.0),
+            HalfSpace::new([-1.0, 0.0], 0.0),
+            HalfSpace::new([0.0, -1.0], -5.0),
+            HalfSpace::new([1.0, 0.0], 10.0),
+            HalfSpace::new([-1.0, 0.0], -0.0),
+            HalfSpace::new([0.0, 1.0], 10.0),
+            HalfSpace::new([0.0, -1.0], -0.0),
         ];
         let p = Polygon::from_rows(&rows, 10.0 * E).expect("a bounded rectangle");
         assert!((p.area() - 50.0).abs() < 1e-12);
@@ -740,7 +735,10 @@ mod tests {
         assert!((r - 1.0).abs() < 1e-12);
         assert!((c[0] - 1.0).abs() < 1e-12 && (c[1] - 1.0).abs() < 1e-12);
         // Two parallel strips bound no disc of positive radius by three tangent lines.
-        let strip = [([1.0, 0.0], 1.0), ([-1.0, 0.0], 1.0)];
+        let strip = [
+            HalfSpace::new([1.0, 0.0], 1.0),
+            HalfSpace::new([-1.0, 0.0], 1.0),
+        ];
         assert_eq!(chebyshev_ball(&strip, |_| 0.0), None);
         // The unit square: A/P = 1/4 <= r = 1/2 <= 2A/P = 1/2.
         assert_eq!(inradius_bracket(2, 1.0, 4.0, 0.2, 0.2), Some(true));

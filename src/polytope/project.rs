@@ -9,9 +9,10 @@
 //! redundancy removal after every eliminated coordinate.
 
 use super::enumerate::{enumerable, MAX_WALK_DIM};
+use super::linalg::norm;
 use super::ops::{irredundant, points};
 use super::planar::hull;
-use super::rows::{norm, Rows};
+use super::rows::Rows;
 use super::{AffineMap, Polytope, PolytopeError, Result};
 
 /// Coefficients of the eliminated variable below this (rows have unit norm) count as zero.

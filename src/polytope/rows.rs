@@ -7,6 +7,7 @@
 //! farthest constraint); [`crate::polytope::FULLDIM_TOL`] uses the set-based scale
 //! `max(1, ‖c‖∞ + r)` of the Chebyshev ball `(c, r)` instead (see [`crate::polytope::Polytope::chebyshev`]).
 
+use super::linalg::{dot, inf_dist, inf_norm};
 use super::{Polytope, PolytopeError, Result};
 use nalgebra::{DMatrix, DVector};
 
@@ -24,9 +25,6 @@ pub const FEAS_TOL: f64 = 1e-10;
 pub const TIGHT_TOL: f64 = 1e-8;
 /// Two vertices closer than this × scale (∞-norm) are the same vertex.
 pub const MERGE_TOL: f64 = 1e-9;
-/// Partial pivots smaller than this make a small dense system singular (rows have unit norm,
-/// so the pivots are sines of angles between constraint normals).
-pub const SING_TOL: f64 = 1e-11;
 /// A direction `d` (unit) is a recession direction if `a · d <= RAY_TOL` for every row.
 pub const RAY_TOL: f64 = 1e-11;
 /// LP redundancy test: a row is redundant if `max a · x <= b + REDUND_TOL × scale` over the
@@ -195,26 +193,6 @@ impl Rows {
     }
 }
 
-/// `Σ x_i y_i`.
-pub(crate) fn dot(x: &[f64], y: &[f64]) -> f64 {
-    x.iter().zip(y).map(|(a, b)| a * b).sum()
-}
-
-/// Euclidean norm.
-pub(crate) fn norm(x: &[f64]) -> f64 {
-    dot(x, x).sqrt()
-}
-
-/// `max_i |x_i - y_i|`.
-pub(crate) fn inf_dist(x: &[f64], y: &[f64]) -> f64 {
-    x.iter().zip(y).fold(0.0, |m, (a, b)| m.max((a - b).abs()))
-}
-
-/// `max_i |x_i|`.
-pub(crate) fn inf_norm(x: &[f64]) -> f64 {
-    x.iter().fold(0.0, |m, a| m.max(a.abs()))
-}
-
 /// Checks that two dimensions agree.
 pub(crate) fn same_dim(expected: usize, found: usize) -> Result<()> {
     if expected == found {
@@ -222,129 +200,6 @@ pub(crate) fn same_dim(expected: usize, found: usize) -> Result<()> {
     } else {
         Err(PolytopeError::DimensionMismatch { expected, found })
     }
-}
-
-/// Solves the dense `n × n` system `M x = r` (row-major) by Gaussian elimination with partial
-/// pivoting; `None` when a pivot is below [`SING_TOL`] times the largest entry of its column.
-pub(crate) fn solve(n: usize, m: &mut [f64], r: &mut [f64]) -> Option<()> {
-    solve_pivot(n, m, r).map(|_| ())
-}
-
-/// [`solve`], returning the smallest pivot's magnitude: with unit rows, a measure of how well
-/// the system is conditioned (the solution's error grows as the pivots shrink).
-pub(crate) fn solve_pivot(n: usize, m: &mut [f64], r: &mut [f64]) -> Option<f64> {
-    let mut smallest = f64::INFINITY;
-    for col in 0..n {
-        let mut piv = col;
-        let mut best = m[col * n + col].abs();
-        for row in col + 1..n {
-            let v = m[row * n + col].abs();
-            if v > best {
-                best = v;
-                piv = row;
-            }
-        }
-        if best < SING_TOL {
-            return None;
-        }
-        smallest = smallest.min(best);
-        if piv != col {
-            for j in 0..n {
-                m.swap(col * n + j, piv * n + j);
-            }
-            r.swap(col, piv);
-        }
-        let d = m[col * n + col];
-        for row in col + 1..n {
-            let f = m[row * n + col] / d;
-            if f != 0.0 {
-                for j in col..n {
-                    m[row * n + j] -= f * m[col * n + j];
-                }
-                r[row] -= f * r[col];
-            }
-        }
-    }
-    for col in (0..n).rev() {
-        let mut v = r[col];
-        for j in col + 1..n {
-            v -= m[col * n + j] * r[j];
-        }
-        r[col] = v / m[col * n + col];
-    }
-    Some(smallest)
-}
-
-/// Numerical rank of a row-major `m × n` matrix (pivots below `tol` count as zero), and for
-/// rank `n - 1` a unit vector spanning its null space.
-#[allow(
-    clippy::expect_used,
-    reason = "rank n-1 of n columns leaves exactly one free column"
-)]
-pub(crate) fn rank_and_null(
-    m: usize,
-    n: usize,
-    src: &[f64],
-    tol: f64,
-) -> (usize, Option<Vec<f64>>) {
-    let mut a = src.to_vec();
-    let mut pivots: Vec<usize> = Vec::new();
-    let mut row = 0;
-    for col in 0..n {
-        if row == m {
-            break;
-        }
-        let mut piv = row;
-        let mut best = a[row * n + col].abs();
-        for r in row + 1..m {
-            let v = a[r * n + col].abs();
-            if v > best {
-                best = v;
-                piv = r;
-            }
-        }
-        if best < tol {
-            continue;
-        }
-        if piv != row {
-            for j in 0..n {
-                a.swap(row * n + j, piv * n + j);
-            }
-        }
-        let d = a[row * n + col];
-        for j in 0..n {
-            a[row * n + j] /= d;
-        }
-        for r in 0..m {
-            if r != row {
-                let f = a[r * n + col];
-                if f != 0.0 {
-                    for j in 0..n {
-                        a[r * n + j] -= f * a[row * n + j];
-                    }
-                }
-            }
-        }
-        pivots.push(col);
-        row += 1;
-    }
-    let rank = pivots.len();
-    if rank + 1 != n {
-        return (rank, None);
-    }
-    let free = (0..n)
-        .find(|c| !pivots.contains(c))
-        .expect("rank n-1 leaves exactly one free column");
-    let mut d = vec![0.0; n];
-    d[free] = 1.0;
-    for (r, &c) in pivots.iter().enumerate() {
-        d[c] = -a[r * n + free];
-    }
-    let nd = norm(&d);
-    for v in d.iter_mut() {
-        *v /= nd;
-    }
-    (rank, Some(d))
 }
 
 /// Calls `f` on every `k`-subset of `0..m` in lexicographic order; stops early when `f`

@@ -13,10 +13,11 @@
 //! rows), where `P \ Q` for `Q = {q_1 <= d_1, …, q_r <= d_r}` is the union of the convex
 //! pieces `P ∩ {q_1 <= d_1, …, q_{k-1} <= d_{k-1}, q_k >= d_k}`, which meet only on faces.
 
+use super::linalg::{dot, norm};
 use super::ops::{chebyshev, irredundant};
 use super::planar::{interval, planar, Planar};
 use super::polygon::{area_of, split_line};
-use super::rows::{dot, norm, Rows, FEAS_TOL, PARALLEL_TOL};
+use super::rows::{Rows, FEAS_TOL, PARALLEL_TOL};
 use super::{Polytope, PolytopeError, Result};
 
 /// Largest dimension of the exact volume and centroid ([`Polytope::volume`], [`Polytope::centroid`]).

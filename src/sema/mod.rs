@@ -49,6 +49,7 @@ pub use expand::{parse_ltl, FormulaError};
 
 use crate::diagnostics::{suggest, Span};
 use crate::model::{AbstractionSettings, ControllerSettings, SpecBody};
+use crate::polytope::HalfSpace;
 use crate::syntax::ast::{self, Ident, Item};
 use eval::{Ctx, NameRef, Val};
 use expand::PatternDef;
@@ -66,13 +67,11 @@ fn did_you_mean(name: &str, cands: &[&str], fallback: &str) -> String {
 /// Names that LTL reserves as operators.
 const RESERVED: [&str; 9] = ["X", "F", "G", "U", "R", "W", "M", "true", "false"];
 
-/// One row `coeffs · v <= rhs`, with the span of the comparison it came from.
+/// One row `a · v <= b` as written, with the span of the comparison it came from.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Row {
-    /// Coefficients (over the state, or over the input for U).
-    pub coeffs: Vec<f64>,
-    /// Right-hand side.
-    pub rhs: f64,
+    /// The half-space (over the state, or over the input for U).
+    pub half: HalfSpace,
     /// The comparison it came from.
     pub span: Span,
 }

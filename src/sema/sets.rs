@@ -9,6 +9,7 @@
 use super::eval::{Ctx, NameRef, Space};
 use super::{did_you_mean, Analyzer, HRegion, Piece, Row, SemaError, Vars};
 use crate::diagnostics::Span;
+use crate::polytope::HalfSpace;
 use crate::syntax::ast::{self, Cmp, SetAtom};
 use std::collections::BTreeMap;
 
@@ -125,7 +126,10 @@ impl Analyzer {
                     });
                     continue;
                 }
-                rows.push(Row { coeffs, rhs, span });
+                rows.push(Row {
+                    half: HalfSpace::new(coeffs, rhs),
+                    span,
+                });
             }
         }
         rows

@@ -13,6 +13,7 @@ use super::eval::{Ctx, NameRef, Space};
 use super::{Analyzer, Global, HRegion, HSample, HSwitch, HSystem, Row, SemaError, Vars};
 use crate::diagnostics::Span;
 use crate::model::{AbstractionSettings, ControllerSettings};
+use crate::polytope::HalfSpace;
 use crate::syntax::ast::{self, SysItem};
 use std::collections::BTreeMap;
 
@@ -409,15 +410,13 @@ impl Analyzer {
             let mut up = vec![0.0; dim];
             up[i] = 1.0;
             rows.push(Row {
-                coeffs: up,
-                rhs: hi,
+                half: HalfSpace::new(up, hi),
                 span: iv.span,
             });
             let mut down = vec![0.0; dim];
             down[i] = -1.0;
             rows.push(Row {
-                coeffs: down,
-                rhs: -lo,
+                half: HalfSpace::new(down, -lo),
                 span: iv.span,
             });
         }

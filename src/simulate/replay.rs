@@ -489,6 +489,7 @@ mod tests {
     #![allow(clippy::unwrap_used, reason = "a test reports a failure by panicking")]
 
     use super::*;
+    use crate::polytope::HalfSpace;
 
     /// SplitMix64, for reproducible covers and points.
     struct Rng(u64);
@@ -507,23 +508,18 @@ mod tests {
     }
 
     /// The box `lo..hi`, with one more row `a·x <= b` when given.
-    fn cell(lo: &[f64], hi: &[f64], cut: Option<(Vec<f64>, f64)>) -> Polytope {
+    fn cell(lo: &[f64], hi: &[f64], cut: Option<HalfSpace>) -> Polytope {
         let n = lo.len();
-        let mut rows: Vec<(Vec<f64>, f64)> = Vec::new();
+        let mut rows: Vec<HalfSpace> = Vec::new();
         for k in 0..n {
             let mut e = vec![0.0; n];
             e[k] = 1.0;
-            rows.push((e.clone(), hi[k]));
+            rows.push(HalfSpace::new(e.clone(), hi[k]));
             e[k] = -1.0;
-            rows.push((e, -lo[k]));
+            rows.push(HalfSpace::new(e, -lo[k]));
         }
         rows.extend(cut);
-        let a = DMatrix::from_fn(rows.len(), n, |i, j| rows[i].0[j]);
-        Polytope::new(
-            a,
-            DVector::from_iterator(rows.len(), rows.iter().map(|r| r.1)),
-        )
-        .unwrap()
+        Polytope::from_rows(n, &rows).unwrap()
     }
 
     /// A grid of `k` cells per axis over `[-1, 1]^n` (coordinates rounded to 9 decimals, as
@@ -542,7 +538,7 @@ mod tests {
             let cut = (rng.below(4) == 0).then(|| {
                 let a: Vec<f64> = (0..n).map(|_| round(rng.unit() - 0.5)).collect();
                 let mid: f64 = (0..n).map(|j| a[j] * 0.5 * (lo[j] + hi[j])).sum();
-                (a, round(mid))
+                HalfSpace::new(a, round(mid))
             });
             polys.push(cell(&lo, &hi, cut));
             let Some(d) = (0..n).rev().find(|&d| at[d] + 1 < k) else {

@@ -12,8 +12,8 @@ use crate::abstraction::{Abstraction, Cell};
 use crate::model::System;
 use crate::polytope::polygon::{bbox_of, hull, minkowski, Polygon, P2, PLANAR_EPS};
 use crate::polytope::{
-    boxes_apart, lifted_transition_full_dim, pre_within_full_dim, AffineMap, BoxBounds, Polytope,
-    VPoly,
+    boxes_apart, lifted_transition_full_dim, pre_within_full_dim, AffineMap, BoxBounds, HalfSpace,
+    Polytope, VPoly,
 };
 use std::sync::Arc;
 
@@ -320,7 +320,7 @@ impl<'a> CellPaths<'a> {
     /// A class on the 2-D path, or by vertex clipping, boxes and LPs.
     fn general_class(&self, class: &mut InputClass, gi: usize, lifted: &Lifted) -> Result<()> {
         let (system, abs, cell, g) = (self.system, self.abs, self.cell, lifted.g);
-        let g_rows = self.uclip.as_ref().map(|_| rows_of(g));
+        let g_rows = self.uclip.as_ref().map(|_| g.half_spaces());
         for (i, e) in cell.exits.iter().enumerate() {
             let fast = match (&self.uclip, &g_rows) {
                 (Some(uc), Some(rows)) => uc.exit(i, rows)?,
@@ -543,44 +543,37 @@ impl UClip {
 
     /// Does grid cell `rows` meet label `i` in volume? `None`: they touch, or the label has
     /// no vertex form; ask the exact test.
-    fn label(&self, i: usize, rows: &[(Vec<f64>, f64)]) -> Result<Option<bool>> {
+    fn label(&self, i: usize, rows: &[HalfSpace]) -> Result<Option<bool>> {
         decide(self.labels.get(i).and_then(Option::as_ref), rows)
     }
 
     /// [`UClip::label`] for exit set `i` (no x-space test: touching exits do not count).
-    fn exit(&self, i: usize, rows: &[(Vec<f64>, f64)]) -> Result<Option<bool>> {
+    fn exit(&self, i: usize, rows: &[HalfSpace]) -> Result<Option<bool>> {
         decide(self.exits.get(i).and_then(Option::as_ref), rows)
     }
 }
 
 /// `Some(true)`: `v ∩ {rows}` is full-dimensional; `Some(false)`: even the rows widened by
 /// [`UCLIP_APART_REL`] leave it flat or empty; `None` otherwise, or without `v`.
-fn decide(v: Option<&VPoly>, rows: &[(Vec<f64>, f64)]) -> Result<Option<bool>> {
+fn decide(v: Option<&VPoly>, rows: &[HalfSpace]) -> Result<Option<bool>> {
     let Some(v) = v else { return Ok(None) };
     // V inside G (every vertex strictly inside every row): full-dimensional without a clip.
     let inside = v.vertices().iter().all(|p| {
         rows.iter()
-            .all(|(a, b)| a.iter().zip(p).map(|(x, y)| x * y).sum::<f64>() < *b)
+            .all(|h| h.a.iter().zip(p).map(|(x, y)| x * y).sum::<f64>() < h.b)
     });
     if inside || v.clip(rows)?.is_some() {
         return Ok(Some(true));
     }
     let margin = UCLIP_APART_REL * v.scale();
-    let wide: Vec<(Vec<f64>, f64)> = rows
+    let wide: Vec<HalfSpace> = rows
         .iter()
-        .map(|(a, b)| {
-            let norm = a.iter().map(|x| x * x).sum::<f64>().sqrt();
-            (a.clone(), b + margin * norm)
+        .map(|h| {
+            let norm = h.a.iter().map(|x| x * x).sum::<f64>().sqrt();
+            HalfSpace::new(h.a.clone(), h.b + margin * norm)
         })
         .collect();
     Ok(v.clip(&wide)?.is_none().then_some(false))
-}
-
-/// The rows `(a, b)` of a polytope.
-fn rows_of(p: &Polytope) -> Vec<(Vec<f64>, f64)> {
-    (0..p.n_rows())
-        .map(|r| ((0..p.dim()).map(|c| p.a()[(r, c)]).collect(), p.b()[r]))
-        .collect()
 }
 
 /// Gap, relative to the input grid's scale, by which the boxes of a grid cell and of a label
@@ -592,7 +585,11 @@ const SINGULAR_TOL: f64 = 1e-9;
 
 /// A convex polygon (vertices counter-clockwise) as an H-polytope.
 fn rows_polytope(p: &Polygon) -> Result<Polytope> {
-    let rows: Vec<(Vec<f64>, f64)> = p.rows().into_iter().map(|(a, b)| (a.to_vec(), b)).collect();
+    let rows: Vec<HalfSpace> = p
+        .rows()
+        .into_iter()
+        .map(|h| HalfSpace::new(h.a.to_vec(), h.b))
+        .collect();
     Ok(Polytope::from_rows(2, &rows)?)
 }
 

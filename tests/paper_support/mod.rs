@@ -11,7 +11,7 @@
 
 use nalgebra::{DMatrix, DVector};
 use pwac::model::{AbstractionSettings, ControllerSettings, Mode, Region, System};
-use pwac::polytope::{AffineMap, Polytope};
+use pwac::polytope::{AffineMap, HalfSpace, Polytope};
 
 fn bx(lo: [f64; 2], hi: [f64; 2]) -> Polytope {
     Polytope::from_box(&lo, &hi).expect("a box")
@@ -22,7 +22,7 @@ fn mode(name: &str, dom: Polytope, x: &Polytope, a: [f64; 4], b: [f64; 4], f: [f
     let mut rows = Vec::new();
     for p in [&dom, x] {
         for r in 0..p.n_rows() {
-            rows.push((vec![p.a()[(r, 0)], p.a()[(r, 1)]], p.b()[r]));
+            rows.push(HalfSpace::new(vec![p.a()[(r, 0)], p.a()[(r, 1)]], p.b()[r]));
         }
     }
     Mode {

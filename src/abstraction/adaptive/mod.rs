@@ -25,7 +25,7 @@ use super::build::{
 use super::names;
 use super::{Abstraction, Cell, CellChoice, Transition};
 use crate::model::System;
-use crate::polytope::{Norm, Polytope, SplitPolicy};
+use crate::polytope::{HalfSpace, Norm, Polytope, SplitPolicy};
 use rayon::prelude::*;
 use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
 use std::sync::OnceLock;
@@ -278,8 +278,11 @@ impl<'a, B: Backend> Adaptive<'a, B> {
                 let mid = 0.5 * (lo[i] + hi[i]);
                 let mut e = vec![0.0; lo.len()];
                 e[i] = 1.0;
-                let below = b.clip(&n.item.c, &[(e.clone(), mid)])?;
-                let above = b.clip(&n.item.c, &[(e.iter().map(|v| -v).collect(), -mid)])?;
+                let below = b.clip(&n.item.c, &[HalfSpace::new(e.clone(), mid)])?;
+                let above = b.clip(
+                    &n.item.c,
+                    &[HalfSpace::new(e.iter().map(|v| -v).collect(), -mid)],
+                )?;
                 Ok(below.into_iter().chain(above).collect())
             }
             (RefineOperator::Split, None) => b.split(&n.item.c, &SplitPolicy::Bisect),

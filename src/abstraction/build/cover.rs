@@ -49,7 +49,7 @@ pub(super) fn panes<B: Backend>(b: &B, sys: &System) -> GResult<Vec<(B::C, Vec<u
         let mut next = Vec::new();
         for (c, alts) in &out {
             for i in of(v) {
-                if let Some(p) = b.clip(c, &rows_of(&sys.modes[i].domain))? {
+                if let Some(p) = b.clip(c, &sys.modes[i].domain.half_spaces())? {
                     let mut a = alts.clone();
                     a.push(i);
                     next.push((p, a));
@@ -77,7 +77,7 @@ pub(in crate::abstraction) fn initial_cover<B: Backend>(
     }
     for region in &sys.regions {
         for piece in &region.pieces {
-            let rows = rows_of(piece);
+            let rows = piece.half_spaces();
             let mut next = Vec::with_capacity(cells.len());
             for (p, mode) in cells {
                 match b.clip(&p, &rows)? {
@@ -86,9 +86,9 @@ pub(in crate::abstraction) fn initial_cover<B: Backend>(
                     Some(inside) => {
                         next.push((inside, mode.clone()));
                         for k in 0..rows.len() {
-                            let mut cut: Vec<Row> = rows[..k].to_vec();
-                            let (a, c) = &rows[k];
-                            cut.push((a.iter().map(|v| -v).collect(), -c));
+                            let mut cut: Vec<HalfSpace> = rows[..k].to_vec();
+                            let HalfSpace { a, b: c } = &rows[k];
+                            cut.push(HalfSpace::new(a.iter().map(|v| -v).collect(), -c));
                             if let Some(q) = b.clip(&p, &cut)? {
                                 next.push((q, mode.clone()));
                             }

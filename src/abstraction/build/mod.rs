@@ -14,7 +14,7 @@ mod cover;
 mod pairs;
 mod remainder;
 
-use super::backend::{rows_of, Backend, GResult, Row};
+use super::backend::{Backend, GResult};
 use super::names;
 use super::planar::quant;
 use super::{
@@ -22,6 +22,7 @@ use super::{
     Transition,
 };
 use crate::model::System;
+use crate::polytope::HalfSpace;
 use crate::polytope::{self, Norm, Polytope, SplitPolicy};
 use crate::resources::{human_bytes, BYTES_PER_CELL, BYTES_PER_TRANSITION};
 use rayon::prelude::*;
@@ -565,13 +566,13 @@ fn common_refinement<B: Backend>(b: &B, it: &Item<B::C>, ps: &[Pair<B::C>]) -> G
     // Each piece with whether some value so far keeps it in X.
     let mut cur: Vec<(B::C, bool)> = vec![(it.c.clone(), false)];
     for (choice, mode) in it.choices() {
-        let mut parts: Vec<(Vec<Row>, bool)> = Vec::new();
+        let mut parts: Vec<(Vec<HalfSpace>, bool)> = Vec::new();
         for p in ps.iter().filter(|p| p.choice == choice) {
-            parts.push((rows_of(&b.polytope(&p.set)?), true));
+            parts.push((b.polytope(&p.set)?.half_spaces(), true));
         }
         if !b.inside_pre_x(mode, &it.c)? {
             for o in b.outside_pre_x(mode, &it.c)? {
-                parts.push((rows_of(&b.polytope(&o)?), false));
+                parts.push((b.polytope(&o)?.half_spaces(), false));
             }
         }
         let mut next = Vec::new();

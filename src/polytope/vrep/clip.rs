@@ -39,11 +39,11 @@ pub(super) fn with_scratch<R>(f: impl FnOnce(&mut Scratch) -> R) -> R {
 impl VPoly {
     /// `self ∩ {rows}` (rows in any scaling), `None` when not full-dimensional. Rows that no
     /// vertex violates are skipped without work; the others clip one at a time.
-    pub fn clip(&self, rows: &[(Vec<f64>, f64)]) -> Result<Option<VPoly>> {
+    pub fn clip(&self, rows: &[HalfSpace]) -> Result<Option<VPoly>> {
         let mut raw = Rows::with_capacity(self.dim(), rows.len());
-        for (a, b) in rows {
-            super::super::rows::same_dim(self.dim(), a.len())?;
-            raw.push(a, *b);
+        for h in rows {
+            super::super::rows::same_dim(self.dim(), h.a.len())?;
+            raw.push(&h.a, h.b);
         }
         let Ok(unit) = unit_rows(&raw, self.scale) else {
             return Ok(None);

@@ -23,9 +23,10 @@
 //! of the radius; the depth of the vertex centroid a lower one) and by one Chebyshev LP only
 //! when they straddle `tol`. All tolerances below are relative to the same `scale`.
 
+use super::linalg::{dot, inf_dist, inf_norm};
 use super::lp::{minimize, Lp};
-use super::rows::{binom, dot, for_each_subset, inf_dist, inf_norm, Rows};
-use super::{Polytope, PolytopeError, Result};
+use super::rows::{binom, for_each_subset, Rows};
+use super::{HalfSpace, Polytope, PolytopeError, Result};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -33,9 +34,9 @@ mod clip;
 mod dedup;
 mod facets;
 mod fulldim;
-mod linalg;
 mod points;
 mod project;
+mod steps;
 mod support;
 #[cfg(test)]
 mod tests;
@@ -45,10 +46,10 @@ mod volume;
 use clip::with_scratch;
 use dedup::{dedup_into, dedup_points};
 use facets::{facet_rows, slack_matrix, FacetScratch, FinishScratch};
-pub(crate) use linalg::affine_dim;
-pub use linalg::vrep_step_count;
-use linalg::{affine_dim_buf, flush_steps, rank_in_place, solve, solve_pivot, unit_rows};
 pub use points::Points;
+pub(crate) use steps::affine_dim;
+pub use steps::vrep_step_count;
+use steps::{affine_dim_buf, flush_steps, rank_in_place, solve, solve_pivot, unit_rows};
 use support::low_dim_hull;
 pub use union::union_volume;
 
@@ -121,10 +122,10 @@ impl VPoly {
         self.scale
     }
 
-    /// The facet rows `(a, b)` (unit normals).
-    pub fn facets(&self) -> Vec<(Vec<f64>, f64)> {
+    /// The facet rows (unit normals).
+    pub fn facets(&self) -> Vec<HalfSpace> {
         (0..self.rows.m())
-            .map(|i| (self.rows.row(i).to_vec(), self.rows.b[i]))
+            .map(|i| HalfSpace::new(self.rows.row(i).to_vec(), self.rows.b[i]))
             .collect()
     }
 

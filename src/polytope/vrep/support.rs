@@ -2,6 +2,7 @@
 //! lifted sets whose vertices are too many to enumerate, and the low-dimensional hulls it
 //! returns (also those of the vertex projection in `mod.rs`).
 
+use super::super::linalg::Orthonormal;
 use super::*;
 
 /// A support value beyond the current hull by more than this × scale adds a point to it
@@ -25,12 +26,8 @@ impl VPoly {
     /// point added, and no enumeration in the lifted space, whose vertices can be many (the
     /// product of a cell's and U's). `None` when the set is empty or its projection is not
     /// full-dimensional (the caller projects the H-form then).
-    pub fn project_by_support(
-        rows: &[(Vec<f64>, f64)],
-        k: usize,
-        scale: f64,
-    ) -> Result<Option<VPoly>> {
-        let Some(d) = rows.first().map(|(a, _)| a.len()) else {
+    pub fn project_by_support(rows: &[HalfSpace], k: usize, scale: f64) -> Result<Option<VPoly>> {
+        let Some(d) = rows.first().map(|h| h.a.len()) else {
             return Ok(None);
         };
         if !(1..=2).contains(&k) || k > d {
@@ -40,9 +37,9 @@ impl VPoly {
             });
         }
         let mut raw = Rows::new(d);
-        for (a, b) in rows {
-            crate::polytope::rows::same_dim(d, a.len())?;
-            raw.push(a, *b);
+        for h in rows {
+            crate::polytope::rows::same_dim(d, h.a.len())?;
+            raw.push(&h.a, h.b);
         }
         let Ok(r) = unit_rows(&raw, scale) else {
             return Ok(None);
@@ -86,13 +83,13 @@ impl VPoly {
         }
         // Every support value found, by its direction: a hull row with the direction of one
         // and an offset at least that value (within the tolerance) is confirmed without an LP.
-        let mut known: Vec<(Vec<f64>, f64)> = Vec::new();
+        let mut known: Vec<HalfSpace> = Vec::new();
         for j in 0..k {
             for sgn in [1.0, -1.0] {
                 let mut c = vec![0.0; k];
                 c[j] = sgn;
                 let h = pts[2 * j + usize::from(sgn < 0.0)][j] * sgn;
-                known.push((c, h));
+                known.push(HalfSpace::new(c, h));
             }
         }
         loop {
@@ -111,7 +108,7 @@ impl VPoly {
                 let (c, b) = (hull.rows.row(i), hull.rows.b[i]);
                 if known
                     .iter()
-                    .any(|(c2, h2)| inf_dist(c, c2) <= SUPPORT_DIR_TOL && *h2 <= b + tol)
+                    .any(|k| inf_dist(c, &k.a) <= SUPPORT_DIR_TOL && k.b <= b + tol)
                 {
                     continue;
                 }
@@ -119,7 +116,7 @@ impl VPoly {
                     return Ok(None);
                 };
                 let h = dot(c, &p);
-                known.push((c.to_vec(), h));
+                known.push(HalfSpace::new(c.to_vec(), h));
                 if h - b > tol {
                     pts.push(p);
                     added = true;
@@ -273,31 +270,16 @@ pub(super) fn low_dim_hull(pts: &Points, k: usize, s: f64) -> Result<Option<VPol
 /// A unit vector orthogonal to the affine hull of some points of `R^k` (of dimension < k).
 fn complement_direction(pts: &[Vec<f64>], k: usize) -> Vec<f64> {
     // Gram–Schmidt on the differences, then on the unit vectors
-    let mut basis: Vec<Vec<f64>> = Vec::new();
-    let push = |v: &[f64], basis: &mut Vec<Vec<f64>>| {
-        let mut d = v.to_vec();
-        for e in basis.iter() {
-            let c = dot(&d, e);
-            d.iter_mut().zip(e).for_each(|(x, y)| *x -= c * y);
-        }
-        let l = dot(&d, &d).sqrt();
-        if l > AFFINE_RANK_TOL * inf_norm(v).max(f64::MIN_POSITIVE) {
-            d.iter_mut().for_each(|x| *x /= l);
-            basis.push(d);
-            true
-        } else {
-            false
-        }
-    };
+    let mut basis = Orthonormal::new(AFFINE_RANK_TOL);
     for p in &pts[1..] {
         let d: Vec<f64> = p.iter().zip(&pts[0]).map(|(a, b)| a - b).collect();
-        push(&d, &mut basis);
+        basis.push(&d);
     }
     for j in 0..k {
         let mut e = vec![0.0; k];
         e[j] = 1.0;
         // the first unit vector independent of the hull's directions, made orthogonal
-        if push(&e, &mut basis) {
+        if basis.push(&e) {
             // `push` returned true: the vector is on the stack.
             if let Some(v) = basis.pop() {
                 return v;

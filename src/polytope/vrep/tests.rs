@@ -26,20 +26,25 @@ fn a_clip_through_a_corner_and_a_sliver() {
     // not full-dimensional; a clip through a vertex that keeps only the vertex is empty.
     let c = cube(3);
     let h = c
-        .clip(&[(vec![1.0, 1.0, 1.0], 0.0)])
+        .clip(&[HalfSpace::new(vec![1.0, 1.0, 1.0], 0.0)])
         .expect("clips")
         .expect("half");
     assert!((h.volume() - 4.0).abs() < 1e-9);
     assert_eq!(h.facets().len(), 7);
     let sliver = c
-        .clip(&[(vec![1.0, 0.0, 0.0], -1.0 + 1e-9)])
+        .clip(&[HalfSpace::new(vec![1.0, 0.0, 0.0], -1.0 + 1e-9)])
         .expect("clips");
     assert!(sliver.is_none());
-    let corner = c.clip(&[(vec![1.0, 1.0, 1.0], -3.0)]).expect("clips");
+    let corner = c
+        .clip(&[HalfSpace::new(vec![1.0, 1.0, 1.0], -3.0)])
+        .expect("clips");
     assert!(corner.is_none());
     // the duplicate of a facet, and -0.0 right-hand sides, change nothing
     let same = c
-        .clip(&[(vec![1.0, 0.0, 0.0], 1.0), (vec![-0.0, 0.0, -1.0], 1.0)])
+        .clip(&[
+            HalfSpace::new(vec![1.0, 0.0, 0.0], 1.0),
+            HalfSpace::new(vec![-0.0, 0.0, -1.0], 1.0),
+        ])
         .expect("clips")
         .expect("full");
     assert_eq!(same.vertices().len(), 8);
@@ -54,7 +59,7 @@ fn projection_of_a_simplex_prism() {
             &[2.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 2.0],
             &[0.5, 0.5, 0.5],
         )
-        .clip(&[(vec![1.0, 1.0, 1.0], 1.5)])
+        .clip(&[HalfSpace::new(vec![1.0, 1.0, 1.0], 1.5)])
         .expect("clips")
         .expect("full");
     let q = p.project(2).expect("projects").expect("full");
@@ -68,9 +73,9 @@ fn support_lps_and_the_vertex_projection_agree() {
     // a slanted 4-D set projected to 1 and 2 coordinates both ways
     let p = cube(4)
         .clip(&[
-            (vec![1.0, 1.0, 1.0, 1.0], 1.5),
-            (vec![-0.5, 1.0, 0.0, 2.0], 1.0),
-            (vec![0.3, -1.0, 0.7, -1.0], 0.8),
+            HalfSpace::new(vec![1.0, 1.0, 1.0, 1.0], 1.5),
+            HalfSpace::new(vec![-0.5, 1.0, 0.0, 2.0], 1.0),
+            HalfSpace::new(vec![0.3, -1.0, 0.7, -1.0], 0.8),
         ])
         .expect("clips")
         .expect("full");
@@ -99,13 +104,13 @@ fn support_lps_and_the_vertex_projection_agree() {
     }
     // a flat projection: None
     let flat = [
-        (vec![1.0, 0.0, 0.0], 1.0),
-        (vec![-1.0, 0.0, 0.0], 1.0),
-        (vec![0.0, 1.0, 0.0], 1.0),
-        (vec![0.0, -1.0, 0.0], 1.0),
-        (vec![1.0, -1.0, 1.0], 0.0),
-        (vec![-1.0, 1.0, 1.0], 0.0),
-        (vec![0.0, 0.0, -1.0], 0.0),
+        HalfSpace::new(vec![1.0, 0.0, 0.0], 1.0),
+        HalfSpace::new(vec![-1.0, 0.0, 0.0], 1.0),
+        HalfSpace::new(vec![0.0, 1.0, 0.0], 1.0),
+        HalfSpace::new(vec![0.0, -1.0, 0.0], 1.0),
+        HalfSpace::new(vec![1.0, -1.0, 1.0], 0.0),
+        HalfSpace::new(vec![-1.0, 1.0, 1.0], 0.0),
+        HalfSpace::new(vec![0.0, 0.0, -1.0], 0.0),
     ];
     // x3 = 0 and x1 = x2: the projection onto (x1, x2) is a segment
     let r = VPoly::project_by_support(&flat, 2, 1.0).expect("projects");
@@ -117,7 +122,7 @@ fn support_lps_and_the_vertex_projection_agree() {
 fn excess(p: &VPoly, q: &VPoly) -> f64 {
     p.vertices()
         .iter()
-        .flat_map(|v| q.facets().into_iter().map(move |(a, b)| dot(&a, v) - b))
+        .flat_map(|v| q.facets().into_iter().map(move |h| dot(&h.a, v) - h.b))
         .fold(0.0, f64::max)
 }
 
@@ -137,13 +142,13 @@ fn projections_by_support_lps_agree_with_the_lifted_vertices() {
     for case in 0..240 {
         let k = 1 + case % 2;
         let d = k + 1 + (case / 2) % 4;
-        let mut rows: Vec<(Vec<f64>, f64)> = Vec::new();
+        let mut rows: Vec<HalfSpace> = Vec::new();
         for j in 0..d {
             let half = 0.2 + r();
             for sgn in [1.0, -1.0] {
                 let mut a = vec![0.0; d];
                 a[j] = sgn;
-                rows.push((a, half));
+                rows.push(HalfSpace::new(a, half));
             }
         }
         let kind = case % 6;
@@ -164,7 +169,7 @@ fn projections_by_support_lps_agree_with_the_lifted_vertices() {
                 }
                 _ => {}
             }
-            rows.push((a, r() * 0.5));
+            rows.push(HalfSpace::new(a, r() * 0.5));
         }
         if kind == 5 {
             // thin and slanted: |u_1 - 0.7 u_k - c · x| <= 1e-4
@@ -174,8 +179,8 @@ fn projections_by_support_lps_agree_with_the_lifted_vertices() {
                 a[1] = -0.7;
             }
             let neg: Vec<f64> = a.iter().map(|v| -v).collect();
-            rows.push((a, 1e-4));
-            rows.push((neg, 1e-4));
+            rows.push(HalfSpace::new(a, 1e-4));
+            rows.push(HalfSpace::new(neg, 1e-4));
         }
         let by_lps = VPoly::project_by_support(&rows, k, 1.0).expect("projects");
         let p = Polytope::from_rows(d, &rows).expect("rows");
@@ -211,16 +216,16 @@ fn a_clip_in_a_product_projects_back() {
     // The same clips on a 7-D cube and on its product with a 3-D cube: projecting the
     // product back must give the same polytope.
     let rows = [
-        (vec![1.0, 1.0, 1.0, 0.5, 0.0, 0.0, 0.0], 1.0),
-        (vec![-1.0, 0.3, 0.0, 0.0, 0.2, 0.0, 1.0], 0.5),
+        HalfSpace::new(vec![1.0, 1.0, 1.0, 0.5, 0.0, 0.0, 0.0], 1.0),
+        HalfSpace::new(vec![-1.0, 0.3, 0.0, 0.0, 0.2, 0.0, 1.0], 0.5),
     ];
     let small = cube(7).clip(&rows).expect("clips").expect("full");
-    let lifted_rows: Vec<(Vec<f64>, f64)> = rows
+    let lifted_rows: Vec<HalfSpace> = rows
         .iter()
-        .map(|(a, b)| {
-            let mut a = a.clone();
+        .map(|h| {
+            let mut a = h.a.clone();
             a.extend([0.0; 3]);
-            (a, *b)
+            HalfSpace::new(a, h.b)
         })
         .collect();
     let big = cube(7)
@@ -253,8 +258,8 @@ fn hulls_of_projected_vertices_agree_with_elimination() {
     let mut checked = 0;
     for n in 3..=5usize {
         for _ in 0..40 {
-            let rows: Vec<(Vec<f64>, f64)> = (0..1 + (r() * 4.0) as usize)
-                .map(|_| ((0..n).map(|_| r() * 2.0 - 1.0).collect(), r() * 1.5 - 0.3))
+            let rows: Vec<HalfSpace> = (0..1 + (r() * 4.0) as usize)
+                .map(|_| HalfSpace::new((0..n).map(|_| r() * 2.0 - 1.0).collect(), r() * 1.5 - 0.3))
                 .collect();
             let Some(p) = cube(n).clip(&rows).expect("clips") else {
                 continue;
@@ -295,10 +300,10 @@ fn hulls_of_projected_vertices_agree_with_elimination() {
     let lifted = u
         .product(&x)
         .clip(&[
-            (vec![0.1, 0.0, 0.8, 0.0], 1.5),
-            (vec![0.0, 0.2, 0.2, 0.2], 0.7),
-            (vec![-0.1, 0.0, -0.8, 0.0], -0.5),
-            (vec![0.0, -0.2, -0.2, -0.2], 0.0),
+            HalfSpace::new(vec![0.1, 0.0, 0.8, 0.0], 1.5),
+            HalfSpace::new(vec![0.0, 0.2, 0.2, 0.2], 0.7),
+            HalfSpace::new(vec![-0.1, 0.0, -0.8, 0.0], -0.5),
+            HalfSpace::new(vec![0.0, -0.2, -0.2, -0.2], 0.0),
         ])
         .expect("clips")
         .expect("full");
@@ -320,7 +325,7 @@ fn clips_agree_with_enumerating_every_subset_of_rows() {
     let mut checked = 0;
     for n in 2..=5usize {
         for _ in 0..60 {
-            let mut rows: Vec<(Vec<f64>, f64)> = Vec::new();
+            let mut rows: Vec<HalfSpace> = Vec::new();
             for _ in 0..1 + (r() * 5.0) as usize {
                 let a: Vec<f64> = (0..n).map(|_| r() * 2.0 - 1.0).collect();
                 let b = match (r() * 4.0) as usize {
@@ -328,13 +333,13 @@ fn clips_agree_with_enumerating_every_subset_of_rows() {
                     0 => a.iter().map(|v| v.abs()).sum::<f64>() * (2.0 * r() - 1.0).signum(),
                     _ => r() * 1.5 - 0.5,
                 };
-                rows.push((a, b));
+                rows.push(HalfSpace::new(a, b));
             }
             if r() < 0.3 {
                 // a facet of the cube again
                 let mut a = vec![0.0; n];
                 a[0] = 1.0;
-                rows.push((a, 1.0));
+                rows.push(HalfSpace::new(a, 1.0));
             }
             let walked = cube(n).clip(&rows).expect("clips");
             let mut all = rows.clone();
@@ -342,7 +347,7 @@ fn clips_agree_with_enumerating_every_subset_of_rows() {
                 for sgn in [1.0, -1.0] {
                     let mut a = vec![0.0; n];
                     a[k] = sgn;
-                    all.push((a, 1.0));
+                    all.push(HalfSpace::new(a, 1.0));
                 }
             }
             let p = Polytope::from_rows(n, &all).expect("rows");

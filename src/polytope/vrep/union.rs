@@ -33,12 +33,12 @@ pub fn union_volume(polys: &[VPoly]) -> Result<f64> {
 /// Full-dimensional pieces of `p \ q`, disjoint up to measure zero.
 fn difference(p: &VPoly, q: &VPoly, out: &mut Vec<VPoly>) -> Result<()> {
     let mut cur = p.clone();
-    for (a, b) in q.facets() {
+    for HalfSpace { a, b } in q.facets() {
         let neg: Vec<f64> = a.iter().map(|v| -v).collect();
-        if let Some(piece) = cur.clip(&[(neg, -b)])? {
+        if let Some(piece) = cur.clip(&[HalfSpace::new(neg, -b)])? {
             out.push(piece);
         }
-        match cur.clip(&[(a, b)])? {
+        match cur.clip(&[HalfSpace::new(a, b)])? {
             Some(c) => cur = c,
             None => return Ok(()),
         }

@@ -1,5 +1,6 @@
 //! The exact volume of a [`VPoly`] by its face lattice.
 
+use super::super::linalg::Orthonormal;
 use super::*;
 
 impl VPoly {
@@ -82,31 +83,17 @@ pub(super) fn face_volume(
     vol
 }
 
-/// Distance from `p` to the affine hull of some points (Gram–Schmidt on their differences).
+/// Distance from `p` to the affine hull of some points (the kernel's Gram–Schmidt on their
+/// differences).
 pub(super) fn dist_to_affine<'a>(p: &[f64], pts: impl Iterator<Item = &'a [f64]>) -> f64 {
     let pts: Vec<&[f64]> = pts.collect();
     let o = pts[0];
-    let mut basis: Vec<Vec<f64>> = Vec::new();
+    let mut basis = Orthonormal::new(AFFINE_RANK_TOL);
     for q in &pts[1..] {
-        let mut d: Vec<f64> = q.iter().zip(o).map(|(a, b)| a - b).collect();
-        for e in &basis {
-            let c = dot(&d, e);
-            d.iter_mut().zip(e).for_each(|(x, y)| *x -= c * y);
-        }
-        let l = dot(&d, &d).sqrt();
-        let scale = q
-            .iter()
-            .zip(o)
-            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-        if l > AFFINE_RANK_TOL * scale.max(f64::MIN_POSITIVE) {
-            d.iter_mut().for_each(|x| *x /= l);
-            basis.push(d);
-        }
+        let d: Vec<f64> = q.iter().zip(o).map(|(a, b)| a - b).collect();
+        basis.push(&d);
     }
     let mut r: Vec<f64> = p.iter().zip(o).map(|(a, b)| a - b).collect();
-    for e in &basis {
-        let c = dot(&r, e);
-        r.iter_mut().zip(e).for_each(|(x, y)| *x -= c * y);
-    }
+    basis.residual(&mut r);
     dot(&r, &r).sqrt()
 }
