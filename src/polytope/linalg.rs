@@ -26,7 +26,8 @@ use nalgebra::DMatrix;
 /// so the pivots are sines of angles between constraint normals).
 pub const SING_TOL: f64 = 1e-11;
 
-/// The largest residual `‖A A⁻¹ − I‖_max` for which [`checked_inverse`] trusts an inverse.
+/// The largest residual `‖A A⁻¹ − I‖_max` for which the dense inverse (`checked_inverse`) is
+/// trusted.
 pub const INVERSE_RESIDUAL_TOL: f64 = 1e-9;
 
 /// `Σ x_i y_i`.
