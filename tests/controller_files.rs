@@ -13,6 +13,7 @@
 )]
 
 use crate::closed_loop_support;
+use crate::fixture_support;
 
 use closed_loop_support::{letter_of, Rng};
 use nalgebra::DVector;
@@ -211,15 +212,16 @@ fn every_written_controller_replays_from_winning_starts() {
     let dir = scratch("controller_files_replay");
     let mut files: Vec<(Program, PathBuf)> = Vec::new();
     let mut compiled = |file: &str, sub: &str, flags: &[&str]| {
-        let out = dir.join(sub);
-        compile(&example(file), &out, flags);
+        // The examples as compile writes them by default: the run's shared fixtures.
+        let out = if flags.is_empty() {
+            fixture_support::example_json(file).dir
+        } else {
+            let out = dir.join(sub);
+            compile(&example(file), &out, flags);
+            out
+        };
         let program = pwac::lower::compile_file(&example(file)).unwrap().0;
-        let mut cs: Vec<PathBuf> = std::fs::read_dir(&out)
-            .unwrap()
-            .map(|e| e.unwrap().path())
-            .filter(|p| p.to_string_lossy().ends_with(".controller.json"))
-            .collect();
-        cs.sort();
+        let cs = fixture_support::files_ending(&out, ".controller.json");
         assert!(!cs.is_empty(), "{file}: no controller written");
         for c in cs {
             files.push((program.clone(), c));
@@ -265,8 +267,7 @@ fn every_written_controller_replays_from_winning_starts() {
 /// It once stopped with "the controller's `order` is not a whole number".
 #[test]
 fn simulate_replays_the_rovers_refined_controller() {
-    let dir = scratch("controller_files_rover");
-    compile(&example("rover_dock.pwa"), &dir, &[]);
+    let dir = fixture_support::example_json("rover_dock.pwa").dir;
     let cpath = dir.join("rover.park.controller.json");
     assert!(read(&cpath)["order"].is_null(), "the cover is refined");
     let out = pwac()
@@ -459,8 +460,7 @@ fn outputs_only_of_runs_that_succeed() {
 /// starts in a winning cell.
 #[test]
 fn simulate_builds_what_compile_builds() {
-    let dir = scratch("controller_files_driver");
-    compile(&example("rover_dock.pwa"), &dir, &[]);
+    let dir = fixture_support::example_json("rover_dock.pwa").dir;
     let c = read(&dir.join("rover.park.controller.json"));
     let want = format!("coverage {:.2} %", c["coverage_percent"].as_f64().unwrap());
     for from in ["0.5, 7.5", "auto"] {

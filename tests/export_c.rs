@@ -16,6 +16,7 @@
 )]
 
 use crate::closed_loop_support;
+use crate::fixture_support;
 
 use closed_loop_support::{replay_starts, scratch, Rng};
 use pwac::document::ControllerDoc;
@@ -24,7 +25,6 @@ use pwac::simulate::{self, Replay, REPLAY_TOL};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::time::Instant;
 
 /// Closed-loop runs per controller.
 const RUNS: usize = 1_000;
@@ -410,32 +410,17 @@ fn exported_c_chooses_the_inputs_of_simulate() {
             continue;
         }
         let name = file.file_stem().unwrap().to_string_lossy().to_string();
-        let out = root.join(&name);
-        let start = Instant::now();
-        let o = pwac()
-            .arg("compile")
-            .arg(file)
-            .args(["--emit", "json", "--out-dir"])
-            .arg(&out)
-            .output()
-            .unwrap();
-        assert!(
-            o.status.success(),
-            "compile {name}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
-        let secs = start.elapsed().as_secs_f64();
+        // As compile writes it by default: the run's shared fixture.
+        let fixture_support::Compiled {
+            dir: out,
+            seconds: secs,
+        } = fixture_support::example_json(&format!("{name}.pwa"));
         if secs > COMPILE_LIMIT_S {
             println!("note: {name} skipped, its compile took {secs:.0} s");
             continue;
         }
         let program = pwac::lower::compile_file(file).unwrap().0;
-        let mut cs: Vec<PathBuf> = std::fs::read_dir(&out)
-            .unwrap()
-            .map(|e| e.unwrap().path())
-            .filter(|p| p.to_string_lossy().ends_with(".controller.json"))
-            .collect();
-        cs.sort();
+        let cs = fixture_support::files_ending(&out, ".controller.json");
         for (i, c) in cs.iter().enumerate() {
             let stem = c
                 .file_name()

@@ -13,6 +13,7 @@
 mod closed_loop_support;
 mod corpus_support;
 mod day_support;
+mod fixture_support;
 mod ltl_support;
 mod paper_support;
 mod sampling_support;

@@ -9,6 +9,7 @@
     reason = "a test reports a failure by panicking"
 )]
 
+use crate::fixture_support;
 use crate::schema_support;
 
 use schema_support::validate;
@@ -184,18 +185,27 @@ fn every_emitted_json_file_validates_against_its_schema() {
     ));
     let mut seen: BTreeMap<String, std::collections::BTreeSet<String>> = BTreeMap::new();
     for (i, (file, extra)) in runs.iter().enumerate() {
-        let out = tmp(&format!("schema{i}"));
         let f = file.to_str().expect("path");
-        let d = out.to_str().expect("path");
-        let mut args = vec!["compile", f, "--emit", "json", "--out-dir", d];
-        args.extend(extra.iter());
-        let o = pwac(&args);
-        assert_eq!(
-            o.status.code(),
-            Some(0),
-            "{f}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
+        // An example as compile writes it by default is the run's shared fixture.
+        let shared = (extra.is_empty() && file.parent() == Some(&root().join("examples")))
+            .then(|| fixture_support::example_json(&file.file_name().unwrap().to_string_lossy()));
+        let out = match &shared {
+            Some(c) => c.dir.clone(),
+            None => {
+                let out = tmp(&format!("schema{i}"));
+                let d = out.to_str().expect("path");
+                let mut args = vec!["compile", f, "--emit", "json", "--out-dir", d];
+                args.extend(extra.iter());
+                let o = pwac(&args);
+                assert_eq!(
+                    o.status.code(),
+                    Some(0),
+                    "{f}: {}",
+                    String::from_utf8_lossy(&o.stderr)
+                );
+                out
+            }
+        };
         let prog = pwac::lower::compile_file(file).expect("compiles").0;
         expected += prog.systems.len() + 2 * prog.specs.len();
         for (name, (bytes, _)) in snapshot(&out) {
@@ -221,7 +231,9 @@ fn every_emitted_json_file_validates_against_its_schema() {
             );
             *validated.entry(format).or_default() += 1;
         }
-        let _ = std::fs::remove_dir_all(&out);
+        if shared.is_none() {
+            let _ = std::fs::remove_dir_all(&out);
+        }
     }
     // Every example is among them.
     let examples = runs
