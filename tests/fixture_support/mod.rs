@@ -7,12 +7,6 @@
 //! or on timing, `abstraction_threads`), and it was a large share of CI's test time. A fixture
 //! directory is made by the first test that asks for it, while the others that ask wait; the
 //! tests only read it (one that writes copies it first, [`copy_of`]).
-#![allow(
-    clippy::unwrap_used,
-    clippy::expect_used,
-    clippy::panic,
-    reason = "a test reports a failure by panicking"
-)]
 #![allow(dead_code)]
 
 use std::collections::HashMap;
