@@ -11,7 +11,6 @@ use crate::diagnostics::render_plain;
 use crate::document::{BuildDoc, Num, RefineDoc, SettingsDoc};
 use crate::ltl::{Automaton, LtlError};
 use crate::model::{RefineOperator, Semantics, Spec, SpecBody, System};
-use crate::polytope::SplitPolicy;
 use crate::refine::{RefineOptions, Task};
 use crate::resources::{
     default_max_memory, human_bytes, BYTES_PER_CLASS_ENTRY, BYTES_PER_PRODUCT_STATE,
@@ -51,42 +50,13 @@ pub struct Overrides {
     pub no_refine_inputs: bool,
 }
 
-/// The resolved abstraction settings of one system.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AbstractionPlan {
-    /// Which order to build.
-    pub target: OrderTarget,
-    /// The split policy.
-    pub split: SplitPolicy,
-    /// The state bound.
-    pub max_states: usize,
-    /// The transition bound (per order).
-    pub max_transitions: usize,
-    /// The memory budget in bytes.
-    pub max_memory: usize,
-}
-
-impl AbstractionPlan {
-    /// The build options of the plan, without progress callbacks.
-    pub fn build_options<'a>(&self) -> BuildOptions<'a> {
-        BuildOptions {
-            target: self.target,
-            split: self.split,
-            max_states: self.max_states,
-            max_transitions: self.max_transitions,
-            max_memory: self.max_memory,
-            progress: None,
-            order_done: None,
-        }
-    }
-}
-
 /// Resolves the order (or precision), the split and the state, transition and memory bounds
 /// of a system: `--order` / `--precision`, then the file's `order` / `precision`, then
 /// [`settings::DEFAULT_ORDER`]; `--max-states`, then `max_states`, then
 /// [`settings::DEFAULT_MAX_STATES`]; the transitions likewise; `--max-memory`, then
-/// [`default_max_memory`].
-pub fn plan(o: &Overrides, sys: &System) -> AbstractionPlan {
+/// [`default_max_memory`]. The options carry no progress callbacks; the command line adds
+/// its own (`BuildOptions { progress, ..plan }`).
+pub fn plan(o: &Overrides, sys: &System) -> BuildOptions<'static> {
     let file = &sys.abstraction;
     let target = match (o.order, o.precision, file.order, file.precision) {
         (Some(m), _, _, _) => OrderTarget::Order(m),
@@ -95,7 +65,7 @@ pub fn plan(o: &Overrides, sys: &System) -> AbstractionPlan {
         (None, None, None, Some(e)) => OrderTarget::Precision(e),
         (None, None, None, None) => OrderTarget::Order(settings::DEFAULT_ORDER),
     };
-    AbstractionPlan {
+    BuildOptions {
         target,
         split: file.split,
         max_states: resolve(o.max_states, file.max_states, settings::DEFAULT_MAX_STATES),
@@ -105,6 +75,8 @@ pub fn plan(o: &Overrides, sys: &System) -> AbstractionPlan {
             settings::DEFAULT_MAX_TRANSITIONS,
         ),
         max_memory: o.max_memory.unwrap_or_else(default_max_memory),
+        progress: None,
+        order_done: None,
     }
 }
 
@@ -130,7 +102,7 @@ pub fn state_budget(o: &Overrides, sys: &System) -> usize {
 pub fn refine_options<'a>(
     o: &Overrides,
     sys: &System,
-    plan: &AbstractionPlan,
+    plan: &BuildOptions<'_>,
 ) -> RefineOptions<'a> {
     let file = &sys.abstraction;
     RefineOptions {

@@ -10,9 +10,9 @@
 //! 2. the values as written, unresolved: `model::AbstractionSettings` and
 //!    `model::ControllerSettings` for the file, `pipeline::Overrides` for the flags;
 //! 3. the resolved per-phase configurations, each decided once in `pipeline` (a flag, then the
-//!    file, then the default here, [`resolve`]): `pipeline::AbstractionPlan` (and the
-//!    abstraction's `BuildOptions`) for the abstraction, `refine::RefineOptions` for
-//!    refinement, `pipeline::SpecChoice` for the synthesis of a spec.
+//!    file, then the default here, [`resolve`]): `abstraction::BuildOptions` (from
+//!    `pipeline::plan`) for the abstraction, `refine::RefineOptions` for refinement,
+//!    `pipeline::SpecChoice` for the synthesis of a spec.
 //!
 //! A new setting is an entry here, in [`TABLE`], then one line in each of the three layers
 //! (ARCHITECTURE.md, "A new setting").

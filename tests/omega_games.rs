@@ -394,7 +394,7 @@ fn run_many(spec: &str, runs: usize, steps: usize) -> Runs {
         .find(|s| s.name == spec)
         .expect("the spec");
     let plan = pipeline::plan(&Overrides::default(), sys);
-    let abs = pwac::abstraction::build(sys, &plan.build_options()).expect("A_0");
+    let abs = pwac::abstraction::build(sys, &plan).expect("A_0");
     let grid = pipeline::choose(&Overrides::default(), sys, spec).grid;
     let (c, _) = pipeline::synthesize_spec(sys, &abs, spec, Semantics::Game, grid).expect("game");
     assert!(c.realizable, "{}", spec.name);

@@ -77,8 +77,7 @@ fn valve(pu: f64, su: f64, order: usize) -> String {
 fn built(src: &str) -> (pwac::model::Program, Abstraction) {
     let p = model(src);
     let sys = &p.systems[0];
-    let abs = pwac::abstraction::build(sys, &plan(&Overrides::default(), sys).build_options())
-        .expect("builds");
+    let abs = pwac::abstraction::build(sys, &plan(&Overrides::default(), sys)).expect("builds");
     (p, abs)
 }
 

@@ -40,7 +40,7 @@ fn solved<'a>(p: &'a Program, spec: &str) -> (&'a System, &'a Spec, Abstraction,
     let spec = p.specs.iter().find(|s| s.name == spec).unwrap();
     let sys = p.systems.iter().find(|s| s.name == spec.system).unwrap();
     let o = Overrides::default();
-    let abs = abstraction::build(sys, &pipeline::plan(&o, sys).build_options()).unwrap();
+    let abs = abstraction::build(sys, &pipeline::plan(&o, sys)).unwrap();
     let choice = pipeline::choose(&o, sys, spec);
     let (c, _) = pipeline::synthesize_spec(sys, &abs, spec, choice.semantics, choice.grid).unwrap();
     (sys, spec, abs, c)

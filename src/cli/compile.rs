@@ -20,13 +20,13 @@ use super::summary::{print_controllers, print_head, print_remainder};
 use super::{
     CompileArgs, EmitFormat, EXIT_INPUT, EXIT_OK, EXIT_UNREALIZABLE, EXIT_USAGE, MAX_GRID_CLASSES,
 };
-use crate::abstraction::Abstraction;
+use crate::abstraction::{Abstraction, BuildOptions};
 use crate::diagnostics::render_plain;
 use crate::emit::abstraction::AbstractionEmitOptions;
 use crate::emit::controller::{spec_formula, written_formula, Provenance};
 use crate::emit::files::{Contents, Format, Subject};
 use crate::model::{Program, Semantics, Spec, System};
-use crate::pipeline::{self, grid_class_count, AbstractionPlan, ClassCache, SolveError};
+use crate::pipeline::{self, grid_class_count, ClassCache, SolveError};
 use crate::resources::human_bytes;
 use crate::synthesis::{Controller, SynthesisError};
 use std::path::{Path, PathBuf};
@@ -433,7 +433,7 @@ impl StageError {
 fn synthesis_stage(
     args: &CompileArgs,
     sys: &System,
-    plan: &AbstractionPlan,
+    plan: &BuildOptions<'_>,
     abs: &Abstraction,
     specs: &[&Spec],
     solved: Option<&[Controller]>,
@@ -597,7 +597,7 @@ fn load(args: &CompileArgs) -> Result<(Program, String), i32> {
 fn write_abstraction(
     args: &CompileArgs,
     sys: &System,
-    plan: &AbstractionPlan,
+    plan: &BuildOptions<'_>,
     abs: &Abstraction,
     sink: &Sink,
     written: &mut Written,

@@ -2,9 +2,8 @@
 //! `progress:` lines otherwise (CI logs).
 
 use super::summary::order_row;
-use crate::abstraction::{self, Abstraction, OrderStats};
+use crate::abstraction::{self, Abstraction, BuildOptions, OrderStats};
 use crate::model::System;
-use crate::pipeline::AbstractionPlan;
 use std::io::IsTerminal;
 
 /// Progress of the synthesis and writing stage on stderr: a spinner on a terminal, plain
@@ -41,7 +40,7 @@ impl Progress {
 /// order and every few seconds otherwise) and each order's row on stdout as it is done.
 pub fn build_abstraction(
     sys: &System,
-    plan: &AbstractionPlan,
+    plan: &BuildOptions<'_>,
 ) -> Result<Abstraction, abstraction::AbstractionError> {
     let tty = std::io::stderr().is_terminal();
     let bar = if tty {
@@ -82,7 +81,7 @@ pub fn build_abstraction(
     let opts = abstraction::BuildOptions {
         progress: Some(&progress),
         order_done: Some(&row),
-        ..plan.build_options()
+        ..*plan
     };
     let out = abstraction::build(sys, &opts);
     if let Some(pb) = &bar {

@@ -5,14 +5,14 @@
 
 use super::CompileArgs;
 use crate::model::{RefineOperator, Spec, System};
-use crate::pipeline::{self, AbstractionPlan, SolveError};
+use crate::pipeline::{self, SolveError};
 use crate::refine::{self, RefineError, RefineOptions, Refined};
 
 /// Runs the rounds, printing the head and each round's row on stdout.
 pub fn run(
     args: &CompileArgs,
     sys: &System,
-    plan: &AbstractionPlan,
+    plan: &crate::abstraction::BuildOptions<'_>,
     specs: &[&Spec],
 ) -> Result<Refined, RefineStageError> {
     let overrides = args.overrides();

@@ -465,7 +465,7 @@ fn replay_for(
     let (abs, solved) = if pipeline::refine_wanted(&overrides, sys) {
         refined(program, sys, spec, &overrides, &plan, name, source)?
     } else {
-        let abs = crate::abstraction::build(sys, &plan.build_options()).map_err(|e| {
+        let abs = crate::abstraction::build(sys, &plan).map_err(|e| {
             eprint!("{}", render_plain(&e, name, source));
             EXIT_INPUT
         })?;
@@ -513,7 +513,7 @@ fn refined(
     sys: &System,
     spec: &Spec,
     overrides: &Overrides,
-    plan: &pipeline::AbstractionPlan,
+    plan: &crate::abstraction::BuildOptions<'_>,
     name: &str,
     source: &str,
 ) -> Result<

@@ -3,9 +3,8 @@
 //! controller with, for unrealizable specs, what to try.
 
 use super::compile::SpecReport;
-use crate::abstraction::{Abstraction, OrderStats, OrderTarget};
+use crate::abstraction::{Abstraction, BuildOptions, OrderStats, OrderTarget};
 use crate::model::{Semantics, System};
-use crate::pipeline::AbstractionPlan;
 
 /// One line per controller, and for unrealizable specs what to try.
 pub fn print_controllers(sys: &System, abs: &Abstraction, reports: &[SpecReport]) {
@@ -87,7 +86,7 @@ pub fn print_controllers(sys: &System, abs: &Abstraction, reports: &[SpecReport]
 
 /// The head of the summary table (like the paper's Table) on stdout; the rows follow as the
 /// orders are built ([`order_row`]).
-pub fn print_head(sys: &System, plan: &AbstractionPlan) {
+pub fn print_head(sys: &System, plan: &BuildOptions<'_>) {
     println!(
         "system `{}`: {} with split {}",
         sys.name,
