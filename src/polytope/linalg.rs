@@ -364,13 +364,19 @@ impl Orthonormal {
     }
 }
 
+/// The determinant of the 2×2 matrix with rows `r0`, `r1`: the one 2×2 determinant of the
+/// crate (line meets here, the synthesis' test that a 2-D mode's `A` is invertible).
+pub fn det2(r0: [f64; 2], r1: [f64; 2]) -> f64 {
+    r0[0] * r1[1] - r0[1] * r1[0]
+}
+
 /// The intersection of the lines `a · x = e` and `c · x = f` of two half-planes `(a, e)`,
 /// `(c, f)` (Cramer's rule); `None` when `|det [a; c]| <= parallel` (the caller's parallelism
 /// threshold). The vertices of the planar kernel's `Polygon::from_rows` and the engine's
 /// refined vertices (`planar::meet`) both come from here.
 pub fn line_meet(p: HalfPlane, q: HalfPlane, parallel: f64) -> Option<P2> {
     let (a, e, c, f) = (p.a, p.b, q.a, q.b);
-    let det = a[0] * c[1] - a[1] * c[0];
+    let det = det2(a, c);
     if det.abs() <= parallel {
         return None;
     }

@@ -27,7 +27,7 @@ mod vrep;
 
 pub use enumerate::MAX_WALK_DIM;
 pub use halfspace::{HalfPlane, HalfSpace};
-pub use linalg::{INVERSE_RESIDUAL_TOL, SING_TOL};
+pub use linalg::{det2, INVERSE_RESIDUAL_TOL, SING_TOL};
 pub use lp::{lp_count, lp_count_thread, RETRY_MAX_ITER};
 pub use ops::MAX_EXACT_CHEB_EDGES;
 pub use planar::{CLIP_BOX, CLIP_TOL, EDGE_TOL};

@@ -437,7 +437,7 @@ impl PlanarPath {
             return Ok(None);
         }
         let a = &map.a;
-        let det = a[(0, 0)] * a[(1, 1)] - a[(0, 1)] * a[(1, 0)];
+        let det = crate::polytope::det2([a[(0, 0)], a[(0, 1)]], [a[(1, 0)], a[(1, 1)]]);
         if det.abs() <= SINGULAR_TOL * a.amax().powi(2) {
             return Ok(None);
         }
