@@ -1,4 +1,4 @@
-//! Criterion benchmarks of the polytope engine: µs per operation on 2-D and 4-D cases like the
+//! Criterion benchmarks of the polytope library: µs per operation on 2-D and 4-D cases like the
 //! abstraction's (cells of the paper's working region, a 2-D state with a 2-D input), and the
 //! number of LPs each operation solves (printed before the timings).
 #![forbid(unsafe_code)]

@@ -1,4 +1,4 @@
-//! The exact planar fast path against the polytope engine: both backends build the paper's
+//! The exact planar fast path against the engine backend: both backends build the paper's
 //! A_0..A_2 and must agree cell for cell (set equality decided by the engine), transition for
 //! transition, and label for label.
 #![allow(

@@ -1,5 +1,5 @@
 //! The transition relation against brute force: every ordered pair of cells tested with the
-//! polytope engine alone — the exact `Y_j ∩ Pre_i(Y_k)` by the engine's projection, and the
+//! polytope library alone — the exact `Y_j ∩ Pre_i(Y_k)` by the engine's projection, and the
 //! one-LP lifted test (is `{(x, u) : x ∈ Y_j, u ∈ U, A x + B u + f ∈ Y_k}` full-dimensional?),
 //! which is only sufficient — with no index, no pruning and none of the abstraction's
 //! geometry, on the paper's example at orders 1..=3 and on files with exits and a remainder.

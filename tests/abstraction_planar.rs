@@ -1,4 +1,4 @@
-//! The planar fast path's kernel against the polytope engine on random data: intersections of
+//! The planar fast path's kernel against the general polytope operations on random data: intersections of
 //! random convex polygons with random half-planes (area against the engine's volume,
 //! full-dimensionality against the engine's Chebyshev test), including slivers around the
 //! full-dimensionality threshold, and Minkowski sums against vertex sums.

@@ -82,15 +82,15 @@ const NOT_TRIGGERABLE: &[(&str, &str)] = &[
     ),
     (
         "pwac::polytope::dimension",
-        "the polytope engine's argument checks; the front end gives it consistent shapes",
+        "the polytope library's argument checks; the front end gives it consistent shapes",
     ),
     (
         "pwac::polytope::empty",
-        "the polytope engine's argument checks; the front end gives it non-empty sets",
+        "the polytope library's argument checks; the front end gives it non-empty sets",
     ),
     (
         "pwac::polytope::invalid_argument",
-        "the polytope engine's argument checks; the front end gives it valid arguments",
+        "the polytope library's argument checks; the front end gives it valid arguments",
     ),
     (
         "pwac::polytope::non_finite",

@@ -1,4 +1,4 @@
-//! Hand-derived cases for the polytope engine: every expected number below is worked out in
+//! Hand-derived cases for the polytope library: every expected number below is worked out in
 //! the comment next to it (boxes, simplices, the paper's working region).
 #![allow(
     clippy::unwrap_used,

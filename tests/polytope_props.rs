@@ -1,4 +1,4 @@
-//! Property tests of the polytope engine against independent computation, dimensions 1–4.
+//! Property tests of the polytope library against independent computation, dimensions 1–4.
 //!
 //! Each case draws a seed; a small deterministic generator (splitmix64) turns it into a
 //! polytope (random halfspaces around a random point inside a random box, boxes, or affine

@@ -2,7 +2,7 @@
 //! helpers its implementations share. The construction in `build/` is written once against
 //! the trait; it has two implementations: [`super::Planar`] (`planar.rs`: exact convex
 //! polygons for 2-D state spaces, no LP on the hot path) and [`super::Engine`] (`engine.rs`:
-//! the polytope engine, any dimension). Both split cells with the one split policy of
+//! vertex-and-facet polytopes, any dimension). Both split cells with the one split policy of
 //! [`crate::polytope::split`] and handle inputs with the input-set helper of `input.rs`.
 
 use super::input::InputSet;

@@ -216,9 +216,9 @@ impl<'a> BuildOptions<'a> {
 /// Which geometric backend builds the abstraction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BackendChoice {
-    /// Exact polygons for 2-D systems, the polytope engine otherwise.
+    /// Exact polygons for 2-D systems, the engine backend (vertex-and-facet polytopes, any dimension) otherwise.
     Auto,
-    /// The polytope engine in every dimension (slower; used to cross-check the fast path).
+    /// The engine backend in every dimension (slower; used to cross-check the fast path).
     Engine,
 }
 
@@ -347,7 +347,7 @@ pub fn built_summary(stats: &[OrderStats]) -> String {
 }
 
 /// Builds the symbolic model A_M of a system (docs/semantics.md), with the figures of every order
-/// `0..=M`. 2-D systems use the exact polygon backend, others the polytope engine.
+/// `0..=M`. 2-D systems use the exact polygon backend, others the engine backend.
 pub fn build(sys: &System, opts: &BuildOptions) -> Result<Abstraction, AbstractionError> {
     build_with(sys, opts, BackendChoice::Auto)
 }

@@ -238,7 +238,7 @@ pub enum LowerError {
         #[help]
         help: String,
     },
-    /// The polytope engine failed.
+    /// A polytope operation failed.
     #[error("geometry failed: {reason}")]
     #[diagnostic(
         code(pwac::lower::geometry),

@@ -1,4 +1,4 @@
-//! The one dense linear-algebra kernel of the polytope engine: every solve, rank, null
+//! The one dense linear-algebra kernel of `polytope`: every solve, rank, null
 //! vector, orthonormal basis and inverse that `polytope` (and through it the abstraction)
 //! computes lives here, on row-major `f64` slices.
 //!

@@ -51,7 +51,7 @@ use rows::Rows;
 
 use nalgebra::{DMatrix, DVector};
 
-/// Errors of the polytope engine; values, never panics.
+/// Errors of the polytope operations; values, never panics.
 #[derive(Debug, Clone, PartialEq, thiserror::Error, miette::Diagnostic)]
 pub enum PolytopeError {
     /// A coefficient is NaN or infinite.

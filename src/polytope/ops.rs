@@ -15,7 +15,7 @@
 use super::enumerate::{enumerable, walk, Walk, MAX_WALK_DIM};
 use super::linalg::{affine_rank_partial, inf_norm};
 use super::lp::{minimize, Lp};
-use super::planar::{interval, planar, Planar};
+use super::planar::{interval, planar, PlanarSet};
 use super::polygon::inradius_bracket;
 use super::rows::{Rows, CONTAIN_TOL, EMPTY_TOL, MERGE_TOL, REDUND_TOL, TIGHT_TOL};
 use super::{PolytopeError, Result, FULLDIM_TOL};
@@ -46,9 +46,9 @@ pub(crate) fn chebyshev(r: &Rows) -> Result<Option<(Vec<f64>, f64)>> {
     }
     if n == 2 {
         match planar(r) {
-            Planar::Empty => return Ok(None),
+            PlanarSet::Empty => return Ok(None),
             // the exact search tries every triple of edges: polygons with many edges use the LP
-            Planar::Poly(p) if p.v.len() <= MAX_EXACT_CHEB_EDGES => {
+            PlanarSet::Poly(p) if p.v.len() <= MAX_EXACT_CHEB_EDGES => {
                 let (c, rad) = p.chebyshev(r);
                 return Ok(Some((c.to_vec(), rad)));
             }
@@ -110,8 +110,8 @@ fn ball_counts(c: &[f64], rad: f64) -> bool {
 pub(crate) fn full_dim(r: &Rows) -> Result<bool> {
     if r.n == 2 {
         match planar(r) {
-            Planar::Empty => return Ok(false),
-            Planar::Poly(p) => {
+            PlanarSet::Empty => return Ok(false),
+            PlanarSet::Poly(p) => {
                 let (lo, hi) = p.bbox();
                 let box_scale = inf_norm(&lo).max(inf_norm(&hi)).max(1.0);
                 let (below, above) = (0.5 * FULLDIM_TOL, 2.0 * FULLDIM_TOL * box_scale);
@@ -124,7 +124,7 @@ pub(crate) fn full_dim(r: &Rows) -> Result<bool> {
                 let (c, rad) = p.chebyshev(r);
                 return Ok(ball_counts(&c, rad));
             }
-            Planar::Unbounded => {}
+            PlanarSet::Unbounded => {}
         }
     }
     if r.n == 3 && enumerable(r) {
@@ -152,9 +152,9 @@ pub(crate) fn full_dim(r: &Rows) -> Result<bool> {
 pub(crate) fn empty(r: &Rows) -> Result<bool> {
     if r.n == 2 {
         match planar(r) {
-            Planar::Empty => return Ok(true),
-            Planar::Poly(_) => return Ok(false),
-            Planar::Unbounded => {}
+            PlanarSet::Empty => return Ok(true),
+            PlanarSet::Poly(_) => return Ok(false),
+            PlanarSet::Unbounded => {}
         }
     }
     Ok(chebyshev(r)?.is_none())
@@ -182,11 +182,11 @@ pub(crate) fn points(r: &Rows) -> Result<Option<Vec<Vec<f64>>>> {
             }
         }
         2 => match planar(r) {
-            Planar::Empty => Ok(None),
-            Planar::Poly(p) => Ok(Some(
+            PlanarSet::Empty => Ok(None),
+            PlanarSet::Poly(p) => Ok(Some(
                 p.ordered_vertices().iter().map(|v| v.to_vec()).collect(),
             )),
-            Planar::Unbounded => {
+            PlanarSet::Unbounded => {
                 if empty(r)? {
                     Ok(None)
                 } else {
@@ -284,8 +284,8 @@ pub(crate) fn irredundant(r: &Rows) -> Result<Option<Vec<usize>>> {
             Some(v)
         }
         2 => match planar(&d) {
-            Planar::Empty => return Ok(None),
-            Planar::Poly(p) if p.v.len() >= 3 && p.area() > 0.0 => Some(p.edge_rows(s)),
+            PlanarSet::Empty => return Ok(None),
+            PlanarSet::Poly(p) if p.v.len() >= 3 && p.area() > 0.0 => Some(p.edge_rows(s)),
             _ => None,
         },
         _ if n <= MAX_WALK_DIM && enumerable(&d) => match points(&d) {

@@ -15,9 +15,9 @@
 //! kernel's search over the balls tangent to three edge lines — an LP in `(x, y, r)` has an
 //! optimal vertex where three constraints are tight, and only edge rows can be tight). Areas,
 //! perimeters, bounding boxes, line meets and the Chebyshev-ball search are the kernel's; what
-//! stays here is what needs the rows: the edge labels, the clip of the large square that keeps
-//! them, and which rows (the original ones carrying an edge) and tolerance the Chebyshev search
-//! gets.
+//! stays here is what needs the rows: the edge rows (the row each edge lies on), the clip of the
+//! large square that keeps them, and which rows (the original ones carrying an edge) and tolerance
+//! the Chebyshev search gets.
 
 use super::halfspace::{HalfPlane, HalfSpace};
 use super::linalg::{inf_norm, SING_TOL};
@@ -37,17 +37,17 @@ pub const EDGE_TOL: f64 = 1e-9;
 /// Marks an edge of the clipping square.
 const BOX: usize = usize::MAX;
 
-/// A convex polygon, counter-clockwise; edge `i` runs from `v[i]` to `v[i+1]` on row `lab[i]`.
+/// A convex polygon, counter-clockwise; edge `i` runs from `v[i]` to `v[i+1]` on row `edge_row[i]`.
 /// May be degenerate (one or two vertices, zero area).
 #[derive(Debug, Clone)]
 pub(crate) struct EdgePolygon {
     pub v: Vec<[f64; 2]>,
-    pub lab: Vec<usize>,
+    pub edge_row: Vec<usize>,
 }
 
 /// The shape of a 2-D row set.
 #[derive(Debug, Clone)]
-pub(crate) enum Planar {
+pub(crate) enum PlanarSet {
     Empty,
     Poly(EdgePolygon),
     Unbounded,
@@ -91,18 +91,18 @@ pub(crate) fn normals_bounded(r: &Rows) -> bool {
 }
 
 /// The polygon of a normalised 2-D row set.
-pub(crate) fn planar(r: &Rows) -> Planar {
+pub(crate) fn planar(r: &Rows) -> PlanarSet {
     if !normals_bounded(r) {
-        return Planar::Unbounded;
+        return PlanarSet::Unbounded;
     }
     let s = r.scale();
     let big = CLIP_BOX * s;
     let tol = CLIP_TOL * big;
     let mut v = vec![[-big, -big], [big, -big], [big, big], [-big, big]];
-    let mut lab = vec![BOX; 4];
+    let mut edge_row = vec![BOX; 4];
     let mut sl: Vec<f64> = Vec::with_capacity(16);
     let mut nv: Vec<[f64; 2]> = Vec::with_capacity(16);
-    let mut nl: Vec<usize> = Vec::with_capacity(16);
+    let mut next_row: Vec<usize> = Vec::with_capacity(16);
     for k in 0..r.m() {
         let (a0, a1, bk) = (r.a[2 * k], r.a[2 * k + 1], r.b[k]);
         sl.clear();
@@ -112,10 +112,10 @@ pub(crate) fn planar(r: &Rows) -> Planar {
             continue;
         }
         if nout == sl.len() {
-            return Planar::Empty;
+            return PlanarSet::Empty;
         }
         nv.clear();
-        nl.clear();
+        next_row.clear();
         let len = v.len();
         for i in 0..len {
             let j = (i + 1) % len;
@@ -131,41 +131,41 @@ pub(crate) fn planar(r: &Rows) -> Planar {
             match (ini, inj) {
                 (true, true) => {
                     nv.push(v[i]);
-                    nl.push(lab[i]);
+                    next_row.push(edge_row[i]);
                 }
                 (true, false) => {
                     nv.push(v[i]);
-                    nl.push(lab[i]);
+                    next_row.push(edge_row[i]);
                     nv.push(cross());
-                    nl.push(k);
+                    next_row.push(k);
                 }
                 (false, true) => {
                     nv.push(cross());
-                    nl.push(lab[i]);
+                    next_row.push(edge_row[i]);
                 }
                 (false, false) => {}
             }
         }
         std::mem::swap(&mut v, &mut nv);
-        std::mem::swap(&mut lab, &mut nl);
+        std::mem::swap(&mut edge_row, &mut next_row);
     }
-    if lab.contains(&BOX) {
+    if edge_row.contains(&BOX) {
         return from_points(r);
     }
-    refine(r, &mut v, &lab);
-    let mut p = EdgePolygon { v, lab };
+    refine(r, &mut v, &edge_row);
+    let mut p = EdgePolygon { v, edge_row };
     merge(&mut p, MERGE_TOL * s);
-    Planar::Poly(p)
+    PlanarSet::Poly(p)
 }
 
 /// Recomputes each vertex as the intersection of its two edge lines.
-fn refine(r: &Rows, v: &mut [[f64; 2]], lab: &[usize]) {
+fn refine(r: &Rows, v: &mut [[f64; 2]], edge_row: &[usize]) {
     let len = v.len();
     if len < 3 {
         return;
     }
     for i in 0..len {
-        let (p, q) = (lab[(i + len - 1) % len], lab[i]);
+        let (p, q) = (edge_row[(i + len - 1) % len], edge_row[i]);
         if p == q {
             continue;
         }
@@ -195,9 +195,9 @@ fn merge(p: &mut EdgePolygon, tol: f64) {
         let j = (i + 1) % p.v.len();
         let (a, b) = (p.v[i], p.v[j]);
         if (a[0] - b[0]).abs().max((a[1] - b[1]).abs()) <= tol {
-            p.lab[i] = p.lab[j];
+            p.edge_row[i] = p.edge_row[j];
             p.v.remove(j);
-            p.lab.remove(j);
+            p.edge_row.remove(j);
             if j < i {
                 i -= 1;
             }
@@ -208,17 +208,17 @@ fn merge(p: &mut EdgePolygon, tol: f64) {
 }
 
 /// Fallback: the polygon as the convex hull of the pairwise line intersections that satisfy
-/// every row; each hull edge is labelled with the first row tight at both of its ends.
-fn from_points(r: &Rows) -> Planar {
+/// every row; each hull edge gets the first row tight at both of its ends as its edge row.
+fn from_points(r: &Rows) -> PlanarSet {
     use super::enumerate::{walk, Walk};
     let pts = match walk(r) {
         Ok(Walk::Vertices(p)) => p,
-        Ok(Walk::Empty) => return Planar::Empty,
-        _ => return Planar::Unbounded,
+        Ok(Walk::Empty) => return PlanarSet::Empty,
+        _ => return PlanarSet::Unbounded,
     };
     let v = hull(pts.iter().map(|p| [p[0], p[1]]).collect());
     let len = v.len();
-    let mut lab = Vec::with_capacity(len);
+    let mut edge_row = Vec::with_capacity(len);
     for i in 0..len {
         let (p, q) = (v[i], v[(i + 1) % len]);
         let mut best = (f64::INFINITY, 0usize);
@@ -228,9 +228,9 @@ fn from_points(r: &Rows) -> Planar {
                 best = (e, k);
             }
         }
-        lab.push(best.1);
+        edge_row.push(best.1);
     }
-    Planar::Poly(EdgePolygon { v, lab })
+    PlanarSet::Poly(EdgePolygon { v, edge_row })
 }
 
 /// Counter-clockwise convex hull, starting at the lexicographically smallest point: the
@@ -270,7 +270,7 @@ impl EdgePolygon {
         for i in 0..n {
             let (p, q) = (self.v[i], self.v[(i + 1) % n]);
             if (p[0] - q[0]).hypot(p[1] - q[1]) > EDGE_TOL * scale {
-                out.push(self.lab[i]);
+                out.push(self.edge_row[i]);
             }
         }
         out.sort_unstable();
@@ -294,7 +294,7 @@ impl EdgePolygon {
     /// the original rows that carry an edge, each allowed `FEAS_TOL` × scale; radius 0 at the
     /// vertex mean for degenerate polygons.
     pub fn chebyshev(&self, r: &Rows) -> ([f64; 2], f64) {
-        let mut rows: Vec<usize> = self.lab.clone();
+        let mut rows: Vec<usize> = self.edge_row.clone();
         rows.sort_unstable();
         rows.dedup();
         let n = self.v.len();

@@ -133,10 +133,10 @@ impl Polygon {
     /// of pairs of boundary lines (exact; no clipping of a large box). `None` when the set is
     /// unbounded or has fewer than three vertices.
     ///
-    /// Why the engine's `planar::planar` (clip a large square, edges labelled with their rows)
+    /// Why the engine's `planar::planar` (clip a large square, each edge with its row)
     /// does not serve the callers of this one (the planar backend's X and mode domains, the
     /// input set U, `abstraction::vertices_of`): those callers want the vertices of the rows as
-    /// given, at *their* tolerance `eps` (the system's scale), and no labels; `planar` works on
+    /// given, at *their* tolerance `eps` (the system's scale), and no edge rows; `planar` works on
     /// rows normalised to unit normals at the row set's own scale (its square, its merge and
     /// refinement tolerances), so its vertices differ in the last bits and every cell of the
     /// planar backend, hence its outputs, would move. What both need is shared: the vertex as

@@ -15,7 +15,7 @@
 
 use super::linalg::{dot, norm};
 use super::ops::{chebyshev, irredundant};
-use super::planar::{interval, planar, Planar};
+use super::planar::{interval, planar, PlanarSet};
 use super::polygon::{area_of, split_line};
 use super::rows::{Rows, FEAS_TOL, PARALLEL_TOL};
 use super::{Polytope, PolytopeError, Result};
@@ -44,12 +44,12 @@ pub(crate) fn vol_centroid(r: &Rows) -> Result<(f64, Option<Vec<f64>>)> {
             }
         }
         2 => match planar(r) {
-            Planar::Empty => Ok((0.0, None)),
-            Planar::Poly(p) => {
+            PlanarSet::Empty => Ok((0.0, None)),
+            PlanarSet::Poly(p) => {
                 let (a, c) = p.area_centroid();
                 Ok((a, c.map(|c| c.to_vec())))
             }
-            Planar::Unbounded => Err(PolytopeError::Unbounded),
+            PlanarSet::Unbounded => Err(PolytopeError::Unbounded),
         },
         _ => facets(r),
     }
@@ -281,7 +281,7 @@ fn union_area(sets: &[(Rows, Vec<f64>, Vec<f64>)]) -> f64 {
     let polys: Vec<Vec<[f64; 2]>> = sets
         .iter()
         .map(|(r, _, _)| match planar(r) {
-            Planar::Poly(p) => p.v,
+            PlanarSet::Poly(p) => p.v,
             _ => Vec::new(),
         })
         .collect();

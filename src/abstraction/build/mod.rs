@@ -84,7 +84,7 @@ fn wrap(system: &str) -> impl Fn(polytope::PolytopeError) -> AbstractionError + 
     }
 }
 
-/// LPs solved so far by the polytope engine (process-wide).
+/// LPs solved so far by `polytope` (process-wide).
 fn lps() -> u64 {
     crate::polytope::lp_count()
 }
