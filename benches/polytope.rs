@@ -13,7 +13,7 @@
 use criterion::{black_box, criterion_group, Criterion};
 use nalgebra::{DMatrix, DVector};
 use pwac::polytope::{
-    label_set, lifted_transition_full_dim, lp_count_thread, pre_within, union_volume, AffineMap,
+    input_set, lifted_transition_full_dim, lp_count_thread, pre_within, union_volume, AffineMap,
     HalfSpace, Polytope, SplitPolicy,
 };
 use std::time::{Duration, Instant};
@@ -208,8 +208,8 @@ fn ops() -> Vec<(&'static str, Op)> {
             op(|f: &Fixtures| black_box(pre_within(&f.cell, &f.map, &f.u, &f.target)).is_ok()),
         ),
         (
-            "4d->2d/label_set",
-            op(|f: &Fixtures| black_box(label_set(&f.cell, &f.map, &f.u, &f.target)).is_ok()),
+            "4d->2d/input_set",
+            op(|f: &Fixtures| black_box(input_set(&f.cell, &f.map, &f.u, &f.target)).is_ok()),
         ),
         (
             "4d/lifted_transition_full_dim",

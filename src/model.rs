@@ -103,8 +103,8 @@ impl System {
 
     /// The *lifted* system of a disturbed one: the disturbance as an extra existential input,
     /// `(u, w) ∈ U × W` with `B' = [B E]`, and no disturbance. `Pre_i`, transitions and exits
-    /// of the disturbed model are those of the lifted one, and its labels are the projections
-    /// of the lifted labels onto `u` (docs/semantics.md, "Disturbances"). `None` when the
+    /// of the disturbed model are those of the lifted one, and its input sets are the projections
+    /// of the lifted ones onto `u` (docs/semantics.md, "Disturbances"). `None` when the
     /// system is not disturbed.
     pub fn lifted(&self) -> Option<System> {
         let d = self.disturbance.as_ref()?;

@@ -8,7 +8,7 @@
 //! passes the budget. The default budget is half of what the process may use: the smallest
 //! of the physical memory, the address-space limit (`ulimit -v`) and the cgroup limit.
 
-/// Estimated bytes per transition while A_M is built: its input label and (below the last
+/// Estimated bytes per transition while A_M is built: its input set and (below the last
 /// order) its Bisim set as polytopes, plus the vectors holding them. Measured peaks are
 /// about 600 bytes per transition on the 2-D polygon kernel (`examples/pola2013.pwa` at
 /// order 6: 1,262,546 transitions, 765 MB); the general engine's H-polytopes are larger, so

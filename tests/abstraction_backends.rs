@@ -1,6 +1,6 @@
 //! The exact planar fast path against the engine backend: both backends build the paper's
 //! A_0..A_2 and must agree cell for cell (set equality decided by the engine), transition for
-//! transition, and label for label.
+//! transition, and input set for input set.
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,
@@ -61,7 +61,7 @@ fn planar_and_engine_agree_up_to_order_3() {
                 .expect("same edge");
             assert!(
                 t.inputs.set_eq(&s.inputs).expect("set_eq"),
-                "order {order} label {}→{}: {:?} vs {:?} (cell {:?} → {:?})",
+                "order {order} input set {}→{}: {:?} vs {:?} (cell {:?} → {:?})",
                 t.from,
                 t.to,
                 t.inputs,

@@ -5,7 +5,7 @@
 //! [`MAX_TRANSITIONS`] transitions are skipped and reported), [`SAMPLES`] pairs `(x, u)` are drawn uniformly from `X × U` with a
 //! fixed-seed xorshift. For every cell containing `x`, with `x' = A x + B u + f` of the cell's
 //! mode: if `x'` is in X there must be a transition to a cell containing `x'` (or to the
-//! remainder) whose label contains `u`; if `x'` is outside X, `u` must lie in one of the
+//! remainder) whose input set contains `u`; if `x'` is outside X, `u` must lie in one of the
 //! cell's exits. Theorem checks: every cell lies in its mode's domain, the cells cover X up to
 //! the remainder (exact union volume), and `Gran(A_{M+1}) <= lambda Gran(A_M)` in the split's
 //! norm under `contract`.

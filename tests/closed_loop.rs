@@ -114,7 +114,7 @@ fn check_config(
             // K_M is defined on the label components: a grid would repeat the same check.
             continue;
         }
-        let (c, label) = match (semantics, &spec.body) {
+        let (c, what) = match (semantics, &spec.body) {
             (Semantics::Paper, SpecBody::Runs(runs)) => (
                 paper::synthesize(sys, abs, runs, &spec.name, Overlap::FullDim).expect("K_M"),
                 "paper, label components".to_string(),
@@ -131,14 +131,14 @@ fn check_config(
                 let dfa = pwac::synthesis::spec_dfa(&spec.body, &props).expect("DFA");
                 let c = game::synthesize_with(sys, abs, &dfa, &spec.name, choice, classes)
                     .expect("game");
-                let label = match inputs {
+                let what = match inputs {
                     Some(k) => format!("game, grid {k}"),
                     None => "game, label components".to_string(),
                 };
-                (c, label)
+                (c, what)
             }
         };
-        let case = format!("{file} `{}` M={order} ({label})", spec.name);
+        let case = format!("{file} `{}` M={order} ({what})", spec.name);
         assert!(
             !c.realizable || c.coverage > 0.0,
             "{case}: realizable, but wins from no positive share of X"

@@ -4,18 +4,18 @@
 //!   vertices, on every disturbed example and on disturbed variants of the 2-D geometry corpus
 //!   (`corpus_support::gen_2d`, with a disturbance added here): the successor
 //!   `A x + B u + E w + f` is computed here, by hand, and must be covered by a transition whose
-//!   label holds `u` (or by an exit set when it leaves X). The abstraction only supplies the
-//!   cells, labels and exits being checked.
+//!   input set holds `u` (or by an exit set when it leaves X). The abstraction only supplies the
+//!   cells, input sets and exits being checked.
 //! * **Three implementations agree.** The planar backend handles the disturbance with
-//!   Minkowski sums; the engine with `U × W` in its pre-sets and labels towards the dilated
+//!   Minkowski sums; the engine with `U × W` in its pre-sets and input sets towards the dilated
 //!   targets `X^k ⊕ (−E W)`; `build_lifted` lifts it to an input `(u, w) ∈ U × W` and projects
-//!   its labels and exits. On the 2-D corpus variants the planar backend and the engine must
-//!   give the same transitions and equal labels (as sets); on 2-D to 4-D variants the engine
-//!   and the lifted construction the same cells, transitions, labels and exit sets.
+//!   its input sets and exits. On the 2-D corpus variants the planar backend and the engine must
+//!   give the same transitions and equal input sets (as sets); on 2-D to 4-D variants the engine
+//!   and the lifted construction the same cells, transitions, input sets and exit sets.
 //! * **Monotonicity.** A disturbance whose `E` is zero changes no byte of the output (also
-//!   through the lifted path, up to the representation of the labels); enlarging W never
+//!   through the lifted path, up to the representation of the input sets); enlarging W never
 //!   removes a transition at order 0 (where the cells do not depend on W), never shrinks a
-//!   label, and never raises the coverage there.
+//!   input set, and never raises the coverage there.
 //! * **Closed loop.** 1,000 runs per realizable spec of every disturbed example, with `w`
 //!   chosen at W's vertices and uniformly: never out of X, the DFA (tracked from the regions)
 //!   accepts within the rank bound, the rank decreases at every step. Unrealizable specs say
@@ -43,7 +43,7 @@ use pwac::synthesis::{game, Controller, Overlap};
 use std::collections::BTreeSet;
 use std::path::Path;
 
-/// Membership slack of sampled points in cells, labels and exits, relative to the scale.
+/// Membership slack of sampled points in cells, input sets and exits, relative to the scale.
 const MEMBER_TOL: f64 = 1e-9;
 /// Triples per disturbed example (half with `w` uniform, half at W's vertices).
 const EXAMPLE_TRIPLES: usize = 100_000;
@@ -328,7 +328,7 @@ fn sampling_is_sound_on_disturbed_corpus_variants_and_backends_agree() {
             triples += s.triples;
         }
         // The engine against the planar Minkowski sums: same transitions, equal
-        // labels (the two representations of a label differ, the sets must not).
+        // input sets (the two representations of an input set differ, the sets must not).
         if let Some(eng) = build_variant(&sys, order, BackendChoice::Engine) {
             // Cell names hash the representation, which differs between backends: match the
             // cells as sets.
@@ -367,7 +367,7 @@ fn sampling_is_sound_on_disturbed_corpus_variants_and_backends_agree() {
                     .iter()
                     .find(|e| (e.from, e.to) == (map(t.from), map(t.to)))
                     .expect("the same transition");
-                same_label(&sys, &abs, t, e);
+                same_inputs(&sys, &abs, t, e);
             }
             compared += 1;
         }
@@ -381,13 +381,13 @@ fn sampling_is_sound_on_disturbed_corpus_variants_and_backends_agree() {
     assert!(compared >= VARIANTS / 3, "only {compared} compared");
 }
 
-/// Transition `t` of `abs` and its counterpart `e` in another build have the same label (as
+/// Transition `t` of `abs` and its counterpart `e` in another build have the same input set (as
 /// sets; the representations may differ).
-fn same_label(sys: &System, abs: &Abstraction, t: &Transition, e: &Transition) {
+fn same_inputs(sys: &System, abs: &Abstraction, t: &Transition, e: &Transition) {
     if t.inputs.dim() > 0 {
         assert!(
             t.inputs.set_eq(&e.inputs).expect("set_eq"),
-            "{}: label of {} -> {} differs",
+            "{}: input set of {} -> {} differs",
             sys.name,
             abs.state_name(t.from),
             abs.state_name(t.to)
@@ -465,7 +465,8 @@ fn a_zero_disturbance_changes_nothing() {
     assert_eq!(json(&zero), base, "a disturbance with E = 0");
 
     // A disturbance with E = 0 kept in the model: the planar backend's path gives the same
-    // cells, exits and labels byte for byte; the lifted path the same cells and equal labels.
+    // cells, exits and input sets byte for byte; the lifted path the same cells and equal input
+    // sets.
     let prog = pwac::lower::compile_str("p.pwa", &pola).unwrap();
     let plain = prog.systems[0].clone();
     let mut kept = plain.clone();
@@ -493,7 +494,10 @@ fn a_zero_disturbance_changes_nothing() {
         assert_eq!(a.transitions.len(), c.transitions.len());
         for (s, t) in a.transitions.iter().zip(&c.transitions) {
             assert_eq!((s.from, s.to), (t.from, t.to));
-            assert!(s.inputs.set_eq(&t.inputs).unwrap(), "order {order}: label");
+            assert!(
+                s.inputs.set_eq(&t.inputs).unwrap(),
+                "order {order}: input set"
+            );
         }
     }
 }
@@ -551,7 +555,7 @@ fn enlarging_w_keeps_transitions_and_never_raises_coverage_at_order_0() {
                     if t.inputs.dim() > 0 {
                         assert!(
                             bigger.inputs.contains(&t.inputs).unwrap(),
-                            "{}: W x{k} shrank a label",
+                            "{}: W x{k} shrank an input set",
                             sys.name
                         );
                     }
@@ -692,10 +696,10 @@ fn sampling_is_sound_on_the_engine_path() {
     }
 }
 
-/// The engine's own handling of a disturbance (pre-sets with `U × W` and `[B E]`, labels
+/// The engine's own handling of a disturbance (pre-sets with `U × W` and `[B E]`, input sets
 /// towards the dilated targets `X^k ⊕ (−E W)`, exit rows shifted by `max_w g · E w`) against
-/// the lifted construction (`build_lifted`: `(u, w)` as one input, its labels and exit sets
-/// projected onto u): the same cells and transitions, equal labels and exit sets, on disturbed
+/// the lifted construction (`build_lifted`: `(u, w)` as one input, its input sets and exit sets
+/// projected onto u): the same cells and transitions, equal input sets and exit sets, on disturbed
 /// variants of the 2-D and n-D corpora (`E W` flat in X when `q < n`); and the engine's build
 /// is sound by sampling.
 #[test]
@@ -777,7 +781,7 @@ fn the_engine_disturbance_equals_the_lifted_construction() {
         assert_eq!(pairs(&native), pairs(&lifted), "{}: transitions", sys.name);
         for (t, s) in native.transitions.iter().zip(&lifted.transitions) {
             assert_eq!((t.from, t.to), (s.from, s.to), "{}", sys.name);
-            same_label(sys, &native, t, s);
+            same_inputs(sys, &native, t, s);
             labels += 1;
         }
         for vertices in [false, true] {

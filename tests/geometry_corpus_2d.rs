@@ -6,13 +6,13 @@
 //! * the two backends agree cell for cell (same mode, same vertex set within
 //!   [`VERTEX_TOL`] × scale: the corner points of each, by the checker's own enumeration, lie
 //!   in the other), region label for region label, exit count for exit count, edge for edge,
-//!   and input label for input label (the same set, likewise); both have a remainder or neither; both stop for the same resource
-//!   limit or neither does;
+//!   and input set for input set (the same set, likewise); both have a remainder or neither; both
+//!   stop for the same resource limit or neither does;
 //! * the independent per-pair computation (corpus_support::pair_radius, an SOCP on clarabel):
 //!   every pair `(j, k)` for up to [`SOURCES`] random source cells `j` (all of them when
 //!   there are fewer) and every target `k`; pairs whose image box misses the target's box (interval
 //!   arithmetic on the checker's own vertices) are decided without the SOCP; each edge's
-//!   label at [`LABEL_SAMPLES`] random inputs;
+//!   input set at [`INPUT_SAMPLES`] random inputs;
 //! * sampled soundness of both backends ([`SAMPLES`] pairs `(x, u)` per build);
 //! * at order 0: every mode whose domain meets X in volume has a cell, and there is no
 //!   remainder (the modes partition X).
@@ -39,8 +39,8 @@ use pwac::settings::{DEFAULT_MAX_STATES, DEFAULT_MAX_TRANSITIONS};
 const SYSTEMS: usize = 500;
 /// Sampled `(x, u)` pairs per system, order and backend.
 const SAMPLES: usize = 60;
-/// Random inputs checked per edge label.
-const LABEL_SAMPLES: usize = 1;
+/// Random inputs checked per edge input set.
+const INPUT_SAMPLES: usize = 1;
 /// Source cells (drawn at random) whose pairs with every cell are checked, per order.
 const SOURCES: [usize; 3] = [0, 10, 4];
 /// Boxes apart by more than this (× scale) cannot hold a transition.
@@ -68,8 +68,8 @@ fn is_limit(e: &AbstractionError) -> bool {
     )
 }
 
-/// Two labels (polytopes in u-space, m = 1 or 2) are the same set within `tol`.
-fn same_label(p: &pwac::polytope::Polytope, q: &pwac::polytope::Polytope, tol: f64) -> bool {
+/// Two input sets (polytopes in u-space, m = 1 or 2) are the same set within `tol`.
+fn same_inputs(p: &pwac::polytope::Polytope, q: &pwac::polytope::Polytope, tol: f64) -> bool {
     let (rp, rq) = (rows_of(p), rows_of(q));
     match p.dim() {
         1 => {
@@ -80,8 +80,8 @@ fn same_label(p: &pwac::polytope::Polytope, q: &pwac::polytope::Polytope, tol: f
     }
 }
 
-/// The corner points of a label (m = 1: the interval's ends), for reports.
-fn label_vertices(p: &pwac::polytope::Polytope, tol: f64) -> Vec<[f64; 2]> {
+/// The corner points of an input set (m = 1: the interval's ends), for reports.
+fn input_vertices(p: &pwac::polytope::Polytope, tol: f64) -> Vec<[f64; 2]> {
     let rows = rows_of(p);
     match p.dim() {
         1 => {
@@ -213,16 +213,16 @@ fn compare(g: &GenSystem, fast: &Abstraction, slow: &Abstraction) -> Vec<String>
         return f;
     }
     for (x, y) in got.iter().zip(&want) {
-        let lf = label_vertices(&fast.transitions[x.2].inputs, tol);
-        let ls = label_vertices(&slow.transitions[y.2].inputs, tol);
-        if !same_label(
+        let lf = input_vertices(&fast.transitions[x.2].inputs, tol);
+        let ls = input_vertices(&slow.transitions[y.2].inputs, tol);
+        if !same_inputs(
             &fast.transitions[x.2].inputs,
             &slow.transitions[y.2].inputs,
             tol,
         ) {
-            // the label slack at the vertices of one label outside the other: positive means
-            // the vertex reaches the target (the label without it is too small), negative that
-            // it does not (the label with it is too large)
+            // the input set slack at the vertices of one input set outside the other: positive
+            // means the vertex reaches the target (the input set without it is too small), negative
+            // that it does not (the input set with it is too large)
             let judged = if x.1 == usize::MAX {
                 String::new()
             } else {
@@ -235,7 +235,7 @@ fn compare(g: &GenSystem, fast: &Abstraction, slow: &Abstraction) -> Vec<String>
                         .filter(|v| !contains(q, &v[..g.m], tol))
                         .map(|v| {
                             let u = &v[..g.m];
-                            let s = label_slack(g, &g.modes[c.mode], &from, &to, u);
+                            let s = input_slack(g, &g.modes[c.mode], &from, &to, u);
                             format!("{u:?} slack {s:.3e}")
                         })
                         .collect()
@@ -248,7 +248,7 @@ fn compare(g: &GenSystem, fast: &Abstraction, slow: &Abstraction) -> Vec<String>
                 )
             };
             f.push(format!(
-                "{ctx}: label of edge {:?} (engine numbering): planar {lf:?}, engine {ls:?}{judged}",
+                "{ctx}: input set of edge {:?} (engine numbering): planar {lf:?}, engine {ls:?}{judged}",
                 (x.0, x.1)
             ));
             break;
@@ -313,7 +313,7 @@ fn independent(g: &GenSystem, a: &Abstraction, sources: &[usize], rng: &mut Rng)
                 }
                 continue;
             }
-            check_pair(g, a, &out, (j, k), LABEL_SAMPLES, rng, &mut t);
+            check_pair(g, a, &out, (j, k), INPUT_SAMPLES, rng, &mut t);
         }
     }
     t
@@ -464,15 +464,15 @@ fn corpus_2d_planar_equals_engine_and_the_independent_check() {
     let total = &stats.total;
     eprintln!(
         "2-D corpus: {SYSTEMS} systems, {} builds compared, {} stopped by a resource limit; \
-         {} pairs checked independently ({} borderline), {} label inputs ({} borderline), {} \
+         {} pairs checked independently ({} borderline), {} inputs checked ({} borderline), {} \
          sampled pairs, {} conic programs ({} unanswered, borderline); {} failing systems; \
          {:.1} s",
         stats.built,
         stats.limited,
         total.pairs,
         total.borderline,
-        total.label_inputs,
-        total.label_borderline,
+        total.inputs_checked,
+        total.inputs_borderline,
         total.samples,
         SOLVES.load(std::sync::atomic::Ordering::Relaxed),
         SOLVER_FAILURES.load(std::sync::atomic::Ordering::Relaxed),
@@ -613,12 +613,12 @@ fn checker_on_hand_worked_cases() {
     // a target off the diagonal: no edge
     let off = box_rows(&[6.0, 0.0], &[8.0, 2.0]);
     assert_eq!(verdict(&g, md, &from, &off), Verdict::NoEdge);
-    // labels: from x1 = 4.5 (the centre), u = 0 gives x' = (4.5, 4.5), inside `across` with
+    // input sets: from x1 = 4.5 (the centre), u = 0 gives x' = (4.5, 4.5), inside `across` with
     // margin 0.5 (from X^j's rows too: 0.5 in x1, 0.5 in x2); u = -1 reaches (3..4, 3..4) only
     // with x1 = 4 on the boundary: margin 0 at best
-    let s0 = label_slack(&g, md, &from, &across, &[0.0]);
+    let s0 = input_slack(&g, md, &from, &across, &[0.0]);
     assert!((s0 - 0.5).abs() < 1e-6, "slack {s0}");
-    let s1 = label_slack(&g, md, &from, &across, &[-1.0]);
+    let s1 = input_slack(&g, md, &from, &across, &[-1.0]);
     assert!(s1.abs() < 1e-6, "slack {s1}");
 
     // a constant map onto the common facet x'1 = 5 of two cells: an edge to both closed

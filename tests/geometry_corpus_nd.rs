@@ -15,7 +15,7 @@
 //! * the independent per-pair computation (corpus_support::verdict, an SOCP on clarabel) on
 //!   [`PAIRS`] pairs per order built — a third from the sampled `(x, x')` pairs, a third from
 //!   the abstraction's edges, a third at random — at least [`MIN_PAIRS`] in all, 0 mismatches
-//!   (borderline pairs are counted apart), with each edge's label at [`LABEL_SAMPLES`] random
+//!   (borderline pairs are counted apart), with each edge's input set at [`INPUT_SAMPLES`] random
 //!   inputs.
 //!
 //! Exhaustively (issue 21): every pair, present and absent, of the order-2 abstractions of
@@ -47,8 +47,8 @@ const SYSTEMS: usize = 160;
 const SAMPLES: usize = 500;
 /// Pairs checked independently per system and order built.
 const PAIRS: usize = 60;
-/// Random inputs checked per edge label.
-const LABEL_SAMPLES: usize = 1;
+/// Random inputs checked per edge input set.
+const INPUT_SAMPLES: usize = 1;
 /// The issue's minimum of sampled pairs.
 const MIN_SAMPLES: usize = 100_000;
 /// The issue's minimum of independently checked pairs.
@@ -94,12 +94,12 @@ fn corpus_nd_builds_and_matches_the_independent_check() {
     corpus_nd(|_| true, true);
 }
 
-/// `cnd_123` (n = 6, m = 2): a label by support LPs lost a facet (two nearly equal LP points
+/// `cnd_123` (n = 6, m = 2): an input set by support LPs lost a facet (two nearly equal LP points
 /// gave an edge an arbitrary normal) and grew far outside U; the full corpus found it. The
 /// projection now returns the hull of its support points once every facet of that hull is
 /// confirmed by a support LP, so no facet is re-derived from rows.
 #[test]
-fn corpus_nd_support_label_regression() {
+fn corpus_nd_support_input_set_regression() {
     corpus_nd(|i| i == 123, false);
 }
 
@@ -187,7 +187,7 @@ fn corpus_nd(select: fn(usize) -> bool, minimums: bool) {
                     1 if !edges.is_empty() => edges[rng.below(edges.len())],
                     _ => (rng.below(n), rng.below(n)),
                 };
-                check_pair(&g, &a, &out, (j, k), LABEL_SAMPLES, &mut rng, &mut t);
+                check_pair(&g, &a, &out, (j, k), INPUT_SAMPLES, &mut rng, &mut t);
             }
             fails.append(&mut t.failures);
             total.add(t);
@@ -203,14 +203,14 @@ fn corpus_nd(select: fn(usize) -> bool, minimums: bool) {
     }
     eprintln!(
         "n-D corpus: {} systems; {} sampled pairs; {} pairs checked independently \
-         ({} borderline), {} label inputs ({} borderline), {} conic programs ({} unanswered); \
+         ({} borderline), {} inputs checked ({} borderline), {} conic programs ({} unanswered); \
          {} failing systems; {:.1} s",
         (0..SYSTEMS).filter(|&i| select(i)).count(),
         total.samples,
         total.pairs,
         total.borderline,
-        total.label_inputs,
-        total.label_borderline,
+        total.inputs_checked,
+        total.inputs_borderline,
         SOLVES.load(std::sync::atomic::Ordering::Relaxed),
         SOLVER_FAILURES.load(std::sync::atomic::Ordering::Relaxed),
         failing.len(),
@@ -469,12 +469,12 @@ fn witness(
     best
 }
 
-/// Every pair `(j, k)` of cells of `a` that `select` keeps, present and absent, against the independent per-pair
-/// computation. Three checks, all the test's own: a pair the image of the source's box cannot
-/// bring into the target ([`apart`]) is absent; a pair with a constant-input witness of a
-/// radius clearly above `verdict`'s threshold ([`witness`], twice `BORDER` × the engine's
-/// threshold, in the target shrunk as `verdict` shrinks it) is present; every other pair is
-/// decided by `corpus_support::check_pair` (`verdict`, an SOCP on clarabel). The first two are
+/// Every pair `(j, k)` of cells of `a` that `select` keeps, present and absent, against the
+/// independent per-pair computation. Three checks, all the test's own: a pair the image of the
+/// source's box cannot bring into the target ([`apart`]) is absent; a pair with a constant-input
+/// witness of a radius clearly above `verdict`'s threshold ([`witness`], twice `BORDER` × the
+/// engine's threshold, in the target shrunk as `verdict` shrinks it) is present; every other pair
+/// is decided by `corpus_support::check_pair` (`verdict`, an SOCP on clarabel). The first two are
 /// sufficient conditions of `verdict`'s answers, so every pair gets the answer `verdict` gives.
 fn every_pair(
     g: &GenSystem,
@@ -635,9 +635,9 @@ fn exhaustive_order_2_pairs_agree_with_the_independent_check() {
 }
 
 /// Undisturbed systems of the axis form (`corpus_support::gen_axis`), whose box cells take
-/// the engine's interval path (`abstraction::axis`) for pre-sets and labels: every pair of
+/// the engine's interval path (`abstraction::axis`) for pre-sets and input sets: every pair of
 /// cells at order 1 (one in [`AXIS_PAIR_STRIDE`]) against the independent per-pair SOCP,
-/// labels by sampled inputs.
+/// input sets by sampled inputs.
 #[test]
 fn axis_form_systems_agree_with_the_independent_check_on_every_pair() {
     let mut t = Tally::default();
@@ -664,8 +664,8 @@ fn axis_form_systems_agree_with_the_independent_check_on_every_pair() {
         systems += 1;
     }
     eprintln!(
-        "{systems} axis-form systems: {} pairs decided ({} borderline), {} label inputs",
-        t.pairs, t.borderline, t.label_inputs
+        "{systems} axis-form systems: {} pairs decided ({} borderline), {} inputs checked",
+        t.pairs, t.borderline, t.inputs_checked
     );
     assert!(
         t.failures.is_empty(),

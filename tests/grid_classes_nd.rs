@@ -1,12 +1,12 @@
 //! The input classes of an input grid outside the planar path (n ≥ 3, or a singular A) against
 //! their definition: grid cell G of cell X^j has the transition `j → k` exactly when
 //! `X^j ∩ {x : ∃u ∈ G, A x + B u + f ∈ X^k}` is full-dimensional. The classes decide most
-//! cases in u-space, from `G ∩ V` (V the label) and, for one input, at the single input where
-//! G touches V; here every (cell, grid cell, transition) is decided by the exact projection
-//! `pre_within` of the definition instead, and both must agree; so must the projection-free
-//! `pre_within_full_dim` the classes fall back on. Systems: the n-D corpus
-//! (`corpus_support::gen_nd`, n = 3 and 4, 1 to 3 inputs) at order 1, the 3-D example, and
-//! the 3-D example with a disturbance (`benches/data/nd/mpt_pwa3d_w.pwa`).
+//! cases in u-space, from `G ∩ V` (V the transition's input set) and, for one input, at the single
+//! input where G touches V; here every (cell, grid cell, transition) is decided by the exact
+//! projection `pre_within` of the definition instead, and both must agree; so must the
+//! projection-free `pre_within_full_dim` the classes fall back on. Systems: the n-D corpus
+//! (`corpus_support::gen_nd`, n = 3 and 4, 1 to 3 inputs) at order 1, the 3-D example, and the 3-D
+//! example with a disturbance (`benches/data/nd/mpt_pwa3d_w.pwa`).
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,
@@ -175,7 +175,7 @@ fn axis_aligned_grid_classes_follow_their_definition() {
         let p = pwac::lower::compile_str(&format!("ax{i}"), &src)
             .unwrap_or_else(|e| panic!("{src}\n{e:?}"));
         let sys = &p.systems[0];
-        // The interval path must be the one that runs: the cells and labels are boxes.
+        // The interval path must be the one that runs: the cells and input sets are boxes.
         let mut o = BuildOptions::order(1);
         o.split = sys.abstraction.split;
         let abs = build(sys, &o).expect("builds");
@@ -187,7 +187,7 @@ fn axis_aligned_grid_classes_follow_their_definition() {
             abs.transitions
                 .iter()
                 .all(|t| t.inputs.axis_box().is_some()),
-            "ax{i}: a label is not a box"
+            "ax{i}: an input set is not a box"
         );
         if sys.disturbance.is_some() {
             let out = outgoing(&abs);

@@ -9,7 +9,7 @@
 
 use nalgebra::{DMatrix, DVector};
 use pwac::polytope::{
-    label_set, lifted_transition_full_dim, lp_count_thread as lp_count, pre_within, union_volume,
+    input_set, lifted_transition_full_dim, lp_count_thread as lp_count, pre_within, union_volume,
     AffineMap, HalfSpace, Norm, Polytope, PolytopeError, SplitPolicy,
 };
 
@@ -219,7 +219,7 @@ fn shift_map() -> AffineMap {
 }
 
 #[test]
-fn pre_images_and_labels() {
+fn pre_images_and_input_sets() {
     let y = Polytope::from_box(&[0.0, 0.0], &[1.0, 1.0]).unwrap();
     let u = Polytope::from_box(&[-0.5, -0.5], &[0.5, 0.5]).unwrap();
     // {x : ∃u ∈ [-.5,.5]², x + u ∈ [0,1]²} = [-.5, 1.5]²
@@ -241,7 +241,7 @@ fn pre_images_and_labels() {
     let cell = Polytope::from_box(&[0.0, 0.0], &[1.0, 1.0]).unwrap();
     let target = Polytope::from_box(&[1.0, 1.0], &[2.0, 2.0]).unwrap();
     let big_u = Polytope::from_box(&[-1.0, -1.0], &[1.0, 1.0]).unwrap();
-    let v = label_set(&cell, &shift_map(), &big_u, &target).unwrap();
+    let v = input_set(&cell, &shift_map(), &big_u, &target).unwrap();
     assert!(v.set_eq(&cell).unwrap());
     // and the cell part that can reach: all of it
     let w = pre_within(&cell, &shift_map(), &big_u, &target).unwrap();
@@ -250,7 +250,7 @@ fn pre_images_and_labels() {
     // a target out of reach: [3,4]² needs u >= 2
     let far = Polytope::from_box(&[3.0, 3.0], &[4.0, 4.0]).unwrap();
     assert!(!lifted_transition_full_dim(&cell, &shift_map(), &big_u, &far).unwrap());
-    assert!(label_set(&cell, &shift_map(), &big_u, &far)
+    assert!(input_set(&cell, &shift_map(), &big_u, &far)
         .unwrap()
         .is_empty()
         .unwrap());
@@ -393,7 +393,7 @@ fn lp_counts_of_general_operations() {
     let _ = cell.bounding_box().unwrap();
     let _ = cell.chebyshev().unwrap();
     let _ = cell.volume().unwrap();
-    let _ = label_set(&cell, &shift_map(), &u, &t).unwrap();
+    let _ = input_set(&cell, &shift_map(), &u, &t).unwrap();
     let _ = t.pre_with_input(&shift_map(), &u).unwrap();
     assert_eq!(lp_count(), before);
 }

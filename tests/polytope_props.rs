@@ -18,7 +18,7 @@ use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
 use pwac::polytope::{
-    label_set, lifted_transition_full_dim, pre_within, union_volume, AffineMap, HalfSpace, Norm,
+    input_set, lifted_transition_full_dim, pre_within, union_volume, AffineMap, HalfSpace, Norm,
     Polytope, Prepared, SplitPolicy, FULLDIM_TOL,
 };
 
@@ -309,7 +309,7 @@ proptest! {
     /// Pre-images with input elimination against brute force over `(x, u)`: a sampled `x`
     /// with a sampled `u ∈ U` landing in `Y` lies in Pre(Y); a sampled `x` deep inside Pre(Y)
     /// has a `u` (checked as non-emptiness of a 2-D set of inputs, a different code path).
-    /// `pre_within` equals `cell ∩ Pre`, and labels agree with sampled inputs.
+    /// `pre_within` equals `cell ∩ Pre`, and input sets agree with sampled inputs.
     #[test]
     fn pre_image_vs_sampling(seed in any::<u64>()) {
         let mut rng = Rng(seed);
@@ -345,8 +345,8 @@ proptest! {
             if violation(&pre, &x) < -1e-6 { prop_assert!(reach); }
             if violation(&pre, &x) > 1e-6 { prop_assert!(!reach); }
         }
-        // labels: a sampled input lands in Y from some x ∈ cell iff it is in V
-        let v = label_set(&cell, &map, &u, &y).unwrap();
+        // input sets: a sampled input lands in Y from some x ∈ cell iff it is in V
+        let v = input_set(&cell, &map, &u, &y).unwrap();
         for _ in 0..40 {
             let uu = sample_box(&mut rng, &[-0.5, -0.5], &[0.5, 0.5]);
             let uv = DVector::from_vec(uu.clone());
@@ -657,7 +657,7 @@ proptest! {
             let map = AffineMap { a: a.clone(), b: DMatrix::from_fn(n, 1, |_, _| nasty(&mut rng)), f };
             let u = Polytope::from_box(&[-1.0], &[1.0]).unwrap();
             let _ = p.pre_with_input(&map, &u);
-            let _ = label_set(&p, &map, &u, &p);
+            let _ = input_set(&p, &map, &u, &p);
             let _ = lifted_transition_full_dim(&p, &map, &u, &p);
             let _ = pre_within(&p, &map, &u, &p);
         }

@@ -12,7 +12,7 @@ use nalgebra::{DMatrix, DVector};
 use pwac::abstraction::{Abstraction, Cell, Transition};
 use pwac::ltl::{Automaton, Edge, Guard, Kind, Literal, State};
 use pwac::model::{AbstractionSettings, ControllerSettings, Mode, Region, System};
-use pwac::polytope::{label_set, pre_within, AffineMap, HalfSpace, Polytope};
+use pwac::polytope::{input_set, pre_within, AffineMap, HalfSpace, Polytope};
 use pwac::synthesis::classes::ClassChoice;
 use pwac::synthesis::{game, paper, Overlap};
 
@@ -64,7 +64,7 @@ fn system(
 }
 
 /// A_M on the given cells straight from the definitions: `j → k` iff `X^j ∩ Pre(X^k)` is
-/// full-dimensional, label by exact projection, exits per facet of X.
+/// full-dimensional, input set by exact projection, exits per facet of X.
 fn abstraction(sys: &System, cells: &[Polytope]) -> Abstraction {
     let map = &sys.modes[0].map;
     let mut out = Vec::new();
@@ -81,7 +81,7 @@ fn abstraction(sys: &System, cells: &[Polytope]) -> Abstraction {
             let a: Vec<f64> = (0..sys.x.dim()).map(|j| -sys.x.a()[(r, j)]).collect();
             let outside =
                 Polytope::from_rows(1, &[HalfSpace::new(a, -sys.x.b()[r])]).expect("halfspace");
-            let e = label_set(c, map, &sys.u, &outside).expect("label");
+            let e = input_set(c, map, &sys.u, &outside).expect("input set");
             if !e.is_empty().expect("empty") {
                 exits.push(e);
             }
@@ -105,7 +105,7 @@ fn abstraction(sys: &System, cells: &[Polytope]) -> Abstraction {
                 transitions.push(Transition {
                     from: j,
                     to: k,
-                    inputs: label_set(cj, map, &sys.u, ck).expect("label"),
+                    inputs: input_set(cj, map, &sys.u, ck).expect("input set"),
                     choice: None,
                 });
             }
@@ -217,9 +217,9 @@ fn game_ranks_on_a_line_match_hand_derivation() {
     assert!((comp.coverage - 0.25).abs() < EPS);
 }
 
-/// `x' = u`, `U = [0, 4]`: the label of `j → k` is cell `k` itself, so neighbouring labels
-/// touch in a point only. Full-dimensional overlap: every label is its own component, and K_M
-/// of a cell in `A = [0, 3]` is the two goal labels (coverage 3/4: goal cells have no Q
+/// `x' = u`, `U = [0, 4]`: the input set of `j → k` is cell `k` itself, so neighbouring input sets
+/// touch in a point only. Full-dimensional overlap: every input set is its own component, and K_M
+/// of a cell in `A = [0, 3]` is the two goal input sets (coverage 3/4: goal cells have no Q
 /// successor). Closed overlap: one component per cell, never inside `Post_q`: coverage 0.
 #[test]
 fn paper_components_depend_on_the_overlap_reading() {
@@ -316,7 +316,7 @@ fn systems_without_inputs_have_one_class() {
     }
 }
 
-/// A_M of a system without inputs: `j → k` iff `X^j ∩ Pre(X^k)` is full-dimensional, labels
+/// A_M of a system without inputs: `j → k` iff `X^j ∩ Pre(X^k)` is full-dimensional, input sets
 /// the 0-dimensional universe (the single input).
 fn abstraction_without_inputs(sys: &System, cells: &[Polytope], map: &AffineMap) -> Abstraction {
     let mut out = Vec::new();

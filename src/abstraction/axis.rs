@@ -6,7 +6,7 @@
 //! box cells (a bisecting split of box domains and regions keeps every cell a box):
 //! - the pre-set of a box `Y` is `{x : A x + f ∈ Y ⊕ (−(B U ⊕ E W))}`, and the sum is a box:
 //!   two rows per axis, with no projection;
-//! - the label towards a box `X^k` is `{u ∈ U : B u ∈ (X^k ⊕ (−E W)) ⊕ (−(A X^j + f))}`, a box
+//! - the input set towards a box `X^k` is `{u ∈ U : B u ∈ (X^k ⊕ (−E W)) ⊕ (−(A X^j + f))}`, a box
 //!   in u-space read per input, with no lifted clip and no projection.
 //!
 //! These are the same sets the general path computes (projections of the same lifted sets).
@@ -76,7 +76,7 @@ impl AxisForm {
         let inputs = (0..m)
             .map(|j| one_axis(&map.b, j))
             .collect::<Option<Vec<_>>>()?;
-        // Every state axis moved by at most one input, so that a label is a box.
+        // Every state axis moved by at most one input, so that an input set is a box.
         let mut moved = vec![false; n];
         for (r, _) in inputs.iter().flatten() {
             if std::mem::replace(&mut moved[*r], true) {
@@ -137,9 +137,13 @@ impl AxisForm {
         Some(rows)
     }
 
-    /// The label from the box cell `from` to the box cell `to`: a box in u-space, or `None`
+    /// The input set from the box cell `from` to the box cell `to`: a box in u-space, or `None`
     /// when it is empty (then the general path decides).
-    pub(super) fn label(&self, from: (&[f64], &[f64]), to: (&[f64], &[f64])) -> Option<Polytope> {
+    pub(super) fn input_set(
+        &self,
+        from: (&[f64], &[f64]),
+        to: (&[f64], &[f64]),
+    ) -> Option<Polytope> {
         let n = from.0.len();
         // S = (to ⊕ (−E W)) ⊕ (−(A from + f)), per axis.
         let mut s = (vec![0.0; n], vec![0.0; n]);

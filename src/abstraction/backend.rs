@@ -51,8 +51,8 @@ pub trait Backend: Sync + Halving<Cell = Self::C> {
     fn pre(&self, mode: usize, c: &Self::C) -> GResult<Option<Self::Pre>>;
     /// `c ∩ pre`, `None` if not full-dimensional.
     fn meet(&self, c: &Self::C, pre: &Self::Pre) -> GResult<Option<Self::C>>;
-    /// The label `V = {u ∈ U : ∃x ∈ from, A x + B u + f ∈ to}`.
-    fn label(&self, mode: usize, from: &Self::C, to: &Self::C) -> GResult<Polytope>;
+    /// The input set `V = {u ∈ U : ∃x ∈ from, A x + B u + f ∈ to}`.
+    fn input_set(&self, mode: usize, from: &Self::C, to: &Self::C) -> GResult<Polytope>;
     /// `{u ∈ U : ∃x ∈ c, A x + B u + f ∉ X}` as full-dimensional polytopes (one per row of X).
     fn exits(&self, mode: usize, c: &Self::C) -> GResult<Vec<Polytope>>;
     /// The rows of `Pre_i(X)`, `None` when it is empty. Like [`Backend::within`], in the

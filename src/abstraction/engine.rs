@@ -7,16 +7,16 @@
 //! Pre-sets are computed once per (mode, cell): `Pre_i(Y) = {x : A_i x + f_i ∈ Y ⊕ (-B_i U)}`,
 //! where the Minkowski sum is the projection of the invertible linear image
 //! `(y, u) ↦ (y - B_i u, u)` of `Y × U` (projection by Fourier–Motzkin with vertex-filtered
-//! rows, see `polytope/vrep/`). Labels `V = {u ∈ U : ∃x ∈ X^j, A x + B u + f ∈ X^k}` are the
+//! rows, see `polytope/vrep/`). Input sets `V = {u ∈ U : ∃x ∈ X^j, A x + B u + f ∈ X^k}` are the
 //! projection onto `u` of `(U × X^j) ∩ {A x + B u + f ∈ X^k}`: from the lifted set's vertices
-//! up to [`MAX_LIFTED_LABEL_DIM`], by support LPs beyond (for at most 2 inputs).
+//! up to [`MAX_LIFTED_INPUT_SET_DIM`], by support LPs beyond (for at most 2 inputs).
 //!
 //! A disturbance `E w, w ∈ W` is handled natively, as the planar backend does: pre-sets, the
 //! box of the successors and `Pre_i(X)` see `(u, w) ∈ U × W` as one input with `[B E]` (the
 //! same sets as the lifted system's, `System::lifted`), exits subtract the largest push of
-//! `E W` towards each row of X, and a label is the undisturbed label towards the dilated
+//! `E W` towards each row of X, and an input set is the undisturbed input set towards the dilated
 //! target `X^k ⊕ (−E W)`, computed once per (mode, target cell) and kept with the cell. So the
-//! lifted label set stays `U × X^j` whatever the number of disturbance variables, instead of
+//! lifted set stays `U × X^j` whatever the number of disturbance variables, instead of
 //! `U × W × X^j` followed by a projection onto u.
 
 use super::axis::AxisForm;
@@ -30,21 +30,21 @@ use crate::polytope::{FULLDIM_TOL, VERTEX_FEAS_TOL, VERTEX_TIGHT_TOL};
 use nalgebra::DMatrix;
 use std::sync::OnceLock;
 
-/// Labels of systems whose lifted dimension `n + m` exceeds this (and with at most 2 inputs)
+/// Input sets of systems whose lifted dimension `n + m` exceeds this (and with at most 2 inputs)
 /// are projected by support LPs ([`VPoly::project_by_support`]) instead of from the lifted
 /// set's vertices, whose number grows with the product of the cell's and U's; with 3 inputs,
 /// a lifted set too complex to enumerate is projected from its H-form.
-const MAX_LIFTED_LABEL_DIM: usize = 7;
+const MAX_LIFTED_INPUT_SET_DIM: usize = 7;
 
-/// Labels of systems of at most this state dimension are computed in state space, as
+/// Input sets of systems of at most this state dimension are computed in state space, as
 /// `{u ∈ U : B u ∈ X^k ⊕ (−(A X^j + f))}`: the Minkowski sum is the projection of the
 /// `2n`-dimensional `X^k × X^j`, onto at most 2 coordinates the hull of its projected vertices,
 /// and U is cut by its facets with no lifted clip at all (river_boat at order 1: 2.7 s → 0.7 s).
 /// Onto 3 coordinates the projection needs Fourier–Motzkin steps, and the lifted clip of
 /// `U × X^j` is cheaper (mpt_pwa3d at order 2: 2.8 s that way, 10.9 s through the sum).
-/// 1-D systems keep the lifted path: it is as cheap there, and their labels keep the
+/// 1-D systems keep the lifted path: it is as cheap there, and their input sets keep the
 /// representation (row order) that committed outputs have.
-const MINKOWSKI_LABEL_DIMS: std::ops::RangeInclusive<usize> = 2..=2;
+const MINKOWSKI_INPUT_SET_DIMS: std::ops::RangeInclusive<usize> = 2..=2;
 
 /// The least state dimension at which modes of the axis form take the interval path
 /// (`axis.rs`); below, the planar backend or the cheap 1-D lifted path serve.
@@ -63,7 +63,7 @@ pub struct EngineCell {
     pub v: VPoly,
     /// The cell is the box `[lo, hi]` (its rows bound one axis each).
     is_box: bool,
-    /// Per mode of a disturbed system, the dilated target `self ⊕ (−E_i W)` of the labels
+    /// Per mode of a disturbed system, the dilated target `self ⊕ (−E_i W)` of the input sets
     /// towards this cell, computed on first use (empty for an undisturbed system; a slot
     /// stays empty for a mode whose `E_i` is zero).
     dilated: Vec<OnceLock<VPoly>>,
@@ -88,7 +88,7 @@ impl EngineCell {
 #[derive(Debug, Clone)]
 struct EngineMode {
     map: AffineMap,
-    /// `B = 0` (or no inputs): labels are U itself.
+    /// `B = 0` (or no inputs): input sets are U itself.
     b_zero: bool,
     /// The matrix of the pre-sets' input: `B`, or `[B E]` when the system is disturbed.
     pre_b: DMatrix<f64>,
@@ -101,7 +101,7 @@ struct EngineMode {
     bu_hi: Vec<f64>,
     /// Rows of `Pre_i(X)` (`None`: empty).
     pre_x: Option<Vec<HalfSpace>>,
-    /// The mode's axis form, for pre-sets and labels of box cells by interval arithmetic
+    /// The mode's axis form, for pre-sets and input sets of box cells by interval arithmetic
     /// (`axis.rs`); only in 3-D and up, where the lifted clips it replaces are costly.
     axis: Option<AxisForm>,
 }
@@ -255,7 +255,7 @@ impl Engine {
         v.map(|v| EngineCell::new(v, self.dilated_slots))
     }
 
-    /// The dilated target `to ⊕ (−E_i W)` of the labels of mode `mode` towards `to`
+    /// The dilated target `to ⊕ (−E_i W)` of the input sets of mode `mode` towards `to`
     /// (`None`: the mode is undisturbed, the target is `to` itself), computed once per cell.
     fn dilated<'c>(&self, mode: usize, to: &'c EngineCell) -> GResult<Option<&'c VPoly>> {
         let (Some(e), Some(w)) = (&self.modes[mode].e, &self.w_v) else {
@@ -367,7 +367,7 @@ impl Backend for Engine {
         Ok(self.cell(c.v.clip(pre)?))
     }
 
-    fn label(&self, mode: usize, from: &EngineCell, to: &EngineCell) -> GResult<Polytope> {
+    fn input_set(&self, mode: usize, from: &EngineCell, to: &EngineCell) -> GResult<Polytope> {
         let md = &self.modes[mode];
         let Some(u) = &self.u_v else {
             return Ok(self.input.u.clone());
@@ -376,7 +376,7 @@ impl Backend for Engine {
             return Ok(self.input.u.clone());
         }
         if let (Some(ax), true) = (&md.axis, from.is_box && to.is_box) {
-            if let Some(v) = ax.label((&from.lo, &from.hi), (&to.lo, &to.hi)) {
+            if let Some(v) = ax.input_set((&from.lo, &from.hi), (&to.lo, &to.hi)) {
                 return Ok(v);
             }
         }
@@ -385,7 +385,7 @@ impl Backend for Engine {
         // reaches X^k ⊕ (−E W).
         let dilated = self.dilated(mode, to)?;
         let target = dilated.unwrap_or(&to.v);
-        if MINKOWSKI_LABEL_DIMS.contains(&n) {
+        if MINKOWSKI_INPUT_SET_DIMS.contains(&n) {
             // V = {u ∈ U : B u ∈ S} with S = T ⊕ (−(A X^j + f)) in state space.
             let s = minkowski_neg(target, &from.v, &md.map.a)?;
             let rows: Vec<HalfSpace> = s
@@ -413,7 +413,7 @@ impl Backend for Engine {
             let b = g - (0..n).map(|r| h[r] * md.map.f[r]).sum::<f64>();
             rows.push(HalfSpace::new(a, b));
         }
-        let lifted = if n + m <= MAX_LIFTED_LABEL_DIM || m > 2 {
+        let lifted = if n + m <= MAX_LIFTED_INPUT_SET_DIM || m > 2 {
             match u.product(&from.v).clip(&rows) {
                 Ok(Some(l)) => match l.project(m) {
                     Ok(Some(v)) => return Ok(v.polytope()),
@@ -425,7 +425,7 @@ impl Backend for Engine {
             }
         } else {
             Err(PolytopeError::TooComplex {
-                op: "label",
+                op: "input set",
                 dim: n + m,
             })
         };
@@ -450,11 +450,11 @@ impl Backend for Engine {
             Err(PolytopeError::TooComplex { .. }) => {}
             Err(e) => return Err(e),
         }
-        // A lower-dimensional label (the lifted set has no interior, e.g. an input pinned by
+        // A lower-dimensional input set (the lifted set has no interior, e.g. an input pinned by
         // a row of B that the target's face fixes): the exact projection of the H-form.
         match dilated {
-            Some(t) => polytope::label_set(&from.poly, &md.map, &self.input.u, &t.polytope()),
-            None => polytope::label_set(&from.poly, &md.map, &self.input.u, &to.poly),
+            Some(t) => polytope::input_set(&from.poly, &md.map, &self.input.u, &t.polytope()),
+            None => polytope::input_set(&from.poly, &md.map, &self.input.u, &to.poly),
         }
     }
 

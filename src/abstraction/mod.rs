@@ -1,6 +1,6 @@
 //! The symbolic models A_M of Pola & Di Benedetto (docs/semantics.md): the proposition-preserving
-//! initial cover X_0, the Bisim and Split operators, and the states, transitions and input
-//! labels of A_M.
+//! initial cover X_0, the Bisim and Split operators, and the states, transitions and their
+//! input sets of A_M.
 //!
 //! The types below ([`Abstraction`], [`Cell`], [`Transition`]) are what synthesis and emit read.
 
@@ -40,7 +40,7 @@ pub struct CellChoice {
     pub exits: Vec<Polytope>,
 }
 
-/// A transition `from → to` of A_M with its label V.
+/// A transition `from → to` of A_M with its input set V (the paper's label).
 #[derive(Debug, Clone)]
 pub struct Transition {
     /// Source state id.
@@ -386,9 +386,9 @@ pub fn build_with(
 
 /// The abstraction of a disturbed system (docs/semantics.md, "Disturbances") by lifting: the
 /// disturbance is an extra existential input, so A_M is built for the lifted system
-/// ([`System::lifted`]: input `(u, w) ∈ U × W`, `B' = [B E]`) and its labels and exit sets are
+/// ([`System::lifted`]: input `(u, w) ∈ U × W`, `B' = [B E]`) and its input sets and exit sets are
 /// projected onto `u`. [`build_with`] does not lift: both backends handle the disturbance
-/// natively (Minkowski sums with `−E W`, dilated label targets), and this independent
+/// natively (Minkowski sums with `−E W`, dilated input-set targets), and this independent
 /// construction lets the tests cross-check them. A system without a disturbance is built as
 /// it is (the same code path as [`build_with`], so its output does not change).
 pub fn build_lifted(

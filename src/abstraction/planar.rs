@@ -3,7 +3,7 @@
 //! on the hot path.
 //!
 //! A disturbance `E w, w ∈ W` is handled natively: every set the backend uses is a Minkowski
-//! sum with `−B U`, which becomes `−(B U ⊕ E W)`, and the label
+//! sum with `−B U`, which becomes `−(B U ⊕ E W)`, and the input set
 //! `{u ∈ U : ∃x ∈ from, ∃w ∈ W, A x + B u + E w + f ∈ to}` is `{u ∈ U : B u ∈ T ⊕ (−E W)}` for
 //! the same `T` as without it. The general backend ([`super::Engine`]) does the same in every
 //! dimension; `super::build_lifted` (the disturbance as an extra input) is the tests'
@@ -33,7 +33,7 @@ struct PlanarMode {
     /// Bounding box of `B U`.
     bu_lo: P2,
     bu_hi: P2,
-    /// `B = 0`: labels are U itself.
+    /// `B = 0`: input sets are U itself.
     b_zero: bool,
     /// Vertices of `−E W` (empty without a disturbance).
     neg_ew: Vec<P2>,
@@ -306,7 +306,7 @@ impl Backend for Planar {
         self.clip_rows(c, pre.iter().map(|r| Ok(*r)))
     }
 
-    fn label(&self, mode: usize, from: &Polygon, to: &Polygon) -> GResult<Polytope> {
+    fn input_set(&self, mode: usize, from: &Polygon, to: &Polygon) -> GResult<Polytope> {
         let m = &self.modes[mode];
         if m.b_zero {
             return Ok(self.input.u.clone());

@@ -107,7 +107,7 @@ fn to_z(p: &Polytope, dm: &DMatrix<f64>) -> GResult<Polytope> {
 
 /// A backend built on [`scaled_system`] seen in the file's units: what goes in (rows,
 /// regions, split cuts) is scaled to `z`, what comes out (boxes, diameters, volumes,
-/// polytopes, vertices) back to `x`. Input sets (labels, exits) have no state axis and pass
+/// polytopes, vertices) back to `x`. Input sets (of transitions, exits) have no state axis and pass
 /// through; keys and pre-sets stay in `z`, where the inner backend compares them.
 pub struct Scaled<B> {
     inner: B,
@@ -186,8 +186,8 @@ impl<B: Backend> Backend for Scaled<B> {
     fn meet(&self, c: &B::C, pre: &B::Pre) -> GResult<Option<B::C>> {
         self.inner.meet(c, pre)
     }
-    fn label(&self, mode: usize, from: &B::C, to: &B::C) -> GResult<Polytope> {
-        self.inner.label(mode, from, to)
+    fn input_set(&self, mode: usize, from: &B::C, to: &B::C) -> GResult<Polytope> {
+        self.inner.input_set(mode, from, to)
     }
     fn exits(&self, mode: usize, c: &B::C) -> GResult<Vec<Polytope>> {
         self.inner.exits(mode, c)

@@ -203,7 +203,7 @@ pub struct AbstractionDiff {
     pub transitions_added: Vec<(Name, Name)>,
     /// Transitions only in OLD.
     pub transitions_removed: Vec<(Name, Name)>,
-    /// Transitions on both sides whose input label differs.
+    /// Transitions on both sides whose input set differs (printed as "relabelled").
     pub transitions_relabelled: Vec<(Name, Name)>,
     /// State and transition counts, old and new.
     pub counts: Counts,

@@ -1,6 +1,6 @@
 //! Abstractions read as a stream: `pwac diff` of two large abstraction files keeps, per state,
 //! its name (interned once for both files), its group and two hashes (of its polytope and of
-//! its whole record), and per transition its ends and the hash of its input label — not the
+//! its whole record), and per transition its ends and the hash of its input set — not the
 //! parsed documents, which cost about 30 times the file's size. Everything else of the head
 //! (system, orders, settings) is small and kept as JSON.
 
@@ -63,7 +63,7 @@ pub struct Summary {
     pub head: Value,
     /// States by interned name.
     pub states: BTreeMap<u32, StateSum>,
-    /// Transitions by interned ends: the hash of the input label.
+    /// Transitions by interned ends: the hash of the input set.
     pub transitions: HashMap<(u32, u32), u64>,
 }
 
@@ -222,9 +222,9 @@ impl<'de> Visitor<'de> for Transitions<'_> {
                     .ok_or_else(|| serde::de::Error::custom(format!("a transition has no `{k}`")))
             };
             let (from, to) = (end("from")?, end("to")?);
-            let label = hash_of(t.get("inputs").unwrap_or(&Value::Null));
+            let inputs = hash_of(t.get("inputs").unwrap_or(&Value::Null));
             let ends = (self.names.id(&from), self.names.id(&to));
-            self.out.insert(ends, label);
+            self.out.insert(ends, inputs);
         }
         Ok(())
     }

@@ -134,7 +134,7 @@ pub struct ChoiceDoc {
     pub exits: Vec<InputSetDoc>,
 }
 
-/// A transition `from → to` with its input label.
+/// A transition `from → to` with its input set.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TransitionDoc {

@@ -97,7 +97,7 @@ impl PolytopeDoc {
     }
 }
 
-/// A set of inputs computed by pwac (an exit, a transition's label, a controller's allowed
+/// A set of inputs computed by pwac (an exit, a transition's input set, a controller's allowed
 /// inputs): a box as one interval `[lo, hi]` per input (`{"box": [[lo, hi], …]}`), which is
 /// every such set of a one-input system, or any other polytope as its rows (`{"A", "b"}`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -2,7 +2,7 @@
 //!
 //! [`HalfSpace`] is generic over the storage of its normal so that one type serves every
 //! layer without costing the hot paths an allocation: `HalfSpace` (a `Vec<f64>` normal, any
-//! dimension) is what the front end's rows, the engine's clips and the abstraction's labels
+//! dimension) is what the front end's rows, the engine's clips and the abstraction's input sets
 //! and pre-sets pass around, and [`HalfPlane`] (a `[f64; 2]` normal, `Copy`) is the planar
 //! kernel's. Many half-spaces at once are kept in matrix form instead: a [`Polytope`]'s
 //! `A x <= b` (nalgebra) and the engine's row-major `rows::Rows`; [`Polytope::half_spaces`]

@@ -179,8 +179,8 @@ pub(crate) fn rank_and_null(
 ///
 /// Why complete pivoting: with pivots chosen column by column, a column whose remaining
 /// entries are all round-off (the in-plane directions of a facet whose normal is nearly
-/// orthogonal to a coordinate, such as a label row with tiny state coefficients) gives a tiny
-/// pivot above `tol`, whose division amplifies the round-off of the other columns past `tol`:
+/// orthogonal to a coordinate, such as a row of an input set with tiny state coefficients) gives a
+/// tiny pivot above `tol`, whose division amplifies the round-off of the other columns past `tol`:
 /// eight vertices of one facet of a 4-D lifted set came out of rank 4, and the facet was lost.
 pub(crate) fn rank_in_place(m: usize, n: usize, a: &mut [f64], tol: f64) -> usize {
     // The columns not yet pivoted on, as a bit set: a `VPoly` has at most 64 coordinates (a

@@ -741,9 +741,9 @@ pub fn pre_within(
     }
 }
 
-/// The label `V = {u ∈ U : ∃x ∈ cell, A x + B u + f ∈ target}` as a polytope in u-space
-/// (exact projection).
-pub fn label_set(
+/// The input set `V = {u ∈ U : ∃x ∈ cell, A x + B u + f ∈ target}` (the paper's label of a
+/// transition) as a polytope in u-space (exact projection).
+pub fn input_set(
     cell: &Polytope,
     map: &AffineMap,
     u: &Polytope,

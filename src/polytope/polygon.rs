@@ -106,7 +106,7 @@ pub fn hull(mut pts: Vec<P2>, eps: f64) -> Vec<P2> {
 /// dropping it keeps the hull: its height over the chord is at most `eps` *and* it projects
 /// inside the chord. The second condition matters for flat point sets (the image of a cell
 /// under a rank-1 map): there every vertex has a tiny height over the chord of its neighbours,
-/// and dropping an end point of the segment shrank the image and made labels too small.
+/// and dropping an end point of the segment shrank the image and made input sets too small.
 fn turn(o: P2, a: P2, b: P2, eps: f64) -> bool {
     let c = cross(o, a, b);
     let ob = sub(b, o);

@@ -1,5 +1,5 @@
 //! Polytopes prepared for many pairwise overlap tests (the label graphs of synthesis test
-//! every pair of a cell's labels, hundreds of them).
+//! every pair of a cell's input sets, hundreds of them).
 //!
 //! A [`Prepared`] keeps a polytope's normalised rows and, in dimensions 1 and 2, its exact
 //! bounding box. Normalisation is row by row, so the rows of `P ∩ Q` are those of `P` followed

@@ -1,5 +1,5 @@
 //! Exact projection (elimination of the trailing coordinates) and the lifted sets of the
-//! abstraction: pre-images with input elimination, the lifted transition test, label sets.
+//! abstraction: pre-images with input elimination, the lifted transition test, input sets.
 //!
 //! A bounded set in dimension at most `MAX_WALK_DIM` (4) projected to 1 or 2 coordinates is computed from its
 //! vertices: the projection of a polytope is the convex hull of the projected vertices, and in

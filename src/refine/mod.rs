@@ -530,7 +530,7 @@ fn solve_game(
     )?)
 }
 
-/// Brings the cached classes up to date. Label components depend on all of a cell's labels,
+/// Brings the cached classes up to date. Label components depend on all of a cell's input sets,
 /// so a changed cell is recomputed; a grid class is a union over the cell's transitions, so
 /// an old cell whose only change is new targets (pieces of refined neighbours) tests just
 /// those and keeps its other successors.

@@ -1,12 +1,12 @@
 //! Grid classes by interval arithmetic, for the common case where every set involved is a box.
 //!
-//! The general path of [`super::classes`] decides `G ∩ V` (grid cell against label) by
+//! The general path of [`super::classes`] decides `G ∩ V` (grid cell against input set) by
 //! clipping V's vertex form, after finding both bounding boxes by LPs, and decides a grid cell
-//! that only touches a label by an exact projection in x-space. When a cell's labels, its exits
-//! and the grid cells are boxes (every row bounds one input: [`Polytope::axis_box`]), the same
-//! decisions are a few comparisons per axis, with the tolerances of the vertex path:
+//! that only touches an input set by an exact projection in x-space. When a cell's input sets, its
+//! exits and the grid cells are boxes (every row bounds one input: [`Polytope::axis_box`]), the
+//! same decisions are a few comparisons per axis, with the tolerances of the vertex path:
 //! - `G ∩ V` is full-dimensional when it is wider than `2 · FULLDIM_TOL · s` along every axis
-//!   (`s` the label's scale, as in [`crate::polytope::VPoly`]: a ball of that radius fits);
+//!   (`s` the input set's scale, as in [`crate::polytope::VPoly`]: a ball of that radius fits);
 //! - the two are apart when even G widened by `UCLIP_APART_REL · s` meets V that thinly;
 //! - in between they touch, and the x-space test decides. That test is interval arithmetic
 //!   too when the cell and the target are boxes and the mode moves each state axis by itself
@@ -34,10 +34,10 @@ pub(super) enum Meet {
     Touch,
 }
 
-/// One cell's labels (in the order of its transitions) and exits as boxes, and its mode's
+/// One cell's input sets (in the order of its transitions) and exits as boxes, and its mode's
 /// axis form when it has one.
 pub(super) struct BoxCell {
-    labels: Vec<Iv>,
+    inputs: Vec<Iv>,
     exits: Vec<Iv>,
     axis: Option<AxisMode>,
     cell: Option<Iv>,
@@ -59,7 +59,7 @@ struct AxisMode {
 }
 
 impl BoxCell {
-    /// `None` unless every label and exit of the cell is a box (the grid cells are checked by
+    /// `None` unless every input set and exit of the cell is a box (the grid cells are checked by
     /// the caller).
     pub(super) fn new(
         system: &System,
@@ -67,7 +67,7 @@ impl BoxCell {
         cell: &Cell,
         ts: &[usize],
     ) -> Option<BoxCell> {
-        let labels = ts
+        let inputs = ts
             .iter()
             .map(|&t| abs.transitions[t].inputs.axis_box())
             .collect::<Option<Vec<_>>>()?;
@@ -77,16 +77,16 @@ impl BoxCell {
             .map(Polytope::axis_box)
             .collect::<Option<Vec<_>>>()?;
         Some(BoxCell {
-            labels,
+            inputs,
             exits,
             axis: AxisMode::new(system, cell.mode),
             cell: cell.poly.axis_box(),
         })
     }
 
-    /// Grid cell `g` against label `i`.
-    pub(super) fn label(&self, i: usize, g: &Iv) -> Meet {
-        meet(&self.labels[i], g)
+    /// Grid cell `g` against input set `i`.
+    pub(super) fn input_set(&self, i: usize, g: &Iv) -> Meet {
+        meet(&self.inputs[i], g)
     }
 
     /// Does grid cell `g` meet exit `i` in volume? (Touching exits do not count.)
@@ -94,7 +94,7 @@ impl BoxCell {
         meet(&self.exits[i], g) == Meet::Yes
     }
 
-    /// The x-space test of a grid cell that touches the label towards `target`: `None` when
+    /// The x-space test of a grid cell that touches the input set towards `target`: `None` when
     /// the cell, the target or the mode is not of the axis form.
     pub(super) fn reaches(&self, g: &Iv, target: &Polytope) -> Option<bool> {
         let (axis, cell) = (self.axis.as_ref()?, self.cell.as_ref()?);
@@ -168,7 +168,7 @@ impl AxisMode {
     }
 }
 
-/// Box `v` (a label or an exit) against grid cell `g`, with the vertex path's tolerances at
+/// Box `v` (an input set or an exit) against grid cell `g`, with the vertex path's tolerances at
 /// `v`'s scale.
 fn meet(v: &Iv, g: &Iv) -> Meet {
     let scale = v.0.iter().chain(&v.1).fold(1.0f64, |m, x| m.max(x.abs()));
@@ -187,7 +187,7 @@ fn meet(v: &Iv, g: &Iv) -> Meet {
     if thinnest > tol {
         Meet::Yes
     } else if flat {
-        // A flat label (an input pinned by the target's face) never meets G in volume, yet
+        // A flat input set (an input pinned by the target's face) never meets G in volume, yet
         // its pair may still be a successor: only the x-space test can tell, unless the two
         // are apart by the margin (as the vertex path, which has no vertex form for it).
         if thinnest_wide < 0.0 {

@@ -2,11 +2,11 @@
 //! the successor states its inputs can lead to.
 //!
 //! Two kinds (docs/semantics.md, "Controllers"):
-//! - **label components** (the paper's Definition SymbContrDef): the graph on the labels V of
-//!   the cell's transitions, with an edge when two labels overlap, and its connected
-//!   components; a component's inputs are the union of its labels, its successors the targets
-//!   of its transitions. The cell's exit sets are nodes too, with the target "outside X":
-//!   a component that meets one can leave X ([`InputClass::leaves`]).
+//! - **label components** (the paper's Definition SymbContrDef): the graph on the input sets V
+//!   of the cell's transitions (the paper's labels), with an edge when two overlap, and its
+//!   connected components; a component's inputs are the union of its input sets, its successors the
+//!   targets of its transitions. The cell's exit sets are nodes too, with the target "outside X": a
+//!   component that meets one can leave X ([`InputClass::leaves`]).
 //! - **grid classes** (`inputs grid K`): the cells `G` of a K-per-axis grid of U's bounding
 //!   box (intersected with U); successor `k` of `G` iff
 //!   `X^j ∩ {x : ∃u ∈ G, A x + B u + f ∈ X^k}` is full-dimensional, decided exactly; only the
@@ -184,7 +184,7 @@ pub fn grid_classes_on(
 /// as in the plain all-pairs loop, so borderline answers cannot depend on the search order.
 ///
 /// With a discrete input, each value has its own graph (its transitions and the exits of its
-/// mode): a class is one value and a component of its labels.
+/// mode): a class is one value and a component of its input sets.
 pub fn label_components(
     abs: &Abstraction,
     cell: &Cell,
@@ -206,7 +206,7 @@ pub fn label_components(
     Ok(out)
 }
 
-/// The classes of one label graph: the labels of `ts` and the exit sets `exits`.
+/// The classes of one label graph: the input sets of `ts` and the exit sets `exits`.
 fn components_of(
     abs: &Abstraction,
     ts: &[usize],
@@ -214,10 +214,10 @@ fn components_of(
     choice: Option<usize>,
     overlap: Overlap,
 ) -> Result<Vec<InputClass>> {
-    // Nodes 0..ts.len() are the labels, then one node per exit set.
-    let labels: Vec<&Polytope> = ts.iter().map(|&t| &abs.transitions[t].inputs).collect();
-    let nodes: Vec<&Polytope> = labels.iter().copied().chain(exits.iter()).collect();
-    let comp_of = components(&nodes, labels.len(), overlap)?;
+    // Nodes 0..ts.len() are the input sets, then one node per exit set.
+    let sets: Vec<&Polytope> = ts.iter().map(|&t| &abs.transitions[t].inputs).collect();
+    let nodes: Vec<&Polytope> = sets.iter().copied().chain(exits.iter()).collect();
+    let comp_of = components(&nodes, sets.len(), overlap)?;
     let mut classes: Vec<InputClass> = Vec::new();
     let mut inputs: Vec<super::PolyList> = Vec::new();
     let mut class_of_comp: std::collections::BTreeMap<usize, usize> = Default::default();
@@ -236,9 +236,9 @@ fn components_of(
         let class = &mut classes[c];
         class.transitions.push(t);
         class.successors.push(abs.transitions[t].to);
-        inputs[c].push(labels[i]);
+        inputs[c].push(sets[i]);
     }
-    for comp in &comp_of[labels.len()..] {
+    for comp in &comp_of[sets.len()..] {
         if let Some(&c) = class_of_comp.get(comp) {
             classes[c].leaves = true;
         }
@@ -261,10 +261,10 @@ struct Component {
 }
 
 /// Per node, the id of its connected component in the graph with an edge `a < b` iff
-/// `meets(nodes[a], nodes[b])`, except between two nodes `>= n_labels` (exit sets never join
-/// two exits directly: that edge changes nothing that matters, only components with labels
+/// `meets(nodes[a], nodes[b])`, except between two nodes `>= n_sets` (exit sets never join
+/// two exits directly: that edge changes nothing that matters, only components with input sets
 /// become classes).
-fn components(nodes: &[&Polytope], n_labels: usize, overlap: Overlap) -> Result<Vec<usize>> {
+fn components(nodes: &[&Polytope], n_sets: usize, overlap: Overlap) -> Result<Vec<usize>> {
     let n = nodes.len();
     // With no inputs there is a single input: every pair overlaps.
     if nodes.first().is_some_and(|p| p.dim() == 0) {
@@ -295,7 +295,7 @@ fn components(nodes: &[&Polytope], n_labels: usize, overlap: Overlap) -> Result<
                 }
             }
             for &u in &comp.members {
-                if u >= n_labels && v >= n_labels {
+                if u >= n_sets && v >= n_sets {
                     continue;
                 }
                 if test(u, v)? {

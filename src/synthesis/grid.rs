@@ -154,17 +154,17 @@ struct CellPaths<'a> {
     planar: Option<PlanarPath>,
     /// On the 2-D path with a disturbance: the vertices of `−E W`.
     neg_ew: Option<Vec<P2>>,
-    /// Where every label, exit and grid cell is a box: interval arithmetic (`box_classes`),
+    /// Where every input set, exit and grid cell is a box: interval arithmetic (`box_classes`),
     /// and none of the LP-found boxes and vertex forms below.
     boxy: Option<(Vec<box_classes::Iv>, BoxCell)>,
-    /// Off the planar path, label and grid boxes, found once: apart boxes need no LP.
-    label_boxes: Vec<Option<BoxBounds>>,
+    /// Off the planar path, input set and grid boxes, found once: apart boxes need no LP.
+    input_boxes: Vec<Option<BoxBounds>>,
     grid_boxes: Vec<Option<BoxBounds>>,
-    /// Outside the planar path, with at most `MAX_VERTEX_CLASS_INPUTS` inputs: the labels and
+    /// Outside the planar path, with at most `MAX_VERTEX_CLASS_INPUTS` inputs: the input sets and
     /// exits with their vertices, found once per cell, so that `G ∩ V` is decided by clipping
     /// V's vertices with G's few rows instead of two LPs per pair (see `UClip`).
     uclip: Option<UClip>,
-    /// The slack within which a grid cell's and a label's boxes count as apart.
+    /// The slack within which a grid cell's and an input set's boxes count as apart.
     apart_tol: f64,
 }
 
@@ -216,11 +216,11 @@ impl<'a> CellPaths<'a> {
             })
             .collect()
         };
-        let label_boxes = boxes(&mut ts.iter().map(|&t| &abs.transitions[t].inputs));
+        let input_boxes = boxes(&mut ts.iter().map(|&t| &abs.transitions[t].inputs));
         let grid_boxes = boxes(&mut grid.iter().map(|g| &**g));
         let uclip = (!no_boxes && (1..=MAX_VERTEX_CLASS_INPUTS).contains(&system.u.dim()))
             .then(|| UClip::new(ts.iter().map(|&t| &abs.transitions[t].inputs), &cell.exits));
-        let apart_tol = LABEL_APART_TOL
+        let apart_tol = INPUT_SET_APART_TOL
             * grid_boxes
                 .iter()
                 .flatten()
@@ -236,7 +236,7 @@ impl<'a> CellPaths<'a> {
             planar,
             neg_ew,
             boxy,
-            label_boxes,
+            input_boxes,
             grid_boxes,
             uclip,
             apart_tol,
@@ -277,7 +277,7 @@ impl<'a> CellPaths<'a> {
         Ok(class)
     }
 
-    /// The general test of one pair (LPs), for a label `inputs` and a target cell.
+    /// The general test of one pair (LPs), for an input set `inputs` and a target cell.
     fn exact(&self, lifted: &Lifted, inputs: &Polytope, target: &Polytope) -> Result<bool> {
         grid_successor(
             self.cell,
@@ -289,7 +289,7 @@ impl<'a> CellPaths<'a> {
         )
     }
 
-    /// A class by interval arithmetic, where every label, exit and grid cell is a box.
+    /// A class by interval arithmetic, where every input set, exit and grid cell is a box.
     fn box_class(
         &self,
         class: &mut InputClass,
@@ -301,7 +301,7 @@ impl<'a> CellPaths<'a> {
         class.leaves = (0..cell.exits.len()).any(|i| bc.exit(i, gbox));
         for (ti, &t) in self.ts.iter().enumerate() {
             let tr = &abs.transitions[t];
-            let hit = match (bc.label(ti, gbox), abs.cells.get(tr.to)) {
+            let hit = match (bc.input_set(ti, gbox), abs.cells.get(tr.to)) {
                 (Meet::Yes, _) => true,
                 (Meet::No, _) | (Meet::Touch, None) => false,
                 (Meet::Touch, Some(target)) => match bc.reaches(gbox, &target.poly) {
@@ -347,10 +347,10 @@ impl<'a> CellPaths<'a> {
             (None, _) => None,
         };
         let g_box = &self.grid_boxes[gi];
-        for (ti, (&t, t_box)) in self.ts.iter().zip(&self.label_boxes).enumerate() {
+        for (ti, (&t, t_box)) in self.ts.iter().zip(&self.input_boxes).enumerate() {
             let tr = &abs.transitions[t];
             if let (Some(a), Some(b)) = (g_box, t_box) {
-                // Closed boxes apart: G and the label share no point.
+                // Closed boxes apart: G and the input set share no point.
                 if (0..a.lo.len())
                     .any(|k| a.hi[k].min(b.hi[k]) - a.lo[k].max(b.lo[k]) < -self.apart_tol)
                 {
@@ -358,7 +358,7 @@ impl<'a> CellPaths<'a> {
                 }
             }
             let hit = match (abs.cells.get(tr.to), &self.planar, &shift) {
-                // The remainder has no geometry: its label is all we know.
+                // The remainder has no geometry: its input set is all we know.
                 (None, _, _) => meets(g, &tr.inputs, Overlap::FullDim)?,
                 (Some(target), Some(p), Some(sh)) => match self.vertices {
                     Some(vs) => p.reaches(vs.get(abs, tr.to)?, sh)?,
@@ -374,7 +374,7 @@ impl<'a> CellPaths<'a> {
                 },
                 (Some(target), _, _) => {
                     let fast = match (&self.uclip, &g_rows) {
-                        (Some(uc), Some(rows)) => uc.label(ti, rows)?,
+                        (Some(uc), Some(rows)) => uc.input_set(ti, rows)?,
                         _ => None,
                     };
                     match fast {
@@ -505,27 +505,27 @@ impl PlanarPath {
 }
 
 /// Grid classes with at most this many inputs decide `G ∩ V` from V's vertices (`UClip`);
-/// beyond, a label's vertices may be many, and the LP path is kept.
+/// beyond, an input set's vertices may be many, and the LP path is kept.
 pub const MAX_VERTEX_CLASS_INPUTS: usize = 3;
 
 /// Margin, relative to the scale of U, by which a grid cell is widened to tell "apart" from
-/// "touching": when even the widened cell does not meet a label in volume, the two share no
+/// "touching": when even the widened cell does not meet an input set in volume, the two share no
 /// point (up to this margin), and the pair is no successor without an LP.
 pub(super) const UCLIP_APART_REL: f64 = 1e-6;
 
-/// The labels and exit sets of one cell with their vertices (`None` where a set is flat or
+/// The input sets and exit sets of one cell with their vertices (`None` where a set is flat or
 /// too complex to enumerate: the LP path decides it), for the u-space decision of
 /// [`grid_successor`] by vertex arithmetic: `G ∩ V` full-dimensional iff clipping V's
 /// vertex-and-facet form by G's rows leaves a full-dimensional set. When the clip is flat or
 /// empty, the same clip by G widened by [`UCLIP_APART_REL`] tells apart sets (no successor)
 /// from sets that touch along a face, which the exact x-space test decides as before.
 struct UClip {
-    labels: Vec<Option<VPoly>>,
+    inputs: Vec<Option<VPoly>>,
     exits: Vec<Option<VPoly>>,
 }
 
 impl UClip {
-    fn new<'p>(labels: impl Iterator<Item = &'p Polytope>, exits: &[Polytope]) -> UClip {
+    fn new<'p>(inputs: impl Iterator<Item = &'p Polytope>, exits: &[Polytope]) -> UClip {
         let v = |p: &Polytope| -> Option<VPoly> {
             let bb = p.bounding_box().ok()?;
             let scale = bb
@@ -536,18 +536,18 @@ impl UClip {
             VPoly::from_bounded_rows(p, scale).ok().flatten()
         };
         UClip {
-            labels: labels.map(v).collect(),
+            inputs: inputs.map(v).collect(),
             exits: exits.iter().map(v).collect(),
         }
     }
 
-    /// Does grid cell `rows` meet label `i` in volume? `None`: they touch, or the label has
+    /// Does grid cell `rows` meet input set `i` in volume? `None`: they touch, or the input set has
     /// no vertex form; ask the exact test.
-    fn label(&self, i: usize, rows: &[HalfSpace]) -> Result<Option<bool>> {
-        decide(self.labels.get(i).and_then(Option::as_ref), rows)
+    fn input_set(&self, i: usize, rows: &[HalfSpace]) -> Result<Option<bool>> {
+        decide(self.inputs.get(i).and_then(Option::as_ref), rows)
     }
 
-    /// [`UClip::label`] for exit set `i` (no x-space test: touching exits do not count).
+    /// [`UClip::input_set`] for exit set `i` (no x-space test: touching exits do not count).
     fn exit(&self, i: usize, rows: &[HalfSpace]) -> Result<Option<bool>> {
         decide(self.exits.get(i).and_then(Option::as_ref), rows)
     }
@@ -576,9 +576,9 @@ fn decide(v: Option<&VPoly>, rows: &[HalfSpace]) -> Result<Option<bool>> {
     Ok(v.clip(&wide)?.is_none().then_some(false))
 }
 
-/// Gap, relative to the input grid's scale, by which the boxes of a grid cell and of a label
+/// Gap, relative to the input grid's scale, by which the boxes of a grid cell and of an input set
 /// must be apart for the two to be taken as disjoint without an LP.
-const LABEL_APART_TOL: f64 = 1e-9;
+const INPUT_SET_APART_TOL: f64 = 1e-9;
 
 /// Relative size of `det A` (against `max |a_ij|^2`) under which the 2-D path is not used.
 const SINGULAR_TOL: f64 = 1e-9;
@@ -594,25 +594,25 @@ fn rows_polytope(p: &Polygon) -> Result<Polytope> {
 }
 
 /// Is `cell ∩ {x : ∃u ∈ g, A x + B u + f ∈ target}` full-dimensional? Decided in u-space,
-/// on `g ∩ V` with V the transition's label, in the usual cases: empty means no, and
-/// full-dimensional means yes. (The label is the projection onto u of the lifted set
+/// on `g ∩ V` with V the transition's input set, in the usual cases: empty means no, and
+/// full-dimensional means yes. (The input set is the projection onto u of the lifted set
 /// `L = {(x, u) : x ∈ cell, u ∈ U, A x + B u + f ∈ target}`, whose projection onto x is
 /// full-dimensional since the transition exists. A point `u0` inside both `g` and V is the
 /// image of a point of L's relative interior; a small neighbourhood of it in L keeps u in
 /// `g`, and it projects onto an open set of x, because the projection onto x maps L's
 /// affine hull onto all of x-space.) The exact projection (LPs in x-space) only when `g`
-/// touches the label along a face. `g` is in u-space (against the label), `gl` the input set
-/// of `map` (`g × W` for a disturbed system, `g` otherwise).
+/// touches the input set along a face. `g` is in u-space (against the input set), `gl` the input
+/// set of `map` (`g × W` for a disturbed system, `g` otherwise).
 fn grid_successor(
     cell: &Cell,
     map: &AffineMap,
     g: &Polytope,
     gl: &Polytope,
-    label: &Polytope,
+    inputs: &Polytope,
     target: &Polytope,
 ) -> Result<bool> {
     if g.dim() > 0 {
-        let both = g.intersect(label)?;
+        let both = g.intersect(inputs)?;
         if both.is_empty()? {
             return Ok(false);
         }

@@ -2,13 +2,13 @@
 //! game controller on the product of A_M with the minimal DFA.
 //!
 //! Both read an [`Abstraction`] (cells with their mode, labels, exits; transitions with their
-//! input labels V) and produce a [`Controller`]: per winning state the input polytopes it may
+//! input sets V) and produce a [`Controller`]: per winning state the input polytopes it may
 //! apply and the successor states those inputs can lead to. The maths of each semantics is
 //! stated once, at [`paper::synthesize`] and [`game::synthesize`]; the input classes they share
 //! (label components, input grids) are in [`classes`].
 //!
 //! Decisions (documented in `docs/controllers.md`):
-//! - "V ∩ V' ≠ ∅" between labels is decided by full-dimensionality ([`Overlap::FullDim`],
+//! - "V ∩ V' ≠ ∅" between input sets is decided by full-dimensionality ([`Overlap::FullDim`],
 //!   docs/semantics.md); the closed-set reading ([`Overlap::Closed`]) is available for comparison.
 //! - Inputs that can take a state out of X (the cell's `exits`) are nodes of the label graph
 //!   whose target, "outside X", lies in no `Post_q` and wins no game: a component or class

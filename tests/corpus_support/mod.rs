@@ -24,8 +24,8 @@
 //!   affine policy). With `K = 0` this is the constant-input LP of the issue, which is only a
 //!   lower bound: a flat image (`rank [A B] < n`) that meets `X^k` in one corner needs the
 //!   input to vary with `x` (see [`pair_radius`]).
-//! * [`label_slack`]: for one input `u`, the largest common margin of `x ∈ X^j`,
-//!   `A x + B u + f ∈ X^k` (an LP): `u` is in the label when the margin is clearly positive
+//! * [`input_slack`]: for one input `u`, the largest common margin of `x ∈ X^j`,
+//!   `A x + B u + f ∈ X^k` (an LP): `u` is in the input set when the margin is clearly positive
 //!   and outside when clearly negative.
 //! * [`cheb_radius`]: the Chebyshev radius of `domain ∩ X` (no mode may be lost).
 //! * [`check_sampled`]: random `(x, u) ∈ X × U` must be simulated by the abstraction.
@@ -51,11 +51,11 @@ use std::fmt::Write as _;
 pub const FULLDIM_TOL: f64 = pwac::polytope::FULLDIM_TOL;
 /// A radius within this factor of the threshold (either way) is borderline.
 pub const BORDER: f64 = 100.0;
-/// Membership tolerance of sampled points in cells, labels and exits (relative to scale).
+/// Membership tolerance of sampled points in cells, input sets and exits (relative to scale).
 pub const MEMBER_TOL: f64 = 1e-9;
 /// Vertices of two sets closer than this (× scale, ∞-norm) are the same vertex.
 pub const VERTEX_TOL: f64 = 1e-7;
-/// A label margin beyond this (× scale) decides membership of an input.
+/// An input set margin beyond this (× scale) decides membership of an input.
 pub const LABEL_MARGIN: f64 = 1e-6;
 /// Chebyshev radius (× scale) that a generated mode piece must exceed (generated partitions
 /// have no slivers, so a lost mode is never a borderline question).
@@ -855,7 +855,7 @@ pub fn generate(name: &str, seed: u64, sizes: Sizes) -> GenSystem {
 
 /// The `i`-th random axis-aligned system: X, U, W, the regions and the mode domains are
 /// boxes, `A` is diagonal (a coefficient may be 0 or negative) and every input and
-/// disturbance moves one state axis; so the cells of a bisecting split, the labels and the
+/// disturbance moves one state axis; so the cells of a bisecting split, the input sets and the
 /// exits are boxes, and the grid classes take the interval-arithmetic path
 /// (`synthesis::box_classes`) and the engine its interval path (`abstraction::axis`). `n` is
 /// 3 or 4; systems `i` with `i % 4 >= 2` are disturbed, on their first one or two axes.
@@ -1239,9 +1239,9 @@ pub fn constant_and_tight(g: &GenSystem, md: &GenMode, (h, gk): &Row) -> bool {
 }
 
 /// For one input `u`: the largest `t` with `x ∈ X^j` and `A x + B u + f ∈ X^k`, every row
-/// satisfied with margin `t` (rows normalised). `u` is in the label when `t` is clearly
+/// satisfied with margin `t` (rows normalised). `u` is in the input set when `t` is clearly
 /// positive, outside when clearly negative.
-pub fn label_slack(g: &GenSystem, md: &GenMode, from: &[Row], to: &[Row], u: &[f64]) -> f64 {
+pub fn input_slack(g: &GenSystem, md: &GenMode, from: &[Row], to: &[Row], u: &[f64]) -> f64 {
     let n = g.n;
     let nv = n + 1;
     let mut lin: Vec<Row> = Vec::new();
@@ -1279,7 +1279,7 @@ pub fn label_slack(g: &GenSystem, md: &GenMode, from: &[Row], to: &[Row], u: &[f
     match solve_conic(nv, &q, &lin, &[]) {
         Conic::Optimal(v) => v[n],
         Conic::Infeasible => f64::NEG_INFINITY,
-        Conic::Failed(s) => panic!("checker label LP failed on {}: {s}", g.name),
+        Conic::Failed(s) => panic!("checker input set LP failed on {}: {s}", g.name),
     }
 }
 
@@ -1294,10 +1294,10 @@ pub struct Tally {
     pub pairs: usize,
     /// Pairs within the borderline band (not counted as passes or failures).
     pub borderline: usize,
-    /// Sampled inputs checked against labels.
-    pub label_inputs: usize,
+    /// Sampled inputs checked against input sets.
+    pub inputs_checked: usize,
     /// Label inputs within the margin band.
-    pub label_borderline: usize,
+    pub inputs_borderline: usize,
     /// Sampled `(x, u)` pairs.
     pub samples: usize,
     /// Failures, each one line.
@@ -1309,8 +1309,8 @@ impl Tally {
     pub fn add(&mut self, o: Tally) {
         self.pairs += o.pairs;
         self.borderline += o.borderline;
-        self.label_inputs += o.label_inputs;
-        self.label_borderline += o.label_borderline;
+        self.inputs_checked += o.inputs_checked;
+        self.inputs_borderline += o.inputs_borderline;
         self.samples += o.samples;
         self.failures.extend(o.failures);
     }
@@ -1326,13 +1326,13 @@ pub fn outgoing(a: &Abstraction) -> Vec<Vec<usize>> {
 }
 
 /// Checks one pair `(j, k)` of cells independently against the abstraction's edge set, and
-/// (when the edge exists) its label at `label_samples` random inputs.
+/// (when the edge exists) its input set at `input_samples` random inputs.
 pub fn check_pair(
     g: &GenSystem,
     a: &Abstraction,
     out: &[Vec<usize>],
     (j, k): (usize, usize),
-    label_samples: usize,
+    input_samples: usize,
     rng: &mut Rng,
     t: &mut Tally,
 ) {
@@ -1379,32 +1379,32 @@ pub fn check_pair(
     let label = &a.transitions[ei].inputs;
     let lrows = rows_of(label);
     let margin = LABEL_MARGIN * g.scale();
-    for _ in 0..label_samples {
+    for _ in 0..input_samples {
         let u: Vec<f64> = (0..g.m).map(|l| rng.range(g.u_lo[l], g.u_hi[l])).collect();
-        let s = label_slack(g, md, &from, &to, &u);
+        let s = input_slack(g, md, &from, &to, &u);
         let inside = contains(&lrows, &u, MEMBER_TOL * g.scale());
         if s > margin && !inside {
             t.failures.push(format!(
-                "{}: u {u:?} reaches X^k with margin {s:e} but is not in the label {lrows:?}",
+                "{}: u {u:?} reaches X^k with margin {s:e} but is not in the input set {lrows:?}",
                 ctx()
             ));
         } else if s < -margin && inside {
             t.failures.push(format!(
-                "{}: u {u:?} is in the label but misses X^k by {:e}",
+                "{}: u {u:?} is in the input set but misses X^k by {:e}",
                 ctx(),
                 -s
             ));
         } else if s.abs() <= margin {
-            t.label_borderline += 1;
+            t.inputs_borderline += 1;
             continue;
         }
-        t.label_inputs += 1;
+        t.inputs_checked += 1;
     }
 }
 
 /// Sampled soundness (tests/abstraction_soundness.rs): for random `(x, u) ∈ X × U`, every
 /// cell containing `x` has a transition to a cell containing `x' = A x + B u + f` (or to the
-/// remainder, when no cell contains `x'`) whose label contains `u`, or `x'` leaves X and `u`
+/// remainder, when no cell contains `x'`) whose input set contains `u`, or `x'` leaves X and `u`
 /// is in one of the cell's exits; a point in no cell needs the remainder. Returns the
 /// pairs `(j, k)` seen (source cell, a target cell containing `x'`), for the per-pair check.
 pub fn check_sampled(

@@ -43,7 +43,7 @@ struct Node<B: Backend> {
     diam_inf: f64,
     /// Per choice of the cell ([`Item::choices`]: one without a discrete input), its exits.
     exits: Vec<Vec<Polytope>>,
-    /// Successor slot → its labels, one per choice (value of the discrete input, `None`
+    /// Successor slot → its input sets, one per choice (value of the discrete input, `None`
     /// without one) under which the transition exists, in choice order.
     succ: BTreeMap<usize, Vec<(Option<usize>, Polytope)>>,
     /// Predecessor slots.
@@ -52,7 +52,7 @@ struct Node<B: Backend> {
     pres: Vec<OnceLock<GResult<Option<B::Pre>>>>,
 }
 
-/// The transitions found from one source: `(source, [(target, choice, label)], pairs
+/// The transitions found from one source: `(source, [(target, choice, inputs)], pairs
 /// tested)`.
 type Found = (usize, Vec<(usize, Option<usize>, Polytope)>, usize);
 
@@ -237,8 +237,8 @@ impl<'a, B: Backend> Adaptive<'a, B> {
                             continue;
                         };
                         if self.b.meet(&src.c, pre)?.is_some() {
-                            let label = self.b.label(mode, &src.c, &self.node(t).item.c)?;
-                            out.push((t, choice, label));
+                            let inputs = self.b.input_set(mode, &src.c, &self.node(t).item.c)?;
+                            out.push((t, choice, inputs));
                         }
                     }
                 }
@@ -251,16 +251,16 @@ impl<'a, B: Backend> Adaptive<'a, B> {
             if !ts.is_empty() {
                 self.dirty.insert(s);
             }
-            for (t, choice, label) in ts {
+            for (t, choice, inputs) in ts {
                 if let Some(node) = self.slots[t].as_mut() {
                     node.pred.insert(s);
                 }
                 if let Some(node) = self.slots[s].as_mut() {
-                    let labels = node.succ.entry(t).or_default();
+                    let sets = node.succ.entry(t).or_default();
                     // A recomputed pair replaces what was known under that choice.
-                    labels.retain(|(c, _)| *c != choice);
-                    labels.push((choice, label));
-                    labels.sort_by_key(|(c, _)| *c);
+                    sets.retain(|(c, _)| *c != choice);
+                    sets.push((choice, inputs));
+                    sets.sort_by_key(|(c, _)| *c);
                 }
             }
         }

@@ -1,7 +1,7 @@
 //! The construction defined in docs/semantics.md, written once against [`Backend`]: the canonical
 //! proposition-preserving cover X_0, the pairs `Y_j ∩ Pre_i(Y_k)` of every order (which are
 //! at the same time the transitions of A_M and the sets of Bisim(X_M)), Split, the set
-//! semantics of X_{M+1}, the remainder, the labels and the exits of the emitted order.
+//! semantics of X_{M+1}, the remainder, the input sets and the exits of the emitted order.
 //!
 //! Speed comes from never testing a pair that cannot be one: the image box of a cell under
 //! its mode (vertices mapped exactly, plus the box of `B U`) is matched against the cells'
@@ -133,7 +133,7 @@ struct Construction<'a, B: Backend> {
 }
 
 /// The transitions of one order: the pairs per source cell and the edges into the remainder
-/// (with their labels at the emitted order only).
+/// (with their input sets at the emitted order only).
 struct Edges<C> {
     pairs: PairsBySource<C>,
     rem: Vec<RemEdges>,
@@ -201,7 +201,7 @@ impl<'a, B: Backend> Construction<'a, B> {
         }
     }
 
-    /// The current order's transitions, with their labels when it is the `last`; stops when
+    /// The current order's transitions, with their input sets when it is the `last`; stops when
     /// they pass the bounds on transitions or memory.
     fn edges(&self, last: bool) -> Result<Edges<B::C>, AbstractionError> {
         let (b, sys, opts, order) = (self.b, self.sys, self.opts, self.order);
@@ -294,7 +294,7 @@ impl<'a, B: Backend> Construction<'a, B> {
     }
 
     /// A_M of the current order, the emitted one: its cells with their exits, volumes and
-    /// H-representations, its transitions with their labels; then reports the order.
+    /// H-representations, its transitions with their input sets; then reports the order.
     fn finish(self, edges: Edges<B::C>) -> Result<Abstraction, AbstractionError> {
         let opts = self.opts;
         let w = wrap(&self.sys.name);
@@ -375,7 +375,7 @@ impl<'a, B: Backend> Construction<'a, B> {
 /// remainder (`rem_id`, when there is one).
 #[allow(
     clippy::expect_used,
-    reason = "labels are computed for every transition of the emitted order"
+    reason = "input sets are computed for every transition of the emitted order"
 )]
 fn emitted_transitions<C>(
     cur: &[Item<C>],
@@ -390,7 +390,9 @@ fn emitted_transitions<C>(
                 transitions.push(Transition {
                     from: j,
                     to: p.to,
-                    inputs: p.label.expect("labels are computed for the emitted order"),
+                    inputs: p
+                        .inputs
+                        .expect("input sets are computed for the emitted order"),
                     choice,
                 });
             }

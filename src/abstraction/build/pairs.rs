@@ -11,7 +11,7 @@ pub(super) struct Pair<C> {
     pub(super) mode: usize,
     pub(super) to: usize,
     pub(super) set: C,
-    pub(super) label: Option<Polytope>,
+    pub(super) inputs: Option<Polytope>,
 }
 
 /// A sweep index over the cells' bounding boxes, sorted by the lower corner's first
@@ -113,15 +113,15 @@ impl IndexEps {
 /// The pairs of an order, grouped by source cell.
 pub(super) type PairsBySource<C> = Vec<Vec<Pair<C>>>;
 
-/// Every full-dimensional `Y_j ∩ Pre_i(Y_k)`, grouped by `j`, sorted by `k`; with the labels
-/// when `labels` is set (computed after the bounds are checked). A [`Stop`] when there are more than `opts.max_transitions` of them
-/// or their memory estimate passes `opts.max_memory`: the count is kept as source cells
-/// finish, and once it is over a bound the remaining cells are skipped, so memory stays near
-/// the bound (whichever cells tripped it, the answer is the same).
+/// Every full-dimensional `Y_j ∩ Pre_i(Y_k)`, grouped by `j`, sorted by `k`; with their input
+/// sets when `with_inputs` is set (computed after the bounds are checked). A [`Stop`] when there
+/// are more than `opts.max_transitions` of them or their memory estimate passes `opts.max_memory`:
+/// the count is kept as source cells finish, and once it is over a bound the remaining cells are
+/// skipped, so memory stays near the bound (whichever cells tripped it, the answer is the same).
 pub(super) fn compute_pairs<B: Backend>(
     b: &B,
     cells: &[Item<B::C>],
-    labels: bool,
+    with_inputs: bool,
     order: usize,
     opts: &BuildOptions,
 ) -> GResult<Result<PairsBySource<B::C>, Stop>> {
@@ -175,7 +175,7 @@ pub(super) fn compute_pairs<B: Backend>(
                             mode,
                             to: k,
                             set,
-                            label: None,
+                            inputs: None,
                         });
                     }
                 }
@@ -196,16 +196,16 @@ pub(super) fn compute_pairs<B: Backend>(
     if over_budget(opts, total, found) {
         return Ok(Err(Stop::Memory(found)));
     }
-    // The labels once the bounds hold (an order that trips them costs no label).
+    // The input sets once the bounds hold (an order that trips them costs none).
     let mut pairs = pairs;
-    if labels {
+    if with_inputs {
         pairs
             .par_iter_mut()
             .enumerate()
             .try_for_each(|(j, out)| -> GResult<()> {
                 let it = &cells[j];
                 for p in out.iter_mut() {
-                    p.label = Some(b.label(p.mode, &it.c, &cells[p.to].c)?);
+                    p.inputs = Some(b.input_set(p.mode, &it.c, &cells[p.to].c)?);
                 }
                 Ok(())
             })?;

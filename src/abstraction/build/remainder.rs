@@ -1,6 +1,6 @@
 //! The remainder `X \ ∪X_M`: what the construction knows about it from order to order
 //! (whether it exists, a cover of it by convex pieces), and the transitions into it with their
-//! labels (a box around the exact ones, intersected with U).
+//! input sets (a box around the exact ones, intersected with U).
 
 use super::*;
 
@@ -76,15 +76,15 @@ pub(super) fn next_remainder<B: Backend>(
 }
 
 /// Transitions into the remainder: `j → remainder` when `Y_j ∩ Pre_i(P)` is full-dimensional
-/// for a piece P of the remainder's cover (from every cell, labelled U, when no cover is
-/// known); the label is the smallest box containing the labels towards those pieces,
-/// intersected with U (a superset of the exact label: sound for the simulation relation).
+/// for a piece P of the remainder's cover (from every cell, with input set U, when no cover is
+/// known); the input set is the smallest box containing the input sets towards those pieces,
+/// intersected with U (a superset of the exact input set: sound for the simulation relation).
 pub(super) fn remainder_edges<B: Backend>(
     b: &B,
     sys: &System,
     cur: &[Item<B::C>],
     rem: &Remainder<B::C>,
-    labels: bool,
+    with_inputs: bool,
 ) -> GResult<Vec<RemEdges>> {
     let targets = &rem.cover;
     // Each remainder piece's pre-set, once per mode in use (not once per cell).
@@ -109,7 +109,7 @@ pub(super) fn remainder_edges<B: Backend>(
         let mut any = false;
         if rem.unknown {
             any = true;
-            if labels {
+            if with_inputs {
                 hit.push(sys.u.clone());
             }
         }
@@ -117,8 +117,8 @@ pub(super) fn remainder_edges<B: Backend>(
             if let Some(pre) = pre_of(mode, pi) {
                 if b.meet(&it.c, pre)?.is_some() {
                     any = true;
-                    if labels {
-                        hit.push(b.label(mode, &it.c, p)?);
+                    if with_inputs {
+                        hit.push(b.input_set(mode, &it.c, p)?);
                     }
                 }
             }
@@ -126,7 +126,7 @@ pub(super) fn remainder_edges<B: Backend>(
         if !any {
             return Ok(None);
         }
-        if !labels {
+        if !with_inputs {
             return Ok(Some(None));
         }
         Ok(Some(Some(box_hull(&hit, &sys.u)?)))
@@ -135,8 +135,8 @@ pub(super) fn remainder_edges<B: Backend>(
         .map(|it| {
             let mut out = Vec::new();
             for (choice, mode) in it.choices() {
-                if let Some(label) = edge(it, mode)? {
-                    out.push((choice, label));
+                if let Some(inputs) = edge(it, mode)? {
+                    out.push((choice, inputs));
                 }
             }
             Ok(out)
@@ -145,7 +145,7 @@ pub(super) fn remainder_edges<B: Backend>(
 }
 
 /// A cell's transitions into the remainder: per value of the discrete input that has one
-/// (one at most without a discrete input), its label (`None` below the emitted order).
+/// (one at most without a discrete input), its input set (`None` below the emitted order).
 pub(super) type RemEdges = Vec<(Option<usize>, Option<Polytope>)>;
 
 /// The smallest box containing the polytopes, intersected with U (U itself when a polytope's

@@ -113,9 +113,9 @@ impl VPoly {
     /// `P ∩ {a·x <= b}` are the vertices of `P` that satisfy the row and the points where the
     /// hyperplane crosses an edge of `P` from a kept vertex `p` to a cut-off one `q`; `p` and `q`
     /// span an edge iff the facets tight at both have rank `n - 1`. Why not every
-    /// `(n-1)`-subset of facets: that costs `C(m, n-1)` solves per clip (a lifted label set of
-    /// the 2-D example has ten facets: 120 solves, against the dozen edges that cross), and it
-    /// was most of the engine's time.
+    /// `(n-1)`-subset of facets: that costs `C(m, n-1)` solves per clip (the lifted set of an input
+    /// set of the 2-D example has ten facets: 120 solves, against the dozen edges that cross), and
+    /// it was most of the engine's time.
     pub(super) fn clip_one(&self, a: &[f64], b: f64, sc: &mut Scratch) -> Result<Clip> {
         let n = self.dim();
         let s = self.scale;

@@ -13,7 +13,7 @@
 //! ends (a double-description step). The facets of the result are the rows whose tight
 //! vertices span an `(n-1)`-dimensional affine set.
 //!
-//! Projections (pre-sets, labels) use Fourier–Motzkin elimination whose candidate rows are
+//! Projections (pre-sets, input sets) use Fourier–Motzkin elimination whose candidate rows are
 //! filtered by the same vertex test against the projected vertices (the projection of a polytope
 //! is the hull of its projected vertices), so redundancy removal needs no LP either.
 //!
@@ -81,7 +81,7 @@ pub struct VPoly {
     /// The facets tight at each vertex (slack within [`VERTEX_TIGHT_TOL`] × scale), as bit
     /// sets of `rows.m().div_ceil(64).max(1)` words per vertex; empty when not known. A clip
     /// reads them, and its result's come free from the slacks its facet test computed (so a
-    /// chain of clips, as in a label, computes them once).
+    /// chain of clips, as in an input set, computes them once).
     tight: Vec<u64>,
     /// The vertices are pairwise farther apart than this (∞-norm; 0 when not known): the
     /// merge tolerance of the deduplication that made them. A clip's deduplication skips

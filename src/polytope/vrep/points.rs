@@ -2,7 +2,7 @@
 //! vertices of a [`super::VPoly`] and the candidates of its clips.
 //!
 //! Why flat: the engine makes and drops millions of small polytopes (every clip of a lifted
-//! label set is one), and with a `Vec` per vertex, malloc and free were a fifth of its
+//! set of an input set is one), and with a `Vec` per vertex, malloc and free were a fifth of its
 //! instructions. One buffer per list is one allocation, and the scratch lists of the clip
 //! (`Scratch` in `mod.rs`) are reused without any.
 

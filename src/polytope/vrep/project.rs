@@ -6,7 +6,7 @@ use super::*;
 
 impl VPoly {
     /// Projection onto the first `k` coordinates (bounded, so exact by Fourier–Motzkin with
-    /// vertex-filtered rows; onto 1 or 2 coordinates — the labels of systems with one or two
+    /// vertex-filtered rows; onto 1 or 2 coordinates — the input sets of systems with one or two
     /// inputs, the pre-sets of planar ones — the hull of the projected vertices, which needs
     /// no elimination at all); `None` when not full-dimensional in `R^k`.
     pub fn project(&self, k: usize) -> Result<Option<VPoly>> {

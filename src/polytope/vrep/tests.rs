@@ -131,8 +131,8 @@ fn projections_by_support_lps_agree_with_the_lifted_vertices() {
     // `project_by_support` against an independent projection: every vertex of the lifted
     // set (every d-subset of its rows solved, `from_bounded_rows`) projected, and their
     // hull. Each result's vertices must satisfy the other's facets within TOL (both
-    // ways: a facet lost by one shows as its vertex outside the other). On random label
-    // sets (a box of inputs times a box of states, cut by coupling rows) and on nasty
+    // ways: a facet lost by one shows as its vertex outside the other). On random lifted
+    // sets of input sets (a box of inputs times a box of states, cut by coupling rows) and on nasty
     // ones: near-duplicate support points (coupling rows with tiny state coefficients,
     // so that LPs in different directions stop at nearly the same projected point),
     // thin slanted projections, and facets nearly parallel to an axis.
@@ -307,13 +307,13 @@ fn hulls_of_projected_vertices_agree_with_elimination() {
         ])
         .expect("clips")
         .expect("full");
-    let label = lifted.project(2).expect("projects").expect("full");
+    let inputs = lifted.project(2).expect("projects").expect("full");
     assert!(
-        (label.volume() - 0.25).abs() < 1e-12,
+        (inputs.volume() - 0.25).abs() < 1e-12,
         "{:?}",
-        label.vertices()
+        inputs.vertices()
     );
-    assert_eq!(label.vertices().len(), 4);
+    assert_eq!(inputs.vertices().len(), 4);
 }
 
 #[test]
