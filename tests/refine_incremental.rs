@@ -158,3 +158,56 @@ fn joined_pieces_keep_exact_transitions_and_join_back_to_the_first_cover() {
         "mpt_pwa3d, engine",
     );
 }
+
+/// A co-safe refinement joins pieces back once its rounds stop (docs/semantics.md,
+/// "Joining pieces back"). With the check on, after every level of joins the incremental
+/// games equal full solves, and on the last cover the kept transitions and every cell's
+/// cached classes (a joined whole's included, on its own input grid) equal those computed
+/// from scratch. The joining removed cells, its row says so, and it cost no coverage.
+#[test]
+fn cosafe_joins_keep_exact_transitions_and_classes() {
+    use pwac::model::{Semantics, SpecBody};
+    use pwac::refine::{refine, RefineOptions, Task};
+    for (file, name) in [
+        ("benches/data/nd/door2d.pwa", "through"),
+        ("examples/rover_dock.pwa", "park"),
+    ] {
+        let p = pwac::lower::compile_str(file, &std::fs::read_to_string(file).unwrap()).unwrap();
+        let sys = &p.systems[0];
+        let spec = p.specs.iter().find(|s| s.name == name).unwrap();
+        assert!(matches!(spec.body, SpecBody::Ltl(_)));
+        let props: Vec<String> = sys.regions.iter().map(|r| r.name.clone()).collect();
+        let tasks = vec![Task {
+            spec,
+            semantics: Semantics::Game,
+            grid: sys.controller.inputs_grid,
+            dfa: pwac::synthesis::spec_dfa(&spec.body, &props).unwrap(),
+        }];
+        let opts = RefineOptions {
+            target_coverage: sys.abstraction.target_coverage.unwrap() / 100.0,
+            max_seconds: 120.0,
+            verify_game: true,
+            ..RefineOptions::default()
+        };
+        let r = refine(sys, &tasks, &opts).unwrap();
+        assert_eq!(r.game_mismatches, 0, "{file}: differs from scratch");
+        assert_eq!(r.class_mismatches, 0, "{file}: classes differ from scratch");
+        let rounds = &r.abstraction.rounds;
+        let (last, before) = (&rounds[rounds.len() - 1], &rounds[rounds.len() - 2]);
+        assert!(last.joined > 0, "{file}: nothing joined");
+        assert_eq!(
+            before.states - last.states,
+            last.joined,
+            "{file}: joined row"
+        );
+        assert_eq!(last.states, r.abstraction.cells.len(), "{file}: cells");
+        assert!(
+            r.controllers[0].coverage >= before.coverage[0].1 - 1e-12,
+            "{file}: joining cost coverage"
+        );
+        assert!(
+            (r.controllers[0].coverage - opts.target_coverage).abs() < 1e-6,
+            "{file}: the exact limit"
+        );
+    }
+}

@@ -18,8 +18,8 @@
 //! and the abstraction collects its parallel work in slot order.
 
 mod cut;
+mod join;
 mod omega;
-mod omega_join;
 mod omega_select;
 mod rounds;
 mod select;
@@ -114,8 +114,11 @@ pub struct RefineOptions<'a> {
     pub backend: BackendChoice,
     /// Called with each round's figures as it is done.
     pub round_done: Option<&'a (dyn Fn(&RoundStats) + Sync)>,
-    /// Also solve every game task on the whole cover in each round and count where the
-    /// incremental winning region differs ([`Refined::game_mismatches`]): a check for tests.
+    /// Also solve every game task on the whole cover in each round (and after each level of
+    /// joins) and count where the incremental winning region differs, and, on the last
+    /// cover, the kept transitions that differ from those computed from scratch
+    /// ([`Refined::game_mismatches`]) and the cells whose cached classes do
+    /// ([`Refined::class_mismatches`]): a check for tests.
     #[doc(hidden)]
     pub verify_game: bool,
     /// With an input grid: where a finer grid of a picked cell's own inputs (twice as many
@@ -209,10 +212,16 @@ pub struct Refined {
     /// Per task with an input grid: per state id of the final cover, the grid cells per axis
     /// of its classes (the task's `K`, or `K · 2^l` where the inputs were refined).
     pub input_grids: Vec<Option<Vec<usize>>>,
-    /// With [`RefineOptions::verify_game`]: product states, summed over rounds and game
-    /// tasks, where the incremental winning region differed from a full solve (0 otherwise).
+    /// With [`RefineOptions::verify_game`]: product states, summed over rounds, levels of
+    /// joins and game tasks, where the incremental winning region differed from a full solve,
+    /// plus the transitions of the last cover that differ from those computed from scratch
+    /// (0 otherwise).
     #[doc(hidden)]
     pub game_mismatches: usize,
+    /// With [`RefineOptions::verify_game`], for co-safe rounds: the cells of the last cover
+    /// whose cached classes differ from those computed from scratch (0 otherwise).
+    #[doc(hidden)]
+    pub class_mismatches: usize,
 }
 
 /// Errors of refinement.

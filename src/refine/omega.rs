@@ -6,16 +6,17 @@
 //! of the last round are those written out. The picks come from `omega_select`; the cover is
 //! refined by Split (a partition), whose pieces keep their parent's mode per value.
 
-use super::omega_join::{join_back, Cuts};
+use super::join::{join_back, Cuts, JoinGame, Outcomes};
 use super::omega_select::Product;
 use super::{RefineError, RefineOptions, Refined, StopReason, Task, GAIN_TOL, TRACE_VAR};
-use crate::abstraction::adaptive::{Adaptive, RefineOperator};
+use crate::abstraction::adaptive::{Adaptive, RefineOperator, RefineStep};
 use crate::abstraction::{Abstraction, AbstractionError, Backend, RoundStats};
-use crate::ltl::omega::OmegaDfa;
+use crate::ltl::omega::{Acceptance, OmegaDfa};
 use crate::model::{SpecBody, System};
 use crate::polytope::{Norm, PolytopeError};
 use crate::synthesis::classes::{classes, ClassChoice};
 use crate::synthesis::{self, Controller, Overlap, SynthesisError};
+use std::collections::BTreeMap;
 use std::time::Instant;
 
 /// Cells are never cut below this share of X's largest side (infinity-norm diameter): a
@@ -170,7 +171,7 @@ pub(super) fn run<B: Backend>(
         }
         let slots: Vec<usize> = picks.iter().map(|&(s, _)| s).collect();
         let axes = picks.iter().copied().collect();
-        let wholes = Cuts::wholes(&ad, &picks);
+        let wholes = Cuts::wholes(&ad, &slots, &axes);
         let step = ad
             .refine_with(&slots, RefineOperator::Split, &axes)
             .map_err(geo)?;
@@ -194,8 +195,8 @@ pub(super) fn run<B: Backend>(
     }
 }
 
-/// After the last round: joins pieces back (`omega_join`), records the joining as a last
-/// row of the rounds when it removed cells, and returns the cover and its controllers.
+/// After the last round: joins pieces back (`join`), records the joining as a last row of
+/// the rounds when it removed cells, and returns the cover and its controllers.
 #[allow(
     clippy::too_many_arguments,
     reason = "the state of `run` at its stop, handed over once"
@@ -214,13 +215,20 @@ fn finish<B: Backend>(
 ) -> Result<Refined, RefineError> {
     let t_join = Instant::now();
     let time_left = || t0.elapsed().as_secs_f64() < budget;
-    let joined = join_back(ad, cuts, last, solve_all, &time_left, geo)?;
+    let mut game = OmegaJoin {
+        ad,
+        last,
+        solve_all,
+        geo,
+    };
+    let removed = join_back(&mut game, cuts, &time_left)?;
+    let OmegaJoin { ad, last, .. } = game;
     let Solve {
         mut abs, solved, ..
-    } = joined.last;
-    if joined.removed > 0 {
+    } = last;
+    if removed > 0 {
         let mut stats = round_stats(rounds.len(), ad, &abs, tasks, &solved).map_err(geo)?;
-        stats.joined = joined.removed;
+        stats.joined = removed;
         stats.seconds = t_join.elapsed().as_secs_f64();
         if let Some(f) = opts.round_done {
             f(&stats);
@@ -234,7 +242,103 @@ fn finish<B: Backend>(
         stop: reason,
         input_grids: vec![None; tasks.len()],
         game_mismatches: 0,
+        class_mismatches: 0,
     })
+}
+
+/// The cover of a spec beyond co-safe while its pieces are joined back: each solve assembles
+/// the whole cover and solves every task in full.
+struct OmegaJoin<'j, 'a, B: Backend> {
+    ad: &'j mut Adaptive<'a, B>,
+    /// The last solve of the cover.
+    last: Solve,
+    solve_all: &'j dyn Fn(&Adaptive<B>) -> Result<Solve, RefineError>,
+    geo: &'j dyn Fn(PolytopeError) -> RefineError,
+}
+
+impl<B: Backend> JoinGame<B::C> for OmegaJoin<'_, '_, B> {
+    fn outcomes(&self) -> Outcomes {
+        let (slots, solved) = (&self.last.slots, &self.last.solved);
+        let widths: Vec<usize> = solved
+            .iter()
+            .map(|s| s.controller.automaton.states.len())
+            .collect();
+        let total: usize = widths.iter().sum();
+        let mut out: Outcomes = slots.iter().map(|&s| (s, vec![false; total])).collect();
+        let mut base = 0;
+        for (s, &nq) in solved.iter().zip(&widths) {
+            for e in &s.controller.entries {
+                if let Some(v) = slots.get(e.state).and_then(|slot| out.get_mut(slot)) {
+                    v[base + e.q] = true;
+                }
+            }
+            base += nq;
+        }
+        out
+    }
+
+    /// Safety wins only: a whole can break the progress a Büchi or co-Büchi strategy needs.
+    fn joins_wins(&self) -> Vec<bool> {
+        self.last
+            .solved
+            .iter()
+            .flat_map(|s| {
+                let ok = s.controller.acceptance == Acceptance::Safety;
+                std::iter::repeat_n(ok, s.controller.automaton.states.len())
+            })
+            .collect()
+    }
+
+    fn coverage(&self) -> Result<Vec<f64>, RefineError> {
+        Ok(self
+            .last
+            .solved
+            .iter()
+            .map(|s| s.controller.coverage)
+            .collect())
+    }
+
+    fn cells(&self) -> usize {
+        self.ad.len()
+    }
+
+    fn is_live(&self, slot: usize) -> bool {
+        self.ad.is_live(slot)
+    }
+
+    fn join(&mut self, groups: Vec<(Vec<usize>, B::C)>) -> Result<Vec<Option<usize>>, RefineError> {
+        Ok(self.ad.join(groups).map_err(self.geo)?.0)
+    }
+
+    fn cut(
+        &mut self,
+        picked: &[usize],
+        axes: &BTreeMap<usize, usize>,
+    ) -> Result<RefineStep, RefineError> {
+        self.ad
+            .refine_with(picked, RefineOperator::Split, axes)
+            .map_err(self.geo)
+    }
+
+    fn solve(&mut self) -> Result<(), RefineError> {
+        self.last = (self.solve_all)(self.ad)?;
+        Ok(())
+    }
+
+    /// A safety win is checked whole by whole against the post-fixed point (the module
+    /// docs of `join`): every joinable group at once.
+    fn independent_levels(&self) -> bool {
+        false
+    }
+
+    fn neighbours(&self, slot: usize) -> Vec<usize> {
+        self.ad.neighbours(slot).collect()
+    }
+
+    /// Nothing: the rounds of these specs never refine input classes.
+    fn rescue(&mut self, _wholes: &[usize]) -> Result<Vec<usize>, RefineError> {
+        Ok(Vec::new())
+    }
 }
 
 /// Cuts the picks to the state budget, the estimated transition budget and the time left:

@@ -11,10 +11,12 @@
 //! 4. [`Rounds::measure`]: coverage and progress per task, the round's figures;
 //! 5. [`Rounds::stop_reason`] and [`Rounds::pick`]: stop, or choose the cells to refine within
 //!    the budgets;
-//! 6. [`Rounds::finish`] (the controllers written out, from one full solve on the last cover)
-//!    or [`Rounds::refine_picks`] (finer inputs where they win a cell at once, cuts
-//!    elsewhere).
+//! 6. once the rounds stop, [`Rounds::join_pieces`] (pieces joined back into the cells they
+//!    were cut from where no outcome changes, `reach_join`) and [`Rounds::finish`] (the
+//!    controllers written out, from one full solve on the last cover); otherwise
+//!    [`Rounds::refine_picks`] (finer inputs where they win a cell at once, cuts elsewhere).
 
+use super::join::Cuts;
 use super::slot_game::{self, SlotGame};
 use super::{cut, select};
 use super::{
@@ -29,6 +31,8 @@ use crate::polytope::{Norm, Polytope, PolytopeError};
 use crate::synthesis::{self, Controller, SynthesisError};
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::time::Instant;
+
+mod reach_join;
 
 /// How close the sum of X_0's cell volumes must be to their union's volume (as fractions of
 /// X) for the cover to count as a partition.
@@ -76,6 +80,8 @@ pub(super) struct Rounds<'r, B: Backend> {
     reserve: f64,
     /// The picks were cut to nothing by the time budget.
     out_of_time: bool,
+    /// The cuts of the rounds, to join pieces back once they stop (Split only).
+    cuts: Cuts<B::C>,
     t0: Instant,
 }
 
@@ -132,6 +138,7 @@ impl<'r, B: Backend> Rounds<'r, B> {
             pair_secs: None,
             reserve: 0.0,
             out_of_time: false,
+            cuts: Cuts::new(),
             t0,
         })
     }
@@ -157,7 +164,9 @@ impl<'r, B: Backend> Rounds<'r, B> {
                 StopReason::Nothing
             }));
             if let Some(reason) = stop {
-                return self.finish(reason, full, paper, stats, t_round);
+                let t_join = Instant::now();
+                let joined = self.join_pieces()?;
+                return self.finish(reason, full, paper, stats, t_round, (joined, t_join));
             }
             let t_sel = t_round.elapsed().as_secs_f64();
             let step = self.refine_picks(picks)?;
@@ -177,7 +186,7 @@ impl<'r, B: Backend> Rounds<'r, B> {
                     self.refined_inputs.len()
                 );
             }
-            self.removed = step.removed;
+            self.removed.extend(step.removed);
             stats.refined = step.refined;
             stats.refined_inputs = self.refined_inputs.len();
             stats.seconds = t_round.elapsed().as_secs_f64();
@@ -196,7 +205,8 @@ impl<'r, B: Backend> Rounds<'r, B> {
     /// were refined in the last round, sorted.
     fn sync(&mut self) -> Result<Vec<usize>, RefineError> {
         let changes = self.ad.take_dirty();
-        for &p in &self.removed {
+        let removed = std::mem::take(&mut self.removed);
+        for &p in &removed {
             for by_slot in self.cache.values_mut() {
                 by_slot.remove(&p);
             }
@@ -214,7 +224,7 @@ impl<'r, B: Backend> Rounds<'r, B> {
         }
         let mut touched: Vec<usize> = changes.dirty.iter().copied().collect();
         if !touched.is_empty() && !self.grids.is_empty() {
-            let gone: BTreeSet<usize> = self.removed.iter().copied().collect();
+            let gone: BTreeSet<usize> = removed.iter().copied().collect();
             let (sub, sub_slots) = self.ad.sub_abstraction(&touched);
             for &grid in &self.grids {
                 update_classes(
@@ -312,25 +322,33 @@ impl<'r, B: Backend> Rounds<'r, B> {
             b.1 = b.1.max(p.1);
         }
         self.stale = if gained { 0 } else { self.stale + 1 };
+        let mut stats = self.cover_stats(self.rounds.len())?;
+        stats.coverage = self
+            .tasks
+            .iter()
+            .zip(&progress)
+            .map(|(t, p)| (t.spec.name.clone(), p.0))
+            .collect();
+        Ok((progress, stats))
+    }
+
+    /// The figures of the cover as it is, as round `round` (no coverage, nothing refined or
+    /// joined, no seconds yet).
+    fn cover_stats(&self, round: usize) -> Result<RoundStats, RefineError> {
+        let ad = &self.ad;
         let (max_d, min_d) = ad.diameters(Norm::Inf).map_err(|e| geo(self.sys, e))?;
-        let stats = RoundStats {
-            round: self.rounds.len(),
+        Ok(RoundStats {
+            round,
             states: ad.len() + usize::from(ad.has_gap()),
             transitions: ad.n_transitions(),
-            coverage: self
-                .tasks
-                .iter()
-                .zip(&progress)
-                .map(|(t, p)| (t.spec.name.clone(), p.0))
-                .collect(),
+            coverage: Vec::new(),
             max_diameter: max_d,
             min_diameter: min_d,
             refined: 0,
             refined_inputs: 0,
             joined: 0,
             seconds: 0.0,
-        };
-        Ok((progress, stats))
+        })
     }
 
     /// Why the rounds stop after this one, if they do: the target, a budget, or patience.
@@ -419,7 +437,8 @@ impl<'r, B: Backend> Rounds<'r, B> {
     }
 
     /// The result: the controllers written out come from the full solve on the last cover
-    /// (least ranks, every entry's inputs), with the last round's figures.
+    /// (least ranks, every entry's inputs), with the last round's figures, and a last row for
+    /// the joining when it removed cells (`joined`, and when it started).
     fn finish(
         mut self,
         reason: StopReason,
@@ -427,11 +446,18 @@ impl<'r, B: Backend> Rounds<'r, B> {
         paper: Vec<Option<Controller>>,
         mut stats: RoundStats,
         t_round: Instant,
+        (joined, t_join): (usize, Instant),
     ) -> Result<Refined, RefineError> {
-        let (mut abs, slots) = match full {
+        // The joining changed the cover: the one assembled before it is stale.
+        let (mut abs, slots) = match full.filter(|_| joined == 0) {
             Some(f) => f,
             None => self.ad.abstraction(),
         };
+        let mut class_mismatches = 0;
+        if self.opts.verify_game {
+            self.mismatches += self.transition_mismatches()?;
+            class_mismatches = self.class_mismatches(&abs, &slots)?;
+        }
         let mut controllers = Vec::with_capacity(self.tasks.len());
         for (i, (task, c)) in self.tasks.iter().zip(paper).enumerate() {
             // The last task of a grid takes its classes out of the cache.
@@ -446,17 +472,32 @@ impl<'r, B: Backend> Rounds<'r, B> {
                 None => solve_game(self.sys, &abs, &slots, task, cache)?,
             });
         }
-        stats.coverage = self
+        let coverage = self
             .tasks
             .iter()
             .zip(&controllers)
             .map(|(t, c)| (t.spec.name.clone(), c.coverage))
             .collect();
-        stats.seconds = t_round.elapsed().as_secs_f64();
+        let mut rounds = std::mem::take(&mut self.rounds);
+        if joined > 0 {
+            // The round as it stopped, then the cover the joining left.
+            stats.seconds = (t_join - t_round).as_secs_f64();
+            if let Some(f) = self.opts.round_done {
+                f(&stats);
+            }
+            rounds.push(stats);
+            let mut last = self.cover_stats(rounds.len())?;
+            last.coverage = coverage;
+            last.joined = joined;
+            last.seconds = t_join.elapsed().as_secs_f64();
+            stats = last;
+        } else {
+            stats.coverage = coverage;
+            stats.seconds = t_round.elapsed().as_secs_f64();
+        }
         if let Some(f) = self.opts.round_done {
             f(&stats);
         }
-        let mut rounds = self.rounds;
         rounds.push(stats);
         abs.rounds = rounds;
         let input_grids = self
@@ -479,6 +520,7 @@ impl<'r, B: Backend> Rounds<'r, B> {
             stop: reason,
             input_grids,
             game_mismatches: self.mismatches,
+            class_mismatches,
         })
     }
 
@@ -515,11 +557,22 @@ impl<'r, B: Backend> Rounds<'r, B> {
                     .zip(cut::cut_axes(self.sys, &self.ad, &games, &picks))
                     .filter_map(|(s, a)| Some((s, a?)))
                     .collect();
-                self.ad.refine_with(&picks, RefineOperator::Split, &axes)
+                let wholes = Cuts::wholes(&self.ad, &picks, &axes);
+                let step = self
+                    .ad
+                    .refine_with(&picks, RefineOperator::Split, &axes)
+                    .map_err(|e| geo(self.sys, e))?;
+                self.cuts.record(&self.ad, wholes, &step);
+                step
             }
-            op => self.ad.refine(&picks, op),
-        }
-        .map_err(|e| geo(self.sys, e))?;
+            op => self.ad.refine(&picks, op).map_err(|e| geo(self.sys, e))?,
+        };
+        self.inherit_levels(&step);
+        Ok(step)
+    }
+
+    /// The pieces of a cut keep their parent's input grid.
+    fn inherit_levels(&mut self, step: &RefineStep) {
         for by_slot in self.levels.values_mut() {
             for (p, cs) in &step.children {
                 if let Some(l) = by_slot.remove(p) {
@@ -529,7 +582,6 @@ impl<'r, B: Backend> Rounds<'r, B> {
                 }
             }
         }
-        Ok(step)
     }
 }
 

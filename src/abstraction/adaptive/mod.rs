@@ -549,6 +549,12 @@ impl<'a, B: Backend> Adaptive<'a, B> {
         self.node(slot).succ.keys().copied()
     }
 
+    /// The cells a live cell has transitions to or from (a cell can be listed twice).
+    pub fn neighbours(&self, slot: usize) -> impl Iterator<Item = usize> + '_ {
+        let n = self.node(slot);
+        n.succ.keys().chain(&n.pred).copied()
+    }
+
     /// The successor cells of a live cell under one value of the discrete input (`None`
     /// without one), ascending.
     pub fn successors_under(

@@ -1,0 +1,331 @@
+//! Joining pieces back once the rounds stop (docs/semantics.md, "Joining pieces back"),
+//! for every kind of spec: the reach games of co-safe specs (`rounds`) and the games of specs
+//! beyond co-safe (`omega`).
+//!
+//! The rounds cut cells until the winning region appears, so the cover ends up about as fine
+//! everywhere as it must be at the region's border. Once they stop, the pieces Split cut
+//! from one cell are joined back into it, level by level, where that changes no outcome:
+//!
+//! - pieces that lose for every task and automaton state: the whole loses too (under any
+//!   class its successors include a losing piece's, so the environment can play on as
+//!   there), and no winning state's strategy ever stepped into them, so the winning region
+//!   is the same set;
+//! - pieces that win for the same automaton states, of the tasks whose wins may be joined
+//!   ([`JoinGame::joins_wins`]: safety and reach games), when the whole, with its own exact
+//!   transitions and classes, wins for them too. Only solving the game again decides it: a
+//!   reach game's winning set is a least fixed point, so a whole's win can depend on cells
+//!   that depend on it. A whole that does not win is cut again into the same pieces. For a
+//!   safety game that restores the winning region (every cell inside the old winning set
+//!   then has a class whose successors stay inside it, a post-fixed point of the safety
+//!   operator); for a reach game the check below does. Büchi and co-Büchi wins are not
+//!   joined (a whole can break the progress their strategies need).
+//!
+//! A level after which any task's coverage is lower is undone entirely: every whole of it is
+//! cut again, which gives back the cover from before the level, and the joining stops. So
+//! the coverage of every task is what the rounds reached, with fewer cells to store, to
+//! replay and to export.
+
+use super::RefineError;
+use crate::abstraction::adaptive::{Adaptive, RefineStep};
+use crate::abstraction::Backend;
+use std::collections::{BTreeMap, HashMap, HashSet};
+
+/// Relative slack of the check that a cell's pieces fill it (their volumes against its own):
+/// a cut that left a piece out (a flat piece dropped) is never joined.
+pub const PIECES_VOLUME_TOL: f64 = 1e-9;
+
+/// One cut of the rounds: the cell that was cut and its pieces.
+struct Cut<C> {
+    whole: C,
+    /// The axis it was cut along, or `None` for the split policy (to cut it again the same
+    /// way).
+    axis: Option<usize>,
+    /// The slot the whole had (or has again once joined).
+    slot: usize,
+    /// The slots of its pieces.
+    pieces: Vec<usize>,
+    /// Never joined: its pieces do not fill it, or its whole was cut again after a join.
+    frozen: bool,
+}
+
+/// The cuts of the rounds, as a forest over the slots.
+pub(super) struct Cuts<C> {
+    cuts: Vec<Cut<C>>,
+    /// A piece's slot → the cut that made it.
+    owner: HashMap<usize, usize>,
+}
+
+/// The cells a round is about to cut: `(slot, its cell, its volume, the axis or `None` for
+/// the split policy)`.
+pub(super) type Wholes<C> = Vec<(usize, C, f64, Option<usize>)>;
+
+impl<C: Clone> Cuts<C> {
+    pub(super) fn new() -> Self {
+        Cuts {
+            cuts: Vec::new(),
+            owner: HashMap::new(),
+        }
+    }
+
+    /// What [`Cuts::record`] needs of the cells about to be cut, taken before the cut.
+    pub(super) fn wholes<B: Backend<C = C>>(
+        ad: &Adaptive<B>,
+        picks: &[usize],
+        axes: &BTreeMap<usize, usize>,
+    ) -> Wholes<C> {
+        picks
+            .iter()
+            .map(|&s| (s, ad.cell(s).clone(), ad.volume(s), axes.get(&s).copied()))
+            .collect()
+    }
+
+    /// Records the cuts `step` made of `wholes`.
+    pub(super) fn record<B: Backend<C = C>>(
+        &mut self,
+        ad: &Adaptive<B>,
+        wholes: Wholes<C>,
+        step: &RefineStep,
+    ) {
+        for (slot, whole, volume, axis) in wholes {
+            let Some(pieces) = step.children.get(&slot) else {
+                continue;
+            };
+            let filled: f64 = pieces.iter().map(|&p| ad.volume(p)).sum();
+            let k = self.cuts.len();
+            for &p in pieces {
+                self.owner.insert(p, k);
+            }
+            self.cuts.push(Cut {
+                whole,
+                axis,
+                slot,
+                pieces: pieces.clone(),
+                frozen: (filled - volume).abs() > PIECES_VOLUME_TOL * volume.max(f64::MIN_POSITIVE),
+            });
+        }
+    }
+}
+
+/// Per live slot, its outcome: per task and automaton state, whether it wins.
+pub(super) type Outcomes = HashMap<usize, Vec<bool>>;
+
+/// The game a joining works on: the cover and its tasks' winning regions, brought up to date
+/// after every change ([`JoinGame::solve`]).
+pub(super) trait JoinGame<C> {
+    /// Per live slot, its outcome as the last solve found it (the bits in a fixed order of
+    /// tasks and automaton states).
+    fn outcomes(&self) -> Outcomes;
+    /// Per outcome bit, whether a win there may be joined (the module docs).
+    fn joins_wins(&self) -> Vec<bool>;
+    /// Per task, its coverage as the last solve found it.
+    fn coverage(&self) -> Result<Vec<f64>, RefineError>;
+    /// Live cells.
+    fn cells(&self) -> usize;
+    /// Is the slot live?
+    fn is_live(&self, slot: usize) -> bool;
+    /// Replaces each group of pieces by its whole ([`Adaptive::join`]); the whole's slot per
+    /// group.
+    fn join(&mut self, groups: Vec<(Vec<usize>, C)>) -> Result<Vec<Option<usize>>, RefineError>;
+    /// Cuts the picked slots, each along its axis where `axes` gives one and otherwise by the
+    /// split policy ([`Adaptive::refine_with`]).
+    fn cut(
+        &mut self,
+        picked: &[usize],
+        axes: &BTreeMap<usize, usize>,
+    ) -> Result<RefineStep, RefineError>;
+    /// Solves every task again on the current cover.
+    fn solve(&mut self) -> Result<(), RefineError>;
+    /// Gives the wholes that do not win as their pieces did (live slots) another way to win
+    /// than being cut again, where the game has one (finer input classes, as the rounds
+    /// give a picked cell); the wholes that may win now, for the next solve to decide.
+    fn rescue(&mut self, wholes: &[usize]) -> Result<Vec<usize>, RefineError>;
+    /// Does a whole's win hang on its neighbours (a reach game)? Then a level joins only
+    /// groups that are not neighbours, so that every whole is judged among cells that won
+    /// already; otherwise every joinable group at once.
+    fn independent_levels(&self) -> bool;
+    /// The live cells a live cell has transitions from or to.
+    fn neighbours(&self, slot: usize) -> Vec<usize>;
+}
+
+/// The groups of one level: all of them, or, where the game asks for it
+/// ([`JoinGame::independent_levels`]), the first ones in order whose pieces are no
+/// neighbours of the pieces of a group taken before (the others wait for a later level).
+fn level_of<C, G: JoinGame<C>>(
+    game: &G,
+    cuts: &Cuts<C>,
+    groups: Vec<(usize, Vec<bool>)>,
+) -> Vec<(usize, Vec<bool>)> {
+    if !game.independent_levels() {
+        return groups;
+    }
+    let mut blocked: HashSet<usize> = HashSet::new();
+    let mut out = Vec::new();
+    for (k, want) in groups {
+        let pieces = &cuts.cuts[k].pieces;
+        if pieces.iter().any(|p| blocked.contains(p)) {
+            continue;
+        }
+        for &p in pieces {
+            blocked.insert(p);
+            blocked.extend(game.neighbours(p));
+        }
+        out.push((k, want));
+    }
+    out
+}
+
+/// The joined wholes (slot → its cut) whose outcome differs from their pieces'.
+fn failed(
+    groups: &[(usize, Vec<bool>)],
+    slots: &[Option<usize>],
+    now: &Outcomes,
+) -> BTreeMap<usize, usize> {
+    let mut out = BTreeMap::new();
+    for (&(k, ref want), j) in groups.iter().zip(slots) {
+        if let Some(j) = *j {
+            if now.get(&j) != Some(want) {
+                out.insert(j, k);
+            }
+        }
+    }
+    out
+}
+
+/// The cuts whose pieces are all live with one outcome that joining keeps (see the module
+/// docs), with that outcome.
+fn joinable<C>(cuts: &Cuts<C>, now: &Outcomes, wins: &[bool]) -> Vec<(usize, Vec<bool>)> {
+    let mut out = Vec::new();
+    for (k, cut) in cuts.cuts.iter().enumerate() {
+        if cut.frozen || cut.pieces.is_empty() {
+            continue;
+        }
+        let Some(first) = now.get(&cut.pieces[0]) else {
+            continue;
+        };
+        let same = cut.pieces.iter().all(|p| now.get(p) == Some(first));
+        let keeps = first.iter().zip(wins).all(|(&w, &ok)| !w || ok);
+        if same && keeps {
+            out.push((k, first.clone()));
+        }
+    }
+    out
+}
+
+/// Joins pieces back, level by level, while `time_left` allows (see the module docs); the
+/// game is solved on the cover it leaves. Returns the cells removed (before minus after).
+pub(super) fn join_back<C: Clone, G: JoinGame<C>>(
+    game: &mut G,
+    cuts: &mut Cuts<C>,
+    time_left: &dyn Fn() -> bool,
+) -> Result<usize, RefineError> {
+    let before = game.cells();
+    let wins = game.joins_wins();
+    while time_left() {
+        let now = game.outcomes();
+        let groups = level_of(game, cuts, joinable(cuts, &now, &wins));
+        if groups.is_empty() {
+            break;
+        }
+        let coverage = game.coverage()?;
+        let asked: Vec<(Vec<usize>, C)> = groups
+            .iter()
+            .map(|&(k, _)| (cuts.cuts[k].pieces.clone(), cuts.cuts[k].whole.clone()))
+            .collect();
+        let slots = game.join(asked)?;
+        for (&(k, _), j) in groups.iter().zip(&slots) {
+            let Some(j) = *j else { continue };
+            cuts.rejoined(k, j);
+        }
+        game.solve()?;
+        // A whole whose outcome differs from its pieces' is rescued, or else cut again the
+        // same way.
+        let mut again = failed(&groups, &slots, &game.outcomes());
+        let rescued = game.rescue(&again.keys().copied().collect::<Vec<_>>())?;
+        if !rescued.is_empty() {
+            game.solve()?;
+            again = failed(&groups, &slots, &game.outcomes());
+        }
+        if !again.is_empty() {
+            cut_wholes_again(game, cuts, &again)?;
+            game.solve()?;
+        }
+        if std::env::var_os(super::TRACE_VAR).is_some() {
+            eprintln!(
+                "trace: join level: {} groups joined, {} rescued by finer inputs, {} cut again, {} cells",
+                groups.len(),
+                rescued.len(),
+                again.len(),
+                game.cells()
+            );
+        }
+        // Should a coverage drop (a reach game's whole cut again can leave a cell that won
+        // through it losing), every whole of this level is cut again, which gives back the
+        // cover (the same cells) and so the outcomes from before the level, and the joining
+        // stops.
+        let dropped = game
+            .coverage()?
+            .iter()
+            .zip(&coverage)
+            .any(|(&now, &was)| now < was - super::GAIN_TOL);
+        if dropped {
+            let level: BTreeMap<usize, usize> = groups
+                .iter()
+                .zip(&slots)
+                .filter_map(|(&(k, _), j)| j.filter(|&j| game.is_live(j)).map(|j| (j, k)))
+                .collect();
+            cut_wholes_again(game, cuts, &level)?;
+            game.solve()?;
+            break;
+        }
+    }
+    Ok(before.saturating_sub(game.cells()))
+}
+
+/// Cuts the joined wholes of `which` (joined slot → its cut) again, each along its cut's
+/// axis, which gives back the pieces they were joined from.
+fn cut_wholes_again<C, G: JoinGame<C>>(
+    game: &mut G,
+    cuts: &mut Cuts<C>,
+    which: &BTreeMap<usize, usize>,
+) -> Result<(), RefineError> {
+    let picked: Vec<usize> = which.keys().copied().collect();
+    let axes = which
+        .iter()
+        .filter_map(|(&j, &k)| Some((j, cuts.cuts[k].axis?)))
+        .collect();
+    let step = game.cut(&picked, &axes)?;
+    for (&j, &k) in which {
+        cuts.cut_again(k, step.children.get(&j));
+    }
+    Ok(())
+}
+
+impl<C> Cuts<C> {
+    /// Cut `k`'s pieces are now one cell again, in slot `j`.
+    fn rejoined(&mut self, k: usize, j: usize) {
+        let old = self.cuts[k].slot;
+        for p in std::mem::take(&mut self.cuts[k].pieces) {
+            self.owner.remove(&p);
+        }
+        self.cuts[k].slot = j;
+        if let Some(up) = self.owner.remove(&old) {
+            for p in self.cuts[up].pieces.iter_mut() {
+                if *p == old {
+                    *p = j;
+                }
+            }
+            self.owner.insert(j, up);
+        }
+    }
+
+    /// Cut `k`'s whole, once joined, was cut again into `pieces`; it stays cut. The cut
+    /// above keeps the joined slot among its pieces: no longer live, so never joinable.
+    fn cut_again(&mut self, k: usize, pieces: Option<&Vec<usize>>) {
+        let cut = &mut self.cuts[k];
+        cut.frozen = true;
+        cut.pieces = pieces.cloned().unwrap_or_default();
+        for &p in &cut.pieces {
+            self.owner.insert(p, k);
+        }
+    }
+}
