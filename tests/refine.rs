@@ -63,8 +63,10 @@ fn run(p: &Program, specs: &[&str], max_states: usize, op: RefineOperator) -> Re
         ..RefineOptions::default()
     };
     let r = refine(sys, &tasks, &opts).expect("refinement");
-    // Each round, the incremental winning region equals a full solve of the game.
+    // Each round, the incremental winning region equals a full solve of the game; on the
+    // last cover (after any joining) every cell's cached classes equal those from scratch.
     assert_eq!(r.game_mismatches, 0, "{specs:?}: incremental game differs");
+    assert_eq!(r.class_mismatches, 0, "{specs:?}: cached classes differ");
     r
 }
 

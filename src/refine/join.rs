@@ -211,15 +211,26 @@ fn joinable<C>(cuts: &Cuts<C>, now: &Outcomes, wins: &[bool]) -> Vec<(usize, Vec
     out
 }
 
+/// What a joining did to the cover.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub(super) struct Joined {
+    /// Cells removed (before minus after).
+    pub(super) removed: usize,
+    /// Any cell was joined, even if cut again: the cover has new slots (its cells can be the
+    /// same as before), so anything built on the slots of before is stale.
+    pub(super) changed: bool,
+}
+
 /// Joins pieces back, level by level, while `time_left` allows (see the module docs); the
-/// game is solved on the cover it leaves. Returns the cells removed (before minus after).
+/// game is solved on the cover it leaves.
 pub(super) fn join_back<C: Clone, G: JoinGame<C>>(
     game: &mut G,
     cuts: &mut Cuts<C>,
     time_left: &dyn Fn() -> bool,
-) -> Result<usize, RefineError> {
+) -> Result<Joined, RefineError> {
     let before = game.cells();
     let wins = game.joins_wins();
+    let mut changed = false;
     while time_left() {
         let now = game.outcomes();
         let groups = level_of(game, cuts, joinable(cuts, &now, &wins));
@@ -235,6 +246,7 @@ pub(super) fn join_back<C: Clone, G: JoinGame<C>>(
         for (&(k, _), j) in groups.iter().zip(&slots) {
             let Some(j) = *j else { continue };
             cuts.rejoined(k, j);
+            changed = true;
         }
         game.solve()?;
         // A whole whose outcome differs from its pieces' is rescued, or else cut again the
@@ -278,7 +290,10 @@ pub(super) fn join_back<C: Clone, G: JoinGame<C>>(
             break;
         }
     }
-    Ok(before.saturating_sub(game.cells()))
+    Ok(Joined {
+        removed: before.saturating_sub(game.cells()),
+        changed,
+    })
 }
 
 /// Cuts the joined wholes of `which` (joined slot → its cut) again, each along its cut's

@@ -221,7 +221,7 @@ fn finish<B: Backend>(
         solve_all,
         geo,
     };
-    let removed = join_back(&mut game, cuts, &time_left)?;
+    let removed = join_back(&mut game, cuts, &time_left)?.removed;
     let OmegaJoin { ad, last, .. } = game;
     let Solve {
         mut abs, solved, ..

@@ -16,7 +16,7 @@
 //!    controllers written out, from one full solve on the last cover); otherwise
 //!    [`Rounds::refine_picks`] (finer inputs where they win a cell at once, cuts elsewhere).
 
-use super::join::Cuts;
+use super::join::{Cuts, Joined};
 use super::slot_game::{self, SlotGame};
 use super::{cut, select};
 use super::{
@@ -446,10 +446,11 @@ impl<'r, B: Backend> Rounds<'r, B> {
         paper: Vec<Option<Controller>>,
         mut stats: RoundStats,
         t_round: Instant,
-        (joined, t_join): (usize, Instant),
+        (joined, t_join): (Joined, Instant),
     ) -> Result<Refined, RefineError> {
-        // The joining changed the cover: the one assembled before it is stale.
-        let (mut abs, slots) = match full.filter(|_| joined == 0) {
+        // A joining that changed the cover, even one undone to the same cells, leaves them in
+        // new slots: the cover assembled before it is stale (its slots have no classes).
+        let (mut abs, slots) = match full.filter(|_| !joined.changed) {
             Some(f) => f,
             None => self.ad.abstraction(),
         };
@@ -479,7 +480,7 @@ impl<'r, B: Backend> Rounds<'r, B> {
             .map(|(t, c)| (t.spec.name.clone(), c.coverage))
             .collect();
         let mut rounds = std::mem::take(&mut self.rounds);
-        if joined > 0 {
+        if joined.removed > 0 {
             // The round as it stopped, then the cover the joining left.
             stats.seconds = (t_join - t_round).as_secs_f64();
             if let Some(f) = self.opts.round_done {
@@ -488,7 +489,7 @@ impl<'r, B: Backend> Rounds<'r, B> {
             rounds.push(stats);
             let mut last = self.cover_stats(rounds.len())?;
             last.coverage = coverage;
-            last.joined = joined;
+            last.joined = joined.removed;
             last.seconds = t_join.elapsed().as_secs_f64();
             stats = last;
         } else {

@@ -11,7 +11,7 @@
 //! coarser class is a union of finer ones, so a finer grid never loses a win); the pieces
 //! of a whole cut again take the whole's.
 
-use super::super::join::{join_back, JoinGame, Outcomes};
+use super::super::join::{join_back, JoinGame, Joined, Outcomes};
 use super::super::{class_view, refine_inputs, Cached, RefineError};
 use super::{game_coverage, geo, Rounds};
 use crate::abstraction::adaptive::{RefineOperator, RefineStep};
@@ -22,11 +22,11 @@ use std::collections::{BTreeMap, BTreeSet};
 
 impl<B: Backend> Rounds<'_, B> {
     /// Joins pieces back (`refine::join`) while the time budget allows, keeping in reserve
-    /// what the final solve costs; the cells removed. Only reach games with Split cuts are
-    /// joined (a paper task's K_M is not kept from round to round).
-    pub(super) fn join_pieces(&mut self) -> Result<usize, RefineError> {
+    /// what the final solve costs; what it did to the cover. Only reach games with Split
+    /// cuts are joined (a paper task's K_M is not kept from round to round).
+    pub(super) fn join_pieces(&mut self) -> Result<Joined, RefineError> {
         if self.any_paper || self.opts.operator != RefineOperator::Split {
-            return Ok(0);
+            return Ok(Joined::default());
         }
         let mut cuts = std::mem::replace(&mut self.cuts, super::Cuts::new());
         let (t0, budget, reserve) = (self.t0, self.opts.max_seconds, self.reserve);
