@@ -155,8 +155,17 @@ fn run_refine(c: &Case, seconds: f64) {
     let r = refine(sys, &tasks, &opts).expect("refinement");
     let secs = t.elapsed().as_secs_f64();
     let cov = r.controllers[0].coverage;
+    // The joining's row, when it removed cells: the cells before it and its seconds.
+    let rounds = r.abstraction.rounds.as_slice();
+    let joined = match rounds {
+        [.., before, last] if last.joined > 0 => format!(
+            "; joined {} of {} cells in {:.2} s",
+            last.joined, before.states, last.seconds
+        ),
+        _ => String::new(),
+    };
     println!(
-        "{:<12} {:<22} {:>8.2} % {:>8} {:>9} {:>11} {:>8.2} {:>8.0}   ({})",
+        "{:<12} {:<22} {:>8.2} % {:>8} {:>9} {:>11} {:>8.2} {:>8.0}   ({}{joined})",
         c.name,
         "refined",
         100.0 * cov,

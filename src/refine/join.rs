@@ -145,6 +145,12 @@ pub(super) trait JoinGame<C> {
     fn independent_levels(&self) -> bool;
     /// The live cells a live cell has transitions from or to.
     fn neighbours(&self, slot: usize) -> Vec<usize>;
+    /// Can the whole of the live `pieces` keep their outcome `want`? A cheap necessary
+    /// condition from what the game knows of the pieces (`true` where it cannot tell): a
+    /// group that fails it is tried only once every group that passes has been.
+    fn may_keep(&self, _pieces: &[usize], _want: &[bool]) -> bool {
+        true
+    }
 }
 
 /// The groups of one level: all of them, or, where the game asks for it
@@ -232,8 +238,15 @@ pub(super) fn join_back<C: Clone, G: JoinGame<C>>(
     let wins = game.joins_wins();
     let mut changed = false;
     while time_left() {
+        let t_level = std::time::Instant::now();
         let now = game.outcomes();
-        let groups = level_of(game, cuts, joinable(cuts, &now, &wins));
+        // The groups whose wholes may keep their outcome first: one that cannot is cut
+        // again after its level, which costs its exact transitions and classes twice.
+        let (likely, unlikely): (Vec<_>, Vec<_>) = joinable(cuts, &now, &wins)
+            .into_iter()
+            .partition(|(k, want)| game.may_keep(&cuts.cuts[*k].pieces, want));
+        let unlikely_level = likely.is_empty();
+        let groups = level_of(game, cuts, if unlikely_level { unlikely } else { likely });
         if groups.is_empty() {
             break;
         }
@@ -263,11 +276,13 @@ pub(super) fn join_back<C: Clone, G: JoinGame<C>>(
         }
         if std::env::var_os(super::TRACE_VAR).is_some() {
             eprintln!(
-                "trace: join level: {} groups joined, {} rescued by finer inputs, {} cut again, {} cells",
+                "trace: join level{}: {} groups joined, {} rescued by finer inputs, {} cut again, {} cells, {:.3} s",
+                if unlikely_level { " (groups judged unlikely)" } else { "" },
                 groups.len(),
                 rescued.len(),
                 again.len(),
-                game.cells()
+                game.cells(),
+                t_level.elapsed().as_secs_f64()
             );
         }
         // Should a coverage drop (a reach game's whole cut again can leave a cell that won

@@ -174,6 +174,37 @@ impl SlotGame {
                 .all(|&k| k != REMAINDER_SLOT && self.live(k) && self.wins(k, self.step(k, q)))
     }
 
+    /// Can the whole of the live `pieces` win at `q` once they are joined, judged from their
+    /// grid classes on one input grid (`classes`, one list per piece, a class per grid
+    /// cell)? The whole's class of a grid cell leads where its pieces' classes of that grid
+    /// cell lead (the image of a union is the union of the images), a piece standing for the
+    /// whole. So it can win only through a grid cell that leaves X from no piece and whose
+    /// successors all win now, a piece at a later DFA state only (a reach win needs a lower
+    /// rank; the winning region does not grow by joining). A necessary condition, not a
+    /// sufficient one: the whole's wins are decided by solving again.
+    pub(super) fn joined_may_win(
+        &self,
+        pieces: &[usize],
+        classes: &[&SlotClasses],
+        q: usize,
+    ) -> bool {
+        let n = classes.first().map_or(0, |c| c.len());
+        (0..n).any(|gi| {
+            let mut any = false;
+            classes.iter().all(|cls| {
+                let c = &cls[gi];
+                any |= !c.successors.is_empty();
+                !c.leaves
+                    && c.successors.iter().all(|&k| {
+                        k != REMAINDER_SLOT && self.live(k) && {
+                            let next = self.step(k, q);
+                            self.wins(k, next) && (next != q || !pieces.contains(&k))
+                        }
+                    })
+            }) && any
+        })
+    }
+
     /// The least rank `(s, q)` can get from its classes now: one more than the largest rank
     /// among the successors of its best allowed class (`None`: no class has all its
     /// successors winning).

@@ -195,6 +195,48 @@ impl<B: Backend> JoinGame<B::C> for Rounds<'_, B> {
         self.ad.neighbours(slot).collect()
     }
 
+    /// From the pieces' cached grid classes (`SlotGame::joined_may_win`), per game task
+    /// with an input grid whose pieces share one grid (a whole on a finer grid than a piece
+    /// can win where the piece could not) and per DFA state where they win beyond the
+    /// accepting ones.
+    fn may_keep(&self, pieces: &[usize], want: &[bool]) -> bool {
+        let mut base = 0;
+        for (task, g) in self.tasks.iter().zip(&self.games) {
+            let Some((g, _)) = g else { continue };
+            let bits = &want[base.min(want.len())..(base + g.nq()).min(want.len())];
+            base += g.nq();
+            let Some(cache) = task.grid.and_then(|_| self.cache.get(&task.grid)) else {
+                continue;
+            };
+            let levels = self.levels.get(&task.grid);
+            let level = |p: &usize| levels.and_then(|l| l.get(p)).copied().unwrap_or(0);
+            let Some(first) = pieces.first() else {
+                continue;
+            };
+            if pieces.iter().any(|p| level(p) != level(first)) {
+                continue;
+            }
+            let Some(classes) = pieces
+                .iter()
+                .map(|p| cache.get(p))
+                .collect::<Option<Vec<_>>>()
+            else {
+                continue;
+            };
+            let n = classes[0].len();
+            if classes.iter().any(|c| c.len() != n) {
+                continue;
+            }
+            for (q, &w) in bits.iter().enumerate() {
+                let beyond_accepting = g.rank(*first, q).is_some_and(|r| r > 0);
+                if w && beyond_accepting && !g.joined_may_win(pieces, &classes, q) {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
     /// As after a round: the classes of the touched cells, then the slot games (and, when
     /// checking, the full solves they must agree with).
     fn solve(&mut self) -> Result<(), RefineError> {
