@@ -34,6 +34,12 @@ use std::collections::{BTreeMap, HashMap, HashSet};
 /// a cut that left a piece out (a flat piece dropped) is never joined.
 pub const PIECES_VOLUME_TOL: f64 = 1e-9;
 
+/// How often a group is joined at most. A whole of a reach game that does not win is tried
+/// once more when other wholes of its level did not win either: a whole that loses makes the cells that
+/// won through its pieces lose, and wholes that needed those cells with them, which win once
+/// it is cut again.
+const MAX_TRIES: u8 = 2;
+
 /// One cut of the rounds: the cell that was cut and its pieces.
 struct Cut<C> {
     whole: C,
@@ -44,8 +50,11 @@ struct Cut<C> {
     slot: usize,
     /// The slots of its pieces.
     pieces: Vec<usize>,
-    /// Never joined: its pieces do not fill it, or its whole was cut again after a join.
+    /// Never joined: its pieces do not fill it, or its whole was cut again after a join
+    /// and may not be tried again.
     frozen: bool,
+    /// How often its whole was joined and cut again.
+    tries: u8,
 }
 
 /// The cuts of the rounds, as a forest over the slots.
@@ -101,6 +110,7 @@ impl<C: Clone> Cuts<C> {
                 slot,
                 pieces: pieces.clone(),
                 frozen: (filled - volume).abs() > PIECES_VOLUME_TOL * volume.max(f64::MIN_POSITIVE),
+                tries: 0,
             });
         }
     }
@@ -198,7 +208,7 @@ fn failed(
 }
 
 /// The cuts whose pieces are all live with one outcome that joining keeps (see the module
-/// docs), with that outcome.
+/// docs), with that outcome; the ones tried before last.
 fn joinable<C>(cuts: &Cuts<C>, now: &Outcomes, wins: &[bool]) -> Vec<(usize, Vec<bool>)> {
     let mut out = Vec::new();
     for (k, cut) in cuts.cuts.iter().enumerate() {
@@ -214,6 +224,7 @@ fn joinable<C>(cuts: &Cuts<C>, now: &Outcomes, wins: &[bool]) -> Vec<(usize, Vec
             out.push((k, first.clone()));
         }
     }
+    out.sort_by_key(|&(k, _)| cuts.cuts[k].tries);
     out
 }
 
@@ -271,7 +282,11 @@ pub(super) fn join_back<C: Clone, G: JoinGame<C>>(
             again = failed(&groups, &slots, &game.outcomes());
         }
         if !again.is_empty() {
-            cut_wholes_again(game, cuts, &again)?;
+            // Alone in failing, a whole fails on its own; with others, it may be their doing
+            // (measured on reach games, whose levels are cheap to solve again; a level of a
+            // game beyond co-safe is a full solve of every task).
+            let retry = again.len() > 1 && !unlikely_level && game.independent_levels();
+            cut_wholes_again(game, cuts, &again, retry)?;
             game.solve()?;
         }
         if std::env::var_os(super::TRACE_VAR).is_some() {
@@ -300,7 +315,7 @@ pub(super) fn join_back<C: Clone, G: JoinGame<C>>(
                 .zip(&slots)
                 .filter_map(|(&(k, _), j)| j.filter(|&j| game.is_live(j)).map(|j| (j, k)))
                 .collect();
-            cut_wholes_again(game, cuts, &level)?;
+            cut_wholes_again(game, cuts, &level, false)?;
             game.solve()?;
             break;
         }
@@ -312,11 +327,13 @@ pub(super) fn join_back<C: Clone, G: JoinGame<C>>(
 }
 
 /// Cuts the joined wholes of `which` (joined slot → its cut) again, each along its cut's
-/// axis, which gives back the pieces they were joined from.
+/// axis, which gives back the pieces they were joined from; with `retry`, a cut may be
+/// joined again later, up to [`MAX_TRIES`] times.
 fn cut_wholes_again<C, G: JoinGame<C>>(
     game: &mut G,
     cuts: &mut Cuts<C>,
     which: &BTreeMap<usize, usize>,
+    retry: bool,
 ) -> Result<(), RefineError> {
     let picked: Vec<usize> = which.keys().copied().collect();
     let axes = which
@@ -325,7 +342,7 @@ fn cut_wholes_again<C, G: JoinGame<C>>(
         .collect();
     let step = game.cut(&picked, &axes)?;
     for (&j, &k) in which {
-        cuts.cut_again(k, step.children.get(&j));
+        cuts.cut_again(k, step.children.get(&j), retry);
     }
     Ok(())
 }
@@ -348,11 +365,14 @@ impl<C> Cuts<C> {
         }
     }
 
-    /// Cut `k`'s whole, once joined, was cut again into `pieces`; it stays cut. The cut
-    /// above keeps the joined slot among its pieces: no longer live, so never joinable.
-    fn cut_again(&mut self, k: usize, pieces: Option<&Vec<usize>>) {
+    /// Cut `k`'s whole, once joined, was cut again into `pieces`; it stays cut unless
+    /// `retry` and it has tries left. The cut above keeps the joined slot among its pieces:
+    /// no longer live, so not joinable unless cut `k` is joined again (in a new slot,
+    /// [`Cuts::rejoined`]).
+    fn cut_again(&mut self, k: usize, pieces: Option<&Vec<usize>>, retry: bool) {
         let cut = &mut self.cuts[k];
-        cut.frozen = true;
+        cut.tries = cut.tries.saturating_add(1);
+        cut.frozen = !retry || cut.tries >= MAX_TRIES;
         cut.pieces = pieces.cloned().unwrap_or_default();
         for &p in &cut.pieces {
             self.owner.insert(p, k);
