@@ -459,4 +459,95 @@ mod tests {
         }
         assert!(drops > 0, "the corpus never dropped a state");
     }
+
+    /// Random grid-class graphs (a class per grid cell): two pieces of one letter are joined
+    /// into a whole whose class of a grid cell is the union of theirs, and the joined game is
+    /// solved by the reference. Wherever the whole wins beyond the accepting states,
+    /// `joined_may_win` said it might (a necessary condition), and it does rule groups out.
+    #[test]
+    fn joined_may_win_is_necessary() {
+        let dfa = f_goal();
+        let mut seed: u64 = 0x10_1ED;
+        let mut rnd = |m: usize| {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            ((seed >> 33) as usize) % m
+        };
+        let (mut wins, mut ruled_out) = (0, 0);
+        for _case in 0..400 {
+            let (n, cells) = (4 + rnd(8), 1 + rnd(3));
+            let letters: Vec<u64> = (0..n).map(|s| u64::from(s > 1 && rnd(3) == 0)).collect();
+            let random_classes = |rnd: &mut dyn FnMut(usize) -> usize| -> SlotClasses {
+                (0..cells)
+                    .map(|_| {
+                        let mut succ: Vec<usize> = (0..1 + rnd(3)).map(|_| rnd(n)).collect();
+                        succ.sort_unstable();
+                        succ.dedup();
+                        let mut c = class(succ);
+                        c.leaves = rnd(10) == 0;
+                        c
+                    })
+                    .collect()
+            };
+            let classes: HashMap<usize, SlotClasses> =
+                (0..n).map(|s| (s, random_classes(&mut rnd))).collect();
+            let mut g = SlotGame::new(&dfa).unwrap();
+            for (s, &l) in letters.iter().enumerate() {
+                g.add(&dfa, s, l).unwrap();
+            }
+            let all: Vec<usize> = (0..n).collect();
+            g.update(&classes, &all, |_| all.clone().into_iter());
+            // The joined game: pieces 0 and 1 become slot n.
+            let whole = |k: usize| if k < 2 { n } else { k };
+            let mut joined: HashMap<usize, SlotClasses> = HashMap::new();
+            for (&s, cls) in &classes {
+                let mapped = cls.iter().map(|c| {
+                    let mut succ: Vec<usize> = c.successors.iter().map(|&k| whole(k)).collect();
+                    succ.sort_unstable();
+                    succ.dedup();
+                    let mut m = class(succ);
+                    m.leaves = c.leaves;
+                    m
+                });
+                match joined.get_mut(&whole(s)) {
+                    Some(have) => {
+                        for (h, m) in have.iter_mut().zip(mapped) {
+                            h.successors.extend(m.successors);
+                            h.successors.sort_unstable();
+                            h.successors.dedup();
+                            h.leaves |= m.leaves;
+                        }
+                    }
+                    None => {
+                        joined.insert(whole(s), mapped.collect());
+                    }
+                }
+            }
+            let mut g2 = SlotGame::new(&dfa).unwrap();
+            for (s, &l) in letters.iter().enumerate().skip(2) {
+                g2.add(&dfa, s, l).unwrap();
+            }
+            g2.add(&dfa, n, letters[0]).unwrap();
+            let after = reference(&g2, n + 1, &joined);
+            let pieces = [0, 1];
+            let piece_classes = [&classes[&0], &classes[&1]];
+            for (q, &whole_wins) in after[n].iter().enumerate() {
+                if g.accepting[q] {
+                    continue;
+                }
+                let may = g.joined_may_win(&pieces, &piece_classes, q);
+                if whole_wins {
+                    wins += 1;
+                    assert!(may, "the whole wins at {q}, but was ruled out");
+                } else if g.wins(0, q) && g.wins(1, q) && !may {
+                    ruled_out += 1;
+                }
+            }
+        }
+        assert!(
+            wins > 0 && ruled_out > 0,
+            "{wins} wins, {ruled_out} ruled out"
+        );
+    }
 }
