@@ -1,7 +1,7 @@
 //! The paper's approximate simulation relation, checked by sampling (docs/semantics.md, "How the claims are tested"), and the
 //! theorem checks of Section 6, on every example and every `tests/ok` file.
 //!
-//! For each system and each order 0..=3 (orders with more than [`MAX_CELLS`] cells or
+//! For each system and each order 0..=3 (0..=1 above 3-D; orders with more than [`MAX_CELLS`] cells or
 //! [`MAX_TRANSITIONS`] transitions are skipped and reported), [`SAMPLES`] pairs `(x, u)` are drawn uniformly from `X × U` with a
 //! fixed-seed xorshift. For every cell containing `x`, with `x' = A x + B u + f` of the cell's
 //! mode: if `x'` is in X there must be a transition to a cell containing `x'` (or to the
@@ -101,7 +101,12 @@ fn sampled_simulation_relation_and_theorems() {
     for path in files() {
         let (prog, _) = pwac::lower::compile_file(&path).expect("the file compiles");
         for sys in &prog.systems {
-            for order in 0..=3usize {
+            // Above 3-D, orders 0 and 1: order 2 of a 4-D example (mpt_pwa4d, 117,070
+            // transitions) was half of this test's CPU time, and the n-D corpus
+            // (`geometry_corpus_nd::exhaustive_order_2_pairs_agree_with_the_independent_check`)
+            // checks every order-2 pair of 3-D to 5-D systems against an independent LP.
+            let last = if sys.x.dim() > 3 { 1 } else { 3 };
+            for order in 0..=last {
                 let opts = BuildOptions {
                     target: OrderTarget::Order(order),
                     split: sys.abstraction.split,
@@ -111,6 +116,7 @@ fn sampled_simulation_relation_and_theorems() {
                     progress: None,
                     order_done: None,
                 };
+                let t = std::time::Instant::now();
                 let a = match build(sys, &opts) {
                     Ok(a) => a,
                     Err(_) => {
@@ -122,10 +128,12 @@ fn sampled_simulation_relation_and_theorems() {
                 let (p, c, m) =
                     check_relation(sys, &a, 0x9E37_79B9_7F4A_7C15 ^ order as u64, SAMPLES);
                 eprintln!(
-                    "{} order {order}: {} cells, {} transitions, {p} pairs, {c} cell checks, {m} misses",
+                    "{} order {order}: {} cells, {} transitions, {p} pairs, {c} cell checks, \
+                     {m} misses, {:.2} s",
                     sys.name,
                     a.cells.len(),
-                    a.transitions.len()
+                    a.transitions.len(),
+                    t.elapsed().as_secs_f64()
                 );
                 pairs += p;
                 checks += c;
