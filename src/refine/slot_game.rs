@@ -380,19 +380,23 @@ mod tests {
         }
     }
 
+    /// A seeded linear congruential generator: `below(seed)(m)` is a number in `0..m`.
+    fn below(mut seed: u64) -> impl FnMut(usize) -> usize {
+        move |m| {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            ((seed >> 33) as usize) % m
+        }
+    }
+
     /// Random class graphs, changed at random cells between updates (successors added and
     /// removed, so states must be dropped as well as won): the incremental region equals
     /// the reference after every update.
     #[test]
     fn updates_equal_the_least_fixed_point() {
         let dfa = f_goal();
-        let mut seed: u64 = 0x5107_6A3E;
-        let mut rnd = |m: usize| {
-            seed = seed
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            ((seed >> 33) as usize) % m
-        };
+        let mut rnd = below(0x5107_6A3E);
         let mut drops = 0;
         for _case in 0..200 {
             let n = 3 + rnd(10);
@@ -467,13 +471,7 @@ mod tests {
     #[test]
     fn joined_may_win_is_necessary() {
         let dfa = f_goal();
-        let mut seed: u64 = 0x10_1ED;
-        let mut rnd = |m: usize| {
-            seed = seed
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            ((seed >> 33) as usize) % m
-        };
+        let mut rnd = below(0x10_1ED);
         let (mut wins, mut ruled_out) = (0, 0);
         for _case in 0..400 {
             let (n, cells) = (4 + rnd(8), 1 + rnd(3));
