@@ -14,6 +14,7 @@ mod enumerate;
 mod halfspace;
 mod linalg;
 mod lp;
+pub mod meet;
 mod ops;
 mod planar;
 pub mod polygon;

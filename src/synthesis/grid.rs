@@ -1,7 +1,7 @@
 //! Grid classes (`inputs grid K`, docs/semantics.md "Controllers"): the cells `G` of a
 //! K-per-axis grid of U's bounding box, each with its successors among a cell's transitions,
 //! decided exactly. The paths, fastest first: the 2-D exact path (`PlanarPath`: a Minkowski
-//! sum and a hull, no LP), interval arithmetic where every set is a box (`box_classes`),
+//! sum and a hull, no LP; a margin certificate, `polytope::meet`, before its exact test), interval arithmetic where every set is a box (`box_classes`),
 //! vertex clipping in u-space for up to [`MAX_VERTEX_CLASS_INPUTS`] inputs (`UClip`), and the
 //! general LP / projection test (`grid_successor`), which the others are cross-checked with.
 
@@ -10,6 +10,7 @@ use super::classes::{meets, InputClass, Overlap};
 use super::Result;
 use crate::abstraction::{Abstraction, Cell};
 use crate::model::System;
+use crate::polytope::meet::{meet_by_margin, MeetShape};
 use crate::polytope::polygon::{bbox_of, hull, minkowski, Polygon, P2, PLANAR_EPS};
 use crate::polytope::{
     boxes_apart, lifted_transition_full_dim, pre_within_full_dim, AffineMap, BoxBounds, HalfSpace,
@@ -422,6 +423,8 @@ impl Lifted<'_> {
 struct PlanarPath {
     /// `A X^j + f` as rows.
     image: Polytope,
+    /// `A X^j + f` with its edge rows, for [`meet_by_margin`].
+    image_shape: MeetShape,
     /// The box of `A X^j + f`: lower corner.
     lo: P2,
     /// Upper corner.
@@ -459,6 +462,7 @@ impl PlanarPath {
         let (lo, hi) = bbox_of(&img.v);
         Ok(Some(PlanarPath {
             image: rows_polytope(&img)?,
+            image_shape: MeetShape::new(&img),
             lo,
             hi,
             eps,
@@ -499,6 +503,11 @@ impl PlanarPath {
         };
         if sum.v.len() < 3 {
             return Ok(false);
+        }
+        // Nearly every pair is clearly apart or clearly overlapping: the certificate answers
+        // as the exact test would, without building the intersection's rows.
+        if let Some(answer) = meet_by_margin(&self.image_shape, &MeetShape::new(&sum), scale) {
+            return Ok(answer);
         }
         Ok(self.image.intersect(&rows_polytope(&sum)?)?.is_full_dim()?)
     }
