@@ -457,23 +457,35 @@ fn outputs_only_of_runs_that_succeed() {
 /// `simulate` without `--controller` builds what `compile` builds: for `rover_dock` (whose
 /// file says `refine;`) the refined cover, with the coverage `compile` wrote, and it wins
 /// from (0.5, 7.5), where the uniform A_2 it built before refused the start. `--from auto`
-/// starts in a winning cell.
+/// starts in a winning cell of that cover (shown on the file `compile` wrote: a built
+/// controller is replayed through the same JSON, `Replay::from_controller`, so the cover and
+/// the start are the same, without refining the rover a second time).
 #[test]
 fn simulate_builds_what_compile_builds() {
     let dir = fixture_support::example_json("rover_dock.pwa").dir;
-    let c = read(&dir.join("rover.park.controller.json"));
+    let cpath = dir.join("rover.park.controller.json");
+    let c = read(&cpath);
     let want = format!("coverage {:.2} %", c["coverage_percent"].as_f64().unwrap());
-    for from in ["0.5, 7.5", "auto"] {
+    let built = ["--from", "0.5, 7.5", "--steps", "100"];
+    let auto = [
+        "--controller",
+        cpath.to_str().unwrap(),
+        "--from",
+        "auto",
+        "--steps",
+        "100",
+    ];
+    for args in [&built[..], &auto[..]] {
         let o = pwac()
             .arg("simulate")
             .arg(example("rover_dock.pwa"))
-            .args(["--from", from, "--steps", "100"])
+            .args(args)
             .output()
             .unwrap();
         let stdout = String::from_utf8_lossy(&o.stdout);
         assert!(
             o.status.success(),
-            "{from}: {stdout}{}",
+            "{args:?}: {stdout}{}",
             String::from_utf8_lossy(&o.stderr)
         );
         assert!(
