@@ -263,6 +263,19 @@ pub enum RefineError {
         /// The spec.
         spec: String,
     },
+    /// A cell of the last cover has no classes in the refinement's cache: without them its
+    /// controller would silently lose the cell, so the run stops instead.
+    #[error("refinement lost the input classes of cell `{cell}` (spec `{spec}`)")]
+    #[diagnostic(
+        code(pwac::refine::classes_missing),
+        help("this is a fault of pwac, not of the model: please report it with the `.pwa` file; `--refine` off builds the uniform cover")
+    )]
+    ClassesMissing {
+        /// The cell's name.
+        cell: String,
+        /// The spec whose classes were looked up.
+        spec: String,
+    },
 }
 
 /// Refines the cover of `sys` for the tasks (see the module docs).
@@ -528,7 +541,7 @@ fn solve_game(
         Some(k) => ClassChoice::Grid(k),
         None => ClassChoice::Components(Overlap::FullDim),
     };
-    let classes = class_view(abs, slots, task, cache).unwrap_or_default();
+    let classes = class_view(abs, slots, task, cache)?.unwrap_or_default();
     Ok(synthesis::game::synthesize_with(
         sys,
         abs,
@@ -628,19 +641,24 @@ fn update_classes(
     Ok(())
 }
 
-/// The cached classes of a game task in this round's state ids (`None` for other tasks).
+/// The cached classes of a game task in this round's state ids (`None` for other tasks, and
+/// for a grid nothing was cached for: the game then computes the classes itself). A cell
+/// missing from a grid's cache is [`RefineError::ClassesMissing`].
 fn class_view(
     abs: &Abstraction,
     slots: &[usize],
     task: &Task,
     cache: Cached,
-) -> Option<Vec<Vec<InputClass>>> {
+) -> Result<Option<Vec<Vec<InputClass>>>, RefineError> {
     if task.semantics != Semantics::Game {
-        return None;
+        return Ok(None);
     }
-    let mut by_slot = match cache {
-        Cached::Shared(c) => Slots::Shared(c.get(&task.grid)?),
-        Cached::Owned(c) => Slots::Owned(c.remove(&task.grid)?),
+    let cached = match cache {
+        Cached::Shared(c) => c.get(&task.grid).map(Slots::Shared),
+        Cached::Owned(c) => c.remove(&task.grid).map(Slots::Owned),
+    };
+    let Some(mut by_slot) = cached else {
+        return Ok(None);
     };
     let n = abs.cells.len();
     let id_of: HashMap<usize, usize> = slots.iter().enumerate().map(|(i, &s)| (s, i)).collect();
@@ -656,7 +674,10 @@ fn class_view(
             Slots::Shared(m) => m.get(s).cloned(),
             Slots::Owned(m) => m.remove(s),
         }
-        .unwrap_or_default();
+        .ok_or_else(|| RefineError::ClassesMissing {
+            cell: abs.cells[id].name.clone(),
+            spec: task.spec.name.clone(),
+        })?;
         for c in &mut cls {
             for k in &mut c.successors {
                 *k = if *k == REMAINDER_SLOT {
@@ -674,5 +695,61 @@ fn class_view(
         }
         out.push(cls);
     }
-    Some(out)
+    Ok(Some(out))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The cache as `class_view` reads it, for the grid `k`: every cell of `abs` but those in
+    /// `without`, each with no class.
+    fn cache(
+        k: Option<usize>,
+        n: usize,
+        without: &[usize],
+    ) -> HashMap<Option<usize>, HashMap<usize, SlotClasses>> {
+        let cells = (0..n)
+            .filter(|s| !without.contains(s))
+            .map(|s| (s, Vec::new()))
+            .collect();
+        HashMap::from([(k, cells)])
+    }
+
+    /// A cell missing from a grid's cache stops the run with its code (it once got no class,
+    /// and so lost silently); a full cache is read, and a grid with no cache is left to the game.
+    #[test]
+    fn a_cell_missing_from_the_cache_is_an_error() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/rover_dock.pwa");
+        let src = std::fs::read_to_string(path).expect("the example exists");
+        let p = crate::lower::compile_str(path, &src).expect("it compiles");
+        let sys = &p.systems[0];
+        let opts = crate::abstraction::BuildOptions::order(0);
+        let abs = crate::abstraction::build(sys, &opts).expect("A_0 builds");
+        let spec = &p.specs[0];
+        let props: Vec<String> = sys.regions.iter().map(|r| r.name.clone()).collect();
+        let task = Task {
+            spec,
+            semantics: Semantics::Game,
+            grid: Some(4),
+            dfa: synthesis::spec_dfa(&spec.body, &props).expect("its DFA"),
+        };
+        let n = abs.cells.len();
+        let slots: Vec<usize> = (0..n).collect();
+        let full = cache(Some(4), n, &[]);
+        let read = class_view(&abs, &slots, &task, Cached::Shared(&full)).expect("all cached");
+        assert_eq!(read.map(|c| c.len()), Some(n));
+        let other = cache(Some(2), n, &[]);
+        let none = class_view(&abs, &slots, &task, Cached::Shared(&other)).expect("no cache");
+        assert!(none.is_none());
+        let mut short = cache(Some(4), n, &[n - 1]);
+        let err = class_view(&abs, &slots, &task, Cached::Owned(&mut short))
+            .expect_err("the last cell is missing");
+        assert!(
+            matches!(&err, RefineError::ClassesMissing { cell, .. } if *cell == abs.cells[n - 1].name),
+            "{err}"
+        );
+        let code = miette::Diagnostic::code(&err).map(|c| c.to_string());
+        assert_eq!(code.as_deref(), Some("pwac::refine::classes_missing"));
+    }
 }

@@ -59,7 +59,7 @@ impl<B: Backend> Rounds<'_, B> {
     ) -> Result<usize, RefineError> {
         let mut bad = 0;
         for task in self.tasks.iter().filter(|t| t.semantics == Semantics::Game) {
-            let Some(cached) = class_view(abs, slots, task, Cached::Shared(&self.cache)) else {
+            let Some(cached) = class_view(abs, slots, task, Cached::Shared(&self.cache))? else {
                 continue;
             };
             let levels = self.levels.get(&task.grid);
