@@ -46,7 +46,7 @@ pub struct MeetShape {
 
 impl MeetShape {
     /// The shape of `p`; its rows are [`Polygon::rows`], the rows the exact test is given.
-    pub fn new(p: &Polygon) -> MeetShape {
+    pub fn new(p: Polygon) -> MeetShape {
         let n = p.v.len().max(1) as f64;
         let mid =
             p.v.iter()
@@ -63,13 +63,18 @@ impl MeetShape {
             });
         let (lo, hi) = bbox_of(&p.v);
         MeetShape {
-            v: p.v.clone(),
+            v: p.v,
             rows,
             mid,
             lo,
             hi,
             blunt,
         }
+    }
+
+    /// The edge rows ([`Polygon::rows`] of the polygon), for the exact test.
+    pub fn rows(&self) -> &[HalfPlane] {
+        &self.rows
     }
 
     /// The least slack of `x` in the edge rows: its distance inside (negative: outside).
@@ -234,7 +239,11 @@ mod tests {
             let is_plain = !touching && slivers == 0;
             plain += usize::from(is_plain);
             let scale = scale_of(&a, &b);
-            let cert = meet_by_margin(&MeetShape::new(&a), &MeetShape::new(&b), scale);
+            let cert = meet_by_margin(
+                &MeetShape::new(a.clone()),
+                &MeetShape::new(b.clone()),
+                scale,
+            );
             if let Some(answer) = cert {
                 assert_eq!(answer, exact(&a, &b), "{:?} {:?}", a.v, b.v);
                 certified += 1;
@@ -269,7 +278,11 @@ mod tests {
                 let b = cell(w + dx * w, w + dy * w, w);
                 let scale = scale_of(&a, &b);
                 assert_eq!(
-                    meet_by_margin(&MeetShape::new(&a), &MeetShape::new(&b), scale),
+                    meet_by_margin(
+                        &MeetShape::new(a.clone()),
+                        &MeetShape::new(b.clone()),
+                        scale
+                    ),
                     None
                 );
                 assert!(!exact(&a, &b));
@@ -277,13 +290,21 @@ mod tests {
             let hair = cell(w + w * (1.0 - 1e-12), w, w);
             let scale = scale_of(&a, &hair);
             assert_eq!(
-                meet_by_margin(&MeetShape::new(&a), &MeetShape::new(&hair), scale),
+                meet_by_margin(
+                    &MeetShape::new(a.clone()),
+                    &MeetShape::new(hair.clone()),
+                    scale
+                ),
                 None
             );
             let half = cell(1.5 * w, 1.5 * w, w);
             let scale = scale_of(&a, &half);
             assert_eq!(
-                meet_by_margin(&MeetShape::new(&a), &MeetShape::new(&half), scale),
+                meet_by_margin(
+                    &MeetShape::new(a.clone()),
+                    &MeetShape::new(half.clone()),
+                    scale
+                ),
                 Some(true)
             );
             assert!(exact(&a, &half));

@@ -460,9 +460,10 @@ impl PlanarPath {
             .collect();
         let img = Polygon { v: hull(pts, eps) };
         let (lo, hi) = bbox_of(&img.v);
+        let image_shape = MeetShape::new(img);
         Ok(Some(PlanarPath {
-            image: rows_polytope(&img)?,
-            image_shape: MeetShape::new(&img),
+            image: rows_polytope(image_shape.rows())?,
+            image_shape,
             lo,
             hi,
             eps,
@@ -506,10 +507,14 @@ impl PlanarPath {
         }
         // Nearly every pair is clearly apart or clearly overlapping: the certificate answers
         // as the exact test would, without building the intersection's rows.
-        if let Some(answer) = meet_by_margin(&self.image_shape, &MeetShape::new(&sum), scale) {
+        let sum = MeetShape::new(sum);
+        if let Some(answer) = meet_by_margin(&self.image_shape, &sum, scale) {
             return Ok(answer);
         }
-        Ok(self.image.intersect(&rows_polytope(&sum)?)?.is_full_dim()?)
+        Ok(self
+            .image
+            .intersect(&rows_polytope(sum.rows())?)?
+            .is_full_dim()?)
     }
 }
 
@@ -592,11 +597,10 @@ const INPUT_SET_APART_TOL: f64 = 1e-9;
 /// Relative size of `det A` (against `max |a_ij|^2`) under which the 2-D path is not used.
 const SINGULAR_TOL: f64 = 1e-9;
 
-/// A convex polygon (vertices counter-clockwise) as an H-polytope.
-fn rows_polytope(p: &Polygon) -> Result<Polytope> {
-    let rows: Vec<HalfSpace> = p
-        .rows()
-        .into_iter()
+/// A convex polygon's edge rows ([`Polygon::rows`]) as an H-polytope.
+fn rows_polytope(rows: &[crate::polytope::HalfPlane]) -> Result<Polytope> {
+    let rows: Vec<HalfSpace> = rows
+        .iter()
         .map(|h| HalfSpace::new(h.a.to_vec(), h.b))
         .collect();
     Ok(Polytope::from_rows(2, &rows)?)
