@@ -267,6 +267,15 @@ mod tests {
         assert_eq!(touching_certified, 0);
     }
 
+    /// The certificate for `a` and `b` at their scale.
+    fn meet(a: &Polygon, b: &Polygon) -> Option<bool> {
+        meet_by_margin(
+            &MeetShape::new(a.clone()),
+            &MeetShape::new(b.clone()),
+            scale_of(a, b),
+        )
+    }
+
     /// Grid neighbours touch along an edge or a corner: no certificate, and the exact test says
     /// they do not meet in volume; boxes overlapping by a hair are left to the exact test too.
     #[test]
@@ -276,37 +285,13 @@ mod tests {
             let a = cell(w, w, w);
             for (dx, dy) in [(1.0, 0.0), (0.0, 1.0), (1.0, 1.0), (-1.0, 1.0)] {
                 let b = cell(w + dx * w, w + dy * w, w);
-                let scale = scale_of(&a, &b);
-                assert_eq!(
-                    meet_by_margin(
-                        &MeetShape::new(a.clone()),
-                        &MeetShape::new(b.clone()),
-                        scale
-                    ),
-                    None
-                );
+                assert_eq!(meet(&a, &b), None);
                 assert!(!exact(&a, &b));
             }
             let hair = cell(w + w * (1.0 - 1e-12), w, w);
-            let scale = scale_of(&a, &hair);
-            assert_eq!(
-                meet_by_margin(
-                    &MeetShape::new(a.clone()),
-                    &MeetShape::new(hair.clone()),
-                    scale
-                ),
-                None
-            );
+            assert_eq!(meet(&a, &hair), None);
             let half = cell(1.5 * w, 1.5 * w, w);
-            let scale = scale_of(&a, &half);
-            assert_eq!(
-                meet_by_margin(
-                    &MeetShape::new(a.clone()),
-                    &MeetShape::new(half.clone()),
-                    scale
-                ),
-                Some(true)
-            );
+            assert_eq!(meet(&a, &half), Some(true));
             assert!(exact(&a, &half));
         }
     }
