@@ -354,8 +354,25 @@ impl SolveError {
     }
 }
 
-/// Input classes per grid choice (`None`: label components), shared by the specs of a system.
-pub type ClassCache = std::collections::BTreeMap<Option<usize>, Vec<Vec<InputClass>>>;
+/// Input classes per grid choice (`None`: label components), shared by the specs of a system,
+/// with the seconds spent computing them (`compile --timings`).
+#[derive(Debug, Default)]
+pub struct ClassCache {
+    by_grid: std::collections::BTreeMap<Option<usize>, Vec<Vec<InputClass>>>,
+    seconds: f64,
+}
+
+impl ClassCache {
+    /// An empty cache.
+    pub fn new() -> ClassCache {
+        ClassCache::default()
+    }
+
+    /// Wall-clock seconds spent computing the classes it holds.
+    pub fn seconds(&self) -> f64 {
+        self.seconds
+    }
+}
 
 /// Checks, before the classes are computed, that a game over a K-per-axis input grid fits
 /// the memory budget: each (cell, class) pair holds a successor set and its class polytope.
@@ -507,11 +524,15 @@ pub fn synthesize_spec_cached(
                 Some(k) => ClassChoice::Grid(k),
                 None => ClassChoice::Components(Overlap::FullDim),
             };
-            let classes = match cache.entry(grid) {
+            let classes = match cache.by_grid.entry(grid) {
                 std::collections::btree_map::Entry::Occupied(e) => e.into_mut(),
-                std::collections::btree_map::Entry::Vacant(e) => e.insert(
-                    synthesis::classes::classes(sys, abs, choice).map_err(SolveError::Synthesis)?,
-                ),
+                std::collections::btree_map::Entry::Vacant(e) => {
+                    let start = std::time::Instant::now();
+                    let computed = synthesis::classes::classes(sys, abs, choice)
+                        .map_err(SolveError::Synthesis)?;
+                    cache.seconds += start.elapsed().as_secs_f64();
+                    e.insert(computed)
+                }
             };
             let c = match &omega {
                 Some(o) => synthesis::omega_game::solve(sys, abs, o, &spec.name, choice, classes),

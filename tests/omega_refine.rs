@@ -99,7 +99,9 @@ fn refined<'a>(prog: &'a Program, name: &str, rng: &mut Rng) -> Refined<'a> {
         max_seconds: 60.0,
         ..Default::default()
     };
+    let start = std::time::Instant::now();
     let out = pwac::refine::refine(sys, &tasks, &opts).expect("refines");
+    crate::refine::assert_phases(&out, start.elapsed().as_secs_f64(), true, name);
     let c = &out.controllers[0];
     assert!(c.realizable, "{name}");
     let replay = Replay::from_controller(sys, &out.abstraction, c).expect("replays");

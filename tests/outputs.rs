@@ -341,6 +341,53 @@ fn check_fails_on_stale_outputs_and_writes_nothing() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
+/// `compile --timings` prints one line per system with its seconds per phase; the four add
+/// up to at most the run's wall time (measured around the process), and without the flag
+/// there is no such line.
+#[test]
+fn timings_print_the_phases_of_each_run() {
+    let f = root().join("examples/pola2013.pwa");
+    let f = f.to_str().expect("path");
+    let out = tmp("timings");
+    let d = out.to_str().expect("p");
+    for refined in [false, true] {
+        let mut args = vec!["compile", f, "--out-dir", d, "--timings"];
+        if refined {
+            args.extend(["--refine", "--refine-max-states", "120"]);
+        }
+        let start = std::time::Instant::now();
+        let o = pwac(&args);
+        let wall = start.elapsed().as_secs_f64();
+        assert_eq!(o.status.code(), Some(0), "{}", stdout(&o));
+        let text = stdout(&o);
+        let line = text
+            .lines()
+            .find(|l| l.starts_with("timings of `pola2013`: "))
+            .unwrap_or_else(|| panic!("no timings line in\n{text}"));
+        let mut seconds = Vec::new();
+        for (phase, part) in ["abstraction", "classes", "game", "writing"]
+            .iter()
+            .zip(line["timings of `pola2013`: ".len()..].split(", "))
+        {
+            let n = part
+                .strip_prefix(&format!("{phase} "))
+                .and_then(|p| p.strip_suffix(" s"))
+                .and_then(|p| p.parse::<f64>().ok())
+                .unwrap_or_else(|| panic!("`{part}` is not the {phase}'s seconds: {line}"));
+            seconds.push(n);
+        }
+        assert_eq!(seconds.len(), 4, "{line}");
+        // Printed to 2 decimals: 0.005 s of rounding per phase.
+        assert!(
+            seconds.iter().sum::<f64>() <= wall + 0.02,
+            "refined {refined}: {line} over the {wall} s of the run"
+        );
+    }
+    let o = pwac(&["compile", f, "--out-dir", d]);
+    assert!(!stdout(&o).contains("timings of"), "{}", stdout(&o));
+    let _ = std::fs::remove_dir_all(&out);
+}
+
 // ---- pwac diff ----
 
 #[test]

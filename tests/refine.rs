@@ -62,12 +62,43 @@ fn run(p: &Program, specs: &[&str], max_states: usize, op: RefineOperator) -> Re
         verify_game: true,
         ..RefineOptions::default()
     };
+    let start = std::time::Instant::now();
     let r = refine(sys, &tasks, &opts).expect("refinement");
+    let game_task = tasks.iter().any(|t| t.semantics == Semantics::Game);
+    assert_phases(
+        &r,
+        start.elapsed().as_secs_f64(),
+        game_task,
+        &format!("{specs:?}"),
+    );
     // Each round, the incremental winning region equals a full solve of the game; on the
     // last cover (after any joining) every cell's cached classes equal those from scratch.
     assert_eq!(r.game_mismatches, 0, "{specs:?}: incremental game differs");
     assert_eq!(r.class_mismatches, 0, "{specs:?}: cached classes differ");
     r
+}
+
+/// The phases of a refinement that took `wall` seconds (measured around the call) add up
+/// to at most that, none twice: the abstraction and the classes are clocked where their work
+/// is done and the game is the rest, so a phase counted twice would pass the wall time. The
+/// cover is built, and a game task (`game_task`) computes classes, so neither is 0.
+pub(crate) fn assert_phases(r: &Refined, wall: f64, game_task: bool, what: &str) {
+    let p = r.phases;
+    let clocked = p.abstraction + p.classes;
+    assert!(
+        p.abstraction > 0.0 && p.game >= 0.0 && p.classes >= 0.0,
+        "{what}: {p:?}"
+    );
+    assert_eq!(p.classes > 0.0, game_task, "{what}: classes clocked {p:?}");
+    // The run's own clock starts inside the call: 1 ms for what precedes it.
+    assert!(
+        clocked <= wall && clocked + p.game <= wall + 1e-3,
+        "{what}: {p:?} over the {wall} s of the run"
+    );
+    assert!(
+        clocked + p.game >= 0.5 * wall,
+        "{what}: {p:?} account for less than half of the {wall} s of the run"
+    );
 }
 
 /// Coverage per spec never falls from one round to the next.

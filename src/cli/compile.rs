@@ -16,7 +16,7 @@
 use super::error::RunError;
 use super::outputs::Sink;
 use super::progress::{build_abstraction, Progress};
-use super::summary::{print_controllers, print_head, print_remainder};
+use super::summary::{print_controllers, print_head, print_remainder, Timings};
 use super::{
     CompileArgs, EmitFormat, EXIT_INPUT, EXIT_OK, EXIT_UNREALIZABLE, EXIT_USAGE, MAX_GRID_CLASSES,
 };
@@ -190,15 +190,22 @@ fn compile_system(
     let (args, name, source) = (ctx.args, ctx.name, ctx.source);
     let plan = pipeline::plan(&args.overrides(), sys);
     // Spec-guided refinement builds the cover and the controllers together.
+    let mut timings = Timings::default();
     let built = if pipeline::refine_wanted(&args.overrides(), sys) {
         match ctx.install(|| super::refine::run(args, sys, &plan, specs)) {
-            Ok(r) => Ok((r.abstraction, Some(r.controllers))),
+            Ok(r) => {
+                timings.add_refinement(&r.phases);
+                Ok((r.abstraction, Some(r.controllers)))
+            }
             Err(super::refine::RefineStageError::Refine(e)) => Err(render_plain(&e, name, source)),
             Err(super::refine::RefineStageError::Stage(e)) => Err(e.render(name, source)),
         }
     } else {
         print_head(sys, &plan);
-        ctx.install(|| build_abstraction(sys, &plan))
+        let start = std::time::Instant::now();
+        let built = ctx.install(|| build_abstraction(sys, &plan));
+        timings.abstraction += start.elapsed().as_secs_f64();
+        built
             .map(|a| (a, None))
             .map_err(|e| render_plain(&e, name, source))
     };
@@ -210,6 +217,7 @@ fn compile_system(
         }
     };
     print_remainder(&abs);
+    let written_before = written.seconds;
     let fitted = super::size::fit(args, sys, &abs);
     let args = fitted.as_ref().unwrap_or(args);
     if let Err(e) = write_abstraction(args, sys, &plan, &abs, ctx.sink, written) {
@@ -229,6 +237,11 @@ fn compile_system(
     match done {
         Ok(reports) => {
             print_controllers(sys, &abs, &reports);
+            if args.timings {
+                timings.add_synthesis(&reports);
+                timings.writing = written.seconds - written_before;
+                println!("{}", timings.line(&sys.name));
+            }
             Some(reports)
         }
         Err(e) => {
@@ -243,6 +256,8 @@ fn compile_system(
 struct Written {
     bytes: u64,
     files: Vec<(PathBuf, u64)>,
+    /// Wall-clock seconds spent writing them (`--timings`).
+    seconds: f64,
 }
 
 impl Written {
@@ -405,6 +420,8 @@ pub struct SpecReport {
     pub classes: String,
     /// Wall-clock seconds of the synthesis (automaton excluded).
     pub seconds: f64,
+    /// Of those, the seconds spent computing input classes.
+    pub class_seconds: f64,
 }
 
 /// A failure of the synthesis stage, rendered against the source when it has a span.
@@ -478,10 +495,12 @@ fn synthesis_stage(
             abs.cells.len()
         ));
         let start = std::time::Instant::now();
+        let classes_before = cache.seconds();
         let (c, dfa) =
             pipeline::solve_spec(sys, abs, spec, &choice, pre, &mut cache, plan.max_memory)
                 .map_err(StageError::Solve)?;
         let seconds = start.elapsed().as_secs_f64();
+        let class_seconds = cache.seconds() - classes_before;
         let provenance = Provenance {
             formula: spec_formula(&spec.body),
             written: written_formula(source, spec.span),
@@ -503,6 +522,7 @@ fn synthesis_stage(
             },
             controller: c,
             seconds,
+            class_seconds,
         });
     }
     progress.finish();
@@ -525,6 +545,8 @@ fn put_files(
         if !args.formats().iter().any(|f| f.format() == Some(format)) {
             continue;
         }
+        // The writing's seconds (`--timings`) include rendering the text.
+        let start = std::time::Instant::now();
         let files = crate::emit::files::files(format, subject)
             .map_err(|e| StageError::Solve(SolveError::Synthesis(SynthesisError::from(e))))?;
         for file in files {
@@ -553,6 +575,7 @@ fn put_files(
                 written.add(&path);
             }
         }
+        written.seconds += start.elapsed().as_secs_f64();
     }
     Ok(())
 }

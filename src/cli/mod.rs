@@ -181,7 +181,8 @@ pub struct CompileArgs {
     /// Exit 3 when a spec is unrealizable (no initial cell wins), for CI.
     #[arg(long)]
     pub require_realizable: bool,
-    /// Record the measured seconds per order in the JSON (which then differs between runs).
+    /// Record the measured seconds per order in the JSON (which then differs between runs),
+    /// and print each system's seconds per phase: abstraction, classes, game, writing.
     #[arg(long)]
     pub timings: bool,
     /// Build everything in memory and compare it with the files in the output directory,

@@ -1,6 +1,6 @@
 //! The summary of `pwac compile` on stdout: the head of the table of orders (like the paper's
 //! Table) and its rows as the orders are built, the remainder line, and one line per
-//! controller with, for unrealizable specs, what to try.
+//! controller with, for unrealizable specs, what to try; the seconds per phase of `--timings`.
 
 use super::compile::SpecReport;
 use crate::abstraction::{Abstraction, BuildOptions, OrderStats, OrderTarget};
@@ -118,5 +118,45 @@ pub fn print_remainder(abs: &Abstraction) {
              inside X, so no controller starts there (no geometry)",
             abs.order
         );
+    }
+}
+
+/// `compile --timings`: one system's wall-clock seconds per phase. The abstraction is the
+/// uniform build, or the cover of the refinement rounds; the classes and the game are the
+/// rounds' and the final synthesis'; the writing renders and writes every file.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Timings {
+    /// Building the cover and its transitions.
+    pub abstraction: f64,
+    /// Computing input classes.
+    pub classes: f64,
+    /// The games, their automata, and what else refinement does between its cuts.
+    pub game: f64,
+    /// Rendering and writing the files.
+    pub writing: f64,
+}
+
+impl Timings {
+    /// Adds the phases of a refinement.
+    pub fn add_refinement(&mut self, p: &crate::refine::PhaseSeconds) {
+        self.abstraction += p.abstraction;
+        self.classes += p.classes;
+        self.game += p.game;
+    }
+
+    /// Adds the final synthesis of each spec.
+    pub fn add_synthesis(&mut self, reports: &[SpecReport]) {
+        for r in reports {
+            self.classes += r.class_seconds;
+            self.game += (r.seconds - r.class_seconds).max(0.0);
+        }
+    }
+
+    /// The printed line.
+    pub fn line(&self, system: &str) -> String {
+        format!(
+            "timings of `{system}`: abstraction {:.2} s, classes {:.2} s, game {:.2} s, writing {:.2} s",
+            self.abstraction, self.classes, self.game, self.writing
+        )
     }
 }

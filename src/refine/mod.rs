@@ -21,11 +21,13 @@ mod cut;
 mod join;
 mod omega;
 mod omega_select;
+mod phases;
 mod rounds;
 mod select;
 mod slot_game;
 
 pub use omega::MIN_DIAMETER_SHARE;
+pub use phases::PhaseSeconds;
 
 pub use select::{paper_losing, Selection};
 
@@ -212,6 +214,8 @@ pub struct Refined {
     /// Per task with an input grid: per state id of the final cover, the grid cells per axis
     /// of its classes (the task's `K`, or `K · 2^l` where the inputs were refined).
     pub input_grids: Vec<Option<Vec<usize>>>,
+    /// The run's wall-clock seconds per phase (abstraction, classes, game).
+    pub phases: PhaseSeconds,
     /// With [`RefineOptions::verify_game`]: product states, summed over rounds, levels of
     /// joins and game tasks, where the incremental winning region differed from a full solve,
     /// plus the transitions of the last cover that differ from those computed from scratch
@@ -387,7 +391,12 @@ fn refine_inputs<B: Backend>(
 ) -> Result<(Vec<usize>, Vec<usize>), RefineError> {
     let m = sys.u.dim();
     let mut won: BTreeSet<usize> = BTreeSet::new();
-    if m == 0 || picks.is_empty() {
+    // Only a game task with an input grid has inputs to refine.
+    let gridded = tasks
+        .iter()
+        .zip(games)
+        .any(|(t, g)| g.is_some() && t.grid.is_some());
+    if m == 0 || picks.is_empty() || !gridded {
         return Ok((picks.to_vec(), Vec::new()));
     }
     let (sub, sub_slots) = ad.sub_abstraction(picks);

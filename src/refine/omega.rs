@@ -8,7 +8,9 @@
 
 use super::join::{join_back, Cuts, JoinGame, Outcomes};
 use super::omega_select::Product;
-use super::{RefineError, RefineOptions, Refined, StopReason, Task, GAIN_TOL, TRACE_VAR};
+use super::{
+    PhaseSeconds, RefineError, RefineOptions, Refined, StopReason, Task, GAIN_TOL, TRACE_VAR,
+};
 use crate::abstraction::adaptive::{Adaptive, RefineOperator, RefineStep};
 use crate::abstraction::{Abstraction, AbstractionError, Backend, RoundStats};
 use crate::ltl::omega::{Acceptance, OmegaDfa};
@@ -16,6 +18,7 @@ use crate::model::{SpecBody, System};
 use crate::polytope::{Norm, PolytopeError};
 use crate::synthesis::classes::{classes, ClassChoice};
 use crate::synthesis::{self, Controller, Overlap, SynthesisError};
+use std::cell::Cell;
 use std::collections::BTreeMap;
 use std::time::Instant;
 
@@ -56,6 +59,7 @@ fn solve_cover<B: Backend>(
     sys: &System,
     ad: &Adaptive<B>,
     tasks: &[Task],
+    class_secs: &Cell<f64>,
 ) -> Result<Solve, RefineError> {
     let (abs, slots) = ad.abstraction();
     let boxes: Vec<CellBox> = slots
@@ -72,7 +76,7 @@ fn solve_cover<B: Backend>(
     };
     let solved: Vec<Solved> = tasks
         .iter()
-        .map(|t| solve(sys, &abs, &geometry, t))
+        .map(|t| solve(sys, &abs, &geometry, t, class_secs))
         .collect::<Result<_, _>>()?;
     Ok(Solve { abs, slots, solved })
 }
@@ -128,7 +132,9 @@ pub(super) fn run<B: Backend>(
     // Seconds per transition of the last round, to keep the next one in the time budget.
     let mut rate: Option<f64> = None;
     let mut cuts = Cuts::new();
-    let solve_all = |ad: &Adaptive<B>| solve_cover(sys, ad, tasks);
+    // The seconds spent on input classes ([`PhaseSeconds::classes`]).
+    let class_secs = Cell::new(0.0);
+    let solve_all = |ad: &Adaptive<B>| solve_cover(sys, ad, tasks, &class_secs);
     loop {
         let t_round = Instant::now();
         let Solve { abs, slots, solved } = solve_all(&ad)?;
@@ -165,9 +171,15 @@ pub(super) fn run<B: Backend>(
             let deadline = (t0, opts.max_seconds);
             let last = Solve { abs, slots, solved };
             let geo = |e| geo(e).into();
-            return finish(
+            let mut out = finish(
                 &mut ad, &mut cuts, last, &solve_all, deadline, &geo, tasks, opts, rounds, reason,
+            )?;
+            out.phases = PhaseSeconds::of(
+                t0.elapsed().as_secs_f64(),
+                ad.build_seconds(),
+                class_secs.get(),
             );
+            return Ok(out);
         }
         let slots: Vec<usize> = picks.iter().map(|&(s, _)| s).collect();
         let axes = picks.iter().copied().collect();
@@ -241,6 +253,8 @@ fn finish<B: Backend>(
         controllers: solved.into_iter().map(|s| s.controller).collect(),
         stop: reason,
         input_grids: vec![None; tasks.len()],
+        // Set by `run`, which holds the clocks.
+        phases: PhaseSeconds::default(),
         game_mismatches: 0,
         class_mismatches: 0,
     })
@@ -466,13 +480,16 @@ fn solve(
     abs: &Abstraction,
     geometry: &Geometry,
     task: &Task,
+    class_secs: &Cell<f64>,
 ) -> Result<Solved, RefineError> {
     let omega = omega_of(sys, abs, task)?;
     let choice = match task.grid {
         Some(k) => ClassChoice::Grid(k),
         None => ClassChoice::Components(Overlap::FullDim),
     };
+    let start = Instant::now();
     let cls = classes(sys, abs, choice)?;
+    class_secs.set(class_secs.get() + start.elapsed().as_secs_f64());
     let controller = synthesis::omega_game::solve(sys, abs, &omega, &task.spec.name, choice, &cls)?;
     let n = abs.cells.len();
     let table = &omega.table;

@@ -21,8 +21,8 @@ use super::slot_game::{self, SlotGame};
 use super::{cut, select};
 use super::{
     paper_losing, refine_inputs, solve_game, solve_paper, update_classes, Cached, Delta,
-    RefineError, RefineOptions, Refined, SlotClasses, StopReason, Task, TaskGame, GAIN_TOL,
-    TRACE_VAR,
+    PhaseSeconds, RefineError, RefineOptions, Refined, SlotClasses, StopReason, Task, TaskGame,
+    GAIN_TOL, TRACE_VAR,
 };
 use crate::abstraction::adaptive::{Adaptive, RefineOperator, RefineStep};
 use crate::abstraction::{Abstraction, AbstractionError, Backend, RoundStats};
@@ -82,6 +82,8 @@ pub(super) struct Rounds<'r, B: Backend> {
     out_of_time: bool,
     /// The cuts of the rounds, to join pieces back once they stop (Split only).
     cuts: Cuts<B::C>,
+    /// Seconds spent on input classes so far ([`PhaseSeconds::classes`]).
+    class_secs: f64,
     t0: Instant,
 }
 
@@ -139,6 +141,7 @@ impl<'r, B: Backend> Rounds<'r, B> {
             reserve: 0.0,
             out_of_time: false,
             cuts: Cuts::new(),
+            class_secs: 0.0,
             t0,
         })
     }
@@ -224,6 +227,7 @@ impl<'r, B: Backend> Rounds<'r, B> {
         }
         let mut touched: Vec<usize> = changes.dirty.iter().copied().collect();
         if !touched.is_empty() && !self.grids.is_empty() {
+            let start = Instant::now();
             let gone: BTreeSet<usize> = removed.iter().copied().collect();
             let (sub, sub_slots) = self.ad.sub_abstraction(&touched);
             for &grid in &self.grids {
@@ -240,6 +244,7 @@ impl<'r, B: Backend> Rounds<'r, B> {
                     self.cache.entry(grid).or_default(),
                 )?;
             }
+            self.class_secs += start.elapsed().as_secs_f64();
         }
         // Cells whose classes were replaced by finer ones are touched too.
         touched.extend(std::mem::take(&mut self.refined_inputs));
@@ -520,6 +525,11 @@ impl<'r, B: Backend> Rounds<'r, B> {
             controllers,
             stop: reason,
             input_grids,
+            phases: PhaseSeconds::of(
+                self.t0.elapsed().as_secs_f64(),
+                self.ad.build_seconds(),
+                self.class_secs,
+            ),
             game_mismatches: self.mismatches,
             class_mismatches,
         })
@@ -530,6 +540,7 @@ impl<'r, B: Backend> Rounds<'r, B> {
     /// their parent's input grid.
     fn refine_picks(&mut self, picks: Vec<usize>) -> Result<RefineStep, RefineError> {
         let picks = if self.opts.refine_inputs {
+            let start = Instant::now();
             let (geometric, inputs) = refine_inputs(
                 self.sys,
                 &self.ad,
@@ -539,6 +550,7 @@ impl<'r, B: Backend> Rounds<'r, B> {
                 &mut self.levels,
                 &mut self.cache,
             )?;
+            self.class_secs += start.elapsed().as_secs_f64();
             self.refined_inputs = inputs;
             geometric
         } else {

@@ -124,6 +124,7 @@ impl<B: Backend> Adaptive<'_, B> {
         &mut self,
         groups: Vec<(Vec<usize>, B::C)>,
     ) -> GResult<(Vec<Option<usize>>, usize)> {
+        let start = std::time::Instant::now();
         let b = self.b;
         let mut items = Vec::new();
         let mut members: Vec<Vec<usize>> = Vec::new();
@@ -155,6 +156,7 @@ impl<B: Backend> Adaptive<'_, B> {
         }
         let tested = self.rewire(&refined, &children)?;
         let out = which.into_iter().map(|w| w.map(|i| slots[i])).collect();
+        self.seconds += start.elapsed().as_secs_f64();
         Ok((out, tested))
     }
 }

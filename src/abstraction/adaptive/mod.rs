@@ -29,6 +29,7 @@ use crate::polytope::{HalfSpace, Norm, Polytope, SplitPolicy};
 use rayon::prelude::*;
 use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
 use std::sync::OnceLock;
+use std::time::Instant;
 
 mod join;
 
@@ -93,6 +94,9 @@ pub struct Adaptive<'a, B: Backend> {
     dirty: BTreeSet<usize>,
     /// Slots created since [`Adaptive::take_dirty`].
     created: BTreeSet<usize>,
+    /// Wall-clock seconds spent building the cover: X_0, the cuts and the joins, with their
+    /// exact transitions ([`Adaptive::build_seconds`]).
+    seconds: f64,
 }
 
 /// What changed since the last [`Adaptive::take_dirty`].
@@ -108,6 +112,7 @@ impl<'a, B: Backend> Adaptive<'a, B> {
     /// The cover X_0 with all its transitions. `split` is the policy of
     /// [`RefineOperator::BisimSplit`].
     pub fn new(b: &'a B, sys: &System, split: SplitPolicy) -> GResult<Option<Adaptive<'a, B>>> {
+        let start = Instant::now();
         let mut cells = initial_cover(b, sys)?;
         if cells.is_empty() {
             return Ok(None);
@@ -141,6 +146,7 @@ impl<'a, B: Backend> Adaptive<'a, B> {
             split,
             dirty: BTreeSet::new(),
             created: BTreeSet::new(),
+            seconds: 0.0,
         };
         let n = cells.len();
         ad.insert_cells(cells)?;
@@ -148,6 +154,7 @@ impl<'a, B: Backend> Adaptive<'a, B> {
         let all: Vec<usize> = (0..n).collect();
         let jobs: Vec<(usize, Vec<usize>)> = all.iter().map(|&s| (s, all.clone())).collect();
         ad.connect(jobs)?;
+        ad.seconds = start.elapsed().as_secs_f64();
         Ok(Some(ad))
     }
 
@@ -332,6 +339,7 @@ impl<'a, B: Backend> Adaptive<'a, B> {
         op: RefineOperator,
         axes: &BTreeMap<usize, usize>,
     ) -> GResult<RefineStep> {
+        let start = Instant::now();
         let mut picked: Vec<usize> = picked.to_vec();
         picked.sort_unstable();
         picked.dedup();
@@ -380,6 +388,7 @@ impl<'a, B: Backend> Adaptive<'a, B> {
             children.entry(p).or_default().push(*s);
         }
         let pairs_tested = self.rewire(&refined, &children)?;
+        self.seconds += start.elapsed().as_secs_f64();
         Ok(RefineStep {
             refined: refined.len(),
             added: slots.len(),
@@ -387,6 +396,12 @@ impl<'a, B: Backend> Adaptive<'a, B> {
             removed: refined,
             children,
         })
+    }
+
+    /// Wall-clock seconds spent building the cover so far: X_0, then every
+    /// [`Adaptive::refine_with`] and [`Adaptive::join`], their exact transitions included.
+    pub fn build_seconds(&self) -> f64 {
+        self.seconds
     }
 
     /// Every transition between live cells, computed from scratch (every pair whose boxes

@@ -172,6 +172,7 @@ impl<B: Backend> JoinGame<B::C> for Rounds<'_, B> {
         if !self.opts.refine_inputs || wholes.is_empty() {
             return Ok(Vec::new());
         }
+        let start = std::time::Instant::now();
         let (_, won) = refine_inputs(
             self.sys,
             &self.ad,
@@ -181,6 +182,7 @@ impl<B: Backend> JoinGame<B::C> for Rounds<'_, B> {
             &mut self.levels,
             &mut self.cache,
         )?;
+        self.class_secs += start.elapsed().as_secs_f64();
         self.refined_inputs.extend(won.iter().copied());
         Ok(won)
     }
