@@ -632,13 +632,20 @@ fn update_classes(
             let fresh = grid_classes_on(sys, abs, k << level, &jobs)?;
             fresh_partial.extend(jobs.into_iter().zip(fresh));
         }
+        // The replaced slots as a mask (the remainder is never replaced): every successor of
+        // every class of every partial cell is looked up.
+        let replaced = delta.removed.range(..REMAINDER_SLOT);
+        let mut gone = vec![false; replaced.clone().next_back().map_or(0, |&s| s + 1)];
+        for &s in replaced {
+            gone[s] = true;
+        }
         for ((id, _), cls) in fresh_partial {
             let Some(old) = by_slot.get_mut(&slots[id]) else {
                 continue;
             };
             for (o, c) in old.iter_mut().zip(cls) {
                 o.successors
-                    .retain(|k| *k == REMAINDER_SLOT || !delta.removed.contains(k));
+                    .retain(|&k| !gone.get(k).copied().unwrap_or(false));
                 o.successors
                     .extend(c.successors.iter().map(|&k| to_slot(k)));
                 o.successors.sort_unstable();

@@ -17,7 +17,7 @@
 pub use super::grid::{
     grid_classes, grid_classes_with, input_grid, lift_map, MAX_VERTEX_CLASS_INPUTS,
 };
-use super::grid::{grid_classes_at, LazyVertices};
+use super::grid::{grid_classes_at, GridCells, LazyVertices};
 use super::Result;
 use crate::abstraction::{Abstraction, Cell};
 use crate::model::System;
@@ -94,10 +94,11 @@ pub fn classes(
     choice: ClassChoice,
 ) -> Result<Vec<Vec<InputClass>>> {
     let out = outgoing(abs);
-    let grid = match choice {
+    let grid_cells = match choice {
         ClassChoice::Grid(k) => Some(input_grid(&system.u, k)?),
         ClassChoice::Components(_) => None,
     };
+    let grid = grid_cells.as_deref().map(GridCells::new);
     // Every cell is the target of many transitions: its vertices are found once, not once per
     // transition and grid cell.
     let vertices = match &grid {
@@ -127,10 +128,11 @@ pub fn classes_of(
     cells: &[usize],
 ) -> Result<Vec<Vec<InputClass>>> {
     let out = outgoing(abs);
-    let grid = match choice {
+    let grid_cells = match choice {
         ClassChoice::Grid(k) => Some(input_grid(&system.u, k)?),
         ClassChoice::Components(_) => None,
     };
+    let grid = grid_cells.as_deref().map(GridCells::new);
     let vertices = (grid.is_some() && system.x.dim() == 2).then(|| LazyVertices::new(abs));
     cells
         .par_iter()
@@ -155,7 +157,8 @@ pub fn grid_classes_on(
     k: usize,
     jobs: &[(usize, Vec<usize>)],
 ) -> Result<Vec<Vec<InputClass>>> {
-    let grid = input_grid(&system.u, k)?;
+    let grid_cells = input_grid(&system.u, k)?;
+    let grid = GridCells::new(&grid_cells);
     let vertices = (system.x.dim() == 2).then(|| LazyVertices::new(abs));
     jobs.par_iter()
         .map(|(id, ts)| {

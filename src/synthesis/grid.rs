@@ -18,9 +18,52 @@ use crate::polytope::{
 };
 use std::sync::Arc;
 
+/// How many input grids [`input_grid`] remembers (the oldest is forgotten first): a
+/// refinement asks for the task's grid and its finer ones, `K · 2^l`, again at every round
+/// and every level of its joining.
+const REMEMBERED_GRIDS: usize = 16;
+
+/// The grids [`input_grid`] built, keyed by U's rows (their bits) and K.
+type GridMemo = Vec<((Vec<u64>, usize), Vec<Arc<Polytope>>)>;
+
+static GRIDS: std::sync::Mutex<GridMemo> = std::sync::Mutex::new(Vec::new());
+
 /// The cells of a K-per-axis grid of U's bounding box, intersected with U; only the
 /// full-dimensional ones, axis 0 varying slowest. With no inputs, U itself.
+///
+/// A grid is built once per U and K and then remembered (its LPs cost far more than the
+/// classes of the few cells a refinement round touches); the cells are the same values,
+/// whoever asks first.
 pub fn input_grid(u: &Polytope, k: usize) -> Result<Vec<Arc<Polytope>>> {
+    let key = (
+        std::iter::once(u.dim() as u64)
+            .chain(u.a().iter().chain(u.b().iter()).map(|v| v.to_bits()))
+            .collect::<Vec<u64>>(),
+        k,
+    );
+    // A poisoned lock only means another thread panicked while holding it: the grids it
+    // holds are complete (each is pushed whole).
+    let remembered = |memo: &GridMemo| {
+        memo.iter()
+            .find(|(kk, _)| *kk == key)
+            .map(|(_, g)| g.clone())
+    };
+    if let Some(g) = remembered(&GRIDS.lock().unwrap_or_else(|e| e.into_inner())) {
+        return Ok(g);
+    }
+    let grid = build_input_grid(u, k)?;
+    let mut memo = GRIDS.lock().unwrap_or_else(|e| e.into_inner());
+    if remembered(&memo).is_none() {
+        if memo.len() == REMEMBERED_GRIDS {
+            memo.remove(0);
+        }
+        memo.push((key, grid.clone()));
+    }
+    Ok(grid)
+}
+
+/// [`input_grid`], built.
+fn build_input_grid(u: &Polytope, k: usize) -> Result<Vec<Arc<Polytope>>> {
     if k == 0 {
         return Err(super::SynthesisError::EmptyGrid(k));
     }
@@ -86,7 +129,24 @@ pub fn grid_classes_with(
     grid: &[Arc<Polytope>],
     fast: bool,
 ) -> Result<Vec<InputClass>> {
-    grid_classes_at(system, abs, cell, ts, grid, fast, None)
+    grid_classes_at(system, abs, cell, ts, &GridCells::new(grid), fast, None)
+}
+
+/// An input grid's cells with their boxes (when every cell is one), found once per
+/// computation of classes rather than once per cell.
+pub(super) struct GridCells<'g> {
+    cells: &'g [Arc<Polytope>],
+    boxes: Option<Vec<box_classes::Iv>>,
+}
+
+impl<'g> GridCells<'g> {
+    /// The grid `cells`, with their boxes.
+    pub(super) fn new(cells: &'g [Arc<Polytope>]) -> GridCells<'g> {
+        GridCells {
+            cells,
+            boxes: box_classes::grid_boxes(cells),
+        }
+    }
 }
 
 /// The vertices of the cells of a 2-D abstraction, for the 2-D grid path: each cell is the
@@ -129,13 +189,13 @@ pub(super) fn grid_classes_at(
     abs: &Abstraction,
     cell: &Cell,
     ts: &[usize],
-    grid: &[Arc<Polytope>],
+    grid: &GridCells,
     fast: bool,
     vertices: Option<&LazyVertices>,
 ) -> Result<Vec<InputClass>> {
     let paths = CellPaths::new(system, abs, cell, ts, grid, fast, vertices)?;
-    let mut classes = Vec::with_capacity(grid.len());
-    for (gi, g) in grid.iter().enumerate() {
+    let mut classes = Vec::with_capacity(grid.cells.len());
+    for (gi, g) in grid.cells.iter().enumerate() {
         classes.push(paths.class(gi, g)?);
     }
     Ok(classes)
@@ -157,7 +217,7 @@ struct CellPaths<'a> {
     neg_ew: Option<Vec<P2>>,
     /// Where every input set, exit and grid cell is a box: interval arithmetic (`box_classes`),
     /// and none of the LP-found boxes and vertex forms below.
-    boxy: Option<(Vec<box_classes::Iv>, BoxCell)>,
+    boxy: Option<(&'a [box_classes::Iv], BoxCell)>,
     /// Off the planar path, input set and grid boxes, found once: apart boxes need no LP.
     input_boxes: Vec<Option<BoxBounds>>,
     grid_boxes: Vec<Option<BoxBounds>>,
@@ -175,7 +235,7 @@ impl<'a> CellPaths<'a> {
         abs: &'a Abstraction,
         cell: &'a Cell,
         ts: &'a [usize],
-        grid: &[Arc<Polytope>],
+        grid: &'a GridCells,
         fast: bool,
         vertices: Option<&'a LazyVertices>,
     ) -> Result<CellPaths<'a>> {
@@ -202,7 +262,9 @@ impl<'a> CellPaths<'a> {
                 _ => None,
             };
         let boxy = match planar {
-            None if fast => box_classes::grid_boxes(grid)
+            None if fast => grid
+                .boxes
+                .as_deref()
                 .and_then(|gb| BoxCell::new(system, abs, cell, ts).map(|bc| (gb, bc))),
             _ => None,
         };
@@ -218,7 +280,7 @@ impl<'a> CellPaths<'a> {
             .collect()
         };
         let input_boxes = boxes(&mut ts.iter().map(|&t| &abs.transitions[t].inputs));
-        let grid_boxes = boxes(&mut grid.iter().map(|g| &**g));
+        let grid_boxes = boxes(&mut grid.cells.iter().map(|g| &**g));
         let uclip = (!no_boxes && (1..=MAX_VERTEX_CLASS_INPUTS).contains(&system.u.dim()))
             .then(|| UClip::new(ts.iter().map(|&t| &abs.transitions[t].inputs), &cell.exits));
         let apart_tol = INPUT_SET_APART_TOL
