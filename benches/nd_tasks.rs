@@ -1,7 +1,8 @@
 //! Issue 21's tasks (benches/data/nd/): spec-guided refinement beside a uniform box grid,
 //! SCOTS-style, in the same run. Each case runs in a child process of this bench, so that its
 //! peak RSS (VmHWM) is its own. Printed per case: coverage, share of the exact limit (where
-//! the file derives one), cells, transitions, seconds and peak RSS.
+//! the file derives one), cells, transitions, seconds and peak RSS; for the refinement also
+//! its seconds per phase (abstraction, classes, game; `refine::PhaseSeconds`).
 //!
 //! The grid: box cells of a uniform grid of X's box, inputs the points of a uniform grid of
 //! U's box; a cell's image under an input point is over-approximated by interval arithmetic
@@ -164,8 +165,9 @@ fn run_refine(c: &Case, seconds: f64) {
         ),
         _ => String::new(),
     };
+    let p = r.phases;
     println!(
-        "{:<12} {:<22} {:>8.2} % {:>8} {:>9} {:>11} {:>8.2} {:>8.0}   ({}{joined})",
+        "{:<12} {:<22} {:>8.2} % {:>8} {:>9} {:>11} {:>8.2} {:>8.0}   ({}{joined}; abstraction {:.2} s, classes {:.2} s, game {:.2} s)",
         c.name,
         "refined",
         100.0 * cov,
@@ -174,7 +176,10 @@ fn run_refine(c: &Case, seconds: f64) {
         r.abstraction.transitions.len(),
         secs,
         peak_mb(),
-        r.stop.text()
+        r.stop.text(),
+        p.abstraction,
+        p.classes,
+        p.game
     );
 }
 

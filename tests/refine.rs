@@ -81,7 +81,8 @@ fn run(p: &Program, specs: &[&str], max_states: usize, op: RefineOperator) -> Re
 /// The phases of a refinement that took `wall` seconds (measured around the call) add up
 /// to at most that, none twice: the abstraction and the classes are clocked where their work
 /// is done and the game is the rest, so a phase counted twice would pass the wall time. The
-/// cover is built, and a game task (`game_task`) computes classes, so neither is 0.
+/// cover is built, so its phase is not 0; a game task (`game_task`) computes classes, and
+/// without one the classes' clock only times calls that return at once.
 pub(crate) fn assert_phases(r: &Refined, wall: f64, game_task: bool, what: &str) {
     let p = r.phases;
     let clocked = p.abstraction + p.classes;
@@ -89,7 +90,14 @@ pub(crate) fn assert_phases(r: &Refined, wall: f64, game_task: bool, what: &str)
         p.abstraction > 0.0 && p.game >= 0.0 && p.classes >= 0.0,
         "{what}: {p:?}"
     );
-    assert_eq!(p.classes > 0.0, game_task, "{what}: classes clocked {p:?}");
+    if game_task {
+        assert!(p.classes > 0.0, "{what}: no classes clocked {p:?}");
+    } else {
+        assert!(
+            p.classes < 1e-3,
+            "{what}: classes clocked without a game {p:?}"
+        );
+    }
     // The run's own clock starts inside the call: 1 ms for what precedes it.
     assert!(
         clocked <= wall && clocked + p.game <= wall + 1e-3,

@@ -238,17 +238,19 @@ pub(super) struct Joined {
     pub(super) changed: bool,
 }
 
-/// Joins pieces back, level by level, while `time_left` allows (see the module docs); the
-/// game is solved on the cover it leaves.
+/// Joins pieces back, level by level, while `time_left` allows another level as long as the
+/// last one (see the module docs); the game is solved on the cover it leaves.
 pub(super) fn join_back<C: Clone, G: JoinGame<C>>(
     game: &mut G,
     cuts: &mut Cuts<C>,
-    time_left: &dyn Fn() -> bool,
+    time_left: &dyn Fn(f64) -> bool,
 ) -> Result<Joined, RefineError> {
     let before = game.cells();
     let wins = game.joins_wins();
     let mut changed = false;
-    while time_left() {
+    // The seconds of the last level: the next one is not started unless it fits as well.
+    let mut last_level = 0.0;
+    while time_left(last_level) {
         let t_level = std::time::Instant::now();
         let now = game.outcomes();
         // The groups whose wholes may keep their outcome first: one that cannot is cut
@@ -319,6 +321,7 @@ pub(super) fn join_back<C: Clone, G: JoinGame<C>>(
             game.solve()?;
             break;
         }
+        last_level = t_level.elapsed().as_secs_f64();
     }
     Ok(Joined {
         removed: before.saturating_sub(game.cells()),

@@ -226,7 +226,7 @@ fn finish<B: Backend>(
     reason: StopReason,
 ) -> Result<Refined, RefineError> {
     let t_join = Instant::now();
-    let time_left = || t0.elapsed().as_secs_f64() < budget;
+    let time_left = |next: f64| t0.elapsed().as_secs_f64() + next < budget;
     let mut game = OmegaJoin {
         ad,
         last,

@@ -30,7 +30,7 @@ impl<B: Backend> Rounds<'_, B> {
         }
         let mut cuts = std::mem::replace(&mut self.cuts, super::Cuts::new());
         let (t0, budget, reserve) = (self.t0, self.opts.max_seconds, self.reserve);
-        let time_left = move || t0.elapsed().as_secs_f64() + reserve < budget;
+        let time_left = move |next: f64| t0.elapsed().as_secs_f64() + reserve + next < budget;
         let removed = join_back(self, &mut cuts, &time_left);
         self.cuts = cuts;
         removed
