@@ -93,29 +93,8 @@ pub fn classes(
     abs: &Abstraction,
     choice: ClassChoice,
 ) -> Result<Vec<Vec<InputClass>>> {
-    let out = outgoing(abs);
-    let grid_cells = match choice {
-        ClassChoice::Grid(k) => Some(input_grid(&system.u, k)?),
-        ClassChoice::Components(_) => None,
-    };
-    let grid = grid_cells.as_deref().map(GridCells::new);
-    // Every cell is the target of many transitions: its vertices are found once, not once per
-    // transition and grid cell.
-    let vertices = match &grid {
-        Some(_) if system.x.dim() == 2 => Some(LazyVertices::new(abs)),
-        _ => None,
-    };
-    abs.cells
-        .par_iter()
-        .map(|cell| {
-            let ts = out.get(cell.id).map(Vec::as_slice).unwrap_or(&[]);
-            match (&grid, choice) {
-                (Some(g), _) => grid_classes_at(system, abs, cell, ts, g, true, vertices.as_ref()),
-                (None, ClassChoice::Components(o)) => label_components(abs, cell, ts, o),
-                (None, ClassChoice::Grid(_)) => unreachable!("the grid is built for Grid"),
-            }
-        })
-        .collect()
+    let every: Vec<usize> = (0..abs.cells.len()).collect();
+    classes_of(system, abs, choice, &every)
 }
 
 /// The input classes of the listed cells only (in the order listed), for a cover refined
@@ -133,6 +112,8 @@ pub fn classes_of(
         ClassChoice::Components(_) => None,
     };
     let grid = grid_cells.as_deref().map(GridCells::new);
+    // Every cell is the target of many transitions: in 2-D its vertices are found once, not
+    // once per transition and grid cell.
     let vertices = (grid.is_some() && system.x.dim() == 2).then(|| LazyVertices::new(abs));
     cells
         .par_iter()
