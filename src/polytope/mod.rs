@@ -22,6 +22,7 @@ mod prepared;
 mod project;
 mod rows;
 mod scale;
+mod shared;
 pub mod split;
 mod volume;
 mod vrep;
@@ -39,6 +40,7 @@ pub use rows::{
     RAY_TOL, REDUND_TOL, TIGHT_TOL, ZERO_ROW_REL,
 };
 pub use scale::{axis_ratio, system_scale, FULLDIM_TOL, MAX_AXIS_RATIO, NARROW_AXIS_CAP};
+pub use shared::SharedPolytopes;
 pub use split::{Norm, SplitPolicy};
 pub use volume::MAX_VOLUME_DIM;
 pub use vrep::vrep_step_count;
