@@ -245,7 +245,7 @@ fn switched_transitions_agree_with_sampled_points() {
                 let to: Vec<usize> = abs
                     .transitions
                     .iter()
-                    .filter(|t| t.from == cell.id && t.choice == Some(v))
+                    .filter(|t| t.from == cell.id && t.value() == Some(v))
                     .map(|t| t.to)
                     .collect();
                 if inside {

@@ -15,6 +15,7 @@ use pwac::model::{AbstractionSettings, ControllerSettings, Mode, Region, System}
 use pwac::polytope::{input_set, pre_within, AffineMap, HalfSpace, Polytope};
 use pwac::synthesis::classes::ClassChoice;
 use pwac::synthesis::{game, paper, Overlap};
+use std::sync::Arc;
 
 /// Absolute tolerance on hand-derived coverages.
 const EPS: f64 = 1e-9;
@@ -105,7 +106,7 @@ fn abstraction(sys: &System, cells: &[Polytope]) -> Abstraction {
                 transitions.push(Transition {
                     from: j,
                     to: k,
-                    inputs: input_set(cj, map, &sys.u, ck).expect("input set"),
+                    inputs: Arc::new(input_set(cj, map, &sys.u, ck).expect("input set")),
                     choice: None,
                 });
             }
@@ -347,7 +348,7 @@ fn abstraction_without_inputs(sys: &System, cells: &[Polytope], map: &AffineMap)
                 transitions.push(Transition {
                     from: j,
                     to: k,
-                    inputs: Polytope::universe(0),
+                    inputs: Arc::new(Polytope::universe(0)),
                     choice: None,
                 });
             }

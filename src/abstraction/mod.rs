@@ -5,6 +5,7 @@
 //! The types below ([`Abstraction`], [`Cell`], [`Transition`]) are what synthesis and emit read.
 
 use crate::polytope::Polytope;
+use std::sync::Arc;
 
 /// One cell (a state with geometry) of A_M.
 #[derive(Debug, Clone)]
@@ -48,10 +49,29 @@ pub struct Transition {
     /// Target state id.
     pub to: usize,
     /// `V = {u ∈ U : ∃x ∈ X^from, A x + B u + f ∈ X^to}` (U itself when B = 0), under the
-    /// mode of `choice`.
-    pub inputs: Polytope,
+    /// mode of `choice`. Shared: transitions with the same input set (to the bit) point to one
+    /// copy ([`crate::polytope::SharedPolytopes`]).
+    pub inputs: Arc<Polytope>,
     /// The value of the discrete input the transition is taken under (`None` without one).
-    pub choice: Option<usize>,
+    /// `u32`, not `usize`, so that a transition takes 32 bytes, not 40: a large build stores
+    /// millions (a discrete input's values are written out one by one in the source).
+    pub choice: Option<u32>,
+}
+
+impl Transition {
+    /// [`Transition::choice`] as an index into the discrete input's values.
+    pub fn value(&self) -> Option<usize> {
+        self.choice.map(|v| v as usize)
+    }
+}
+
+/// A discrete input's value index in the width [`Transition::choice`] stores it.
+#[expect(
+    clippy::expect_used,
+    reason = "the values are written out one by one in the source: 2^32 of them would not fit in memory"
+)]
+pub(crate) fn stored_choice(choice: Option<usize>) -> Option<u32> {
+    choice.map(|v| u32::try_from(v).expect("fewer than 2^32 values of a discrete input"))
 }
 
 /// Figures for one order, as in the paper's Table.
@@ -424,10 +444,11 @@ pub fn build_lifted(
         }
     };
     use rayon::prelude::*;
+    let pool = crate::polytope::SharedPolytopes::new();
     abs.transitions
         .par_iter_mut()
         .try_for_each(|t| -> Result<(), PolytopeError> {
-            t.inputs = project(&t.inputs)?;
+            t.inputs = pool.share(project(&t.inputs)?);
             Ok(())
         })
         .map_err(geo)?;

@@ -334,7 +334,7 @@ fn transition_doc(
         to: StateRef::Name(abs.state_name(t.to).to_string()),
         inputs: input_set_doc(&t.inputs),
         choice: t
-            .choice
+            .value()
             .and_then(|v| sys.switch.as_ref().map(|s| s.values[v].clone())),
     }
 }
@@ -432,7 +432,7 @@ pub fn abstraction_dot(sys: &System, abs: &Abstraction) -> String {
     }
     for t in transitions_by_name(abs) {
         // With a discrete input, an edge says the value it is taken under.
-        let label = match (t.choice, &sys.switch) {
+        let label = match (t.value(), &sys.switch) {
             (Some(v), Some(sw)) => format!(" [label={}]", dot_str(&sw.values[v])),
             _ => String::new(),
         };

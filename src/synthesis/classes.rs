@@ -183,7 +183,7 @@ pub fn label_components(
         let of_v: Vec<usize> = ts
             .iter()
             .copied()
-            .filter(|&t| abs.transitions[t].choice == Some(v))
+            .filter(|&t| abs.transitions[t].value() == Some(v))
             .collect();
         out.extend(components_of(abs, &of_v, &ch.exits, Some(v), overlap)?);
     }
@@ -199,7 +199,7 @@ fn components_of(
     overlap: Overlap,
 ) -> Result<Vec<InputClass>> {
     // Nodes 0..ts.len() are the input sets, then one node per exit set.
-    let sets: Vec<&Polytope> = ts.iter().map(|&t| &abs.transitions[t].inputs).collect();
+    let sets: Vec<&Polytope> = ts.iter().map(|&t| &*abs.transitions[t].inputs).collect();
     let nodes: Vec<&Polytope> = sets.iter().copied().chain(exits.iter()).collect();
     let comp_of = components(&nodes, sets.len(), overlap)?;
     let mut classes: Vec<InputClass> = Vec::new();

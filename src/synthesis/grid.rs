@@ -279,10 +279,10 @@ impl<'a> CellPaths<'a> {
             })
             .collect()
         };
-        let input_boxes = boxes(&mut ts.iter().map(|&t| &abs.transitions[t].inputs));
+        let input_boxes = boxes(&mut ts.iter().map(|&t| &*abs.transitions[t].inputs));
         let grid_boxes = boxes(&mut grid.cells.iter().map(|g| &**g));
         let uclip = (!no_boxes && (1..=MAX_VERTEX_CLASS_INPUTS).contains(&system.u.dim()))
-            .then(|| UClip::new(ts.iter().map(|&t| &abs.transitions[t].inputs), &cell.exits));
+            .then(|| UClip::new(ts.iter().map(|&t| &*abs.transitions[t].inputs), &cell.exits));
         let apart_tol = INPUT_SET_APART_TOL
             * grid_boxes
                 .iter()
@@ -337,6 +337,10 @@ impl<'a> CellPaths<'a> {
         }
         class.successors.sort_unstable();
         class.successors.dedup();
+        // Grown by doubling, the two lists held up to twice their length: on a large build
+        // they are most of what synthesis keeps per transition.
+        class.transitions.shrink_to_fit();
+        class.successors.shrink_to_fit();
         Ok(class)
     }
 

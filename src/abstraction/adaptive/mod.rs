@@ -23,12 +23,12 @@ use super::build::{
     initial_cover, item, name_cells, namer, sort_key, IndexEps, Item, REMAINDER_VOLUME_TOL,
 };
 use super::names;
-use super::{Abstraction, Cell, CellChoice, Transition};
+use super::{stored_choice, Abstraction, Cell, CellChoice, Transition};
 use crate::model::System;
-use crate::polytope::{HalfSpace, Norm, Polytope, SplitPolicy};
+use crate::polytope::{HalfSpace, Norm, Polytope, SharedPolytopes, SplitPolicy};
 use rayon::prelude::*;
 use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
-use std::sync::OnceLock;
+use std::sync::{Arc, OnceLock};
 use std::time::Instant;
 
 mod join;
@@ -46,16 +46,20 @@ struct Node<B: Backend> {
     exits: Vec<Vec<Polytope>>,
     /// Successor slot → its input sets, one per choice (value of the discrete input, `None`
     /// without one) under which the transition exists, in choice order.
-    succ: BTreeMap<usize, Vec<(Option<usize>, Polytope)>>,
+    succ: BTreeMap<usize, Vec<ChoiceInputs>>,
     /// Predecessor slots.
     pred: BTreeSet<usize>,
     /// `Pre_i(cell)` per mode, computed on first use.
     pres: Vec<OnceLock<GResult<Option<B::Pre>>>>,
 }
 
+/// A choice (the discrete input's value, `None` without one) and the shared input set
+/// under it.
+type ChoiceInputs = (Option<usize>, Arc<Polytope>);
+
 /// The transitions found from one source: `(source, [(target, choice, inputs)], pairs
 /// tested)`.
-type Found = (usize, Vec<(usize, Option<usize>, Polytope)>, usize);
+type Found = (usize, Vec<(usize, Option<usize>, Arc<Polytope>)>, usize);
 
 /// What one call of [`Adaptive::refine`] did.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -88,7 +92,11 @@ pub struct Adaptive<'a, B: Backend> {
     n_modes: usize,
     strict: Vec<Vec<bool>>,
     eps: IndexEps,
-    u: Polytope,
+    /// U, the input set of every edge into the remainder.
+    u: Arc<Polytope>,
+    /// The live transitions' input sets, each distinct one stored once (pruned of the sets no
+    /// live transition has as the rounds take the changes).
+    inputs: SharedPolytopes,
     split: SplitPolicy,
     /// Slots whose cell or outgoing transitions changed since [`Adaptive::take_dirty`].
     dirty: BTreeSet<usize>,
@@ -142,7 +150,8 @@ impl<'a, B: Backend> Adaptive<'a, B> {
             n_modes,
             strict,
             eps,
-            u: sys.u.clone(),
+            u: Arc::new(sys.u.clone()),
+            inputs: SharedPolytopes::new(),
             split,
             dirty: BTreeSet::new(),
             created: BTreeSet::new(),
@@ -245,7 +254,7 @@ impl<'a, B: Backend> Adaptive<'a, B> {
                         };
                         if self.b.meet(&src.c, pre)?.is_some() {
                             let inputs = self.b.input_set(mode, &src.c, &self.node(t).item.c)?;
-                            out.push((t, choice, inputs));
+                            out.push((t, choice, self.inputs.share(inputs)));
                         }
                     }
                 }
@@ -495,6 +504,8 @@ impl<'a, B: Backend> Adaptive<'a, B> {
     /// What changed (new cells, and cells whose outgoing transitions changed) since the last
     /// call, and forgets it.
     pub fn take_dirty(&mut self) -> Changes {
+        // Once per round: the input sets of replaced cells' transitions are let go.
+        self.inputs.prune();
         let live = |s: &usize| self.slots[*s].is_some();
         let dirty = std::mem::take(&mut self.dirty);
         let created = std::mem::take(&mut self.created);
@@ -692,7 +703,7 @@ impl<'a, B: Backend> Adaptive<'a, B> {
             }
             // Sorted by `(from, choice, to)`, as the uniform construction's, with the edge
             // to the remainder last per choice.
-            let mut out: Vec<(Option<usize>, usize, &Polytope)> = node
+            let mut out: Vec<(Option<usize>, usize, &Arc<Polytope>)> = node
                 .succ
                 .iter()
                 .filter_map(|(t, ls)| id_of(*t).map(|t| (t, ls)))
@@ -705,16 +716,16 @@ impl<'a, B: Backend> Adaptive<'a, B> {
                     transitions.push(Transition {
                         from: id,
                         to: t,
-                        inputs: l.clone(),
-                        choice,
+                        inputs: Arc::clone(l),
+                        choice: stored_choice(choice),
                     });
                 }
                 if let Some(r) = rem {
                     transitions.push(Transition {
                         from: id,
                         to: r,
-                        inputs: self.u.clone(),
-                        choice,
+                        inputs: Arc::clone(&self.u),
+                        choice: stored_choice(choice),
                     });
                 }
             }

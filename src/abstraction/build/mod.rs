@@ -18,12 +18,12 @@ use super::backend::{Backend, GResult};
 use super::names;
 use super::planar::quant;
 use super::{
-    Abstraction, AbstractionError, BuildOptions, Cell, CellChoice, OrderStats, OrderTarget,
-    Transition,
+    stored_choice, Abstraction, AbstractionError, BuildOptions, Cell, CellChoice, OrderStats,
+    OrderTarget, Transition,
 };
 use crate::model::System;
 use crate::polytope::HalfSpace;
-use crate::polytope::{self, Norm, Polytope, SplitPolicy};
+use crate::polytope::{self, Norm, Polytope, SharedPolytopes, SplitPolicy};
 use crate::resources::{human_bytes, BYTES_PER_CELL, BYTES_PER_TRANSITION};
 use rayon::prelude::*;
 use std::collections::HashSet;
@@ -137,6 +137,8 @@ struct Construction<'a, B: Backend> {
 struct Edges<C> {
     pairs: PairsBySource<C>,
     rem: Vec<RemEdges>,
+    /// The emitted order's input sets, each stored once (empty before it).
+    pool: SharedPolytopes,
 }
 
 impl<'a, B: Backend> Construction<'a, B> {
@@ -206,7 +208,9 @@ impl<'a, B: Backend> Construction<'a, B> {
     fn edges(&self, last: bool) -> Result<Edges<B::C>, AbstractionError> {
         let (b, sys, opts, order) = (self.b, self.sys, self.opts, self.order);
         let w = wrap(&sys.name);
-        let pairs = match compute_pairs(b, &self.cur, last, order, opts).map_err(&w)? {
+        let pool = SharedPolytopes::new();
+        let emitted = last.then_some(&pool);
+        let pairs = match compute_pairs(b, &self.cur, emitted, order, opts).map_err(&w)? {
             Ok(p) => p,
             Err(Stop::Transitions) => {
                 return Err(AbstractionError::TooManyTransitions {
@@ -231,7 +235,7 @@ impl<'a, B: Backend> Construction<'a, B> {
         } else {
             vec![Vec::new(); self.cur.len()]
         };
-        Ok(Edges { pairs, rem })
+        Ok(Edges { pairs, rem, pool })
     }
 
     /// Records the current order's statistics.
@@ -382,7 +386,10 @@ fn emitted_transitions<C>(
     edges: Edges<C>,
     rem_id: Option<usize>,
 ) -> Vec<Transition> {
-    let mut transitions = Vec::new();
+    // Sized up front: grown by doubling, the vector was a large build's biggest allocation.
+    let n = edges.pairs.iter().map(Vec::len).sum::<usize>()
+        + edges.rem.iter().map(Vec::len).sum::<usize>();
+    let mut transitions = Vec::with_capacity(n);
     for (j, ps) in edges.pairs.into_iter().enumerate() {
         let mut ps = ps.into_iter().peekable();
         for (choice, _) in cur[j].choices() {
@@ -393,7 +400,7 @@ fn emitted_transitions<C>(
                     inputs: p
                         .inputs
                         .expect("input sets are computed for the emitted order"),
-                    choice,
+                    choice: stored_choice(choice),
                 });
             }
             let edge = edges.rem[j].iter().find(|(c, _)| *c == choice);
@@ -401,8 +408,8 @@ fn emitted_transitions<C>(
                 transitions.push(Transition {
                     from: j,
                     to: r,
-                    inputs: l.clone(),
-                    choice,
+                    inputs: edges.pool.share(l.clone()),
+                    choice: stored_choice(choice),
                 });
             }
         }
@@ -509,7 +516,7 @@ fn next_cover<B: Backend>(
         .flat_map(|(j, (ps, r))| -> Vec<(&B::C, usize)> {
             match r {
                 Some(r) => r.iter().map(|c| (c, j)).collect(),
-                None => ps.iter().map(|p| (&p.set, j)).collect(),
+                None => ps.iter().map(|p| (pair_set(p), j)).collect(),
             }
         })
         .collect();
@@ -559,6 +566,17 @@ fn next_cover<B: Backend>(
     Ok(Ok(out))
 }
 
+/// The set of a pair of an order that is not the emitted one (only those are split).
+#[allow(
+    clippy::expect_used,
+    reason = "compute_pairs keeps the sets of every order but the emitted one, and only those are advanced from"
+)]
+fn pair_set<C>(p: &Pair<C>) -> &C {
+    p.set
+        .as_ref()
+        .expect("the pairs of an order that is advanced from keep their sets")
+}
+
 /// Bisim of a cell Y of a system with a discrete input: per value `v`, the sets
 /// `Y ∩ Pre_v(Y_k)` and the parts of Y that `v`'s mode takes out of X partition Y; their
 /// common refinement, less the pieces that every value takes out of X (the remainder's), is a
@@ -570,7 +588,7 @@ fn common_refinement<B: Backend>(b: &B, it: &Item<B::C>, ps: &[Pair<B::C>]) -> G
     for (choice, mode) in it.choices() {
         let mut parts: Vec<(Vec<HalfSpace>, bool)> = Vec::new();
         for p in ps.iter().filter(|p| p.choice == choice) {
-            parts.push((b.polytope(&p.set)?.half_spaces(), true));
+            parts.push((b.polytope(pair_set(p))?.half_spaces(), true));
         }
         if !b.inside_pre_x(mode, &it.c)? {
             for o in b.outside_pre_x(mode, &it.c)? {

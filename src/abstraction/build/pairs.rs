@@ -4,14 +4,20 @@
 //! bounds on transitions and memory checked as source cells finish.
 
 use super::*;
+use crate::polytope::SharedPolytopes;
+use std::sync::Arc;
 
 /// One pair `Y_j ∩ Pre_i(Y_k)` that is full-dimensional (`i` the mode of `choice`).
 pub(super) struct Pair<C> {
     pub(super) choice: Option<usize>,
     pub(super) mode: usize,
     pub(super) to: usize,
-    pub(super) set: C,
-    pub(super) inputs: Option<Polytope>,
+    /// The set itself, for Bisim; `None` at the emitted order, which no next order is built
+    /// from. Kept there, the sets were most of a large build's memory (a vertex-and-facet
+    /// polytope per transition). Boxed: inline, the `None` would still take the set's size.
+    pub(super) set: Option<Box<C>>,
+    /// Its input set, shared, at the emitted order only.
+    pub(super) inputs: Option<Arc<Polytope>>,
 }
 
 /// A sweep index over the cells' bounding boxes, sorted by the lower corner's first
@@ -113,15 +119,17 @@ impl IndexEps {
 /// The pairs of an order, grouped by source cell.
 pub(super) type PairsBySource<C> = Vec<Vec<Pair<C>>>;
 
-/// Every full-dimensional `Y_j ∩ Pre_i(Y_k)`, grouped by `j`, sorted by `k`; with their input
-/// sets when `with_inputs` is set (computed after the bounds are checked). A [`Stop`] when there
+/// Every full-dimensional `Y_j ∩ Pre_i(Y_k)`, grouped by `j`, sorted by `k`. At the emitted
+/// order (`emitted`), with their input sets (computed after the bounds are checked, each
+/// distinct one stored once in `pool`) and without the sets themselves; before it, with the
+/// sets and without input sets. A [`Stop`] when there
 /// are more than `opts.max_transitions` of them or their memory estimate passes `opts.max_memory`:
 /// the count is kept as source cells finish, and once it is over a bound the remaining cells are
 /// skipped, so memory stays near the bound (whichever cells tripped it, the answer is the same).
 pub(super) fn compute_pairs<B: Backend>(
     b: &B,
     cells: &[Item<B::C>],
-    with_inputs: bool,
+    emitted: Option<&SharedPolytopes>,
     order: usize,
     opts: &BuildOptions,
 ) -> GResult<Result<PairsBySource<B::C>, Stop>> {
@@ -174,7 +182,7 @@ pub(super) fn compute_pairs<B: Backend>(
                             choice,
                             mode,
                             to: k,
-                            set,
+                            set: emitted.is_none().then(|| Box::new(set)),
                             inputs: None,
                         });
                     }
@@ -198,14 +206,14 @@ pub(super) fn compute_pairs<B: Backend>(
     }
     // The input sets once the bounds hold (an order that trips them costs none).
     let mut pairs = pairs;
-    if with_inputs {
+    if let Some(pool) = emitted {
         pairs
             .par_iter_mut()
             .enumerate()
             .try_for_each(|(j, out)| -> GResult<()> {
                 let it = &cells[j];
                 for p in out.iter_mut() {
-                    p.inputs = Some(b.input_set(p.mode, &it.c, &cells[p.to].c)?);
+                    p.inputs = Some(pool.share(b.input_set(p.mode, &it.c, &cells[p.to].c)?));
                 }
                 Ok(())
             })?;
