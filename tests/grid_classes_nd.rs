@@ -83,7 +83,7 @@ fn compare(sys: &System, order: usize) -> Option<(usize, usize, Vec<String>)> {
                     failed += 1;
                     continue;
                 };
-                let got = c.transitions.contains(&t);
+                let got = c.successors.contains(&tr.to);
                 n += 1;
                 // The projection-free test of the x-space fallback, against the projection.
                 if let Ok(quick) = pre_within_full_dim(&cell.poly, map, g, &target.poly) {
@@ -199,8 +199,8 @@ fn axis_aligned_grid_classes_follow_their_definition() {
                     .expect("general path");
                 for (a, b) in fast.iter().zip(&slow) {
                     assert_eq!(
-                        (&a.transitions, a.leaves),
-                        (&b.transitions, b.leaves),
+                        (&a.successors, a.leaves),
+                        (&b.successors, b.leaves),
                         "ax{i}: cell {}",
                         cell.name
                     );

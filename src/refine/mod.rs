@@ -526,8 +526,7 @@ enum Slots<'c> {
 }
 
 /// A fresh class as the cache keeps it: successors as slots (they survive renumbering),
-/// sorted and without spare capacity, and no transition indices (they are per round and
-/// rebuilt in [`class_view`]). A cover of thousands of cells keeps millions of these.
+/// sorted and without spare capacity. A cover of thousands of cells keeps millions of these.
 fn to_slot_form(c: &mut InputClass, to_slot: impl Fn(usize) -> usize) {
     for k in &mut c.successors {
         *k = to_slot(*k);
@@ -535,7 +534,6 @@ fn to_slot_form(c: &mut InputClass, to_slot: impl Fn(usize) -> usize) {
     c.successors.sort_unstable();
     c.successors.dedup();
     c.successors.shrink_to_fit();
-    c.transitions = Vec::new();
 }
 
 /// Solves a game task on the whole cover with the cached classes: the controller written out.
@@ -678,12 +676,6 @@ fn class_view(
     };
     let n = abs.cells.len();
     let id_of: HashMap<usize, usize> = slots.iter().enumerate().map(|(i, &s)| (s, i)).collect();
-    let index: HashMap<(usize, usize), usize> = abs
-        .transitions
-        .iter()
-        .enumerate()
-        .map(|(i, t)| ((t.from, t.to), i))
-        .collect();
     let mut out = Vec::with_capacity(n);
     for (id, s) in slots.iter().enumerate() {
         let mut cls = match &mut by_slot {
@@ -703,11 +695,6 @@ fn class_view(
                 };
             }
             c.successors.sort_unstable();
-            c.transitions = c
-                .successors
-                .iter()
-                .filter_map(|&k| index.get(&(id, k)).copied())
-                .collect();
         }
         out.push(cls);
     }

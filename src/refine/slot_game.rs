@@ -343,7 +343,6 @@ mod tests {
     fn class(successors: Vec<usize>) -> InputClass {
         InputClass {
             inputs: Vec::new(),
-            transitions: Vec::new(),
             successors,
             leaves: false,
             choice: None,

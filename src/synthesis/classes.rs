@@ -50,8 +50,6 @@ pub enum ClassChoice {
 pub struct InputClass {
     /// Its inputs: the union of these polytopes (in u-space); a grid class shares the grid's.
     pub inputs: Vec<Arc<Polytope>>,
-    /// The transitions of A_M (indices into `Abstraction::transitions`) its inputs can take.
-    pub transitions: Vec<usize>,
     /// The states its inputs can lead to (sorted; may include the remainder).
     pub successors: Vec<usize>,
     /// Some of its inputs can take some state of the cell out of X.
@@ -209,7 +207,6 @@ fn components_of(
         let c = *class_of_comp.entry(comp_of[i]).or_insert_with(|| {
             classes.push(InputClass {
                 inputs: Vec::new(),
-                transitions: Vec::new(),
                 successors: Vec::new(),
                 leaves: false,
                 choice,
@@ -218,7 +215,6 @@ fn components_of(
             classes.len() - 1
         });
         let class = &mut classes[c];
-        class.transitions.push(t);
         class.successors.push(abs.transitions[t].to);
         inputs[c].push(sets[i]);
     }

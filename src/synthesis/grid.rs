@@ -317,7 +317,6 @@ impl<'a> CellPaths<'a> {
     fn class(&self, gi: usize, g: &Arc<Polytope>) -> Result<InputClass> {
         let mut class = InputClass {
             inputs: vec![g.clone()],
-            transitions: Vec::new(),
             successors: Vec::new(),
             leaves: false,
             // Grid classes are refused on a system with a discrete input (`pipeline`).
@@ -337,9 +336,8 @@ impl<'a> CellPaths<'a> {
         }
         class.successors.sort_unstable();
         class.successors.dedup();
-        // Grown by doubling, the two lists held up to twice their length: on a large build
-        // they are most of what synthesis keeps per transition.
-        class.transitions.shrink_to_fit();
+        // Grown by doubling, the list held up to twice its length: on a large build it is
+        // most of what synthesis keeps per transition.
         class.successors.shrink_to_fit();
         Ok(class)
     }
@@ -377,7 +375,6 @@ impl<'a> CellPaths<'a> {
                 },
             };
             if hit {
-                class.transitions.push(t);
                 class.successors.push(tr.to);
             }
         }
@@ -451,7 +448,6 @@ impl<'a> CellPaths<'a> {
                 }
             };
             if hit {
-                class.transitions.push(t);
                 class.successors.push(tr.to);
             }
         }
