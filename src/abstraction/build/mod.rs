@@ -393,10 +393,11 @@ fn emitted_transitions<C>(
     for (j, ps) in edges.pairs.into_iter().enumerate() {
         let mut ps = ps.into_iter().peekable();
         for (choice, _) in cur[j].choices() {
-            while let Some(p) = ps.next_if(|p| p.choice == choice) {
+            let stored = stored_choice(choice);
+            while let Some(p) = ps.next_if(|p| p.choice == stored) {
                 transitions.push(Transition {
                     from: j,
-                    to: p.to,
+                    to: p.to(),
                     inputs: p
                         .inputs
                         .expect("input sets are computed for the emitted order"),
@@ -587,7 +588,8 @@ fn common_refinement<B: Backend>(b: &B, it: &Item<B::C>, ps: &[Pair<B::C>]) -> G
     let mut cur: Vec<(B::C, bool)> = vec![(it.c.clone(), false)];
     for (choice, mode) in it.choices() {
         let mut parts: Vec<(Vec<HalfSpace>, bool)> = Vec::new();
-        for p in ps.iter().filter(|p| p.choice == choice) {
+        let stored = stored_choice(choice);
+        for p in ps.iter().filter(|p| p.choice == stored) {
             parts.push((b.polytope(pair_set(p))?.half_spaces(), true));
         }
         if !b.inside_pre_x(mode, &it.c)? {

@@ -8,16 +8,35 @@ use crate::polytope::SharedPolytopes;
 use std::sync::Arc;
 
 /// One pair `Y_j ∩ Pre_i(Y_k)` that is full-dimensional (`i` the mode of `choice`).
+/// 32 bytes: the emitted order's pairs are all held while its transitions are written, so
+/// their size adds to a large build's peak as much as the transitions' own.
 pub(super) struct Pair<C> {
-    pub(super) choice: Option<usize>,
-    pub(super) mode: usize,
-    pub(super) to: usize,
+    /// The discrete input's value (as [`Transition::choice`] stores it).
+    pub(super) choice: Option<u32>,
+    mode: u32,
+    to: u32,
     /// The set itself, for Bisim; `None` at the emitted order, which no next order is built
     /// from. Kept there, the sets were most of a large build's memory (a vertex-and-facet
     /// polytope per transition). Boxed: inline, the `None` would still take the set's size.
     pub(super) set: Option<Box<C>>,
     /// Its input set, shared, at the emitted order only.
     pub(super) inputs: Option<Arc<Polytope>>,
+}
+
+impl<C> Pair<C> {
+    /// The target cell's index.
+    pub(super) fn to(&self) -> usize {
+        self.to as usize
+    }
+}
+
+/// A mode or cell index in the width a [`Pair`] keeps it.
+#[expect(
+    clippy::expect_used,
+    reason = "a cell costs kilobytes (resources::BYTES_PER_CELL): 2^32 of them would not fit in memory"
+)]
+fn narrow(i: usize) -> u32 {
+    u32::try_from(i).expect("fewer than 2^32 modes and cells")
 }
 
 /// A sweep index over the cells' bounding boxes, sorted by the lower corner's first
@@ -179,15 +198,17 @@ pub(super) fn compute_pairs<B: Backend>(
                     };
                     if let Some(set) = b.meet(&it.c, pre)? {
                         out.push(Pair {
-                            choice,
-                            mode,
-                            to: k,
+                            choice: stored_choice(choice),
+                            mode: narrow(mode),
+                            to: narrow(k),
                             set: emitted.is_none().then(|| Box::new(set)),
                             inputs: None,
                         });
                     }
                 }
             }
+            // Grown by doubling, the list held up to twice its length until the end of the order.
+            out.shrink_to_fit();
             found.fetch_add(out.len(), Ordering::Relaxed);
             if let Some(p) = opts.progress {
                 let d = done.fetch_add(1, Ordering::Relaxed) + 1;
@@ -213,10 +234,24 @@ pub(super) fn compute_pairs<B: Backend>(
             .try_for_each(|(j, out)| -> GResult<()> {
                 let it = &cells[j];
                 for p in out.iter_mut() {
-                    p.inputs = Some(pool.share(b.input_set(p.mode, &it.c, &cells[p.to].c)?));
+                    let to = &cells[p.to()].c;
+                    p.inputs = Some(pool.share(b.input_set(p.mode as usize, &it.c, to)?));
                 }
                 Ok(())
             })?;
     }
     Ok(Ok(pairs))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// What a large build holds per transition while it writes the emitted order: a pair
+    /// and a transition (the docs of both say why each is this size).
+    #[test]
+    fn a_pair_and_a_transition_take_32_bytes_each() {
+        assert_eq!(std::mem::size_of::<Pair<Polytope>>(), 32);
+        assert_eq!(std::mem::size_of::<Transition>(), 32);
+    }
 }
