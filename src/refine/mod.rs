@@ -50,6 +50,10 @@ use std::collections::{BTreeMap, BTreeSet, HashMap};
 /// refined input grid).
 pub const MAX_GRID_CLASSES: usize = crate::model::MAX_GRID_CLASSES;
 
+/// About how many finer grid classes the input look-ahead computes at once (in batches of
+/// cells): their successor lists are held until each cell's test is done.
+const LOOK_AHEAD_CLASSES: usize = 1 << 15;
+
 /// Grid cells per input axis of a game task refined with no input grid asked for (flag or
 /// file), when [`DEFAULT_GRID_CLASSES`] allows it (otherwise 2 per axis).
 pub const DEFAULT_GRID: usize = 4;
@@ -439,10 +443,27 @@ fn refine_inputs<B: Backend>(
                 for &id in &ids {
                     tried.insert(sub_slots[id], level);
                 }
-                let fresh = classes_of(sys, &sub, ClassChoice::Grid(k << level), &ids)?;
-                won_at(
-                    task, g, lv, cache, &sub_slots, n, level, ids, fresh, &mut won,
-                );
+                // In batches: each cell's test is its own, so the answer is that of one go,
+                // and only one batch's classes are held at a time (in one go, the finer
+                // classes of every pick were most of a large cover's peak memory).
+                let per_cell = (k << level).saturating_pow(m as u32).max(1);
+                let batch = (LOOK_AHEAD_CLASSES / per_cell).max(1);
+                for chunk in ids.chunks(batch) {
+                    let grid = ClassChoice::Grid(k << level);
+                    let fresh = classes_of(sys, &sub, grid, chunk)?;
+                    won_at(
+                        task,
+                        g,
+                        lv,
+                        cache,
+                        &sub_slots,
+                        n,
+                        level,
+                        chunk.to_vec(),
+                        fresh,
+                        &mut won,
+                    );
+                }
             }
         }
     }
