@@ -199,7 +199,7 @@ fn game_ranks_on_a_line_match_hand_derivation() {
     assert!(c4.realizable);
     // At (0, q0) the only rank-decreasing class is [1/2, 1], leading to cells 1 and 2.
     let e = c4.entry(0, 0).expect("cell 0 wins");
-    assert_eq!(e.inputs, vec![interval(0.5, 1.0)]);
+    assert_eq!(e.inputs, vec![Arc::new(interval(0.5, 1.0))]);
     assert_eq!(e.successors, vec![(1, 0), (2, 0)]);
     for k in [1, 2] {
         let c = game::synthesize(&sys, &abs, &dfa, "reach", ClassChoice::Grid(k)).expect("game");
@@ -235,7 +235,10 @@ fn paper_components_depend_on_the_overlap_reading() {
     let full = paper::synthesize(&sys, &abs, &runs, "q", Overlap::FullDim).expect("paper");
     assert!((full.coverage - 0.75).abs() < EPS, "{}", full.coverage);
     let e = full.entry(0, 1).expect("cell 0 is in A, Q-state 1");
-    assert_eq!(e.inputs, vec![interval(3.0, 3.5), interval(3.5, 4.0)]);
+    assert_eq!(
+        e.inputs,
+        vec![Arc::new(interval(3.0, 3.5)), Arc::new(interval(3.5, 4.0))]
+    );
     assert_eq!(e.successors, vec![(6, 2), (7, 2)]);
     assert_eq!(full.entries.len(), 6);
     assert!(full.realizable);

@@ -123,7 +123,7 @@ pub fn controller_doc(
                 state: StateRef::Name(abs.state_name(e.state).to_string()),
                 q: e.q,
                 rank: e.rank,
-                inputs: e.inputs.iter().map(input_set_doc).collect(),
+                inputs: e.inputs.iter().map(|p| input_set_doc(p)).collect(),
                 u: chosen_input(e),
                 successors: succ
                     .into_iter()

@@ -216,7 +216,7 @@ fn components_of(
         });
         let class = &mut classes[c];
         class.successors.push(abs.transitions[t].to);
-        inputs[c].push(sets[i]);
+        inputs[c].push(&abs.transitions[t].inputs);
     }
     for comp in &comp_of[sets.len()..] {
         if let Some(&c) = class_of_comp.get(comp) {
@@ -224,7 +224,7 @@ fn components_of(
         }
     }
     for (c, ins) in classes.iter_mut().zip(inputs) {
-        c.inputs = ins.into_vec().into_iter().map(Arc::new).collect();
+        c.inputs = ins.into_shared();
         c.successors.sort_unstable();
         c.successors.dedup();
     }

@@ -29,6 +29,7 @@ use crate::abstraction::Abstraction;
 use crate::ltl::{Automaton, Letter};
 use crate::model::{Semantics, System};
 use crate::polytope::{Polytope, PolytopeError, VPoly};
+use std::sync::Arc;
 
 pub use classes::{InputClass, Overlap};
 pub use validate::{semantics_of, validate, SpecError};
@@ -185,8 +186,8 @@ pub struct Entry {
     /// Steps to acceptance (`game`); `1` for `paper` (K_M guarantees the next step only).
     pub rank: usize,
     /// The allowed inputs: any point of any of these polytopes (empty when `rank == 0`:
-    /// the spec is already met).
-    pub inputs: Vec<Polytope>,
+    /// the spec is already met). Shared with the classes and transitions they come from.
+    pub inputs: Vec<Arc<Polytope>>,
     /// The product states `(state, q)` those inputs can lead to, sorted.
     pub successors: Vec<(usize, usize)>,
     /// The value of the discrete input to apply with them (`None` without one): the value
@@ -448,17 +449,19 @@ fn sampled_coverage(system: &System, polys: &[Polytope]) -> Result<(f64, Coverag
 
 /// An ordered list of polytopes without exact duplicates (same rows, bit for bit), with
 /// constant-time membership: label lists of big cells run into the hundreds, and hashing the
-/// bits in place avoids building (and allocating) a key per polytope.
+/// bits in place avoids building (and allocating) a key per polytope. It holds shared
+/// copies: a class's inputs are the transitions' own (a copy per class was most of the
+/// synthesis memory of a large label-class build).
 #[derive(Debug, Clone, Default)]
 pub struct PolyList {
     /// Hash of a polytope's bits → indices into `list` with that hash.
     seen: std::collections::HashMap<u64, Vec<usize>>,
-    list: Vec<Polytope>,
+    list: Vec<Arc<Polytope>>,
 }
 
 impl PolyList {
-    /// Appends `p` unless an identical polytope is already in.
-    pub fn push(&mut self, p: &Polytope) {
+    /// Appends `p` (shared) unless an identical polytope is already in.
+    pub fn push(&mut self, p: &Arc<Polytope>) {
         use std::hash::{Hash, Hasher};
         let mut h = std::collections::hash_map::DefaultHasher::new();
         p.n_rows().hash(&mut h);
@@ -482,11 +485,17 @@ impl PolyList {
             return;
         }
         slot.push(self.list.len());
-        self.list.push(p.clone());
+        self.list.push(Arc::clone(p));
     }
 
-    /// The polytopes, in insertion order.
-    pub fn into_vec(self) -> Vec<Polytope> {
+    /// The shared polytopes, in insertion order.
+    pub fn into_shared(self) -> Vec<Arc<Polytope>> {
         self.list
+    }
+
+    /// The polytopes, in insertion order, as copies of their own (or the list's, when no
+    /// one else holds them).
+    pub fn into_vec(self) -> Vec<Polytope> {
+        self.list.into_iter().map(Arc::unwrap_or_clone).collect()
     }
 }

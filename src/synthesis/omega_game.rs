@@ -223,7 +223,7 @@ pub fn solve(
                 state: s,
                 q,
                 rank: r,
-                inputs: inputs.into_vec(),
+                inputs: inputs.into_shared(),
                 successors: successors.into_iter().collect(),
                 choice: chosen,
             });

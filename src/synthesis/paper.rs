@@ -156,8 +156,8 @@ pub struct CellControl {
     pub post: Vec<usize>,
     /// The number of label components.
     pub components: usize,
-    /// The kept components' labels: K_M(X^j) is their union.
-    pub inputs: Vec<Polytope>,
+    /// The kept components' labels: K_M(X^j) is their union (shared with the transitions).
+    pub inputs: Vec<std::sync::Arc<Polytope>>,
     /// The kept components' targets (cell ids), sorted.
     pub targets: Vec<usize>,
 }
@@ -199,7 +199,7 @@ pub fn k_m(abs: &Abstraction, q: &RegionAutomaton, overlap: Overlap) -> Result<V
                     ctl.targets.extend(c.successors);
                 }
             }
-            ctl.inputs = kept.into_vec();
+            ctl.inputs = kept.into_shared();
             ctl.targets.sort_unstable();
             ctl.targets.dedup();
             Ok(ctl)
