@@ -251,7 +251,7 @@ fn one_picture_per_controller() {
 #[test]
 fn the_memory_budget_stops_with_the_orders_built() {
     // 32 MiB: order 4 (574 cells, 4,916 transitions) fits, order 5 (2,402 cells, 54,304
-    // transitions, about 65 MB at the estimate's costs) does not.
+    // transitions, about 38 MB at the estimate's costs) does not.
     let o = pwac(&[
         "compile",
         &pola(),
