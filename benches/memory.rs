@@ -16,6 +16,9 @@
 
 use std::time::Instant;
 
+mod support;
+use support::peak_bytes;
+
 /// A system file and the two orders built.
 struct Case {
     name: &'static str,
@@ -43,16 +46,6 @@ const CASES: &[Case] = &[
         orders: [1, 2],
     },
 ];
-
-/// The peak resident set of this process, in bytes (VmHWM).
-fn peak_bytes() -> f64 {
-    let s = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
-    s.lines()
-        .find(|l| l.starts_with("VmHWM:"))
-        .and_then(|l| l.split_whitespace().nth(1))
-        .and_then(|k| k.parse::<f64>().ok())
-        .map_or(f64::NAN, |kb| kb * 1024.0)
-}
 
 /// A child: builds `file` at `order` on one thread and prints
 /// `states transitions seconds peak_bytes`.

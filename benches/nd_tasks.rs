@@ -28,6 +28,8 @@ use pwac::polytope::Polytope;
 use pwac::refine::{default_grid, patience_for, refine, RefineOptions, Task};
 use std::time::Instant;
 
+mod support;
+
 /// One task: its file, spec, the regions the grid avoids and reaches, the grids to try
 /// (cells per axis), the input points per axis, and the exact limit (fraction of X) when the
 /// file derives it.
@@ -109,14 +111,9 @@ fn program(path: &str) -> Program {
     pwac::lower::compile_str(path, &src).expect("compiles")
 }
 
-/// The peak resident set of this process, in MB (VmHWM).
+/// The peak resident set of this process, in MiB.
 fn peak_mb() -> f64 {
-    let s = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
-    s.lines()
-        .find(|l| l.starts_with("VmHWM:"))
-        .and_then(|l| l.split_whitespace().nth(1))
-        .and_then(|k| k.parse::<f64>().ok())
-        .map_or(f64::NAN, |kb| kb / 1024.0)
+    support::peak_bytes() / (1024.0 * 1024.0)
 }
 
 fn limit_share(c: &Case, cov: f64) -> String {
