@@ -220,14 +220,21 @@ impl<'a, B: Backend> Construction<'a, B> {
                     built: super::built_summary(&self.stats),
                 })
             }
-            Err(Stop::Memory(found)) => {
+            Err(Stop::Memory(_)) => {
+                // The count found when the budget tripped depends on which cells the threads
+                // had finished; the number of transitions the budget leaves room for does not.
+                let cells = self.cur.len();
+                let room = opts
+                    .max_memory
+                    .saturating_sub(cells.saturating_mul(BYTES_PER_CELL))
+                    / BYTES_PER_TRANSITION;
                 return Err(too_much_memory(
                     sys,
                     opts,
                     order,
-                    format!("{} cells, at least {found} transitions", self.cur.len()),
+                    format!("{cells} cells, more than {room} transitions"),
                     &self.stats,
-                ))
+                ));
             }
         };
         let rem = if self.rem.exists {
