@@ -173,7 +173,7 @@ impl AxisMode {
 fn meet(v: &Iv, g: &Iv) -> Meet {
     let scale = v.0.iter().chain(&v.1).fold(1.0f64, |m, x| m.max(x.abs()));
     let tol = 2.0 * FULLDIM_TOL * scale;
-    let margin = super::grid::UCLIP_APART_REL * scale;
+    let margin = super::uclip::UCLIP_APART_REL * scale;
     let mut thinnest = f64::INFINITY;
     let mut thinnest_wide = f64::INFINITY;
     let mut flat = false;

@@ -23,6 +23,7 @@ pub mod game;
 mod grid;
 pub mod omega_game;
 pub mod paper;
+mod uclip;
 pub mod validate;
 
 use crate::abstraction::Abstraction;
