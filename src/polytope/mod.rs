@@ -22,7 +22,7 @@ mod prepared;
 mod project;
 mod rows;
 mod scale;
-mod shared;
+pub(crate) mod shared;
 pub mod split;
 mod volume;
 mod vrep;

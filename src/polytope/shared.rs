@@ -65,7 +65,7 @@ impl SharedPolytopes {
 }
 
 /// FNV-1a over the shape and the bits of every entry.
-fn bits_hash(p: &Polytope) -> u64 {
+pub(crate) fn bits_hash(p: &Polytope) -> u64 {
     const OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
     const PRIME: u64 = 0x0000_0100_0000_01b3;
     let mut h = OFFSET;
@@ -85,7 +85,7 @@ fn bits_hash(p: &Polytope) -> u64 {
 
 /// Equal shape and equal bits in every entry (so `-0.0` and `0.0` differ, and a NaN equals
 /// itself: the test is of representation, not of value).
-fn same_bits(p: &Polytope, q: &Polytope) -> bool {
+pub(crate) fn same_bits(p: &Polytope, q: &Polytope) -> bool {
     p.a().shape() == q.a().shape()
         && p.b().len() == q.b().len()
         && p.a()

@@ -463,26 +463,9 @@ pub struct PolyList {
 impl PolyList {
     /// Appends `p` (shared) unless an identical polytope is already in.
     pub fn push(&mut self, p: &Arc<Polytope>) {
-        use std::hash::{Hash, Hasher};
-        let mut h = std::collections::hash_map::DefaultHasher::new();
-        p.n_rows().hash(&mut h);
-        for v in p.a().iter().chain(p.b().iter()) {
-            v.to_bits().hash(&mut h);
-        }
-        let same = |q: &Polytope| {
-            q.n_rows() == p.n_rows()
-                && q.a().len() == p.a().len()
-                && q.a()
-                    .iter()
-                    .zip(p.a().iter())
-                    .all(|(x, y)| x.to_bits() == y.to_bits())
-                && q.b()
-                    .iter()
-                    .zip(p.b().iter())
-                    .all(|(x, y)| x.to_bits() == y.to_bits())
-        };
-        let slot = self.seen.entry(h.finish()).or_default();
-        if slot.iter().any(|&i| same(&self.list[i])) {
+        use crate::polytope::shared::{bits_hash, same_bits};
+        let slot = self.seen.entry(bits_hash(p)).or_default();
+        if slot.iter().any(|&i| same_bits(&self.list[i], p)) {
             return;
         }
         slot.push(self.list.len());

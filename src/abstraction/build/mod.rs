@@ -224,10 +224,7 @@ impl<'a, B: Backend> Construction<'a, B> {
                 // The count found when the budget tripped depends on which cells the threads
                 // had finished; the number of transitions the budget leaves room for does not.
                 let cells = self.cur.len();
-                let room = opts
-                    .max_memory
-                    .saturating_sub(cells.saturating_mul(BYTES_PER_CELL))
-                    / BYTES_PER_TRANSITION;
+                let room = transitions_room(opts, cells);
                 return Err(too_much_memory(
                     sys,
                     opts,
@@ -408,7 +405,7 @@ fn emitted_transitions<C>(
                     inputs: p
                         .inputs
                         .expect("input sets are computed for the emitted order"),
-                    choice: stored_choice(choice),
+                    choice: stored,
                 });
             }
             let edge = edges.rem[j].iter().find(|(c, _)| *c == choice);
@@ -417,7 +414,7 @@ fn emitted_transitions<C>(
                     from: j,
                     to: r,
                     inputs: edges.pool.share(l.clone()),
-                    choice: stored_choice(choice),
+                    choice: stored,
                 });
             }
         }
@@ -439,6 +436,14 @@ fn over_budget(opts: &BuildOptions, cells: usize, transitions: usize) -> bool {
         .saturating_mul(BYTES_PER_CELL)
         .saturating_add(transitions.saturating_mul(BYTES_PER_TRANSITION));
     bytes > opts.max_memory
+}
+
+/// How many transitions fit in the memory budget beside `cells` cells at the estimate's
+/// costs ([`over_budget`] passes once there are more).
+fn transitions_room(opts: &BuildOptions, cells: usize) -> usize {
+    opts.max_memory
+        .saturating_sub(cells.saturating_mul(BYTES_PER_CELL))
+        / BYTES_PER_TRANSITION
 }
 
 fn too_many_states(
