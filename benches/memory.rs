@@ -48,7 +48,8 @@ const CASES: &[Case] = &[
 ];
 
 /// A child: builds `file` at `order` on one thread and prints
-/// `states transitions seconds peak_bytes`.
+/// `states transitions seconds peak_bytes labels` (labels: the distinct input sets stored,
+/// counted after the peak is read).
 fn child(file: &str, order: usize) {
     let src = std::fs::read_to_string(file).expect("the fixture exists");
     let p = pwac::lower::compile_str(file, &src).expect("compiles");
@@ -62,11 +63,17 @@ fn child(file: &str, order: usize) {
     let abs = pwac::abstraction::build(sys, &opts).expect("builds");
     let secs = t.elapsed().as_secs_f64();
     let states = abs.cells.len() + usize::from(abs.remainder.is_some());
+    let peak = peak_bytes();
+    let labels: std::collections::HashSet<*const pwac::polytope::Polytope> = abs
+        .transitions
+        .iter()
+        .map(|t| std::sync::Arc::as_ptr(&t.inputs))
+        .collect();
     println!(
-        "{} {} {secs} {}",
+        "{} {} {secs} {peak} {}",
         states,
         abs.transitions.len(),
-        peak_bytes()
+        labels.len()
     );
 }
 
@@ -82,8 +89,16 @@ fn main() {
     }
     let only: Vec<&String> = args.iter().filter(|a| !a.starts_with('-')).collect();
     println!(
-        "{:<12} {:>5} {:>7} {:>11} {:>8} {:>8} {:>9} {:>9}",
-        "system", "order", "states", "transitions", "seconds", "peak MB", "B/trans", "marginal"
+        "{:<12} {:>5} {:>7} {:>11} {:>8} {:>8} {:>9} {:>9} {:>8}",
+        "system",
+        "order",
+        "states",
+        "transitions",
+        "seconds",
+        "peak MB",
+        "B/trans",
+        "marginal",
+        "labels"
     );
     let me = std::env::current_exe().expect("the bench binary");
     for c in CASES {
@@ -101,7 +116,7 @@ fn main() {
                 .split_whitespace()
                 .filter_map(|w| w.parse().ok())
                 .collect();
-            let [states, trans, secs, peak] = f[..] else {
+            let [states, trans, secs, peak, labels] = f[..] else {
                 println!(
                     "{:<12} {order:>5} failed: {}",
                     c.name,
@@ -116,7 +131,7 @@ fn main() {
                 format!("{:.0}", (peak - p0) / (trans - t0))
             });
             println!(
-                "{:<12} {order:>5} {states:>7} {trans:>11} {secs:>8.2} {:>8.1} {:>9.0} {marginal:>9}",
+                "{:<12} {order:>5} {states:>7} {trans:>11} {secs:>8.2} {:>8.1} {:>9.0} {marginal:>9} {labels:>8}",
                 c.name,
                 peak / 1e6,
                 peak / trans

@@ -8,8 +8,10 @@
 //! where the Minkowski sum is the projection of the invertible linear image
 //! `(y, u) ↦ (y - B_i u, u)` of `Y × U` (projection by Fourier–Motzkin with vertex-filtered
 //! rows, see `polytope/vrep/`). Input sets `V = {u ∈ U : ∃x ∈ X^j, A x + B u + f ∈ X^k}` are the
-//! projection onto `u` of `(U × X^j) ∩ {A x + B u + f ∈ X^k}`: from the lifted set's vertices
-//! up to [`MAX_LIFTED_INPUT_SET_DIM`], by support LPs beyond (for at most 2 inputs).
+//! projection onto `u` of `(U × X^j) ∩ {A x + B u + f ∈ X^k}`: with at most 2 inputs from 3-D
+//! on, by support LPs walked from one optimum to the next ([`WALK_INPUT_SET_DIMS`]); else, or
+//! when the walk cannot settle the set, from the lifted set's vertices up to
+//! [`MAX_LIFTED_INPUT_SET_DIM`], by clarabel's support LPs beyond (for at most 2 inputs).
 //!
 //! A disturbance `E w, w ∈ W` is handled natively, as the planar backend does: pre-sets, the
 //! box of the successors and `Pre_i(X)` see `(u, w) ∈ U × W` as one input with `[B E]` (the
@@ -45,6 +47,16 @@ const MAX_LIFTED_INPUT_SET_DIM: usize = 7;
 /// 1-D systems keep the lifted path: it is as cheap there, and their input sets keep the
 /// representation (row order) that committed outputs have.
 const MINKOWSKI_INPUT_SET_DIMS: std::ops::RangeInclusive<usize> = 2..=2;
+
+/// State dimensions whose input sets (with at most 2 inputs) are first tried as the
+/// projection of the lifted set by walked support LPs (`VPoly::project_by_walk`): a dozen
+/// small LPs instead of the clip of `U × X^j`, whose vertices are the product of U's and the
+/// cell's (r21, 4-D with 2 inputs, at order 2: the clip was nine tenths of the build). The
+/// planar dimensions keep the Minkowski path and the clip, which their cross-checks pin.
+const WALK_INPUT_SET_DIMS: std::ops::RangeFrom<usize> = 3..;
+
+/// The most coordinates (inputs and states) of a lifted set that the walk takes.
+const MAX_WALK_INPUT_SET_DIM: usize = 8;
 
 /// The least state dimension at which modes of the axis form take the interval path
 /// (`axis.rs`); below, the planar backend or the cheap 1-D lifted path serve.
@@ -272,6 +284,20 @@ impl Engine {
     }
 }
 
+/// Appends the rows of `U × X^j` in `(u, x)` order to the target's rows of a lifted input set.
+fn lifted_rows(rows: &mut Vec<HalfSpace>, u: &VPoly, from: &VPoly, m: usize, n: usize) {
+    for HalfSpace { a: h, b: g } in u.facets() {
+        let mut a = h;
+        a.resize(m + n, 0.0);
+        rows.push(HalfSpace::new(a, g));
+    }
+    for HalfSpace { a: h, b: g } in from.facets() {
+        let mut a = vec![0.0; m];
+        a.extend(h);
+        rows.push(HalfSpace::new(a, g));
+    }
+}
+
 /// `Y ⊕ (−M S)`: the projection onto y of the invertible linear image `(y, s) ↦ (y − M s, s)`
 /// of `Y × S`.
 fn minkowski_neg(y: &VPoly, s: &VPoly, mat: &DMatrix<f64>) -> GResult<VPoly> {
@@ -413,6 +439,17 @@ impl Backend for Engine {
             let b = g - (0..n).map(|r| h[r] * md.map.f[r]).sum::<f64>();
             rows.push(HalfSpace::new(a, b));
         }
+        if m <= 2 && WALK_INPUT_SET_DIMS.contains(&n) && n + m <= MAX_WALK_INPUT_SET_DIM {
+            // The projection of the lifted set by support LPs, walked from one optimum to the
+            // next; when the walk gives up, or the set has no interior, the clip below decides.
+            let mut all = rows.clone();
+            lifted_rows(&mut all, u, &from.v, m, n);
+            match VPoly::project_by_walk(&all, m, self.scale) {
+                Ok(Some(v)) => return Ok(v.polytope()),
+                Ok(None) | Err(PolytopeError::TooComplex { .. }) => {}
+                Err(e) => return Err(e),
+            }
+        }
         let lifted = if n + m <= MAX_LIFTED_INPUT_SET_DIM || m > 2 {
             match u.product(&from.v).clip(&rows) {
                 Ok(Some(l)) => match l.project(m) {
@@ -432,16 +469,7 @@ impl Backend for Engine {
         match lifted {
             Ok(()) => {}
             Err(PolytopeError::TooComplex { .. }) if m <= 2 => {
-                for HalfSpace { a: h, b: g } in u.facets() {
-                    let mut a = h;
-                    a.resize(m + n, 0.0);
-                    rows.push(HalfSpace::new(a, g));
-                }
-                for HalfSpace { a: h, b: g } in from.v.facets() {
-                    let mut a = vec![0.0; m];
-                    a.extend(h);
-                    rows.push(HalfSpace::new(a, g));
-                }
+                lifted_rows(&mut rows, u, &from.v, m, n);
                 if let Some(v) = VPoly::project_by_support(&rows, m, self.scale)? {
                     return Ok(v.polytope());
                 }

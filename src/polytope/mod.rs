@@ -23,6 +23,7 @@ mod project;
 mod rows;
 mod scale;
 pub(crate) mod shared;
+mod simplex;
 pub mod split;
 mod volume;
 mod vrep;

@@ -10,14 +10,26 @@
 //! first.
 
 use super::Polytope;
+use std::collections::hash_map::Entry;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, PoisonError};
 
 /// A pool of shared polytopes, safe to use from several threads.
 #[derive(Debug, Default)]
 pub struct SharedPolytopes {
-    /// By the hash of their bits; a bucket holds the (rare) distinct polytopes of one hash.
-    buckets: Mutex<HashMap<u64, Vec<Arc<Polytope>>>>,
+    inner: Mutex<Pool>,
+}
+
+/// The pool's two maps. A large build shares hundreds of thousands of distinct input sets,
+/// so an entry of the first map is a hash and a pointer (16 bytes), not a bucket `Vec` (32
+/// bytes and an allocation of its own): peak heap of pola2013 at order 6, 98 MB in the pool
+/// with buckets.
+#[derive(Debug, Default)]
+struct Pool {
+    /// The first polytope shared of each hash.
+    first: HashMap<u64, Arc<Polytope>>,
+    /// The (rare) further distinct polytopes of a hash already in `first`.
+    more: HashMap<u64, Vec<Arc<Polytope>>>,
 }
 
 impl SharedPolytopes {
@@ -30,10 +42,23 @@ impl SharedPolytopes {
     /// shared before, else `p` itself, now stored.
     pub fn share(&self, p: Polytope) -> Arc<Polytope> {
         let h = bits_hash(&p);
+        self.share_as(p, h)
+    }
+
+    /// [`SharedPolytopes::share`] with the hash given (the tests force collisions with it).
+    fn share_as(&self, p: Polytope, h: u64) -> Arc<Polytope> {
         // A panic elsewhere cannot leave a bucket half-written (pushes are whole), so a
         // poisoned lock still guards a valid map.
-        let mut map = self.buckets.lock().unwrap_or_else(PoisonError::into_inner);
-        let bucket = map.entry(h).or_default();
+        let mut pool = self.inner.lock().unwrap_or_else(PoisonError::into_inner);
+        let Pool { first, more } = &mut *pool;
+        let q = match first.entry(h) {
+            Entry::Vacant(slot) => return Arc::clone(slot.insert(Arc::new(p))),
+            Entry::Occupied(slot) => slot.into_mut(),
+        };
+        if same_bits(q, &p) {
+            return Arc::clone(q);
+        }
+        let bucket = more.entry(h).or_default();
         if let Some(q) = bucket.iter().find(|q| same_bits(q, &p)) {
             return Arc::clone(q);
         }
@@ -45,17 +70,34 @@ impl SharedPolytopes {
     /// Lets go of the polytopes that only the pool still holds (no one it handed them to
     /// keeps a copy), so a pool that lives through many changes holds what is in use.
     pub fn prune(&self) {
-        let mut map = self.buckets.lock().unwrap_or_else(PoisonError::into_inner);
-        map.retain(|_, bucket| {
+        let mut pool = self.inner.lock().unwrap_or_else(PoisonError::into_inner);
+        let Pool { first, more } = &mut *pool;
+        more.retain(|_, bucket| {
             bucket.retain(|q| Arc::strong_count(q) > 1);
             !bucket.is_empty()
+        });
+        first.retain(|h, q| {
+            if Arc::strong_count(q) > 1 {
+                return true;
+            }
+            // A hash whose first copy goes keeps its further ones: one moves up.
+            match more.get_mut(h) {
+                Some(bucket) => {
+                    *q = bucket.swap_remove(0);
+                    if bucket.is_empty() {
+                        more.remove(h);
+                    }
+                    true
+                }
+                None => false,
+            }
         });
     }
 
     /// How many distinct polytopes the pool holds.
     pub fn len(&self) -> usize {
-        let map = self.buckets.lock().unwrap_or_else(PoisonError::into_inner);
-        map.values().map(Vec::len).sum()
+        let pool = self.inner.lock().unwrap_or_else(PoisonError::into_inner);
+        pool.first.len() + pool.more.values().map(Vec::len).sum::<usize>()
     }
 
     /// Whether the pool holds none.
@@ -125,5 +167,28 @@ mod tests {
         pool.prune();
         assert_eq!(pool.len(), 1);
         assert!(Arc::ptr_eq(&c, &pool.share(interval(-1.0, 0.5))));
+    }
+
+    #[test]
+    fn distinct_polytopes_of_one_hash_are_kept_apart_and_pruned_one_by_one() {
+        let pool = SharedPolytopes::new();
+        let a = pool.share_as(interval(0.0, 1.0), 7);
+        let b = pool.share_as(interval(0.0, 2.0), 7);
+        let c = pool.share_as(interval(0.0, 3.0), 7);
+        assert_eq!(pool.len(), 3);
+        assert!(Arc::ptr_eq(&b, &pool.share_as(interval(0.0, 2.0), 7)));
+        assert!(!Arc::ptr_eq(&a, &b) && !Arc::ptr_eq(&b, &c));
+        // The first copy of the hash goes; the others stay and are still found.
+        drop(a);
+        pool.prune();
+        assert_eq!(pool.len(), 2);
+        assert!(Arc::ptr_eq(&b, &pool.share_as(interval(0.0, 2.0), 7)));
+        assert!(Arc::ptr_eq(&c, &pool.share_as(interval(0.0, 3.0), 7)));
+        let a = pool.share_as(interval(0.0, 1.0), 7);
+        assert_eq!(pool.len(), 3);
+        drop((a, c));
+        pool.prune();
+        assert_eq!(pool.len(), 1);
+        assert!(Arc::ptr_eq(&b, &pool.share_as(interval(0.0, 2.0), 7)));
     }
 }

@@ -3,6 +3,7 @@
 //! returns (also those of the vertex projection in `mod.rs`).
 
 use super::super::linalg::Orthonormal;
+use super::super::simplex::SmallLp;
 use super::*;
 
 /// A support value beyond the current hull by more than this × scale adds a point to it
@@ -45,7 +46,57 @@ impl VPoly {
             return Ok(None);
         };
         let mut lps = 0usize;
-        let mut support = |c: &[f64]| support_point(&r, c, k, &mut lps);
+        hull_by_support(k, scale, |c| support_point(&r, c, k, &mut lps))
+    }
+
+    /// [`VPoly::project_by_support`] with its support LPs solved by the small-LP walk
+    /// (`polytope/simplex.rs`), each from the last one's optimum, instead of clarabel: the
+    /// same hull, for a set of at most 8 coordinates (`SIMPLEX_MAX_DIM`). An error
+    /// ([`PolytopeError::TooComplex`] when the walk gives up) tells the caller to take its
+    /// other way.
+    pub fn project_by_walk(rows: &[HalfSpace], k: usize, scale: f64) -> Result<Option<VPoly>> {
+        let Some(d) = rows.first().map(|h| h.a.len()) else {
+            return Ok(None);
+        };
+        if !(1..=2).contains(&k) || k > d {
+            return Err(PolytopeError::DimensionMismatch {
+                expected: d,
+                found: k,
+            });
+        }
+        let mut raw = Rows::with_capacity(d, rows.len());
+        for h in rows {
+            crate::polytope::rows::same_dim(d, h.a.len())?;
+            raw.push(&h.a, h.b);
+        }
+        let Ok(r) = unit_rows(&raw, scale) else {
+            return Ok(None);
+        };
+        let Some(mut lp) = SmallLp::new(&r, scale)? else {
+            return Ok(None);
+        };
+        let mut lps = 0usize;
+        let mut obj = vec![0.0; d];
+        hull_by_support(k, scale, |c| {
+            lps += 1;
+            if lps > MAX_SUPPORT_LPS {
+                return Err(too_complex("projection by support LPs", d));
+            }
+            obj[..k].copy_from_slice(c);
+            Ok(Some(lp.maximize(&obj)?[..k].to_vec()))
+        })
+    }
+}
+
+/// The hull of [`VPoly::project_by_support`] from its support function: `support(c)` is the
+/// first `k` coordinates of a point of the set that maximises `c` on them (`None`: the set is
+/// empty).
+fn hull_by_support(
+    k: usize,
+    scale: f64,
+    mut support: impl FnMut(&[f64]) -> Result<Option<Vec<f64>>>,
+) -> Result<Option<VPoly>> {
+    {
         let tol = SUPPORT_TOL * scale;
         let mut pts: Vec<Vec<f64>> = Vec::new();
         for j in 0..k {
