@@ -18,6 +18,7 @@ pub mod meet;
 mod ops;
 mod planar;
 pub mod polygon;
+mod pre_full;
 mod prepared;
 mod project;
 mod rows;
@@ -34,6 +35,7 @@ pub use linalg::{det2, INVERSE_RESIDUAL_TOL, SING_TOL};
 pub use lp::{lp_count, lp_count_thread, RETRY_MAX_ITER};
 pub use ops::MAX_EXACT_CHEB_EDGES;
 pub use planar::{CLIP_BOX, CLIP_TOL, EDGE_TOL};
+pub use pre_full::pre_within_full_dim;
 pub use prepared::{boxes_apart, Prepared, BOX_GAP, BOX_MARGIN};
 pub use project::FM_ZERO;
 pub use rows::{
@@ -665,65 +667,6 @@ pub fn lifted_transition_full_dim(
         None => Ok(false),
         Some(l) => ops::full_dim(&l),
     }
-}
-
-/// Is `cell ∩ Pre(target)` full-dimensional? The same answer as
-/// `pre_within(..)?.is_full_dim()`, without the projection: the projection of the lifted set
-/// L onto x is full-dimensional exactly when the affine hull of L projects onto all of
-/// x-space. That hull is cut out by L's implicit equalities, found by one Chebyshev LP (a
-/// full-dimensional L settles it at once) and one LP per row tight at its centre; then
-/// `proj_x aff(L) = R^n` iff the equalities' x-columns add no rank to their u-columns.
-pub fn pre_within_full_dim(
-    cell: &Polytope,
-    map: &AffineMap,
-    u: &Polytope,
-    target: &Polytope,
-) -> Result<bool> {
-    let n = cell.dim();
-    if u.dim() == 0 || map.b.ncols() == 0 {
-        return pre_within(cell, map, u, target)?.is_full_dim();
-    }
-    let Some(l) = project::lifted(Some(cell), map, u, target, Order::StateFirst)? else {
-        return Ok(false);
-    };
-    let Some((centre, rad)) = ops::chebyshev_lp(&l)? else {
-        return Ok(false);
-    };
-    let tol = FULLDIM_TOL * (centre.iter().fold(0.0f64, |m, v| m.max(v.abs())) + rad).max(1.0);
-    if rad > tol {
-        return Ok(true);
-    }
-    let nv = l.n;
-    let mut flat = Vec::with_capacity(l.m() * nv);
-    for i in 0..l.m() {
-        flat.extend_from_slice(l.row(i));
-    }
-    let mut eq: Vec<usize> = Vec::new();
-    for i in 0..l.m() {
-        let row = l.row(i);
-        let slack = l.b[i] - row.iter().zip(&centre).map(|(a, x)| a * x).sum::<f64>();
-        if slack > tol {
-            continue;
-        }
-        // Row i is an implicit equality iff no point of L is strictly inside it.
-        match lp::minimize(row, &flat, &l.b)? {
-            lp::Lp::Optimal { x, .. } => {
-                let best = l.b[i] - row.iter().zip(&x).map(|(a, v)| a * v).sum::<f64>();
-                if best <= tol {
-                    eq.push(i);
-                }
-            }
-            lp::Lp::Infeasible => return Ok(false),
-            lp::Lp::Unbounded => {}
-        }
-    }
-    if eq.is_empty() {
-        return Ok(true);
-    }
-    let all = DMatrix::from_fn(eq.len(), nv, |r, c| l.row(eq[r])[c]);
-    let inputs = all.columns(n, nv - n).into_owned();
-    let rank_tol = AFFINE_RANK_TOL * all.amax().max(1.0);
-    Ok(linalg::svd_rank(&all, rank_tol) == linalg::svd_rank(&inputs, rank_tol))
 }
 
 /// `cell ∩ Pre(target) = {x ∈ cell : ∃u ∈ U, A x + B u + f ∈ target}`, computed exactly as the

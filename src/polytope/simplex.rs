@@ -16,7 +16,7 @@
 //! before: the walk is a shortcut, never the only way.
 
 use super::linalg::{dot, solve};
-use super::rows::Rows;
+use super::rows::{Rows, EMPTY_TOL};
 use super::{PolytopeError, Result};
 
 /// Most variables of a problem the walk takes (beyond, the callers clip).
@@ -112,6 +112,40 @@ impl SmallLp {
         };
         lp.check_feasible()?;
         Ok(Some(lp))
+    }
+
+    /// The largest ball in `{x : rows}` (unit normals): its centre and radius, by the walk
+    /// on `{(x, r) : a_i · x + r <= b_i, r >= −scale}`; `None` when the set is empty (its
+    /// best radius below `−EMPTY_TOL` × scale), as clarabel's Chebyshev LP decides.
+    pub fn chebyshev(rows: &Rows, scale: f64) -> Result<Option<(Vec<f64>, f64)>> {
+        let d = rows.n;
+        if d + 1 > SIMPLEX_MAX_DIM {
+            return Err(gave_up(d + 1));
+        }
+        let mut ball = Rows::with_capacity(d + 1, rows.m() + 1);
+        let mut buf = vec![0.0; d + 1];
+        let half = std::f64::consts::FRAC_1_SQRT_2;
+        for i in 0..rows.m() {
+            for (o, v) in buf.iter_mut().zip(rows.row(i)) {
+                *o = v * half;
+            }
+            buf[d] = half;
+            ball.push(&buf, rows.b[i] * half);
+        }
+        buf.fill(0.0);
+        buf[d] = -1.0;
+        ball.push(&buf, scale);
+        let Some(mut lp) = SmallLp::new(&ball, scale)? else {
+            return Ok(None);
+        };
+        let mut c = vec![0.0; d + 1];
+        c[d] = 1.0;
+        let x = lp.maximize(&c)?;
+        let r = x[d];
+        if r < -EMPTY_TOL * scale {
+            return Ok(None);
+        }
+        Ok(Some((x[..d].to_vec(), r.max(0.0))))
     }
 
     /// A point of the set that maximises `c · x` (`c` of the set's dimension).
@@ -324,6 +358,48 @@ mod tests {
             solved >= 900 && empty >= 10,
             "{solved} solved, {empty} empty"
         );
+    }
+
+    #[test]
+    fn the_walked_ball_is_clarabels() {
+        let mut rng = Rng(0x0bad_cafe_0000_0021);
+        for case in 0..120 {
+            let d = 1 + case % 6;
+            let mut raw = Vec::new();
+            for k in 0..d {
+                let mut e = vec![0.0; d];
+                e[k] = 1.0;
+                raw.push((e.clone(), 0.5 + rng.unit().abs()));
+                e[k] = -1.0;
+                raw.push((e, 0.5 + rng.unit().abs()));
+            }
+            for _ in 0..(2 + case % 7) {
+                let a: Vec<f64> = (0..d).map(|_| rng.unit()).collect();
+                raw.push((a, rng.unit() * 0.8));
+            }
+            // A flat case: a row and its opposite with the same offset (radius 0).
+            if case % 4 == 0 {
+                let mut e = vec![0.0; d];
+                e[0] = 1.0;
+                raw.push((e.clone(), 0.1));
+                e[0] = -1.0;
+                raw.push((e, -0.1));
+            }
+            let r = unit_rows(d, &raw);
+            let s = r.scale();
+            let walked = SmallLp::chebyshev(&r, s).expect("the walk answers");
+            let truth = super::super::ops::chebyshev_lp(&r).expect("clarabel answers");
+            match (walked, truth) {
+                (None, None) => {}
+                (Some((c, w)), Some((_, t))) => {
+                    assert!((w - t).abs() <= 1e-6 * s, "case {case}: radius {w} vs {t}");
+                    for i in 0..r.m() {
+                        assert!(r.slack(i, &c) + w <= 1e-8 * s, "case {case}: row {i}");
+                    }
+                }
+                (w, t) => panic!("case {case}: walk {w:?}, clarabel {t:?}"),
+            }
+        }
     }
 
     #[test]
