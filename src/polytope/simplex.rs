@@ -160,8 +160,35 @@ impl SmallLp {
                 ))
             }
         }
+        self.polish();
         self.check_feasible()?;
         Ok(&self.x)
+    }
+
+    /// At a vertex (as many active rows as coordinates), the point is re-solved from its
+    /// active rows, in row order: the vertex then depends on its rows alone, not on the walk
+    /// that reached it (whose steps add rounding), so equal sets give equal bits and the
+    /// polytope pool shares their input sets. Kept only when it still lies in the set.
+    fn polish(&mut self) {
+        let d = self.rows.n;
+        if self.active.len() != d {
+            return;
+        }
+        let mut act = self.active.clone();
+        act.sort_unstable();
+        let mut mat = Vec::with_capacity(d * d);
+        let mut rhs = Vec::with_capacity(d);
+        for &i in &act {
+            mat.extend_from_slice(self.rows.row(i));
+            rhs.push(self.rows.b[i]);
+        }
+        if solve(d, &mut mat, &mut rhs).is_none() {
+            return;
+        }
+        let tol = SIMPLEX_FEAS_TOL * self.scale;
+        if (0..self.rows.m()).all(|i| self.rows.slack(i, &rhs) <= tol) {
+            self.x = rhs;
+        }
     }
 
     /// The answer must lie in the set: a walk that drifted out gives up.
