@@ -304,6 +304,30 @@ mod tests {
         }
     }
 
+    /// A random box around the origin (half-widths `base` + up to 1 per side) and `cuts`
+    /// random rows with offsets up to `reach`.
+    fn box_and_cuts(
+        rng: &mut Rng,
+        d: usize,
+        base: f64,
+        cuts: usize,
+        reach: f64,
+    ) -> Vec<(Vec<f64>, f64)> {
+        let mut raw = Vec::new();
+        for k in 0..d {
+            for sign in [1.0, -1.0] {
+                let mut e = vec![0.0; d];
+                e[k] = sign;
+                raw.push((e, base + rng.unit().abs()));
+            }
+        }
+        for _ in 0..cuts {
+            let a: Vec<f64> = (0..d).map(|_| rng.unit()).collect();
+            raw.push((a, rng.unit() * reach));
+        }
+        raw
+    }
+
     fn unit_rows(d: usize, raw: &[(Vec<f64>, f64)]) -> Rows {
         let mut r = Rows::new(d);
         for (a, b) in raw {
@@ -321,18 +345,8 @@ mod tests {
         for case in 0..300 {
             let d = 1 + case % 7;
             // A box (bounded) and random cuts, some through the box, some beside it.
-            let mut raw = Vec::new();
-            for k in 0..d {
-                let mut e = vec![0.0; d];
-                e[k] = 1.0;
-                raw.push((e.clone(), 1.0 + rng.unit().abs()));
-                e[k] = -1.0;
-                raw.push((e, 1.0 + rng.unit().abs()));
-            }
-            for _ in 0..(3 + case % 11) {
-                let a: Vec<f64> = (0..d).map(|_| rng.unit()).collect();
-                raw.push((a, rng.unit() * if case % 5 == 0 { 2.0 } else { 0.6 }));
-            }
+            let reach = if case % 5 == 0 { 2.0 } else { 0.6 };
+            let mut raw = box_and_cuts(&mut rng, d, 1.0, 3 + case % 11, reach);
             // A degenerate case: the same cut twice, and a cut through a box vertex.
             if case % 3 == 0 {
                 let dup = raw[2 * d].clone();
@@ -392,18 +406,7 @@ mod tests {
         let mut rng = Rng(0x0bad_cafe_0000_0021);
         for case in 0..120 {
             let d = 1 + case % 6;
-            let mut raw = Vec::new();
-            for k in 0..d {
-                let mut e = vec![0.0; d];
-                e[k] = 1.0;
-                raw.push((e.clone(), 0.5 + rng.unit().abs()));
-                e[k] = -1.0;
-                raw.push((e, 0.5 + rng.unit().abs()));
-            }
-            for _ in 0..(2 + case % 7) {
-                let a: Vec<f64> = (0..d).map(|_| rng.unit()).collect();
-                raw.push((a, rng.unit() * 0.8));
-            }
+            let mut raw = box_and_cuts(&mut rng, d, 0.5, 2 + case % 7, 0.8);
             // A flat case: a row and its opposite with the same offset (radius 0).
             if case % 4 == 0 {
                 let mut e = vec![0.0; d];

@@ -28,21 +28,7 @@ impl VPoly {
     /// product of a cell's and U's). `None` when the set is empty or its projection is not
     /// full-dimensional (the caller projects the H-form then).
     pub fn project_by_support(rows: &[HalfSpace], k: usize, scale: f64) -> Result<Option<VPoly>> {
-        let Some(d) = rows.first().map(|h| h.a.len()) else {
-            return Ok(None);
-        };
-        if !(1..=2).contains(&k) || k > d {
-            return Err(PolytopeError::DimensionMismatch {
-                expected: d,
-                found: k,
-            });
-        }
-        let mut raw = Rows::new(d);
-        for h in rows {
-            crate::polytope::rows::same_dim(d, h.a.len())?;
-            raw.push(&h.a, h.b);
-        }
-        let Ok(r) = unit_rows(&raw, scale) else {
+        let Some(r) = checked_unit_rows(rows, k, scale)? else {
             return Ok(None);
         };
         let mut lps = 0usize;
@@ -55,23 +41,10 @@ impl VPoly {
     /// ([`PolytopeError::TooComplex`] when the walk gives up) tells the caller to take its
     /// other way.
     pub fn project_by_walk(rows: &[HalfSpace], k: usize, scale: f64) -> Result<Option<VPoly>> {
-        let Some(d) = rows.first().map(|h| h.a.len()) else {
+        let Some(r) = checked_unit_rows(rows, k, scale)? else {
             return Ok(None);
         };
-        if !(1..=2).contains(&k) || k > d {
-            return Err(PolytopeError::DimensionMismatch {
-                expected: d,
-                found: k,
-            });
-        }
-        let mut raw = Rows::with_capacity(d, rows.len());
-        for h in rows {
-            crate::polytope::rows::same_dim(d, h.a.len())?;
-            raw.push(&h.a, h.b);
-        }
-        let Ok(r) = unit_rows(&raw, scale) else {
-            return Ok(None);
-        };
+        let d = r.n;
         let Some(mut lp) = SmallLp::new(&r, scale)? else {
             return Ok(None);
         };
@@ -86,6 +59,26 @@ impl VPoly {
             Ok(Some(lp.maximize(&obj)?[..k].to_vec()))
         })
     }
+}
+
+/// The rows of a projection onto `k` (1 or 2) coordinates, checked (one dimension, `k` within
+/// it) and with unit normals; `None` when there are none or a constant row is violated.
+fn checked_unit_rows(rows: &[HalfSpace], k: usize, scale: f64) -> Result<Option<Rows>> {
+    let Some(d) = rows.first().map(|h| h.a.len()) else {
+        return Ok(None);
+    };
+    if !(1..=2).contains(&k) || k > d {
+        return Err(PolytopeError::DimensionMismatch {
+            expected: d,
+            found: k,
+        });
+    }
+    let mut raw = Rows::with_capacity(d, rows.len());
+    for h in rows {
+        crate::polytope::rows::same_dim(d, h.a.len())?;
+        raw.push(&h.a, h.b);
+    }
+    Ok(unit_rows(&raw, scale).ok())
 }
 
 /// The hull of [`VPoly::project_by_support`] from its support function: `support(c)` is the
