@@ -34,38 +34,20 @@ pub fn pre_within_full_dim(
             return Ok(full);
         }
     }
-    let Some((centre, rad)) = ops::chebyshev_lp(&l)? else {
-        return Ok(false);
-    };
-    let tol = FULLDIM_TOL * (centre.iter().fold(0.0f64, |m, v| m.max(v.abs())) + rad).max(1.0);
-    if rad > tol {
-        return Ok(true);
-    }
-    let nv = l.n;
-    let mut flat = Vec::with_capacity(l.m() * nv);
-    for i in 0..l.m() {
-        flat.extend_from_slice(l.row(i));
-    }
-    let mut eq: Vec<usize> = Vec::new();
-    for i in 0..l.m() {
-        let row = l.row(i);
-        let slack = l.b[i] - row.iter().zip(&centre).map(|(a, x)| a * x).sum::<f64>();
-        if slack > tol {
-            continue;
-        }
-        // Row i is an implicit equality iff no point of L is strictly inside it.
-        match lp::minimize(row, &flat, &l.b)? {
-            lp::Lp::Optimal { x, .. } => {
-                let best = l.b[i] - row.iter().zip(&x).map(|(a, v)| a * v).sum::<f64>();
-                if best <= tol {
-                    eq.push(i);
-                }
+    let mut flat: Vec<f64> = Vec::new();
+    full_dim_by(&l, n, ops::chebyshev_lp(&l)?, |i, tol| {
+        if flat.is_empty() {
+            flat.reserve(l.m() * l.n);
+            for k in 0..l.m() {
+                flat.extend_from_slice(l.row(k));
             }
-            lp::Lp::Infeasible => return Ok(false),
-            lp::Lp::Unbounded => {}
         }
-    }
-    Ok(projects_onto_x(&l, &eq, n))
+        Ok(match lp::minimize(l.row(i), &flat, &l.b)? {
+            lp::Lp::Optimal { x, .. } => Some(-l.slack(i, &x) <= tol),
+            lp::Lp::Infeasible => None,
+            lp::Lp::Unbounded => Some(false),
+        })
+    })
 }
 
 /// [`pre_within_full_dim`]'s LPs on the lifted set `l` (unit rows, state coordinates first,
@@ -75,29 +57,50 @@ pub fn pre_within_full_dim(
 /// its refinement.) An error when the walk gives up.
 fn walked_full_dim(l: &Rows, n: usize) -> Result<bool> {
     let s = l.scale();
-    let Some((centre, rad)) = simplex::SmallLp::chebyshev(l, s)? else {
+    let mut lp: Option<simplex::SmallLp> = None;
+    let mut neg = vec![0.0; l.n];
+    full_dim_by(l, n, simplex::SmallLp::chebyshev(l, s)?, |i, tol| {
+        let walk = match &mut lp {
+            Some(w) => w,
+            None => match simplex::SmallLp::new(l, s)? {
+                Some(w) => lp.insert(w),
+                None => return Ok(None),
+            },
+        };
+        for (o, v) in neg.iter_mut().zip(l.row(i)) {
+            *o = -v;
+        }
+        let x = walk.maximize(&neg)?;
+        Ok(Some(-l.slack(i, x) <= tol))
+    })
+}
+
+/// The decision of [`pre_within_full_dim`] from the Chebyshev ball of `l` (`None`: empty) and
+/// `equality(i, tol)`, which says whether row `i` is an implicit equality of `l` (no point of
+/// `l` lies farther than `tol` inside it; `None`: `l` is empty), asked only of the rows tight
+/// at the ball's centre of a ball no wider than the tolerance.
+fn full_dim_by(
+    l: &Rows,
+    n: usize,
+    ball: Option<(Vec<f64>, f64)>,
+    mut equality: impl FnMut(usize, f64) -> Result<Option<bool>>,
+) -> Result<bool> {
+    let Some((centre, rad)) = ball else {
         return Ok(false);
     };
     let tol = FULLDIM_TOL * (centre.iter().fold(0.0f64, |m, v| m.max(v.abs())) + rad).max(1.0);
     if rad > tol {
         return Ok(true);
     }
-    let Some(mut lp) = simplex::SmallLp::new(l, s)? else {
-        return Ok(false);
-    };
     let mut eq: Vec<usize> = Vec::new();
-    let mut neg = vec![0.0; l.n];
     for i in 0..l.m() {
         if -l.slack(i, &centre) > tol {
             continue;
         }
-        // Row i is an implicit equality iff no point of L is strictly inside it.
-        for (o, v) in neg.iter_mut().zip(l.row(i)) {
-            *o = -v;
-        }
-        let x = lp.maximize(&neg)?;
-        if -l.slack(i, x) <= tol {
-            eq.push(i);
+        match equality(i, tol)? {
+            Some(true) => eq.push(i),
+            Some(false) => {}
+            None => return Ok(false),
         }
     }
     Ok(projects_onto_x(l, &eq, n))
