@@ -627,9 +627,11 @@ fn integrator(n: usize, disturbed: bool, refine: bool) -> String {
         (String::new(), "")
     };
     // Order 1 costs seconds in 4-D and minutes above (the images of 3^n cells); order 0 has the
-    // same documents.
+    // same documents. Refinement stops at a state budget, not a time budget: the same rounds
+    // on any machine, a few of them (a refined cover and its rounds are what the documents
+    // add), in a tenth of a second where two seconds of rounds wrote the same kinds of files.
     let settings = match (refine, n) {
-        (true, _) => "abstraction for s { refine; max_seconds 2; }\n",
+        (true, _) => "abstraction for s { refine; refine_max_states 30; }\n",
         (false, 1..=3) => "abstraction for s { order 1; }\n",
         (false, _) => "abstraction for s { order 0; }\n",
     };
