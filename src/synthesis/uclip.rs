@@ -2,10 +2,12 @@
 //! inputs): whether a grid cell G meets an input set or exit set V in volume, by vertex
 //! arithmetic on V's vertex-and-facet form instead of an LP: a depth certificate first, then
 //! the clip of V by G's rows, then the clip by G widened, which tells "apart" from "touching"
-//! (the x-space test decides the latter).
+//! (the x-space test decides the latter). With two inputs both clips are the planar kernel's
+//! (a convex polygon clipped by G's four rows), not the n-D vertex-and-facet clip.
 
 use super::Result;
-use crate::polytope::{HalfSpace, Polytope, VPoly};
+use crate::polytope::polygon::{Polygon, PLANAR_EPS};
+use crate::polytope::{HalfSpace, Polytope, VPoly, FULLDIM_TOL};
 
 /// Margin, relative to the scale of U, by which a grid cell is widened to tell "apart" from
 /// "touching": when even the widened cell does not meet an input set in volume, the two share no
@@ -30,6 +32,9 @@ struct Clipped {
     facets: Vec<HalfSpace>,
     centre: Vec<f64>,
     depth: f64,
+    /// The set as a polygon of the planar kernel, in two dimensions (its clips are a few
+    /// dozen flops, where the vertex-and-facet clip builds a new incidence structure).
+    polygon: Option<Polygon>,
 }
 
 impl Clipped {
@@ -52,11 +57,15 @@ impl Clipped {
         let k = v.vertices().len().max(1) as f64;
         centre.iter_mut().for_each(|c| *c /= k);
         let depth = depth_in(&facets, &centre);
+        let polygon = (n == 2)
+            .then(|| Polygon::of_polytope(p, PLANAR_EPS * v.scale()))
+            .flatten();
         Some(Clipped {
             v,
             facets,
             centre,
             depth,
+            polygon,
         })
     }
 }
@@ -126,10 +135,13 @@ fn decide(c: Option<&Clipped>, rows: &[HalfSpace], g_centre: &[f64]) -> Result<O
         rows.iter()
             .all(|h| h.a.iter().zip(p).map(|(x, y)| x * y).sum::<f64>() < h.b)
     });
+    let margin = UCLIP_APART_REL * v.scale();
+    if let Some(pg) = &c.polygon {
+        return Ok(decide_planar(pg, rows, v.scale(), margin, inside));
+    }
     if inside || v.clip(rows)?.is_some() {
         return Ok(Some(true));
     }
-    let margin = UCLIP_APART_REL * v.scale();
     let wide: Vec<HalfSpace> = rows
         .iter()
         .map(|h| {
@@ -138,6 +150,42 @@ fn decide(c: Option<&Clipped>, rows: &[HalfSpace], g_centre: &[f64]) -> Result<O
         })
         .collect();
     Ok(v.clip(&wide)?.is_none().then_some(false))
+}
+
+/// [`decide`] for a polygon (after its certificate), by the planar kernel's clip and its one
+/// full-dimensionality rule at `FULLDIM_TOL × scale`: `Some(true)` when `pg ∩ {rows}` is
+/// full-dimensional, `Some(false)` when even the rows widened by `margin` leave it flat or
+/// empty, `None` in between (the sets touch; the x-space test decides) or when a row is not
+/// planar.
+fn decide_planar(
+    pg: &Polygon,
+    rows: &[HalfSpace],
+    scale: f64,
+    margin: f64,
+    inside: bool,
+) -> Option<bool> {
+    let (tol, eps) = (FULLDIM_TOL * scale, PLANAR_EPS * scale);
+    if inside {
+        return Some(true);
+    }
+    let clip = |widen: f64| -> Option<bool> {
+        let mut cur = pg.clone();
+        for h in rows {
+            let &[a0, a1] = h.a.as_slice() else {
+                return None;
+            };
+            let norm = (a0 * a0 + a1 * a1).sqrt();
+            cur = cur.clip([a0, a1], h.b + widen * norm, eps);
+            if cur.v.len() < 3 {
+                return Some(false);
+            }
+        }
+        Some(cur.is_full_dim(tol))
+    };
+    match clip(0.0)? {
+        true => Some(true),
+        false => (!clip(margin)?).then_some(false),
+    }
 }
 
 /// How many times `FULLDIM_TOL` (relative to the set's scale) a point must lie inside both
@@ -210,6 +258,71 @@ mod tests {
         assert!(
             certified > 50,
             "the certificate settled only {certified} pairs"
+        );
+    }
+
+    /// The planar path of `decide` on the pairs it exists for: two inputs, random input sets
+    /// (U's box cut by random rows) against the cells of uniform grids on U's box, which share
+    /// edges with U and with one another, so that many pairs touch along an edge or at a corner.
+    /// (One edge of each set lies on a grid line.) Every answer must be the LP's, a pair left
+    /// to the exact test (`None`) must be one the LP finds no volume in, and both kinds must
+    /// be many: pairs the clip answered beyond the certificate, and touching pairs left over.
+    #[test]
+    fn planar_decide_agrees_with_the_lp_on_touching_grid_cells() {
+        let mut rng = Lcg(2);
+        let (mut planar, mut left) = (0usize, 0usize);
+        for case in 0..150 {
+            let mut rows = Polytope::from_box(&[-1.0, -1.0], &[1.0, 1.0])
+                .expect("box")
+                .half_spaces();
+            let k = 2 + case % 4;
+            let h = 2.0 / k as f64;
+            for _ in 0..(1 + case % 3) {
+                let a: Vec<f64> = (0..2).map(|_| rng.range(-1.0, 1.0)).collect();
+                rows.push(HalfSpace::new(a, rng.range(-0.2, 0.6)));
+            }
+            // An edge on a grid line, so that the cells beyond it touch the set along it.
+            let axis = case % 2;
+            let line = -1.0 + h * (1 + case % (k - 1).max(1)) as f64;
+            let mut a = vec![0.0; 2];
+            a[axis] = if case % 4 < 2 { 1.0 } else { -1.0 };
+            rows.push(HalfSpace::new(a.clone(), a[axis] * line));
+            let Ok(v) = Polytope::from_rows(2, &rows) else {
+                continue;
+            };
+            let Some(c) = Clipped::new(&v) else {
+                continue;
+            };
+            assert!(
+                c.polygon.is_some(),
+                "case {case}: a 2-D set has its polygon"
+            );
+            for (i, j) in (0..k).flat_map(|i| (0..k).map(move |j| (i, j))) {
+                let glo = [-1.0 + h * i as f64, -1.0 + h * j as f64];
+                let ghi = [glo[0] + h, glo[1] + h];
+                let g = Polytope::from_box(&glo, &ghi).expect("grid cell");
+                let centre = [0.5 * (glo[0] + ghi[0]), 0.5 * (glo[1] + ghi[1])];
+                let g_rows = g.half_spaces();
+                let want = v.intersect(&g).and_then(|p| p.is_full_dim()).expect("LP");
+                let need = CERTIFICATE_DEPTH * crate::polytope::FULLDIM_TOL * c.v.scale();
+                let certified = (c.depth > need && depth_in(&g_rows, &c.centre) > need)
+                    || (depth_in(&g_rows, &centre) > need && depth_in(&c.facets, &centre) > need);
+                match decide(Some(&c), &g_rows, &centre).expect("decides") {
+                    Some(got) => {
+                        assert_eq!(got, want, "case {case}: V {v:?}, G {glo:?}..{ghi:?}");
+                        planar += usize::from(!certified);
+                    }
+                    None => {
+                        assert!(!want, "case {case}: a full-dimensional meet left undecided");
+                        left += 1;
+                    }
+                }
+            }
+        }
+        assert!(planar > 500, "the planar clip answered only {planar} pairs");
+        assert!(
+            left > 100,
+            "only {left} touching pairs: the grid lines miss the sets' edges"
         );
     }
 }
