@@ -122,8 +122,10 @@ fn limit_share(c: &Case, cov: f64) -> String {
 }
 
 /// The refinement of one case, as a compile with the file's settings would run it (the
-/// default grid when the file has none).
-fn run_refine(c: &Case, seconds: f64) {
+/// default grid when the file has none). `grids`: each grid's label and coverage, measured
+/// in this run; per grid, the first round whose controller covers as much is printed (its
+/// cells and the rounds' seconds up to it), or that no round did.
+fn run_refine(c: &Case, seconds: f64, grids: &[(String, f64)]) {
     let p = program(c.file);
     let sys = &p.systems[0];
     let spec = p.specs.iter().find(|s| s.name == c.spec).expect("spec");
@@ -178,6 +180,27 @@ fn run_refine(c: &Case, seconds: f64) {
         p.classes,
         p.game
     );
+    for (label, g) in grids {
+        let mut secs = 0.0;
+        let hit = rounds.iter().find_map(|s| {
+            secs += s.seconds;
+            let cov = s.coverage.first().map_or(0.0, |(_, v)| *v);
+            (cov >= *g).then_some((s.round, s.states, secs, cov))
+        });
+        match hit {
+            Some((round, states, secs, cov)) => println!(
+                "{:<12}   reaches grid {label}'s {:.2} % in round {round}: {:.2} % with {states} states after {secs:.2} s of rounds",
+                c.name,
+                100.0 * g,
+                100.0 * cov
+            ),
+            None => println!(
+                "{:<12}   never reaches grid {label}'s {:.2} %",
+                c.name,
+                100.0 * g
+            ),
+        }
+    }
 }
 
 /// The grid baseline of one case at `n` cells per axis.
@@ -197,7 +220,7 @@ fn run_grid(c: &Case, n: &[usize]) {
     println!(
         "{:<12} {:<22} {:>8.2} % {:>8} {:>9} {:>11} {:>8.2} {:>8.0}",
         c.name,
-        label,
+        &label,
         100.0 * cov,
         limit_share(c, cov),
         cells,
@@ -205,7 +228,15 @@ fn run_grid(c: &Case, n: &[usize]) {
         secs,
         peak_mb()
     );
+    // For the parent, which tells the refinement what each grid covered.
+    println!(
+        "{GRID_COVERAGE} {} {cov}",
+        label.trim_start_matches("grid ")
+    );
 }
+
+/// The prefix of a grid child's last line: its label and coverage, read by the parent.
+const GRID_COVERAGE: &str = "=grid";
 
 /// `(lo, hi)` of a polytope's box.
 fn bbox(p: &Polytope) -> (Vec<f64>, Vec<f64>) {
@@ -400,20 +431,49 @@ fn box_grid(sys: &System, c: &Case, n: &[usize]) -> (f64, usize, usize) {
     (won as f64 * cell_vol / x_vol, total, trans)
 }
 
+/// Runs this bench as a child on one case: its stdout, or a line saying how it failed.
+fn child(me: &std::path::Path, name: &str, args: &[String]) -> String {
+    let out = std::process::Command::new(me)
+        .arg("--case")
+        .arg(name)
+        .args(args)
+        .output()
+        .expect("the child runs");
+    let mut text = String::from_utf8_lossy(&out.stdout).into_owned();
+    if !out.status.success() {
+        text.push_str(&format!(
+            "{:<12} {:<22} failed: {}\n",
+            name,
+            args.join(" "),
+            String::from_utf8_lossy(&out.stderr)
+                .lines()
+                .last()
+                .unwrap_or("")
+        ));
+    }
+    text
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let seconds: f64 = std::env::var("PWAC_BENCH_SECONDS")
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(60.0);
-    // A child: `--case NAME refine` or `--case NAME grid I`.
+    // A child: `--case NAME refine [LABEL COVERAGE]...` or `--case NAME grid I`.
     if let Some(i) = args.iter().position(|a| a == "--case") {
         let c = CASES
             .iter()
             .find(|c| c.name == args[i + 1])
             .expect("a case");
         match args[i + 2].as_str() {
-            "refine" => run_refine(c, seconds),
+            "refine" => {
+                let grids: Vec<(String, f64)> = args[i + 3..]
+                    .chunks(2)
+                    .map(|p| (p[0].clone(), p[1].parse().expect("a coverage")))
+                    .collect();
+                run_refine(c, seconds, &grids)
+            }
             _ => run_grid(
                 c,
                 c.grids[args[i + 3].parse::<usize>().expect("grid index")],
@@ -431,27 +491,24 @@ fn main() {
         if !only.is_empty() && !only.iter().any(|o| *o == c.name) {
             continue;
         }
-        let mut runs: Vec<Vec<String>> = vec![vec!["refine".into()]];
-        runs.extend((0..c.grids.len()).map(|g| vec!["grid".into(), g.to_string()]));
-        for r in runs {
-            let out = std::process::Command::new(&me)
-                .arg("--case")
-                .arg(c.name)
-                .args(&r)
-                .output()
-                .expect("the child runs");
-            print!("{}", String::from_utf8_lossy(&out.stdout));
-            if !out.status.success() {
-                println!(
-                    "{:<12} {:<22} failed: {}",
-                    c.name,
-                    r.join(" "),
-                    String::from_utf8_lossy(&out.stderr)
-                        .lines()
-                        .last()
-                        .unwrap_or("")
-                );
+        // The grids first, so that the refinement is told what each covered; printed after it.
+        let mut rows = String::new();
+        let mut grids: Vec<String> = Vec::new();
+        for g in 0..c.grids.len() {
+            let out = child(&me, c.name, &["grid".into(), g.to_string()]);
+            for line in out.lines() {
+                match line.strip_prefix(GRID_COVERAGE) {
+                    Some(rest) => grids.extend(rest.split_whitespace().map(String::from)),
+                    None => {
+                        rows.push_str(line);
+                        rows.push('\n');
+                    }
+                }
             }
         }
+        let mut refine_args = vec!["refine".to_string()];
+        refine_args.extend(grids);
+        print!("{}", child(&me, c.name, &refine_args));
+        print!("{rows}");
     }
 }
