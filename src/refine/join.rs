@@ -161,6 +161,22 @@ pub(super) trait JoinGame<C> {
     fn may_keep(&self, _pieces: &[usize], _want: &[bool]) -> bool {
         true
     }
+    /// About how many seconds joining the live `pieces` into their whole costs (its
+    /// transitions and classes, and its neighbours' towards it), at the rate the rounds
+    /// measured; 0 before a round measured one.
+    fn join_secs(&self, pieces: &[usize]) -> f64;
+}
+
+/// The transitions of the live `pieces`, both ways: what joining them into their whole
+/// computes again, for [`JoinGame::join_secs`].
+pub(super) fn pieces_transitions<B: Backend>(ad: &Adaptive<B>, pieces: &[usize]) -> usize {
+    pieces
+        .iter()
+        .map(|&p| {
+            let (out, inc) = ad.degree(p);
+            out + inc
+        })
+        .sum()
 }
 
 /// The groups of one level: all of them, or, where the game asks for it
@@ -259,7 +275,19 @@ pub(super) fn join_back<C: Clone, G: JoinGame<C>>(
             .into_iter()
             .partition(|(k, want)| game.may_keep(&cuts.cuts[*k].pieces, want));
         let unlikely_level = likely.is_empty();
-        let groups = level_of(game, cuts, if unlikely_level { unlikely } else { likely });
+        let mut groups = level_of(game, cuts, if unlikely_level { unlikely } else { likely });
+        // Only the groups whose joining fits in the time left, at the rounds' rate: a run
+        // whose rounds spent the budget joined 1,741 groups in one first level 5.3 s past it
+        // (mpt_pwa3d_w, 60 s), when nothing but the last level's seconds bounded a level.
+        let mut spent = 0.0;
+        let fit = groups
+            .iter()
+            .take_while(|(k, _)| {
+                spent += game.join_secs(&cuts.cuts[*k].pieces);
+                time_left(spent)
+            })
+            .count();
+        groups.truncate(fit);
         if groups.is_empty() {
             break;
         }

@@ -6,7 +6,7 @@
 //! of the last round are those written out. The picks come from `omega_select`; the cover is
 //! refined by Split (a partition), whose pieces keep their parent's mode per value.
 
-use super::join::{join_back, Cuts, JoinGame, Outcomes};
+use super::join::{join_back, pieces_transitions, Cuts, JoinGame, Outcomes};
 use super::omega_select::Product;
 use super::{
     PhaseSeconds, RefineError, RefineOptions, Refined, StopReason, Task, GAIN_TOL, TRACE_VAR,
@@ -171,8 +171,10 @@ pub(super) fn run<B: Backend>(
             let deadline = (t0, opts.max_seconds);
             let last = Solve { abs, slots, solved };
             let geo = |e| geo(e).into();
+            let pace = (rate, t_solve);
             let mut out = finish(
-                &mut ad, &mut cuts, last, &solve_all, deadline, &geo, tasks, opts, rounds, reason,
+                &mut ad, &mut cuts, last, &solve_all, deadline, pace, &geo, tasks, opts, rounds,
+                reason,
             )?;
             out.phases = PhaseSeconds::of(
                 t0.elapsed().as_secs_f64(),
@@ -208,7 +210,9 @@ pub(super) fn run<B: Backend>(
 }
 
 /// After the last round: joins pieces back (`join`), records the joining as a last row of
-/// the rounds when it removed cells, and returns the cover and its controllers.
+/// the rounds when it removed cells, and returns the cover and its controllers. `pace`: the
+/// last rounds' seconds per transition and the last solve's seconds, which every level
+/// repeats.
 #[allow(
     clippy::too_many_arguments,
     reason = "the state of `run` at its stop, handed over once"
@@ -219,6 +223,7 @@ fn finish<B: Backend>(
     last: Solve,
     solve_all: &dyn Fn(&Adaptive<B>) -> Result<Solve, RefineError>,
     (t0, budget): (Instant, f64),
+    (rate, solve_secs): (Option<f64>, f64),
     geo: &dyn Fn(PolytopeError) -> RefineError,
     tasks: &[Task],
     opts: &RefineOptions,
@@ -226,12 +231,13 @@ fn finish<B: Backend>(
     reason: StopReason,
 ) -> Result<Refined, RefineError> {
     let t_join = Instant::now();
-    let time_left = |next: f64| t0.elapsed().as_secs_f64() + next < budget;
+    let time_left = |next: f64| t0.elapsed().as_secs_f64() + solve_secs + next < budget;
     let mut game = OmegaJoin {
         ad,
         last,
         solve_all,
         geo,
+        rate,
     };
     let removed = join_back(&mut game, cuts, &time_left)?.removed;
     let OmegaJoin { ad, last, .. } = game;
@@ -268,6 +274,8 @@ struct OmegaJoin<'j, 'a, B: Backend> {
     last: Solve,
     solve_all: &'j dyn Fn(&Adaptive<B>) -> Result<Solve, RefineError>,
     geo: &'j dyn Fn(PolytopeError) -> RefineError,
+    /// Seconds per transition of the last round (`None` before one).
+    rate: Option<f64>,
 }
 
 impl<B: Backend> JoinGame<B::C> for OmegaJoin<'_, '_, B> {
@@ -347,6 +355,11 @@ impl<B: Backend> JoinGame<B::C> for OmegaJoin<'_, '_, B> {
 
     fn neighbours(&self, slot: usize) -> Vec<usize> {
         self.ad.neighbours(slot).collect()
+    }
+
+    /// The pieces' transitions, both ways, at the last round's seconds per transition.
+    fn join_secs(&self, pieces: &[usize]) -> f64 {
+        self.rate.unwrap_or(0.0) * pieces_transitions(self.ad, pieces) as f64
     }
 
     /// Nothing: the rounds of these specs never refine input classes.

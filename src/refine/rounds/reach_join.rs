@@ -11,7 +11,7 @@
 //! coarser class is a union of finer ones, so a finer grid never loses a win); the pieces
 //! of a whole cut again take the whole's.
 
-use super::super::join::{join_back, JoinGame, Joined, Outcomes};
+use super::super::join::{join_back, pieces_transitions, JoinGame, Joined, Outcomes};
 use super::super::{class_view, refine_inputs, Cached, RefineError};
 use super::{game_coverage, geo, Rounds};
 use crate::abstraction::adaptive::{RefineOperator, RefineStep};
@@ -195,6 +195,12 @@ impl<B: Backend> JoinGame<B::C> for Rounds<'_, B> {
 
     fn neighbours(&self, slot: usize) -> Vec<usize> {
         self.ad.neighbours(slot).collect()
+    }
+
+    /// The pairs of the pieces' transitions, both ways, at the last round's seconds per pair
+    /// tested (which counts its classes and games as well).
+    fn join_secs(&self, pieces: &[usize]) -> f64 {
+        self.pair_secs.unwrap_or(0.0) * pieces_transitions(&self.ad, pieces) as f64
     }
 
     /// From the pieces' cached grid classes (`SlotGame::joined_may_win`), per game task
