@@ -410,3 +410,126 @@ impl<C> Cuts<C> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::BTreeSet;
+
+    /// A cover whose cells all lose, so that every group may be joined and no whole is cut
+    /// again; it records how many groups each level joined.
+    struct Losing {
+        live: BTreeSet<usize>,
+        next: usize,
+        secs_per_group: f64,
+        levels: Vec<usize>,
+    }
+
+    impl JoinGame<()> for Losing {
+        fn outcomes(&self) -> Outcomes {
+            self.live.iter().map(|&s| (s, vec![false])).collect()
+        }
+        fn joins_wins(&self) -> Vec<bool> {
+            vec![true]
+        }
+        fn coverage(&self) -> Result<Vec<f64>, RefineError> {
+            Ok(vec![0.0])
+        }
+        fn cells(&self) -> usize {
+            self.live.len()
+        }
+        fn is_live(&self, slot: usize) -> bool {
+            self.live.contains(&slot)
+        }
+        fn join(
+            &mut self,
+            groups: Vec<(Vec<usize>, ())>,
+        ) -> Result<Vec<Option<usize>>, RefineError> {
+            self.levels.push(groups.len());
+            Ok(groups
+                .into_iter()
+                .map(|(pieces, ())| {
+                    for p in pieces {
+                        self.live.remove(&p);
+                    }
+                    self.next += 1;
+                    self.live.insert(self.next);
+                    Some(self.next)
+                })
+                .collect())
+        }
+        fn cut(
+            &mut self,
+            _picked: &[usize],
+            _axes: &BTreeMap<usize, usize>,
+        ) -> Result<RefineStep, RefineError> {
+            Ok(RefineStep::default())
+        }
+        fn solve(&mut self) -> Result<(), RefineError> {
+            Ok(())
+        }
+        fn rescue(&mut self, _wholes: &[usize]) -> Result<Vec<usize>, RefineError> {
+            Ok(Vec::new())
+        }
+        fn independent_levels(&self) -> bool {
+            false
+        }
+        fn neighbours(&self, _slot: usize) -> Vec<usize> {
+            Vec::new()
+        }
+        fn join_secs(&self, _pieces: &[usize]) -> f64 {
+            self.secs_per_group
+        }
+    }
+
+    /// `groups` cuts of one cell each into two pieces (slots 0, 1; 2, 3; …), and the game.
+    fn cover(groups: usize, secs_per_group: f64) -> (Losing, Cuts<()>) {
+        let mut cuts = Cuts::new();
+        for k in 0..groups {
+            let pieces = vec![2 * k, 2 * k + 1];
+            for &p in &pieces {
+                cuts.owner.insert(p, k);
+            }
+            cuts.cuts.push(Cut {
+                whole: (),
+                axis: None,
+                slot: 1000 + k,
+                pieces,
+                frozen: false,
+                tries: 0,
+            });
+        }
+        let game = Losing {
+            live: (0..2 * groups).collect(),
+            next: 2000,
+            secs_per_group,
+            levels: Vec::new(),
+        };
+        (game, cuts)
+    }
+
+    #[test]
+    fn a_level_takes_only_the_groups_that_fit_in_the_time_left() {
+        // One second left, 0.3 s a group: three groups a level (0.9 s), the seventh alone.
+        let (mut game, mut cuts) = cover(7, 0.3);
+        let joined = join_back(&mut game, &mut cuts, &|next| next < 1.0).unwrap();
+        assert_eq!(game.levels, vec![3, 3, 1]);
+        assert_eq!(joined.removed, 7);
+        assert_eq!(game.cells(), 7);
+    }
+
+    #[test]
+    fn no_level_starts_when_one_group_does_not_fit() {
+        let (mut game, mut cuts) = cover(5, 2.0);
+        let joined = join_back(&mut game, &mut cuts, &|next| next < 1.0).unwrap();
+        assert!(game.levels.is_empty());
+        assert_eq!(
+            joined,
+            Joined {
+                removed: 0,
+                changed: false
+            }
+        );
+        assert_eq!(game.cells(), 10);
+    }
+}
