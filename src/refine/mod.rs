@@ -19,6 +19,7 @@
 
 mod cut;
 mod join;
+mod lookahead;
 mod omega;
 mod omega_select;
 mod phases;
@@ -406,6 +407,7 @@ fn refine_inputs<B: Backend>(
     let (sub, sub_slots) = ad.sub_abstraction(picks);
     let id_of: HashMap<usize, usize> = sub_slots.iter().enumerate().map(|(i, &s)| (s, i)).collect();
     let n = sub.cells.len();
+    let out = crate::synthesis::classes::outgoing(&sub);
     for (task, g) in tasks.iter().zip(games) {
         let (Some((g, _)), Some(k)) = (g, task.grid) else {
             continue;
@@ -422,10 +424,18 @@ fn refine_inputs<B: Backend>(
         // class budget (2×, 4×, 8× … finer per axis), and takes the first that wins: a
         // passage narrower than two classes needs a grid several times finer at once.
         let mut tried: HashMap<usize, u32> = HashMap::new();
+        // Not the cells where no class of the finest level can win (`lookahead`).
+        let finest = (0..).take_while(|&l| fits(l)).last().unwrap_or(0);
+        let view = lookahead::Sub {
+            abs: &sub,
+            slots: &sub_slots,
+            outgoing: &out,
+        };
+        let hopeless = lookahead::hopeless_picks(sys, &view, g, picks, k << finest)?;
         loop {
             let mut by_level: BTreeMap<u32, Vec<usize>> = BTreeMap::new();
             for &s in picks {
-                if won.contains(&s) {
+                if won.contains(&s) || hopeless.contains(&s) {
                     continue;
                 }
                 let last = tried

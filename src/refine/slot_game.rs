@@ -169,9 +169,12 @@ impl SlotGame {
     pub(super) fn class_wins(&self, c: &crate::synthesis::InputClass, q: usize) -> bool {
         !c.leaves
             && !c.successors.is_empty()
-            && c.successors
-                .iter()
-                .all(|&k| k != REMAINDER_SLOT && self.live(k) && self.wins(k, self.step(k, q)))
+            && c.successors.iter().all(|&k| self.target_wins(k, q))
+    }
+
+    /// Does a step into slot `k` (or [`REMAINDER_SLOT`]) from DFA state `q` win?
+    pub(super) fn target_wins(&self, k: usize, q: usize) -> bool {
+        k != REMAINDER_SLOT && self.live(k) && self.wins(k, self.step(k, q))
     }
 
     /// Can the whole of the live `pieces` win at `q` once they are joined, judged from their
