@@ -15,7 +15,7 @@ use super::slot_game::SlotGame;
 use super::{select, RefineError, REMAINDER_SLOT, TRACE_VAR};
 use crate::abstraction::{Abstraction, AbstractionError};
 use crate::model::System;
-use crate::polytope::{union_volume, Polytope, Result, MAX_VOLUME_DIM};
+use crate::polytope::{union_volume, Polytope, Result};
 use std::collections::{BTreeSet, HashMap};
 
 /// The sub-abstraction of the picks (`Adaptive::sub_abstraction`): its states' slots and
@@ -37,7 +37,7 @@ pub(super) fn hopeless_picks(
     per_axis: usize,
 ) -> std::result::Result<BTreeSet<usize>, RefineError> {
     let mut out = BTreeSet::new();
-    let Some(inputs) = Inputs::new(&sys.u, per_axis, MAX_VOLUME_DIM) else {
+    let Some(inputs) = Inputs::new(&sys.u, per_axis, MAX_INPUTS) else {
         return Ok(out);
     };
     let n = sub.abs.cells.len();
@@ -66,6 +66,12 @@ pub(super) fn hopeless_picks(
     }
     Ok(out)
 }
+
+/// The test applies with at most this many inputs, where the union is an interval set or
+/// the planar kernel's (`union_area`). With three, the union's clipped pieces cost more
+/// than the tries they save: plates3d (3 inputs, disturbed) spent 59 of its 60 s on input
+/// classes and covered 20 % instead of the limit, 81.25 %, in 21 s.
+pub(super) const MAX_INPUTS: usize = 2;
 
 /// Share of one finest class's volume that the uncovered inputs must reach before a class is
 /// thought able to fit in them. Half a class is far more than the slivers the decision's
@@ -149,6 +155,74 @@ mod tests {
             ],
         )
         .unwrap()
+    }
+
+    /// One cell in U = [-1, 1] with an exit `[0.9, 1]` and a transition into state `t + 1`
+    /// under each of `sets`.
+    fn one_cell(sets: &[(f64, f64)], choice: Option<u32>) -> Abstraction {
+        let cell = crate::abstraction::Cell {
+            id: 0,
+            name: "c".into(),
+            mode: 0,
+            labels: Vec::new(),
+            poly: interval(0.0, 1.0),
+            volume: 1.0,
+            exits: vec![interval(0.9, 1.0)],
+            choices: Vec::new(),
+        };
+        let transitions = sets
+            .iter()
+            .enumerate()
+            .map(|(t, &(lo, hi))| crate::abstraction::Transition {
+                from: 0,
+                to: t + 1,
+                inputs: std::sync::Arc::new(interval(lo, hi)),
+                choice,
+            })
+            .collect();
+        Abstraction {
+            order: 1,
+            cells: vec![cell],
+            remainder: None,
+            transitions,
+            orders: Vec::new(),
+            rounds: Vec::new(),
+        }
+    }
+
+    /// Is the cell hopeless at DFA state 0 when the targets in `bad` lose? (32 classes on
+    /// [-1, 1]: the finest class is 0.0625 wide.)
+    fn hopeless_with(sets: &[(f64, f64)], bad: &[usize], choice: Option<u32>) -> bool {
+        let abs = one_cell(sets, choice);
+        let out: Vec<usize> = (0..sets.len()).collect();
+        let inputs = Inputs::new(&interval(-1.0, 1.0), 32, 3).unwrap();
+        inputs
+            .hopeless(&abs, &out, 0, &[0], |t, _| bad.contains(&t))
+            .unwrap()
+    }
+
+    #[test]
+    fn a_cell_is_hopeless_only_when_the_bad_sets_leave_less_than_half_a_class() {
+        let sets = [(-1.0, 0.5), (0.4, 1.0)];
+        // Only the first target loses: (0.5, 0.9) is left, 0.4 wide.
+        assert!(!hopeless_with(&sets, &[1], None));
+        // Both lose: U is covered (with the exit).
+        assert!(hopeless_with(&sets, &[1, 2], None));
+        // A gap of 0.02 (under half a class, 0.03125) and of 0.04 (over it).
+        assert!(hopeless_with(&[(-1.0, 0.5), (0.52, 1.0)], &[1, 2], None));
+        assert!(!hopeless_with(&[(-1.0, 0.5), (0.54, 1.0)], &[1, 2], None));
+        // The exit alone leaves most of U.
+        assert!(!hopeless_with(&sets, &[], None));
+    }
+
+    #[test]
+    fn a_discrete_input_or_no_relevant_state_decides_without_geometry() {
+        // With a discrete input the cell is always tried.
+        assert!(!hopeless_with(&[(-1.0, 1.0)], &[1], Some(0)));
+        // With no DFA state to win at, no class can help.
+        let abs = one_cell(&[(-1.0, 1.0)], None);
+        let inputs = Inputs::new(&interval(-1.0, 1.0), 32, 3).unwrap();
+        assert!(inputs.hopeless(&abs, &[0], 0, &[], |_, _| false).unwrap());
     }
 
     #[test]
