@@ -18,11 +18,12 @@ use crate::model::System;
 use crate::polytope::{union_volume, Polytope, Result};
 use std::collections::{BTreeSet, HashMap};
 
-/// The sub-abstraction of the picks (`Adaptive::sub_abstraction`): its states' slots and
-/// each state's outgoing transitions.
+/// The sub-abstraction of the picks (`Adaptive::sub_abstraction`): its states' slots, the
+/// state of each slot, and each state's outgoing transitions.
 pub(super) struct Sub<'s> {
     pub(super) abs: &'s Abstraction,
     pub(super) slots: &'s [usize],
+    pub(super) id_of: &'s HashMap<usize, usize>,
     pub(super) outgoing: &'s [Vec<usize>],
 }
 
@@ -41,10 +42,11 @@ pub(super) fn hopeless_picks(
         return Ok(out);
     };
     let n = sub.abs.cells.len();
-    let id_of: HashMap<usize, usize> = sub.slots.iter().enumerate().map(|(i, &s)| (s, i)).collect();
     let to_slot = |t: usize| if t < n { sub.slots[t] } else { REMAINDER_SLOT };
     for &s in picks {
-        let Some(&id) = id_of.get(&s) else { continue };
+        let Some(&id) = sub.id_of.get(&s) else {
+            continue;
+        };
         let qs = select::relevant_losing(g, s);
         let bad = |t: usize, q: usize| !g.target_wins(to_slot(t), q);
         let none = inputs
@@ -71,24 +73,24 @@ pub(super) fn hopeless_picks(
 /// the planar kernel's (`union_area`). With three, the union's clipped pieces cost more
 /// than the tries they save: plates3d (3 inputs, disturbed) spent 59 of its 60 s on input
 /// classes and covered 20 % instead of the limit, 81.25 %, in 21 s.
-pub(super) const MAX_INPUTS: usize = 2;
+const MAX_INPUTS: usize = 2;
 
 /// Share of one finest class's volume that the uncovered inputs must reach before a class is
 /// thought able to fit in them. Half a class is far more than the slivers the decision's
 /// tolerances let a winning class overlap a bad set by, and far less than a whole class.
-pub(super) const UNCOVERED_SHARE: f64 = 0.5;
+const UNCOVERED_SHARE: f64 = 0.5;
 
 /// The inputs of a cell seen by the look-ahead: U (a box, of volume `u_volume`) and the
 /// volume of one class of the finest grid it may try.
-pub(super) struct Inputs {
-    pub(super) u_volume: f64,
-    pub(super) finest_class: f64,
+struct Inputs {
+    u_volume: f64,
+    finest_class: f64,
 }
 
 impl Inputs {
     /// For a box U with at most `max_inputs` inputs and a finest grid of `per_axis` classes
     /// per axis; `None` where the test does not apply (U not a box, too many inputs, none).
-    pub(super) fn new(u: &Polytope, per_axis: usize, max_inputs: usize) -> Option<Inputs> {
+    fn new(u: &Polytope, per_axis: usize, max_inputs: usize) -> Option<Inputs> {
         let m = u.dim();
         if m == 0 || m > max_inputs {
             return None;
@@ -106,7 +108,7 @@ impl Inputs {
     /// `bad_target(t, q)`: does the transition into state `t` of `sub` keep a class from
     /// winning at q? True as well when `qs` is empty. False, so that the cell is tried, with
     /// a discrete input (its classes go with one value each).
-    pub(super) fn hopeless(
+    fn hopeless(
         &self,
         sub: &Abstraction,
         outgoing: &[usize],

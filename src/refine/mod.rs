@@ -429,6 +429,7 @@ fn refine_inputs<B: Backend>(
         let view = lookahead::Sub {
             abs: &sub,
             slots: &sub_slots,
+            id_of: &id_of,
             outgoing: &out,
         };
         let hopeless = lookahead::hopeless_picks(sys, &view, g, picks, k << finest)?;
