@@ -9,14 +9,14 @@
 //! of the physical memory, the address-space limit (`ulimit -v`) and the cgroup limit.
 
 /// Estimated bytes per transition while A_M is built and solved: the transition (32 bytes),
-/// its pair while the order is written, its input set (shared with every transition, class
-/// and controller entry that has the same one, `polytope::SharedPolytopes`) and below the
-/// last order its Bisim set. Measured peak RSS per transition: 234 bytes on the 2-D polygon
-/// kernel (`examples/pola2013.pwa` at order 6: 1,262,546 transitions, 296 MB), 134 on a 3-D
-/// engine build whose input sets repeat (uniform order 2 of `benches/data/nd/mpt_pwa3d_w.pwa`:
-/// 558,826 transitions, 75 MB), and about 400 beyond order 1 on a random 4-D two-input
-/// system where nearly every input set is distinct (`tests/nd/r21_missing_pairs.pwa` at
-/// order 2); the estimate takes the worst and rounds up.
+/// its input set (shared with every transition, class and controller entry that has the same
+/// one, `polytope::SharedPolytopes`) and below the last order its pair with its Bisim set.
+/// Measured peak RSS per transition of the build (`cargo bench --bench memory`): 160 bytes
+/// on the 2-D polygon kernel (`examples/pola2013.pwa` at order 6: 1,262,546 transitions,
+/// 202 MB), 102 on a 3-D engine build whose input sets repeat (uniform order 2 of
+/// `benches/data/nd/mpt_pwa3d_w.pwa`: 558,826 transitions, 57 MB), and 483 at order 2 of a
+/// random 4-D two-input system where nearly every input set is distinct
+/// (`tests/nd/r21_missing_pairs.pwa`); the estimate takes the worst and rounds up.
 pub const BYTES_PER_TRANSITION: usize = 512;
 
 /// Estimated bytes per cell of one order: its polytope, box and key, its pre-sets per mode

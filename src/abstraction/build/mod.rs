@@ -34,7 +34,7 @@ use std::time::Instant;
 use cover::sort_items;
 pub(super) use cover::{initial_cover, item, name_cells, namer, sort_key};
 pub(super) use pairs::IndexEps;
-use pairs::{compute_pairs, Pair, PairsBySource};
+use pairs::{compute_pairs, compute_transitions, Pair, PairsBySource};
 use remainder::{next_remainder, remainder_edges, RemEdges, Remainder};
 
 /// Relative volume (of vol X) below which `X \ ∪X_M` counts as empty.
@@ -99,12 +99,15 @@ pub fn run<B: Backend>(
     let mut c = Construction::start(b, sys, opts)?;
     loop {
         let (gran, gran_e) = granularity(b, &c.cur).map_err(wrap(&sys.name))?;
-        let last = c.is_last(gran);
-        let edges = c.edges(last)?;
-        c.measure(&edges, gran, gran_e);
-        if last {
-            return c.finish(edges);
+        if c.is_last(gran) {
+            let transitions = c.transitions()?;
+            c.measure(transitions.len(), gran, gran_e);
+            return c.finish(transitions);
         }
+        let edges = c.edges()?;
+        let n = edges.pairs.iter().map(Vec::len).sum::<usize>()
+            + edges.rem.iter().map(Vec::len).sum::<usize>();
+        c.measure(n, gran, gran_e);
         c.advance(&edges.pairs)?;
     }
 }
@@ -132,13 +135,11 @@ struct Construction<'a, B: Backend> {
     lp_start: u64,
 }
 
-/// The transitions of one order: the pairs per source cell and the edges into the remainder
-/// (with their input sets at the emitted order only).
+/// The transitions of an order before the emitted one: the pairs per source cell, with their
+/// sets, and the edges into the remainder (without input sets).
 struct Edges<C> {
     pairs: PairsBySource<C>,
     rem: Vec<RemEdges>,
-    /// The emitted order's input sets, each stored once (empty before it).
-    pool: SharedPolytopes,
 }
 
 impl<'a, B: Backend> Construction<'a, B> {
@@ -203,49 +204,68 @@ impl<'a, B: Backend> Construction<'a, B> {
         }
     }
 
-    /// The current order's transitions, with their input sets when it is the `last`; stops when
-    /// they pass the bounds on transitions or memory.
-    fn edges(&self, last: bool) -> Result<Edges<B::C>, AbstractionError> {
-        let (b, sys, opts, order) = (self.b, self.sys, self.opts, self.order);
+    /// The current order's transitions, which the next order is built from; stops when they
+    /// pass the bounds on transitions or memory.
+    fn edges(&self) -> Result<Edges<B::C>, AbstractionError> {
+        let (b, sys) = (self.b, self.sys);
         let w = wrap(&sys.name);
+        let pairs = compute_pairs(b, &self.cur, self.order, self.opts)
+            .map_err(&w)?
+            .map_err(|stop| self.stopped(stop))?;
+        let rem = if self.rem.exists {
+            remainder_edges(b, sys, &self.cur, &self.rem, false).map_err(&w)?
+        } else {
+            vec![Vec::new(); self.cur.len()]
+        };
+        Ok(Edges { pairs, rem })
+    }
+
+    /// The emitted order's transitions with their input sets ([`compute_transitions`]); stops
+    /// when they pass the bounds on transitions or memory.
+    fn transitions(&self) -> Result<Vec<Transition>, AbstractionError> {
+        let (b, sys) = (self.b, self.sys);
+        let w = wrap(&sys.name);
+        // The remainder's edges first: they go in between the pairs.
+        let rem_edges = if self.rem.exists {
+            Some(remainder_edges(b, sys, &self.cur, &self.rem, true).map_err(&w)?)
+        } else {
+            None
+        };
+        let rem = rem_edges.as_deref().map(|e| (self.cur.len(), e));
         let pool = SharedPolytopes::new();
-        let emitted = last.then_some(&pool);
-        let pairs = match compute_pairs(b, &self.cur, emitted, order, opts).map_err(&w)? {
-            Ok(p) => p,
-            Err(Stop::Transitions) => {
-                return Err(AbstractionError::TooManyTransitions {
-                    system: sys.name.clone(),
-                    order,
-                    limit: opts.max_transitions,
-                    built: super::built_summary(&self.stats),
-                })
-            }
-            Err(Stop::Memory(_)) => {
+        compute_transitions(b, &self.cur, rem, &pool, self.order, self.opts)
+            .map_err(&w)?
+            .map_err(|stop| self.stopped(stop))
+    }
+
+    /// The error of the current order's pairs stopping at a bound.
+    fn stopped(&self, stop: Stop) -> AbstractionError {
+        let (sys, opts, order) = (self.sys, self.opts, self.order);
+        match stop {
+            Stop::Transitions => AbstractionError::TooManyTransitions {
+                system: sys.name.clone(),
+                order,
+                limit: opts.max_transitions,
+                built: super::built_summary(&self.stats),
+            },
+            Stop::Memory(_) => {
                 // The count found when the budget tripped depends on which cells the threads
                 // had finished; the number of transitions the budget leaves room for does not.
                 let cells = self.cur.len();
                 let room = transitions_room(opts, cells);
-                return Err(too_much_memory(
+                too_much_memory(
                     sys,
                     opts,
                     order,
                     format!("{cells} cells, more than {room} transitions"),
                     &self.stats,
-                ));
+                )
             }
-        };
-        let rem = if self.rem.exists {
-            remainder_edges(b, sys, &self.cur, &self.rem, last).map_err(&w)?
-        } else {
-            vec![Vec::new(); self.cur.len()]
-        };
-        Ok(Edges { pairs, rem, pool })
+        }
     }
 
-    /// Records the current order's statistics.
-    fn measure(&mut self, edges: &Edges<B::C>, gran: f64, gran_e: f64) {
-        let n_trans = edges.pairs.iter().map(Vec::len).sum::<usize>()
-            + edges.rem.iter().map(Vec::len).sum::<usize>();
+    /// Records the current order's statistics (`n_trans` its transitions).
+    fn measure(&mut self, n_trans: usize, gran: f64, gran_e: f64) {
         self.stats.push(OrderStats {
             order: self.order,
             states: self.cur.len() + usize::from(self.rem.exists),
@@ -303,10 +323,10 @@ impl<'a, B: Backend> Construction<'a, B> {
 
     /// A_M of the current order, the emitted one: its cells with their exits, volumes and
     /// H-representations, its transitions with their input sets; then reports the order.
-    fn finish(self, edges: Edges<B::C>) -> Result<Abstraction, AbstractionError> {
+    fn finish(self, transitions: Vec<Transition>) -> Result<Abstraction, AbstractionError> {
         let opts = self.opts;
         let w = wrap(&self.sys.name);
-        let abs = self.assemble(edges).map_err(&w)?;
+        let abs = self.assemble(transitions).map_err(&w)?;
         if let (Some(f), Some(o)) = (opts.order_done, abs.orders.last()) {
             f(o);
         }
@@ -314,7 +334,7 @@ impl<'a, B: Backend> Construction<'a, B> {
     }
 
     /// [`Construction::finish`] before the report.
-    fn assemble(self, edges: Edges<B::C>) -> GResult<Abstraction> {
+    fn assemble(self, transitions: Vec<Transition>) -> GResult<Abstraction> {
         let b = self.b;
         let cur = self.cur;
         // Per cell, the exits of every mode that can apply (one without a discrete input).
@@ -332,7 +352,6 @@ impl<'a, B: Backend> Construction<'a, B> {
         } else {
             None
         };
-        let transitions = emitted_transitions(&cur, edges, rem_id);
         let mut cells = Vec::with_capacity(cur.len());
         for (id, (it, mut ex)) in cur.into_iter().zip(exits).enumerate() {
             let choices = if it.alts.is_empty() {
@@ -376,50 +395,6 @@ impl<'a, B: Backend> Construction<'a, B> {
             rounds: Vec::new(),
         })
     }
-}
-
-/// The transitions of the emitted order, sorted by `(from, choice, to)`: per source cell and
-/// value of the discrete input, its pairs (in target order) and then its edge to the
-/// remainder (`rem_id`, when there is one).
-#[allow(
-    clippy::expect_used,
-    reason = "input sets are computed for every transition of the emitted order"
-)]
-fn emitted_transitions<C>(
-    cur: &[Item<C>],
-    edges: Edges<C>,
-    rem_id: Option<usize>,
-) -> Vec<Transition> {
-    // Sized up front: grown by doubling, the vector was a large build's biggest allocation.
-    let n = edges.pairs.iter().map(Vec::len).sum::<usize>()
-        + edges.rem.iter().map(Vec::len).sum::<usize>();
-    let mut transitions = Vec::with_capacity(n);
-    for (j, ps) in edges.pairs.into_iter().enumerate() {
-        let mut ps = ps.into_iter().peekable();
-        for (choice, _) in cur[j].choices() {
-            let stored = stored_choice(choice);
-            while let Some(p) = ps.next_if(|p| p.choice == stored) {
-                transitions.push(Transition {
-                    from: j,
-                    to: p.to(),
-                    inputs: p
-                        .inputs
-                        .expect("input sets are computed for the emitted order"),
-                    choice: stored,
-                });
-            }
-            let edge = edges.rem[j].iter().find(|(c, _)| *c == choice);
-            if let (Some(r), Some((_, Some(l)))) = (rem_id, edge) {
-                transitions.push(Transition {
-                    from: j,
-                    to: r,
-                    inputs: edges.pool.share(l.clone()),
-                    choice: stored,
-                });
-            }
-        }
-    }
-    transitions
 }
 
 /// Why a step of the construction stopped before it finished.
@@ -529,7 +504,7 @@ fn next_cover<B: Backend>(
         .flat_map(|(j, (ps, r))| -> Vec<(&B::C, usize)> {
             match r {
                 Some(r) => r.iter().map(|c| (c, j)).collect(),
-                None => ps.iter().map(|p| (pair_set(p), j)).collect(),
+                None => ps.iter().map(|p| (&p.set, j)).collect(),
             }
         })
         .collect();
@@ -579,17 +554,6 @@ fn next_cover<B: Backend>(
     Ok(Ok(out))
 }
 
-/// The set of a pair of an order that is not the emitted one (only those are split).
-#[allow(
-    clippy::expect_used,
-    reason = "compute_pairs keeps the sets of every order but the emitted one, and only those are advanced from"
-)]
-fn pair_set<C>(p: &Pair<C>) -> &C {
-    p.set
-        .as_ref()
-        .expect("the pairs of an order that is advanced from keep their sets")
-}
-
 /// Bisim of a cell Y of a system with a discrete input: per value `v`, the sets
 /// `Y ∩ Pre_v(Y_k)` and the parts of Y that `v`'s mode takes out of X partition Y; their
 /// common refinement, less the pieces that every value takes out of X (the remainder's), is a
@@ -602,7 +566,7 @@ fn common_refinement<B: Backend>(b: &B, it: &Item<B::C>, ps: &[Pair<B::C>]) -> G
         let mut parts: Vec<(Vec<HalfSpace>, bool)> = Vec::new();
         let stored = stored_choice(choice);
         for p in ps.iter().filter(|p| p.choice == stored) {
-            parts.push((b.polytope(pair_set(p))?.half_spaces(), true));
+            parts.push((b.polytope(&p.set)?.half_spaces(), true));
         }
         if !b.inside_pre_x(mode, &it.c)? {
             for o in b.outside_pre_x(mode, &it.c)? {

@@ -1,33 +1,22 @@
 //! The pairs `Y_j ∩ Pre_i(Y_k)` of an order (the transitions of A_M and the sets of
 //! Bisim(X_M)): the sweep index over the cells' bounding boxes that finds the candidate
 //! targets of a source cell, the pre-sets computed once per (mode, cell) on first use, and the
-//! bounds on transitions and memory checked as source cells finish.
+//! bounds on transitions and memory checked as source cells finish. Before the emitted order
+//! they are kept with their sets, for Bisim; at the emitted order they go straight into its
+//! transitions, with their input sets.
 
 use super::*;
 use crate::polytope::SharedPolytopes;
 use std::sync::Arc;
 
-/// One pair `Y_j ∩ Pre_i(Y_k)` that is full-dimensional (`i` the mode of `choice`).
-/// 32 bytes: the emitted order's pairs are all held while its transitions are written, so
-/// their size adds to a large build's peak as much as the transitions' own.
+/// One pair `Y_j ∩ Pre_i(Y_k)` that is full-dimensional (`i` the mode of `choice`), of an
+/// order that the next one is built from (the emitted order's pairs go straight into its
+/// transitions, [`compute_transitions`]).
 pub(super) struct Pair<C> {
     /// The discrete input's value (as [`Transition::choice`] stores it).
     pub(super) choice: Option<u32>,
-    mode: u32,
-    to: u32,
-    /// The set itself, for Bisim; `None` at the emitted order, which no next order is built
-    /// from. Kept there, the sets were most of a large build's memory (a vertex-and-facet
-    /// polytope per transition). Boxed: inline, the `None` would still take the set's size.
-    pub(super) set: Option<Box<C>>,
-    /// Its input set, shared, at the emitted order only.
-    pub(super) inputs: Option<Arc<Polytope>>,
-}
-
-impl<C> Pair<C> {
-    /// The target cell's index.
-    pub(super) fn to(&self) -> usize {
-        self.to as usize
-    }
+    /// The set itself, for Bisim.
+    pub(super) set: C,
 }
 
 /// A mode or cell index in the width a [`Pair`] keeps it.
@@ -138,120 +127,241 @@ impl IndexEps {
 /// The pairs of an order, grouped by source cell.
 pub(super) type PairsBySource<C> = Vec<Vec<Pair<C>>>;
 
-/// Every full-dimensional `Y_j ∩ Pre_i(Y_k)`, grouped by `j`, sorted by `k`. At the emitted
-/// order (`emitted`), with their input sets (computed after the bounds are checked, each
-/// distinct one stored once in `pool`) and without the sets themselves; before it, with the
-/// sets and without input sets. A [`Stop`] when there
-/// are more than `opts.max_transitions` of them or their memory estimate passes `opts.max_memory`:
-/// the count is kept as source cells finish, and once it is over a bound the remaining cells are
-/// skipped, so memory stays near the bound (whichever cells tripped it, the answer is the same).
+/// What finds the pairs of a source cell: the sweep index over the cells' boxes, and the
+/// pre-sets `Pre_i(Y_k)`, once per (mode, target), computed on first use: only pairs that
+/// some candidate needs cost a pre-image, and a transition bound that trips early stops
+/// before the rest are computed. `pre` is a pure function, so which thread computes a pre-set
+/// does not change the result.
+struct Finder<'a, B: Backend> {
+    b: &'a B,
+    cells: &'a [Item<B::C>],
+    index: Index,
+    eps: IndexEps,
+    /// Per mode, the axes its image boxes must overlap with positive width.
+    strict: Vec<Vec<bool>>,
+    pres: Vec<OnceLock<GResult<Option<B::Pre>>>>,
+}
+
+impl<'a, B: Backend> Finder<'a, B> {
+    fn new(b: &'a B, cells: &'a [Item<B::C>]) -> Self {
+        let n_modes = cells
+            .iter()
+            .flat_map(|c| c.choices())
+            .map(|(_, m)| m + 1)
+            .max()
+            .unwrap_or(0);
+        Finder {
+            b,
+            cells,
+            index: Index::new(cells),
+            eps: IndexEps::of(cells),
+            strict: (0..n_modes).map(|m| b.image_dependent_axes(m)).collect(),
+            pres: (0..n_modes * cells.len())
+                .map(|_| OnceLock::new())
+                .collect(),
+        }
+    }
+
+    /// Calls `found(choice, target, set)` on every full-dimensional pair of the source `it`,
+    /// per value of the discrete input in target order. The candidate targets are the cells
+    /// its image box meets; they are not stored: on systems whose cells overlap a lot the
+    /// lists run to billions of entries.
+    fn each_pair(
+        &self,
+        it: &Item<B::C>,
+        mut found: impl FnMut(Option<u32>, usize, B::C),
+    ) -> GResult<()> {
+        let (b, cells) = (self.b, self.cells);
+        for (choice, mode) in it.choices() {
+            let (qlo, qhi) = b.image_box(mode, &it.c);
+            for k in self
+                .index
+                .query(cells, &qlo, &qhi, &self.strict[mode], &self.eps)
+            {
+                let pre = self.pres[mode * cells.len() + k]
+                    .get_or_init(|| b.pre(mode, &cells[k].c))
+                    .as_ref()
+                    .map_err(Clone::clone)?;
+                let Some(pre) = pre else {
+                    continue;
+                };
+                if let Some(set) = b.meet(&it.c, pre)? {
+                    found(stored_choice(choice), k, set);
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The count of an order's pairs as source cells finish, against the bounds on transitions
+/// and memory: once it is over one, the remaining cells are skipped, so memory stays near the
+/// bound (whichever cells tripped it, the answer is the same).
+struct Tally<'a> {
+    opts: &'a BuildOptions<'a>,
+    order: usize,
+    cells: usize,
+    done: AtomicUsize,
+    found: AtomicUsize,
+}
+
+impl<'a> Tally<'a> {
+    fn new(opts: &'a BuildOptions<'a>, order: usize, cells: usize) -> Self {
+        Tally {
+            opts,
+            order,
+            cells,
+            done: AtomicUsize::new(0),
+            found: AtomicUsize::new(0),
+        }
+    }
+
+    /// Is the count over a bound: [`Stop::Transitions`] or [`Stop::Memory`].
+    fn stop(&self) -> Option<Stop> {
+        let found = self.found.load(Ordering::Relaxed);
+        if found > self.opts.max_transitions {
+            Some(Stop::Transitions)
+        } else if over_budget(self.opts, self.cells, found) {
+            Some(Stop::Memory(found))
+        } else {
+            None
+        }
+    }
+
+    /// Counts a finished source cell's `n` pairs and reports progress.
+    fn finished(&self, n: usize) {
+        self.found.fetch_add(n, Ordering::Relaxed);
+        if let Some(p) = self.opts.progress {
+            let d = self.done.fetch_add(1, Ordering::Relaxed) + 1;
+            p(self.order, d, self.cells);
+        }
+    }
+}
+
+/// Every full-dimensional `Y_j ∩ Pre_i(Y_k)` with its set, grouped by `j`, sorted by `k` (per
+/// value of the discrete input), for an order the next one is built from. A [`Stop`] when
+/// there are more than `opts.max_transitions` of them or their memory estimate passes
+/// `opts.max_memory` (remainder edges come on top; the bound is on the cell-to-cell
+/// transitions).
 pub(super) fn compute_pairs<B: Backend>(
     b: &B,
     cells: &[Item<B::C>],
-    emitted: Option<&SharedPolytopes>,
     order: usize,
     opts: &BuildOptions,
 ) -> GResult<Result<PairsBySource<B::C>, Stop>> {
-    let n_modes = cells
-        .iter()
-        .flat_map(|c| c.choices())
-        .map(|(_, m)| m + 1)
-        .max()
-        .unwrap_or(0);
-    let index = Index::new(cells);
-    let eps = IndexEps::of(cells);
-    let strict: Vec<Vec<bool>> = (0..n_modes).map(|m| b.image_dependent_axes(m)).collect();
-    // Candidate targets of a source cell: the cells its image box meets. They are not
-    // stored: on systems whose cells overlap a lot the lists run to billions of entries.
-    let cands = |it: &Item<B::C>, mode: usize| {
-        let (qlo, qhi) = b.image_box(mode, &it.c);
-        index.query(cells, &qlo, &qhi, &strict[mode], &eps)
-    };
-    // The pre-sets, once per (mode, target), computed on first use: only pairs that some
-    // candidate needs cost a pre-image, and a transition bound that trips early stops
-    // before the rest are computed. `pre` is a pure function, so which thread computes a
-    // pre-set does not change the result.
-    let pres: Vec<OnceLock<GResult<Option<B::Pre>>>> = (0..n_modes * cells.len())
-        .map(|_| OnceLock::new())
-        .collect();
-    let pre_of = |m: usize, k: usize| {
-        pres[m * cells.len() + k]
-            .get_or_init(|| b.pre(m, &cells[k].c))
-            .as_ref()
-            .map_err(Clone::clone)
-    };
-    let done = AtomicUsize::new(0);
-    let found = AtomicUsize::new(0);
-    let total = cells.len();
+    let finder = Finder::new(b, cells);
+    let tally = Tally::new(opts, order, cells.len());
     let pairs: PairsBySource<B::C> = cells
         .par_iter()
         .map(|it| {
             let mut out = Vec::new();
-            let so_far = found.load(Ordering::Relaxed);
-            if so_far > opts.max_transitions || over_budget(opts, total, so_far) {
+            if tally.stop().is_some() {
                 return Ok(out);
             }
-            for (choice, mode) in it.choices() {
-                for k in cands(it, mode) {
-                    let Some(pre) = pre_of(mode, k)? else {
-                        continue;
-                    };
-                    if let Some(set) = b.meet(&it.c, pre)? {
-                        out.push(Pair {
-                            choice: stored_choice(choice),
-                            mode: narrow(mode),
-                            to: narrow(k),
-                            set: emitted.is_none().then(|| Box::new(set)),
-                            inputs: None,
-                        });
-                    }
-                }
-            }
+            finder.each_pair(it, |choice, _, set| out.push(Pair { choice, set }))?;
             // Grown by doubling, the list held up to twice its length until the end of the order.
             out.shrink_to_fit();
-            found.fetch_add(out.len(), Ordering::Relaxed);
-            if let Some(p) = opts.progress {
-                let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-                p(order, d, total);
-            }
+            tally.finished(out.len());
             Ok(out)
         })
         .collect::<GResult<_>>()?;
-    // Remainder edges come on top; the bound is on the cell-to-cell transitions.
-    let found = found.into_inner();
-    if found > opts.max_transitions {
-        return Ok(Err(Stop::Transitions));
-    }
-    if over_budget(opts, total, found) {
-        return Ok(Err(Stop::Memory(found)));
-    }
-    // The input sets once the bounds hold (an order that trips them costs none).
-    let mut pairs = pairs;
-    if let Some(pool) = emitted {
-        pairs
-            .par_iter_mut()
-            .enumerate()
-            .try_for_each(|(j, out)| -> GResult<()> {
-                let it = &cells[j];
-                for p in out.iter_mut() {
-                    let to = &cells[p.to()].c;
-                    p.inputs = Some(pool.share(b.input_set(p.mode as usize, &it.c, to)?));
+    Ok(match tally.stop() {
+        Some(stop) => Err(stop),
+        None => Ok(pairs),
+    })
+}
+
+/// Source cells whose pairs are found together in [`compute_transitions`]: enough to keep
+/// both threads busy, few enough that their pair lists are small beside the transitions.
+const SOURCE_BLOCK: usize = 512;
+
+/// The transitions of the emitted order, sorted by `(from, choice, to)`: per source cell and
+/// value of the discrete input, its pairs (in target order) and then its edge to the
+/// remainder, when `rem` gives the remainder's id and each cell's edges to it. A [`Stop`] as
+/// for [`compute_pairs`].
+///
+/// One vector, filled block of source cells after block: the pairs are not held beside it.
+/// (Kept as pairs until every transition was written, they were half of a large build's peak
+/// memory.) The input sets are computed once the bounds hold, so an order that trips them
+/// costs none, each distinct one stored once in `pool`; until then a transition points to a
+/// placeholder.
+pub(super) fn compute_transitions<B: Backend>(
+    b: &B,
+    cells: &[Item<B::C>],
+    rem: Option<(usize, &[RemEdges])>,
+    pool: &SharedPolytopes,
+    order: usize,
+    opts: &BuildOptions,
+) -> GResult<Result<Vec<Transition>, Stop>> {
+    let finder = Finder::new(b, cells);
+    let tally = Tally::new(opts, order, cells.len());
+    let placeholder = Arc::new(Polytope::empty(0));
+    let mut transitions: Vec<Transition> = Vec::new();
+    for (block, sources) in cells.chunks(SOURCE_BLOCK).enumerate() {
+        let found: Vec<Vec<(Option<u32>, u32)>> = sources
+            .par_iter()
+            .map(|it| {
+                let mut out = Vec::new();
+                if tally.stop().is_some() {
+                    return Ok(out);
                 }
-                Ok(())
-            })?;
+                finder.each_pair(it, |choice, k, _| out.push((choice, narrow(k))))?;
+                tally.finished(out.len());
+                Ok(out)
+            })
+            .collect::<GResult<_>>()?;
+        if let Some(stop) = tally.stop() {
+            return Ok(Err(stop));
+        }
+        for (i, (it, out)) in sources.iter().zip(found).enumerate() {
+            let from = block * SOURCE_BLOCK + i;
+            let mut out = out.into_iter().peekable();
+            for (choice, _) in it.choices() {
+                let stored = stored_choice(choice);
+                while let Some((_, to)) = out.next_if(|(c, _)| *c == stored) {
+                    transitions.push(Transition {
+                        from,
+                        to: to as usize,
+                        inputs: Arc::clone(&placeholder),
+                        choice: stored,
+                    });
+                }
+                let Some((r, edges)) = rem else {
+                    continue;
+                };
+                if let Some((_, Some(l))) = edges[from].iter().find(|(c, _)| *c == choice) {
+                    transitions.push(Transition {
+                        from,
+                        to: r,
+                        inputs: pool.share(l.clone()),
+                        choice: stored,
+                    });
+                }
+            }
+        }
     }
-    Ok(Ok(pairs))
+    // Grown by doubling (the kernel moves a large vector's pages, it does not copy them).
+    transitions.shrink_to_fit();
+    let rem_id = rem.map(|(r, _)| r);
+    transitions
+        .par_iter_mut()
+        .filter(|t| Some(t.to) != rem_id)
+        .try_for_each(|t| -> GResult<()> {
+            let it = &cells[t.from];
+            let mode = t.value().map_or(it.mode, |v| it.alts[v]);
+            t.inputs = pool.share(b.input_set(mode, &it.c, &cells[t.to].c)?);
+            Ok(())
+        })?;
+    Ok(Ok(transitions))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// What a large build holds per transition while it writes the emitted order: a pair
-    /// and a transition (the docs of both say why each is this size).
+    /// What a large build holds per transition of the emitted order (its docs say why).
     #[test]
-    fn a_pair_and_a_transition_take_32_bytes_each() {
-        assert_eq!(std::mem::size_of::<Pair<Polytope>>(), 32);
+    fn a_transition_takes_32_bytes() {
         assert_eq!(std::mem::size_of::<Transition>(), 32);
     }
 }
