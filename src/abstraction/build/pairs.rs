@@ -342,6 +342,8 @@ pub(super) fn compute_transitions<B: Backend>(
     }
     // Grown by doubling (the kernel moves a large vector's pages, it does not copy them).
     transitions.shrink_to_fit();
+    // The pre-sets are not needed for the input sets: freed, their memory holds them.
+    drop(finder);
     let rem_id = rem.map(|(r, _)| r);
     transitions
         .par_iter_mut()
