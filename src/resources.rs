@@ -11,10 +11,10 @@
 /// Estimated bytes per transition while A_M is built and solved: the transition (32 bytes),
 /// its input set (shared with every transition, class and controller entry that has the same
 /// one, `polytope::SharedPolytopes`) and below the last order its pair with its Bisim set.
-/// Measured peak RSS per transition of the build (`cargo bench --bench memory`): 160 bytes
+/// Measured peak RSS per transition of the build (`cargo bench --bench memory`): 157 bytes
 /// on the 2-D polygon kernel (`examples/pola2013.pwa` at order 6: 1,262,546 transitions,
-/// 202 MB), 102 on a 3-D engine build whose input sets repeat (uniform order 2 of
-/// `benches/data/nd/mpt_pwa3d_w.pwa`: 558,826 transitions, 57 MB), and 483 at order 2 of a
+/// 198 MB), 93 on a 3-D engine build whose input sets repeat (uniform order 2 of
+/// `benches/data/nd/mpt_pwa3d_w.pwa`: 558,826 transitions, 52 MB), and 428 at order 2 of a
 /// random 4-D two-input system where nearly every input set is distinct
 /// (`tests/nd/r21_missing_pairs.pwa`); the estimate takes the worst and rounds up.
 pub const BYTES_PER_TRANSITION: usize = 512;
