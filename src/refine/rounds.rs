@@ -56,9 +56,8 @@ pub(super) struct Rounds<'r, B: Backend> {
     /// The grid choices of the game tasks.
     grids: BTreeSet<Option<usize>>,
     any_paper: bool,
-    x_volume: f64,
-    /// The cover is a partition: a coverage is a sum of volumes.
-    partition: bool,
+    /// How a coverage is measured on this cover.
+    measure: Measure,
     /// Per grid choice, the cells whose input grid is finer than the task's (slot → level:
     /// `K · 2^level` per axis).
     levels: HashMap<Option<usize>, HashMap<usize, u32>>,
@@ -119,6 +118,13 @@ impl<'r, B: Backend> Rounds<'r, B> {
             .collect();
         let x_volume = b.x_volume().map_err(|e| geo(sys, e))?;
         let partition = is_partition(sys, &ad, opts.operator, x_volume)?;
+        // Beyond the exact dimensions an overlapping cover's union is sampled, every round:
+        // the points are drawn once.
+        let sampler = if !partition && sys.x.dim() > synthesis::MAX_EXACT_COVERAGE_DIM {
+            Some(synthesis::CoverageSampler::new(sys)?)
+        } else {
+            None
+        };
         Ok(Rounds {
             sys,
             tasks,
@@ -128,8 +134,11 @@ impl<'r, B: Backend> Rounds<'r, B> {
             games,
             grids,
             any_paper: tasks.iter().any(|t| t.semantics == Semantics::Paper),
-            x_volume,
-            partition,
+            measure: Measure {
+                x_volume,
+                partition,
+                sampler,
+            },
             levels: HashMap::new(),
             best: vec![(f64::NEG_INFINITY, f64::NEG_INFINITY); tasks.len()],
             stale: 0,
@@ -311,7 +320,7 @@ impl<'r, B: Backend> Rounds<'r, B> {
         for (g, c) in self.games.iter().zip(paper) {
             progress.push(match (g, c) {
                 (Some((g, _)), _) => (
-                    game_coverage(self.sys, ad, g, self.partition, self.x_volume)?,
+                    game_coverage(self.sys, ad, g, &self.measure)?,
                     game_depth(ad, g) / cover_volume,
                 ),
                 (None, Some(c)) => (c.coverage, paper_depth(ad, c, full) / cover_volume),
@@ -631,23 +640,35 @@ fn is_partition<B: Backend>(
     Ok((sum - union).abs() <= PARTITION_TOL * sum.max(1.0))
 }
 
+/// How the rounds measure a coverage.
+struct Measure {
+    x_volume: f64,
+    /// The cover is a partition: a coverage is a sum of volumes.
+    partition: bool,
+    /// The points of a sampled union, drawn once (an overlapping cover beyond
+    /// [`synthesis::MAX_EXACT_COVERAGE_DIM`]).
+    sampler: Option<synthesis::CoverageSampler>,
+}
+
 /// The coverage of a game task from its slot game: the winning initial cells' share of X
 /// (a sum of volumes on a partition, the exact or sampled union otherwise).
 fn game_coverage<B: Backend>(
     sys: &System,
     ad: &Adaptive<B>,
     g: &SlotGame,
-    partition: bool,
-    x_volume: f64,
+    measure: &Measure,
 ) -> Result<f64, RefineError> {
     let won = ad.live_slots().filter(|&s| g.wins(s, g.initial(s)));
-    if partition {
+    if measure.partition {
         // `0.0 +`: an empty sum of floats is -0.0, which would print as "-0.00 %".
         let v: f64 = 0.0 + won.map(|s| ad.volume(s)).sum::<f64>();
-        return Ok((v / x_volume.max(f64::MIN_POSITIVE)).clamp(0.0, 1.0));
+        return Ok((v / measure.x_volume.max(f64::MIN_POSITIVE)).clamp(0.0, 1.0));
     }
     let polys: Vec<Polytope> = won.map(|s| ad.poly(s).clone()).collect();
-    Ok(synthesis::coverage(sys, &polys)?.0)
+    Ok(match &measure.sampler {
+        Some(sampler) => sampler.share(&polys)?.0,
+        None => synthesis::coverage(sys, &polys)?.0,
+    })
 }
 
 /// The volume of a game task's winning product states of positive rank.

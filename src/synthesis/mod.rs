@@ -23,6 +23,8 @@ pub mod game;
 mod grid;
 pub mod omega_game;
 pub mod paper;
+mod sampled;
+pub use sampled::CoverageSampler;
 mod uclip;
 pub mod validate;
 
@@ -345,7 +347,7 @@ pub const COVERAGE_SEED: u64 = 0x9E37_79B9_7F4A_7C15;
 pub fn coverage(system: &System, polys: &[Polytope]) -> Result<(f64, CoverageMethod)> {
     let n = system.x.dim();
     if n > MAX_EXACT_COVERAGE_DIM {
-        return sampled_coverage(system, polys);
+        return CoverageSampler::new(system)?.share(polys);
     }
     if polys.is_empty() {
         return Ok((0.0, CoverageMethod::Exact));
@@ -392,60 +394,6 @@ fn system_scale(system: &System) -> Result<f64> {
         VPoly::from_bounded_rows(&system.x, 1.0)?.ok_or(crate::polytope::PolytopeError::Empty)?;
     let (lo, hi) = x.bbox();
     Ok(crate::polytope::system_scale(&lo, &hi))
-}
-
-/// [`COVERAGE_SAMPLES`] uniform points of X (rejection from X's box, xorshift with
-/// [`COVERAGE_SEED`]); the share that lies in some cell.
-fn sampled_coverage(system: &System, polys: &[Polytope]) -> Result<(f64, CoverageMethod)> {
-    let scale = system_scale(system)?;
-    let x =
-        VPoly::from_bounded_rows(&system.x, scale)?.ok_or(crate::polytope::PolytopeError::Empty)?;
-    let mut cells: Vec<(VPoly, Vec<f64>, Vec<f64>)> = Vec::with_capacity(polys.len());
-    for p in polys {
-        if let Some(v) = VPoly::from_bounded_rows(p, scale)? {
-            let (lo, hi) = v.bbox();
-            cells.push((v, lo, hi));
-        }
-    }
-    let (lo, hi) = x.bbox();
-    let mut state = COVERAGE_SEED;
-    let mut next = move || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let (mut drawn, mut hits) = (0usize, 0usize);
-    let mut p = vec![0.0; lo.len()];
-    // X fills a positive share of its box; the bound on tries only guards against a bug.
-    let mut tries = 0usize;
-    while drawn < COVERAGE_SAMPLES && tries < 1000 * COVERAGE_SAMPLES {
-        tries += 1;
-        for k in 0..p.len() {
-            p[k] = lo[k] + (hi[k] - lo[k]) * next();
-        }
-        if !x.contains_point(&p) {
-            continue;
-        }
-        drawn += 1;
-        let inside = cells.iter().any(|(c, l, h)| {
-            (0..p.len()).all(|k| l[k] <= p[k] && p[k] <= h[k]) && c.contains_point(&p)
-        });
-        hits += usize::from(inside);
-    }
-    let share = if drawn == 0 {
-        0.0
-    } else {
-        hits as f64 / drawn as f64
-    };
-    let half_width = 1.96 * (share * (1.0 - share) / drawn.max(1) as f64).sqrt();
-    Ok((
-        share,
-        CoverageMethod::Sampled {
-            samples: drawn,
-            half_width,
-        },
-    ))
 }
 
 /// An ordered list of polytopes without exact duplicates (same rows, bit for bit), with

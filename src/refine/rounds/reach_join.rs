@@ -123,7 +123,7 @@ impl<B: Backend> JoinGame<B::C> for Rounds<'_, B> {
         self.games
             .iter()
             .flatten()
-            .map(|(g, _)| game_coverage(self.sys, &self.ad, g, self.partition, self.x_volume))
+            .map(|(g, _)| game_coverage(self.sys, &self.ad, g, &self.measure))
             .collect()
     }
 
