@@ -50,6 +50,11 @@ pub(crate) struct SmallLp {
     x: Vec<f64>,
     active: Vec<usize>,
     scale: f64,
+    /// The multipliers of the active rows at the current step, and the normal equations they
+    /// are solved from: kept between steps, where two allocations a step were a visible
+    /// share of a 4-D refinement's time.
+    lam: Vec<f64>,
+    gram: Vec<f64>,
 }
 
 /// How one walk ended.
@@ -93,6 +98,8 @@ impl SmallLp {
             x,
             active: Vec::new(),
             scale,
+            lam: Vec::new(),
+            gram: Vec::new(),
         };
         let mut g = vec![0.0; d + 1];
         g[d] = 1.0;
@@ -109,6 +116,8 @@ impl SmallLp {
             x: first.x,
             active: Vec::new(),
             scale,
+            lam: first.lam,
+            gram: first.gram,
         };
         lp.check_feasible()?;
         Ok(Some(lp))
@@ -214,12 +223,12 @@ impl SmallLp {
         let zero = SIMPLEX_ZERO_TOL * gn;
         let mut p = vec![0.0; d];
         for _ in 0..SIMPLEX_STEPS_PER_ROW * (m + d) {
-            let lam = self.multipliers(g)?;
+            self.multipliers(g)?;
             // p = −(g − Σ λ_j r_j): the part of −g orthogonal to the active rows.
             for (k, pk) in p.iter_mut().enumerate() {
                 *pk = -g[k];
             }
-            for (&i, l) in self.active.iter().zip(&lam) {
+            for (&i, l) in self.active.iter().zip(&self.lam) {
                 for (pk, rk) in p.iter_mut().zip(self.rows.row(i)) {
                     *pk += l * rk;
                 }
@@ -254,7 +263,7 @@ impl SmallLp {
             let leave = self
                 .active
                 .iter()
-                .zip(&lam)
+                .zip(&self.lam)
                 .filter(|(_, l)| **l > zero)
                 .map(|(i, _)| *i)
                 .min();
@@ -268,23 +277,25 @@ impl SmallLp {
 
     /// The least-squares multipliers `λ` of `g ≈ Σ λ_j r_j` over the active rows, by the
     /// normal equations (the active rows are independent: each entered with a component
-    /// off the others' span).
-    fn multipliers(&self, g: &[f64]) -> Result<Vec<f64>> {
+    /// off the others' span), into `self.lam`.
+    fn multipliers(&mut self, g: &[f64]) -> Result<()> {
         let k = self.active.len();
+        self.lam.clear();
         if k == 0 {
-            return Ok(Vec::new());
+            return Ok(());
         }
-        let mut mat = vec![0.0; k * k];
-        let mut rhs = vec![0.0; k];
+        self.lam.resize(k, 0.0);
+        self.gram.clear();
+        self.gram.resize(k * k, 0.0);
         for (a, &i) in self.active.iter().enumerate() {
             let ri = self.rows.row(i);
-            rhs[a] = dot(ri, g);
+            self.lam[a] = dot(ri, g);
             for (b, &j) in self.active.iter().enumerate() {
-                mat[a * k + b] = dot(ri, self.rows.row(j));
+                self.gram[a * k + b] = dot(ri, self.rows.row(j));
             }
         }
-        solve(k, &mut mat, &mut rhs).ok_or_else(|| gave_up(self.rows.n))?;
-        Ok(rhs)
+        solve(k, &mut self.gram, &mut self.lam).ok_or_else(|| gave_up(self.rows.n))?;
+        Ok(())
     }
 }
 
