@@ -16,6 +16,17 @@ use crate::polytope::{Polytope, PolytopeError, VPoly};
 /// its box, many enough that the buckets of a big cell stay few.
 const POINTS_PER_BUCKET: usize = 8;
 
+/// Uniform numbers in [0, 1) from `seed` (xorshift): the same sequence on every machine.
+fn uniform(seed: u64) -> impl FnMut() -> f64 {
+    let mut state = seed;
+    move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
 /// The points drawn from X, filed by bucket.
 struct Points {
     /// Dimension.
@@ -37,13 +48,7 @@ impl Points {
     fn draw(x: &VPoly) -> Points {
         let (lo, hi) = x.bbox();
         let n = lo.len();
-        let mut state = COVERAGE_SEED;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = uniform(COVERAGE_SEED);
         let mut drawn: Vec<f64> = Vec::with_capacity(COVERAGE_SAMPLES * n);
         let mut p = vec![0.0; n];
         // X fills a positive share of its box; the bound on tries only guards against a bug.
@@ -219,13 +224,7 @@ mod tests {
         let pts = Points::draw(&xv);
         assert_eq!(pts.len(), COVERAGE_SAMPLES);
         let (lo, hi) = xv.bbox();
-        let mut state = 0x1234_5678_9ABC_DEF1u64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = uniform(0x1234_5678_9ABC_DEF1u64);
         for _ in 0..200 {
             let mut l = vec![0.0; 4];
             let mut h = vec![0.0; 4];
@@ -257,13 +256,7 @@ mod tests {
             pts: Points::draw(&xv),
             scale: 1.0,
         };
-        let mut state = 0x0BAD_5EED_1234_5678u64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = uniform(0x0BAD_5EED_1234_5678u64);
         let polys: Vec<Polytope> = (0..40)
             .map(|_| {
                 let lo: Vec<f64> = (0..4).map(|_| -1.2 + 2.0 * next()).collect();
