@@ -83,11 +83,7 @@ impl Points {
             start: Vec::new(),
         };
         let n_buckets = per_axis.pow(n as u32);
-        let bucket_of = |q: &[f64]| {
-            (0..n)
-                .rev()
-                .fold(0, |acc, k| acc * per_axis + pts.slot(k, q[k]))
-        };
+        let bucket_of = |q: &[f64]| pts.bucket(|k| pts.slot(k, q[k]));
         let mut count = vec![0usize; n_buckets + 1];
         for q in drawn.chunks(n.max(1)) {
             count[bucket_of(q) + 1] += 1;
@@ -119,6 +115,14 @@ impl Points {
         }
     }
 
+    /// The index of the bucket whose slot along axis `k` is `slot(k)`, the first axis
+    /// fastest.
+    fn bucket(&self, slot: impl Fn(usize) -> usize) -> usize {
+        (0..self.n)
+            .rev()
+            .fold(0, |acc, k| acc * self.per_axis + slot(k))
+    }
+
     /// Points drawn.
     fn len(&self) -> usize {
         self.coords.len() / self.n.max(1)
@@ -136,7 +140,7 @@ impl Points {
         // An odometer over the buckets of the box, the first axis fastest.
         let mut at = from.clone();
         loop {
-            let b = (0..n).rev().fold(0, |acc, k| acc * self.per_axis + at[k]);
+            let b = self.bucket(|k| at[k]);
             for i in self.start[b]..self.start[b + 1] {
                 f(i, &self.coords[i * n..(i + 1) * n]);
             }

@@ -67,13 +67,16 @@ impl<C> Item<C> {
         if self.alts.is_empty() {
             vec![(None, self.mode)]
         } else {
-            self.alts
-                .iter()
-                .copied()
-                .enumerate()
-                .map(|(v, m)| (Some(v), m))
+            (0..self.alts.len())
+                .map(|v| (Some(v), self.mode_of(Some(v))))
                 .collect()
         }
+    }
+
+    /// The mode that applies in the cell under the discrete input's value `value` (`None`
+    /// without a discrete input).
+    pub(super) fn mode_of(&self, value: Option<usize>) -> usize {
+        value.map_or(self.mode, |v| self.alts[v])
     }
 }
 
@@ -231,11 +234,16 @@ impl<'a, B: Backend> Construction<'a, B> {
         } else {
             None
         };
-        let rem = rem_edges.as_deref().map(|e| (self.cur.len(), e));
+        let rem = self.rem_id().zip(rem_edges.as_deref());
         let pool = SharedPolytopes::new();
         compute_transitions(b, &self.cur, rem, &pool, self.order, self.opts)
             .map_err(&w)?
             .map_err(|stop| self.stopped(stop))
+    }
+
+    /// The remainder's state id, after the cells', when there is a remainder.
+    fn rem_id(&self) -> Option<usize> {
+        self.rem.exists.then_some(self.cur.len())
     }
 
     /// The error of the current order's pairs stopping at a bound.
@@ -336,6 +344,7 @@ impl<'a, B: Backend> Construction<'a, B> {
     /// [`Construction::finish`] before the report.
     fn assemble(self, transitions: Vec<Transition>) -> GResult<Abstraction> {
         let b = self.b;
+        let rem_id = self.rem_id();
         let cur = self.cur;
         // Per cell, the exits of every mode that can apply (one without a discrete input).
         let exits: Vec<Vec<Vec<Polytope>>> = cur
@@ -347,11 +356,6 @@ impl<'a, B: Backend> Construction<'a, B> {
                     .collect::<GResult<_>>()
             })
             .collect::<GResult<_>>()?;
-        let rem_id = if self.rem.exists {
-            Some(cur.len())
-        } else {
-            None
-        };
         let mut cells = Vec::with_capacity(cur.len());
         for (id, (it, mut ex)) in cur.into_iter().zip(exits).enumerate() {
             let choices = if it.alts.is_empty() {

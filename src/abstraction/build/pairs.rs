@@ -350,7 +350,7 @@ pub(super) fn compute_transitions<B: Backend>(
         .filter(|t| Some(t.to) != rem_id)
         .try_for_each(|t| -> GResult<()> {
             let it = &cells[t.from];
-            let mode = t.value().map_or(it.mode, |v| it.alts[v]);
+            let mode = it.mode_of(t.value());
             t.inputs = pool.share(b.input_set(mode, &it.c, &cells[t.to].c)?);
             Ok(())
         })?;
