@@ -26,6 +26,9 @@ use sampling_support::check_relation;
 const RUNS: usize = 1000;
 /// Sampled `(x, u)` pairs per refined abstraction (three of them: over 10^5 in all).
 const SAMPLES: usize = 40_000;
+/// Seconds a test thread can lose to the scheduler outside the clocks it measures (a few
+/// time slices of a loaded machine).
+const SCHEDULER_SLACK_S: f64 = 0.05;
 
 fn program(path: &str) -> Program {
     let src = std::fs::read_to_string(path).expect("the example exists");
@@ -103,8 +106,11 @@ pub(crate) fn assert_phases(r: &Refined, wall: f64, game_task: bool, what: &str)
         clocked <= wall && clocked + p.game <= wall + 1e-3,
         "{what}: {p:?} over the {wall} s of the run"
     );
+    // The lower bound allows for the scheduler: on a loaded 2-core machine a run of a few
+    // milliseconds was once preempted outside the run's own clock for longer than the run
+    // (0.5 ms clocked of 4.6 ms), so the ratio only binds runs well above a time slice.
     assert!(
-        clocked + p.game >= 0.5 * wall,
+        clocked + p.game + SCHEDULER_SLACK_S >= 0.5 * wall,
         "{what}: {p:?} account for less than half of the {wall} s of the run"
     );
 }
