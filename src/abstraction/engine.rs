@@ -8,8 +8,9 @@
 //! where the Minkowski sum is the projection of the invertible linear image
 //! `(y, u) ↦ (y - B_i u, u)` of `Y × U` (projection by Fourier–Motzkin with vertex-filtered
 //! rows, see `polytope/vrep/`). Input sets `V = {u ∈ U : ∃x ∈ X^j, A x + B u + f ∈ X^k}` are the
-//! projection onto `u` of `(U × X^j) ∩ {A x + B u + f ∈ X^k}`: with at most 2 inputs from 3-D
-//! on, by support LPs walked from one optimum to the next ([`WALK_INPUT_SET_DIMS`]); else, or
+//! projection onto `u` of `(U × X^j) ∩ {A x + B u + f ∈ X^k}`. Between two box cells from 3-D
+//! on (and a box W), they are U cut by the slabs of a zonotope, with no projection
+//! (`zonotope.rs`); otherwise with at most 2 inputs from 3-D on, by support LPs walked from one optimum to the next ([`WALK_INPUT_SET_DIMS`]); else, or
 //! when the walk cannot settle the set, from the lifted set's vertices up to
 //! [`MAX_LIFTED_INPUT_SET_DIM`], by clarabel's support LPs beyond (for at most 2 inputs).
 //!
@@ -24,6 +25,7 @@
 use super::axis::AxisForm;
 use super::backend::{exits_by_rows, Backend, GResult, KEY_GRID};
 use super::input::InputSet;
+use super::zonotope::ZonotopeForm;
 use crate::model::System;
 use crate::polytope::split::Halving;
 use crate::polytope::HalfSpace;
@@ -116,6 +118,9 @@ struct EngineMode {
     /// The mode's axis form, for pre-sets and input sets of box cells by interval arithmetic
     /// (`axis.rs`); only in 3-D and up, where the lifted clips it replaces are costly.
     axis: Option<AxisForm>,
+    /// The mode's slabs, for input sets between box cells without a projection
+    /// (`zonotope.rs`); only in 3-D and up (2-D takes its Minkowski sum of polygons).
+    zono: Option<ZonotopeForm>,
 }
 
 /// The general backend (any dimension).
@@ -208,6 +213,7 @@ impl Engine {
                 axis: (n >= AXIS_MIN_DIM)
                     .then(|| AxisForm::new(sys, i, scale))
                     .flatten(),
+                zono: ZonotopeForm::new(sys, i),
             });
         }
         let dilated_slots = if modes.iter().any(|md| md.e.is_some()) {
@@ -404,6 +410,15 @@ impl Backend for Engine {
         if let (Some(ax), true) = (&md.axis, from.is_box && to.is_box) {
             if let Some(v) = ax.input_set((&from.lo, &from.hi), (&to.lo, &to.hi)) {
                 return Ok(v);
+            }
+        }
+        if let (Some(z), true) = (&md.zono, from.is_box && to.is_box) {
+            // When the cut is not full-dimensional, the paths below decide.
+            let (p, full) = self
+                .input
+                .cut(&z.rows((&from.lo, &from.hi), (&to.lo, &to.hi)))?;
+            if full {
+                return Ok(p);
             }
         }
         let (n, m) = (from.v.dim(), u.dim());

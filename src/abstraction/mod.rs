@@ -147,6 +147,7 @@ mod input;
 pub mod names;
 mod planar;
 pub mod scaled;
+mod zonotope;
 
 pub use backend::{Backend, KEY_GRID};
 pub use build::REMAINDER_VOLUME_TOL;

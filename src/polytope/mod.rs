@@ -53,6 +53,7 @@ pub use vrep::{
 };
 
 use project::Order;
+pub(crate) use rows::for_each_subset;
 use rows::Rows;
 
 use nalgebra::{DMatrix, DVector};
