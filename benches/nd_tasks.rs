@@ -31,8 +31,10 @@ use std::time::Instant;
 mod support;
 
 /// One task: its file, spec, the regions the grid avoids and reaches, the grids to try
-/// (cells per axis), the input points per axis, and the exact limit (fraction of X) when the
-/// file derives it.
+/// (cells per axis), the input points per axis, the exact limit (fraction of X) when the
+/// file derives it, and coverages published for it elsewhere (a label without spaces, `_`
+/// for one, and the fraction of X), which the refinement's rounds are measured against as
+/// against the grids'.
 struct Case {
     name: &'static str,
     file: &'static str,
@@ -42,6 +44,7 @@ struct Case {
     grids: &'static [&'static [usize]],
     inputs: usize,
     limit: Option<f64>,
+    published: &'static [(&'static str, f64)],
 }
 
 const CASES: &[Case] = &[
@@ -63,6 +66,7 @@ const CASES: &[Case] = &[
         ],
         inputs: 5,
         limit: Some(0.8125),
+        published: &[],
     },
     Case {
         name: "mpt_pwa3d_w",
@@ -73,6 +77,8 @@ const CASES: &[Case] = &[
         grids: &[&[20, 12, 20], &[40, 24, 40]],
         inputs: 11,
         limit: None,
+        // Issue 21: SCOTS v0.2 on this system, 38,400 cells in 0.30 s.
+        published: &[("SCOTS_v0.2_(issue_21)", 0.0227)],
     },
     Case {
         name: "carts4d",
@@ -83,6 +89,7 @@ const CASES: &[Case] = &[
         grids: &[&[10, 10, 10, 10], &[15, 15, 15, 15]],
         inputs: 5,
         limit: None,
+        published: &[],
     },
     Case {
         name: "door2d",
@@ -93,6 +100,7 @@ const CASES: &[Case] = &[
         grids: &[&[80, 80], &[160, 160], &[320, 320]],
         inputs: 9,
         limit: Some(0.759375),
+        published: &[],
     },
     Case {
         name: "wall2d",
@@ -103,6 +111,7 @@ const CASES: &[Case] = &[
         grids: &[&[24, 24], &[48, 48], &[96, 96]],
         inputs: 9,
         limit: Some(32.0 / 36.0),
+        published: &[],
     },
 ];
 
@@ -189,17 +198,29 @@ fn run_refine(c: &Case, seconds: f64, grids: &[(String, f64)]) {
         });
         match hit {
             Some((round, states, secs, cov)) => println!(
-                "{:<12}   reaches grid {label}'s {:.2} % in round {round}: {:.2} % with {states} states after {secs:.2} s of rounds",
+                "{:<12}   reaches {}'s {:.2} % in round {round}: {:.2} % with {states} states after {secs:.2} s of rounds",
                 c.name,
+                reference(label),
                 100.0 * g,
                 100.0 * cov
             ),
             None => println!(
-                "{:<12}   never reaches grid {label}'s {:.2} %",
+                "{:<12}   never reaches {}'s {:.2} %",
                 c.name,
+                reference(label),
                 100.0 * g
             ),
         }
+    }
+}
+
+/// How a coverage the rounds are measured against is named: a grid of this run by its cells
+/// per axis, a published one by its label.
+fn reference(label: &str) -> String {
+    if label.starts_with(|c: char| c.is_ascii_digit()) {
+        format!("grid {label}")
+    } else {
+        label.replace('_', " ")
     }
 }
 
@@ -508,6 +529,9 @@ fn main() {
         }
         let mut refine_args = vec!["refine".to_string()];
         refine_args.extend(grids);
+        for (label, cov) in c.published {
+            refine_args.extend([label.to_string(), cov.to_string()]);
+        }
         print!("{}", child(&me, c.name, &refine_args));
         print!("{rows}");
     }
