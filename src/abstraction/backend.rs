@@ -51,6 +51,11 @@ pub trait Backend: Sync + Halving<Cell = Self::C> {
     fn pre(&self, mode: usize, c: &Self::C) -> GResult<Option<Self::Pre>>;
     /// `c ∩ pre`, `None` if not full-dimensional.
     fn meet(&self, c: &Self::C, pre: &Self::Pre) -> GResult<Option<Self::C>>;
+    /// Is `c ∩ pre` full-dimensional? [`Backend::meet`]'s answer, for callers that need no
+    /// piece (a backend may decide it without computing one).
+    fn meets(&self, c: &Self::C, pre: &Self::Pre) -> GResult<bool> {
+        Ok(self.meet(c, pre)?.is_some())
+    }
     /// The input set `V = {u ∈ U : ∃x ∈ from, A x + B u + f ∈ to}`.
     fn input_set(&self, mode: usize, from: &Self::C, to: &Self::C) -> GResult<Polytope>;
     /// `{u ∈ U : ∃x ∈ c, A x + B u + f ∉ X}` as full-dimensional polytopes (one per row of X).

@@ -60,6 +60,15 @@ const WALK_INPUT_SET_DIMS: std::ops::RangeFrom<usize> = 3..;
 /// The most coordinates (inputs and states) of a lifted set that the walk takes.
 const MAX_WALK_INPUT_SET_DIM: usize = 8;
 
+/// How many times `FULLDIM_TOL` (× scale) a point must lie inside a box cell and a pre-set
+/// for [`Engine::deep_point`] to decide their meet without a clip: well above the clip's own
+/// test, so the two agree whatever the rounding.
+const MEET_CERTIFICATE_DEPTH: f64 = 10.0;
+
+/// Most steps of [`Engine::deep_point`] towards a point deep in a box cell and a pre-set
+/// (on carts4d each of the first four certified a share of the pairs, the fourth 3 %).
+const MEET_CERTIFICATE_STEPS: usize = 4;
+
 /// The least state dimension at which modes of the axis form take the interval path
 /// (`axis.rs`); below, the planar backend or the cheap 1-D lifted path serve.
 const AXIS_MIN_DIM: usize = 3;
@@ -269,6 +278,54 @@ impl Engine {
         Ok(Some(rows))
     }
 
+    /// Does a ball of [`MEET_CERTIFICATE_DEPTH`] × `FULLDIM_TOL` × scale lie inside the box
+    /// cell `c` and every row of `pre`? Then `c ∩ pre` is full-dimensional with that margin,
+    /// which is the clip's answer (its own test is at `FULLDIM_TOL`), and no clip is needed.
+    /// The ball's centre starts at the box's centre and steps past the most violated row
+    /// (then back into the box) at most [`MEET_CERTIFICATE_STEPS`] times; only the last
+    /// point's check decides, so a miss costs a clip, never a wrong answer. Most candidate
+    /// pairs of a refinement's box cells meet (97 % on carts4d) and the clip was a third of
+    /// its time; the centre alone certified 12 % of the pairs, the steps 74 %.
+    fn deep_point(&self, c: &EngineCell, pre: &[HalfSpace]) -> bool {
+        let need = MEET_CERTIFICATE_DEPTH * FULLDIM_TOL * self.scale;
+        let (lo, hi): (Vec<f64>, Vec<f64>) =
+            c.lo.iter()
+                .zip(&c.hi)
+                .map(|(l, h)| (l + need, h - need))
+                .unzip();
+        if lo.iter().zip(&hi).any(|(l, h)| l >= h) {
+            return false;
+        }
+        let norms: Vec<f64> = pre
+            .iter()
+            .map(|h| h.a.iter().map(|v| v * v).sum::<f64>().sqrt())
+            .collect();
+        let mut x: Vec<f64> = lo.iter().zip(&hi).map(|(l, h)| 0.5 * (l + h)).collect();
+        for step in 0..=MEET_CERTIFICATE_STEPS {
+            // The row whose margin at x falls shortest of `need`, if any.
+            let mut worst: Option<(f64, usize)> = None;
+            for (i, (HalfSpace { a, b }, norm)) in pre.iter().zip(&norms).enumerate() {
+                let ax: f64 = a.iter().zip(&x).map(|(p, q)| p * q).sum();
+                let short = (b - ax) / norm - need;
+                if short <= 0.0 && worst.is_none_or(|(w, _)| short < w) {
+                    worst = Some((short, i));
+                }
+            }
+            let Some((short, i)) = worst else {
+                return true;
+            };
+            if step == MEET_CERTIFICATE_STEPS {
+                break;
+            }
+            // Past the row by `need` more than its margin, then into the shrunk box.
+            let (a, norm) = (&pre[i].a, norms[i]);
+            for k in 0..x.len() {
+                x[k] = (x[k] + (short - need) * a[k] / norm).clamp(lo[k], hi[k]);
+            }
+        }
+        false
+    }
+
     fn cell(&self, v: Option<VPoly>) -> Option<EngineCell> {
         v.map(|v| EngineCell::new(v, self.dilated_slots))
     }
@@ -397,6 +454,13 @@ impl Backend for Engine {
 
     fn meet(&self, c: &EngineCell, pre: &Vec<HalfSpace>) -> GResult<Option<EngineCell>> {
         Ok(self.cell(c.v.clip(pre)?))
+    }
+
+    fn meets(&self, c: &EngineCell, pre: &Vec<HalfSpace>) -> GResult<bool> {
+        if c.is_box && self.deep_point(c, pre) {
+            return Ok(true);
+        }
+        Ok(c.v.clip(pre)?.is_some())
     }
 
     fn input_set(&self, mode: usize, from: &EngineCell, to: &EngineCell) -> GResult<Polytope> {
@@ -594,5 +658,67 @@ impl Halving for Engine {
             self.cell(c.v.clip(&[HalfSpace::new(a, at)])?),
             self.cell(c.v.clip(&[HalfSpace::new(neg, -at)])?),
         ])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The meet's certificate against the clip, on random box cells of a 4-D system and the
+    /// pre-sets of random box targets: whenever it certifies a meet, the clip finds the
+    /// intersection full-dimensional, and it certifies most of the meets the clip finds.
+    #[test]
+    fn the_meet_certificate_agrees_with_the_clip() {
+        let src = "system s { state p1 in [-1, 1], v1 in [-1, 1], p2 in [-1, 1], v2 in [-1, 1]; \
+            input u1 in [-1, 1], u2 in [-1, 1]; mode m on { -1 <= p1 <= 1 } { \
+            x' = [1 0.1 0 0; -0.1 1 0.1 0; 0 0 1 0.1; 0.1 0 -0.1 1] x \
+            + [0 0; 0.1 0; 0 0; 0 0.1] u; } }";
+        let p = crate::lower::compile_str("t.pwa", src).expect("compiles");
+        let e = Engine::new(&p.systems[0]).expect("an engine");
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut unit = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let a = &p.systems[0].modes[0].map.a;
+        let cell = |lo: &[f64], w: f64| {
+            let lo: Vec<f64> = lo.iter().map(|l| l.clamp(-1.0, 1.0 - w)).collect();
+            let hi: Vec<f64> = lo.iter().map(|l| l + w).collect();
+            let v = VPoly::from_bounded_rows(&Polytope::from_box(&lo, &hi).expect("a box"), 1.0)
+                .expect("vertices")
+                .expect("not empty");
+            e.cell(Some(v)).expect("a cell")
+        };
+        let (mut meets, mut certified) = (0, 0);
+        for _ in 0..400 {
+            // A source box and a target box near the image of its centre, so that many meet.
+            let lo: Vec<f64> = (0..4).map(|_| -1.0 + 1.75 * unit()).collect();
+            let c = cell(&lo, 0.25);
+            let mid: Vec<f64> = lo.iter().map(|l| l + 0.125).collect();
+            let near: Vec<f64> = (0..4)
+                .map(|r| (0..4).map(|k| a[(r, k)] * mid[k]).sum::<f64>() - 0.125)
+                .map(|v| v + 1.2 * (unit() - 0.5))
+                .collect();
+            let t = cell(&near, 0.25);
+            let Some(pre) = e.pre(0, &t).expect("a pre-set") else {
+                continue;
+            };
+            let clip = c.v.clip(&pre).expect("a clip").is_some();
+            let deep = e.deep_point(&c, &pre);
+            assert!(!deep || clip, "certified a meet the clip does not find");
+            meets += usize::from(clip);
+            certified += usize::from(deep);
+        }
+        assert!(
+            (30..=370).contains(&meets),
+            "{meets} of 400 pairs meet: the test needs both kinds"
+        );
+        assert!(
+            2 * certified >= meets,
+            "{certified} of {meets} meets certified"
+        );
     }
 }

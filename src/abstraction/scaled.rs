@@ -186,6 +186,9 @@ impl<B: Backend> Backend for Scaled<B> {
     fn meet(&self, c: &B::C, pre: &B::Pre) -> GResult<Option<B::C>> {
         self.inner.meet(c, pre)
     }
+    fn meets(&self, c: &B::C, pre: &B::Pre) -> GResult<bool> {
+        self.inner.meets(c, pre)
+    }
     fn input_set(&self, mode: usize, from: &B::C, to: &B::C) -> GResult<Polytope> {
         self.inner.input_set(mode, from, to)
     }

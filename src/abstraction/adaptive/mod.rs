@@ -252,7 +252,7 @@ impl<'a, B: Backend> Adaptive<'a, B> {
                         let Some(pre) = self.pre_of(mode, t)? else {
                             continue;
                         };
-                        if self.b.meet(&src.c, pre)?.is_some() {
+                        if self.b.meets(&src.c, pre)? {
                             let inputs = self.b.input_set(mode, &src.c, &self.node(t).item.c)?;
                             out.push((t, choice, self.inputs.share(inputs)));
                         }
@@ -432,7 +432,7 @@ impl<'a, B: Backend> Adaptive<'a, B> {
                             continue;
                         }
                         if let Some(pre) = self.b.pre(mode, &self.node(t).item.c)? {
-                            if self.b.meet(&src.c, &pre)?.is_some() {
+                            if self.b.meets(&src.c, &pre)? {
                                 out.push((s, t));
                             }
                         }

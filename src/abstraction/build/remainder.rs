@@ -115,7 +115,7 @@ pub(super) fn remainder_edges<B: Backend>(
         }
         for (pi, p) in targets.iter().enumerate() {
             if let Some(pre) = pre_of(mode, pi) {
-                if b.meet(&it.c, pre)?.is_some() {
+                if b.meets(&it.c, pre)? {
                     any = true;
                     if with_inputs {
                         hit.push(b.input_set(mode, &it.c, p)?);
