@@ -10,7 +10,8 @@
 //! rows, see `polytope/vrep/`). Input sets `V = {u ∈ U : ∃x ∈ X^j, A x + B u + f ∈ X^k}` are the
 //! projection onto `u` of `(U × X^j) ∩ {A x + B u + f ∈ X^k}`. Between two box cells from 3-D
 //! on (and a box W), they are U cut by the slabs of a zonotope, with no projection
-//! (`zonotope.rs`); otherwise with at most 2 inputs from 3-D on, by support LPs walked from one optimum to the next ([`WALK_INPUT_SET_DIMS`]); else, or
+//! (`zonotope.rs`); otherwise with at most 2 inputs from 3-D on, by support LPs walked from
+//! one optimum to the next ([`WALK_INPUT_SET_DIMS`]); else, or
 //! when the walk cannot settle the set, from the lifted set's vertices up to
 //! [`MAX_LIFTED_INPUT_SET_DIM`], by clarabel's support LPs beyond (for at most 2 inputs).
 //!
@@ -307,6 +308,10 @@ impl Engine {
             for (i, (HalfSpace { a, b }, norm)) in pre.iter().zip(&norms).enumerate() {
                 let ax: f64 = a.iter().zip(&x).map(|(p, q)| p * q).sum();
                 let short = (b - ax) / norm - need;
+                if short.is_nan() {
+                    // A row without a normal, or a point lost to overflow: no certificate.
+                    return false;
+                }
                 if short <= 0.0 && worst.is_none_or(|(w, _)| short < w) {
                     worst = Some((short, i));
                 }
