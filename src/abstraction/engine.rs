@@ -223,7 +223,7 @@ impl Engine {
                 axis: (n >= AXIS_MIN_DIM)
                     .then(|| AxisForm::new(sys, i, scale))
                     .flatten(),
-                zono: ZonotopeForm::new(sys, i),
+                zono: ZonotopeForm::new(sys, i, &input.verts),
             });
         }
         let dilated_slots = if modes.iter().any(|md| md.e.is_some()) {

@@ -60,6 +60,9 @@ struct Slab {
     shift: f64,
     /// `Σ_l |(Eᵀ h)_l| r_w,l`: the disturbance's generators.
     w_width: f64,
+    /// The least and greatest `(Bᵀ h) · u` over U's vertices: a row U satisfies whole is not
+    /// written (most of them, on the refinement's small cells).
+    u_range: (f64, f64),
 }
 
 /// A mode's slabs (see the module docs).
@@ -69,10 +72,11 @@ pub(super) struct ZonotopeForm {
 }
 
 impl ZonotopeForm {
-    /// The form of mode `mode` of `sys`, or `None` when the path does not apply: a state
+    /// The form of mode `mode` of `sys` (`u_verts`: U's vertices), or `None` when the path does
+    /// not apply: a state
     /// dimension outside [`ZONOTOPE_DIMS`], no inputs or `B = 0`, a disturbance set that is
     /// not a box, or too many generator subsets or normals.
-    pub(super) fn new(sys: &System, mode: usize) -> Option<ZonotopeForm> {
+    pub(super) fn new(sys: &System, mode: usize, u_verts: &[Vec<f64>]) -> Option<ZonotopeForm> {
         let n = sys.x.dim();
         let md = &sys.modes[mode];
         let (a, b, f) = (&md.map.a, &md.map.b, &md.map.f);
@@ -144,6 +148,13 @@ impl ZonotopeForm {
                         w_width += eh.abs() * 0.5 * (hi[l] - lo[l]);
                     }
                 }
+                let u_range =
+                    u_verts
+                        .iter()
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), u| {
+                            let v: f64 = bt_h.iter().zip(u).map(|(a, b)| a * b).sum();
+                            (lo.min(v), hi.max(v))
+                        });
                 Slab {
                     abs_h: h.iter().map(|v| v.abs()).collect(),
                     abs_at_h: at_h.iter().map(|v| v.abs()).collect(),
@@ -152,6 +163,7 @@ impl ZonotopeForm {
                     bt_h,
                     shift,
                     w_width,
+                    u_range,
                 }
             })
             .collect();
@@ -159,7 +171,8 @@ impl ZonotopeForm {
     }
 
     /// The rows in u-space of `{u : B u ∈ Z}` for the source box `from` and the target box
-    /// `to` (lower and upper corners): two per slab.
+    /// `to` (lower and upper corners): two per slab, less those U satisfies whole (which
+    /// leave `U ∩ {rows}` as it is).
     pub(super) fn rows(&self, from: (&[f64], &[f64]), to: (&[f64], &[f64])) -> Vec<HalfSpace> {
         let n = from.0.len();
         let mid = |(lo, hi): (&[f64], &[f64]), k: usize| 0.5 * (lo[k] + hi[k]);
@@ -171,11 +184,15 @@ impl ZonotopeForm {
                 centre += s.h[k] * mid(to, k) - s.at_h[k] * mid(from, k);
                 width += s.abs_h[k] * half(to, k) + s.abs_at_h[k] * half(from, k);
             }
-            rows.push(HalfSpace::new(s.bt_h.clone(), centre + width));
-            rows.push(HalfSpace::new(
-                s.bt_h.iter().map(|v| -v).collect(),
-                width - centre,
-            ));
+            if s.u_range.1 > centre + width {
+                rows.push(HalfSpace::new(s.bt_h.clone(), centre + width));
+            }
+            if s.u_range.0 < centre - width {
+                rows.push(HalfSpace::new(
+                    s.bt_h.iter().map(|v| -v).collect(),
+                    width - centre,
+                ));
+            }
         }
         rows
     }
@@ -243,7 +260,10 @@ mod tests {
             + [1 0 0 0; 0 1 0 0; 0 0 1 0; 0 0 0 1] u + [0.2; 0; -0.1; 0]; } }";
         let p = crate::lower::compile_str("t.pwa", src).expect("compiles");
         let sys = &p.systems[0];
-        let z = ZonotopeForm::new(sys, 0).expect("the path applies");
+        let u = crate::polytope::VPoly::from_bounded_rows(&sys.u, 1.0)
+            .expect("vertices")
+            .expect("not empty");
+        let z = ZonotopeForm::new(sys, 0, &u.vertices().to_vec()).expect("the path applies");
         let from = ([0.1, -0.3, 0.0, 0.2], [0.4, 0.1, 0.5, 0.3]);
         let to = ([-0.2, 0.0, 0.1, -0.5], [0.3, 0.2, 0.6, 0.0]);
         let rows = z.rows((&from.0, &from.1), (&to.0, &to.1));
