@@ -681,13 +681,7 @@ mod tests {
             + [0 0; 0.1 0; 0 0; 0 0.1] u; } }";
         let p = crate::lower::compile_str("t.pwa", src).expect("compiles");
         let e = Engine::new(&p.systems[0]).expect("an engine");
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut unit = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut unit = crate::polytope::uniform(0x2545_f491_4f6c_dd1d);
         let a = &p.systems[0].modes[0].map.a;
         let cell = |lo: &[f64], w: f64| {
             let lo: Vec<f64> = lo.iter().map(|l| l.clamp(-1.0, 1.0 - w)).collect();

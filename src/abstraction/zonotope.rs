@@ -268,13 +268,8 @@ mod tests {
         let to = ([-0.2, 0.0, 0.1, -0.5], [0.3, 0.2, 0.6, 0.0]);
         let rows = z.rows((&from.0, &from.1), (&to.0, &to.1));
         let f = [0.2, 0.0, -0.1, 0.0];
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut unit = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut draw = crate::polytope::uniform(0x9e37_79b9_7f4a_7c15);
+        let mut unit = || 2.0 * draw() - 1.0;
         let slack = |u: &[f64]| {
             rows.iter()
                 .map(|r| r.a.iter().zip(u).map(|(x, y)| x * y).sum::<f64>() - r.b)

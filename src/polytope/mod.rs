@@ -28,6 +28,7 @@ mod simplex;
 pub mod split;
 mod volume;
 mod vrep;
+mod xorshift;
 
 pub use enumerate::MAX_WALK_DIM;
 pub use halfspace::{HalfPlane, HalfSpace};
@@ -55,6 +56,7 @@ pub use vrep::{
 use project::Order;
 pub(crate) use rows::for_each_subset;
 use rows::Rows;
+pub(crate) use xorshift::uniform;
 
 use nalgebra::{DMatrix, DVector};
 

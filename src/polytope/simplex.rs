@@ -308,10 +308,7 @@ mod tests {
     struct Rng(u64);
     impl Rng {
         fn unit(&mut self) -> f64 {
-            self.0 ^= self.0 << 13;
-            self.0 ^= self.0 >> 7;
-            self.0 ^= self.0 << 17;
-            (self.0 >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+            2.0 * super::super::xorshift::next_unit(&mut self.0) - 1.0
         }
     }
 

@@ -10,22 +10,11 @@
 
 use super::{system_scale, CoverageMethod, Result, COVERAGE_SAMPLES, COVERAGE_SEED};
 use crate::model::System;
-use crate::polytope::{Polytope, PolytopeError, VPoly};
+use crate::polytope::{uniform, Polytope, PolytopeError, VPoly};
 
 /// Points per bucket the grid aims at: few enough that a small cell tests few points beyond
 /// its box, many enough that the buckets of a big cell stay few.
 const POINTS_PER_BUCKET: usize = 8;
-
-/// Uniform numbers in [0, 1) from `seed` (xorshift): the same sequence on every machine.
-fn uniform(seed: u64) -> impl FnMut() -> f64 {
-    let mut state = seed;
-    move || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 /// The points drawn from X, filed by bucket.
 struct Points {
